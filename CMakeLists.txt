@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(drc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(DRC_BUILD_TESTS "Build unit and cross-component tests" ON)
+option(DRC_BUILD_BENCHMARKS "Build the benchmarks in bench/" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(absl CONFIG REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings apply to our own targets only, never to generated code (see proto/CMakeLists.txt).
+add_library(drc_warnings INTERFACE)
+target_compile_options(drc_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+if(DRC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  include(GoogleTest)
+endif()
+if(DRC_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG REQUIRED)
+endif()
+
+# drc_add_unit_test(NAME SOURCES ... LIBS ...): one gtest binary registered with CTest.
+function(drc_add_unit_test name)
+  if(NOT DRC_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} drc_warnings GTest::gtest GTest::gtest_main
+                                        GTest::gmock)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endfunction()
+
+# Components in dependency order. A folder joins the build once it has a CMakeLists.txt.
+foreach(component proto core storage policy_service arm_agent server operator_console tests)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
+if(DRC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
