@@ -13,11 +13,10 @@
 // need. See docs/backends.md for how to add a backend.
 
 #include <cstdint>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core/mat.hpp>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

@@ -1,0 +1,148 @@
+#include "core/arm_controller.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace drc::core {
+
+absl::Status ControllerConfig::Validate() const {
+  if (!std::isfinite(period_s) || period_s <= 0.0 || period_s > 1.0) {
+    return absl::InvalidArgumentError("control period must be in (0, 1] s");
+  }
+  if (stale_input_timeout_ns <= 0) {
+    return absl::InvalidArgumentError("stale-input timeout must be positive");
+  }
+  if (!(initial_params.decay_rate >= 0.0 && initial_params.decay_rate < 1.0)) {
+    return absl::InvalidArgumentError("decay rate must be in [0, 1)");
+  }
+  if (!(initial_params.motion_scale > 0.0 && initial_params.motion_scale <= 10.0)) {
+    return absl::InvalidArgumentError("motion scale must be in (0, 10]");
+  }
+  if (absl::Status status = limits.Validate(); !status.ok()) return status;
+  return chunk.Validate();
+}
+
+namespace {
+const ControllerConfig& Checked(const ControllerConfig& config) {
+  if (const absl::Status status = config.Validate(); !status.ok()) {
+    std::fprintf(stderr, "drc::core::ArmController: %s\n", std::string(status.message()).c_str());
+    std::abort();
+  }
+  return config;
+}
+}  // namespace
+
+ArmController::ArmController(const ControllerConfig& config)
+    : config_(Checked(config)),
+      limiter_(config_.limits),
+      law_(limiter_),
+      chunks_(config_.chunk),
+      watchdog_(config_.stale_input_timeout_ns),
+      input_filter_(config_.input),
+      params_(config_.initial_params) {}
+
+void ArmController::StartEpisode(const GripperAction& start, int64_t now_ns) {
+  (void)now_ns;
+  step_ = 0;
+  interventions_.Reset();
+  law_.Reset();
+  chunks_.Reset();
+  latest_input_ = HandleSample{};
+  last_executed_ = start;
+  last_executed_.pose = limiter_.ClampToWorkspace(start.pose, nullptr);
+  if (modes_.mode() == ArmMode::kEStop) return;
+  modes_ = ModeMachine(params_.method == CorrectionMethod::kTeleop ? ArmMode::kTeleop
+                                                                   : ArmMode::kAutonomous);
+}
+
+void ArmController::ApplyMethod(CorrectionMethod method) {
+  if (method == params_.method) return;
+  params_.method = method;
+  // Teleop has no policy: the mode follows the method. Errors here are illegal transitions in
+  // HOLD/ESTOP, where the method change simply waits for the next episode or resume.
+  if (method == CorrectionMethod::kTeleop) {
+    if (modes_.mode() != ArmMode::kHold && modes_.mode() != ArmMode::kEStop) {
+      (void)modes_.Apply(ModeEvent::kEnterTeleop);
+    }
+  } else if (modes_.mode() == ArmMode::kTeleop) {
+    (void)modes_.Apply(ModeEvent::kLeaveTeleop);
+  }
+}
+
+InputVerdict ArmController::OnOperatorSample(OperatorSample sample, int64_t now_ns) {
+  const InputVerdict verdict = input_filter_.Check(sample);
+  if (IsRejected(verdict)) return verdict;
+  watchdog_.Feed(now_ns);
+  latest_input_.pedal = sample.pedal;
+  latest_input_.handle_displacement = sample.handle_displacement;
+  latest_input_.has_gripper = sample.has_gripper;
+  latest_input_.gripper_opening = sample.gripper_opening;
+  if (sample.decay_rate != 0.0) params_.decay_rate = sample.decay_rate;
+  if (sample.motion_scale != 0.0) params_.motion_scale = sample.motion_scale;
+  // A method change takes effect while the pedal is up; the law latches it at each press.
+  if (sample.method.has_value() && !law_.pressed()) ApplyMethod(*sample.method);
+  return verdict;
+}
+
+void ArmController::ReleasePedal() {
+  watchdog_.Clear();
+  latest_input_ = HandleSample{};
+  input_filter_.ResetSequence();
+}
+
+absl::Status ArmController::ApplyModeEvent(ModeEvent event) { return modes_.Apply(event); }
+
+ControlStep ArmController::Step(int64_t now_ns) {
+  ControlStep out;
+  out.step = step_;
+  out.now_ns = now_ns;
+  out.method = params_.method;
+
+  HandleSample handle = latest_input_;
+  // A stale command is never kept applied; in HOLD and ESTOP the pedal moves nothing.
+  const bool holding = modes_.mode() == ArmMode::kHold || modes_.mode() == ArmMode::kEStop;
+  if (!watchdog_.IsFresh(now_ns) || holding) handle.pedal = false;
+  if (modes_.mode() == ArmMode::kAutonomous || modes_.mode() == ArmMode::kCorrecting) {
+    (void)modes_.Apply(handle.pedal ? ModeEvent::kPedalDown : ModeEvent::kPedalUp);
+  }
+  out.mode = modes_.mode();
+
+  GripperAction desired = last_executed_;
+  if (ModeMachine::PolicyDrives(out.mode)) {
+    const ChunkStep chunk = chunks_.Next(step_);
+    out.chunk_boundary = chunk.boundary;
+    out.chunk_starved = chunk.starved;
+    out.policy_action_valid = chunk.valid;
+    // Without any chunk yet the arm holds where it is, and corrections apply to that.
+    out.policy_action = chunk.valid ? chunk.action : last_executed_;
+    CorrectionParams params = params_;
+    const CorrectionOutput corrected =
+        law_.Step(step_, out.policy_action, handle, last_executed_, params);
+    desired = corrected.target;
+    out.offset = corrected.offset;
+    out.decay_factor = corrected.decay_factor;
+    out.pedal_held = corrected.pedal_held;
+    out.safety = corrected.report;
+  } else if (out.mode == ArmMode::kTeleop) {
+    CorrectionParams params = params_;
+    params.method = CorrectionMethod::kTeleop;
+    const CorrectionOutput driven =
+        law_.Step(step_, last_executed_, handle, last_executed_, params);
+    desired = driven.target;
+    out.pedal_held = driven.pedal_held;
+    out.safety = driven.report;
+  }
+
+  const Limited<GripperAction> limited =
+      limiter_.LimitTarget(last_executed_, desired, config_.period_s);
+  out.safety.Merge(limited.report);
+  out.executed = limited.value;
+  last_executed_ = limited.value;
+  interventions_.Record(out.pedal_held);
+  ++step_;
+  return out;
+}
+
+}  // namespace drc::core

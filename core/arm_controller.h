@@ -1,0 +1,108 @@
+#ifndef DRC_CORE_ARM_CONTROLLER_H_
+#define DRC_CORE_ARM_CONTROLLER_H_
+
+// One control step of an arm, everything the core decides: which policy action applies (chunk
+// executor), whether the operator's pedal counts (watchdog, mode machine), the corrected target
+// (correction law), what the arm may execute (safety limiter), and the intervention count.
+// It performs no I/O and no heap allocation per step; the arm agent feeds it operator samples
+// and policy chunks and sends the executed target to the backend.
+
+#include <cstdint>
+
+#include "absl/status/status.h"
+#include "core/chunk_executor.h"
+#include "core/correction.h"
+#include "core/intervention.h"
+#include "core/mode_machine.h"
+#include "core/observation.h"
+#include "core/operator_input.h"
+#include "core/safety_limiter.h"
+#include "core/watchdog.h"
+
+namespace drc::core {
+
+struct ControllerConfig {
+  double period_s = 0.1;
+  SafetyLimits limits;
+  ChunkConfig chunk;
+  InputLimits input;
+  int64_t stale_input_timeout_ns = StaleInputWatchdog::kDefaultTimeoutNs;
+  // Parameters until the operator changes them.
+  CorrectionParams initial_params;
+
+  // INVALID_ARGUMENT naming the first bad field.
+  absl::Status Validate() const;
+};
+
+// Everything about one executed control step (what the arm records).
+struct ControlStep {
+  int64_t step = 0;
+  int64_t now_ns = 0;
+  // The policy's target a_t; invalid when no policy drives (teleop, hold, no chunk yet).
+  GripperAction policy_action;
+  bool policy_action_valid = false;
+  Offset offset;
+  double decay_factor = 0.0;
+  // a'_t after the correction and the limiter: what the arm executes.
+  GripperAction executed;
+  bool pedal_held = false;
+  ArmMode mode = ArmMode::kHold;
+  CorrectionMethod method = CorrectionMethod::kDrc;
+  SafetyReport safety;
+  bool chunk_boundary = false;
+  bool chunk_starved = false;
+};
+
+// Not thread-safe: owned by the control-loop thread.
+class ArmController {
+ public:
+  // `config` must pass Validate() (aborts otherwise: a controller with bad limits is a bug).
+  explicit ArmController(const ControllerConfig& config);
+  ArmController(const ArmController&) = delete;
+  ArmController& operator=(const ArmController&) = delete;
+
+  // Begins an episode from the measured start pose: counters, offsets and chunks reset; mode
+  // TELEOP when the current method is teleop, AUTONOMOUS otherwise (unless in ESTOP, which only
+  // a reset leaves).
+  void StartEpisode(const GripperAction& start, int64_t now_ns);
+
+  // An operator sample that arrived at now_ns. Rejected samples change nothing.
+  InputVerdict OnOperatorSample(OperatorSample sample, int64_t now_ns);
+
+  // The link to the operator is gone: the pedal counts as released at once.
+  void ReleasePedal();
+
+  // Hold, resume, estop, reset estop. FAILED_PRECONDITION for an illegal transition.
+  absl::Status ApplyModeEvent(ModeEvent event);
+
+  // Runs step number step_index() at now_ns and advances.
+  ControlStep Step(int64_t now_ns);
+
+  ChunkExecutor& chunks() { return chunks_; }
+  const InterventionCounter& interventions() const { return interventions_; }
+  ArmMode mode() const { return modes_.mode(); }
+  const CorrectionParams& params() const { return params_; }
+  int64_t step_index() const { return step_; }
+  const GripperAction& last_executed() const { return last_executed_; }
+  const SafetyLimiter& limiter() const { return limiter_; }
+
+ private:
+  void ApplyMethod(CorrectionMethod method);
+
+  ControllerConfig config_;
+  SafetyLimiter limiter_;
+  CorrectionLaw law_;
+  ChunkExecutor chunks_;
+  StaleInputWatchdog watchdog_;
+  OperatorInputFilter input_filter_;
+  ModeMachine modes_;
+  InterventionCounter interventions_;
+  CorrectionParams params_;
+  HandleSample latest_input_;
+  GripperAction last_executed_;
+  int64_t step_ = 0;
+};
+
+}  // namespace drc::core
+
+#endif  // DRC_CORE_ARM_CONTROLLER_H_

@@ -1,0 +1,91 @@
+#include "core/correction.h"
+
+#include <cmath>
+
+namespace drc::core {
+
+const char* CorrectionMethodName(CorrectionMethod method) {
+  switch (method) {
+    case CorrectionMethod::kDrc:
+      return "drc";
+    case CorrectionMethod::kAbsolute:
+      return "absolute";
+    case CorrectionMethod::kTeleop:
+      return "teleop";
+  }
+  return "unknown";
+}
+
+CorrectionLaw::CorrectionLaw(const SafetyLimiter& limiter) : limiter_(limiter) {}
+
+void CorrectionLaw::Reset() {
+  pressed_ = false;
+  press_base_ = Offset::Zero();
+  drc_offset_ = Offset::Zero();
+  last_input_step_ = 0;
+  drc_decay_rate_ = 0.0;
+}
+
+Offset CorrectionLaw::DecayedOffset(int64_t step, double* decay_factor) const {
+  if (drc_offset_.IsZero()) {
+    if (decay_factor != nullptr) *decay_factor = 0.0;
+    return Offset::Zero();
+  }
+  const int64_t elapsed = step > last_input_step_ ? step - last_input_step_ : 0;
+  const double s = std::pow(1.0 - drc_decay_rate_, static_cast<double>(elapsed));
+  if (decay_factor != nullptr) *decay_factor = s;
+  return ScaleOffset(drc_offset_, s);
+}
+
+CorrectionOutput CorrectionLaw::Step(int64_t step, const GripperAction& policy_action,
+                                     const HandleSample& handle, const GripperAction& last_executed,
+                                     const CorrectionParams& params) {
+  CorrectionOutput out;
+  const bool press_edge = handle.pedal && !pressed_;
+  if (press_edge) {
+    latched_ = params;
+    clutch_origin_ = last_executed;
+    // A new DRC press starts from the offset as it has decayed by now: no jump.
+    press_base_ = DecayedOffset(step, nullptr);
+  }
+  pressed_ = handle.pedal;
+  out.pedal_held = handle.pedal;
+
+  const Offset scaled_handle =
+      ScaleOffset(handle.handle_displacement, handle.pedal ? latched_.motion_scale : 0.0);
+
+  if (handle.pedal && latched_.method == CorrectionMethod::kDrc) {
+    const Limited<Offset> capped = limiter_.LimitOffset(ComposeOffsets(press_base_, scaled_handle));
+    drc_offset_ = capped.value;
+    drc_decay_rate_ = latched_.decay_rate;
+    last_input_step_ = step;
+    out.report = capped.report;
+  }
+
+  // Absolute and teleop while held: drive from the clutch origin, the policy is ignored.
+  if (handle.pedal && latched_.method != CorrectionMethod::kDrc) {
+    const Limited<Offset> capped = limiter_.LimitOffset(scaled_handle);
+    out.report = capped.report;
+    out.target.pose = ApplyOffset(capped.value, clutch_origin_.pose);
+    out.target.gripper_opening =
+        handle.has_gripper ? handle.gripper_opening : clutch_origin_.gripper_opening;
+    out.offset = Offset::Zero();
+    out.decay_factor = 0.0;
+    return out;
+  }
+
+  // Teleop released: hold where the operator left the arm (no policy in teleop).
+  if (params.method == CorrectionMethod::kTeleop) {
+    out.target = last_executed;
+    return out;
+  }
+
+  // The policy drives, with the DRC offset (held or decaying) applied on top.
+  out.offset = DecayedOffset(step, &out.decay_factor);
+  out.target.pose = ApplyOffset(out.offset, policy_action.pose);
+  out.target.gripper_opening =
+      handle.pedal && handle.has_gripper ? handle.gripper_opening : policy_action.gripper_opening;
+  return out;
+}
+
+}  // namespace drc::core

@@ -1,0 +1,93 @@
+#ifndef DRC_CORE_CORRECTION_H_
+#define DRC_CORE_CORRECTION_H_
+
+// The correction laws of DESIGN.md: how the operator's handle changes the target the policy asks
+// for, one control step at a time.
+//
+// - DRC: while the pedal is held the offset v follows the handle and a'_t = v ∘ a_t. From the
+//   last held step t_DRC on, a'_t = v^s ∘ a_t with s = (1 - r)^(t - t_DRC); rotation decays along
+//   the geodesic. A new press starts from the decayed offset, so the target never jumps.
+// - Absolute: while held, the handle drives the arm from where it was at the press and the
+//   policy is ignored; on release the policy's target applies again at once.
+// - Teleop: no policy; the handle drives the arm while held and the arm holds when released.
+//
+// In every method the handle displacement is the one since the pedal went down (a clutch),
+// multiplied by the motion scale.
+
+#include <cstdint>
+
+#include "core/pose.h"
+#include "core/safety_limiter.h"
+
+namespace drc::core {
+
+enum class CorrectionMethod { kDrc, kAbsolute, kTeleop };
+
+const char* CorrectionMethodName(CorrectionMethod method);
+
+struct CorrectionParams {
+  CorrectionMethod method = CorrectionMethod::kDrc;
+  // DRC decay rate r per control step, in [0, 1).
+  double decay_rate = 0.05;
+  // Arm displacement per unit of handle displacement, in (0, 10].
+  double motion_scale = 1.0;
+};
+
+// One operator sample after the stale-input watchdog: `pedal` is false when input went stale.
+struct HandleSample {
+  bool pedal = false;
+  // Handle displacement since the pedal went down, before the motion scale.
+  Offset handle_displacement;
+  // When set, the operator commands the gripper while the pedal is held.
+  bool has_gripper = false;
+  double gripper_opening = 1.0;
+};
+
+struct CorrectionOutput {
+  // The target before the per-step limiter (the offset inside it is already capped).
+  GripperAction target;
+  // The DRC offset applied this step (zero outside DRC) and its decay factor s (1 while held).
+  Offset offset;
+  double decay_factor = 0.0;
+  // Whether this step is an intervention step (pedal held).
+  bool pedal_held = false;
+  SafetyReport report;
+};
+
+// Per-arm correction state. Not thread-safe: owned by the control loop.
+class CorrectionLaw {
+ public:
+  // `limiter` is borrowed and must outlive this object; offsets are capped through it.
+  explicit CorrectionLaw(const SafetyLimiter& limiter);
+
+  // Forgets every offset and press (start of an episode).
+  void Reset();
+
+  // Step t of the episode. `policy_action` is the policy's target a_t (ignored by absolute while
+  // held and by teleop); `last_executed` is the target executed at t - 1 (the clutch origin and
+  // the hold target). `params` are latched at each press and held until release.
+  CorrectionOutput Step(int64_t step, const GripperAction& policy_action,
+                        const HandleSample& handle, const GripperAction& last_executed,
+                        const CorrectionParams& params);
+
+  // The DRC offset and decay factor the law would apply at `step` with the pedal up.
+  Offset DecayedOffset(int64_t step, double* decay_factor) const;
+
+  bool pressed() const { return pressed_; }
+
+ private:
+  const SafetyLimiter& limiter_;
+  CorrectionParams latched_;
+  bool pressed_ = false;
+  // DRC: the offset at the start of the current press, the full offset v, and t_DRC.
+  Offset press_base_;
+  Offset drc_offset_;
+  int64_t last_input_step_ = 0;
+  double drc_decay_rate_ = 0.0;
+  // Absolute and teleop: the executed target when the pedal went down.
+  GripperAction clutch_origin_;
+};
+
+}  // namespace drc::core
+
+#endif  // DRC_CORE_CORRECTION_H_

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the dependencies (when run as root), builds everything and runs every test.
+# Exits non-zero when any test fails. This is the command the README and CI use.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if [[ $(id -u) -eq 0 ]]; then
+  deploy/install-deps.sh
+else
+  echo "test.sh: not root, skipping deploy/install-deps.sh (run it once as root on a new machine)"
+fi
+
+# -U drops a narrowed DRC_COMPONENTS from an old cache: every component is built and tested.
+deploy/build.sh -DDRC_BUILD_TESTS=ON -UDRC_COMPONENTS
+
+build_dir=${DRC_BUILD_DIR:-build}
+# Tests run one at a time by default: cross-component tests start several processes and the
+# machine has two cores.
+ctest --test-dir "$build_dir" --output-on-failure --timeout 600 -j "${DRC_TEST_JOBS:-1}"
