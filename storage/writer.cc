@@ -1,0 +1,112 @@
+#include "storage/writer.h"
+
+#include <future>
+#include <utility>
+
+namespace drc::storage {
+
+absl::StatusOr<std::unique_ptr<Writer>> Writer::Open(const StoreOptions& store_options,
+                                                     WriterOptions options) {
+  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(store_options);
+  if (!store.ok()) return store.status();
+  return std::unique_ptr<Writer>(new Writer(std::move(*store), options));
+}
+
+Writer::Writer(std::unique_ptr<Store> store, WriterOptions options)
+    : store_(std::move(store)), options_(options), thread_([this] { Loop(); }) {}
+
+Writer::~Writer() { Stop(); }
+
+absl::Status Writer::Submit(Work work, Done done, size_t weight) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return absl::FailedPreconditionError("the store writer is shutting down");
+    queue_.push_back(Item{std::move(work), std::move(done), weight});
+    queued_weight_ += weight;
+  }
+  wake_.notify_one();
+  return absl::OkStatus();
+}
+
+absl::Status Writer::SubmitSteps(std::vector<StepRow> steps, StepsDone done) {
+  auto result = std::make_shared<StepInsertResult>();
+  size_t weight = steps.size() == 0 ? 1 : steps.size();
+  auto shared_steps = std::make_shared<std::vector<StepRow>>(std::move(steps));
+  return Submit(
+      [result, shared_steps](Store& store) { *result = store.InsertSteps(*shared_steps); },
+      [this, result, done = std::move(done)](const absl::Status& commit) {
+        if (commit.ok()) {
+          std::lock_guard<std::mutex> lock(mu_);
+          counters_.steps_inserted += result->inserted;
+          counters_.steps_duplicate += result->duplicates;
+          counters_.steps_rejected += result->rejected.size();
+        }
+        done(commit, std::move(*result));
+      },
+      weight);
+}
+
+void Writer::Flush() {
+  std::promise<void> flushed;
+  std::future<void> wait = flushed.get_future();
+  absl::Status s = Submit([](Store&) {}, [&flushed](const absl::Status&) { flushed.set_value(); });
+  if (!s.ok()) return;
+  wait.wait();
+}
+
+void Writer::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_ && !thread_.joinable()) return;
+    stopping_ = true;
+  }
+  wake_.notify_one();
+  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+}
+
+size_t Writer::queued_weight() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return queued_weight_;
+}
+
+Writer::Counters Writer::counters() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return counters_;
+}
+
+void Writer::Loop() {
+  std::vector<Item> group;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping and drained
+      size_t weight = 0;
+      while (!queue_.empty() && (group.empty() || weight < options_.max_weight_per_transaction)) {
+        weight += queue_.front().weight;
+        group.push_back(std::move(queue_.front()));
+        queue_.pop_front();
+      }
+      queued_weight_ -= weight;
+    }
+    absl::Status status = store_->Begin();
+    if (status.ok()) {
+      for (Item& item : group) item.work(*store_);
+      status = store_->Commit();
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (status.ok()) {
+        ++counters_.transactions;
+      } else {
+        ++counters_.failed_transactions;
+      }
+    }
+    for (Item& item : group) {
+      if (item.done) item.done(status);
+    }
+    group.clear();
+  }
+}
+
+}  // namespace drc::storage
