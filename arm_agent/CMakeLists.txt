@@ -1,0 +1,42 @@
+# drc-arm: the agent on a robot's computer, and the parts it is built from.
+find_package(SQLite3 REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+foreach(part perception sim video)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
+# The spool, the server link and the policy reassembly: the arm's I/O, no backend.
+add_library(drc_arm_link STATIC
+  policy_assembler.cc
+  server_link.cc
+  spool.cc
+)
+target_include_directories(drc_arm_link PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_arm_link
+  PUBLIC drc_proto drc_core
+  PRIVATE drc_policy_artifact SQLite::SQLite3 spdlog::spdlog drc_warnings)
+
+# The agent: control loop, inference and recorder threads around any ArmBackend.
+add_library(drc_arm_agent STATIC agent.cc)
+target_include_directories(drc_arm_agent PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(drc_arm_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(drc_arm_agent
+  PUBLIC drc_arm_link drc_policy_api drc_proto_convert ${OpenCV_LIBS}
+  PRIVATE spdlog::spdlog drc_warnings)
+
+add_library(drc_arm_app STATIC arm_app.cc)
+target_link_libraries(drc_arm_app
+  PUBLIC drc_arm_agent
+  PRIVATE drc_sim drc_perception drc_policy spdlog::spdlog drc_warnings)
+
+add_executable(drc-arm main.cc)
+target_link_libraries(drc-arm PRIVATE drc_arm_app CLI11::CLI11 drc_warnings)
+
+drc_add_unit_test(arm_link_test
+  SOURCES spool_test.cc policy_assembler_test.cc spsc_ring_test.cc
+  LIBS drc_arm_link drc_policy_artifact)
