@@ -86,6 +86,18 @@ InputVerdict ArmController::OnOperatorSample(OperatorSample sample, int64_t now_
   return verdict;
 }
 
+absl::StatusOr<bool> ArmController::SetParams(const CorrectionParams& params) {
+  if (!(params.decay_rate >= 0.0 && params.decay_rate < 1.0) ||
+      !(params.motion_scale > 0.0 && params.motion_scale <= 10.0)) {
+    return absl::InvalidArgumentError("decay rate must be in [0, 1) and motion scale in (0, 10]");
+  }
+  if (law_.pressed()) return false;
+  params_.decay_rate = params.decay_rate;
+  params_.motion_scale = params.motion_scale;
+  ApplyMethod(params.method);
+  return true;
+}
+
 void ArmController::ReleasePedal() {
   watchdog_.Clear();
   latest_input_ = HandleSample{};

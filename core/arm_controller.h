@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "core/chunk_executor.h"
 #include "core/correction.h"
 #include "core/intervention.h"
@@ -68,6 +69,11 @@ class ArmController {
 
   // An operator sample that arrived at now_ns. Rejected samples change nothing.
   InputVerdict OnOperatorSample(OperatorSample sample, int64_t now_ns);
+
+  // Sets method, decay rate and motion scale (e.g. from the server's per-arm parameters or an
+  // episode command). Like a method change in an operator sample, it waits while the pedal is
+  // held: false (and nothing changed) then. INVALID_ARGUMENT for out-of-range values.
+  absl::StatusOr<bool> SetParams(const CorrectionParams& params);
 
   // The link to the operator is gone: the pedal counts as released at once.
   void ReleasePedal();

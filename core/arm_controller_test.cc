@@ -213,6 +213,21 @@ TEST_F(ArmControllerTest, ReleasePedalOnLinkLoss) {
   EXPECT_FALSE(Run().pedal_held);
 }
 
+TEST_F(ArmControllerTest, SetParamsWaitsForPedalUpAndValidates) {
+  Run();
+  Send(true, 0.01);
+  Run();
+  EXPECT_FALSE(*controller_.SetParams({CorrectionMethod::kAbsolute, 0.2, 1.0}));
+  EXPECT_EQ(controller_.params().method, CorrectionMethod::kDrc);
+  Send(false, 0.0);
+  Run();
+  EXPECT_TRUE(*controller_.SetParams({CorrectionMethod::kAbsolute, 0.2, 1.0}));
+  EXPECT_EQ(controller_.params().method, CorrectionMethod::kAbsolute);
+  EXPECT_DOUBLE_EQ(controller_.params().decay_rate, 0.2);
+  EXPECT_EQ(controller_.SetParams({CorrectionMethod::kDrc, 1.5, 1.0}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST(ControllerConfigTest, ValidationNamesTheProblem) {
   ControllerConfig config;
   EXPECT_TRUE(config.Validate().ok());

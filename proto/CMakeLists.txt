@@ -26,3 +26,8 @@ protobuf_generate(TARGET drc_proto LANGUAGE grpc
   PROTOC_OUT_DIR ${DRC_PROTO_OUT})
 
 drc_add_unit_test(proto_test SOURCES proto_test.cc LIBS drc_proto)
+
+# Conversions between core's value types and the wire messages (used by every gRPC adapter).
+add_library(drc_proto_convert STATIC convert.cc)
+target_include_directories(drc_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_proto_convert PUBLIC drc_proto drc_core PRIVATE drc_warnings)

@@ -1,0 +1,814 @@
+#include "arm_agent/agent.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <random>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "arm_agent/policy_assembler.h"
+#include "arm_agent/spsc_ring.h"
+#include "proto/convert.h"
+
+namespace drc::arm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+int64_t SteadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+int64_t WallNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::shared_ptr<spdlog::logger> Log() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto existing = spdlog::get("arm");
+    return existing ? existing : spdlog::default_logger()->clone("arm");
+  }();
+  return logger;
+}
+
+// What the link's reader thread hands the control loop besides operator input.
+struct Command {
+  enum class Kind { kMode, kEpisode, kLinkUp, kLinkDown, kParameters };
+  Kind kind = Kind::kMode;
+  drc::v1::ModeCommand mode;
+  drc::v1::EpisodeCommand episode;
+  drc::v1::ArmParameters parameters;
+};
+
+struct InferenceRequest {
+  core::Observation observation;
+  int64_t step = 0;
+  uint64_t episode_serial = 0;
+  uint64_t episode_seed = 0;
+};
+
+struct InferenceResult {
+  core::ActionChunk chunk;
+  uint64_t episode_serial = 0;
+  std::shared_ptr<const policy::Policy> policy;
+  bool ok = false;
+};
+
+// One loop output for the recorder: a step, an episode boundary, or (between episodes) the
+// idle state for telemetry.
+struct LoopOutput {
+  enum class Kind { kStep, kEpisodeStart, kEpisodeEnd, kIdle };
+  Kind kind = Kind::kIdle;
+  core::ControlStep step;
+  // The observation the step acted on and the frames it was built from.
+  core::Observation observation;
+  CameraImages images;
+  BackendState state;
+  std::shared_ptr<const policy::Policy> policy;
+  std::optional<SimGroundTruth> truth;
+  std::optional<TaskStatus> task;
+  uint64_t episode_serial = 0;
+  drc::v1::EpisodeEvent event;
+};
+
+std::optional<core::ModeEvent> ToModeEvent(drc::v1::ModeCommand::Command command) {
+  switch (command) {
+    case drc::v1::ModeCommand::COMMAND_HOLD:
+      return core::ModeEvent::kHold;
+    case drc::v1::ModeCommand::COMMAND_RESUME:
+      return core::ModeEvent::kResume;
+    case drc::v1::ModeCommand::COMMAND_ESTOP:
+      return core::ModeEvent::kEStop;
+    case drc::v1::ModeCommand::COMMAND_RESET_ESTOP:
+      return core::ModeEvent::kResetEStop;
+    default:
+      return std::nullopt;
+  }
+}
+
+void AppendJpeg(const cv::Mat& image, const char* camera,
+                google::protobuf::RepeatedPtrField<drc::v1::CameraFrame>* frames) {
+  if (image.empty()) return;
+  std::vector<uchar> jpeg;
+  if (!cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80})) return;
+  drc::v1::CameraFrame* frame = frames->Add();
+  frame->set_camera(camera);
+  frame->set_width_px(image.cols);
+  frame->set_height_px(image.rows);
+  frame->set_jpeg(jpeg.data(), jpeg.size());
+}
+
+}  // namespace
+
+struct ArmAgent::Impl {
+  Impl(AgentConfig config_in, std::unique_ptr<ArmBackend> backend_in, ObservationBuilder build,
+       std::shared_ptr<const policy::Policy> initial, PolicyLoader loader,
+       std::unique_ptr<Spool> spool_in, LinkConfig link_config,
+       std::unique_ptr<EpisodeVideoSink> video_in)
+      : config(std::move(config_in)),
+        backend(std::move(backend_in)),
+        build_observation(std::move(build)),
+        load_policy(std::move(loader)),
+        spool(std::move(spool_in)),
+        video(std::move(video_in)),
+        controller(config.controller),
+        active_policy(std::move(initial)) {
+    std::random_device device;
+    boot_id = (static_cast<uint64_t>(device()) << 32) ^ device();
+    has_policy = active_policy != nullptr;
+    drc::v1::ArmHello hello;
+    hello.set_arm_id(config.arm_id);
+    hello.set_backend(backend->name());
+    hello.set_task(config.task);
+    hello.set_object(config.object);
+    for (const std::string& capability : backend->capabilities())
+      hello.add_capabilities(capability);
+    hello.set_policy_version(active_policy ? active_policy->version() : "");
+    hello.set_control_period_s(config.controller.period_s);
+    hello.set_protocol_revision(1);
+    hello.set_boot_id(boot_id);
+    LinkCallbacks callbacks;
+    callbacks.on_connected = [this](const drc::v1::HelloAck& ack) {
+      PushCommand(Command{Command::Kind::kLinkUp, {}, {}, ack.parameters()});
+    };
+    callbacks.on_disconnected = [this](const std::string&) {
+      PushCommand(Command{Command::Kind::kLinkDown, {}, {}, {}});
+    };
+    callbacks.on_input = [this](const drc::v1::OperatorInput& input) {
+      std::lock_guard<std::mutex> lock(input_push_mutex);
+      if (!inputs.Push(input)) ++dropped_inputs;
+    };
+    callbacks.on_mode = [this](const drc::v1::ModeCommand& mode) {
+      PushCommand(Command{Command::Kind::kMode, mode, {}, {}});
+    };
+    callbacks.on_episode = [this](const drc::v1::EpisodeCommand& episode) {
+      PushCommand(Command{Command::Kind::kEpisode, {}, episode, {}});
+    };
+    callbacks.on_policy_chunk = [this](const drc::v1::PolicyChunk& chunk) { OnPolicyChunk(chunk); };
+    link = std::make_unique<ServerLink>(std::move(link_config), hello, spool.get(), &spool_mutex,
+                                        std::move(callbacks));
+  }
+
+  // Several link threads may call the callbacks (one reader per connection, plus the run thread
+  // for disconnects); the rings have one producer, so pushes are serialised here. The control
+  // loop, the only consumer, never takes these locks.
+  void PushCommand(Command command) {
+    std::lock_guard<std::mutex> lock(command_push_mutex);
+    if (!commands.Push(std::move(command))) Log()->error("command mailbox full; command dropped");
+  }
+
+  void OnPolicyChunk(const drc::v1::PolicyChunk& chunk) {
+    absl::StatusOr<std::optional<AssembledPolicy>> assembled = assembler.Add(chunk);
+    drc::v1::PolicyAck ack;
+    ack.set_version(chunk.version());
+    if (assembled.ok() && !assembled->has_value()) return;  // more chunks to come
+    if (!assembled.ok()) {
+      ack.set_accepted(false);
+      ack.set_error(std::string(assembled.status().message()));
+    } else {
+      absl::StatusOr<std::unique_ptr<policy::Policy>> loaded =
+          load_policy ? load_policy((*assembled)->bytes)
+                      : absl::StatusOr<std::unique_ptr<policy::Policy>>(
+                            absl::UnimplementedError("this arm cannot load learned policies"));
+      if (loaded.ok() && (*loaded)->version() != chunk.version()) {
+        loaded = absl::InvalidArgumentError("artifact carries version '" + (*loaded)->version() +
+                                            "', pushed as '" + chunk.version() + "'");
+      }
+      if (!loaded.ok()) {
+        ack.set_accepted(false);
+        ack.set_error(std::string(loaded.status().message()));
+      } else {
+        ack.set_accepted(true);
+        {
+          std::lock_guard<std::mutex> lock(policy_mutex);
+          incoming_policy = std::shared_ptr<const policy::Policy>(std::move(*loaded));
+        }
+        has_policy = true;
+        link->SetPolicyVersion(chunk.version());
+      }
+    }
+    if (ack.accepted()) {
+      Log()->info("policy {} verified; it takes over at the next chunk boundary", ack.version());
+    } else {
+      Log()->warn("policy {} refused, keeping the current one: {}", ack.version(), ack.error());
+    }
+    link->SendPolicyAck(ack);
+  }
+
+  // ---- inference thread ----
+  void InferenceLoop() {
+    std::unique_ptr<policy::PolicyEpisodeState> state;
+    uint64_t state_serial = 0;
+    std::shared_ptr<const policy::Policy> policy;
+    while (!stopping) {
+      std::optional<InferenceRequest> request = requests.Pop();
+      if (!request) {
+        std::unique_lock<std::mutex> lock(infer_wait_mutex);
+        infer_wake.wait_for(lock, std::chrono::milliseconds(2));
+        continue;
+      }
+      {
+        std::lock_guard<std::mutex> lock(policy_mutex);
+        if (incoming_policy) {
+          active_policy = std::move(incoming_policy);
+          incoming_policy = nullptr;
+        }
+        if (active_policy != policy) {
+          policy = active_policy;
+          state.reset();
+        }
+      }
+      InferenceResult result;
+      result.episode_serial = request->episode_serial;
+      result.policy = policy;
+      if (policy) {
+        if (!state || state_serial != request->episode_serial) {
+          state = policy->NewEpisode(request->episode_seed);
+          state_serial = request->episode_serial;
+        }
+        absl::StatusOr<core::ActionChunk> chunk = policy->Infer(request->observation, *state);
+        if (chunk.ok()) {
+          result.chunk = *chunk;
+          result.chunk.first_step = request->step;
+          result.ok = true;
+        } else {
+          Log()->warn("inference failed: {}", chunk.status().ToString());
+        }
+      }
+      if (!results.Push(std::move(result))) Log()->error("inference results mailbox full");
+    }
+  }
+
+  // ---- control loop ----
+  void Emit(LoopOutput&& output) {
+    // The recorder drains far faster than the loop fills; should it ever fall behind, the loop
+    // waits rather than lose a step.
+    while (!outputs.Push(std::move(output))) {
+      ++output_overruns;
+      std::this_thread::yield();
+    }
+  }
+
+  void DrainMailboxes(int64_t now_ns) {
+    while (std::optional<drc::v1::OperatorInput> input = inputs.Pop()) {
+      if (input->arm_id() != config.arm_id) {
+        ++rejected_inputs;
+        continue;
+      }
+      const core::InputVerdict verdict =
+          controller.OnOperatorSample(convert::FromProto(*input), now_ns);
+      if (core::IsRejected(verdict)) ++rejected_inputs;
+      if (verdict == core::InputVerdict::kClamped) ++clamped_inputs;
+    }
+    while (std::optional<Command> command = commands.Pop()) {
+      switch (command->kind) {
+        case Command::Kind::kMode: {
+          const std::optional<core::ModeEvent> event = ToModeEvent(command->mode.command());
+          if (!event) break;
+          if (absl::Status status = controller.ApplyModeEvent(*event); !status.ok()) {
+            Log()->warn("mode command refused: {}", std::string(status.message()));
+          }
+          if (*event == core::ModeEvent::kHold || *event == core::ModeEvent::kEStop) {
+            held_for_link = false;  // an operator's hold is not lifted by a reconnect
+          }
+          break;
+        }
+        case Command::Kind::kEpisode:
+          if (episode_active) EndEpisode(0.0, "aborted");
+          if (command->episode.command() == drc::v1::EpisodeCommand::COMMAND_START) {
+            pending_start = command->episode;
+          }
+          break;
+        case Command::Kind::kLinkUp:
+          link_lost = false;
+          ApplyParameters(command->parameters);
+          if (held_for_link) {
+            held_for_link = false;
+            (void)controller.ApplyModeEvent(core::ModeEvent::kResume);
+            Log()->info("link back: resuming");
+          }
+          break;
+        case Command::Kind::kLinkDown:
+          if (!link_lost) Log()->warn("link down: pedal released");
+          link_lost = true;
+          controller.ReleasePedal();
+          break;
+        case Command::Kind::kParameters:
+          ApplyParameters(command->parameters);
+          break;
+      }
+    }
+  }
+
+  void ApplyParameters(const drc::v1::ArmParameters& parameters) {
+    const std::optional<core::CorrectionMethod> method = convert::FromProto(parameters.method());
+    if (!method) return;
+    core::CorrectionParams params = controller.params();
+    params.method = *method;
+    if (parameters.decay_rate() > 0.0) params.decay_rate = parameters.decay_rate();
+    if (parameters.motion_scale() > 0.0) params.motion_scale = parameters.motion_scale();
+    if (absl::StatusOr<bool> set = controller.SetParams(params); !set.ok()) {
+      Log()->warn("parameters refused: {}", std::string(set.status().message()));
+    }
+  }
+
+  void StartEpisode(const drc::v1::EpisodeCommand& command) {
+    EpisodeSetup setup;
+    setup.object = command.object().empty() ? config.object : command.object();
+    setup.seed = command.seed();
+    setup.time_limit_s =
+        command.time_limit_s() > 0.0 ? command.time_limit_s() : config.time_limit_s;
+    if (absl::Status status = backend->StartEpisode(setup); !status.ok()) {
+      Log()->error("cannot start an episode: {}", status.ToString());
+      return;
+    }
+    core::CorrectionParams params = controller.params();
+    if (std::optional<core::CorrectionMethod> method = convert::FromProto(command.method())) {
+      params.method = *method;
+    }
+    if (command.decay_rate() > 0.0) params.decay_rate = command.decay_rate();
+    controller.ReleasePedal();
+    (void)controller.SetParams(params);
+    if (!ReadObservation()) return;
+    core::GripperAction start;
+    start.pose = state.measured_pose;
+    start.gripper_opening = state.gripper_opening;
+    controller.StartEpisode(start, SteadyNs());
+    time_limit_s = setup.time_limit_s;
+    ++episode_serial;
+    episode_seed = setup.seed;
+    char id[96];
+    std::snprintf(id, sizeof(id), "%s-%016llx-%d", config.arm_id.c_str(),
+                  static_cast<unsigned long long>(boot_id), ++episode_counter);
+    episode_id = id;
+    episode_active = true;
+    current_policy = nullptr;
+    pending_chunk_policy = nullptr;
+    LoopOutput output;
+    output.kind = LoopOutput::Kind::kEpisodeStart;
+    output.episode_serial = episode_serial;
+    output.event.set_episode_id(episode_id);
+    drc::v1::EpisodeStart* start_event = output.event.mutable_start();
+    start_event->set_task(config.task);
+    start_event->set_object(setup.object);
+    {
+      std::lock_guard<std::mutex> lock(policy_mutex);
+      const auto& policy = incoming_policy ? incoming_policy : active_policy;
+      start_event->set_policy_version(policy ? policy->version() : "");
+    }
+    start_event->set_method(convert::ToProto(controller.params().method));
+    start_event->set_decay_rate(controller.params().decay_rate);
+    start_event->set_dataset_tag(command.dataset_tag());
+    start_event->set_round(command.round());
+    start_event->set_seed(setup.seed);
+    start_event->set_start_ns(WallNs());
+    start_event->set_label(command.label());
+    Log()->info("episode {} started ({} {}, seed {})", episode_id, config.task, setup.object,
+                setup.seed);
+    Emit(std::move(output));
+  }
+
+  void EndEpisode(double score, const std::string& outcome) {
+    LoopOutput output;
+    output.kind = LoopOutput::Kind::kEpisodeEnd;
+    output.episode_serial = episode_serial;
+    output.event.set_episode_id(episode_id);
+    drc::v1::EpisodeEnd* end = output.event.mutable_end();
+    end->set_score(score);
+    end->set_step_count(static_cast<uint32_t>(controller.interventions().steps()));
+    end->set_intervention_steps(
+        static_cast<uint32_t>(controller.interventions().intervention_steps()));
+    end->set_end_ns(WallNs());
+    end->set_outcome(outcome);
+    last_score = score;
+    Log()->info("episode {} ended: {} (score {}, {} steps, intervention rate {:.3f})", episode_id,
+                outcome, score, controller.interventions().steps(),
+                controller.interventions().rate());
+    Emit(std::move(output));
+    episode_active = false;
+    ++episodes_finished;
+    (void)controller.ApplyModeEvent(core::ModeEvent::kHold);
+  }
+
+  // Reads the measured state and builds the observation for the next step.
+  bool ReadObservation() {
+    absl::StatusOr<BackendState> read = backend->Read();
+    if (!read.ok()) {
+      Log()->error("backend read failed: {}", read.status().ToString());
+      return false;
+    }
+    state = *read;
+    absl::StatusOr<CameraImages> captured = backend->Capture();
+    if (!captured.ok()) {
+      Log()->error("camera capture failed: {}", captured.status().ToString());
+      return false;
+    }
+    images = std::move(*captured);
+    absl::StatusOr<core::Observation> built = build_observation(images, state);
+    if (!built.ok()) {
+      Log()->error("observation failed: {}", built.status().ToString());
+      return false;
+    }
+    observation = *built;
+    observation.stamp_ns = state.stamp_ns;
+    return true;
+  }
+
+  void RunStep() {
+    const int64_t now_ns = SteadyNs();
+    core::ChunkExecutor& chunks = controller.chunks();
+    // On link loss, finish the executing chunk and hold (unless told to continue).
+    if (link_lost && config.hold_on_link_loss && !held_for_link &&
+        core::ModeMachine::PolicyDrives(controller.mode()) &&
+        (chunks.executed_in_chunk() >= chunks.config().action_horizon || !has_policy)) {
+      if (controller.ApplyModeEvent(core::ModeEvent::kHold).ok()) {
+        held_for_link = true;
+        Log()->warn("link down: chunk finished, holding");
+      }
+    }
+    while (std::optional<InferenceResult> result = results.Pop()) {
+      if (result->episode_serial != episode_serial) continue;
+      if (result->ok && chunks.Offer(result->chunk).ok()) {
+        pending_chunk_policy = std::move(result->policy);
+      } else {
+        chunks.CancelRequest();
+      }
+    }
+    if (has_policy && core::ModeMachine::PolicyDrives(controller.mode()) && chunks.WantsRequest()) {
+      if (requests.Push(InferenceRequest{observation, controller.step_index(), episode_serial,
+                                         episode_seed})) {
+        chunks.MarkRequested();
+        infer_wake.notify_one();
+      }
+    }
+
+    LoopOutput output;
+    output.kind = LoopOutput::Kind::kStep;
+    output.step = controller.Step(now_ns);
+    if (output.step.chunk_boundary) current_policy = pending_chunk_policy;
+    output.policy = current_policy;
+    output.observation = observation;
+    output.images = images;
+    output.episode_serial = episode_serial;
+    if (absl::Status status = backend->Write(output.step.executed, config.controller.period_s);
+        !status.ok()) {
+      Log()->error("backend write failed: {}", status.ToString());
+    }
+    const bool observed = ReadObservation();
+    output.state = state;
+    output.truth = backend->GroundTruth();
+    output.task = backend->Task();
+    ++steps_total;
+    Emit(std::move(output));
+
+    const double elapsed_s = controller.step_index() * config.controller.period_s;
+    const std::optional<TaskStatus> task = backend->Task();
+    if (task && task->done) {
+      EndEpisode(task->score, task->outcome);
+    } else if (!task && elapsed_s >= time_limit_s) {
+      EndEpisode(0.0, "timeout");
+    } else if (!observed) {
+      EndEpisode(0.0, "aborted");
+    }
+  }
+
+  void EmitIdle() {
+    if (!ReadObservation()) return;
+    LoopOutput output;
+    output.kind = LoopOutput::Kind::kIdle;
+    output.state = state;
+    output.images = images;
+    output.truth = backend->GroundTruth();
+    output.step.mode = controller.mode();
+    output.step.method = controller.params().method;
+    output.step.executed = controller.last_executed();
+    {
+      std::lock_guard<std::mutex> lock(policy_mutex);
+      output.policy = incoming_policy ? incoming_policy : active_policy;
+    }
+    Emit(std::move(output));
+  }
+
+  // ---- recorder thread ----
+  void FillStepRecord(const LoopOutput& output, drc::v1::StepRecord* record) {
+    const core::ControlStep& step = output.step;
+    record->set_episode_id(episode_id_recorded);
+    record->set_step_index(static_cast<uint32_t>(step.step));
+    record->set_stamp_ns(WallNs());
+    drc::v1::Observation* observation = record->mutable_observation();
+    for (int i = 0; i < output.observation.feature_count; ++i) {
+      observation->add_image_features(output.observation.image_features[i]);
+    }
+    convert::ToProto(output.observation.gripper_pose, observation->mutable_gripper_pose());
+    observation->set_gripper_opening(output.observation.gripper_opening);
+    if (config.record_images) {
+      AppendJpeg(output.images.top, "top", observation->mutable_frames());
+      AppendJpeg(output.images.wrist, "wrist", observation->mutable_frames());
+    }
+    convert::ToProto(step.policy_action_valid ? step.policy_action : step.executed,
+                     record->mutable_policy_action());
+    convert::ToProto(step.offset, record->mutable_offset());
+    record->set_decay_factor(step.decay_factor);
+    convert::ToProto(step.executed, record->mutable_executed_action());
+    record->set_pedal_held(step.pedal_held);
+    record->set_mode(convert::ToProto(step.mode));
+    record->set_method(convert::ToProto(step.method));
+    record->set_policy_version(output.policy ? output.policy->version() : "");
+    convert::ToProto(step.safety, record->mutable_safety());
+  }
+
+  void SendTelemetry(const LoopOutput& latest, bool with_frames) {
+    drc::v1::Telemetry telemetry;
+    telemetry.set_stamp_ns(WallNs());
+    telemetry.set_mode(convert::ToProto(latest.step.mode));
+    telemetry.set_method(convert::ToProto(latest.step.method));
+    convert::ToProto(latest.state.measured_pose, telemetry.mutable_pose());
+    telemetry.set_gripper_opening(latest.state.gripper_opening);
+    convert::ToProto(latest.step.offset, telemetry.mutable_offset());
+    telemetry.set_decay_factor(latest.step.decay_factor);
+    if (latest.step.policy_action_valid) {
+      convert::ToProto(latest.step.policy_action, telemetry.mutable_policy_action());
+    }
+    convert::ToProto(latest.step.executed, telemetry.mutable_executed_action());
+    if (latest.kind == LoopOutput::Kind::kStep) {
+      telemetry.set_episode_id(episode_id_recorded);
+      telemetry.set_episode_step(static_cast<uint32_t>(latest.step.step));
+    }
+    telemetry.set_pedal_held(latest.step.pedal_held);
+    telemetry.set_policy_version(latest.policy ? latest.policy->version() : "");
+    drc::v1::LinkHealth* health = telemetry.mutable_link();
+    health->set_round_trip_s(link->round_trip_s());
+    health->set_reconnects(link->reconnects());
+    {
+      std::lock_guard<std::mutex> lock(spool_mutex);
+      absl::StatusOr<int64_t> pending = spool->PendingSteps();
+      health->set_unacked_steps(pending.ok() ? static_cast<uint64_t>(*pending) : 0);
+    }
+    health->set_rejected_inputs(rejected_inputs.load());
+    health->set_clamped_inputs(clamped_inputs.load());
+    convert::ToProto(latest.step.safety, telemetry.mutable_last_safety());
+    if (latest.truth) {
+      drc::v1::SimGroundTruth* truth = telemetry.mutable_ground_truth();
+      convert::ToProto(latest.truth->object_pose, truth->mutable_object_pose());
+      truth->set_task_error_m(latest.truth->task_error_m);
+      truth->set_failing(latest.truth->failing);
+      convert::ToProto(latest.truth->desired_pose, truth->mutable_desired_pose());
+      convert::ToProto(latest.truth->pose_error, truth->mutable_pose_error());
+      if (latest.task) {
+        truth->set_phase(latest.task->phase);
+        truth->set_progress(latest.task->progress);
+      }
+    }
+    if (with_frames) {
+      AppendJpeg(latest.images.top, "top", telemetry.mutable_frames());
+      AppendJpeg(latest.images.wrist, "wrist", telemetry.mutable_frames());
+    }
+    telemetry.set_last_score(last_score.load());
+    link->SendTelemetry(std::move(telemetry));
+  }
+
+  // Appends until it succeeds: a step that reached the recorder is never dropped. Steps go
+  // before the events queued after them, so the spool keeps the loop's order.
+  void Persist(std::vector<drc::v1::StepRecord>& batch,
+               std::vector<drc::v1::EpisodeEvent>& events) {
+    while (!batch.empty() || !events.empty()) {
+      absl::Status status;
+      {
+        std::lock_guard<std::mutex> lock(spool_mutex);
+        status = spool->AppendSteps(batch);
+        if (status.ok()) batch.clear();
+        while (status.ok() && !events.empty()) {
+          const drc::v1::EpisodeEvent& event = events.front();
+          status = spool->AppendEpisodeEvent(event);
+          if (status.ok())
+            status = spool->SetOpenEpisode(event.has_start() ? event.episode_id() : "");
+          if (status.ok()) events.erase(events.begin());
+        }
+      }
+      if (status.ok()) break;
+      Log()->error("spool write failed, retrying: {}", status.ToString());
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    link->NotifySpoolChanged();
+  }
+
+  void RecorderLoop() {
+    const auto telemetry_period = std::chrono::duration<double>(1.0 / config.telemetry_hz);
+    const auto frames_period = std::chrono::duration<double>(
+        config.telemetry_frames_hz > 0 ? 1.0 / config.telemetry_frames_hz : 1e9);
+    auto next_telemetry = Clock::now();
+    auto next_frames = Clock::now();
+    std::optional<LoopOutput> latest;
+    std::vector<drc::v1::StepRecord> batch;
+    std::vector<drc::v1::EpisodeEvent> events;
+    while (true) {
+      bool any = false;
+      while (std::optional<LoopOutput> output = outputs.Pop()) {
+        any = true;
+        switch (output->kind) {
+          case LoopOutput::Kind::kStep:
+            FillStepRecord(*output, &batch.emplace_back());
+            if (video) video->Frame(output->images, output->step);
+            latest = std::move(output);
+            break;
+          case LoopOutput::Kind::kEpisodeStart:
+            // Events keep their place in the order: the steps before go first.
+            Persist(batch, events);
+            episode_id_recorded = output->event.episode_id();
+            events.push_back(output->event);
+            Persist(batch, events);
+            if (video) video->Begin(episode_id_recorded);
+            break;
+          case LoopOutput::Kind::kEpisodeEnd:
+            Persist(batch, events);
+            events.push_back(output->event);
+            Persist(batch, events);
+            if (video) video->End();
+            break;
+          case LoopOutput::Kind::kIdle:
+            latest = std::move(output);
+            break;
+        }
+        if (batch.size() >= 256) Persist(batch, events);
+      }
+      Persist(batch, events);
+      const auto now = Clock::now();
+      if (latest && now >= next_telemetry) {
+        const bool frames = now >= next_frames;
+        SendTelemetry(*latest, frames);
+        next_telemetry = now + std::chrono::duration_cast<Clock::duration>(telemetry_period);
+        if (frames) next_frames = now + std::chrono::duration_cast<Clock::duration>(frames_period);
+      }
+      if (!any) {
+        if (recorder_stopping) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }
+  }
+
+  // Closes an episode a crashed agent left open, so the server sees how it ended.
+  void CloseOrphanedEpisode() {
+    std::lock_guard<std::mutex> lock(spool_mutex);
+    absl::StatusOr<std::string> open = spool->OpenEpisode();
+    if (!open.ok() || open->empty()) return;
+    drc::v1::EpisodeEvent event;
+    event.set_episode_id(*open);
+    event.mutable_end()->set_outcome("aborted");
+    event.mutable_end()->set_end_ns(WallNs());
+    if (spool->AppendEpisodeEvent(event).ok()) (void)spool->SetOpenEpisode("");
+    Log()->warn("episode {} was left open by an earlier run; closed as aborted", *open);
+  }
+
+  absl::StatusOr<AgentSummary> Run() {
+    if (absl::Status status = backend->Configure(); !status.ok()) return status;
+    if (absl::Status status = backend->Activate(); !status.ok()) return status;
+    CloseOrphanedEpisode();
+    link->Start();
+    std::thread inference([this] { InferenceLoop(); });
+    std::thread recorder([this] { RecorderLoop(); });
+
+    const auto wall_period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(config.controller.period_s / config.time_scale));
+    auto next = Clock::now();
+    int episodes_started = 0;
+    while (!stop_requested) {
+      DrainMailboxes(SteadyNs());
+      if (!episode_active) {
+        if (!pending_start && config.episodes > 0 && episodes_started < config.episodes) {
+          drc::v1::EpisodeCommand command;
+          command.set_command(drc::v1::EpisodeCommand::COMMAND_START);
+          command.set_seed(config.seed + episodes_started);
+          command.set_dataset_tag(config.dataset_tag);
+          command.set_round(config.round);
+          command.set_label(config.label);
+          pending_start = command;
+        }
+        if (pending_start) {
+          StartEpisode(*pending_start);
+          pending_start.reset();
+          ++episodes_started;
+        }
+      }
+      if (episode_active) {
+        RunStep();
+      } else {
+        if (config.episodes > 0 && episodes_started >= config.episodes) break;
+        EmitIdle();
+      }
+      next += wall_period;
+      const auto now = Clock::now();
+      if (now > next + wall_period) {
+        ++loop_overruns;
+        next = now;  // fell behind by more than a period: do not try to catch up in a burst
+      }
+      std::this_thread::sleep_until(next);
+    }
+    if (episode_active) EndEpisode(0.0, "aborted");
+
+    recorder_stopping = true;
+    recorder.join();
+    AgentSummary summary;
+    summary.episodes_finished = episodes_finished;
+    summary.steps = steps_total;
+    if (config.episodes > 0 && !stop_requested) summary.drained = link->WaitUntilDrained(10.0);
+    stopping = true;
+    infer_wake.notify_all();
+    inference.join();
+    link->Stop();
+    (void)backend->Deactivate();
+    (void)backend->Shutdown();
+    if (output_overruns > 0 || loop_overruns > 0) {
+      Log()->warn("control loop fell behind {} times; recorder made it wait {} times",
+                  loop_overruns, output_overruns.load());
+    }
+    return summary;
+  }
+
+  AgentConfig config;
+  std::unique_ptr<ArmBackend> backend;
+  ObservationBuilder build_observation;
+  PolicyLoader load_policy;
+  std::unique_ptr<Spool> spool;
+  std::mutex spool_mutex;
+  std::unique_ptr<EpisodeVideoSink> video;
+  std::unique_ptr<ServerLink> link;
+  core::ArmController controller;
+  uint64_t boot_id = 0;
+
+  // Mailboxes (each with one producer and one consumer).
+  SpscRing<drc::v1::OperatorInput, 256> inputs;
+  SpscRing<Command, 64> commands;
+  SpscRing<InferenceRequest, 4> requests;
+  SpscRing<InferenceResult, 4> results;
+  SpscRing<LoopOutput, 1024> outputs;
+  std::mutex input_push_mutex;
+  std::mutex command_push_mutex;
+  std::mutex infer_wait_mutex;
+  std::condition_variable infer_wake;
+
+  // Policies: set by the link (verified), taken by the inference thread.
+  std::mutex policy_mutex;
+  std::shared_ptr<const policy::Policy> active_policy;
+  std::shared_ptr<const policy::Policy> incoming_policy;
+  std::atomic<bool> has_policy{false};
+  PolicyAssembler assembler;
+
+  // Control-loop state.
+  BackendState state;
+  CameraImages images;
+  core::Observation observation;
+  bool episode_active = false;
+  std::optional<drc::v1::EpisodeCommand> pending_start;
+  std::string episode_id;
+  uint64_t episode_serial = 0;
+  uint64_t episode_seed = 0;
+  int episode_counter = 0;
+  double time_limit_s = 60.0;
+  std::shared_ptr<const policy::Policy> current_policy;
+  std::shared_ptr<const policy::Policy> pending_chunk_policy;
+  bool link_lost = true;
+  bool held_for_link = false;
+  int episodes_finished = 0;
+  int64_t steps_total = 0;
+  int64_t loop_overruns = 0;
+
+  // Recorder state.
+  std::string episode_id_recorded;
+
+  std::atomic<bool> stop_requested{false};
+  std::atomic<bool> recorder_stopping{false};
+  std::atomic<bool> stopping{false};
+  std::atomic<uint64_t> rejected_inputs{0};
+  std::atomic<uint64_t> clamped_inputs{0};
+  std::atomic<uint64_t> dropped_inputs{0};
+  std::atomic<uint64_t> output_overruns{0};
+  std::atomic<double> last_score{-1.0};
+};
+
+ArmAgent::ArmAgent(AgentConfig config, std::unique_ptr<ArmBackend> backend,
+                   ObservationBuilder build_observation,
+                   std::shared_ptr<const policy::Policy> initial_policy, PolicyLoader load_policy,
+                   std::unique_ptr<Spool> spool, LinkConfig link,
+                   std::unique_ptr<EpisodeVideoSink> video)
+    : impl_(std::make_unique<Impl>(std::move(config), std::move(backend),
+                                   std::move(build_observation), std::move(initial_policy),
+                                   std::move(load_policy), std::move(spool), std::move(link),
+                                   std::move(video))) {}
+
+ArmAgent::~ArmAgent() = default;
+
+absl::StatusOr<AgentSummary> ArmAgent::Run() { return impl_->Run(); }
+
+void ArmAgent::RequestStop() { impl_->stop_requested = true; }
+
+}  // namespace drc::arm

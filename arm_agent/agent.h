@@ -1,0 +1,108 @@
+#ifndef DRC_ARM_AGENT_AGENT_H_
+#define DRC_ARM_AGENT_AGENT_H_
+
+// drc-arm's engine: the fixed-period control loop around a backend, the policy's inference
+// thread, the recorder that spools every step, and the link to drc-server.
+//
+// Threads and what they own:
+//   control loop  the backend, the core ArmController, the episode; each cycle it drains its
+//                 mailboxes (operator input, commands, policy chunks), runs one core step, writes
+//                 the target, reads the state and builds the next observation. It never blocks on
+//                 a lock, and it hands data out only through SpscRing mailboxes.
+//   inference     runs the policy on the observations the loop sends and returns action chunks;
+//                 swaps in a newly verified policy before its next inference (so the new policy's
+//                 first chunk takes over at a chunk boundary).
+//   recorder      turns loop outputs into StepRecords and episode events, appends them to the
+//                 spool, feeds video, and sends telemetry at its own rate.
+//   link          ServerLink's threads (uploads the spool, relays the server's messages).
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "arm_agent/backend.h"
+#include "arm_agent/server_link.h"
+#include "arm_agent/spool.h"
+#include "core/arm_controller.h"
+#include "core/observation.h"
+#include "drc/v1/common.pb.h"
+#include "policy_service/policy.h"
+
+namespace drc::arm {
+
+// Builds the policy's observation from the cameras and the measured state.
+using ObservationBuilder = std::function<absl::StatusOr<core::Observation>(
+    const CameraImages& images, const BackendState& state)>;
+
+// Loads a verified artifact into a runnable policy (refusing one that does not fit the arm).
+using PolicyLoader =
+    std::function<absl::StatusOr<std::unique_ptr<policy::Policy>>(const std::string& bytes)>;
+
+// Writes an episode's camera views with overlays (the --record-video hook); may be empty.
+class EpisodeVideoSink {
+ public:
+  virtual ~EpisodeVideoSink() = default;
+  virtual void Begin(const std::string& episode_id) = 0;
+  virtual void Frame(const CameraImages& images, const core::ControlStep& step) = 0;
+  virtual void End() = 0;
+};
+
+struct AgentConfig {
+  std::string arm_id;
+  std::string task;
+  std::string object;
+  uint64_t seed = 1;
+  // Simulated time runs this many times faster than the wall clock (sim backends only).
+  double time_scale = 1.0;
+  core::ControllerConfig controller;
+  double telemetry_hz = 20.0;
+  // Camera frames in telemetry for a live view (0 = none).
+  double telemetry_frames_hz = 2.0;
+  // Keep JPEG camera frames in every step record.
+  bool record_images = false;
+  // On link loss: finish the executing chunk and hold (true) or continue (false).
+  bool hold_on_link_loss = true;
+  // Episodes to run on its own, back to back (0 = wait for the server's episode commands).
+  int episodes = 0;
+  // Settings for episodes the agent starts on its own.
+  drc::v1::DatasetTag dataset_tag = drc::v1::DATASET_TAG_EVALUATION;
+  int round = 0;
+  double time_limit_s = 60.0;
+  std::string label;
+};
+
+// What Run() did, for the caller's exit message.
+struct AgentSummary {
+  int episodes_finished = 0;
+  int64_t steps = 0;
+  bool drained = false;
+};
+
+// Thread-safety: construct, then Run() from one thread; RequestStop() from any thread.
+class ArmAgent {
+ public:
+  // `initial_policy` may be null (the arm waits for one from the server). `video` may be null.
+  ArmAgent(AgentConfig config, std::unique_ptr<ArmBackend> backend,
+           ObservationBuilder build_observation,
+           std::shared_ptr<const policy::Policy> initial_policy, PolicyLoader load_policy,
+           std::unique_ptr<Spool> spool, LinkConfig link, std::unique_ptr<EpisodeVideoSink> video);
+  ~ArmAgent();
+
+  // Runs until RequestStop() or, with config.episodes > 0, until those episodes are done and
+  // uploaded (or 10 s after, when the server is away). Errors only for a backend that cannot
+  // be configured or activated.
+  absl::StatusOr<AgentSummary> Run();
+  void RequestStop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace drc::arm
+
+#endif  // DRC_ARM_AGENT_AGENT_H_

@@ -1,0 +1,167 @@
+#include "arm_agent/arm_app.h"
+
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "arm_agent/perception/features.h"
+#include "arm_agent/sim/scripted_policy.h"
+#include "arm_agent/sim/sim_backend.h"
+#include "policy_service/learned_policy.h"
+
+namespace drc::arm {
+namespace {
+
+ArmAgent* g_agent = nullptr;
+
+void OnSignal(int) {
+  if (g_agent != nullptr) g_agent->RequestStop();
+}
+
+absl::StatusOr<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError("cannot read '" + path + "'");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+absl::StatusOr<drc::v1::DatasetTag> ParseDatasetTag(const std::string& name) {
+  if (name == "demo") return drc::v1::DATASET_TAG_DEMO;
+  if (name == "corrected") return drc::v1::DATASET_TAG_CORRECTED;
+  if (name == "evaluation") return drc::v1::DATASET_TAG_EVALUATION;
+  return absl::InvalidArgumentError("--dataset-tag must be demo, corrected or evaluation, not '" +
+                                    name + "'");
+}
+
+absl::StatusOr<core::CorrectionMethod> ParseMethod(const std::string& name) {
+  if (name == "drc") return core::CorrectionMethod::kDrc;
+  if (name == "absolute") return core::CorrectionMethod::kAbsolute;
+  if (name == "teleop") return core::CorrectionMethod::kTeleop;
+  return absl::InvalidArgumentError("--method must be drc, absolute or teleop, not '" + name + "'");
+}
+
+policy::ExpectedSpec ArmSpec(const core::ControllerConfig& controller) {
+  policy::ExpectedSpec spec;
+  spec.image_feature_count = perception::kFeatureCount;
+  spec.prediction_horizon = controller.chunk.prediction_horizon;
+  spec.action_dim = 7;
+  return spec;
+}
+
+}  // namespace
+
+absl::Status ValidateOptions(const ArmOptions& options) {
+  static const std::regex kId("[A-Za-z0-9_.-]{1,64}");
+  if (!std::regex_match(options.agent.arm_id, kId)) {
+    return absl::InvalidArgumentError("--arm-id must be 1-64 characters of [A-Za-z0-9_.-]");
+  }
+  if (options.link.server_address.empty())
+    return absl::InvalidArgumentError("--server is required");
+  if (options.backend != "sim") {
+    return absl::InvalidArgumentError("--backend '" + options.backend +
+                                      "' is not built in; see docs/backends.md to add one");
+  }
+  if (!sim::ParseTask(options.agent.task).ok()) {
+    return absl::InvalidArgumentError("--task must be harvest or wipe");
+  }
+  if (!(options.agent.time_scale > 0.0 && options.agent.time_scale <= 1000.0)) {
+    return absl::InvalidArgumentError("--time-scale must be in (0, 1000]");
+  }
+  if (!(options.agent.telemetry_hz > 0.0 && options.agent.telemetry_hz <= 1000.0)) {
+    return absl::InvalidArgumentError("--telemetry-hz must be in (0, 1000]");
+  }
+  if (options.agent.episodes < 0) return absl::InvalidArgumentError("--episodes must be >= 0");
+  if (absl::Status status = ParseMethod(options.method).status(); !status.ok()) return status;
+  if (absl::Status status = ParseDatasetTag(options.dataset_tag).status(); !status.ok()) {
+    return status;
+  }
+  return options.agent.controller.Validate();
+}
+
+int RunArm(const ArmOptions& options_in) {
+  ArmOptions options = options_in;
+  spdlog::set_level(spdlog::level::from_str(options.log_level));
+  if (absl::Status status = ValidateOptions(options); !status.ok()) {
+    spdlog::error("{}", std::string(status.message()));
+    return 2;
+  }
+  options.agent.controller.initial_params.method = *ParseMethod(options.method);
+  options.agent.dataset_tag = *ParseDatasetTag(options.dataset_tag);
+
+  sim::SimBackendConfig sim_config;
+  sim_config.task = *sim::ParseTask(options.agent.task);
+  if (options.agent.object.empty()) {
+    options.agent.object = sim_config.task == sim::Task::kHarvest ? "raspberry" : "stain";
+  }
+  auto backend = std::make_unique<sim::SimBackend>(sim_config);
+  if (!options_in.workspace_overridden) {
+    // The sim's reachable box: the rope (y 0.30 m) and whiteboard (y 0.32 m) in front, the
+    // collection box and the hanging area (x within ±0.25 m) at z 0.15-0.50 m, with margin for
+    // the approach; nothing outside it is part of either task.
+    options.agent.controller.limits.workspace_min_m = Eigen::Vector3d(-0.40, -0.10, 0.05);
+    options.agent.controller.limits.workspace_max_m = Eigen::Vector3d(0.40, 0.40, 0.60);
+  }
+
+  std::shared_ptr<const policy::Policy> initial;
+  if (options.policy == "scripted") {
+    sim::ScriptedPolicyConfig scripted;
+    scripted.task = sim_config.task;
+    scripted.layout = sim_config.params;
+    scripted.period_s = options.agent.controller.period_s;
+    scripted.prediction_horizon = options.agent.controller.chunk.prediction_horizon;
+    initial = std::make_shared<sim::ScriptedPolicy>(scripted);
+    spdlog::warn("running the sim-only scripted controller: a baseline, not a learned policy");
+  } else if (options.policy != "none") {
+    absl::StatusOr<std::string> bytes = ReadFile(options.policy);
+    absl::StatusOr<std::unique_ptr<policy::Policy>> loaded =
+        bytes.ok() ? policy::LoadPolicy(*bytes, ArmSpec(options.agent.controller))
+                   : absl::StatusOr<std::unique_ptr<policy::Policy>>(bytes.status());
+    if (!loaded.ok()) {
+      spdlog::error("--policy {}: {}", options.policy, std::string(loaded.status().message()));
+      return 2;
+    }
+    initial = std::move(*loaded);
+  }
+
+  const std::string spool_path = options.spool_path.empty()
+                                     ? "drc-arm-" + options.agent.arm_id + ".spool"
+                                     : options.spool_path;
+  absl::StatusOr<std::unique_ptr<Spool>> spool = Spool::Open(spool_path);
+  if (!spool.ok()) {
+    spdlog::error("{}", std::string(spool.status().message()));
+    return 1;
+  }
+
+  const perception::PerceptionConfig perception_config;
+  ObservationBuilder build = [perception_config](const CameraImages& images,
+                                                 const BackendState& state) {
+    return perception::BuildObservation(images, state, perception_config);
+  };
+  const policy::ExpectedSpec spec = ArmSpec(options.agent.controller);
+  PolicyLoader loader = [spec](const std::string& bytes) {
+    return policy::LoadPolicy(bytes, spec);
+  };
+
+  ArmAgent agent(options.agent, std::move(backend), std::move(build), std::move(initial),
+                 std::move(loader), std::move(*spool), options.link, nullptr);
+  g_agent = &agent;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  absl::StatusOr<AgentSummary> summary = agent.Run();
+  g_agent = nullptr;
+  if (!summary.ok()) {
+    spdlog::error("{}", summary.status().ToString());
+    return 1;
+  }
+  spdlog::info("{} episodes, {} steps{}", summary->episodes_finished, summary->steps,
+               options.agent.episodes > 0
+                   ? (summary->drained ? ", all uploaded" : ", NOT all uploaded (spool kept)")
+                   : "");
+  return options.agent.episodes > 0 && !summary->drained ? 3 : 0;
+}
+
+}  // namespace drc::arm

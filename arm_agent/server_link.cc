@@ -1,0 +1,304 @@
+#include "arm_agent/server_link.h"
+
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+namespace drc::arm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+std::string ReadFileOrEmpty(const std::string& path) {
+  if (path.empty()) return {};
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+std::shared_ptr<spdlog::logger> Log() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto existing = spdlog::get("arm.link");
+    return existing ? existing : spdlog::default_logger()->clone("arm.link");
+  }();
+  return logger;
+}
+
+std::shared_ptr<grpc::ChannelCredentials> Credentials(const LinkConfig& config) {
+  if (config.tls_ca_file.empty()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions options;
+  options.pem_root_certs = ReadFileOrEmpty(config.tls_ca_file);
+  options.pem_cert_chain = ReadFileOrEmpty(config.tls_cert_file);
+  options.pem_private_key = ReadFileOrEmpty(config.tls_key_file);
+  return grpc::SslCredentials(options);
+}
+
+}  // namespace
+
+ServerLink::ServerLink(LinkConfig config, drc::v1::ArmHello hello, Spool* spool,
+                       std::mutex* spool_mutex, LinkCallbacks callbacks)
+    : config_(std::move(config)),
+      hello_(std::move(hello)),
+      spool_(spool),
+      spool_mutex_(spool_mutex),
+      callbacks_(std::move(callbacks)) {
+  grpc::ChannelArguments args;
+  // gRPC's own reconnect backoff is capped like ours, so a returning server is found quickly.
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, static_cast<int>(config_.max_backoff_s * 1000));
+  channel_ = grpc::CreateCustomChannel(config_.server_address, Credentials(config_), args);
+  stub_ = drc::v1::ArmLink::NewStub(channel_);
+}
+
+ServerLink::~ServerLink() { Stop(); }
+
+void ServerLink::Start() {
+  thread_ = std::thread([this] { Run(); });
+}
+
+void ServerLink::Stop() {
+  stopping_ = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (context_ != nullptr) context_->TryCancel();
+  }
+  Wake();
+  if (thread_.joinable()) thread_.join();
+}
+
+void ServerLink::Wake() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    woken_ = true;
+  }
+  wake_.notify_all();
+}
+
+void ServerLink::SendTelemetry(drc::v1::Telemetry telemetry) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    telemetry_ = std::move(telemetry);
+  }
+  Wake();
+}
+
+void ServerLink::SendPolicyAck(drc::v1::PolicyAck ack) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    policy_ack_ = std::move(ack);
+  }
+  Wake();
+}
+
+void ServerLink::NotifySpoolChanged() { Wake(); }
+
+void ServerLink::SetPolicyVersion(const std::string& version) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  hello_.set_policy_version(version);
+}
+
+bool ServerLink::WaitUntilDrained(double timeout_s) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  while (Clock::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> lock(*spool_mutex_);
+      absl::StatusOr<int64_t> pending = spool_->PendingItems();
+      if (pending.ok() && *pending == 0) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+void ServerLink::Run() {
+  double backoff_s = config_.initial_backoff_s;
+  while (!stopping_) {
+    const auto started = Clock::now();
+    const std::string why = RunConnection();
+    const bool was_connected = connected_.exchange(false);
+    if (callbacks_.on_disconnected) callbacks_.on_disconnected(why);
+    if (stopping_) break;
+    if (was_connected) Log()->warn("link to {} lost: {}", config_.server_address, why);
+    // A connection that lasted a while starts the backoff afresh.
+    if (Clock::now() - started > std::chrono::seconds(5)) backoff_s = config_.initial_backoff_s;
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait_for(lock, std::chrono::duration<double>(backoff_s),
+                   [this] { return stopping_.load(); });
+    backoff_s = std::min(backoff_s * 2.0, config_.max_backoff_s);
+    ++reconnects_;
+  }
+}
+
+void ServerLink::Reader(
+    grpc::ClientReaderWriter<drc::v1::ArmToServer, drc::v1::ServerToArm>* stream) {
+  drc::v1::ServerToArm message;
+  while (stream->Read(&message)) {
+    last_receive_ns_ = NowNs();
+    switch (message.body_case()) {
+      case drc::v1::ServerToArm::kHelloAck:
+        connected_ = true;
+        Log()->info("connected to {}", config_.server_address);
+        if (callbacks_.on_connected) callbacks_.on_connected(message.hello_ack());
+        break;
+      case drc::v1::ServerToArm::kInput:
+        if (callbacks_.on_input) callbacks_.on_input(message.input());
+        break;
+      case drc::v1::ServerToArm::kMode:
+        if (callbacks_.on_mode) callbacks_.on_mode(message.mode());
+        break;
+      case drc::v1::ServerToArm::kEpisode:
+        if (callbacks_.on_episode) callbacks_.on_episode(message.episode());
+        break;
+      case drc::v1::ServerToArm::kPolicyChunk:
+        if (callbacks_.on_policy_chunk) callbacks_.on_policy_chunk(message.policy_chunk());
+        break;
+      case drc::v1::ServerToArm::kStepAck: {
+        std::lock_guard<std::mutex> lock(*spool_mutex_);
+        if (absl::Status status = spool_->Acknowledge(message.step_ack()); !status.ok()) {
+          Log()->error("spool: {}", status.ToString());
+        }
+        break;
+      }
+      case drc::v1::ServerToArm::kPing: {
+        round_trip_s_ = message.ping().last_round_trip_s();
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          pong_nonce_ = message.ping().nonce();
+        }
+        Wake();
+        break;
+      }
+      case drc::v1::ServerToArm::BODY_NOT_SET:
+        break;
+    }
+  }
+  Wake();
+}
+
+std::string ServerLink::RunConnection() {
+  grpc::ClientContext context;
+  context.AddMetadata("authorization", "Bearer " + config_.token);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) return "stopping";
+    context_ = &context;
+  }
+  auto stream = stub_->Connect(&context);
+  drc::v1::ArmToServer hello;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    *hello.mutable_hello() = hello_;
+  }
+  last_receive_ns_ = NowNs();
+  std::atomic<bool> reader_done{false};
+  std::thread reader;
+  std::string why;
+  if (stream->Write(hello)) {
+    reader = std::thread([&] {
+      Reader(stream.get());
+      reader_done = true;
+    });
+    int64_t sent_after = 0;
+    const int64_t dead_after_ns = static_cast<int64_t>(config_.dead_after_s * 1e9);
+    drc::v1::ArmToServer out;
+    uint64_t batch_seq = 0;
+    while (!stopping_ && !reader_done) {
+      if (NowNs() - last_receive_ns_.load() > dead_after_ns) {
+        why = "no message from the server for " + std::to_string(config_.dead_after_s) + " s";
+        break;
+      }
+      std::optional<uint64_t> pong;
+      std::optional<drc::v1::PolicyAck> ack;
+      std::optional<drc::v1::Telemetry> telemetry;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        pong.swap(pong_nonce_);
+        ack.swap(policy_ack_);
+        telemetry.swap(telemetry_);
+        woken_ = false;
+      }
+      bool ok = true;
+      if (pong) {
+        out.mutable_pong()->set_nonce(*pong);
+        ok = ok && stream->Write(out);
+      }
+      if (ack && connected_) {
+        *out.mutable_policy_ack() = std::move(*ack);
+        ok = ok && stream->Write(out);
+      }
+      if (telemetry && connected_) {
+        *out.mutable_telemetry() = std::move(*telemetry);
+        ok = ok && stream->Write(out);
+      }
+      // Upload the spool in order; an episode event flushes the steps before it.
+      std::vector<SpooledItem> items;
+      if (connected_) {
+        std::lock_guard<std::mutex> lock(*spool_mutex_);
+        absl::StatusOr<std::vector<SpooledItem>> read =
+            spool_->ReadAfter(sent_after, config_.max_batch);
+        if (!read.ok()) {
+          why = read.status().ToString();
+          break;
+        }
+        items = std::move(*read);
+      }
+      drc::v1::StepBatch* batch = nullptr;
+      auto flush = [&] {
+        if (batch == nullptr) return;
+        batch->set_batch_seq(++batch_seq);
+        ok = ok && stream->Write(out);
+        batch = nullptr;
+      };
+      for (SpooledItem& item : items) {
+        if (item.is_step) {
+          if (batch == nullptr) {
+            batch = out.mutable_steps();
+            batch->Clear();
+          }
+          *batch->add_steps() = std::move(item.step);
+        } else {
+          flush();
+          *out.mutable_episode() = std::move(item.event);
+          ok = ok && stream->Write(out);
+        }
+        sent_after = item.sequence;
+      }
+      flush();
+      if (!ok) {
+        why = "the stream closed while writing";
+        break;
+      }
+      if (items.empty()) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait_for(lock, std::chrono::milliseconds(20), [this] { return woken_; });
+      }
+    }
+  } else {
+    why = "the stream closed before the hello";
+  }
+  context.TryCancel();
+  if (reader.joinable()) reader.join();
+  const grpc::Status status = stream->Finish();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    context_ = nullptr;
+  }
+  if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {
+    why = "server said " + std::to_string(status.error_code()) + ": " + status.error_message();
+    Log()->warn("{}", why);
+  }
+  return why.empty() ? "stream ended" : why;
+}
+
+}  // namespace drc::arm

@@ -1,0 +1,138 @@
+#include "arm_agent/spool.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <set>
+
+namespace drc::arm {
+namespace {
+
+drc::v1::StepRecord Step(const std::string& episode, uint32_t index) {
+  drc::v1::StepRecord step;
+  step.set_episode_id(episode);
+  step.set_step_index(index);
+  step.mutable_offset()->set_dx_m(0.001 * index);
+  return step;
+}
+
+drc::v1::StepAck Ack(const std::string& episode, uint32_t first, uint32_t last) {
+  drc::v1::StepAck ack;
+  drc::v1::StepRange* range = ack.add_ranges();
+  range->set_episode_id(episode);
+  range->set_first_step(first);
+  range->set_last_step(last);
+  return ack;
+}
+
+class SpoolFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = (std::filesystem::temp_directory_path() /
+             ("drc_spool_test_" + std::to_string(::getpid()) + "_" +
+              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".db"))
+                .string();
+    Remove();
+  }
+  void TearDown() override { Remove(); }
+  void Remove() {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((path_ + suffix).c_str());
+  }
+  std::string path_;
+};
+
+TEST(SpoolTest, AppendsAndReadsInOrder) {
+  auto spool = *Spool::Open(":memory:");
+  ASSERT_TRUE(spool->AppendSteps({Step("e1", 0), Step("e1", 1)}).ok());
+  drc::v1::EpisodeEvent end;
+  end.set_episode_id("e1");
+  end.mutable_end()->set_score(1.0);
+  ASSERT_TRUE(spool->AppendEpisodeEvent(end).ok());
+  auto items = *spool->ReadAfter(0, 10);
+  ASSERT_EQ(items.size(), 3u);
+  EXPECT_TRUE(items[0].is_step);
+  EXPECT_EQ(items[1].step.step_index(), 1u);
+  EXPECT_FALSE(items[2].is_step);
+  EXPECT_DOUBLE_EQ(items[2].event.end().score(), 1.0);
+  EXPECT_EQ((*spool->ReadAfter(items[1].sequence, 10)).size(), 1u);
+}
+
+TEST(SpoolTest, ReappendingAStepIsIdempotent) {
+  auto spool = *Spool::Open(":memory:");
+  ASSERT_TRUE(spool->AppendSteps({Step("e1", 0)}).ok());
+  ASSERT_TRUE(spool->AppendSteps({Step("e1", 0), Step("e1", 1)}).ok());
+  EXPECT_EQ(*spool->PendingSteps(), 2);
+}
+
+TEST(SpoolTest, AckDeletesExactlyTheAcknowledgedSteps) {
+  auto spool = *Spool::Open(":memory:");
+  std::vector<drc::v1::StepRecord> steps;
+  for (uint32_t i = 0; i < 10; ++i) steps.push_back(Step("e1", i));
+  steps.push_back(Step("e2", 3));
+  ASSERT_TRUE(spool->AppendSteps(steps).ok());
+  ASSERT_TRUE(spool->Acknowledge(Ack("e1", 2, 5)).ok());
+  std::set<uint32_t> left;
+  for (const SpooledItem& item : *spool->ReadAfter(0, 100)) {
+    if (item.step.episode_id() == "e1") left.insert(item.step.step_index());
+  }
+  EXPECT_EQ(left, (std::set<uint32_t>{0, 1, 6, 7, 8, 9}));
+  EXPECT_EQ(*spool->PendingSteps(), 7);
+}
+
+TEST(SpoolTest, EpisodeEventsAreAcknowledgedSeparately) {
+  auto spool = *Spool::Open(":memory:");
+  drc::v1::EpisodeEvent start, end;
+  start.set_episode_id("e1");
+  start.mutable_start()->set_task("harvest");
+  end.set_episode_id("e1");
+  end.mutable_end()->set_score(0.5);
+  ASSERT_TRUE(spool->AppendEpisodeEvent(start).ok());
+  ASSERT_TRUE(spool->AppendEpisodeEvent(end).ok());
+  drc::v1::StepAck ack;
+  drc::v1::EpisodeEventAck* event = ack.add_episode_events();
+  event->set_episode_id("e1");
+  event->set_start(true);
+  ASSERT_TRUE(spool->Acknowledge(ack).ok());
+  auto items = *spool->ReadAfter(0, 10);
+  ASSERT_EQ(items.size(), 1u);
+  EXPECT_TRUE(items[0].event.has_end());
+}
+
+// The arm dies between writing steps and receiving their ack: after a restart the steps are
+// all still there to re-send, none twice, and an ack for them leaves nothing.
+TEST_F(SpoolFileTest, KillBetweenWriteAndAckThenResend) {
+  {
+    auto spool = *Spool::Open(path_);
+    std::vector<drc::v1::StepRecord> steps;
+    for (uint32_t i = 0; i < 50; ++i) steps.push_back(Step("e1", i));
+    ASSERT_TRUE(spool->AppendSteps(steps).ok());
+    ASSERT_TRUE(spool->Acknowledge(Ack("e1", 0, 19)).ok());
+    ASSERT_TRUE(spool->SetOpenEpisode("e1").ok());
+    // Destroyed without further acks: the process "dies" here.
+  }
+  auto spool = *Spool::Open(path_);
+  EXPECT_EQ(*spool->OpenEpisode(), "e1");
+  auto items = *spool->ReadAfter(0, 1000);
+  ASSERT_EQ(items.size(), 30u);
+  std::set<uint32_t> indices;
+  for (const SpooledItem& item : items) indices.insert(item.step.step_index());
+  EXPECT_EQ(indices.size(), 30u);
+  EXPECT_EQ(*indices.begin(), 20u);
+  EXPECT_EQ(*indices.rbegin(), 49u);
+  ASSERT_TRUE(spool->Acknowledge(Ack("e1", 20, 49)).ok());
+  EXPECT_EQ(*spool->PendingItems(), 0);
+}
+
+TEST_F(SpoolFileTest, RefusesAFileThatIsNotASpool) {
+  {
+    std::FILE* file = std::fopen(path_.c_str(), "wb");
+    std::fputs("this is not a database", file);
+    std::fclose(file);
+  }
+  EXPECT_FALSE(Spool::Open(path_).ok());
+}
+
+}  // namespace
+}  // namespace drc::arm

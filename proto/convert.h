@@ -1,0 +1,42 @@
+#ifndef DRC_PROTO_CONVERT_H_
+#define DRC_PROTO_CONVERT_H_
+
+// Conversions between core's value types and their drc.v1 wire messages. Components convert
+// here, at their gRPC adapters, and nowhere else.
+
+#include "core/arm_controller.h"
+#include "core/correction.h"
+#include "core/mode_machine.h"
+#include "core/pose.h"
+#include "core/safety_limiter.h"
+#include "drc/v1/arm_link.pb.h"
+#include "drc/v1/common.pb.h"
+
+namespace drc::convert {
+
+void ToProto(const core::Pose& pose, drc::v1::Pose* out);
+void ToProto(const core::Offset& offset, drc::v1::Offset6* out);
+void ToProto(const core::GripperAction& action, drc::v1::GripperAction* out);
+void ToProto(const core::SafetyReport& report, drc::v1::SafetyReport* out);
+
+// Wire poses may carry any quaternion; the result is normalised (identity when the quaternion is
+// zero or not finite — callers that must refuse such input check IsFinite on the message first).
+core::Pose FromProto(const drc::v1::Pose& pose);
+core::Offset FromProto(const drc::v1::Offset6& offset);
+core::GripperAction FromProto(const drc::v1::GripperAction& action);
+
+drc::v1::ArmMode ToProto(core::ArmMode mode);
+drc::v1::CorrectionMethod ToProto(core::CorrectionMethod method);
+// nullopt for CORRECTION_METHOD_UNSPECIFIED (and unknown values).
+std::optional<core::CorrectionMethod> FromProto(drc::v1::CorrectionMethod method);
+
+// The operator sample core understands, from what the server relayed.
+core::OperatorSample FromProto(const drc::v1::OperatorInput& input);
+
+// Whether every double in the message is finite.
+bool IsFinite(const drc::v1::Pose& pose);
+bool IsFinite(const drc::v1::Offset6& offset);
+
+}  // namespace drc::convert
+
+#endif  // DRC_PROTO_CONVERT_H_
