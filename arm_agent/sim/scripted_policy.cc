@@ -249,8 +249,11 @@ ScriptedPolicy::Target ScriptedPolicy::InferWipe(const core::Observation& observ
       return {state.goal_m, 0.0};
     case Phase::kStroke:
       if (Arrived(observation, state.goal_m, kArriveM)) {
+        // Check from below, where the stain was seen before: from the top of the stroke the
+        // gripper itself hides the board below it.
         state.phase = Phase::kBackOff;
-        state.goal_m = Eigen::Vector3d(here.x(), state.object_m.y() - kWipeBackOffM, here.z());
+        state.goal_m = Eigen::Vector3d(here.x(), state.object_m.y() - kWipeBackOffM,
+                                       state.object_m.z() - margin);
       }
       return {state.goal_m, 0.0};
     case Phase::kBackOff:

@@ -22,7 +22,8 @@
 //    meets the nominal board plane) -> align 20 mm in front of the board, below the blob by half
 //    the largest stain (17.5 mm) plus half the cloth -> re-look once aligned -> press 4 mm past
 //    the estimated board -> stroke up past the blob's top by the same margin -> back off 30 mm
-//    and look again (check, repeat) until no stain is seen.
+//    and down to the stroke's start, where the stain was seen from, and look again (check,
+//    repeat) until no stain is seen.
 // Every chunk moves from the measured pose towards the phase's target at 0.10 m/s.
 //
 // Thread-safety: Infer is const and reentrant; each episode has its own ScriptedEpisodeState.
