@@ -46,7 +46,8 @@ endfunction()
 
 # Components in dependency order. A folder joins the build once it has a CMakeLists.txt.
 # DRC_COMPONENTS narrows the build to some of them (e.g. "proto;core") for quick work on a part.
-set(DRC_ALL_COMPONENTS proto core storage policy_service arm_agent server operator_console tests)
+set(DRC_ALL_COMPONENTS proto core storage policy_service arm_agent server operator_console experiment
+    tests)
 set(DRC_COMPONENTS "${DRC_ALL_COMPONENTS}" CACHE STRING "Component folders to build")
 foreach(component ${DRC_ALL_COMPONENTS})
   if(${component} IN_LIST DRC_COMPONENTS AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)

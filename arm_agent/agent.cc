@@ -618,7 +618,7 @@ struct ArmAgent::Impl {
         switch (output->kind) {
           case LoopOutput::Kind::kStep:
             FillStepRecord(*output, &batch.emplace_back());
-            if (video) video->Frame(output->images, output->step);
+            if (video) video->Frame(output->images, output->step, output->state, output->task);
             latest = std::move(output);
             break;
           case LoopOutput::Kind::kEpisodeStart:

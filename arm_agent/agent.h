@@ -47,7 +47,10 @@ class EpisodeVideoSink {
  public:
   virtual ~EpisodeVideoSink() = default;
   virtual void Begin(const std::string& episode_id) = 0;
-  virtual void Frame(const CameraImages& images, const core::ControlStep& step) = 0;
+  // One executed step: the frames it acted on, what the core did, the measured state after it
+  // and the backend's view of the task (when it has one).
+  virtual void Frame(const CameraImages& images, const core::ControlStep& step,
+                     const BackendState& state, const std::optional<TaskStatus>& task) = 0;
   virtual void End() = 0;
 };
 

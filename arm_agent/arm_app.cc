@@ -8,8 +8,10 @@
 #include <sstream>
 
 #include "arm_agent/perception/features.h"
+#include "arm_agent/sim/camera_model.h"
 #include "arm_agent/sim/scripted_policy.h"
 #include "arm_agent/sim/sim_backend.h"
+#include "arm_agent/video/episode_recorder.h"
 #include "policy_service/learned_policy.h"
 
 namespace drc::arm {
@@ -51,6 +53,59 @@ policy::ExpectedSpec ArmSpec(const core::ControllerConfig& controller) {
   spec.action_dim = 7;
   return spec;
 }
+
+// --record-video: one .avi per episode, written by the recorder thread.
+class VideoSink : public EpisodeVideoSink {
+ public:
+  VideoSink(std::string dir, double fps, video::TopProjector projector)
+      : dir_(std::move(dir)), fps_(fps), projector_(std::move(projector)) {}
+
+  void Begin(const std::string& episode_id) override {
+    absl::StatusOr<std::unique_ptr<video::EpisodeRecorder>> recorder =
+        video::EpisodeRecorder::Open(dir_, episode_id, fps_, projector_);
+    if (!recorder.ok()) {
+      spdlog::error("--record-video: {}", recorder.status().ToString());
+      return;
+    }
+    recorder_ = std::move(*recorder);
+  }
+
+  void Frame(const CameraImages& images, const core::ControlStep& step, const BackendState& state,
+             const std::optional<TaskStatus>& task) override {
+    if (!recorder_) return;
+    video::FrameOverlay overlay;
+    overlay.step = step.step;
+    overlay.mode =
+        step.pedal_held ? core::CorrectionMethodName(step.method) : core::ArmModeName(step.mode);
+    if (task) {
+      overlay.phase = task->phase;
+      if (task->done) overlay.score = task->score;
+    }
+    if (step.policy_action_valid) overlay.policy_action = step.policy_action;
+    overlay.executed_action = step.executed;
+    overlay.correction = step.offset;
+    overlay.measured_pose = state.measured_pose;
+    if (absl::Status status = recorder_->AddFrame(images, overlay); !status.ok()) {
+      spdlog::warn("--record-video: {}", status.ToString());
+    }
+  }
+
+  void End() override {
+    if (!recorder_) return;
+    if (absl::Status status = recorder_->Close(); !status.ok()) {
+      spdlog::warn("--record-video: {}", status.ToString());
+    } else {
+      spdlog::info("video: {} ({} frames)", recorder_->path(), recorder_->frames());
+    }
+    recorder_.reset();
+  }
+
+ private:
+  std::string dir_;
+  double fps_;
+  video::TopProjector projector_;
+  std::unique_ptr<video::EpisodeRecorder> recorder_;
+};
 
 }  // namespace
 
@@ -136,7 +191,8 @@ int RunArm(const ArmOptions& options_in) {
     return 1;
   }
 
-  const perception::PerceptionConfig perception_config;
+  perception::PerceptionConfig perception_config;
+  perception_config.mirrors = sim::SimMirrors();
   ObservationBuilder build = [perception_config](const CameraImages& images,
                                                  const BackendState& state) {
     return perception::BuildObservation(images, state, perception_config);
@@ -146,8 +202,19 @@ int RunArm(const ArmOptions& options_in) {
     return policy::LoadPolicy(bytes, spec);
   };
 
+  std::unique_ptr<EpisodeVideoSink> video_sink;
+  if (!options.record_video_dir.empty()) {
+    const sim::PinholeCamera top = sim::TopCamera();
+    video_sink = std::make_unique<VideoSink>(
+        options.record_video_dir, 1.0 / options.agent.controller.period_s,
+        [top](const Eigen::Vector3d& point) -> std::optional<cv::Point2d> {
+          std::optional<Eigen::Vector2d> pixel = top.ProjectWorld(point);
+          if (!pixel) return std::nullopt;
+          return cv::Point2d(pixel->x(), pixel->y());
+        });
+  }
   ArmAgent agent(options.agent, std::move(backend), std::move(build), std::move(initial),
-                 std::move(loader), std::move(*spool), options.link, nullptr);
+                 std::move(loader), std::move(*spool), options.link, std::move(video_sink));
   g_agent = &agent;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);

@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
   app.add_option("--telemetry-frames-hz", agent.telemetry_frames_hz,
                  "camera frames in telemetry per second (0: none)")
       ->capture_default_str();
+  app.add_option("--record-video", options.record_video_dir,
+                 "write each episode's camera views with target and correction to DIR/<id>.avi");
   app.add_flag("--record-images", agent.record_images, "keep JPEG frames in every step record");
   app.add_option("--tls-ca", options.link.tls_ca_file,
                  "CA certificate of the server (enables TLS)");
