@@ -1,0 +1,12 @@
+# drc-experiment: the paper's protocol through the real processes.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+
+add_library(drc_experiment STATIC child_process.cc protocol.cc report.cc server_client.cc)
+target_include_directories(drc_experiment PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_experiment
+  PUBLIC drc_proto nlohmann_json::nlohmann_json absl::status absl::statusor
+  PRIVATE drc_warnings)
+
+add_executable(drc-experiment main.cc)
+target_link_libraries(drc-experiment PRIVATE drc_experiment CLI11::CLI11 drc_warnings)

@@ -1,0 +1,39 @@
+// drc-experiment: the paper's protocol end to end with the real processes. Parses flags and
+// runs the experiment.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "experiment/protocol.h"
+
+int main(int argc, char** argv) {
+  drc::experiment::ExperimentOptions options;
+  CLI::App app{
+      "drc-experiment: reproduces the paper's experiments (demonstrations, pretraining, "
+      "three rounds of online imitation learning with DRC, DRC vs absolute, transfer, "
+      "one operator and three arms) through drc-server, drc-policy, drc-arm and "
+      "drc-console on 127.0.0.1, and writes results.json, report.md and plots."};
+  app.add_option("--out", options.out_dir, "output folder")->capture_default_str();
+  app.add_flag("--quick", options.quick, "reduced protocol (same code path) for smoke tests");
+  app.add_option("--seed", options.seed, "seed of the whole run")->capture_default_str();
+  app.add_option("--time-scale", options.time_scale,
+                 "simulated time runs this many times faster than the wall clock")
+      ->capture_default_str();
+  app.add_option("--task", options.tasks, "tasks to run (harvest, wipe)")->capture_default_str();
+  app.add_option("--arms", options.arms, "simulated arms per task")->capture_default_str();
+  app.add_option("--build-dir", options.build_dir,
+                 "build tree holding the binaries (default: this program's own)");
+  app.add_option("--model", options.model, "policy model: diffusion or mlp")->capture_default_str();
+  app.add_option("--decay-rate", options.decay_rate, "DRC decay rate per control step")
+      ->capture_default_str();
+  app.add_option("--pretrain-epochs", options.pretrain_epochs)->capture_default_str();
+  app.add_option("--update-epochs", options.update_epochs)->capture_default_str();
+  app.add_option("--trainer-threads", options.trainer_threads)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  if (options.quick) options.ApplyQuick();
+  const absl::Status status = drc::experiment::RunExperiment(options);
+  if (!status.ok()) {
+    std::fprintf(stderr, "drc-experiment: %s\n", status.ToString().c_str());
+    return 1;
+  }
+  return 0;
+}

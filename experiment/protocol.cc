@@ -1,0 +1,716 @@
+#include "experiment/protocol.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "experiment/child_process.h"
+#include "experiment/report.h"
+#include "experiment/server_client.h"
+
+namespace drc::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::string RandomToken(std::mt19937_64& rng) {
+  static const char kHex[] = "0123456789abcdef";
+  std::string token;
+  for (int i = 0; i < 32; ++i) token += kHex[rng() % 16];
+  return token;
+}
+
+std::string BuildDirOfSelf() {
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  // The binary lives in <build>/experiment/drc-experiment.
+  return error ? std::string("build") : self.parent_path().parent_path().string();
+}
+
+// Prints one progress line per event: phase, what is done, elapsed and an ETA for the phase.
+class Progress {
+ public:
+  void Phase(const std::string& name, int total) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    phase_ = name;
+    total_ = total;
+    done_ = 0;
+    phase_start_ = Clock::now();
+    Print("started");
+  }
+  void Step(const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++done_;
+    Print(what);
+  }
+  void Note(const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Print(what);
+  }
+
+ private:
+  void Print(const std::string& what) {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - run_start_).count();
+    const double phase_elapsed = std::chrono::duration<double>(Clock::now() - phase_start_).count();
+    std::string eta = "";
+    if (done_ > 0 && total_ > done_) {
+      eta = " ETA " + std::to_string(static_cast<int>(phase_elapsed / done_ * (total_ - done_))) +
+            " s";
+    }
+    std::printf("[%6.0f s] %-28s %3d/%-3d %s%s\n", elapsed, phase_.c_str(), done_, total_,
+                what.c_str(), eta.c_str());
+    std::fflush(stdout);
+  }
+
+  std::mutex mutex_;
+  std::string phase_ = "setup";
+  int total_ = 0;
+  int done_ = 0;
+  Clock::time_point run_start_ = Clock::now();
+  Clock::time_point phase_start_ = Clock::now();
+};
+
+struct Tokens {
+  std::string admin, operator_, arm, trainer;
+};
+
+// Everything the run started, stopped in reverse order when it goes out of scope.
+class Fleet {
+ public:
+  Fleet(const ExperimentOptions& options, std::string build_dir, Progress* progress)
+      : options_(options), build_dir_(std::move(build_dir)), progress_(progress) {}
+  ~Fleet() {
+    arms_.clear();
+    trainer_.reset();
+    server_.reset();
+  }
+
+  absl::Status StartHub() {
+    std::mt19937_64 rng(std::random_device{}());
+    tokens_ = {RandomToken(rng), RandomToken(rng), RandomToken(rng), RandomToken(rng)};
+    const std::string tokens_path = Path("tokens.txt");
+    {
+      std::ofstream out(tokens_path);
+      out << "admin " << tokens_.admin << "\noperator " << tokens_.operator_ << "\narm "
+          << tokens_.arm << "\ntrainer " << tokens_.trainer << "\n";
+    }
+    fs::permissions(tokens_path, fs::perms::owner_read | fs::perms::owner_write);
+    absl::StatusOr<int> server_port = PickFreePort();
+    absl::StatusOr<int> trainer_port = PickFreePort();
+    if (!server_port.ok()) return server_port.status();
+    if (!trainer_port.ok()) return trainer_port.status();
+    server_address_ = "127.0.0.1:" + std::to_string(*server_port);
+    const std::string trainer_address = "127.0.0.1:" + std::to_string(*trainer_port);
+    fs::remove(Path("drc.db"));
+    absl::StatusOr<ChildProcess> server =
+        ChildProcess::Start({Binary("server/drc-server"), "--listen", server_address_, "--db",
+                             Path("drc.db"), "--tokens", tokens_path, "--trainer", trainer_address,
+                             "--trainer-token", tokens_.trainer, "--retrain-every", "0"},
+                            Path("logs/drc-server.log"));
+    if (!server.ok()) return server.status();
+    server_ = std::make_unique<ChildProcess>(std::move(*server));
+    absl::StatusOr<ChildProcess> trainer =
+        ChildProcess::Start({Binary("policy_service/drc-policy"), "--listen", trainer_address,
+                             "--server", server_address_, "--token", tokens_.trainer, "--threads",
+                             std::to_string(options_.trainer_threads)},
+                            Path("logs/drc-policy.log"));
+    if (!trainer.ok()) return trainer.status();
+    trainer_ = std::make_unique<ChildProcess>(std::move(*trainer));
+    if (!WaitForPort(*server_port, 20.0)) {
+      return absl::UnavailableError("drc-server did not start; see " + server_->log_path());
+    }
+    if (!WaitForPort(*trainer_port, 20.0)) {
+      return absl::UnavailableError("drc-policy did not start; see " + trainer_->log_path());
+    }
+    client_ = std::make_unique<ServerClient>(server_address_, tokens_.admin);
+    progress_->Note("server " + server_address_ + ", trainer " + trainer_address);
+    return absl::OkStatus();
+  }
+
+  // Starts the task's arms (no policy until one is deployed) and waits until all are connected.
+  absl::StatusOr<std::vector<std::string>> StartArms(const std::string& task) {
+    arms_.clear();
+    std::vector<std::string> ids;
+    for (int i = 1; i <= options_.arms; ++i) {
+      const std::string id = task + "-" + std::to_string(i);
+      fs::remove(Path(id + ".spool"));
+      absl::StatusOr<ChildProcess> arm = ChildProcess::Start(
+          {Binary("arm_agent/drc-arm"), "--server", server_address_, "--arm-id", id, "--token",
+           tokens_.arm, "--task", task, "--time-scale", Number(options_.time_scale), "--spool",
+           Path(id + ".spool"), "--policy", "none", "--decay-rate", Number(options_.decay_rate),
+           "--telemetry-frames-hz", "0"},
+          Path("logs/" + id + ".log"));
+      if (!arm.ok()) return arm.status();
+      arms_.push_back(std::make_unique<ChildProcess>(std::move(*arm)));
+      ids.push_back(id);
+    }
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (Clock::now() < deadline) {
+      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client_->ListArms();
+      int connected = 0;
+      if (arms.ok()) {
+        for (const drc::v1::ArmState& arm : *arms) {
+          for (const std::string& id : ids) connected += arm.arm_id() == id && arm.connected();
+        }
+      }
+      if (connected == static_cast<int>(ids.size())) return ids;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return absl::DeadlineExceededError("arms did not connect within 30 s; see " + Path("logs"));
+  }
+
+  // Runs drc-console's simulated expert on `arm_ids` (one console per arm unless together) and
+  // returns each console's JSON summary.
+  absl::StatusOr<std::vector<json>> RunExpert(const std::vector<std::string>& arm_ids,
+                                              const std::string& method, int episodes_per_arm,
+                                              drc::v1::DatasetTag tag, int round,
+                                              const std::string& object, const std::string& label,
+                                              uint64_t seed, bool together) {
+    std::vector<std::vector<std::string>> groups;
+    if (together) {
+      groups.push_back(arm_ids);
+    } else {
+      for (const std::string& id : arm_ids) groups.push_back({id});
+    }
+    std::vector<std::unique_ptr<ChildProcess>> consoles;
+    std::vector<std::string> outputs;
+    int index = 0;
+    for (const std::vector<std::string>& group : groups) {
+      std::vector<std::string> argv = {Binary("operator_console/drc-console"),
+                                       "operate",
+                                       "--server",
+                                       server_address_,
+                                       "--token",
+                                       tokens_.operator_,
+                                       "--input",
+                                       "sim-expert",
+                                       "--method",
+                                       method,
+                                       "--episodes",
+                                       std::to_string(episodes_per_arm),
+                                       "--dataset-tag",
+                                       TagName(tag),
+                                       "--round",
+                                       std::to_string(round),
+                                       "--seed",
+                                       std::to_string(seed + 1000 * index),
+                                       "--decay-rate",
+                                       Number(options_.decay_rate),
+                                       "--time-scale",
+                                       Number(options_.time_scale),
+                                       "--label",
+                                       label,
+                                       "--plain",
+                                       "--json"};
+      if (!object.empty()) argv.insert(argv.end(), {"--object", object});
+      for (const std::string& id : group) argv.insert(argv.end(), {"--arm", id});
+      const std::string stem = "logs/console-" + label + "-" + std::to_string(index);
+      outputs.push_back(Path(stem + ".json"));
+      absl::StatusOr<ChildProcess> console =
+          ChildProcess::Start(argv, Path(stem + ".log"), outputs.back());
+      if (!console.ok()) return console.status();
+      consoles.push_back(std::make_unique<ChildProcess>(std::move(*console)));
+      ++index;
+    }
+    std::vector<json> summaries;
+    for (size_t i = 0; i < consoles.size(); ++i) {
+      const int code = consoles[i]->Wait();
+      if (code != 0) {
+        return absl::InternalError("drc-console exited with " + std::to_string(code) + "; see " +
+                                   consoles[i]->log_path());
+      }
+      std::ifstream in(outputs[i]);
+      std::stringstream text;
+      text << in.rdbuf();
+      json summary = json::parse(text.str(), nullptr, false);
+      summaries.push_back(summary.is_discarded() ? json::object() : summary);
+    }
+    return summaries;
+  }
+
+  // Runs `count` uncorrected episodes spread over the arms, each arm one at a time, and waits
+  // until all have ended.
+  absl::Status RunUncorrected(const std::vector<std::string>& arm_ids, int count,
+                              drc::v1::EpisodeCommand command, const std::string& task,
+                              uint64_t seed) {
+    std::atomic<int> next{0};
+    std::mutex error_mutex;
+    absl::Status error;
+    std::vector<std::thread> workers;
+    const double episode_timeout_s = 70.0 / options_.time_scale + 30.0;
+    for (const std::string& arm : arm_ids) {
+      workers.emplace_back([&, arm] {
+        int mine = 0;
+        for (int i = next++; i < count; i = next++) {
+          drc::v1::EpisodeCommand start = command;
+          start.set_command(drc::v1::EpisodeCommand::COMMAND_START);
+          start.set_seed(seed + static_cast<uint64_t>(i));
+          absl::Status status = client_->CommandArm(arm, start);
+          ++mine;
+          if (status.ok())
+            status = WaitForEnded(arm, task, command.label(), mine, episode_timeout_s);
+          if (!status.ok()) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            error = status;
+            return;
+          }
+          progress_->Step(arm + " episode " + std::to_string(i + 1));
+        }
+      });
+    }
+    for (std::thread& worker : workers) worker.join();
+    return error;
+  }
+
+  // Deploys nothing itself: the server deploys on success; this waits until every arm runs it.
+  absl::Status WaitForPolicyOnArms(const std::vector<std::string>& arm_ids,
+                                   const std::string& version) {
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    while (Clock::now() < deadline) {
+      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client_->ListArms();
+      int running = 0;
+      if (arms.ok()) {
+        for (const drc::v1::ArmState& arm : *arms) {
+          for (const std::string& id : arm_ids) {
+            running += arm.arm_id() == id && arm.policy_version() == version;
+          }
+        }
+      }
+      if (running == static_cast<int>(arm_ids.size())) return absl::OkStatus();
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    return absl::DeadlineExceededError("policy " + version + " did not reach every arm in 60 s");
+  }
+
+  ServerClient& client() { return *client_; }
+  std::string Path(const std::string& name) const {
+    return (fs::path(options_.out_dir) / name).string();
+  }
+
+ private:
+  static std::string Number(double v) {
+    std::ostringstream out;
+    out << v;
+    return out.str();
+  }
+  static std::string TagName(drc::v1::DatasetTag tag) {
+    switch (tag) {
+      case drc::v1::DATASET_TAG_DEMO:
+        return "demo";
+      case drc::v1::DATASET_TAG_CORRECTED:
+        return "corrected";
+      default:
+        return "evaluation";
+    }
+  }
+  std::string Binary(const std::string& relative) const {
+    return (fs::path(build_dir_) / relative).string();
+  }
+
+  absl::Status WaitForEnded(const std::string& arm, const std::string& task,
+                            const std::string& label, int expected, double timeout_s) {
+    drc::v1::EpisodeFilter filter;
+    filter.set_arm_id(arm);
+    filter.set_task(task);
+    filter.set_label(label);
+    filter.set_ended_only(true);
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (Clock::now() < deadline) {
+      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ended = client_->ListEpisodes(filter);
+      if (ended.ok() && static_cast<int>(ended->size()) >= expected) return absl::OkStatus();
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    return absl::DeadlineExceededError("episode on " + arm + " did not end within " +
+                                       std::to_string(timeout_s) + " s");
+  }
+
+  const ExperimentOptions& options_;
+  std::string build_dir_;
+  Progress* progress_;
+  Tokens tokens_;
+  std::string server_address_;
+  std::unique_ptr<ChildProcess> server_;
+  std::unique_ptr<ChildProcess> trainer_;
+  std::vector<std::unique_ptr<ChildProcess>> arms_;
+  std::unique_ptr<ServerClient> client_;
+};
+
+drc::v1::EpisodeFilter LabelFilter(const std::string& task, const std::string& label) {
+  drc::v1::EpisodeFilter filter;
+  filter.set_task(task);
+  filter.set_label(label);
+  filter.set_ended_only(true);
+  return filter;
+}
+
+std::vector<std::string> Ids(const std::vector<drc::v1::EpisodeSummary>& episodes) {
+  std::vector<std::string> ids;
+  for (const drc::v1::EpisodeSummary& e : episodes) ids.push_back(e.episode_id());
+  return ids;
+}
+
+// Mean score and trials of the ended episodes with this label (the paper's success rate).
+absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
+                             const std::string& label, const std::string& object) {
+  drc::v1::EpisodeFilter filter = LabelFilter(task, label);
+  if (!object.empty()) filter.set_object(object);
+  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes = client.ListEpisodes(filter);
+  if (!episodes.ok()) return episodes.status();
+  double sum = 0.0;
+  int full = 0;
+  for (const drc::v1::EpisodeSummary& e : *episodes) {
+    sum += e.score();
+    full += e.score() >= 1.0;
+  }
+  const double n = static_cast<double>(episodes->size());
+  return json{{"trials", episodes->size()},
+              {"mean_score", n > 0 ? sum / n : 0.0},
+              {"full_success_fraction", n > 0 ? full / n : 0.0},
+              {"label", label}};
+}
+
+// Intervention rate of the labelled episodes, from the server's stats and recomputed here from
+// every stored step (the two must agree; the CI test checks it).
+absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
+                                  const std::string& label) {
+  absl::StatusOr<drc::v1::GetStatsResponse> stats = client.GetStats(LabelFilter(task, label));
+  if (!stats.ok()) return stats.status();
+  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
+      client.ListEpisodes(LabelFilter(task, label));
+  if (!episodes.ok()) return episodes.status();
+  std::vector<double> rates;
+  for (const drc::v1::EpisodeSummary& e : *episodes) {
+    absl::StatusOr<drc::v1::GetEpisodeResponse> full = client.GetEpisode(e.episode_id());
+    if (!full.ok()) return full.status();
+    int held = 0;
+    for (const drc::v1::StepRecord& step : full->steps()) held += step.pedal_held();
+    rates.push_back(full->steps_size() > 0 ? static_cast<double>(held) / full->steps_size() : 0.0);
+  }
+  double mean = 0.0, var = 0.0;
+  for (double r : rates) mean += r;
+  if (!rates.empty()) mean /= rates.size();
+  for (double r : rates) var += (r - mean) * (r - mean);
+  const double std_rate = rates.size() > 1 ? std::sqrt(var / (rates.size() - 1)) : 0.0;
+  json out = {{"label", label},
+              {"episodes", rates.size()},
+              {"from_steps_mean", mean},
+              {"from_steps_std", std_rate},
+              {"rates", rates}};
+  if (stats->intervention_size() > 0) {
+    out["server_mean"] = stats->intervention(0).mean_rate();
+    out["server_std"] = stats->intervention(0).std_rate();
+  }
+  return out;
+}
+
+class Protocol {
+ public:
+  Protocol(const ExperimentOptions& options, Fleet& fleet, Progress& progress)
+      : options_(options), fleet_(fleet), progress_(progress) {}
+
+  absl::Status RunTask(const std::string& task, json& out) {
+    absl::StatusOr<std::vector<std::string>> arms = fleet_.StartArms(task);
+    if (!arms.ok()) return arms.status();
+    arms_ = *arms;
+    task_ = task;
+    const bool harvest = task == "harvest";
+    const int eval_trials = harvest ? options_.eval_trials_harvest : options_.eval_trials_wipe;
+    const std::string object = harvest ? "raspberry" : "stain";
+    uint64_t seed = options_.seed * 100000 + (harvest ? 0 : 50000);
+
+    // 1. Demonstrations by teleop, spread over the arms.
+    const int per_arm = (options_.demos + options_.arms - 1) / options_.arms;
+    progress_.Phase(task + ": demonstrations", per_arm * options_.arms);
+    absl::StatusOr<std::vector<json>> demos =
+        fleet_.RunExpert(arms_, "teleop", per_arm, drc::v1::DATASET_TAG_DEMO, 0, object,
+                         task + "-demo", seed, false);
+    if (!demos.ok()) return demos.status();
+    absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> demo_episodes =
+        fleet_.client().ListEpisodes(LabelFilter(task, task + "-demo"));
+    if (!demo_episodes.ok()) return demo_episodes.status();
+    demo_ids_ = Ids(*demo_episodes);
+    absl::StatusOr<json> demo_quality = Success(fleet_.client(), task, task + "-demo", "");
+    if (!demo_quality.ok()) return demo_quality.status();
+    out["demonstrations"] = *demo_quality;
+    seed += 1000;
+
+    // 2. Pretraining.
+    absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, out);
+    if (!policy.ok()) return policy.status();
+
+    // 3. Rounds: evaluate, compare DRC with absolute on the same policy, retrain on the DRC ones.
+    for (int round = 0; round <= options_.rounds; ++round) {
+      if (absl::Status s = Evaluate(round, *policy, object, eval_trials, seed, out); !s.ok())
+        return s;
+      seed += 1000;
+      if (round == options_.rounds) break;
+      for (const std::string method : {"drc", "absolute"}) {
+        const std::string label = task + "-r" + std::to_string(round) + "-" + method;
+        const int per_arm_corr =
+            (options_.corrections_per_round + options_.arms - 1) / options_.arms;
+        progress_.Phase(label, per_arm_corr * options_.arms);
+        absl::StatusOr<std::vector<json>> corrected =
+            fleet_.RunExpert(arms_, method, per_arm_corr, drc::v1::DATASET_TAG_CORRECTED, round,
+                             object, label, seed, false);
+        if (!corrected.ok()) return corrected.status();
+        seed += 1000;
+        absl::StatusOr<json> rate = Intervention(fleet_.client(), task, label);
+        if (!rate.ok()) return rate.status();
+        (*rate)["round"] = round;
+        (*rate)["method"] = method;
+        (*rate)["policy_version"] = *policy;
+        out["intervention"].push_back(*rate);
+        if (std::string(method) == "drc") {
+          absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> drc_episodes =
+              fleet_.client().ListEpisodes(LabelFilter(task, label));
+          if (!drc_episodes.ok()) return drc_episodes.status();
+          for (const std::string& id : Ids(*drc_episodes)) corrected_ids_.push_back(id);
+        }
+      }
+      policy = Train(*policy, options_.update_epochs, round + 1, out);
+      if (!policy.ok()) return policy.status();
+    }
+
+    // 4. Transfer to the unseen fruits (harvest only).
+    if (harvest && options_.transfer) {
+      if (absl::Status s = Transfer(*policy, eval_trials, seed, out); !s.ok()) return s;
+      seed += 10000;
+    }
+
+    // 5. One operator supervising all arms, DRC against absolute.
+    if (options_.multi_arm) {
+      for (const std::string method : {"drc", "absolute"}) {
+        const std::string label = task + "-multi-" + method;
+        progress_.Phase(label, options_.multi_arm_episodes_per_arm * options_.arms);
+        absl::StatusOr<std::vector<json>> summary = fleet_.RunExpert(
+            arms_, method, options_.multi_arm_episodes_per_arm, drc::v1::DATASET_TAG_EVALUATION,
+            options_.rounds, object, label, seed, true);
+        if (!summary.ok()) return summary.status();
+        seed += 1000;
+        absl::StatusOr<json> success = Success(fleet_.client(), task, label, "");
+        absl::StatusOr<json> rate = Intervention(fleet_.client(), task, label);
+        if (!success.ok()) return success.status();
+        if (!rate.ok()) return rate.status();
+        out["multi_arm"][method] = {{"success", *success},
+                                    {"intervention", *rate},
+                                    {"expert", summary->empty() ? json::object() : (*summary)[0]}};
+      }
+    }
+    return absl::OkStatus();
+  }
+
+ private:
+  absl::Status Evaluate(int round, const std::string& policy, const std::string& object, int trials,
+                        uint64_t seed, json& out) {
+    const std::string label = task_ + "-r" + std::to_string(round) + "-eval-" + object;
+    progress_.Phase(label, trials);
+    drc::v1::EpisodeCommand command;
+    command.set_object(object);
+    command.set_dataset_tag(drc::v1::DATASET_TAG_EVALUATION);
+    command.set_round(round);
+    command.set_method(drc::v1::CORRECTION_METHOD_DRC);
+    command.set_label(label);
+    if (absl::Status s = fleet_.RunUncorrected(arms_, trials, command, task_, seed); !s.ok())
+      return s;
+    absl::StatusOr<json> success = Success(fleet_.client(), task_, label, object);
+    if (!success.ok()) return success.status();
+    (*success)["round"] = round;
+    (*success)["object"] = object;
+    (*success)["policy_version"] = policy;
+    out["success"].push_back(*success);
+    progress_.Note("success " + std::to_string((*success)["mean_score"].get<double>()));
+    return absl::OkStatus();
+  }
+
+  absl::StatusOr<std::string> Train(const std::string& parent, int epochs, int round, json& out) {
+    drc::v1::TriggerTrainingRequest request;
+    request.set_base_policy_version(parent);
+    request.set_task(task_);
+    for (const std::string& id : demo_ids_) request.mutable_dataset()->add_demo_episode_ids(id);
+    for (const std::string& id : corrected_ids_) {
+      request.mutable_dataset()->add_corrected_episode_ids(id);
+    }
+    request.mutable_config()->set_model(options_.model);
+    request.mutable_config()->set_epochs(static_cast<uint32_t>(epochs));
+    request.mutable_config()->set_seed(options_.seed + static_cast<uint64_t>(round));
+    request.set_deploy_on_success(true);
+    progress_.Phase(task_ + ": train round " + std::to_string(round), epochs);
+    absl::StatusOr<drc::v1::TrainingJob> job = fleet_.client().TriggerTraining(request);
+    if (!job.ok()) return job.status();
+    int last_reported = -1;
+    absl::StatusOr<drc::v1::TrainingJob> done =
+        fleet_.client().WaitForJob(job->job_id(), [&](const drc::v1::TrainingJob& update) {
+          const int epoch = static_cast<int>(update.progress().epoch());
+          if (epoch >= last_reported + std::max(1, epochs / 10)) {
+            last_reported = epoch;
+            char line[96];
+            std::snprintf(line, sizeof(line), "epoch %d loss %.4f eta %.0f s", epoch,
+                          update.progress().loss(), update.progress().eta_s());
+            progress_.Note(line);
+          }
+        });
+    if (!done.ok()) return done.status();
+    if (done->state() != drc::v1::JOB_STATE_SUCCEEDED) {
+      return absl::InternalError("training job " + done->job_id() + " failed: " + done->error());
+    }
+    const std::string version = done->result_policy_version();
+    if (absl::Status s = fleet_.WaitForPolicyOnArms(arms_, version); !s.ok()) return s;
+    out["policies"].push_back(
+        {{"round", round},
+         {"version", version},
+         {"parent", parent},
+         {"job_id", done->job_id()},
+         {"epochs", epochs},
+         {"demo_episodes", demo_ids_.size()},
+         {"corrected_episodes", corrected_ids_.size()},
+         {"final_loss", done->progress().loss()},
+         {"train_seconds", (done->finished_ns() - done->started_ns()) / 1e9}});
+    progress_.Note("policy " + version + " on every arm");
+    return version;
+  }
+
+  absl::Status Transfer(const std::string& policy, int trials, uint64_t seed, json& out) {
+    const std::vector<std::string> objects = {"raspberry", "orange_tomato", "green_tomato"};
+    json& transfer = out["transfer"];
+    auto evaluate_all = [&](const std::string& version, const std::string& name) -> absl::Status {
+      for (const std::string& object : objects) {
+        const std::string label = task_ + "-transfer-" + name + "-" + object;
+        progress_.Phase(label, trials);
+        drc::v1::EpisodeCommand command;
+        command.set_object(object);
+        command.set_dataset_tag(drc::v1::DATASET_TAG_EVALUATION);
+        command.set_round(options_.rounds);
+        command.set_label(label);
+        if (absl::Status s = fleet_.RunUncorrected(arms_, trials, command, task_, seed); !s.ok())
+          return s;
+        seed += 1000;
+        absl::StatusOr<json> success = Success(fleet_.client(), task_, label, object);
+        if (!success.ok()) return success.status();
+        (*success)["policy_version"] = version;
+        transfer[name][object] = *success;
+      }
+      return absl::OkStatus();
+    };
+    if (absl::Status s = evaluate_all(policy, "round" + std::to_string(options_.rounds)); !s.ok()) {
+      return s;
+    }
+    const std::vector<std::string> base_corrections = corrected_ids_;
+    for (const std::string object : {"green_tomato", "orange_tomato"}) {
+      const std::string label = task_ + "-transfer-corrections-" + object;
+      const int per_arm = (options_.transfer_corrections + options_.arms - 1) / options_.arms;
+      progress_.Phase(label, per_arm * options_.arms);
+      absl::StatusOr<std::vector<json>> corrected =
+          fleet_.RunExpert(arms_, "drc", per_arm, drc::v1::DATASET_TAG_CORRECTED, options_.rounds,
+                           object, label, seed, false);
+      if (!corrected.ok()) return corrected.status();
+      seed += 1000;
+      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
+          fleet_.client().ListEpisodes(LabelFilter(task_, label));
+      if (!episodes.ok()) return episodes.status();
+      corrected_ids_ = base_corrections;
+      for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);
+      absl::StatusOr<std::string> adapted =
+          Train(policy, options_.update_epochs, options_.rounds + 1, out);
+      if (!adapted.ok()) return adapted.status();
+      if (absl::Status s = evaluate_all(*adapted, "adapted-" + object); !s.ok()) return s;
+    }
+    corrected_ids_ = base_corrections;
+    return absl::OkStatus();
+  }
+
+  const ExperimentOptions& options_;
+  Fleet& fleet_;
+  Progress& progress_;
+  std::string task_;
+  std::vector<std::string> arms_;
+  std::vector<std::string> demo_ids_;
+  std::vector<std::string> corrected_ids_;
+};
+
+}  // namespace
+
+void ExperimentOptions::ApplyQuick() {
+  demos = 3;
+  rounds = 1;
+  corrections_per_round = 3;
+  eval_trials_harvest = 3;
+  eval_trials_wipe = 3;
+  pretrain_epochs = 20;
+  update_epochs = 10;
+  transfer_corrections = 3;
+  multi_arm_episodes_per_arm = 1;
+  time_scale = std::max(time_scale, 30.0);
+}
+
+absl::Status ExperimentOptions::Validate() const {
+  if (arms < 1 || arms > 8) return absl::InvalidArgumentError("--arms must be 1..8");
+  if (!(time_scale > 0 && time_scale <= 100)) {
+    return absl::InvalidArgumentError("--time-scale must be in (0, 100]");
+  }
+  for (const std::string& task : tasks) {
+    if (task != "harvest" && task != "wipe") {
+      return absl::InvalidArgumentError("--task must be harvest or wipe, not '" + task + "'");
+    }
+  }
+  if (demos < 1 || rounds < 0 || corrections_per_round < 1 || pretrain_epochs < 1 ||
+      update_epochs < 1) {
+    return absl::InvalidArgumentError("protocol sizes must be positive");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunExperiment(const ExperimentOptions& options) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  fs::create_directories(fs::path(options.out_dir) / "logs");
+  const std::string build_dir = options.build_dir.empty() ? BuildDirOfSelf() : options.build_dir;
+  Progress progress;
+  const auto started = Clock::now();
+  json results;
+  results["options"] = {{"quick", options.quick},
+                        {"seed", options.seed},
+                        {"time_scale", options.time_scale},
+                        {"tasks", options.tasks},
+                        {"arms", options.arms},
+                        {"demos", options.demos},
+                        {"rounds", options.rounds},
+                        {"corrections_per_round", options.corrections_per_round},
+                        {"eval_trials_harvest", options.eval_trials_harvest},
+                        {"eval_trials_wipe", options.eval_trials_wipe},
+                        {"pretrain_epochs", options.pretrain_epochs},
+                        {"update_epochs", options.update_epochs},
+                        {"transfer_corrections", options.transfer_corrections},
+                        {"multi_arm_episodes_per_arm", options.multi_arm_episodes_per_arm},
+                        {"model", options.model},
+                        {"decay_rate", options.decay_rate}};
+  results["paper"] = PaperFigures();
+  Fleet fleet(options, build_dir, &progress);
+  if (absl::Status s = fleet.StartHub(); !s.ok()) return s;
+  Protocol protocol(options, fleet, progress);
+  for (const std::string& task : options.tasks) {
+    json& out = results["tasks"][task];
+    absl::Status status = protocol.RunTask(task, out);
+    results["duration_s"] = std::chrono::duration<double>(Clock::now() - started).count();
+    WriteJson(results, fleet.Path("results.json"));
+    if (!status.ok()) return status;
+  }
+  progress.Phase("report", 1);
+  if (absl::Status s = WriteReport(results, options.out_dir); !s.ok()) return s;
+  progress.Step("wrote " + fleet.Path("report.md"));
+  return absl::OkStatus();
+}
+
+}  // namespace drc::experiment

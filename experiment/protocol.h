@@ -1,0 +1,59 @@
+#ifndef DRC_EXPERIMENT_PROTOCOL_H_
+#define DRC_EXPERIMENT_PROTOCOL_H_
+
+// drc-experiment: the paper's protocol end to end, through the real processes on 127.0.0.1.
+//
+// For each task it starts drc-arm ×N (sim) against one drc-server and one drc-policy, and drives
+// them as the paper did: 20 teleop demonstrations by the simulated expert; pretraining; three
+// rounds of online imitation learning (10 DRC-corrected episodes, retraining on demos and
+// corrections in equal proportion, redeployment); DRC against absolute correction on the same
+// policy each round; success of every policy; transfer to the two unseen fruits; and one expert
+// supervising three arms at once. Every number comes from the server's database.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace drc::experiment {
+
+struct ExperimentOptions {
+  std::string out_dir = "out/experiment";
+  // Folder with the build's binaries laid out as the build tree is (server/drc-server, ...);
+  // empty = found from this program's own location.
+  std::string build_dir;
+  bool quick = false;
+  uint64_t seed = 1;
+  double time_scale = 20.0;
+  std::vector<std::string> tasks = {"harvest", "wipe"};
+  int arms = 3;
+  // Protocol sizes (the paper's); --quick shrinks them.
+  int demos = 20;
+  int rounds = 3;
+  int corrections_per_round = 10;
+  int eval_trials_harvest = 20;
+  int eval_trials_wipe = 10;
+  int pretrain_epochs = 1500;
+  int update_epochs = 500;
+  int transfer_corrections = 10;
+  int multi_arm_episodes_per_arm = 4;
+  bool transfer = true;
+  bool multi_arm = true;
+  std::string model = "diffusion";
+  // DRC decay rate per control step: the offset halves in about 1.4 s at 10 Hz, long enough to
+  // carry a short touch through one task phase (fixed before any run, not tuned).
+  double decay_rate = 0.05;
+  int trainer_threads = 2;
+
+  // Shrinks the protocol for --quick (same code path, fewer episodes and epochs).
+  void ApplyQuick();
+  absl::Status Validate() const;
+};
+
+// Runs everything and writes results.json, report.md and the plots into out_dir.
+absl::Status RunExperiment(const ExperimentOptions& options);
+
+}  // namespace drc::experiment
+
+#endif  // DRC_EXPERIMENT_PROTOCOL_H_

@@ -1,0 +1,207 @@
+#include "experiment/report.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace drc::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::string Fixed(double v, int digits = 2) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, v);
+  return buffer;
+}
+
+double Get(const json& j, const char* key, double fallback = 0.0) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+}
+
+}  // namespace
+
+json PaperFigures() {
+  return {
+      {"source",
+       "Pan, Cheng & Hughes, Online Imitation Learning for Manipulation via Decaying "
+       "Relative Correction through Teleoperation (text of the paper)"},
+      {"intervention_reduction_drc_vs_absolute", 0.30},
+      {"harvest_success", {{"pretrained", 0.15}, {"round3", 0.9}}},
+      {"wipe_success", {{"pretrained", 0.3}, {"round3", 0.8}}},
+      {"transfer_round3_policy",
+       {{"raspberry", 0.9}, {"orange_tomato", 0.7}, {"green_tomato", 0.1}}},
+      {"transfer_adapted_green_tomato", 0.8},
+  };
+}
+
+void WriteJson(const json& value, const std::string& path) {
+  std::ofstream out(path);
+  out << value.dump(2) << "\n";
+}
+
+absl::Status WriteReport(const json& results, const std::string& out_dir) {
+  std::ostringstream md;
+  const json& paper = results["paper"];
+  md << "# drc experiment report\n\n";
+  md << "The paper's protocol run end to end through drc-server, drc-policy, "
+     << results["options"]["arms"].get<int>() << " drc-arm (simulated) per task and drc-console's "
+     << "simulated expert, all on 127.0.0.1. Every number below was read back from the server's "
+        "database; intervention rates are also recomputed from the stored steps.\n\n";
+  md << "Protocol as run: `" << results["options"].dump() << "`\n\n";
+  md << "Duration: " << Fixed(Get(results, "duration_s"), 0) << " s.\n\n";
+
+  std::ostringstream intervention_dat, success_dat, transfer_dat;
+  for (const auto& [task, out] : results["tasks"].items()) {
+    md << "## " << task << "\n\n";
+    if (out.contains("demonstrations")) {
+      md << "Demonstrations (teleop by the simulated expert): "
+         << out["demonstrations"]["trials"].get<int>() << " episodes, mean score "
+         << Fixed(Get(out["demonstrations"], "mean_score")) << ".\n\n";
+    }
+    md << "### Success per round (mean score, 1 / 0.5 / 0 per trial)\n\n";
+    md << "| round | policy | trials | success (ours) | full successes | paper "
+          "|\n|---|---|---|---|---|---|\n";
+    const json paper_success = task == "harvest" ? paper["harvest_success"] : paper["wipe_success"];
+    if (out.contains("success")) {
+      for (const json& row : out["success"]) {
+        const int round = row["round"].get<int>();
+        std::string paper_value = "";
+        if (round == 0) paper_value = Fixed(paper_success["pretrained"].get<double>());
+        if (round == 3) paper_value = "~" + Fixed(paper_success["round3"].get<double>());
+        md << "| " << round << " | " << row["policy_version"].get<std::string>() << " | "
+           << row["trials"].get<int>() << " | " << Fixed(Get(row, "mean_score")) << " | "
+           << Fixed(Get(row, "full_success_fraction")) << " | " << paper_value << " |\n";
+        success_dat << task << " " << round << " " << Get(row, "mean_score") << "\n";
+      }
+    }
+    md << "\n### Intervention rate, DRC against absolute (same policy each round)\n\n";
+    md << "| round | method | episodes | rate mean ± std (from steps) | server stats | DRC / "
+          "absolute |\n"
+          "|---|---|---|---|---|---|\n";
+    std::map<int, std::map<std::string, double>> by_round;
+    std::map<int, std::map<std::string, double>> std_by_round;
+    if (out.contains("intervention")) {
+      for (const json& row : out["intervention"]) {
+        by_round[row["round"].get<int>()][row["method"].get<std::string>()] =
+            Get(row, "from_steps_mean");
+        std_by_round[row["round"].get<int>()][row["method"].get<std::string>()] =
+            Get(row, "from_steps_std");
+      }
+      for (const json& row : out["intervention"]) {
+        const int round = row["round"].get<int>();
+        const std::string method = row["method"].get<std::string>();
+        std::string ratio = "";
+        if (method == "absolute" && by_round[round].count("drc") &&
+            by_round[round]["absolute"] > 0) {
+          ratio = Fixed(by_round[round]["drc"] / by_round[round]["absolute"]) + " (paper ~0.70)";
+        }
+        md << "| " << round << " | " << method << " | " << row["episodes"].get<int>() << " | "
+           << Fixed(Get(row, "from_steps_mean"), 3) << " ± " << Fixed(Get(row, "from_steps_std"), 3)
+           << " | " << Fixed(Get(row, "server_mean", -1), 3) << " | " << ratio << " |\n";
+      }
+      for (const auto& [round, methods] : by_round) {
+        intervention_dat << task << " " << round << " " << methods.at("drc") << " "
+                         << std_by_round[round]["drc"] << " "
+                         << (methods.count("absolute") ? methods.at("absolute") : 0.0) << " "
+                         << std_by_round[round]["absolute"] << "\n";
+      }
+    }
+    if (out.contains("transfer")) {
+      md << "\n### Transfer to unseen fruits\n\n| policy | raspberry | orange tomato | green "
+            "tomato |\n|---|---|---|---|\n";
+      int index = 0;
+      for (const auto& [name, per_object] : out["transfer"].items()) {
+        md << "| " << name;
+        transfer_dat << "\"" << name << "\"";
+        for (const char* object : {"raspberry", "orange_tomato", "green_tomato"}) {
+          const double v =
+              per_object.contains(object) ? Get(per_object[object], "mean_score") : 0.0;
+          md << " | " << Fixed(v);
+          transfer_dat << " " << v;
+        }
+        md << " |\n";
+        transfer_dat << "\n";
+        ++index;
+      }
+      const json& t = paper["transfer_round3_policy"];
+      md << "| paper, round-3 policy | ~" << Fixed(t["raspberry"].get<double>()) << " | ~"
+         << Fixed(t["orange_tomato"].get<double>()) << " | <"
+         << Fixed(t["green_tomato"].get<double>()) << " |\n";
+    }
+    if (out.contains("multi_arm")) {
+      md << "\n### One expert, " << results["options"]["arms"].get<int>()
+         << " arms\n\n| method | episodes | success | intervention rate | expert summary "
+            "|\n|---|---|---|---|---|\n";
+      for (const auto& [method, row] : out["multi_arm"].items()) {
+        md << "| " << method << " | " << row["success"]["trials"].get<int>() << " | "
+           << Fixed(Get(row["success"], "mean_score")) << " | "
+           << Fixed(Get(row["intervention"], "from_steps_mean"), 3) << " | `"
+           << row["expert"].dump() << "` |\n";
+      }
+    }
+    if (out.contains("policies")) {
+      md << "\n### Policies\n\n| round | version | parent | epochs | demos | corrections | final "
+            "loss | train s |\n|---|---|---|---|---|---|---|---|\n";
+      for (const json& p : out["policies"]) {
+        md << "| " << p["round"].get<int>() << " | " << p["version"].get<std::string>() << " | "
+           << p["parent"].get<std::string>() << " | " << p["epochs"].get<int>() << " | "
+           << p["demo_episodes"].get<int>() << " | " << p["corrected_episodes"].get<int>() << " | "
+           << Fixed(Get(p, "final_loss"), 4) << " | " << Fixed(Get(p, "train_seconds"), 1)
+           << " |\n";
+      }
+    }
+    md << "\n";
+  }
+
+  const fs::path dir(out_dir);
+  std::ofstream(dir / "intervention.dat") << intervention_dat.str();
+  std::ofstream(dir / "success.dat") << success_dat.str();
+  std::ofstream(dir / "transfer.dat") << transfer_dat.str();
+  const std::string plots = R"(set terminal pngcairo size 900,500 font ",11"
+set grid ytics
+set key top right
+set output 'intervention.png'
+set title 'Intervention rate per round (mean ± std over corrected episodes)'
+set ylabel 'intervention steps / steps'
+set xlabel 'policy round (0 = pretrained)'
+set style data histograms
+set style histogram errorbars gap 2 lw 1
+set style fill solid 0.6 border -1
+set yrange [0:*]
+plot for [t in "harvest wipe"] 'intervention.dat' using (strcol(1) eq t ? $3 : NaN):4:xtic(2) title t.' DRC', \
+     for [t in "harvest wipe"] '' using (strcol(1) eq t ? $5 : NaN):6 title t.' absolute'
+set output 'success.png'
+set title 'Success rate per round'
+set style data linespoints
+set ylabel 'mean score'
+set yrange [0:1.05]
+plot for [t in "harvest wipe"] 'success.dat' using 2:(strcol(1) eq t ? $3 : NaN) title t lw 2 pt 7
+set output 'transfer.png'
+set title 'Transfer to unseen fruits (harvest)'
+set style data histograms
+set style histogram clustered gap 1
+set ylabel 'mean score'
+plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange tomato', '' using 4 title 'green tomato'
+)";
+  std::ofstream(dir / "plots.gp") << plots;
+  const std::string command = "cd '" + dir.string() + "' && gnuplot plots.gp 2> plots.log";
+  const bool plotted = std::system(command.c_str()) == 0;
+  md << "## Plots\n\n";
+  if (plotted) {
+    md << "![intervention](intervention.png)\n\n![success](success.png)\n\n";
+    if (fs::exists(dir / "transfer.dat") && fs::file_size(dir / "transfer.dat") > 0) {
+      md << "![transfer](transfer.png)\n";
+    }
+  } else {
+    md << "gnuplot failed or is missing (see plots.log); the data are in the .dat files.\n";
+  }
+  std::ofstream(dir / "report.md") << md.str();
+  return absl::OkStatus();
+}
+
+}  // namespace drc::experiment

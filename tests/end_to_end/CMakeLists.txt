@@ -1,0 +1,17 @@
+# The main job end to end: drc-experiment --quick against the real binaries. Registered with a
+# plain add_test (not test discovery) so it can have its own, longer timeout.
+find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+add_executable(experiment_quick_test experiment_quick_test.cc)
+target_link_libraries(experiment_quick_test PRIVATE drc_experiment SQLite::SQLite3
+  nlohmann_json::nlohmann_json drc_warnings GTest::gtest GTest::gtest_main)
+target_compile_definitions(experiment_quick_test PRIVATE
+  DRC_EXPERIMENT_BINARY="$<TARGET_FILE:drc-experiment>" DRC_BUILD_DIR="${PROJECT_BINARY_DIR}")
+# The binaries it starts must be built first (a missing one makes the test fail, saying which).
+foreach(binary drc-experiment drc-server drc-arm drc-policy drc-console)
+  if(TARGET ${binary})
+    add_dependencies(experiment_quick_test ${binary})
+  endif()
+endforeach()
+add_test(NAME experiment_quick COMMAND experiment_quick_test)
+set_tests_properties(experiment_quick PROPERTIES TIMEOUT 900)

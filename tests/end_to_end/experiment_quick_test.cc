@@ -1,0 +1,108 @@
+// The main job's smoke test: `drc-experiment --quick` with every real process on 127.0.0.1.
+// Checks that every phase completed, results.json has every field, the plots are PNGs, and the
+// database agrees with the report: each intervention rate recomputed here with SQL from the
+// stored steps equals the one in results.json.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "experiment/child_process.h"
+
+namespace drc::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+bool IsPng(const fs::path& path) {
+  const std::string bytes = ReadAll(path);
+  return bytes.size() > 100 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+}
+
+// Per-episode pedal-held fraction of the stored steps, averaged over the episodes with `label`.
+double InterventionFromDatabase(sqlite3* db, const std::string& label, int* episodes) {
+  const char* sql =
+      "SELECT AVG(rate), COUNT(*) FROM (SELECT AVG(s.pedal) AS rate FROM steps s JOIN episodes e "
+      "ON e.episode_id = s.episode_id WHERE e.label = ? GROUP BY s.episode_id)";
+  sqlite3_stmt* statement = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &statement, nullptr), SQLITE_OK);
+  sqlite3_bind_text(statement, 1, label.c_str(), -1, SQLITE_TRANSIENT);
+  double rate = -1.0;
+  if (sqlite3_step(statement) == SQLITE_ROW) {
+    rate = sqlite3_column_double(statement, 0);
+    *episodes = sqlite3_column_int(statement, 1);
+  }
+  sqlite3_finalize(statement);
+  return rate;
+}
+
+TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
+  const fs::path out =
+      fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  absl::StatusOr<ChildProcess> run = ChildProcess::Start(
+      {DRC_EXPERIMENT_BINARY, "--quick", "--out", out.string(), "--build-dir", DRC_BUILD_DIR},
+      (fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()) + ".log"))
+          .string());
+  ASSERT_TRUE(run.ok()) << run.status();
+  const int code = run->Wait();
+  ASSERT_EQ(code, 0) << "drc-experiment failed; log: " << run->log_path() << "\n"
+                     << ReadAll(run->log_path()).substr(0, 20000);
+
+  const json results = json::parse(ReadAll(out / "results.json"));
+  ASSERT_TRUE(results.contains("options"));
+  ASSERT_TRUE(results.contains("paper"));
+  ASSERT_TRUE(results.contains("duration_s"));
+  for (const char* task : {"harvest", "wipe"}) {
+    SCOPED_TRACE(task);
+    const json& t = results["tasks"][task];
+    for (const char* field :
+         {"demonstrations", "policies", "success", "intervention", "multi_arm"}) {
+      EXPECT_TRUE(t.contains(field)) << field;
+    }
+    // Pretraining plus one update in --quick.
+    EXPECT_EQ(t["policies"].size(), std::string(task) == "harvest" ? 4u : 2u);
+    EXPECT_EQ(t["success"].size(), 2u);
+    EXPECT_EQ(t["intervention"].size(), 2u);  // DRC and absolute in round 0
+    EXPECT_TRUE(t["multi_arm"].contains("drc"));
+    EXPECT_TRUE(t["multi_arm"].contains("absolute"));
+  }
+  EXPECT_TRUE(results["tasks"]["harvest"].contains("transfer"));
+
+  for (const char* plot : {"intervention.png", "success.png", "transfer.png"}) {
+    EXPECT_TRUE(IsPng(out / plot)) << plot;
+  }
+  EXPECT_NE(ReadAll(out / "report.md").find("Intervention rate"), std::string::npos);
+
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2((out / "drc.db").c_str(), &db, SQLITE_OPEN_READONLY, nullptr),
+            SQLITE_OK);
+  for (const char* task : {"harvest", "wipe"}) {
+    for (const json& row : results["tasks"][task]["intervention"]) {
+      int episodes = 0;
+      const double rate = InterventionFromDatabase(db, row["label"].get<std::string>(), &episodes);
+      EXPECT_EQ(episodes, row["episodes"].get<int>()) << row["label"];
+      EXPECT_NEAR(rate, row["from_steps_mean"].get<double>(), 1e-9) << row["label"];
+      if (row.contains("server_mean")) {
+        EXPECT_NEAR(rate, row["server_mean"].get<double>(), 1e-9) << row["label"];
+      }
+    }
+  }
+  sqlite3_close(db);
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace drc::experiment
