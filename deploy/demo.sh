@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The main job: installs the dependencies (when root), builds drc and runs what exists end to end.
+# The main job: installs the dependencies (when root), builds drc and runs the paper's experiment
+# end to end — drc-server, drc-policy, three simulated drc-arm per task and drc-console's
+# simulated expert on 127.0.0.1 — leaving results.json, report.md and plots in out/experiment.
 #
-# Today that is the correction core: its tests and its control-step benchmark. The full
-# experiment (server, simulated arms, simulated expert, trainer; issue 7) replaces this once its
-# components have landed, and this script will say so.
+#   deploy/demo.sh                 the full protocol (both tasks, three rounds, transfer, 3 arms)
+#   deploy/demo.sh --quick         the reduced protocol CI runs (a few minutes)
+#   deploy/demo.sh --seed 2 ...    any drc-experiment flag (see --help)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,9 +15,12 @@ fi
 deploy/build.sh -UDRC_COMPONENTS
 build_dir=${DRC_BUILD_DIR:-build}
 
+out=out/experiment
+args=("$@")
+for ((i = 0; i < ${#args[@]}; i++)); do
+  [[ ${args[i]} == --out ]] && out=${args[i + 1]}
+done
+[[ " $* " == *" --out "* ]] || set -- --out "$out" "$@"
+"$build_dir/experiment/drc-experiment" "$@"
 echo
-echo "== drc demo: what exists end to end today is the correction core (core/) =="
-echo "   The multi-process experiment is not built yet; see the README's status section."
-echo
-"$build_dir/core/core_test" --gtest_brief=1
-"$build_dir/bench/core/core_bench" --benchmark_min_time=0.2
+echo "report: $out/report.md   numbers: $out/results.json   plots: $out/*.png"
