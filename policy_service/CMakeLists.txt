@@ -2,3 +2,55 @@
 add_library(drc_policy_api INTERFACE)
 target_include_directories(drc_policy_api INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_policy_api INTERFACE drc_core)
+
+find_package(Torch REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+# drc_policy_artifact: artifact format, datasets, sampler and noise schedule. No torch, so the
+# server and tools can verify artifacts cheaply.
+add_library(drc_policy_artifact STATIC
+  artifact.cc
+  batch_sampler.cc
+  dataset.cc
+  noise_schedule.cc
+)
+target_link_libraries(drc_policy_artifact
+  PUBLIC drc_policy_api drc_core absl::status absl::statusor
+  PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json absl::strings drc_warnings)
+
+# drc_policy: the learned policies (LoadPolicy) and the trainer. The only torch code lives in
+# models.cc and trainer.cc.
+add_library(drc_policy STATIC
+  models.cc
+  trainer.cc
+)
+target_link_libraries(drc_policy
+  PUBLIC drc_policy_artifact
+  PRIVATE torch spdlog::spdlog absl::strings drc_warnings)
+
+# Synthetic demonstrations for tests and benchmarks of the learner.
+add_library(drc_policy_synthetic STATIC synthetic_demos.cc)
+target_link_libraries(drc_policy_synthetic PUBLIC drc_policy_artifact PRIVATE drc_warnings)
+
+# The Trainer gRPC service and its client of the server's Episodes/Policies.
+add_library(drc_policy_trainer_service STATIC trainer_service.cc)
+target_link_libraries(drc_policy_trainer_service
+  PUBLIC drc_policy drc_proto
+  PRIVATE spdlog::spdlog absl::strings drc_warnings)
+
+add_executable(drc-policy main.cc)
+target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service CLI11::CLI11 spdlog::spdlog
+                                         drc_warnings)
+
+drc_add_unit_test(policy_artifact_test
+  SOURCES artifact_test.cc batch_sampler_test.cc noise_schedule_test.cc dataset_test.cc
+  LIBS drc_policy_artifact drc_policy_synthetic)
+drc_add_unit_test(policy_models_test
+  SOURCES models_test.cc
+  LIBS drc_policy torch)
+drc_add_unit_test(policy_trainer_test
+  SOURCES trainer_test.cc
+  LIBS drc_policy drc_policy_synthetic)

@@ -1,0 +1,90 @@
+#ifndef DRC_POLICY_SERVICE_DATASET_H_
+#define DRC_POLICY_SERVICE_DATASET_H_
+
+// In-memory training data and the fixed vector layouts the learned models read and write.
+//
+// Observation vector of one frame (feature_count + 7 floats): the image features, then the
+// measured gripper position xyz (m), its rotation as a rotation vector (core::LogSO3, rad) and
+// the gripper opening. Action vector (7 floats): target position xyz, rotation vector, opening.
+// Rotation vectors are continuous away from a rotation of pi; the tasks' grippers stay far from
+// that.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/observation.h"
+#include "core/pose.h"
+
+namespace drc::policy {
+
+inline constexpr int kActionDim = 7;
+inline constexpr int kProprioceptionDim = 7;
+
+// One recorded control step: what the policy saw and what was executed (a'_t, after the
+// operator's correction). Training uses the executed action, never the policy's own a_t.
+struct TrainingStep {
+  core::Observation observation;
+  core::GripperAction executed_action;
+};
+
+struct TrainingEpisode {
+  std::string episode_id;
+  // In step order.
+  std::vector<TrainingStep> steps;
+};
+
+// D_P (demonstrations) and D_H (corrected episodes).
+struct Dataset {
+  std::vector<TrainingEpisode> demos;
+  std::vector<TrainingEpisode> corrected;
+
+  int64_t StepCount() const;
+  std::vector<std::string> EpisodeIds() const;
+};
+
+// The feature count every step of the dataset shares. FAILED_PRECONDITION when the dataset has
+// no steps; INVALID_ARGUMENT when steps disagree, a count is outside [0, kMaxImageFeatures] or a
+// value is not finite.
+absl::StatusOr<int> CommonFeatureCount(const Dataset& dataset);
+
+inline int FrameDim(int feature_count) { return feature_count + kProprioceptionDim; }
+
+// Writes FrameDim(feature_count) floats to `out`.
+void ObservationToVector(const core::Observation& observation, int feature_count, float* out);
+// Writes kActionDim floats to `out`.
+void ActionToVector(const core::GripperAction& action, float* out);
+// Inverse of ActionToVector; the opening is clamped to [0, 1].
+core::GripperAction VectorToAction(const float* values);
+
+// How a training sample is cut from an episode.
+struct SampleLayout {
+  int feature_count = 0;
+  // Actions per sample (the prediction horizon).
+  int horizon = 16;
+  // Frames per observation: 1 (current) or 2 (current, then the one `history_lag` steps back,
+  // clamped at the episode start).
+  int history = 2;
+  int history_lag = 8;
+
+  int ObservationDim() const { return history * FrameDim(feature_count); }
+  int ActionChunkDim() const { return horizon * kActionDim; }
+};
+
+// Flat row-major training samples: one per step of every episode, the observation at t and the
+// executed actions t .. t + horizon - 1, padded with the episode's last action.
+struct SampleSet {
+  int64_t count = 0;
+  // count x layout.ObservationDim()
+  std::vector<float> observations;
+  // count x layout.ActionChunkDim()
+  std::vector<float> actions;
+};
+
+SampleSet BuildSamples(const std::vector<TrainingEpisode>& episodes, const SampleLayout& layout);
+
+}  // namespace drc::policy
+
+#endif  // DRC_POLICY_SERVICE_DATASET_H_

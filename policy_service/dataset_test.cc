@@ -1,0 +1,87 @@
+#include "policy_service/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include "policy_service/synthetic_demos.h"
+
+namespace drc::policy {
+namespace {
+
+TrainingEpisode LineEpisode(int steps, int features) {
+  TrainingEpisode episode;
+  episode.episode_id = "line";
+  for (int t = 0; t < steps; ++t) {
+    TrainingStep step;
+    step.observation.feature_count = features;
+    for (int i = 0; i < features; ++i) step.observation.image_features[i] = 100.0f * t + i;
+    step.observation.gripper_pose.translation_m = Eigen::Vector3d(t, 0, 0);
+    step.executed_action.pose.translation_m = Eigen::Vector3d(t + 0.5, 0, 0);
+    step.executed_action.gripper_opening = t == steps - 1 ? 0.25 : 1.0;
+    episode.steps.push_back(step);
+  }
+  return episode;
+}
+
+TEST(DatasetTest, SamplesPadWithTheLastActionAndClampTheHistory) {
+  const SampleLayout layout{.feature_count = 2, .horizon = 4, .history = 2, .history_lag = 3};
+  const SampleSet samples = BuildSamples({LineEpisode(5, 2)}, layout);
+  ASSERT_EQ(samples.count, 5);
+  ASSERT_EQ(samples.observations.size(), 5u * 2 * (2 + 7));
+  ASSERT_EQ(samples.actions.size(), 5u * 4 * 7);
+  auto action_x = [&](int row, int k) { return samples.actions[(row * 4 + k) * 7]; };
+  EXPECT_FLOAT_EQ(action_x(0, 0), 0.5f);
+  EXPECT_FLOAT_EQ(action_x(0, 3), 3.5f);
+  EXPECT_FLOAT_EQ(action_x(3, 1), 4.5f);
+  EXPECT_FLOAT_EQ(action_x(3, 3), 4.5f);  // padded
+  EXPECT_FLOAT_EQ(samples.actions[(4 * 4 + 3) * 7 + 6], 0.25f);
+  auto frame_feature = [&](int row, int frame) {
+    return samples.observations[row * 18 + frame * 9];
+  };
+  EXPECT_FLOAT_EQ(frame_feature(1, 0), 100.0f);
+  EXPECT_FLOAT_EQ(frame_feature(1, 1), 0.0f);               // clamped to step 0
+  EXPECT_FLOAT_EQ(frame_feature(4, 1), 100.0f);             // step 4 - 3
+  EXPECT_FLOAT_EQ(samples.observations[4 * 18 + 2], 4.0f);  // gripper x after the features
+}
+
+TEST(DatasetTest, FeatureCountMustAgreeAndTheDatasetMustHaveSteps) {
+  Dataset empty;
+  EXPECT_EQ(CommonFeatureCount(empty).status().code(), absl::StatusCode::kFailedPrecondition);
+  empty.demos.push_back(TrainingEpisode{"no-steps", {}});
+  EXPECT_EQ(CommonFeatureCount(empty).status().code(), absl::StatusCode::kFailedPrecondition);
+  Dataset mixed;
+  mixed.demos.push_back(LineEpisode(3, 2));
+  mixed.corrected.push_back(LineEpisode(3, 4));
+  EXPECT_EQ(CommonFeatureCount(mixed).status().code(), absl::StatusCode::kInvalidArgument);
+  mixed.corrected = {LineEpisode(3, 2)};
+  EXPECT_EQ(*CommonFeatureCount(mixed), 2);
+  mixed.corrected[0].steps[1].executed_action.gripper_opening = std::nan("");
+  EXPECT_EQ(CommonFeatureCount(mixed).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(DatasetTest, ActionVectorRoundTrips) {
+  core::GripperAction action;
+  action.pose.translation_m = Eigen::Vector3d(0.1, -0.2, 0.3);
+  action.pose.rotation = core::ExpSO3(Eigen::Vector3d(0.2, -0.1, 0.4));
+  action.gripper_opening = 0.3;
+  float v[kActionDim];
+  ActionToVector(action, v);
+  const core::GripperAction back = VectorToAction(v);
+  EXPECT_NEAR((back.pose.translation_m - action.pose.translation_m).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(core::AngleBetween(back.pose.rotation, action.pose.rotation), 0.0, 1e-6);
+  EXPECT_NEAR(back.gripper_opening, 0.3, 1e-6);
+}
+
+TEST(DatasetTest, SyntheticHarvestDemoHasTheRequestedShape) {
+  const TrainingEpisode episode = HarvestLikeTask{}.MakeEpisode(3);
+  ASSERT_EQ(episode.steps.size(), 400u);
+  EXPECT_EQ(episode.steps[0].observation.feature_count, 20);
+  // It closes on the fruit and opens again over the box.
+  EXPECT_LT(episode.steps[200].executed_action.gripper_opening, 0.05);
+  EXPECT_GT(episode.steps.back().executed_action.gripper_opening, 0.95);
+  Dataset dataset;
+  dataset.demos = {episode};
+  EXPECT_EQ(*CommonFeatureCount(dataset), 20);
+}
+
+}  // namespace
+}  // namespace drc::policy

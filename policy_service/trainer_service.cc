@@ -1,0 +1,368 @@
+#include "policy_service/trainer_service.h"
+
+#include <grpcpp/grpcpp.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <map>
+#include <thread>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "drc/v1/episodes.grpc.pb.h"
+#include "drc/v1/policies.grpc.pb.h"
+#include "policy_service/artifact.h"
+#include "spdlog/spdlog.h"
+
+namespace drc::policy {
+namespace {
+
+std::shared_ptr<spdlog::logger> Logger() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    if (auto existing = spdlog::get("policy")) return existing;
+    auto created = spdlog::default_logger()->clone("policy");
+    spdlog::register_logger(created);
+    return created;
+  }();
+  return logger;
+}
+
+constexpr double kMaxQuaternionNormError = 1e-3;
+constexpr auto kCancelPollPeriod = std::chrono::milliseconds(10);
+constexpr auto kProgressPeriod = std::chrono::milliseconds(200);
+
+grpc::Status ToGrpc(const absl::Status& status) {
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+}
+
+absl::Status FromGrpc(const grpc::Status& status, std::string_view what) {
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                      absl::StrCat(what, ": ", status.error_message()));
+}
+
+absl::StatusOr<core::Pose> PoseFromProto(const v1::Pose& p) {
+  const Eigen::Quaterniond q(p.qw(), p.qx(), p.qy(), p.qz());
+  const Eigen::Vector3d t(p.x_m(), p.y_m(), p.z_m());
+  if (!t.allFinite() || !q.coeffs().allFinite() ||
+      std::abs(q.norm() - 1.0) > kMaxQuaternionNormError) {
+    return absl::InvalidArgumentError("pose is not finite or its quaternion is not unit");
+  }
+  return core::Pose{t, q.normalized()};
+}
+
+// Sets `cancelled` when the server-side call is cancelled and then cancels the client call
+// registered at that moment, so a job stops whether it is fetching or training.
+class CancelWatcher {
+ public:
+  explicit CancelWatcher(grpc::ServerContext* context)
+      : context_(context), thread_([this] { Run(); }) {}
+  ~CancelWatcher() {
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+  const std::atomic<bool>& cancelled() const { return cancelled_; }
+  void Cancel() { cancelled_ = true; }
+
+  // The client call to cancel along with the job (nullptr: none).
+  void SetClientContext(grpc::ClientContext* client) {
+    std::lock_guard lock(mutex_);
+    client_ = client;
+    if (client_ != nullptr && cancelled_) client_->TryCancel();
+  }
+
+ private:
+  void Run() {
+    std::unique_lock lock(mutex_);
+    while (!done_) {
+      if (!cancelled_ && context_->IsCancelled()) cancelled_ = true;
+      if (cancelled_ && client_ != nullptr) client_->TryCancel();
+      wake_.wait_for(lock, kCancelPollPeriod);
+    }
+  }
+
+  grpc::ServerContext* context_;
+  std::atomic<bool> cancelled_{false};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  grpc::ClientContext* client_ = nullptr;
+  std::thread thread_;
+};
+
+void PrepareClientContext(grpc::ClientContext& context, const TrainerServiceOptions& options) {
+  context.AddMetadata("authorization", "Bearer " + options.token);
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::seconds(options.fetch_timeout_s));
+}
+
+absl::StatusOr<std::vector<TrainingEpisode>> ToEpisodes(
+    const google::protobuf::RepeatedPtrField<std::string>& ids,
+    std::map<std::string, std::map<uint32_t, TrainingStep>>& steps_by_episode) {
+  std::vector<TrainingEpisode> episodes;
+  for (const std::string& id : ids) {
+    auto found = steps_by_episode.find(id);
+    if (found == steps_by_episode.end() || found->second.empty()) {
+      Logger()->warn("episode {} has no steps; left out", id);
+      continue;
+    }
+    TrainingEpisode episode;
+    episode.episode_id = id;
+    for (auto& [index, step] : found->second) episode.steps.push_back(step);
+    episodes.push_back(std::move(episode));
+  }
+  return episodes;
+}
+
+absl::StatusOr<Dataset> FetchDataset(v1::Episodes::Stub& stub, const v1::DatasetSpec& spec,
+                                     const TrainerServiceOptions& options, CancelWatcher& watcher) {
+  v1::ReadStepsRequest request;
+  for (const std::string& id : spec.demo_episode_ids()) request.add_episode_ids(id);
+  for (const std::string& id : spec.corrected_episode_ids()) request.add_episode_ids(id);
+  // Steps keyed by index: ordered, and a step delivered twice counts once.
+  std::map<std::string, std::map<uint32_t, TrainingStep>> steps_by_episode;
+  if (request.episode_ids_size() > 0) {
+    grpc::ClientContext context;
+    PrepareClientContext(context, options);
+    watcher.SetClientContext(&context);
+    std::unique_ptr<grpc::ClientReader<v1::StepBatch>> reader = stub.ReadSteps(&context, request);
+    v1::StepBatch batch;
+    absl::Status conversion = absl::OkStatus();
+    while (reader->Read(&batch)) {
+      for (const v1::StepRecord& record : batch.steps()) {
+        absl::StatusOr<TrainingStep> step = StepFromRecord(record);
+        if (!step.ok()) {
+          conversion = absl::InvalidArgumentError(absl::StrCat("episode ", record.episode_id(),
+                                                               " step ", record.step_index(), ": ",
+                                                               step.status().message()));
+          context.TryCancel();
+          break;
+        }
+        steps_by_episode[record.episode_id()][record.step_index()] = *step;
+      }
+      if (!conversion.ok()) break;
+    }
+    const grpc::Status finished = reader->Finish();
+    watcher.SetClientContext(nullptr);
+    if (!conversion.ok()) return conversion;
+    if (watcher.cancelled()) return absl::CancelledError("job cancelled while reading steps");
+    if (!finished.ok()) return FromGrpc(finished, "reading episode steps from the server");
+  }
+  Dataset dataset;
+  absl::StatusOr<std::vector<TrainingEpisode>> demos =
+      ToEpisodes(spec.demo_episode_ids(), steps_by_episode);
+  if (!demos.ok()) return demos.status();
+  absl::StatusOr<std::vector<TrainingEpisode>> corrected =
+      ToEpisodes(spec.corrected_episode_ids(), steps_by_episode);
+  if (!corrected.ok()) return corrected.status();
+  dataset.demos = std::move(*demos);
+  dataset.corrected = std::move(*corrected);
+  return dataset;
+}
+
+absl::StatusOr<std::string> FetchArtifact(v1::Policies::Stub& stub, const std::string& version,
+                                          const TrainerServiceOptions& options,
+                                          CancelWatcher& watcher) {
+  grpc::ClientContext context;
+  PrepareClientContext(context, options);
+  watcher.SetClientContext(&context);
+  v1::GetPolicyArtifactRequest request;
+  request.set_version(version);
+  std::unique_ptr<grpc::ClientReader<v1::ArtifactChunk>> reader =
+      stub.GetPolicyArtifact(&context, request);
+  std::string bytes;
+  std::string expected_sha;
+  bool saw_last = false;
+  v1::ArtifactChunk chunk;
+  absl::Status problem = absl::OkStatus();
+  while (reader->Read(&chunk)) {
+    if (chunk.offset() != bytes.size()) {
+      problem = absl::DataLossError(absl::StrCat("parent artifact chunk at offset ", chunk.offset(),
+                                                 ", expected ", bytes.size()));
+      context.TryCancel();
+      break;
+    }
+    bytes.append(chunk.data());
+    if (!chunk.sha256_hex().empty()) expected_sha = chunk.sha256_hex();
+    if (chunk.last()) saw_last = true;
+  }
+  const grpc::Status finished = reader->Finish();
+  watcher.SetClientContext(nullptr);
+  if (!problem.ok()) return problem;
+  if (watcher.cancelled()) return absl::CancelledError("job cancelled while fetching the parent");
+  if (!finished.ok()) return FromGrpc(finished, absl::StrCat("fetching parent ", version));
+  if (!saw_last) return absl::DataLossError("parent artifact stream ended without its last chunk");
+  if (!expected_sha.empty() && Sha256Hex(bytes) != expected_sha) {
+    return absl::DataLossError("parent artifact sha256 does not match the server's");
+  }
+  return bytes;
+}
+
+absl::StatusOr<TrainingOptions> OptionsFromRequest(const v1::TrainRequest& request, int threads) {
+  const v1::TrainingConfig& c = request.config();
+  if (c.use_images()) {
+    return absl::InvalidArgumentError(
+        "use_images is not supported: this trainer learns from image features only");
+  }
+  TrainingOptions options;
+  options.model = c.model().empty() ? "diffusion" : c.model();
+  options.epochs = static_cast<int>(c.epochs());
+  if (c.batch_size() > 0) options.batch_size = static_cast<int>(c.batch_size());
+  if (c.learning_rate() != 0.0) options.learning_rate = c.learning_rate();
+  options.seed = c.seed();
+  if (c.prediction_horizon() > 0)
+    options.prediction_horizon = static_cast<int>(c.prediction_horizon());
+  const int action_horizon = c.action_horizon() > 0 ? static_cast<int>(c.action_horizon()) : 8;
+  if (action_horizon > options.prediction_horizon) {
+    return absl::InvalidArgumentError(absl::StrCat("action_horizon ", action_horizon,
+                                                   " exceeds prediction_horizon ",
+                                                   options.prediction_horizon));
+  }
+  options.model_config.history_lag = action_horizon;
+  options.threads = threads;
+  options.version = request.version();
+  options.parent_version = request.parent_version();
+  options.task = request.task();
+  options.job_id = request.job_id();
+  return options;
+}
+
+}  // namespace
+
+absl::StatusOr<TrainingStep> StepFromRecord(const v1::StepRecord& record) {
+  TrainingStep step;
+  const v1::Observation& o = record.observation();
+  if (o.image_features_size() > core::kMaxImageFeatures) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        o.image_features_size(), " image features, at most ", core::kMaxImageFeatures));
+  }
+  step.observation.stamp_ns = record.stamp_ns();
+  step.observation.feature_count = o.image_features_size();
+  for (int i = 0; i < o.image_features_size(); ++i) {
+    if (!std::isfinite(o.image_features(i))) {
+      return absl::InvalidArgumentError("image feature is not finite");
+    }
+    step.observation.image_features[i] = o.image_features(i);
+  }
+  absl::StatusOr<core::Pose> pose = PoseFromProto(o.gripper_pose());
+  if (!pose.ok()) return pose.status();
+  step.observation.gripper_pose = *pose;
+  step.observation.gripper_opening = o.gripper_opening();
+  absl::StatusOr<core::Pose> executed = PoseFromProto(record.executed_action().pose());
+  if (!executed.ok()) return executed.status();
+  step.executed_action.pose = *executed;
+  step.executed_action.gripper_opening = record.executed_action().gripper_opening();
+  if (!std::isfinite(step.observation.gripper_opening) ||
+      !std::isfinite(step.executed_action.gripper_opening)) {
+    return absl::InvalidArgumentError("gripper opening is not finite");
+  }
+  return step;
+}
+
+TrainerService::TrainerService(TrainerServiceOptions options)
+    : options_(std::move(options)),
+      channel_(grpc::CreateChannel(options_.server_address, grpc::InsecureChannelCredentials())) {}
+
+grpc::Status TrainerService::Train(grpc::ServerContext* context, const v1::TrainRequest* request,
+                                   grpc::ServerWriter<v1::TrainUpdate>* writer) {
+  std::unique_lock job(job_mutex_, std::try_to_lock);
+  if (!job.owns_lock()) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "the trainer is running another job; retry when it has finished");
+  }
+  Logger()->info("job {}: version {} from parent \"{}\", {} demo + {} corrected episodes",
+                 request->job_id(), request->version(), request->parent_version(),
+                 request->dataset().demo_episode_ids_size(),
+                 request->dataset().corrected_episode_ids_size());
+  absl::StatusOr<TrainingOptions> options = OptionsFromRequest(*request, options_.threads);
+  if (!options.ok()) return ToGrpc(options.status());
+
+  CancelWatcher watcher(context);
+  v1::Episodes::Stub episodes(channel_);
+  absl::StatusOr<Dataset> dataset = FetchDataset(episodes, request->dataset(), options_, watcher);
+  if (!dataset.ok()) return ToGrpc(dataset.status());
+  std::string parent;
+  if (!request->parent_version().empty()) {
+    v1::Policies::Stub policies(channel_);
+    absl::StatusOr<std::string> fetched =
+        FetchArtifact(policies, request->parent_version(), options_, watcher);
+    if (!fetched.ok()) return ToGrpc(fetched.status());
+    parent = std::move(*fetched);
+  }
+
+  auto last_sent = std::chrono::steady_clock::now() - kProgressPeriod;
+  const ProgressCallback progress = [&](const TrainingProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (p.epoch != 1 && p.epoch != p.total_epochs && now - last_sent < kProgressPeriod) return;
+    last_sent = now;
+    v1::TrainUpdate update;
+    v1::TrainingProgress* out = update.mutable_progress();
+    out->set_epoch(p.epoch);
+    out->set_total_epochs(p.total_epochs);
+    out->set_loss(p.loss);
+    out->set_eta_s(p.eta_s);
+    if (!writer->Write(update)) watcher.Cancel();  // The client has gone.
+  };
+  absl::StatusOr<TrainingResult> result =
+      TrainPolicy(*dataset, *options, parent, progress, &watcher.cancelled());
+  if (!result.ok()) {
+    Logger()->warn("job {}: {}", request->job_id(), result.status().ToString());
+    return ToGrpc(result.status());
+  }
+  const std::string& bytes = result->artifact;
+  const std::string sha = Sha256Hex(bytes);
+  for (size_t offset = 0; offset < bytes.size(); offset += options_.chunk_bytes) {
+    if (watcher.cancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "job cancelled");
+    v1::TrainUpdate update;
+    v1::ArtifactChunk* chunk = update.mutable_artifact();
+    const size_t length = std::min(options_.chunk_bytes, bytes.size() - offset);
+    chunk->set_offset(offset);
+    chunk->set_data(bytes.substr(offset, length));
+    chunk->set_total_bytes(bytes.size());
+    chunk->set_sha256_hex(sha);
+    chunk->set_last(offset + length == bytes.size());
+    if (!writer->Write(update)) return grpc::Status(grpc::StatusCode::CANCELLED, "client gone");
+  }
+  Logger()->info("job {}: sent {} bytes, sha256 {}", request->job_id(), bytes.size(), sha);
+  return grpc::Status::OK;
+}
+
+absl::Status RunTrainerServer(const TrainerServerOptions& options) {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  TrainerService service(options.service);
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (server == nullptr || port == 0) {
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen_address));
+  }
+  const std::string host = options.listen_address.substr(0, options.listen_address.rfind(':'));
+  std::printf("drc-policy listening on %s:%d\n", host.c_str(), port);
+  std::fflush(stdout);
+  Logger()->info("serving Trainer on {}:{}, data from {}", host, port,
+                 options.service.server_address);
+  int received = 0;
+  sigwait(&signals, &received);
+  Logger()->info("signal {}: shutting down", received);
+  // Cancels running calls, whose jobs then stop at their next batch.
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  return absl::OkStatus();
+}
+
+}  // namespace drc::policy
