@@ -38,13 +38,11 @@ struct FrameValue {
 };
 
 // Bits of StepRow::safety_flags, one per drc.v1.SafetyReport field.
-enum SafetyFlag : uint32_t {
-  kSafetyInputRejectedNonFinite = 1u << 0,
-  kSafetyOffsetTranslationClamped = 1u << 1,
-  kSafetyOffsetRotationClamped = 1u << 2,
-  kSafetySpeedClamped = 1u << 3,
-  kSafetyWorkspaceClamped = 1u << 4,
-};
+inline constexpr uint32_t kSafetyInputRejectedNonFinite = 1u << 0;
+inline constexpr uint32_t kSafetyOffsetTranslationClamped = 1u << 1;
+inline constexpr uint32_t kSafetyOffsetRotationClamped = 1u << 2;
+inline constexpr uint32_t kSafetySpeedClamped = 1u << 3;
+inline constexpr uint32_t kSafetyWorkspaceClamped = 1u << 4;
 
 // Everything recorded for one control step (drc.v1.StepRecord).
 struct StepRow {
@@ -65,7 +63,7 @@ struct StepRow {
   int mode = 0;    // drc.v1.ArmMode
   int method = 0;  // drc.v1.CorrectionMethod
   std::string policy_version;
-  uint32_t safety_flags = 0;  // SafetyFlag bits
+  uint32_t safety_flags = 0;  // kSafety* bits
 };
 
 // The identity of a step.

@@ -1,0 +1,31 @@
+# drc_server: the hub's library (registry, routing, services); drc-server: its thin main.
+find_package(spdlog CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(prometheus-cpp CONFIG REQUIRED)
+
+add_library(drc_server STATIC
+  arm_link_service.cc
+  attention.cc
+  auth.cc
+  convert.cc
+  hub.cc
+  metrics.cc
+  operator_service.cc
+  query_services.cc
+  reader_pool.cc
+  server.cc
+  training.cc
+)
+target_include_directories(drc_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_server
+  PUBLIC drc_proto drc_storage gRPC::grpc++ absl::status absl::statusor
+  PRIVATE gRPC::grpc++_reflection spdlog::spdlog prometheus-cpp::pull absl::strings
+          absl::str_format drc_warnings)
+
+add_executable(drc-server main.cc)
+set_target_properties(drc-server PROPERTIES OUTPUT_NAME drc-server)
+target_link_libraries(drc-server PRIVATE drc_server CLI11::CLI11 drc_warnings)
+
+drc_add_unit_test(server_test
+  SOURCES attention_test.cc auth_test.cc convert_test.cc
+  LIBS drc_server)

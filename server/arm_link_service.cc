@@ -1,0 +1,409 @@
+#include "server/arm_link_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <deque>
+#include <memory>
+#include <mutex>
+
+#include "absl/strings/str_cat.h"
+#include "server/convert.h"
+#include "server/training.h"
+
+namespace drc::server {
+namespace {
+
+std::shared_ptr<spdlog::logger> Log() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto existing = spdlog::get("server");
+    return existing ? existing : spdlog::default_logger()->clone("server");
+  }();
+  return logger;
+}
+
+// Step batches of one stream waiting for their commit before the stream reads more: the arm's
+// own spool absorbs the backlog instead of the server's memory.
+constexpr int kMaxPendingBatches = 8;
+
+// Consecutive step indices of one episode become one StepRange.
+v1::StepAck MakeAck(std::vector<storage::StepKey> keys) {
+  std::sort(keys.begin(), keys.end(), [](const storage::StepKey& a, const storage::StepKey& b) {
+    return a.episode_id != b.episode_id ? a.episode_id < b.episode_id : a.step_index < b.step_index;
+  });
+  v1::StepAck ack;
+  v1::StepRange* range = nullptr;
+  for (const storage::StepKey& k : keys) {
+    if (range != nullptr && range->episode_id() == k.episode_id &&
+        (k.step_index == range->last_step() || k.step_index == range->last_step() + 1)) {
+      range->set_last_step(k.step_index);
+      continue;
+    }
+    range = ack.add_ranges();
+    range->set_episode_id(k.episode_id);
+    range->set_first_step(k.step_index);
+    range->set_last_step(k.step_index);
+  }
+  return ack;
+}
+
+class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::ServerToArm>,
+                        public ArmPeer,
+                        public std::enable_shared_from_this<ArmStream> {
+ public:
+  ArmStream(const ServiceDeps& deps, grpc::CallbackServerContext* context)
+      : deps_(deps), context_(context), last_receive_ns_(deps.clock()) {}
+
+  void Begin() {
+    self_ = shared_from_this();
+    absl::StatusOr<Caller> caller = deps_.tokens->Check(*context_, {Role::kArm});
+    if (!caller.ok()) {
+      Close(ToGrpc(caller.status()));
+      return;
+    }
+    StartReading();
+  }
+
+  // --- ArmPeer ---------------------------------------------------------------------------
+  bool Send(v1::ServerToArm message, bool bulk) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finishing_) return false;
+      (bulk ? bulk_ : urgent_).push_back({std::move(message), 0});
+    }
+    Pump();
+    return true;
+  }
+
+  bool SendInput(const v1::OperatorInput& input, int64_t received_ns) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finishing_) return false;
+      v1::ServerToArm message;
+      *message.mutable_input() = input;
+      message.mutable_input()->set_input_seq(next_input_seq_++);
+      urgent_.push_back({std::move(message), received_ns});
+    }
+    Pump();
+    return true;
+  }
+
+  void Close(const grpc::Status& status) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finishing_) return;
+      finishing_ = true;
+      finish_status_ = status;
+      urgent_.clear();
+      bulk_.clear();
+    }
+    Pump();
+  }
+
+  int64_t last_receive_ns() const override {
+    // While reads are paused for the writer the arm cannot be heard; that is not a dead link.
+    if (paused_.load()) return deps_.clock();
+    return last_receive_ns_.load();
+  }
+
+  // --- Reactions -------------------------------------------------------------------------
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      Close(grpc::Status::OK);
+      return;
+    }
+    last_receive_ns_ = deps_.clock();
+    if (deps_.metrics) deps_.metrics->CountArmIn();
+    Handle();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      reading_ = false;
+    }
+    StartReading();
+  }
+
+  void OnWriteDone(bool ok) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      writing_ = false;
+      if (!ok && !finishing_) {
+        finishing_ = true;
+        finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "write to the arm failed");
+        urgent_.clear();
+        bulk_.clear();
+      }
+    }
+    if (deps_.metrics && ok) deps_.metrics->CountArmOut();
+    Pump();
+  }
+
+  void OnDone() override {
+    if (registered_) deps_.hub->DisconnectArm(arm_id_, this);
+    std::shared_ptr<ArmStream> keep = std::move(self_);
+    // `keep` may be the last owner: this object ends with this scope.
+  }
+
+ private:
+  struct Outgoing {
+    v1::ServerToArm message;
+    int64_t received_ns;  // operator inputs: when the input reached the server
+  };
+
+  // Starts the next read unless one is outstanding, the stream is closing, or too many batches
+  // wait for their commit.
+  void StartReading() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (reading_ || finishing_) return;
+      if (pending_batches_ >= kMaxPendingBatches) {
+        paused_ = true;
+        return;
+      }
+      paused_ = false;
+      reading_ = true;
+    }
+    StartRead(&in_);
+  }
+
+  // Starts the next write, or Finish once closing and nothing is in flight.
+  void Pump() {
+    int64_t received_ns = 0;
+    bool finish = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (writing_ || finish_called_) return;
+      if (finishing_) {
+        finish_called_ = true;
+        finish = true;
+      } else {
+        std::deque<Outgoing>& queue = !urgent_.empty() ? urgent_ : bulk_;
+        if (queue.empty()) return;
+        current_ = std::move(queue.front().message);
+        received_ns = queue.front().received_ns;
+        queue.pop_front();
+        writing_ = true;
+      }
+    }
+    if (finish) {
+      Finish(finish_status_);
+      return;
+    }
+    if (received_ns != 0 && deps_.metrics) {
+      deps_.metrics->ObserveRouting((deps_.clock() - received_ns) * 1e-9);
+    }
+    StartWrite(&current_);
+  }
+
+  void Reject(const absl::Status& status) {
+    ++rejected_;
+    if (deps_.metrics) deps_.metrics->CountBadMessage();
+    // One line per power of two keeps a misbehaving arm from flooding the log.
+    if ((rejected_ & (rejected_ - 1)) == 0) {
+      Log()->warn("arm {}: rejected message #{}: {}", arm_id_.empty() ? "?" : arm_id_, rejected_,
+                  std::string(status.message()));
+    }
+  }
+
+  void Handle() {
+    if (!registered_) {
+      if (!in_.has_hello()) {
+        Close(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                           "the first message on ArmLink.Connect must be an ArmHello"));
+        return;
+      }
+      absl::Status valid = ValidateHello(in_.hello());
+      if (!valid.ok()) {
+        Close(ToGrpc(valid));
+        return;
+      }
+      absl::Status connected = deps_.hub->ConnectArm(in_.hello(), shared_from_this());
+      if (!connected.ok()) {
+        Close(ToGrpc(connected));
+        return;
+      }
+      arm_id_ = in_.hello().arm_id();
+      registered_ = true;
+      return;
+    }
+    switch (in_.body_case()) {
+      case v1::ArmToServer::kTelemetry: {
+        absl::Status valid = ValidateTelemetry(in_.telemetry());
+        if (!valid.ok()) return Reject(valid);
+        deps_.hub->OnTelemetry(arm_id_, in_.telemetry());
+        return;
+      }
+      case v1::ArmToServer::kSteps:
+        return HandleSteps();
+      case v1::ArmToServer::kEpisode:
+        return HandleEpisode();
+      case v1::ArmToServer::kPolicyAck: {
+        absl::Status valid = ValidateId("policy version", in_.policy_ack().version());
+        if (!valid.ok()) return Reject(valid);
+        deps_.hub->OnPolicyAck(arm_id_, in_.policy_ack());
+        return;
+      }
+      case v1::ArmToServer::kPong:
+        deps_.hub->OnPong(arm_id_, in_.pong().nonce());
+        return;
+      case v1::ArmToServer::kHello:
+        return Reject(absl::InvalidArgumentError("a second ArmHello on one stream is ignored"));
+      case v1::ArmToServer::BODY_NOT_SET:
+        return Reject(absl::InvalidArgumentError("empty ArmToServer message"));
+    }
+  }
+
+  void HandleSteps() {
+    const v1::StepBatch& batch = in_.steps();
+    if (batch.steps_size() > kMaxStepsPerBatch) {
+      return Reject(absl::InvalidArgumentError(absl::StrCat(
+          "a batch of ", batch.steps_size(), " steps exceeds the limit of ", kMaxStepsPerBatch)));
+    }
+    std::vector<storage::StepRow> rows;
+    rows.reserve(batch.steps_size());
+    uint64_t rejected = 0;
+    for (const v1::StepRecord& step : batch.steps()) {
+      absl::Status valid = ValidateStep(step);
+      if (!valid.ok()) {
+        ++rejected;
+        Reject(valid);
+        continue;
+      }
+      rows.push_back(ToRow(step));
+    }
+    if (deps_.metrics && rejected > 0) deps_.metrics->AddSteps(0, 0, rejected);
+    if (rows.empty()) return;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++pending_batches_;
+    }
+    std::weak_ptr<ArmStream> weak = weak_from_this();
+    Metrics* metrics = deps_.metrics;
+    std::string arm_id = arm_id_;
+    absl::Status submitted = deps_.writer->SubmitSteps(
+        std::move(rows),
+        [weak, metrics, arm_id](const absl::Status& commit, storage::StepInsertResult result) {
+          if (commit.ok() && metrics) {
+            metrics->AddSteps(result.inserted, result.duplicates, result.rejected.size());
+          }
+          if (!commit.ok()) {
+            Log()->error("arm {}: steps not committed ({}); they stay unacknowledged", arm_id,
+                         commit.ToString());
+          }
+          for (const auto& [key, why] : result.rejected) {
+            Log()->warn("arm {}: step {}/{} not stored: {}", arm_id, key.episode_id, key.step_index,
+                        why);
+          }
+          std::shared_ptr<ArmStream> self = weak.lock();
+          if (!self) return;
+          if (commit.ok() && !result.durable.empty()) {
+            v1::ServerToArm message;
+            *message.mutable_step_ack() = MakeAck(std::move(result.durable));
+            self->Send(std::move(message), false);
+          }
+          {
+            std::lock_guard<std::mutex> lock(self->mu_);
+            --self->pending_batches_;
+          }
+          self->StartReading();
+        });
+    if (!submitted.ok()) {
+      std::lock_guard<std::mutex> lock(mu_);
+      --pending_batches_;
+    }
+  }
+
+  void HandleEpisode() {
+    const v1::EpisodeEvent& event = in_.episode();
+    absl::Status valid = ValidateEpisodeEvent(event);
+    if (!valid.ok()) return Reject(valid);
+    struct Outcome {
+      bool applied = false;
+      bool corrected_end = false;
+      std::string task;
+      absl::Status status;
+    };
+    auto outcome = std::make_shared<Outcome>();
+    bool is_start = event.has_start();
+    std::string episode_id = event.episode_id();
+    std::string arm_id = arm_id_;
+    storage::EpisodeStartRow start;
+    storage::EpisodeEndRow end;
+    if (is_start) {
+      start = ToRow(episode_id, arm_id, event.start());
+    } else {
+      end = ToRow(episode_id, event.end());
+    }
+    std::weak_ptr<ArmStream> weak = weak_from_this();
+    TrainingManager* training = deps_.training;
+    absl::Status submitted = deps_.writer->Submit(
+        [=](storage::Store& store) {
+          absl::StatusOr<bool> applied =
+              is_start ? store.StartEpisode(start) : store.EndEpisode(end, arm_id);
+          if (!applied.ok()) {
+            outcome->status = applied.status();
+            return;
+          }
+          outcome->applied = *applied;
+          if (!is_start && *applied) {
+            absl::StatusOr<storage::EpisodeRow> row = store.GetEpisode(episode_id);
+            if (row.ok() && row->start.dataset_tag == v1::DATASET_TAG_CORRECTED) {
+              outcome->corrected_end = true;
+              outcome->task = row->start.task;
+            }
+          }
+        },
+        [=](const absl::Status& commit) {
+          if (!commit.ok() || !outcome->status.ok()) {
+            Log()->error("arm {}: episode {} event not stored: {} {}", arm_id, episode_id,
+                         commit.ToString(), outcome->status.ToString());
+            return;
+          }
+          if (outcome->corrected_end && training != nullptr) {
+            training->OnCorrectedEpisodeEnded(outcome->task);
+          }
+          std::shared_ptr<ArmStream> self = weak.lock();
+          if (!self) return;
+          v1::ServerToArm message;
+          v1::EpisodeEventAck* ack = message.mutable_step_ack()->add_episode_events();
+          ack->set_episode_id(episode_id);
+          ack->set_start(is_start);
+          ack->set_end(!is_start);
+          self->Send(std::move(message), false);
+        });
+    if (!submitted.ok()) Log()->warn("arm {}: {}", arm_id_, submitted.ToString());
+  }
+
+  const ServiceDeps& deps_;
+  grpc::CallbackServerContext* context_;
+  std::shared_ptr<ArmStream> self_;
+  v1::ArmToServer in_;
+  std::string arm_id_;
+  bool registered_ = false;
+  uint64_t rejected_ = 0;
+  std::atomic<int64_t> last_receive_ns_;
+  std::atomic<bool> paused_{false};
+
+  std::mutex mu_;
+  std::deque<Outgoing> urgent_;
+  std::deque<Outgoing> bulk_;
+  v1::ServerToArm current_;
+  bool writing_ = false;
+  bool reading_ = false;
+  bool finishing_ = false;
+  bool finish_called_ = false;
+  grpc::Status finish_status_;
+  uint64_t next_input_seq_ = 1;
+  int pending_batches_ = 0;
+};
+
+}  // namespace
+
+grpc::ServerBidiReactor<v1::ArmToServer, v1::ServerToArm>* ArmLinkService::Connect(
+    grpc::CallbackServerContext* context) {
+  auto stream = std::make_shared<ArmStream>(deps_, context);
+  stream->Begin();
+  return stream.get();
+}
+
+}  // namespace drc::server

@@ -1,0 +1,53 @@
+#ifndef DRC_SERVER_AUTH_H_
+#define DRC_SERVER_AUTH_H_
+
+// Bearer-token authentication with one role per token.
+//
+// The tokens file holds one `ROLE TOKEN [NAME]` entry per line (roles: operator, arm, trainer,
+// viewer, admin); `#` starts a comment. NAME, when given, is who the token belongs to and is
+// written to the audit log. Calls carry "authorization: Bearer TOKEN" metadata.
+//
+// Thread-safety: a TokenTable is immutable after construction and safe to share.
+
+#include <initializer_list>
+#include <string>
+#include <unordered_map>
+
+#include "absl/status/statusor.h"
+#include "grpcpp/grpcpp.h"
+
+namespace drc::server {
+
+enum class Role { kOperator, kArm, kTrainer, kViewer, kAdmin };
+
+const char* RoleName(Role role);
+
+struct Caller {
+  Role role = Role::kViewer;
+  // The token's NAME, or "<role>#<line>" when the file gives none.
+  std::string name;
+};
+
+class TokenTable {
+ public:
+  // INVALID_ARGUMENT naming the line for a malformed entry, an unknown role or a repeated token.
+  static absl::StatusOr<TokenTable> Parse(const std::string& text);
+  static absl::StatusOr<TokenTable> Load(const std::string& path);
+
+  // UNAUTHENTICATED when the call has no bearer token or an unknown one; PERMISSION_DENIED when
+  // its role is not among `allowed` (admin is always allowed).
+  absl::StatusOr<Caller> Check(const grpc::CallbackServerContext& context,
+                               std::initializer_list<Role> allowed) const;
+
+  size_t size() const { return callers_.size(); }
+
+ private:
+  std::unordered_map<std::string, Caller> callers_;
+};
+
+// The gRPC status for an absl status (the codes map one to one).
+grpc::Status ToGrpc(const absl::Status& status);
+
+}  // namespace drc::server
+
+#endif  // DRC_SERVER_AUTH_H_

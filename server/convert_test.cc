@@ -1,0 +1,118 @@
+#include "server/convert.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace drc::server {
+namespace {
+
+v1::StepRecord GoodStep() {
+  v1::StepRecord s;
+  s.set_episode_id("arm-1-00ab-3");
+  s.set_step_index(4);
+  s.set_stamp_ns(123);
+  s.mutable_observation()->add_image_features(0.25f);
+  s.mutable_observation()->mutable_gripper_pose()->set_qw(1);
+  s.mutable_observation()->mutable_gripper_pose()->set_x_m(0.4);
+  s.mutable_policy_action()->mutable_pose()->set_qw(1);
+  s.mutable_executed_action()->mutable_pose()->set_qz(1);
+  s.mutable_executed_action()->set_gripper_opening(0.3);
+  s.mutable_offset()->set_dx_m(0.01);
+  s.set_decay_factor(0.8);
+  s.set_pedal_held(true);
+  s.set_mode(v1::ARM_MODE_CORRECTING);
+  s.set_method(v1::CORRECTION_METHOD_DRC);
+  s.set_policy_version("v2");
+  s.mutable_safety()->set_speed_clamped(true);
+  return s;
+}
+
+TEST(ValidateTest, IdsAreBounded) {
+  EXPECT_TRUE(ValidateArmId("arm-1.left_2").ok());
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateArmId("")));
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateArmId("arm 1")));
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateArmId(std::string(65, 'a'))));
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateId("episode_id", "a/b")));
+}
+
+TEST(ValidateTest, StepsNeedFiniteValuesAndUnitQuaternions) {
+  EXPECT_TRUE(ValidateStep(GoodStep()).ok());
+  v1::StepRecord nan = GoodStep();
+  nan.mutable_offset()->set_ry_rad(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateStep(nan)));
+  v1::StepRecord inf = GoodStep();
+  inf.mutable_observation()->set_image_features(0, std::numeric_limits<float>::infinity());
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateStep(inf)));
+  v1::StepRecord quat = GoodStep();
+  quat.mutable_executed_action()->mutable_pose()->set_qz(3);
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateStep(quat)));
+  v1::StepRecord decay = GoodStep();
+  decay.set_decay_factor(1.5);
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateStep(decay)));
+  v1::StepRecord mode = GoodStep();
+  mode.set_mode(static_cast<v1::ArmMode>(42));
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateStep(mode)));
+}
+
+TEST(ValidateTest, OperatorInputAndParameters) {
+  v1::OperatorInput in;
+  in.set_arm_id("arm-1");
+  in.mutable_handle_displacement()->set_dx_m(0.02);
+  EXPECT_TRUE(ValidateOperatorInput(in).ok());
+  in.mutable_handle_displacement()->set_dx_m(std::nan(""));
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateOperatorInput(in)));
+  in.mutable_handle_displacement()->set_dx_m(0);
+  in.set_decay_rate(1.0);
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateOperatorInput(in)));
+
+  v1::ArmParameters p;
+  p.set_arm_id("arm-1");
+  p.set_method(v1::CORRECTION_METHOD_DRC);
+  p.set_decay_rate(0.1);
+  p.set_motion_scale(1.0);
+  EXPECT_TRUE(ValidateArmParameters(p).ok());
+  p.set_motion_scale(0);
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateArmParameters(p)));
+}
+
+TEST(ConvertTest, StepsRoundTripThroughStorageRows) {
+  v1::StepRecord s = GoodStep();
+  v1::StepRecord back = ToProto(ToRow(s));
+  EXPECT_EQ(back.episode_id(), s.episode_id());
+  EXPECT_EQ(back.step_index(), 4u);
+  EXPECT_FLOAT_EQ(back.observation().image_features(0), 0.25f);
+  EXPECT_DOUBLE_EQ(back.observation().gripper_pose().x_m(), 0.4);
+  EXPECT_DOUBLE_EQ(back.executed_action().pose().qz(), 1);
+  EXPECT_DOUBLE_EQ(back.executed_action().gripper_opening(), 0.3);
+  EXPECT_DOUBLE_EQ(back.offset().dx_m(), 0.01);
+  EXPECT_DOUBLE_EQ(back.decay_factor(), 0.8);
+  EXPECT_TRUE(back.pedal_held());
+  EXPECT_EQ(back.mode(), v1::ARM_MODE_CORRECTING);
+  EXPECT_EQ(back.method(), v1::CORRECTION_METHOD_DRC);
+  EXPECT_EQ(back.policy_version(), "v2");
+  EXPECT_TRUE(back.safety().speed_clamped());
+  EXPECT_FALSE(back.safety().workspace_clamped());
+}
+
+TEST(ConvertTest, JobsRoundTripIncludingDatasetAndConfig) {
+  v1::TrainingJob j;
+  j.set_job_id("job-3");
+  j.set_state(v1::JOB_STATE_RUNNING);
+  j.mutable_dataset()->add_demo_episode_ids("d1");
+  j.mutable_dataset()->add_corrected_episode_ids("c1");
+  j.mutable_config()->set_model("mlp");
+  j.mutable_config()->set_epochs(7);
+  j.mutable_progress()->set_loss(0.5);
+  v1::TrainingJob back = ToProto(ToRow(j));
+  EXPECT_EQ(back.job_id(), "job-3");
+  EXPECT_EQ(back.state(), v1::JOB_STATE_RUNNING);
+  EXPECT_EQ(back.dataset().corrected_episode_ids(0), "c1");
+  EXPECT_EQ(back.config().model(), "mlp");
+  EXPECT_EQ(back.config().epochs(), 7u);
+  EXPECT_DOUBLE_EQ(back.progress().loss(), 0.5);
+}
+
+}  // namespace
+}  // namespace drc::server

@@ -1,0 +1,670 @@
+#include "server/hub.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "server/convert.h"
+
+namespace drc::server {
+namespace {
+
+std::shared_ptr<spdlog::logger> Log() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto existing = spdlog::get("server");
+    return existing ? existing : spdlog::default_logger()->clone("server");
+  }();
+  return logger;
+}
+
+}  // namespace
+
+Hub::Hub(HubOptions options, storage::Writer* writer, Metrics* metrics, Clock clock)
+    : options_(options), writer_(writer), metrics_(metrics), clock_(std::move(clock)) {}
+
+Hub::~Hub() { Stop(); }
+
+absl::Status Hub::Load(storage::Store& store) {
+  absl::StatusOr<std::vector<storage::ArmRow>> arms = store.ListArms();
+  if (!arms.ok()) return arms.status();
+  absl::StatusOr<std::vector<storage::RolloutRow>> rollout = store.ListRollout();
+  if (!rollout.ok()) return rollout.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  for (storage::ArmRow& row : *arms) {
+    ArmEntry& e = arms_[row.arm_id];
+    e.arm_id = row.arm_id;
+    e.first_seen_ns = row.first_seen_ns;
+    e.last_seen_ns = row.last_seen_ns;
+    e.hello.set_arm_id(row.arm_id);
+    e.hello.set_backend(row.backend);
+    e.hello.set_task(row.task);
+    e.hello.set_object(row.object);
+    e.parameters.set_arm_id(row.arm_id);
+    if (row.method != 0) {
+      e.parameters_set = true;
+      e.parameters.set_method(static_cast<v1::CorrectionMethod>(row.method));
+      e.parameters.set_decay_rate(row.decay_rate);
+      e.parameters.set_motion_scale(row.motion_scale);
+    }
+    e.row = std::move(row);
+  }
+  for (storage::RolloutRow& r : *rollout) {
+    auto it = arms_.find(r.arm_id);
+    if (it == arms_.end()) continue;
+    it->second.rollout = r;
+    it->second.rollout.pending_version.clear();
+    const std::string& version = r.desired_version;
+    if (!version.empty() && artifacts_.count(version) == 0) {
+      absl::StatusOr<storage::PolicyRow> policy = store.GetPolicy(version, true);
+      if (policy.ok()) {
+        artifacts_[version] = std::make_shared<const storage::PolicyRow>(std::move(*policy));
+      } else {
+        Log()->warn("arm {} should run {} but it cannot be loaded: {}", r.arm_id, version,
+                    policy.status().ToString());
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+void Hub::Start() {
+  std::lock_guard<std::mutex> lock(loop_mu_);
+  if (thread_.joinable()) return;
+  stopping_ = false;
+  thread_ = std::thread([this] { Loop(); });
+}
+
+void Hub::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(loop_mu_);
+    stopping_ = true;
+  }
+  loop_wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void Hub::Loop() {
+  // Views every view period and pings every ping period; wake at the finer of the two.
+  auto period =
+      std::chrono::nanoseconds(std::min(options_.view_period_ns, options_.ping_period_ns));
+  std::unique_lock<std::mutex> lock(loop_mu_);
+  while (!stopping_) {
+    lock.unlock();
+    Tick();
+    lock.lock();
+    loop_wake_.wait_for(lock, period, [this] { return stopping_; });
+  }
+}
+
+void Hub::Tick() {
+  int64_t now = clock_();
+  std::vector<std::pair<std::shared_ptr<ArmPeer>, v1::ServerToArm>> pings;
+  std::vector<std::shared_ptr<ArmPeer>> dead;
+  std::vector<std::pair<std::shared_ptr<ConsolePeer>, v1::ArmsView>> views;
+  int connected = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [id, arm] : arms_) {
+      if (!arm.link) continue;
+      int64_t idle = now - arm.link->last_receive_ns();
+      if (idle > options_.dead_after_ns) {
+        Log()->warn("arm {}: no traffic for {:.2f} s, closing its stream", id, idle * 1e-9);
+        dead.push_back(arm.link);
+        arm.link.reset();
+        arm.last_seen_ns = now - idle;
+        arm.rollout.pending_version.clear();
+        continue;
+      }
+      ++connected;
+      if (now - arm.last_ping_ns >= options_.ping_period_ns) {
+        v1::ServerToArm ping;
+        arm.ping_nonce = next_nonce_++;
+        arm.ping_sent_ns = now;
+        arm.last_ping_ns = now;
+        ping.mutable_ping()->set_nonce(arm.ping_nonce);
+        ping.mutable_ping()->set_last_round_trip_s(arm.round_trip_s);
+        pings.emplace_back(arm.link, std::move(ping));
+      }
+    }
+    if (now - last_view_ns_ >= options_.view_period_ns) {
+      last_view_ns_ = now;
+      v1::ArmsView base;
+      base.set_stamp_ns(now);
+      for (const auto& [id, arm] : arms_) *base.add_arms() = StateLocked(arm, now);
+      for (auto& [console_id, console] : consoles_) {
+        v1::ArmsView view = base;
+        view.set_controlled_arm_id(console.controlled_arm);
+        for (v1::ArmState& state : *view.mutable_arms()) {
+          if (!console.want_frames || state.arm_id() != console.controlled_arm) {
+            state.mutable_telemetry()->clear_frames();
+          }
+        }
+        views.emplace_back(console.link, std::move(view));
+      }
+    }
+  }
+  for (auto& link : dead) {
+    link->Close(grpc::Status(grpc::StatusCode::UNAVAILABLE, "no traffic from the arm for 1 s"));
+  }
+  for (auto& [link, ping] : pings) link->Send(std::move(ping), false);
+  for (auto& [link, view] : views) link->SendView(std::move(view));
+  if (metrics_ != nullptr) {
+    metrics_->SetArmsConnected(connected);
+    if (now - last_rate_ns_ >= 1'000'000'000) {
+      if (last_rate_ns_ != 0) metrics_->UpdateRates((now - last_rate_ns_) * 1e-9);
+      last_rate_ns_ = now;
+    }
+  }
+}
+
+v1::ArmState Hub::StateLocked(const ArmEntry& arm, int64_t now_ns) const {
+  v1::ArmState s;
+  s.set_arm_id(arm.arm_id);
+  s.set_backend(arm.hello.backend());
+  s.set_task(arm.hello.task());
+  s.set_object(arm.hello.object());
+  s.set_connected(arm.link != nullptr);
+  *s.mutable_parameters() = arm.parameters;
+  *s.mutable_telemetry() = arm.telemetry;
+  s.set_round_trip_s(arm.round_trip_s);
+  s.set_policy_version(arm.rollout.acked_version);
+  s.set_pending_policy_version(arm.rollout.pending_version);
+  s.set_last_seen_ns(arm.link ? now_ns : arm.last_seen_ns);
+  if (arm.controller != 0) {
+    auto console = consoles_.find(arm.controller);
+    if (console != consoles_.end()) s.set_controlled_by(console->second.name);
+  }
+  AttentionInputs in;
+  const v1::Telemetry& t = arm.telemetry;
+  in.connected = arm.link != nullptr;
+  in.estop = t.mode() == v1::ARM_MODE_ESTOP;
+  in.hold = t.mode() == v1::ARM_MODE_HOLD;
+  in.correcting = t.pedal_held() || t.mode() == v1::ARM_MODE_CORRECTING;
+  in.episode_running = !t.episode_id().empty();
+  in.has_ground_truth = t.has_ground_truth();
+  in.failing = t.ground_truth().failing();
+  in.task_error_m = t.ground_truth().task_error_m();
+  in.phase = t.ground_truth().phase();
+  in.stalled_s = arm.tracker.StalledSeconds(now_ns);
+  Attention a = ScoreAttention(in);
+  s.set_needs_attention(a.score);
+  for (std::string& r : a.reasons) s.add_attention_reasons(std::move(r));
+  return s;
+}
+
+void Hub::AuditLocked(const std::string& actor, const std::string& arm_id,
+                      const std::string& action, const std::string& detail) {
+  storage::AuditRow row{0, clock_(), actor, arm_id, action, detail};
+  absl::Status s = writer_->Submit(
+      [row](storage::Store& store) {
+        absl::Status r = store.AppendAudit(row);
+        if (!r.ok()) Log()->warn("audit log: {}", r.ToString());
+      },
+      nullptr);
+  if (!s.ok()) Log()->debug("audit not recorded: {}", s.ToString());
+}
+
+void Hub::PersistArmLocked(const ArmEntry& arm) {
+  storage::ArmRow row = arm.row;
+  row.arm_id = arm.arm_id;
+  row.backend = arm.hello.backend();
+  row.task = arm.hello.task();
+  row.object = arm.hello.object();
+  row.capabilities.assign(arm.hello.capabilities().begin(), arm.hello.capabilities().end());
+  row.boot_id = arm.hello.boot_id();
+  row.first_seen_ns = arm.first_seen_ns;
+  row.last_seen_ns = arm.last_seen_ns;
+  row.method = arm.parameters_set ? arm.parameters.method() : 0;
+  row.decay_rate = arm.parameters.decay_rate();
+  row.motion_scale = arm.parameters.motion_scale();
+  absl::Status s = writer_->Submit(
+      [row](storage::Store& store) {
+        absl::Status r = store.PutArm(row);
+        if (!r.ok()) Log()->warn("arm {}: {}", row.arm_id, r.ToString());
+      },
+      nullptr);
+  if (!s.ok()) Log()->debug("arm row not stored: {}", s.ToString());
+}
+
+void Hub::PersistRolloutLocked(const ArmEntry& arm) {
+  storage::RolloutRow row = arm.rollout;
+  row.arm_id = arm.arm_id;
+  row.updated_ns = clock_();
+  absl::Status s = writer_->Submit(
+      [row](storage::Store& store) {
+        absl::Status r = store.PutRollout(row);
+        if (!r.ok()) Log()->warn("rollout {}: {}", row.arm_id, r.ToString());
+      },
+      nullptr);
+  if (!s.ok()) Log()->debug("rollout row not stored: {}", s.ToString());
+}
+
+std::vector<Hub::Push> Hub::PushDesiredLocked(ArmEntry& arm) {
+  const std::string& desired = arm.rollout.desired_version;
+  if (!arm.link || desired.empty() || desired == arm.rollout.acked_version ||
+      desired == arm.rollout.pending_version) {
+    return {};
+  }
+  auto it = artifacts_.find(desired);
+  if (it == artifacts_.end()) return {};
+  arm.rollout.pending_version = desired;
+  arm.rollout.error.clear();
+  return {Push{arm.link, it->second}};
+}
+
+void Hub::SendPolicy(const Push& push) {
+  const std::string& bytes = push.policy->artifact;
+  size_t chunk = options_.policy_chunk_bytes;
+  size_t offset = 0;
+  do {
+    v1::ServerToArm message;
+    v1::PolicyChunk* c = message.mutable_policy_chunk();
+    c->set_version(push.policy->version);
+    c->set_offset(offset);
+    size_t n = std::min(chunk, bytes.size() - offset);
+    c->set_data(bytes.substr(offset, n));
+    c->set_total_bytes(bytes.size());
+    c->set_sha256_hex(push.policy->sha256_hex);
+    if (!push.link->Send(std::move(message), true)) return;
+    offset += n;
+  } while (offset < bytes.size());
+}
+
+absl::Status Hub::ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer> link) {
+  int64_t now = clock_();
+  v1::ServerToArm ack;
+  std::vector<Push> pushes;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ArmEntry& arm = arms_[hello.arm_id()];
+    if (arm.link) {
+      return absl::AlreadyExistsError(absl::StrCat(
+          "arm ", hello.arm_id(), " is already connected; a second connection is refused (if ",
+          "the first one is dead the server drops it within 1 s)"));
+    }
+    bool first = arm.arm_id.empty();
+    arm.arm_id = hello.arm_id();
+    arm.hello = hello;
+    arm.link = link;
+    arm.telemetry.Clear();
+    arm.round_trip_s = 0;
+    arm.last_ping_ns = 0;
+    arm.controller = 0;
+    arm.pedal = false;
+    if (first || arm.first_seen_ns == 0) arm.first_seen_ns = now;
+    arm.last_seen_ns = now;
+    arm.parameters.set_arm_id(arm.arm_id);
+    arm.rollout.arm_id = arm.arm_id;
+    arm.rollout.acked_version = hello.policy_version();
+    arm.rollout.pending_version.clear();
+    v1::HelloAck* hello_ack = ack.mutable_hello_ack();
+    hello_ack->set_server_time_ns(now);
+    if (arm.parameters_set) {
+      *hello_ack->mutable_parameters() = arm.parameters;
+    } else {
+      hello_ack->mutable_parameters()->set_arm_id(arm.arm_id);
+    }
+    hello_ack->set_desired_policy_version(arm.rollout.desired_version);
+    PersistArmLocked(arm);
+    PersistRolloutLocked(arm);
+    link->Send(std::move(ack), false);
+    pushes = PushDesiredLocked(arm);
+  }
+  Log()->info("arm {} connected (backend {}, task {}, policy '{}')", hello.arm_id(),
+              hello.backend(), hello.task(), hello.policy_version());
+  for (const Push& p : pushes) SendPolicy(p);
+  return absl::OkStatus();
+}
+
+void Hub::DisconnectArm(const std::string& arm_id, const ArmPeer* link) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = arms_.find(arm_id);
+  if (it == arms_.end()) return;
+  ArmEntry& arm = it->second;
+  if (arm.link.get() == link) {
+    arm.link.reset();
+    arm.last_seen_ns = clock_();
+    arm.rollout.pending_version.clear();
+    PersistArmLocked(arm);
+    Log()->info("arm {} disconnected", arm_id);
+  }
+}
+
+void Hub::OnTelemetry(const std::string& arm_id, const v1::Telemetry& telemetry) {
+  int64_t now = clock_();
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = arms_.find(arm_id);
+  if (it == arms_.end()) return;
+  ArmEntry& arm = it->second;
+  arm.telemetry = telemetry;
+  const v1::Pose& p = telemetry.pose();
+  arm.tracker.Observe(now, p.x_m(), p.y_m(), p.z_m(),
+                      telemetry.has_ground_truth() ? telemetry.ground_truth().progress() : -1,
+                      telemetry.episode_id());
+}
+
+void Hub::OnPong(const std::string& arm_id, uint64_t nonce) {
+  int64_t now = clock_();
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = arms_.find(arm_id);
+  if (it == arms_.end() || it->second.ping_nonce != nonce) return;
+  it->second.round_trip_s = (now - it->second.ping_sent_ns) * 1e-9;
+}
+
+void Hub::OnPolicyAck(const std::string& arm_id, const v1::PolicyAck& ack) {
+  std::vector<Push> pushes;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = arms_.find(arm_id);
+    if (it == arms_.end()) return;
+    ArmEntry& arm = it->second;
+    if (ack.accepted()) {
+      arm.rollout.acked_version = ack.version();
+      arm.rollout.error.clear();
+      Log()->info("arm {} runs policy {}", arm_id, ack.version());
+    } else {
+      arm.rollout.error = ack.error().substr(0, 512);
+      Log()->warn("arm {} refused policy {}: {}", arm_id, ack.version(), arm.rollout.error);
+    }
+    if (arm.rollout.pending_version == ack.version()) arm.rollout.pending_version.clear();
+    PersistRolloutLocked(arm);
+    AuditLocked(
+        arm_id, arm_id, ack.accepted() ? "policy_accepted" : "policy_refused",
+        ack.accepted() ? ack.version() : absl::StrCat(ack.version(), ": ", arm.rollout.error));
+    // A deploy or rollback made while this push was in flight wants another version.
+    if (ack.accepted()) pushes = PushDesiredLocked(arm);
+  }
+  for (const Push& p : pushes) SendPolicy(p);
+}
+
+std::string Hub::ArmTask(const std::string& arm_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = arms_.find(arm_id);
+  return it == arms_.end() ? "" : it->second.hello.task();
+}
+
+uint64_t Hub::ConnectConsole(const std::string& console_name, const std::string& caller_name,
+                             bool watch_only, bool want_frames, std::shared_ptr<ConsolePeer> link) {
+  std::lock_guard<std::mutex> lock(mu_);
+  uint64_t id = next_console_id_++;
+  ConsoleEntry& c = consoles_[id];
+  c.name = console_name.empty() ? absl::StrCat("console-", id) : console_name;
+  c.caller_name = caller_name;
+  c.watch_only = watch_only;
+  c.want_frames = want_frames;
+  c.link = std::move(link);
+  if (metrics_ != nullptr) metrics_->SetConsolesConnected(static_cast<int>(consoles_.size()));
+  AuditLocked(absl::StrCat(c.name, " (", caller_name, ")"), "", "console_connected",
+              watch_only ? "watch only" : "");
+  return id;
+}
+
+v1::OperatorInput Hub::ReleaseInput(const std::string& arm_id, const ConsoleEntry& console) const {
+  v1::OperatorInput release;
+  release.set_arm_id(arm_id);
+  release.set_stamp_ns(clock_());
+  release.set_pedal(false);
+  release.set_operator_id(absl::StrCat(console.name, " (", console.caller_name, ")"));
+  return release;
+}
+
+void Hub::DisconnectConsole(uint64_t console_id) {
+  std::shared_ptr<ArmPeer> release_link;
+  v1::OperatorInput release;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = consoles_.find(console_id);
+    if (it == consoles_.end()) return;
+    ConsoleEntry& c = it->second;
+    auto arm = arms_.find(c.controlled_arm);
+    if (arm != arms_.end() && arm->second.controller == console_id) {
+      arm->second.controller = 0;
+      arm->second.pedal = false;
+      release_link = arm->second.link;
+      release = ReleaseInput(c.controlled_arm, c);
+      AuditLocked(release.operator_id(), c.controlled_arm, "release", "console left");
+    }
+    consoles_.erase(it);
+    if (metrics_ != nullptr) metrics_->SetConsolesConnected(static_cast<int>(consoles_.size()));
+  }
+  if (release_link) release_link->SendInput(release, clock_());
+}
+
+std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_t received_ns) {
+  std::shared_ptr<ArmPeer> target;
+  std::shared_ptr<ArmPeer> release_link;
+  v1::OperatorInput release;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto c = consoles_.find(console_id);
+    if (c == consoles_.end()) return "console is not registered";
+    ConsoleEntry& console = c->second;
+    auto it = arms_.find(input.arm_id());
+    if (it == arms_.end() || !it->second.link) {
+      return absl::StrCat("arm ", input.arm_id(), " is not connected; input dropped");
+    }
+    ArmEntry& arm = it->second;
+    if (arm.controller != 0 && arm.controller != console_id) {
+      auto other = consoles_.find(arm.controller);
+      return absl::StrCat("arm ", input.arm_id(), " is controlled by ",
+                          other == consoles_.end() ? "another console" : other->second.name,
+                          "; input dropped");
+    }
+    std::string actor = absl::StrCat(console.name, " (", console.caller_name, ")");
+    if (console.controlled_arm != input.arm_id()) {
+      auto previous = arms_.find(console.controlled_arm);
+      if (previous != arms_.end() && previous->second.controller == console_id) {
+        previous->second.controller = 0;
+        previous->second.pedal = false;
+        release_link = previous->second.link;
+        release = ReleaseInput(console.controlled_arm, console);
+        AuditLocked(actor, console.controlled_arm, "release", "switched to " + input.arm_id());
+      }
+      console.controlled_arm = input.arm_id();
+      arm.controller = console_id;
+      AuditLocked(actor, input.arm_id(), "take_control", "");
+    }
+    if (input.pedal() != arm.pedal) {
+      arm.pedal = input.pedal();
+      AuditLocked(actor, input.arm_id(), input.pedal() ? "pedal_down" : "pedal_up",
+                  input.method() != 0 ? v1::CorrectionMethod_Name(input.method()) : "");
+    }
+    if (input.method() != v1::CORRECTION_METHOD_UNSPECIFIED) {
+      arm.parameters.set_method(input.method());
+    }
+    if (input.decay_rate() > 0) arm.parameters.set_decay_rate(input.decay_rate());
+    if (input.motion_scale() > 0) arm.parameters.set_motion_scale(input.motion_scale());
+    input.set_operator_id(actor);
+    arm.last_input = input;
+    target = arm.link;
+  }
+  // The previous arm's release goes first so that it never sees two consoles' input interleave.
+  if (release_link) release_link->SendInput(release, received_ns);
+  target->SendInput(input, received_ns);
+  return "";
+}
+
+v1::ArmsView Hub::ViewFor(uint64_t console_id, const std::string& notice) {
+  int64_t now = clock_();
+  std::lock_guard<std::mutex> lock(mu_);
+  v1::ArmsView view;
+  view.set_stamp_ns(now);
+  view.set_notice(notice);
+  auto c = consoles_.find(console_id);
+  for (const auto& [id, arm] : arms_) {
+    v1::ArmState* s = view.add_arms();
+    *s = StateLocked(arm, now);
+    s->mutable_telemetry()->clear_frames();
+  }
+  if (c != consoles_.end()) view.set_controlled_arm_id(c->second.controlled_arm);
+  return view;
+}
+
+std::vector<v1::ArmState> Hub::ListArms() {
+  int64_t now = clock_();
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<v1::ArmState> out;
+  for (const auto& [id, arm] : arms_) {
+    out.push_back(StateLocked(arm, now));
+    out.back().mutable_telemetry()->clear_frames();
+  }
+  return out;
+}
+
+absl::StatusOr<v1::ArmParameters> Hub::SetParameters(const v1::ArmParameters& parameters,
+                                                     const std::string& actor) {
+  std::shared_ptr<ArmPeer> link;
+  v1::OperatorInput input;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = arms_.find(parameters.arm_id());
+    if (it == arms_.end()) return absl::NotFoundError(absl::StrCat("no arm ", parameters.arm_id()));
+    ArmEntry& arm = it->second;
+    arm.parameters = parameters;
+    arm.parameters_set = true;
+    PersistArmLocked(arm);
+    AuditLocked(actor, arm.arm_id, "set_parameters",
+                absl::StrCat(v1::CorrectionMethod_Name(parameters.method()), " decay ",
+                             parameters.decay_rate(), " scale ", parameters.motion_scale()));
+    if (arm.link) {
+      // The wire carries parameters on OperatorInput: repeat the arm's last input sample (or a
+      // released pedal if nobody drives it) with the new values, so nothing else changes.
+      input = arm.controller != 0 ? arm.last_input : v1::OperatorInput();
+      if (arm.controller == 0) input.set_pedal(false);
+      input.set_arm_id(arm.arm_id);
+      input.set_stamp_ns(clock_());
+      input.set_method(parameters.method());
+      input.set_decay_rate(parameters.decay_rate());
+      input.set_motion_scale(parameters.motion_scale());
+      if (input.operator_id().empty()) input.set_operator_id(actor);
+      link = arm.link;
+    }
+  }
+  if (link) link->SendInput(input, clock_());
+  return parameters;
+}
+
+absl::Status Hub::Command(const v1::CommandArmRequest& request, const std::string& actor) {
+  std::shared_ptr<ArmPeer> link;
+  v1::ServerToArm message;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = arms_.find(request.arm_id());
+    if (it == arms_.end()) return absl::NotFoundError(absl::StrCat("no arm ", request.arm_id()));
+    if (!it->second.link) {
+      return absl::UnavailableError(absl::StrCat("arm ", request.arm_id(), " is not connected"));
+    }
+    std::string detail;
+    if (request.has_mode()) {
+      *message.mutable_mode() = request.mode();
+      detail = v1::ModeCommand::Command_Name(request.mode().command());
+    } else {
+      *message.mutable_episode() = request.episode();
+      detail = v1::EpisodeCommand::Command_Name(request.episode().command());
+    }
+    AuditLocked(actor, request.arm_id(), "command", detail);
+    link = it->second.link;
+  }
+  if (!link->Send(std::move(message), false)) {
+    return absl::UnavailableError(absl::StrCat("arm ", request.arm_id(), " is disconnecting"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<std::string>> Hub::Deploy(
+    std::shared_ptr<const storage::PolicyRow> policy, const std::vector<std::string>& arm_ids,
+    const std::string& actor) {
+  std::vector<std::string> started;
+  std::vector<Push> pushes;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<ArmEntry*> targets;
+    if (arm_ids.empty()) {
+      for (auto& [id, arm] : arms_) {
+        if (policy->task.empty() || arm.hello.task() == policy->task) targets.push_back(&arm);
+      }
+    } else {
+      for (const std::string& id : arm_ids) {
+        auto it = arms_.find(id);
+        if (it == arms_.end()) return absl::NotFoundError(absl::StrCat("no arm ", id));
+        if (!policy->task.empty() && it->second.hello.task() != policy->task) {
+          return absl::FailedPreconditionError(
+              absl::StrCat("arm ", id, " runs task '", it->second.hello.task(), "' but ",
+                           policy->version, " is for '", policy->task, "'"));
+        }
+        targets.push_back(&it->second);
+      }
+    }
+    artifacts_[policy->version] = policy;
+    for (ArmEntry* arm : targets) {
+      arm->rollout.arm_id = arm->arm_id;
+      arm->rollout.desired_version = policy->version;
+      arm->rollout.pending_version.clear();
+      std::vector<Push> p = PushDesiredLocked(*arm);
+      if (!p.empty()) started.push_back(arm->arm_id);
+      pushes.insert(pushes.end(), p.begin(), p.end());
+      PersistRolloutLocked(*arm);
+      AuditLocked(actor, arm->arm_id, "deploy", policy->version);
+    }
+    // Forget artifacts no arm wants any more.
+    for (auto it = artifacts_.begin(); it != artifacts_.end();) {
+      bool wanted = false;
+      for (const auto& [id, arm] : arms_) wanted |= arm.rollout.desired_version == it->first;
+      it = wanted ? std::next(it) : artifacts_.erase(it);
+    }
+  }
+  for (const Push& p : pushes) SendPolicy(p);
+  return started;
+}
+
+std::vector<v1::ArmRollout> Hub::Rollout() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<v1::ArmRollout> out;
+  for (const auto& [id, arm] : arms_) {
+    v1::ArmRollout r;
+    r.set_arm_id(id);
+    r.set_acked_version(arm.rollout.acked_version);
+    r.set_pending_version(arm.rollout.pending_version);
+    r.set_error(arm.rollout.error);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::string Hub::CurrentVersion(const std::vector<std::string>& arm_ids, const std::string& task) {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const auto& [id, arm] : arms_) {
+    bool selected = arm_ids.empty()
+                        ? (task.empty() || arm.hello.task() == task)
+                        : std::find(arm_ids.begin(), arm_ids.end(), id) != arm_ids.end();
+    if (!selected) continue;
+    if (!arm.rollout.desired_version.empty()) return arm.rollout.desired_version;
+    if (!arm.rollout.acked_version.empty()) return arm.rollout.acked_version;
+  }
+  return "";
+}
+
+void Hub::CloseAll(const grpc::Status& status) {
+  std::vector<std::shared_ptr<ArmPeer>> arms;
+  std::vector<std::shared_ptr<ConsolePeer>> consoles;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [id, arm] : arms_) {
+      if (arm.link) arms.push_back(arm.link);
+    }
+    for (auto& [id, console] : consoles_) consoles.push_back(console.link);
+  }
+  for (auto& link : arms) link->Close(status);
+  for (auto& link : consoles) link->Close(status);
+}
+
+int Hub::connected_arms() {
+  std::lock_guard<std::mutex> lock(mu_);
+  int n = 0;
+  for (const auto& [id, arm] : arms_) n += arm.link ? 1 : 0;
+  return n;
+}
+
+}  // namespace drc::server

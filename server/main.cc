@@ -1,0 +1,50 @@
+// drc-server: the hub between the operator console, the arms and the trainer.
+#include <CLI/CLI.hpp>
+
+#include "server/server.h"
+
+int main(int argc, char** argv) {
+  drc::server::ServerOptions o;
+  CLI::App app{
+      "drc-server: routes operator corrections to arms, stores every step in SQLite, triggers "
+      "retraining and rolls policies out.\nAuthentication is always on: every call carries "
+      "`authorization: Bearer TOKEN` metadata with a token from --tokens. Stops cleanly on "
+      "SIGTERM or SIGINT (streams closed, queued writes committed)."};
+  app.add_option("--listen", o.listen, "host:port to serve gRPC on (port 0 = any free port)")
+      ->capture_default_str();
+  app.add_option("--db", o.db_path, "SQLite database file (created and migrated as needed)")
+      ->required();
+  app.add_option("--tokens", o.tokens_file,
+                 "tokens file: one `ROLE TOKEN [NAME]` per line, roles operator, arm, trainer, "
+                 "viewer, admin; `#` starts a comment")
+      ->required();
+  app.add_option("--tls-cert", o.tls_cert, "PEM server certificate (enables TLS)");
+  app.add_option("--tls-key", o.tls_key, "PEM private key of --tls-cert");
+  app.add_option("--tls-client-ca", o.tls_client_ca,
+                 "PEM CA that client certificates must chain to (enables mutual TLS)");
+  app.add_option("--retrain-every", o.retrain_every,
+                 "queue a training job (deployed on success) every N new corrected episodes of a "
+                 "task; 0 = never")
+      ->capture_default_str();
+  app.add_option("--trainer", o.trainer_address,
+                 "host:port of drc-policy's Trainer service; without it training calls fail "
+                 "with FAILED_PRECONDITION");
+  app.add_option("--trainer-token", o.trainer_token,
+                 "bearer token the server presents to the trainer");
+  app.add_option("--trainer-ca", o.trainer_ca,
+                 "PEM CA of a TLS trainer (plaintext to the trainer without it)");
+  app.add_option("--metrics", o.metrics_address,
+                 "host:port for the Prometheus /metrics endpoint (off without it)");
+  std::string images = "blob";
+  app.add_option("--images", images,
+                 "where recorded camera frames go: `blob` (in SQLite) or `files` (--image-dir)")
+      ->check(CLI::IsMember({"blob", "files"}))
+      ->capture_default_str();
+  app.add_option("--image-dir", o.image_dir, "directory for --images files");
+  app.add_option("--reader-threads", o.reader_threads, "threads serving database queries")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  o.images =
+      images == "files" ? drc::storage::ImageStorage::kFiles : drc::storage::ImageStorage::kBlob;
+  return drc::server::RunServer(o);
+}

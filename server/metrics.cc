@@ -1,0 +1,120 @@
+#include "server/metrics.h"
+
+#include <prometheus/counter.h>
+#include <prometheus/exposer.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
+#include <exception>
+
+#include "absl/strings/str_cat.h"
+
+namespace drc::server {
+
+Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
+  using prometheus::BuildCounter;
+  using prometheus::BuildGauge;
+  using prometheus::BuildHistogram;
+  auto& r = *registry_;
+  arms_connected_ = &BuildGauge()
+                         .Name("drc_arms_connected")
+                         .Help("Arms with an open ArmLink stream")
+                         .Register(r)
+                         .Add({});
+  consoles_connected_ = &BuildGauge()
+                             .Name("drc_consoles_connected")
+                             .Help("Open Operator streams")
+                             .Register(r)
+                             .Add({});
+  auto& messages = BuildCounter()
+                       .Name("drc_messages_total")
+                       .Help("Stream messages by peer and direction")
+                       .Register(r);
+  arm_in_ = &messages.Add({{"peer", "arm"}, {"direction", "in"}});
+  arm_out_ = &messages.Add({{"peer", "arm"}, {"direction", "out"}});
+  console_in_ = &messages.Add({{"peer", "console"}, {"direction", "in"}});
+  console_out_ = &messages.Add({{"peer", "console"}, {"direction", "out"}});
+  messages_per_second_ = &BuildGauge()
+                              .Name("drc_messages_per_second")
+                              .Help("Stream messages per second, all peers and directions")
+                              .Register(r)
+                              .Add({});
+  routing_ = &BuildHistogram()
+                  .Name("drc_routing_latency_seconds")
+                  .Help("Operator input arrival to hand-off to the arm's stream")
+                  .Register(r)
+                  .Add({}, prometheus::Histogram::BucketBoundaries{
+                               1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 5e-3});
+  auto& steps =
+      BuildCounter().Name("drc_steps_ingested_total").Help("Step records by outcome").Register(r);
+  steps_inserted_ = &steps.Add({{"outcome", "stored"}});
+  steps_duplicate_ = &steps.Add({{"outcome", "duplicate"}});
+  steps_rejected_ = &steps.Add({{"outcome", "rejected"}});
+  bad_messages_ = &BuildCounter()
+                       .Name("drc_bad_messages_total")
+                       .Help("Messages refused by validation")
+                       .Register(r)
+                       .Add({});
+  db_size_ = &BuildGauge()
+                  .Name("drc_db_size_bytes")
+                  .Help("Size of the SQLite main file")
+                  .Register(r)
+                  .Add({});
+  auto& jobs = BuildGauge().Name("drc_training_jobs").Help("Training jobs by state").Register(r);
+  const char* states[5] = {"queued", "running", "succeeded", "failed", "cancelled"};
+  for (int i = 0; i < 5; ++i) jobs_[i] = &jobs.Add({{"state", states[i]}});
+}
+
+Metrics::~Metrics() = default;
+
+absl::Status Metrics::StartExposer(const std::string& address) {
+  try {
+    exposer_ = std::make_unique<prometheus::Exposer>(address);
+  } catch (const std::exception& e) {
+    return absl::UnavailableError(absl::StrCat("metrics endpoint ", address, ": ", e.what()));
+  }
+  exposer_->RegisterCollectable(registry_);
+  return absl::OkStatus();
+}
+
+void Metrics::SetArmsConnected(int n) { arms_connected_->Set(n); }
+void Metrics::SetConsolesConnected(int n) { consoles_connected_->Set(n); }
+void Metrics::CountArmIn() {
+  arm_in_->Increment();
+  ++messages_;
+}
+void Metrics::CountArmOut() {
+  arm_out_->Increment();
+  ++messages_;
+}
+void Metrics::CountConsoleIn() {
+  console_in_->Increment();
+  ++messages_;
+}
+void Metrics::CountConsoleOut() {
+  console_out_->Increment();
+  ++messages_;
+}
+void Metrics::ObserveRouting(double seconds) {
+  routing_->Observe(seconds);
+  ++routed_;
+}
+void Metrics::AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t rejected) {
+  steps_inserted_->Increment(static_cast<double>(inserted));
+  steps_duplicate_->Increment(static_cast<double>(duplicate));
+  steps_rejected_->Increment(static_cast<double>(rejected));
+}
+void Metrics::CountBadMessage() { bad_messages_->Increment(); }
+void Metrics::SetDbSize(int64_t bytes) { db_size_->Set(static_cast<double>(bytes)); }
+void Metrics::SetJobs(int queued, int running, int succeeded, int failed, int cancelled) {
+  int values[5] = {queued, running, succeeded, failed, cancelled};
+  for (int i = 0; i < 5; ++i) jobs_[i]->Set(values[i]);
+}
+void Metrics::UpdateRates(double elapsed_s) {
+  uint64_t now = messages_.load();
+  if (elapsed_s > 0) messages_per_second_->Set((now - messages_at_last_rate_) / elapsed_s);
+  messages_at_last_rate_ = now;
+}
+
+}  // namespace drc::server

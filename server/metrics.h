@@ -1,0 +1,78 @@
+#ifndef DRC_SERVER_METRICS_H_
+#define DRC_SERVER_METRICS_H_
+
+// The server's Prometheus metrics (all named drc_*). Exposed over HTTP by StartExposer.
+//
+// Thread-safety: every method is thread-safe (prometheus-cpp metrics are atomic).
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+
+namespace prometheus {
+class Counter;
+class Exposer;
+class Gauge;
+class Histogram;
+class Registry;
+}  // namespace prometheus
+
+namespace drc::server {
+
+class Metrics {
+ public:
+  Metrics();
+  ~Metrics();
+  Metrics(const Metrics&) = delete;
+  Metrics& operator=(const Metrics&) = delete;
+
+  // Serves /metrics on `address` (host:port). UNAVAILABLE when it cannot bind.
+  absl::Status StartExposer(const std::string& address);
+
+  void SetArmsConnected(int n);
+  void SetConsolesConnected(int n);
+  // Messages from arms / consoles and to arms / consoles.
+  void CountArmIn();
+  void CountArmOut();
+  void CountConsoleIn();
+  void CountConsoleOut();
+  // Seconds from an operator input's arrival to its hand-off to the arm's stream.
+  void ObserveRouting(double seconds);
+  void AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t rejected);
+  void CountBadMessage();
+  void SetDbSize(int64_t bytes);
+  void SetJobs(int queued, int running, int succeeded, int failed, int cancelled);
+  // Called about once a second: turns the message counts into drc_messages_per_second.
+  void UpdateRates(double elapsed_s);
+
+  uint64_t messages_total() const { return messages_.load(); }
+  uint64_t routed_inputs() const { return routed_.load(); }
+
+ private:
+  std::shared_ptr<prometheus::Registry> registry_;
+  std::unique_ptr<prometheus::Exposer> exposer_;
+  prometheus::Gauge* arms_connected_;
+  prometheus::Gauge* consoles_connected_;
+  prometheus::Counter* arm_in_;
+  prometheus::Counter* arm_out_;
+  prometheus::Counter* console_in_;
+  prometheus::Counter* console_out_;
+  prometheus::Gauge* messages_per_second_;
+  prometheus::Histogram* routing_;
+  prometheus::Counter* steps_inserted_;
+  prometheus::Counter* steps_duplicate_;
+  prometheus::Counter* steps_rejected_;
+  prometheus::Counter* bad_messages_;
+  prometheus::Gauge* db_size_;
+  prometheus::Gauge* jobs_[5];
+  std::atomic<uint64_t> messages_{0};
+  std::atomic<uint64_t> routed_{0};
+  uint64_t messages_at_last_rate_ = 0;
+};
+
+}  // namespace drc::server
+
+#endif  // DRC_SERVER_METRICS_H_

@@ -1,0 +1,242 @@
+#include "server/operator_service.h"
+
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "server/convert.h"
+
+namespace drc::server {
+namespace {
+
+class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, v1::ArmsView>,
+                            public ConsolePeer,
+                            public std::enable_shared_from_this<ConsoleStream> {
+ public:
+  ConsoleStream(const ServiceDeps& deps, grpc::CallbackServerContext* context)
+      : deps_(deps), context_(context) {}
+
+  void Begin() {
+    self_ = shared_from_this();
+    absl::StatusOr<Caller> caller =
+        deps_.tokens->Check(*context_, {Role::kOperator, Role::kViewer});
+    if (!caller.ok()) {
+      Close(ToGrpc(caller.status()));
+      return;
+    }
+    caller_ = *caller;
+    StartRead(&in_);
+  }
+
+  void SendView(v1::ArmsView view) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finishing_) return;
+      pending_ = std::move(view);
+    }
+    Pump();
+  }
+
+  void Close(const grpc::Status& status) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finishing_) return;
+      finishing_ = true;
+      finish_status_ = status;
+      pending_.reset();
+    }
+    Pump();
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      Close(grpc::Status::OK);
+      return;
+    }
+    int64_t received_ns = deps_.clock();
+    if (deps_.metrics) deps_.metrics->CountConsoleIn();
+    if (!Handle(received_ns)) return;
+    StartRead(&in_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      writing_ = false;
+      if (!ok && !finishing_) {
+        finishing_ = true;
+        finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "write to the console failed");
+        pending_.reset();
+      }
+    }
+    if (ok && deps_.metrics) deps_.metrics->CountConsoleOut();
+    Pump();
+  }
+
+  void OnDone() override {
+    if (console_id_ != 0) deps_.hub->DisconnectConsole(console_id_);
+    std::shared_ptr<ConsoleStream> keep = std::move(self_);
+  }
+
+ private:
+  // Returns false when the stream is closing (no further read).
+  bool Handle(int64_t received_ns) {
+    if (console_id_ == 0) {
+      if (!in_.has_hello()) {
+        Close(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                           "the first message on Operator.Operate must be an OperatorHello"));
+        return false;
+      }
+      const v1::OperatorHello& hello = in_.hello();
+      if (hello.console_name().size() > kMaxTextLength) {
+        Close(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "console_name too long"));
+        return false;
+      }
+      watch_only_ = hello.watch_only();
+      if (caller_.role == Role::kViewer && !watch_only_) {
+        Close(grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                           "a viewer token may only open a watch_only console"));
+        return false;
+      }
+      console_id_ = deps_.hub->ConnectConsole(hello.console_name(), caller_.name, watch_only_,
+                                              hello.want_frames(), shared_from_this());
+      SendView(deps_.hub->ViewFor(console_id_, ""));
+      return true;
+    }
+    if (!in_.has_input()) {
+      SendView(deps_.hub->ViewFor(console_id_, "unexpected message (a second hello?) ignored"));
+      return true;
+    }
+    if (watch_only_) {
+      Close(grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                         "this console is watch_only and may not send input"));
+      return false;
+    }
+    absl::Status valid = ValidateOperatorInput(in_.input());
+    if (!valid.ok()) {
+      if (deps_.metrics) deps_.metrics->CountBadMessage();
+      SendView(deps_.hub->ViewFor(
+          console_id_, absl::StrCat("input dropped: INVALID_ARGUMENT: ", valid.message())));
+      return true;
+    }
+    std::string notice = deps_.hub->RouteInput(console_id_, in_.input(), received_ns);
+    if (!notice.empty()) SendView(deps_.hub->ViewFor(console_id_, notice));
+    return true;
+  }
+
+  void Pump() {
+    bool finish = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (writing_ || finish_called_) return;
+      if (finishing_) {
+        finish_called_ = true;
+        finish = true;
+      } else {
+        if (!pending_.has_value()) return;
+        current_ = std::move(*pending_);
+        pending_.reset();
+        writing_ = true;
+      }
+    }
+    if (finish) {
+      Finish(finish_status_);
+      return;
+    }
+    StartWrite(&current_);
+  }
+
+  const ServiceDeps& deps_;
+  grpc::CallbackServerContext* context_;
+  std::shared_ptr<ConsoleStream> self_;
+  Caller caller_;
+  v1::ConsoleToServer in_;
+  uint64_t console_id_ = 0;
+  bool watch_only_ = false;
+
+  std::mutex mu_;
+  std::optional<v1::ArmsView> pending_;
+  v1::ArmsView current_;
+  bool writing_ = false;
+  bool finishing_ = false;
+  bool finish_called_ = false;
+  grpc::Status finish_status_;
+};
+
+}  // namespace
+
+grpc::ServerBidiReactor<v1::ConsoleToServer, v1::ArmsView>* OperatorService::Operate(
+    grpc::CallbackServerContext* context) {
+  auto stream = std::make_shared<ConsoleStream>(deps_, context);
+  stream->Begin();
+  return stream.get();
+}
+
+grpc::ServerUnaryReactor* OperatorService::ListArms(grpc::CallbackServerContext* context,
+                                                    const v1::ListArmsRequest*,
+                                                    v1::ListArmsResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  absl::StatusOr<Caller> caller =
+      deps_.tokens->Check(*context, {Role::kOperator, Role::kViewer, Role::kArm, Role::kTrainer});
+  if (!caller.ok()) {
+    reactor->Finish(ToGrpc(caller.status()));
+    return reactor;
+  }
+  for (v1::ArmState& s : deps_.hub->ListArms()) *response->add_arms() = std::move(s);
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* OperatorService::SetArmParameters(grpc::CallbackServerContext* context,
+                                                            const v1::ArmParameters* request,
+                                                            v1::ArmParameters* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  absl::StatusOr<Caller> caller = deps_.tokens->Check(*context, {Role::kOperator});
+  absl::Status status = caller.status();
+  if (status.ok()) status = ValidateArmParameters(*request);
+  if (status.ok()) {
+    absl::StatusOr<v1::ArmParameters> set = deps_.hub->SetParameters(*request, caller->name);
+    status = set.status();
+    if (set.ok()) *response = *set;
+  }
+  reactor->Finish(ToGrpc(status));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* OperatorService::CommandArm(grpc::CallbackServerContext* context,
+                                                      const v1::CommandArmRequest* request,
+                                                      v1::CommandArmResponse*) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  absl::StatusOr<Caller> caller = deps_.tokens->Check(*context, {Role::kOperator});
+  absl::Status status = caller.status();
+  if (status.ok()) status = ValidateArmId(request->arm_id());
+  if (status.ok()) {
+    if (request->has_mode()) {
+      if (request->mode().command() == v1::ModeCommand::COMMAND_UNSPECIFIED) {
+        status = absl::InvalidArgumentError("mode command is UNSPECIFIED");
+      } else if (request->mode().reason().size() > kMaxTextLength) {
+        status = absl::InvalidArgumentError("reason too long");
+      }
+    } else if (request->has_episode()) {
+      const v1::EpisodeCommand& e = request->episode();
+      if (e.command() == v1::EpisodeCommand::COMMAND_UNSPECIFIED) {
+        status = absl::InvalidArgumentError("episode command is UNSPECIFIED");
+      } else if (!std::isfinite(e.decay_rate()) || e.decay_rate() < 0 || e.decay_rate() >= 1) {
+        status = absl::InvalidArgumentError("decay_rate must be in [0, 1)");
+      } else if (!std::isfinite(e.time_limit_s()) || e.time_limit_s() < 0 ||
+                 e.time_limit_s() > 3600) {
+        status = absl::InvalidArgumentError("time_limit_s must be in [0, 3600]");
+      } else if (e.object().size() > kMaxTextLength || e.label().size() > kMaxTextLength) {
+        status = absl::InvalidArgumentError("object or label too long");
+      }
+    } else {
+      status = absl::InvalidArgumentError("CommandArmRequest needs a mode or an episode command");
+    }
+  }
+  if (status.ok()) status = deps_.hub->Command(*request, caller->name);
+  reactor->Finish(ToGrpc(status));
+  return reactor;
+}
+
+}  // namespace drc::server

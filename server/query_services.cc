@@ -1,0 +1,542 @@
+#include "server/query_services.h"
+
+#include <algorithm>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "server/convert.h"
+#include "server/training.h"
+
+namespace drc::server {
+namespace {
+
+constexpr std::initializer_list<Role> kAnyRole = {Role::kOperator, Role::kViewer, Role::kArm,
+                                                  Role::kTrainer};
+constexpr size_t kArtifactChunkBytes = 1u << 20;
+
+// Finishes `reactor` with the caller's error, or returns the caller.
+std::optional<Caller> Authorize(const ServiceDeps& deps, grpc::CallbackServerContext* context,
+                                grpc::ServerUnaryReactor* reactor,
+                                std::initializer_list<Role> roles) {
+  absl::StatusOr<Caller> caller = deps.tokens->Check(*context, roles);
+  if (!caller.ok()) {
+    reactor->Finish(ToGrpc(caller.status()));
+    return std::nullopt;
+  }
+  return *caller;
+}
+
+// Runs `work` on a reader thread and finishes `reactor` with its status.
+void OnReader(const ServiceDeps& deps, grpc::ServerUnaryReactor* reactor,
+              std::function<absl::Status(storage::Store&)> work) {
+  bool posted = deps.readers->Post([reactor, work = std::move(work)](storage::Store& store) {
+    reactor->Finish(ToGrpc(work(store)));
+  });
+  if (!posted) reactor->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down"));
+}
+
+// A server stream whose messages come from a producer that runs on the reader pool: the next
+// message is produced only after the previous write completed (one in flight, bounded memory).
+template <typename Message>
+class PagedWriter : public grpc::ServerWriteReactor<Message> {
+ public:
+  // Fills `out` with the next message and returns true, returns false at the end, or an error.
+  using Producer = std::function<absl::StatusOr<bool>(storage::Store& store, Message* out)>;
+
+  PagedWriter(const ServiceDeps& deps, Producer producer)
+      : deps_(deps), producer_(std::move(producer)) {}
+
+  void Begin(const absl::Status& precheck) {
+    if (!precheck.ok()) {
+      this->Finish(ToGrpc(precheck));
+      return;
+    }
+    Next();
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      this->Finish(grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
+      return;
+    }
+    Next();
+  }
+  void OnDone() override { delete this; }
+
+ private:
+  void Next() {
+    bool posted = deps_.readers->Post([this](storage::Store& store) {
+      absl::StatusOr<bool> more = producer_(store, &message_);
+      if (!more.ok()) {
+        this->Finish(ToGrpc(more.status()));
+      } else if (!*more) {
+        this->Finish(grpc::Status::OK);
+      } else {
+        this->StartWrite(&message_);
+      }
+    });
+    if (!posted) this->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down"));
+  }
+
+  const ServiceDeps& deps_;
+  Producer producer_;
+  Message message_;
+};
+
+absl::Status ValidateIds(const std::string& what,
+                         const google::protobuf::RepeatedPtrField<std::string>& ids,
+                         int max_count) {
+  if (ids.size() > max_count) {
+    return absl::InvalidArgumentError(absl::StrCat("more than ", max_count, " ", what, "s"));
+  }
+  for (const std::string& id : ids) {
+    absl::Status s = ValidateId(what, id);
+    if (!s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+// --- Episodes -------------------------------------------------------------------------------
+
+grpc::ServerUnaryReactor* EpisodesService::ListEpisodes(grpc::CallbackServerContext* context,
+                                                        const v1::ListEpisodesRequest* request,
+                                                        v1::ListEpisodesResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (!Authorize(deps_, context, reactor, kAnyRole)) return reactor;
+  absl::Status valid = ValidateFilter(request->filter());
+  int offset = 0;
+  if (valid.ok() && !request->page().page_token().empty() &&
+      (!absl::SimpleAtoi(request->page().page_token(), &offset) || offset < 0)) {
+    valid = absl::InvalidArgumentError("page_token is not one this server returned");
+  }
+  if (!valid.ok()) {
+    reactor->Finish(ToGrpc(valid));
+    return reactor;
+  }
+  uint32_t size = request->page().page_size();
+  int page = static_cast<int>(size == 0 ? 100 : std::min<uint32_t>(size, 10000));
+  storage::EpisodeFilter filter = ToFilter(request->filter());
+  OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
+    absl::StatusOr<std::vector<storage::EpisodeRow>> rows =
+        store.ListEpisodes(filter, page + 1, offset);
+    if (!rows.ok()) return rows.status();
+    for (int i = 0; i < static_cast<int>(rows->size()) && i < page; ++i) {
+      *response->add_episodes() = ToProto((*rows)[i]);
+    }
+    if (static_cast<int>(rows->size()) > page) {
+      response->set_next_page_token(absl::StrCat(offset + page));
+    }
+    return absl::OkStatus();
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* EpisodesService::GetEpisode(grpc::CallbackServerContext* context,
+                                                      const v1::GetEpisodeRequest* request,
+                                                      v1::GetEpisodeResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (!Authorize(deps_, context, reactor, kAnyRole)) return reactor;
+  absl::Status valid = ValidateId("episode_id", request->episode_id());
+  if (!valid.ok()) {
+    reactor->Finish(ToGrpc(valid));
+    return reactor;
+  }
+  std::string id = request->episode_id();
+  bool images = request->include_images();
+  OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
+    absl::StatusOr<storage::EpisodeRow> row = store.GetEpisode(id);
+    if (!row.ok()) return row.status();
+    *response->mutable_episode() = ToProto(*row);
+    absl::StatusOr<std::vector<storage::StepRow>> steps = store.ReadSteps(id, -1, 0, images);
+    if (!steps.ok()) return steps.status();
+    for (const storage::StepRow& s : *steps) *response->add_steps() = ToProto(s);
+    return absl::OkStatus();
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* EpisodesService::GetStats(grpc::CallbackServerContext* context,
+                                                    const v1::GetStatsRequest* request,
+                                                    v1::GetStatsResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (!Authorize(deps_, context, reactor, kAnyRole)) return reactor;
+  absl::Status valid = ValidateFilter(request->filter());
+  if (!valid.ok()) {
+    reactor->Finish(ToGrpc(valid));
+    return reactor;
+  }
+  storage::EpisodeFilter filter = ToFilter(request->filter());
+  OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
+    absl::StatusOr<storage::Stats> stats = store.GetStats(filter);
+    if (!stats.ok()) return stats.status();
+    for (const storage::InterventionStat& s : stats->intervention) {
+      v1::InterventionStat* out = response->add_intervention();
+      out->set_task(s.task);
+      out->set_round(s.round);
+      out->set_method(static_cast<v1::CorrectionMethod>(s.method));
+      out->set_episodes(s.episodes);
+      out->set_mean_rate(s.mean_rate);
+      out->set_std_rate(s.std_rate);
+    }
+    for (const storage::SuccessStat& s : stats->success) {
+      v1::SuccessStat* out = response->add_success();
+      out->set_task(s.task);
+      out->set_policy_version(s.policy_version);
+      out->set_object(s.object);
+      out->set_trials(s.trials);
+      out->set_mean_score(s.mean_score);
+      out->set_full_success_fraction(s.full_success_fraction);
+    }
+    return absl::OkStatus();
+  });
+  return reactor;
+}
+
+grpc::ServerWriteReactor<v1::StepBatch>* EpisodesService::ReadSteps(
+    grpc::CallbackServerContext* context, const v1::ReadStepsRequest* request) {
+  absl::Status check = deps_.tokens->Check(*context, kAnyRole).status();
+  if (check.ok()) check = ValidateIds("episode_id", request->episode_ids(), 100000);
+  if (check.ok() && request->batch_size() > 10000) {
+    check = absl::InvalidArgumentError("batch_size exceeds 10000");
+  }
+  struct Cursor {
+    std::vector<std::string> ids;
+    size_t episode = 0;
+    int64_t after_step = -1;
+    uint64_t batch_seq = 0;
+  };
+  auto cursor = std::make_shared<Cursor>();
+  cursor->ids.assign(request->episode_ids().begin(), request->episode_ids().end());
+  int batch = static_cast<int>(request->batch_size() == 0 ? 512 : request->batch_size());
+  bool images = request->include_images();
+  auto* writer = new PagedWriter<v1::StepBatch>(
+      deps_,
+      [cursor, batch, images](storage::Store& store, v1::StepBatch* out) -> absl::StatusOr<bool> {
+        out->Clear();
+        while (cursor->episode < cursor->ids.size() && out->steps_size() < batch) {
+          const std::string& id = cursor->ids[cursor->episode];
+          int wanted = batch - out->steps_size();
+          absl::StatusOr<std::vector<storage::StepRow>> rows =
+              store.ReadSteps(id, cursor->after_step, wanted, images);
+          if (!rows.ok()) return rows.status();
+          for (const storage::StepRow& row : *rows) *out->add_steps() = ToProto(row);
+          if (static_cast<int>(rows->size()) < wanted) {
+            ++cursor->episode;  // this episode is exhausted
+            cursor->after_step = -1;
+          } else {
+            cursor->after_step = rows->back().step_index;
+          }
+        }
+        if (out->steps_size() == 0) return false;
+        out->set_batch_seq(cursor->batch_seq++);
+        return true;
+      });
+  writer->Begin(check);
+  return writer;
+}
+
+// --- Policies -------------------------------------------------------------------------------
+
+grpc::ServerUnaryReactor* PoliciesService::ListPolicies(grpc::CallbackServerContext* context,
+                                                        const v1::ListPoliciesRequest* request,
+                                                        v1::ListPoliciesResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (!Authorize(deps_, context, reactor, kAnyRole)) return reactor;
+  if (request->task().size() > kMaxTextLength) {
+    reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "task too long"));
+    return reactor;
+  }
+  std::string task = request->task();
+  std::vector<v1::ArmRollout> rollout = deps_.hub->Rollout();
+  OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
+    absl::StatusOr<std::vector<storage::PolicyRow>> rows = store.ListPolicies(task);
+    if (!rows.ok()) return rows.status();
+    for (const storage::PolicyRow& row : *rows) {
+      v1::PolicyInfo* info = response->add_policies();
+      *info = ToProto(row);
+      for (const v1::ArmRollout& r : rollout) {
+        if (r.acked_version() == row.version) info->add_arms(r.arm_id());
+      }
+    }
+    for (const v1::ArmRollout& r : rollout) *response->add_rollout() = r;
+    return absl::OkStatus();
+  });
+  return reactor;
+}
+
+namespace {
+absl::Status DeployVersion(const ServiceDeps& deps, storage::Store& store,
+                           const std::string& version, const std::vector<std::string>& arm_ids,
+                           const std::string& actor, v1::DeployResponse* response) {
+  absl::StatusOr<storage::PolicyRow> policy = store.GetPolicy(version, true);
+  if (!policy.ok()) return policy.status();
+  absl::StatusOr<std::vector<std::string>> started = deps.hub->Deploy(
+      std::make_shared<const storage::PolicyRow>(std::move(*policy)), arm_ids, actor);
+  if (!started.ok()) return started.status();
+  for (const std::string& id : *started) response->add_arm_ids(id);
+  return absl::OkStatus();
+}
+}  // namespace
+
+grpc::ServerUnaryReactor* PoliciesService::Deploy(grpc::CallbackServerContext* context,
+                                                  const v1::DeployRequest* request,
+                                                  v1::DeployResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
+  if (!caller) return reactor;
+  absl::Status valid = ValidateId("version", request->version());
+  for (const std::string& id : request->arm_ids()) {
+    if (valid.ok()) valid = ValidateArmId(id);
+  }
+  if (!valid.ok()) {
+    reactor->Finish(ToGrpc(valid));
+    return reactor;
+  }
+  std::string version = request->version();
+  std::vector<std::string> arms(request->arm_ids().begin(), request->arm_ids().end());
+  std::string actor = caller->name;
+  const ServiceDeps& deps = deps_;
+  OnReader(deps_, reactor, [=, &deps](storage::Store& store) {
+    return DeployVersion(deps, store, version, arms, actor, response);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* PoliciesService::Rollback(grpc::CallbackServerContext* context,
+                                                    const v1::RollbackRequest* request,
+                                                    v1::DeployResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
+  if (!caller) return reactor;
+  absl::Status valid = absl::OkStatus();
+  if (!request->version().empty()) valid = ValidateId("version", request->version());
+  for (const std::string& id : request->arm_ids()) {
+    if (valid.ok()) valid = ValidateArmId(id);
+  }
+  if (!valid.ok()) {
+    reactor->Finish(ToGrpc(valid));
+    return reactor;
+  }
+  std::string version = request->version();
+  std::vector<std::string> arms(request->arm_ids().begin(), request->arm_ids().end());
+  std::string actor = caller->name;
+  const ServiceDeps& deps = deps_;
+  OnReader(deps_, reactor, [=, &deps](storage::Store& store) -> absl::Status {
+    std::string target = version;
+    if (target.empty()) {
+      std::string current = deps.hub->CurrentVersion(arms, "");
+      if (current.empty()) {
+        return absl::FailedPreconditionError("those arms run no stored version to roll back from");
+      }
+      absl::StatusOr<storage::PolicyRow> now = store.GetPolicy(current, false);
+      if (!now.ok()) return now.status();
+      absl::StatusOr<std::vector<storage::PolicyRow>> all = store.ListPolicies(now->task);
+      if (!all.ok()) return all.status();
+      for (size_t i = 0; i < all->size(); ++i) {
+        if ((*all)[i].version == current && i > 0) target = (*all)[i - 1].version;
+      }
+      if (target.empty()) {
+        return absl::FailedPreconditionError(
+            absl::StrCat(current, " is the oldest stored version; nothing to roll back to"));
+      }
+    }
+    return DeployVersion(deps, store, target, arms, actor + " (rollback)", response);
+  });
+  return reactor;
+}
+
+grpc::ServerWriteReactor<v1::ArtifactChunk>* PoliciesService::GetPolicyArtifact(
+    grpc::CallbackServerContext* context, const v1::GetPolicyArtifactRequest* request) {
+  absl::Status check = deps_.tokens->Check(*context, kAnyRole).status();
+  if (check.ok()) check = ValidateId("version", request->version());
+  struct State {
+    std::string version;
+    std::optional<storage::PolicyRow> policy;
+    uint64_t offset = 0;
+    bool done = false;
+  };
+  auto state = std::make_shared<State>();
+  state->version = request->version();
+  auto* writer = new PagedWriter<v1::ArtifactChunk>(
+      deps_, [state](storage::Store& store, v1::ArtifactChunk* out) -> absl::StatusOr<bool> {
+        if (state->done) return false;
+        if (!state->policy) {
+          absl::StatusOr<storage::PolicyRow> policy = store.GetPolicy(state->version, true);
+          if (!policy.ok()) return policy.status();
+          state->policy = std::move(*policy);
+        }
+        const std::string& bytes = state->policy->artifact;
+        size_t n = std::min<size_t>(kArtifactChunkBytes, bytes.size() - state->offset);
+        out->Clear();
+        out->set_offset(state->offset);
+        out->set_data(bytes.substr(state->offset, n));
+        out->set_total_bytes(bytes.size());
+        out->set_sha256_hex(state->policy->sha256_hex);
+        state->offset += n;
+        state->done = state->offset >= bytes.size();
+        out->set_last(state->done);
+        return true;
+      });
+  writer->Begin(check);
+  return writer;
+}
+
+// --- Training -------------------------------------------------------------------------------
+
+grpc::ServerUnaryReactor* TrainingService::TriggerTraining(
+    grpc::CallbackServerContext* context, const v1::TriggerTrainingRequest* request,
+    v1::TrainingJob* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
+  if (!caller) return reactor;
+  if (!deps_.training->has_trainer()) {
+    reactor->Finish(grpc::Status(
+        grpc::StatusCode::FAILED_PRECONDITION,
+        "no trainer is configured: start drc-server with --trainer HOST:PORT (drc-policy)"));
+    return reactor;
+  }
+  v1::TriggerTrainingRequest copy = *request;
+  TrainingManager* training = deps_.training;
+  std::string trigger = absl::StrCat("manual (", caller->name, ")");
+  OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
+    absl::StatusOr<v1::TrainingJob> job = training->Trigger(copy, trigger, store);
+    if (!job.ok()) return job.status();
+    *response = *job;
+    return absl::OkStatus();
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* TrainingService::GetJob(grpc::CallbackServerContext* context,
+                                                  const v1::GetJobRequest* request,
+                                                  v1::TrainingJob* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (!Authorize(deps_, context, reactor, kAnyRole)) return reactor;
+  absl::StatusOr<v1::TrainingJob> job = deps_.training->Get(request->job_id());
+  if (job.ok()) *response = *job;
+  reactor->Finish(ToGrpc(job.status()));
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* TrainingService::ListJobs(grpc::CallbackServerContext* context,
+                                                    const v1::ListJobsRequest* request,
+                                                    v1::ListJobsResponse* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (!Authorize(deps_, context, reactor, kAnyRole)) return reactor;
+  for (v1::TrainingJob& job : deps_.training->List(request->state(), request->limit())) {
+    *response->add_jobs() = std::move(job);
+  }
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* TrainingService::CancelJob(grpc::CallbackServerContext* context,
+                                                     const v1::GetJobRequest* request,
+                                                     v1::TrainingJob* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
+  if (!caller) return reactor;
+  absl::StatusOr<v1::TrainingJob> job = deps_.training->Cancel(request->job_id());
+  if (job.ok()) *response = *job;
+  reactor->Finish(ToGrpc(job.status()));
+  return reactor;
+}
+
+namespace {
+
+// Streams a job's state after every change (coalescing to the newest) until it has finished.
+class JobWatcher final : public grpc::ServerWriteReactor<v1::TrainingJob> {
+ public:
+  JobWatcher(TrainingManager* training, const std::string& job_id, const absl::Status& check)
+      : training_(training) {
+    if (!check.ok()) {
+      Finish(ToGrpc(check));
+      return;
+    }
+    watch_id_ = training_->Watch(job_id, [this](const v1::TrainingJob& job) { Offer(job); });
+    if (watch_id_ == 0) {
+      finished_ = true;
+      Finish(grpc::Status(grpc::StatusCode::NOT_FOUND, "no training job " + job_id));
+    }
+  }
+
+  void OnWriteDone(bool ok) override {
+    bool finish = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      writing_ = false;
+      if (!ok || (last_written_final_ && !pending_)) {
+        finish = !finished_;
+        finished_ = true;
+      }
+    }
+    if (finish) {
+      Finish(ok ? grpc::Status::OK : grpc::Status(grpc::StatusCode::CANCELLED, "client gone"));
+      return;
+    }
+    Pump();
+  }
+  void OnCancel() override {
+    bool finish = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      finish = !finished_ && !writing_;
+      if (finish) finished_ = true;
+      cancelled_ = true;
+    }
+    if (finish) Finish(grpc::Status::CANCELLED);
+  }
+  void OnDone() override {
+    if (watch_id_ != 0) training_->Unwatch(watch_id_);
+    delete this;
+  }
+
+ private:
+  void Offer(const v1::TrainingJob& job) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finished_ || cancelled_) return;
+      pending_ = job;
+    }
+    Pump();
+  }
+  void Pump() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (writing_ || !pending_ || finished_ || cancelled_) return;
+      current_ = std::move(*pending_);
+      pending_.reset();
+      writing_ = true;
+      last_written_final_ = current_.state() == v1::JOB_STATE_SUCCEEDED ||
+                            current_.state() == v1::JOB_STATE_FAILED ||
+                            current_.state() == v1::JOB_STATE_CANCELLED;
+    }
+    StartWrite(&current_);
+  }
+
+  TrainingManager* training_;
+  uint64_t watch_id_ = 0;
+  std::mutex mu_;
+  std::optional<v1::TrainingJob> pending_;
+  v1::TrainingJob current_;
+  bool writing_ = false;
+  bool finished_ = false;
+  bool cancelled_ = false;
+  bool last_written_final_ = false;
+};
+
+}  // namespace
+
+grpc::ServerWriteReactor<v1::TrainingJob>* TrainingService::WatchJob(
+    grpc::CallbackServerContext* context, const v1::GetJobRequest* request) {
+  absl::Status check = deps_.tokens->Check(*context, kAnyRole).status();
+  return new JobWatcher(deps_.training, request->job_id(), check);
+}
+
+}  // namespace drc::server

@@ -1,0 +1,278 @@
+#include "server/server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "grpcpp/grpcpp.h"
+#include "server/arm_link_service.h"
+#include "server/auth.h"
+#include "server/hub.h"
+#include "server/metrics.h"
+#include "server/operator_service.h"
+#include "server/query_services.h"
+#include "server/reader_pool.h"
+#include "server/training.h"
+#include "storage/writer.h"
+
+namespace drc::server {
+namespace {
+
+std::shared_ptr<spdlog::logger> Log() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto existing = spdlog::get("server");
+    if (existing) return existing;
+    auto created = spdlog::stderr_color_mt("server");
+    return created;
+  }();
+  return logger;
+}
+
+int64_t WallClockNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+absl::StatusOr<std::string> ReadFile(const std::string& what, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", what, " ", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const ServerOptions& o) {
+  if (o.tls_cert.empty() && o.tls_key.empty()) {
+    if (!o.tls_client_ca.empty()) {
+      return absl::InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key");
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  if (o.tls_cert.empty() || o.tls_key.empty()) {
+    return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
+  }
+  absl::StatusOr<std::string> cert = ReadFile("TLS certificate", o.tls_cert);
+  if (!cert.ok()) return cert.status();
+  absl::StatusOr<std::string> key = ReadFile("TLS key", o.tls_key);
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions ssl(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+  if (!o.tls_client_ca.empty()) {
+    absl::StatusOr<std::string> ca = ReadFile("client CA", o.tls_client_ca);
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *ca;
+    ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  ssl.pem_key_cert_pairs.push_back({*key, *cert});
+  return grpc::SslServerCredentials(ssl);
+}
+
+}  // namespace
+
+struct Server::Impl {
+  ServerOptions options;
+  std::function<int64_t()> clock = WallClockNs;
+  std::unique_ptr<TokenTable> tokens;
+  std::unique_ptr<Metrics> metrics;
+  std::unique_ptr<storage::Writer> writer;
+  std::unique_ptr<ReaderPool> readers;
+  std::unique_ptr<Hub> hub;
+  std::unique_ptr<TrainingManager> training;
+  std::unique_ptr<ArmLinkService> arm_link;
+  std::unique_ptr<OperatorService> operator_service;
+  std::unique_ptr<EpisodesService> episodes;
+  std::unique_ptr<PoliciesService> policies;
+  std::unique_ptr<TrainingService> training_service;
+  std::unique_ptr<grpc::Server> grpc_server;
+  int port = 0;
+  bool shut_down = false;
+
+  std::mutex housekeeping_mu;
+  std::condition_variable housekeeping_wake;
+  bool housekeeping_stop = false;
+  std::thread housekeeping;
+
+  // Every few seconds: the database size for the metrics.
+  void Housekeeping() {
+    std::unique_lock<std::mutex> lock(housekeeping_mu);
+    while (!housekeeping_stop) {
+      lock.unlock();
+      readers->Post([m = metrics.get()](storage::Store& store) {
+        absl::StatusOr<int64_t> size = store.SizeBytes();
+        if (size.ok()) m->SetDbSize(*size);
+      });
+      lock.lock();
+      housekeeping_wake.wait_for(lock, std::chrono::seconds(5),
+                                 [this] { return housekeeping_stop; });
+    }
+  }
+};
+
+absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  if (options.db_path.empty()) return absl::InvalidArgumentError("--db is required");
+  if (options.tokens_file.empty()) {
+    return absl::InvalidArgumentError("--tokens is required (authentication is always on)");
+  }
+  if (options.retrain_every < 0) return absl::InvalidArgumentError("--retrain-every must be >= 0");
+  absl::StatusOr<TokenTable> tokens = TokenTable::Load(options.tokens_file);
+  if (!tokens.ok()) return tokens.status();
+  impl->tokens = std::make_unique<TokenTable>(std::move(*tokens));
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = ServerCredentials(options);
+  if (!credentials.ok()) return credentials.status();
+
+  impl->metrics = std::make_unique<Metrics>();
+  if (!options.metrics_address.empty()) {
+    absl::Status s = impl->metrics->StartExposer(options.metrics_address);
+    if (!s.ok()) return s;
+  }
+
+  storage::StoreOptions store_options;
+  store_options.path = options.db_path;
+  store_options.images = options.images;
+  store_options.image_dir = options.image_dir;
+  absl::StatusOr<std::unique_ptr<storage::Writer>> writer = storage::Writer::Open(store_options);
+  if (!writer.ok()) return writer.status();
+  impl->writer = std::move(*writer);
+  absl::StatusOr<std::unique_ptr<ReaderPool>> readers =
+      ReaderPool::Open(store_options, std::max(1, options.reader_threads));
+  if (!readers.ok()) return readers.status();
+  impl->readers = std::move(*readers);
+
+  HubOptions hub_options;
+  hub_options.ping_period_ns = options.ping_period_ms * 1'000'000;
+  hub_options.dead_after_ns = options.dead_after_ms * 1'000'000;
+  hub_options.view_period_ns = options.view_period_ms * 1'000'000;
+  impl->hub =
+      std::make_unique<Hub>(hub_options, impl->writer.get(), impl->metrics.get(), impl->clock);
+  {
+    absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(store_options);
+    if (!store.ok()) return store.status();
+    absl::Status s = impl->hub->Load(**store);
+    if (!s.ok()) return s;
+  }
+
+  TrainingOptions training_options;
+  training_options.trainer_address = options.trainer_address;
+  training_options.trainer_token = options.trainer_token;
+  training_options.retrain_every = options.retrain_every;
+  if (!options.trainer_ca.empty()) {
+    absl::StatusOr<std::string> ca = ReadFile("trainer CA", options.trainer_ca);
+    if (!ca.ok()) return ca.status();
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = *ca;
+    training_options.trainer_credentials = grpc::SslCredentials(ssl);
+  }
+  {
+    absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(store_options);
+    if (!store.ok()) return store.status();
+    impl->training =
+        std::make_unique<TrainingManager>(training_options, impl->writer.get(), std::move(*store),
+                                          impl->hub.get(), impl->metrics.get(), impl->clock);
+  }
+  absl::Status started = impl->training->Start();
+  if (!started.ok()) return started;
+
+  ServiceDeps deps;
+  deps.tokens = impl->tokens.get();
+  deps.hub = impl->hub.get();
+  deps.writer = impl->writer.get();
+  deps.readers = impl->readers.get();
+  deps.metrics = impl->metrics.get();
+  deps.training = impl->training.get();
+  deps.clock = impl->clock;
+  impl->arm_link = std::make_unique<ArmLinkService>(deps);
+  impl->operator_service = std::make_unique<OperatorService>(deps);
+  impl->episodes = std::make_unique<EpisodesService>(deps);
+  impl->policies = std::make_unique<PoliciesService>(deps);
+  impl->training_service = std::make_unique<TrainingService>(deps);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.listen, *credentials, &impl->port);
+  builder.SetMaxReceiveMessageSize(64 << 20);
+  builder.RegisterService(impl->arm_link.get());
+  builder.RegisterService(impl->operator_service.get());
+  builder.RegisterService(impl->episodes.get());
+  builder.RegisterService(impl->policies.get());
+  builder.RegisterService(impl->training_service.get());
+  impl->grpc_server = builder.BuildAndStart();
+  if (!impl->grpc_server || impl->port == 0) {
+    impl->training->Stop();
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen));
+  }
+  impl->hub->Start();
+  impl->housekeeping = std::thread([i = impl.get()] { i->Housekeeping(); });
+  Log()->info("listening on {} (port {}), database {}, {} tokens, TLS {}, trainer {}",
+              options.listen, impl->port, options.db_path, impl->tokens->size(),
+              options.tls_cert.empty() ? "off" : (options.tls_client_ca.empty() ? "on" : "mutual"),
+              options.trainer_address.empty() ? "none" : options.trainer_address);
+  return std::unique_ptr<Server>(new Server(std::move(impl)));
+}
+
+Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Server::~Server() { Shutdown(); }
+
+int Server::port() const { return impl_->port; }
+
+void Server::Shutdown() {
+  Impl& i = *impl_;
+  if (i.shut_down) return;
+  i.shut_down = true;
+  Log()->info("shutting down: closing streams, committing, closing the database");
+  {
+    std::lock_guard<std::mutex> lock(i.housekeeping_mu);
+    i.housekeeping_stop = true;
+  }
+  i.housekeeping_wake.notify_all();
+  if (i.housekeeping.joinable()) i.housekeeping.join();
+  i.hub->Stop();
+  i.training->Stop();
+  i.hub->CloseAll(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+  i.grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  i.readers->Shutdown();
+  i.writer->Flush();
+  i.writer->Stop();
+  storage::Writer::Counters c = i.writer->counters();
+  Log()->info("stopped: {} transactions, {} steps stored, {} duplicates, {} rejected",
+              c.transactions, c.steps_inserted, c.steps_duplicate, c.steps_rejected);
+}
+
+int RunServer(const ServerOptions& options) {
+  // Block the stop signals in every thread (gRPC's and ours inherit the mask) and take them
+  // synchronously below, so shutdown runs on this thread and not in a signal handler.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<Server>> server = Server::Start(options);
+  if (!server.ok()) {
+    std::fprintf(stderr, "drc-server: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  std::string host = options.listen.substr(0, options.listen.rfind(':'));
+  std::printf("drc-server listening on %s:%d\n", host.c_str(), (*server)->port());
+  std::fflush(stdout);
+  int signal_number = 0;
+  sigwait(&signals, &signal_number);
+  Log()->info("received signal {}", signal_number);
+  (*server)->Shutdown();
+  return 0;
+}
+
+}  // namespace drc::server

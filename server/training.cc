@@ -1,0 +1,480 @@
+#include "server/training.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <future>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "server/convert.h"
+#include "storage/sha256.h"
+
+namespace drc::server {
+namespace {
+
+std::shared_ptr<spdlog::logger> Log() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto existing = spdlog::get("server");
+    return existing ? existing : spdlog::default_logger()->clone("server");
+  }();
+  return logger;
+}
+
+bool Finished(v1::JobState s) {
+  return s == v1::JOB_STATE_SUCCEEDED || s == v1::JOB_STATE_FAILED || s == v1::JOB_STATE_CANCELLED;
+}
+
+absl::Status ValidateConfig(const v1::TrainingConfig& c) {
+  if (!c.model().empty() && c.model() != "diffusion" && c.model() != "mlp") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("model '", c.model().substr(0, 32), "' is not diffusion or mlp"));
+  }
+  if (!std::isfinite(c.learning_rate()) || c.learning_rate() < 0 || c.learning_rate() > 1) {
+    return absl::InvalidArgumentError("learning_rate must be in [0, 1] (0 = default)");
+  }
+  if (c.epochs() > 1'000'000) return absl::InvalidArgumentError("epochs exceeds 1000000");
+  if (c.batch_size() > 65536) return absl::InvalidArgumentError("batch_size exceeds 65536");
+  if (c.prediction_horizon() > 64) return absl::InvalidArgumentError("prediction_horizon > 64");
+  if (c.action_horizon() > 64 ||
+      (c.prediction_horizon() != 0 && c.action_horizon() > c.prediction_horizon())) {
+    return absl::InvalidArgumentError("action_horizon must not exceed prediction_horizon");
+  }
+  return absl::OkStatus();
+}
+
+// Runs `work` on the writer and waits for its commit (the worker thread may block).
+absl::Status WriteAndWait(storage::Writer* writer,
+                          std::function<absl::Status(storage::Store&)> work) {
+  auto result = std::make_shared<absl::Status>();
+  std::promise<absl::Status> done;
+  std::future<absl::Status> wait = done.get_future();
+  absl::Status submitted = writer->Submit(
+      [result, work = std::move(work)](storage::Store& store) { *result = work(store); },
+      [result, &done](const absl::Status& commit) {
+        done.set_value(commit.ok() ? *result : commit);
+      });
+  if (!submitted.ok()) return submitted;
+  return wait.get();
+}
+
+}  // namespace
+
+TrainingManager::TrainingManager(TrainingOptions options, storage::Writer* writer,
+                                 std::unique_ptr<storage::Store> worker_store, Hub* hub,
+                                 Metrics* metrics, Clock clock)
+    : options_(std::move(options)),
+      writer_(writer),
+      store_(std::move(worker_store)),
+      hub_(hub),
+      metrics_(metrics),
+      clock_(std::move(clock)) {
+  if (has_trainer()) {
+    auto credentials = options_.trainer_credentials ? options_.trainer_credentials
+                                                    : grpc::InsecureChannelCredentials();
+    stub_ = v1::Trainer::NewStub(grpc::CreateChannel(options_.trainer_address, credentials));
+  }
+}
+
+TrainingManager::~TrainingManager() { Stop(); }
+
+absl::Status TrainingManager::Start() {
+  absl::StatusOr<std::vector<storage::JobRow>> rows = store_->ListJobs(0, 0);
+  if (!rows.ok()) return rows.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const storage::JobRow& row : *rows) {
+    v1::TrainingJob job = ToProto(row);
+    if (!Finished(job.state())) {
+      job.set_state(v1::JOB_STATE_FAILED);
+      job.set_error("the server restarted while the job was queued or running");
+      job.set_finished_ns(clock_());
+      UpdateLocked(job, true);
+    } else {
+      jobs_[job.job_id()] = job;
+    }
+    uint64_t number = 0;
+    if (job.job_id().rfind("job-", 0) == 0 && absl::SimpleAtoi(job.job_id().substr(4), &number)) {
+      next_job_number_ = std::max(next_job_number_, number + 1);
+    }
+  }
+  PublishJobCountsLocked();
+  stopping_ = false;
+  thread_ = std::thread([this] { Loop(); });
+  return absl::OkStatus();
+}
+
+void TrainingManager::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+    cancel_running_ = true;
+    if (running_context_ != nullptr) running_context_->TryCancel();
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void TrainingManager::UpdateLocked(const v1::TrainingJob& job, bool persist) {
+  jobs_[job.job_id()] = job;
+  for (auto& [id, watcher] : watchers_) {
+    if (watcher.job_id == job.job_id()) watcher.on_change(job);
+  }
+  if (persist) {
+    storage::JobRow row = ToRow(job);
+    absl::Status s = writer_->Submit(
+        [row](storage::Store& store) {
+          absl::Status r = store.PutJob(row);
+          if (!r.ok()) Log()->error("job {}: {}", row.job_id, r.ToString());
+        },
+        nullptr);
+    if (!s.ok()) Log()->warn("job {} not stored: {}", job.job_id(), s.ToString());
+  }
+  PublishJobCountsLocked();
+}
+
+void TrainingManager::PublishJobCountsLocked() {
+  if (metrics_ == nullptr) return;
+  int counts[6] = {0, 0, 0, 0, 0, 0};
+  for (const auto& [id, job] : jobs_) {
+    if (job.state() >= 0 && job.state() <= 5) ++counts[job.state()];
+  }
+  metrics_->SetJobs(counts[1], counts[2], counts[3], counts[4], counts[5]);
+}
+
+absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTrainingRequest& request,
+                                                         const std::string& trigger,
+                                                         storage::Store& store) {
+  if (!has_trainer()) {
+    return absl::FailedPreconditionError(
+        "no trainer is configured: start drc-server with --trainer HOST:PORT (drc-policy)");
+  }
+  if (request.task().empty()) return absl::InvalidArgumentError("task is required");
+  if (request.task().size() > kMaxTextLength || request.object().size() > kMaxTextLength) {
+    return absl::InvalidArgumentError("task or object name too long");
+  }
+  absl::Status valid = ValidateConfig(request.config());
+  if (!valid.ok()) return valid;
+  v1::DatasetSpec dataset = request.dataset();
+  for (const auto* ids : {&dataset.demo_episode_ids(), &dataset.corrected_episode_ids()}) {
+    if (ids->size() > 100000) return absl::InvalidArgumentError("dataset too large");
+    for (const std::string& id : *ids) {
+      absl::Status s = ValidateId("episode id", id);
+      if (!s.ok()) return s;
+    }
+  }
+  if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {
+    absl::StatusOr<std::vector<std::string>> demos =
+        store.EpisodeIds(v1::DATASET_TAG_DEMO, request.task(), request.object(), true);
+    if (!demos.ok()) return demos.status();
+    absl::StatusOr<std::vector<std::string>> corrected =
+        store.EpisodeIds(v1::DATASET_TAG_CORRECTED, request.task(), request.object(), true);
+    if (!corrected.ok()) return corrected.status();
+    for (std::string& id : *demos) dataset.add_demo_episode_ids(std::move(id));
+    for (std::string& id : *corrected) dataset.add_corrected_episode_ids(std::move(id));
+  }
+  if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "the dataset is empty: no ended demo or corrected episodes of task '", request.task(), "'",
+        request.object().empty() ? "" : absl::StrCat(" with object '", request.object(), "'")));
+  }
+  std::string base;
+  if (request.base_policy_version() == "none") {
+    base = "";
+  } else if (request.base_policy_version().empty()) {
+    absl::StatusOr<std::vector<storage::PolicyRow>> policies = store.ListPolicies(request.task());
+    if (!policies.ok()) return policies.status();
+    if (!policies->empty()) base = policies->back().version;
+  } else {
+    absl::Status s = ValidateId("base_policy_version", request.base_policy_version());
+    if (!s.ok()) return s;
+    absl::StatusOr<storage::PolicyRow> policy =
+        store.GetPolicy(request.base_policy_version(), false);
+    if (!policy.ok()) return policy.status();
+    base = policy->version;
+  }
+  v1::TrainingJob job;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return absl::UnavailableError("the server is shutting down");
+    job.set_job_id(absl::StrCat("job-", next_job_number_++));
+    job.set_state(v1::JOB_STATE_QUEUED);
+    job.set_trigger(trigger);
+    job.set_task(request.task());
+    job.set_base_policy_version(base);
+    *job.mutable_dataset() = dataset;
+    *job.mutable_config() = request.config();
+    job.set_created_ns(clock_());
+    job.set_deploy_on_success(request.deploy_on_success());
+    UpdateLocked(job, true);
+    events_.push_back(Event{job.job_id(), ""});
+  }
+  wake_.notify_one();
+  Log()->info("{} queued ({}, task {}, {} demo + {} corrected episodes, base '{}')", job.job_id(),
+              trigger, job.task(), dataset.demo_episode_ids_size(),
+              dataset.corrected_episode_ids_size(), base);
+  return job;
+}
+
+absl::StatusOr<v1::TrainingJob> TrainingManager::Get(const std::string& job_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = jobs_.find(job_id);
+  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no training job ", job_id));
+  return it->second;
+}
+
+std::vector<v1::TrainingJob> TrainingManager::List(v1::JobState state, uint32_t limit) {
+  std::vector<v1::TrainingJob> out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [id, job] : jobs_) {
+      if (state == v1::JOB_STATE_UNSPECIFIED || job.state() == state) out.push_back(job);
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const v1::TrainingJob& a, const v1::TrainingJob& b) {
+    return a.created_ns() != b.created_ns() ? a.created_ns() > b.created_ns()
+                                            : a.job_id() > b.job_id();
+  });
+  if (limit > 0 && out.size() > limit) out.resize(limit);
+  return out;
+}
+
+absl::StatusOr<v1::TrainingJob> TrainingManager::Cancel(const std::string& job_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = jobs_.find(job_id);
+  if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no training job ", job_id));
+  v1::TrainingJob job = it->second;
+  if (Finished(job.state())) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(job_id, " has already finished (", v1::JobState_Name(job.state()), ")"));
+  }
+  if (job.state() == v1::JOB_STATE_QUEUED) {
+    job.set_state(v1::JOB_STATE_CANCELLED);
+    job.set_finished_ns(clock_());
+    job.set_error("cancelled before it started");
+    UpdateLocked(job, true);
+    return job;
+  }
+  // Running: the worker sees the cancellation when the trainer call ends.
+  if (running_job_ == job_id) {
+    cancel_running_ = true;
+    if (running_context_ != nullptr) running_context_->TryCancel();
+  }
+  return job;
+}
+
+uint64_t TrainingManager::Watch(const std::string& job_id,
+                                std::function<void(const v1::TrainingJob&)> on_change) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = jobs_.find(job_id);
+  if (it == jobs_.end()) return 0;
+  on_change(it->second);
+  uint64_t id = next_watch_id_++;
+  watchers_[id] = Watcher{job_id, std::move(on_change)};
+  return id;
+}
+
+void TrainingManager::Unwatch(uint64_t watch_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  watchers_.erase(watch_id);
+}
+
+void TrainingManager::OnCorrectedEpisodeEnded(const std::string& task) {
+  if (options_.retrain_every <= 0) return;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return;
+    events_.push_back(Event{"", task});
+  }
+  wake_.notify_one();
+}
+
+void TrainingManager::Loop() {
+  for (;;) {
+    Event event;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      wake_.wait(lock, [this] { return stopping_ || !events_.empty(); });
+      if (stopping_) return;
+      event = std::move(events_.front());
+      events_.pop_front();
+    }
+    if (!event.run_job_id.empty()) {
+      RunJob(event.run_job_id);
+    } else {
+      AutoTrigger(event.episode_task);
+    }
+  }
+}
+
+void TrainingManager::AutoTrigger(const std::string& task) {
+  absl::StatusOr<std::vector<std::string>> corrected =
+      store_->EpisodeIds(v1::DATASET_TAG_CORRECTED, task, "", true);
+  if (!corrected.ok()) {
+    Log()->error("auto trigger: {}", corrected.status().ToString());
+    return;
+  }
+  std::string key = absl::StrCat("auto_train_watermark:", task);
+  absl::StatusOr<std::string> mark = store_->GetMeta(key, "0");
+  int64_t watermark = 0;
+  if (!mark.ok() || !absl::SimpleAtoi(*mark, &watermark)) watermark = 0;
+  int64_t total = static_cast<int64_t>(corrected->size());
+  if (total - watermark < options_.retrain_every) return;
+  absl::Status stored = WriteAndWait(writer_, [key, total](storage::Store& store) {
+    return store.PutMeta(key, absl::StrCat(total));
+  });
+  if (!stored.ok()) {
+    Log()->error("auto trigger: {}", stored.ToString());
+    return;
+  }
+  std::string trigger = absl::StrCat("auto: ", total - watermark, " corrected episodes");
+  v1::TriggerTrainingRequest request;
+  request.set_task(task);
+  request.set_deploy_on_success(true);
+  absl::StatusOr<v1::TrainingJob> job = Trigger(request, trigger, *store_);
+  if (job.ok()) return;
+  // Make the missed retraining visible as a failed job rather than only a log line.
+  Log()->warn("auto trigger for {}: {}", task, job.status().ToString());
+  std::lock_guard<std::mutex> lock(mu_);
+  v1::TrainingJob failed;
+  failed.set_job_id(absl::StrCat("job-", next_job_number_++));
+  failed.set_state(v1::JOB_STATE_FAILED);
+  failed.set_trigger(trigger);
+  failed.set_task(task);
+  failed.set_deploy_on_success(true);
+  failed.set_error(job.status().ToString());
+  failed.set_created_ns(clock_());
+  failed.set_finished_ns(clock_());
+  UpdateLocked(failed, true);
+}
+
+void TrainingManager::RunJob(const std::string& job_id) {
+  v1::TrainingJob job;
+  grpc::ClientContext context;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = jobs_.find(job_id);
+    if (it == jobs_.end() || it->second.state() != v1::JOB_STATE_QUEUED) return;
+    job = it->second;
+    job.set_state(v1::JOB_STATE_RUNNING);
+    job.set_started_ns(clock_());
+    running_job_ = job_id;
+    running_context_ = &context;
+    cancel_running_ = false;
+    UpdateLocked(job, true);
+  }
+  auto finish = [&](v1::JobState state, const std::string& error) {
+    std::lock_guard<std::mutex> lock(mu_);
+    job.set_state(state);
+    job.set_error(error);
+    job.set_finished_ns(clock_());
+    running_job_.clear();
+    running_context_ = nullptr;
+    UpdateLocked(job, true);
+    if (state == v1::JOB_STATE_SUCCEEDED) {
+      Log()->info("{} succeeded: {}", job_id, job.result_policy_version());
+    } else {
+      Log()->warn("{} {}: {}", job_id, v1::JobState_Name(state), error);
+    }
+  };
+
+  absl::StatusOr<int> max_number = store_->MaxPolicyNumber();
+  if (!max_number.ok()) return finish(v1::JOB_STATE_FAILED, max_number.status().ToString());
+  std::string version = absl::StrCat("v", *max_number + 1);
+
+  v1::TrainRequest request;
+  request.set_job_id(job_id);
+  request.set_version(version);
+  request.set_parent_version(job.base_policy_version());
+  request.set_task(job.task());
+  *request.mutable_dataset() = job.dataset();
+  *request.mutable_config() = job.config();
+  if (!options_.trainer_token.empty()) {
+    context.AddMetadata("authorization", absl::StrCat("Bearer ", options_.trainer_token));
+  }
+  std::unique_ptr<grpc::ClientReader<v1::TrainUpdate>> reader = stub_->Train(&context, request);
+  v1::TrainUpdate update;
+  std::string artifact;
+  std::string sha256_hex;
+  bool last = false;
+  std::string stream_error;
+  int64_t started = clock_();
+  int64_t last_persist = 0;
+  while (reader->Read(&update)) {
+    if (update.has_progress()) {
+      std::lock_guard<std::mutex> lock(mu_);
+      *job.mutable_progress() = update.progress();
+      int64_t now = clock_();
+      bool persist = now - last_persist > 1'000'000'000;
+      if (persist) last_persist = now;
+      UpdateLocked(job, persist);
+    } else if (update.has_artifact()) {
+      const v1::ArtifactChunk& chunk = update.artifact();
+      if (chunk.offset() != artifact.size()) {
+        stream_error = absl::StrCat("artifact chunk at offset ", chunk.offset(), " but ",
+                                    artifact.size(), " bytes received so far");
+        context.TryCancel();
+        break;
+      }
+      if (artifact.size() + chunk.data().size() > (1ull << 31)) {
+        stream_error = "artifact exceeds 2 GiB";
+        context.TryCancel();
+        break;
+      }
+      artifact += chunk.data();
+      if (!chunk.sha256_hex().empty()) sha256_hex = chunk.sha256_hex();
+      last = last || chunk.last();
+    }
+  }
+  grpc::Status status = reader->Finish();
+  bool cancelled;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    cancelled = cancel_running_;
+  }
+  if (cancelled) return finish(v1::JOB_STATE_CANCELLED, "cancelled");
+  if (!stream_error.empty()) return finish(v1::JOB_STATE_FAILED, "trainer: " + stream_error);
+  if (!status.ok()) {
+    return finish(
+        v1::JOB_STATE_FAILED,
+        absl::StrCat("trainer: ",
+                     absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code())),
+                     ": ", status.error_message()));
+  }
+  if (!last || artifact.empty()) {
+    return finish(v1::JOB_STATE_FAILED, "trainer: the stream ended without a complete artifact");
+  }
+  std::string digest = storage::Sha256Hex(artifact);
+  if (digest != sha256_hex) {
+    return finish(v1::JOB_STATE_FAILED, absl::StrCat("trainer: artifact sha256 ", digest,
+                                                     " does not match the stated ", sha256_hex));
+  }
+  auto policy = std::make_shared<storage::PolicyRow>();
+  policy->version = version;
+  policy->parent_version = job.base_policy_version();
+  policy->training_job_id = job_id;
+  policy->sha256_hex = digest;
+  policy->size_bytes = artifact.size();
+  policy->model = job.config().model().empty() ? "diffusion" : job.config().model();
+  policy->task = job.task();
+  policy->created_ns = clock_();
+  policy->metrics["final_loss"] = job.progress().loss();
+  policy->metrics["epochs"] = job.progress().epoch();
+  policy->metrics["train_seconds"] = (clock_() - started) * 1e-9;
+  policy->metrics["demo_episodes"] = job.dataset().demo_episode_ids_size();
+  policy->metrics["corrected_episodes"] = job.dataset().corrected_episode_ids_size();
+  policy->artifact = std::move(artifact);
+  absl::Status stored =
+      WriteAndWait(writer_, [policy](storage::Store& store) { return store.PutPolicy(*policy); });
+  if (!stored.ok()) return finish(v1::JOB_STATE_FAILED, "storing the policy: " + stored.ToString());
+  job.set_result_policy_version(version);
+  finish(v1::JOB_STATE_SUCCEEDED, "");
+  if (job.deploy_on_success()) {
+    absl::StatusOr<std::vector<std::string>> arms =
+        hub_->Deploy(policy, {}, absl::StrCat("training ", job_id));
+    if (!arms.ok())
+      Log()->warn("{}: deploy of {} failed: {}", job_id, version, arms.status().ToString());
+  }
+}
+
+}  // namespace drc::server

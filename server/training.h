@@ -1,0 +1,121 @@
+#ifndef DRC_SERVER_TRAINING_H_
+#define DRC_SERVER_TRAINING_H_
+
+// Training jobs: manual and automatic triggers, a worker that runs one job at a time by calling
+// the Trainer service of drc-policy, and storing (and optionally deploying) the result.
+//
+// Job life: QUEUED -> RUNNING -> SUCCEEDED | FAILED | CANCELLED. The automatic trigger queues a
+// job (deploy_on_success set) each time `retrain_every` more corrected episodes of a task have
+// ended since the last automatic job of that task. Jobs that were queued or running when the
+// server stopped are marked FAILED ("server restarted") on the next start.
+//
+// Thread-safety: every public method is thread-safe. Trigger reads the database through the
+// Store it is given (a reader-pool connection); nothing here blocks a gRPC reaction.
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "drc/v1/trainer.grpc.pb.h"
+#include "drc/v1/training.pb.h"
+#include "grpcpp/grpcpp.h"
+#include "server/hub.h"
+#include "server/metrics.h"
+#include "storage/store.h"
+#include "storage/writer.h"
+
+namespace drc::server {
+
+struct TrainingOptions {
+  // host:port of drc-policy's Trainer service; empty = none (triggers fail FAILED_PRECONDITION).
+  std::string trainer_address;
+  // Credentials for that channel; null = insecure (loopback tests).
+  std::shared_ptr<grpc::ChannelCredentials> trainer_credentials;
+  // Sent as "authorization: Bearer TOKEN" to the trainer; empty = none.
+  std::string trainer_token;
+  // Corrected episodes per automatic retraining; 0 turns the automatic trigger off.
+  int retrain_every = 10;
+};
+
+class TrainingManager {
+ public:
+  using Clock = std::function<int64_t()>;
+  TrainingManager(TrainingOptions options, storage::Writer* writer,
+                  std::unique_ptr<storage::Store> worker_store, Hub* hub, Metrics* metrics,
+                  Clock clock);
+  ~TrainingManager();
+
+  // Loads the jobs and marks interrupted ones failed; then starts the worker thread.
+  absl::Status Start();
+  // Cancels the running job and joins the worker.
+  void Stop();
+
+  bool has_trainer() const { return !options_.trainer_address.empty(); }
+
+  // Validates and queues a job. FAILED_PRECONDITION without a trainer or with an empty dataset,
+  // NOT_FOUND for an unknown base version, INVALID_ARGUMENT for a bad request.
+  absl::StatusOr<v1::TrainingJob> Trigger(const v1::TriggerTrainingRequest& request,
+                                          const std::string& trigger, storage::Store& store);
+  absl::StatusOr<v1::TrainingJob> Get(const std::string& job_id);
+  // Newest first.
+  std::vector<v1::TrainingJob> List(v1::JobState state, uint32_t limit);
+  // FAILED_PRECONDITION when the job has finished, NOT_FOUND when unknown.
+  absl::StatusOr<v1::TrainingJob> Cancel(const std::string& job_id);
+
+  // Calls `on_change` with the job now and after every change (under the manager's lock: it
+  // must only queue). Returns 0 and calls nothing for an unknown job.
+  uint64_t Watch(const std::string& job_id, std::function<void(const v1::TrainingJob&)> on_change);
+  void Unwatch(uint64_t watch_id);
+
+  // Called (from the store writer's thread) when a corrected episode of `task` has ended.
+  void OnCorrectedEpisodeEnded(const std::string& task);
+
+ private:
+  struct Event {
+    std::string run_job_id;    // run this job
+    std::string episode_task;  // or: a corrected episode of this task ended
+  };
+  void Loop();
+  void RunJob(const std::string& job_id);
+  void AutoTrigger(const std::string& task);
+  // Records the job (memory, watchers, store). Caller holds mu_.
+  void UpdateLocked(const v1::TrainingJob& job, bool persist);
+  void PublishJobCountsLocked();
+
+  const TrainingOptions options_;
+  storage::Writer* const writer_;
+  std::unique_ptr<storage::Store> store_;  // the worker's connection
+  Hub* const hub_;
+  Metrics* const metrics_;
+  const Clock clock_;
+  std::unique_ptr<v1::Trainer::Stub> stub_;
+
+  std::mutex mu_;
+  std::condition_variable wake_;
+  std::deque<Event> events_;
+  bool stopping_ = false;
+  std::map<std::string, v1::TrainingJob> jobs_;
+  uint64_t next_job_number_ = 1;
+  struct Watcher {
+    std::string job_id;
+    std::function<void(const v1::TrainingJob&)> on_change;
+  };
+  std::map<uint64_t, Watcher> watchers_;
+  uint64_t next_watch_id_ = 1;
+  std::string running_job_;
+  grpc::ClientContext* running_context_ = nullptr;
+  bool cancel_running_ = false;
+  std::thread thread_;
+};
+
+}  // namespace drc::server
+
+#endif  // DRC_SERVER_TRAINING_H_

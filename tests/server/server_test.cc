@@ -1,0 +1,525 @@
+// The hub in-process on 127.0.0.1 with fake arms, consoles and a fake trainer.
+#include "server/server.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "drc/v1/episodes.grpc.pb.h"
+#include "drc/v1/policies.grpc.pb.h"
+#include "drc/v1/trainer.grpc.pb.h"
+#include "drc/v1/training.grpc.pb.h"
+#include "storage/sha256.h"
+#include "storage/store.h"
+#include "tests/server/fake_clients.h"
+
+namespace drc {
+namespace {
+
+using testing::AuthedContext;
+using testing::FakeArm;
+using testing::FakeConsole;
+using testing::MakeStep;
+
+constexpr char kOperator[] = "operator-token-1";
+constexpr char kOperator2[] = "operator-token-2";
+constexpr char kArm[] = "arm-token-0001";
+constexpr char kViewer[] = "viewer-token-1";
+constexpr char kTrainer[] = "trainer-token-1";
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("drc_server_test_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    std::ofstream(dir_ / "tokens") << "operator " << kOperator << " alice\n"
+                                   << "operator " << kOperator2 << " bob\n"
+                                   << "arm " << kArm << "\n"
+                                   << "viewer " << kViewer << "\n"
+                                   << "trainer " << kTrainer << "\n";
+    options_.listen = "127.0.0.1:0";
+    options_.db_path = (dir_ / "drc.db").string();
+    options_.tokens_file = (dir_ / "tokens").string();
+  }
+  void TearDown() override {
+    server_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  void StartServer() {
+    auto server = server::Server::Start(options_);
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = std::move(*server);
+    channel_ = grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
+                                   grpc::InsecureChannelCredentials());
+  }
+  std::unique_ptr<storage::Store> OpenDb() {
+    return std::move(*storage::Store::Open({.path = options_.db_path}));
+  }
+
+  std::filesystem::path dir_;
+  server::ServerOptions options_;
+  std::unique_ptr<server::Server> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+};
+
+TEST_F(ServerTest, InputsReachOnlyTheTargetedArmAndSwitchingReleasesTheFirst) {
+  StartServer();
+  FakeArm a(channel_, kArm, "arm-a"), b(channel_, kArm, "arm-b");
+  ASSERT_TRUE(a.Connect().ok());
+  ASSERT_TRUE(b.Connect().ok());
+  FakeConsole console(channel_, kOperator);
+  ASSERT_TRUE(console.Open("desk"));
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(console.SendInput("arm-a", true, 0.01 * i, i + 1));
+  ASSERT_TRUE(a.WaitFor([&] { return a.inputs_locked().size() == 5; }));
+  // Switch to arm-b: arm-a gets a pedal release, arm-b the input.
+  ASSERT_TRUE(console.SendInput("arm-b", true, 0.02, 6));
+  ASSERT_TRUE(b.WaitFor([&] { return b.inputs_locked().size() == 1; }));
+  ASSERT_TRUE(a.WaitFor([&] { return a.inputs_locked().size() == 6; }));
+  std::vector<v1::OperatorInput> got_a = a.inputs();
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(got_a[i].arm_id(), "arm-a");
+    EXPECT_TRUE(got_a[i].pedal());
+    EXPECT_DOUBLE_EQ(got_a[i].handle_displacement().dx_m(), 0.01 * i);
+    EXPECT_EQ(got_a[i].input_seq(), static_cast<uint64_t>(i + 1));  // numbered per arm link
+    EXPECT_THAT(got_a[i].operator_id(), ::testing::HasSubstr("alice"));
+  }
+  EXPECT_FALSE(got_a[5].pedal());  // the release
+  EXPECT_EQ(got_a[5].input_seq(), 6u);
+  std::vector<v1::OperatorInput> got_b = b.inputs();
+  EXPECT_EQ(got_b[0].arm_id(), "arm-b");
+  EXPECT_EQ(got_b[0].input_seq(), 1u);
+  // Views say who controls what.
+  ASSERT_TRUE(console.WaitFor([&] {
+    const auto& v = console.views_locked();
+    return !v.empty() && v.back().controlled_arm_id() == "arm-b" && v.back().arms_size() == 2;
+  }));
+  // Another console cannot take arm-b while desk holds it, but can take arm-a.
+  FakeConsole other(channel_, kOperator2);
+  ASSERT_TRUE(other.Open("laptop"));
+  ASSERT_TRUE(other.SendInput("arm-b", true, 0.05));
+  ASSERT_TRUE(other.WaitFor([&] {
+    for (const auto& v : other.views_locked()) {
+      if (v.notice().find("controlled by desk") != std::string::npos) return true;
+    }
+    return false;
+  }));
+  ASSERT_TRUE(other.SendInput("arm-a", true, 0.07));
+  ASSERT_TRUE(a.WaitFor([&] { return a.inputs_locked().size() == 7; }));
+  EXPECT_THAT(a.inputs().back().operator_id(), ::testing::HasSubstr("bob"));
+  EXPECT_EQ(b.inputs().size(), 1u);  // nothing from `other` reached arm-b
+  // Closing desk releases arm-b.
+  console.Close();
+  ASSERT_TRUE(b.WaitFor(
+      [&] { return b.inputs_locked().size() == 2 && !b.inputs_locked().back().pedal(); }));
+  // The audit log recorded who took and corrected which arm.
+  server_->Shutdown();
+  auto audit = *OpenDb()->ListAudit("arm-a", 0);
+  bool saw_pedal = false;
+  for (const auto& row : audit) saw_pedal |= row.action == "pedal_down";
+  EXPECT_TRUE(saw_pedal);
+}
+
+TEST_F(ServerTest, ASecondConnectionForAConnectedArmIsRefused) {
+  StartServer();
+  FakeArm first(channel_, kArm, "arm-1"), second(channel_, kArm, "arm-1");
+  ASSERT_TRUE(first.Connect().ok());
+  grpc::Status s = second.Connect();
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::ALREADY_EXISTS) << s.error_message();
+  EXPECT_TRUE(first.connected());
+  first.Disconnect();
+  // Once the first is gone the id is free again.
+  ASSERT_TRUE(second.WaitFor([] { return false; }, 0.2) || true);
+  bool ok = false;
+  for (int i = 0; i < 50 && !ok; ++i) {
+    ok = second.Connect().ok();
+    if (!ok) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(ok);
+}
+
+TEST_F(ServerTest, TokensAndRolesAreEnforced) {
+  StartServer();
+  // Unknown and missing tokens.
+  FakeArm stranger(channel_, "not-a-token-at-all", "arm-x");
+  EXPECT_EQ(stranger.Connect().error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  FakeArm anonymous(channel_, "", "arm-x");
+  EXPECT_EQ(anonymous.Connect().error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  // An operator token cannot be an arm; an arm token cannot operate.
+  FakeArm wrong(channel_, kOperator, "arm-x");
+  EXPECT_EQ(wrong.Connect().error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  FakeConsole arm_console(channel_, kArm);
+  arm_console.Open("nope");
+  EXPECT_EQ(arm_console.WaitEnded().error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  // A viewer may watch, not drive.
+  FakeConsole viewer(channel_, kViewer);
+  viewer.Open("wall", /*watch_only=*/false);
+  EXPECT_EQ(viewer.WaitEnded().error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  FakeConsole watcher(channel_, kViewer);
+  ASSERT_TRUE(watcher.Open("wall", /*watch_only=*/true));
+  watcher.SendInput("arm-x", true, 0.01);
+  EXPECT_EQ(watcher.WaitEnded().error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  // A viewer can neither deploy nor trigger training; a trainer can read steps.
+  auto policies = v1::Policies::NewStub(channel_);
+  v1::DeployRequest deploy;
+  deploy.set_version("v1");
+  v1::DeployResponse deployed;
+  EXPECT_EQ(policies->Deploy(AuthedContext(kViewer).get(), deploy, &deployed).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  auto training = v1::Training::NewStub(channel_);
+  v1::TriggerTrainingRequest trigger;
+  trigger.set_task("harvest");
+  v1::TrainingJob job;
+  EXPECT_EQ(training->TriggerTraining(AuthedContext(kViewer).get(), trigger, &job).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  auto episodes = v1::Episodes::NewStub(channel_);
+  v1::ReadStepsRequest read;
+  auto read_context = AuthedContext(kTrainer);
+  auto reader = episodes->ReadSteps(read_context.get(), read);
+  v1::StepBatch batch;
+  while (reader->Read(&batch)) {
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  v1::ListEpisodesResponse list;
+  EXPECT_EQ(episodes->ListEpisodes(AuthedContext("bogus-token-123").get(), {}, &list).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+}
+
+TEST_F(ServerTest, BadStepsAreRejectedAndTheRestStoredAndAcknowledged) {
+  StartServer();
+  FakeArm arm(channel_, kArm, "arm-1");
+  ASSERT_TRUE(arm.Connect().ok());
+  std::vector<v1::StepRecord> steps;
+  for (uint32_t i = 0; i < 10; ++i) steps.push_back(MakeStep("ep-1", i, i < 3));
+  steps[4].mutable_offset()->set_dx_m(std::nan(""));
+  steps[7].set_episode_id("bad id with spaces");
+  ASSERT_TRUE(arm.SendSteps(0, steps));
+  ASSERT_TRUE(arm.WaitFor([&] { return arm.acked_locked().size() == 8; }));
+  std::set<std::pair<std::string, uint32_t>> acked = arm.acked();
+  EXPECT_EQ(acked.count({"ep-1", 4}), 0u);
+  // The stream survived: more steps go through, duplicates are acknowledged again.
+  ASSERT_TRUE(arm.SendSteps(1, {MakeStep("ep-1", 4, false), MakeStep("ep-1", 0, true)}));
+  ASSERT_TRUE(arm.WaitFor([&] { return arm.acked_locked().size() == 9; }));
+  // A malformed hello on a new stream is refused, an empty message is ignored.
+  FakeArm bad(channel_, kArm, "bad arm id");
+  EXPECT_EQ(bad.Connect().error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  ASSERT_TRUE(arm.Send(v1::ArmToServer()));
+  ASSERT_TRUE(arm.SendSteps(2, {MakeStep("ep-1", 7, false)}));
+  ASSERT_TRUE(arm.WaitFor([&] { return arm.acked_locked().size() == 10; }));
+  server_->Shutdown();
+  auto db = OpenDb();
+  EXPECT_EQ(*db->QueryInt("SELECT COUNT(*) FROM steps"), 10);
+  EXPECT_EQ(*db->IntegrityCheck(), "ok");
+}
+
+TEST_F(ServerTest, EpisodesAreQueryableAndCountsComeFromSteps) {
+  StartServer();
+  FakeArm arm(channel_, kArm, "arm-1");
+  ASSERT_TRUE(arm.Connect().ok());
+  auto event = [&](const std::string& id, bool start, int round, double score) {
+    v1::ArmToServer m;
+    m.mutable_episode()->set_episode_id(id);
+    if (start) {
+      auto* s = m.mutable_episode()->mutable_start();
+      s->set_task("harvest");
+      s->set_object("raspberry");
+      s->set_method(v1::CORRECTION_METHOD_DRC);
+      s->set_dataset_tag(v1::DATASET_TAG_CORRECTED);
+      s->set_round(round);
+      s->set_decay_rate(0.1);
+      s->set_policy_version("v1");
+      s->set_start_ns(testing::NowNs());
+    } else {
+      m.mutable_episode()->mutable_end()->set_score(score);
+      m.mutable_episode()->mutable_end()->set_step_count(999);  // not trusted
+      m.mutable_episode()->mutable_end()->set_outcome(score == 1 ? "success" : "failed");
+    }
+    ASSERT_TRUE(arm.Send(m));
+  };
+  // Two episodes of round 1: intervention rates 0.2 and 0.4.
+  for (int e = 0; e < 2; ++e) {
+    std::string id = "ep-" + std::to_string(e);
+    event(id, true, 1, 0);
+    std::vector<v1::StepRecord> steps;
+    for (uint32_t i = 0; i < 10; ++i) steps.push_back(MakeStep(id, i, i < uint32_t(2 + 2 * e)));
+    ASSERT_TRUE(arm.SendSteps(e, steps));
+    event(id, false, 1, e == 0 ? 1.0 : 0.0);
+  }
+  ASSERT_TRUE(arm.WaitFor(
+      [&] { return arm.acked_locked().size() == 20 && arm.episode_acks_locked().size() == 4; }));
+  auto episodes = v1::Episodes::NewStub(channel_);
+  v1::ListEpisodesRequest list;
+  list.mutable_filter()->set_task("harvest");
+  list.mutable_filter()->set_ended_only(true);
+  list.mutable_page()->set_page_size(1);
+  v1::ListEpisodesResponse page;
+  ASSERT_TRUE(episodes->ListEpisodes(AuthedContext(kViewer).get(), list, &page).ok());
+  ASSERT_EQ(page.episodes_size(), 1);
+  EXPECT_FALSE(page.next_page_token().empty());
+  list.mutable_page()->set_page_token(page.next_page_token());
+  v1::ListEpisodesResponse page2;
+  ASSERT_TRUE(episodes->ListEpisodes(AuthedContext(kViewer).get(), list, &page2).ok());
+  ASSERT_EQ(page2.episodes_size(), 1);
+  EXPECT_TRUE(page2.next_page_token().empty());
+
+  v1::GetEpisodeRequest get;
+  get.set_episode_id("ep-1");
+  v1::GetEpisodeResponse one;
+  ASSERT_TRUE(episodes->GetEpisode(AuthedContext(kViewer).get(), get, &one).ok());
+  EXPECT_EQ(one.steps_size(), 10);
+  EXPECT_EQ(one.episode().step_count(), 10u);
+  EXPECT_EQ(one.episode().intervention_steps(), 4u);
+  EXPECT_DOUBLE_EQ(one.episode().intervention_rate(), 0.4);
+  EXPECT_EQ(one.episode().arm_id(), "arm-1");
+  get.set_episode_id("missing");
+  EXPECT_EQ(episodes->GetEpisode(AuthedContext(kViewer).get(), get, &one).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+
+  v1::GetStatsResponse stats;
+  ASSERT_TRUE(episodes->GetStats(AuthedContext(kViewer).get(), {}, &stats).ok());
+  ASSERT_EQ(stats.intervention_size(), 1);
+  EXPECT_NEAR(stats.intervention(0).mean_rate(), 0.3, 1e-12);
+  EXPECT_NEAR(stats.intervention(0).std_rate(), std::sqrt(0.02), 1e-12);
+  ASSERT_EQ(stats.success_size(), 1);
+  EXPECT_DOUBLE_EQ(stats.success(0).mean_score(), 0.5);
+
+  v1::ReadStepsRequest read;
+  read.add_episode_ids("ep-0");
+  read.add_episode_ids("ep-1");
+  read.set_batch_size(7);
+  auto read_context = AuthedContext(kTrainer);
+  auto reader = episodes->ReadSteps(read_context.get(), read);
+  v1::StepBatch batch;
+  std::vector<std::pair<std::string, uint32_t>> order;
+  while (reader->Read(&batch)) {
+    EXPECT_LE(batch.steps_size(), 7);
+    for (const auto& s : batch.steps()) order.push_back({s.episode_id(), s.step_index()});
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_EQ(order.size(), 20u);
+  EXPECT_TRUE(std::is_sorted(order.begin(), order.end()));
+
+  v1::ListEpisodesRequest bad;
+  bad.mutable_filter()->set_arm_id("no spaces allowed");
+  EXPECT_EQ(episodes->ListEpisodes(AuthedContext(kViewer).get(), bad, &page).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(ServerTest, TrainingWithoutATrainerFailsWithFailedPrecondition) {
+  StartServer();
+  auto training = v1::Training::NewStub(channel_);
+  v1::TriggerTrainingRequest trigger;
+  trigger.set_task("harvest");
+  v1::TrainingJob job;
+  grpc::Status s = training->TriggerTraining(AuthedContext(kOperator).get(), trigger, &job);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(s.error_message(), ::testing::HasSubstr("--trainer"));
+}
+
+// A trainer that streams progress and then an artifact made from the request.
+class FakeTrainer final : public v1::Trainer::Service {
+ public:
+  grpc::Status Train(grpc::ServerContext* context, const v1::TrainRequest* request,
+                     grpc::ServerWriter<v1::TrainUpdate>* writer) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      requests_.push_back(*request);
+      auto it = context->client_metadata().find("authorization");
+      auth_ = it == context->client_metadata().end()
+                  ? ""
+                  : std::string(it->second.data(), it->second.size());
+    }
+    for (uint32_t epoch = 1; epoch <= 3; ++epoch) {
+      v1::TrainUpdate u;
+      u.mutable_progress()->set_epoch(epoch);
+      u.mutable_progress()->set_total_epochs(3);
+      u.mutable_progress()->set_loss(1.0 / epoch);
+      writer->Write(u);
+    }
+    std::string artifact(3 * 1000 * 1000 + 17, 'w');
+    artifact += request->version();
+    std::string sha = storage::Sha256Hex(artifact);
+    for (size_t off = 0; off < artifact.size(); off += 1 << 20) {
+      v1::TrainUpdate u;
+      auto* c = u.mutable_artifact();
+      c->set_offset(off);
+      c->set_data(artifact.substr(off, 1 << 20));
+      c->set_total_bytes(artifact.size());
+      c->set_sha256_hex(sha);
+      c->set_last(off + (1 << 20) >= artifact.size());
+      writer->Write(u);
+    }
+    return grpc::Status::OK;
+  }
+  std::mutex mu_;
+  std::vector<v1::TrainRequest> requests_;
+  std::string auth_;
+};
+
+TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
+  FakeTrainer trainer;
+  grpc::ServerBuilder builder;
+  int trainer_port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &trainer_port);
+  builder.RegisterService(&trainer);
+  std::unique_ptr<grpc::Server> trainer_server = builder.BuildAndStart();
+  ASSERT_NE(trainer_port, 0);
+  options_.trainer_address = "127.0.0.1:" + std::to_string(trainer_port);
+  options_.trainer_token = "secret-for-trainer";
+  options_.retrain_every = 2;
+  StartServer();
+
+  FakeArm arm(channel_, kArm, "arm-1"), wiper(channel_, kArm, "arm-w", "wipe");
+  ASSERT_TRUE(arm.Connect().ok());
+  ASSERT_TRUE(wiper.Connect().ok());
+  for (int e = 0; e < 2; ++e) {
+    std::string id = "c-" + std::to_string(e);
+    v1::ArmToServer start;
+    start.mutable_episode()->set_episode_id(id);
+    start.mutable_episode()->mutable_start()->set_task("harvest");
+    start.mutable_episode()->mutable_start()->set_dataset_tag(v1::DATASET_TAG_CORRECTED);
+    ASSERT_TRUE(arm.Send(start));
+    ASSERT_TRUE(arm.SendSteps(e, {MakeStep(id, 0, true), MakeStep(id, 1, false)}));
+    v1::ArmToServer end;
+    end.mutable_episode()->set_episode_id(id);
+    end.mutable_episode()->mutable_end()->set_score(1);
+    ASSERT_TRUE(arm.Send(end));
+  }
+  // The second corrected episode triggers a job; its policy is pushed to the harvest arm only.
+  ASSERT_TRUE(arm.WaitFor(
+      [&] {
+        const auto& c = arm.chunks_locked();
+        return !c.empty() && c.back().offset() + c.back().data().size() == c.back().total_bytes();
+      },
+      20));
+  std::vector<v1::PolicyChunk> chunks = arm.policy_chunks();
+  std::string assembled;
+  for (const auto& c : chunks) {
+    EXPECT_EQ(c.offset(), assembled.size());
+    EXPECT_LE(c.data().size(), 1u << 20);
+    assembled += c.data();
+  }
+  EXPECT_EQ(storage::Sha256Hex(assembled), chunks[0].sha256_hex());
+  EXPECT_EQ(chunks[0].version(), "v1");
+  EXPECT_TRUE(wiper.policy_chunks().empty());
+  {
+    std::lock_guard<std::mutex> lock(trainer.mu_);
+    ASSERT_EQ(trainer.requests_.size(), 1u);
+    EXPECT_EQ(trainer.requests_[0].dataset().corrected_episode_ids_size(), 2);
+    EXPECT_EQ(trainer.requests_[0].version(), "v1");
+    EXPECT_EQ(trainer.auth_, "Bearer secret-for-trainer");
+  }
+  v1::ArmToServer ack;
+  ack.mutable_policy_ack()->set_version("v1");
+  ack.mutable_policy_ack()->set_accepted(true);
+  ASSERT_TRUE(arm.Send(ack));
+
+  auto training = v1::Training::NewStub(channel_);
+  v1::ListJobsResponse jobs;
+  ASSERT_TRUE(training->ListJobs(AuthedContext(kViewer).get(), {}, &jobs).ok());
+  ASSERT_EQ(jobs.jobs_size(), 1);
+  EXPECT_EQ(jobs.jobs(0).state(), v1::JOB_STATE_SUCCEEDED);
+  EXPECT_EQ(jobs.jobs(0).result_policy_version(), "v1");
+  EXPECT_THAT(jobs.jobs(0).trigger(), ::testing::HasSubstr("auto"));
+
+  auto policies = v1::Policies::NewStub(channel_);
+  v1::ListPoliciesResponse list;
+  bool acked = false;
+  for (int i = 0; i < 100 && !acked; ++i) {
+    list.Clear();
+    ASSERT_TRUE(policies->ListPolicies(AuthedContext(kViewer).get(), {}, &list).ok());
+    acked = list.policies_size() == 1 && list.policies(0).arms_size() == 1;
+    if (!acked) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(acked);
+  EXPECT_EQ(list.policies(0).sha256_hex(), chunks[0].sha256_hex());
+  EXPECT_DOUBLE_EQ(list.policies(0).metrics().at("final_loss"), 1.0 / 3);
+
+  // A manual trigger with watch; then rollback returns the arm to v1.
+  v1::TriggerTrainingRequest trigger;
+  trigger.set_task("harvest");
+  v1::TrainingJob job;
+  ASSERT_TRUE(training->TriggerTraining(AuthedContext(kOperator).get(), trigger, &job).ok());
+  EXPECT_EQ(job.base_policy_version(), "v1");
+  v1::GetJobRequest watch;
+  watch.set_job_id(job.job_id());
+  auto watch_context = AuthedContext(kViewer);
+  auto watcher = training->WatchJob(watch_context.get(), watch);
+  v1::TrainingJob seen;
+  v1::JobState last = v1::JOB_STATE_UNSPECIFIED;
+  while (watcher->Read(&seen)) last = seen.state();
+  ASSERT_TRUE(watcher->Finish().ok());
+  EXPECT_EQ(last, v1::JOB_STATE_SUCCEEDED);
+  v1::DeployRequest deploy;
+  deploy.set_version("v2");
+  deploy.add_arm_ids("arm-1");
+  v1::DeployResponse deployed;
+  ASSERT_TRUE(policies->Deploy(AuthedContext(kOperator).get(), deploy, &deployed).ok());
+  EXPECT_THAT(deployed.arm_ids(), ::testing::ElementsAre("arm-1"));
+  ASSERT_TRUE(arm.WaitFor([&] {
+    const auto& c = arm.chunks_locked();
+    return c.back().version() == "v2" &&
+           c.back().offset() + c.back().data().size() == c.back().total_bytes();
+  }));
+  ack.mutable_policy_ack()->set_version("v2");
+  ASSERT_TRUE(arm.Send(ack));
+  deploy.set_version("v9");
+  EXPECT_EQ(policies->Deploy(AuthedContext(kOperator).get(), deploy, &deployed).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  v1::RollbackRequest rollback;
+  rollback.add_arm_ids("arm-1");
+  for (int i = 0; i < 100; ++i) {  // wait until the server has seen the v2 ack
+    v1::ListPoliciesResponse l;
+    ASSERT_TRUE(policies->ListPolicies(AuthedContext(kViewer).get(), {}, &l).ok());
+    if (l.rollout_size() > 0 && l.rollout(0).acked_version() == "v2") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(policies->Rollback(AuthedContext(kOperator).get(), rollback, &deployed).ok());
+  EXPECT_THAT(deployed.arm_ids(), ::testing::ElementsAre("arm-1"));
+  ASSERT_TRUE(arm.WaitFor([&] { return arm.chunks_locked().back().version() == "v1"; }));
+  // The trainer can fetch an artifact back.
+  v1::GetPolicyArtifactRequest get;
+  get.set_version("v2");
+  auto artifact_context = AuthedContext(kTrainer);
+  auto artifact = policies->GetPolicyArtifact(artifact_context.get(), get);
+  v1::ArtifactChunk chunk;
+  std::string bytes;
+  bool saw_last = false;
+  while (artifact->Read(&chunk)) {
+    bytes += chunk.data();
+    saw_last = chunk.last();
+  }
+  ASSERT_TRUE(artifact->Finish().ok());
+  EXPECT_TRUE(saw_last);
+  EXPECT_EQ(storage::Sha256Hex(bytes), chunk.sha256_hex());
+  trainer_server->Shutdown();
+}
+
+TEST_F(ServerTest, KeepalivesMeasureRoundTripAndSilentArmsAreDropped) {
+  StartServer();
+  FakeArm arm(channel_, kArm, "arm-1");
+  ASSERT_TRUE(arm.Connect().ok());
+  ASSERT_TRUE(arm.WaitFor([&] { return false; }, 0.6) || true);
+  EXPECT_GE(arm.pings(), 2);
+  auto ops = v1::Operator::NewStub(channel_);
+  v1::ListArmsResponse arms;
+  ASSERT_TRUE(ops->ListArms(AuthedContext(kViewer).get(), {}, &arms).ok());
+  ASSERT_EQ(arms.arms_size(), 1);
+  EXPECT_TRUE(arms.arms(0).connected());
+  EXPECT_GT(arms.arms(0).round_trip_s(), 0);
+  EXPECT_LT(arms.arms(0).round_trip_s(), 0.1);
+  // An arm that stops answering is closed within about a second.
+  arm.set_auto_pong(false);
+  ASSERT_TRUE(arm.WaitFor([&] { return !arm.connected_locked(); }, 3));
+  arms.Clear();
+  ASSERT_TRUE(ops->ListArms(AuthedContext(kViewer).get(), {}, &arms).ok());
+  EXPECT_FALSE(arms.arms(0).connected());
+}
+
+}  // namespace
+}  // namespace drc
