@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -320,15 +324,61 @@ uint64_t SplitMix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
+// Sensor noise comes from a table of rounded Gaussian samples, made once per sigma, instead of a
+// Gaussian draw per pixel and channel (which took most of a frame's time). Each image row reads a
+// contiguous stretch of the table starting at a place drawn from the frame's seed and the row, so
+// a frame's noise is as reproducible as before, rows and frames are independent draws of
+// positions in a table of a million samples, and the per-pixel statistics are those of the
+// rounded N(0, sigma) the renderer always added. Values are kept within +-255, beyond which the
+// saturating add is the same.
+constexpr size_t kNoiseTableSize = size_t{1} << 20;
+
+const std::vector<int16_t>& NoiseTable(double sigma) {
+  static std::mutex mutex;
+  static std::map<double, std::unique_ptr<const std::vector<int16_t>>> tables;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<const std::vector<int16_t>>& table = tables[sigma];
+  if (!table) {
+    cv::Mat samples(1, static_cast<int>(kNoiseTableSize), CV_16S);
+    cv::RNG rng(0x5EED0FD015Eull);
+    rng.fill(samples, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(sigma));
+    auto values = std::make_unique<std::vector<int16_t>>(kNoiseTableSize);
+    const int16_t* source = samples.ptr<int16_t>(0);
+    for (size_t i = 0; i < kNoiseTableSize; ++i) {
+      (*values)[i] = static_cast<int16_t>(std::clamp<int>(source[i], -255, 255));
+    }
+    table = std::move(values);
+  }
+  return *table;
+}
+
+// image[i] = saturate(image[i] + noise[i]) over one row. Blocks of fixed length let the compiler
+// vectorise the loop.
+void AddNoiseRow(uint8_t* __restrict pixels, const int16_t* __restrict noise, size_t count) {
+  constexpr size_t kBlock = 32;
+  size_t i = 0;
+  for (; i + kBlock <= count; i += kBlock) {
+    for (size_t j = 0; j < kBlock; ++j) {
+      const int value = pixels[i + j] + noise[i + j];
+      pixels[i + j] = static_cast<uint8_t>(std::min(255, std::max(0, value)));
+    }
+  }
+  for (; i < count; ++i) {
+    const int value = pixels[i] + noise[i];
+    pixels[i] = static_cast<uint8_t>(std::min(255, std::max(0, value)));
+  }
+}
+
 void AddNoise(cv::Mat& image, double sigma, uint64_t seed) {
   if (sigma <= 0.0) return;
-  cv::RNG rng(seed);
-  cv::Mat noise(image.size(), CV_16SC3);
-  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(sigma));
-  cv::Mat widened;
-  image.convertTo(widened, CV_16SC3);
-  widened += noise;
-  widened.convertTo(image, CV_8UC3);
+  const std::vector<int16_t>& table = NoiseTable(sigma);
+  const size_t row_values = static_cast<size_t>(image.cols) * image.channels();
+  if (row_values > kNoiseTableSize) return;
+  const uint64_t positions = kNoiseTableSize - row_values + 1;
+  for (int y = 0; y < image.rows; ++y) {
+    const uint64_t start = SplitMix64(seed + static_cast<uint64_t>(y)) % positions;
+    AddNoiseRow(image.ptr<uint8_t>(y), table.data() + start, row_values);
+  }
 }
 
 }  // namespace
@@ -337,9 +387,11 @@ void RenderView(const SimWorld& world, const PinholeCamera& camera, bool wrist_v
                 cv::Mat& image) {
   image.create(camera.height, camera.width, CV_8UC3);
   if (wrist_view) {
+    // A grey gradient: every channel of a row has the same level, so a row is one memset.
+    const size_t row_bytes = static_cast<size_t>(image.cols) * 3;
     for (int y = 0; y < image.rows; ++y) {
       const double level = 150.0 - 30.0 * y / std::max(1, image.rows - 1);
-      image.row(y).setTo(cv::Scalar::all(level));
+      std::memset(image.ptr<uint8_t>(y), cv::saturate_cast<uint8_t>(level), row_bytes);
     }
   } else {
     image.setTo(kFloor);

@@ -4,7 +4,8 @@
 // Renders the simulated world's top and wrist camera images (320x240 BGR) with OpenCV from the
 // pinhole models of camera_model.h: painter's algorithm over shaded primitives, the fruit as a
 // shaded circle of its true projected size, the stain through the board plane's homography, the
-// mirror strips from their virtual cameras, then seeded Gaussian sensor noise.
+// mirror strips from their virtual cameras, then seeded Gaussian sensor noise (rounded N(0, sigma)
+// per pixel and channel, read from a precomputed table at positions drawn from the seed).
 //
 // Thread-safety: Render() is const and safe to call concurrently on distinct worlds.
 
