@@ -5,3 +5,12 @@ drc_add_unit_test(server_integration_test
 if(TARGET server_integration_test)
   target_compile_options(server_integration_test PRIVATE -Wno-missing-field-initializers)
 endif()
+
+drc_add_unit_test(server_crash_test
+  SOURCES crash_restart_test.cc
+  LIBS drc_storage drc_proto gRPC::grpc++)
+if(TARGET server_crash_test)
+  target_compile_options(server_crash_test PRIVATE -Wno-missing-field-initializers)
+  target_compile_definitions(server_crash_test PRIVATE DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>")
+  add_dependencies(server_crash_test drc-server)
+endif()
