@@ -1,11 +1,14 @@
 // drc-policy: the training worker (Trainer service). See policy_service/trainer_service.h.
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "CLI/CLI.hpp"
 #include "policy_service/trainer_service.h"
+#include "spdlog/sinks/stdout_color_sinks.h"
+#include "spdlog/spdlog.h"
 
 int main(int argc, char** argv) {
   // One BLAS thread per torch thread: torch parallelises, OpenBLAS must not on top of it.
@@ -21,6 +24,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
+  // Logs go to stderr; stdout carries only the "listening on" line for whoever started us, and
+  // a reader that goes away must not kill the trainer.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("drc-policy"));
+  std::signal(SIGPIPE, SIG_IGN);
   const absl::Status status = drc::policy::RunTrainerServer(options);
   if (!status.ok()) {
     std::fprintf(stderr, "drc-policy: %s\n", status.ToString().c_str());

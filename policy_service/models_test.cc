@@ -61,6 +61,7 @@ TEST(ModelsTest, SamplerIsDeterministicForTheSameNoise) {
 // A denoiser trained on a bimodal 1-D distribution (two narrow modes at -0.6 and +0.6) turns
 // pure noise into samples from both modes and almost nothing in between.
 TEST(ModelsTest, TrainedDiffusionDenoisesABimodalToyDistribution) {
+  torch::set_num_threads(1);  // the machine is shared; see trainer_test.cc
   torch::manual_seed(2);
   ModelConfig config = SmallConfig();
   config.history = 1;

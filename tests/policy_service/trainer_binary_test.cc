@@ -1,0 +1,383 @@
+// Starts the real drc-policy binary against a fake drc-server (Episodes.ReadSteps and
+// Policies.GetPolicyArtifact on 127.0.0.1) and drives it through Trainer.Train.
+
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "drc/v1/episodes.grpc.pb.h"
+#include "drc/v1/policies.grpc.pb.h"
+#include "drc/v1/trainer.grpc.pb.h"
+#include "policy_service/artifact.h"
+#include "policy_service/learned_policy.h"
+#include "policy_service/synthetic_demos.h"
+
+namespace drc::policy {
+namespace {
+
+constexpr char kToken[] = "trainer-secret";
+
+void ToProto(const core::Pose& pose, v1::Pose* out) {
+  out->set_x_m(pose.translation_m.x());
+  out->set_y_m(pose.translation_m.y());
+  out->set_z_m(pose.translation_m.z());
+  out->set_qw(pose.rotation.w());
+  out->set_qx(pose.rotation.x());
+  out->set_qy(pose.rotation.y());
+  out->set_qz(pose.rotation.z());
+}
+
+bool Authorized(grpc::ServerContext* context) {
+  const auto& metadata = context->client_metadata();
+  auto found = metadata.find("authorization");
+  return found != metadata.end() &&
+         std::string(found->second.data(), found->second.size()) == std::string("Bearer ") + kToken;
+}
+
+// The parts of drc-server the trainer talks to, serving synthetic reaching episodes.
+class FakeServer final : public v1::Episodes::Service, public v1::Policies::Service {
+ public:
+  FakeServer() {
+    for (const TrainingEpisode& e : MakeEpisodes(ReachingTask{}, 6, 300))
+      episodes_[e.episode_id] = e;
+  }
+
+  grpc::Status ReadSteps(grpc::ServerContext* context, const v1::ReadStepsRequest* request,
+                         grpc::ServerWriter<v1::StepBatch>* writer) override {
+    if (!Authorized(context)) return {grpc::StatusCode::UNAUTHENTICATED, "bad token"};
+    ++read_calls;
+    const uint32_t batch_size = request->batch_size() == 0 ? 512 : request->batch_size();
+    v1::StepBatch batch;
+    for (const std::string& id : request->episode_ids()) {
+      auto found = episodes_.find(id);
+      if (found == episodes_.end()) return {grpc::StatusCode::NOT_FOUND, "no episode " + id};
+      for (size_t i = 0; i < found->second.steps.size(); ++i) {
+        const TrainingStep& step = found->second.steps[i];
+        v1::StepRecord* record = batch.add_steps();
+        record->set_episode_id(id);
+        record->set_step_index(i);
+        v1::Observation* o = record->mutable_observation();
+        for (int f = 0; f < step.observation.feature_count; ++f) {
+          o->add_image_features(step.observation.image_features[f]);
+        }
+        ToProto(step.observation.gripper_pose, o->mutable_gripper_pose());
+        o->set_gripper_opening(step.observation.gripper_opening);
+        // The policy's own action differs from the executed one: training must use the latter.
+        ToProto(core::Pose::Identity(), record->mutable_policy_action()->mutable_pose());
+        ToProto(step.executed_action.pose, record->mutable_executed_action()->mutable_pose());
+        record->mutable_executed_action()->set_gripper_opening(
+            step.executed_action.gripper_opening);
+        if (static_cast<uint32_t>(batch.steps_size()) == batch_size) {
+          writer->Write(batch);
+          batch.clear_steps();
+        }
+      }
+    }
+    if (batch.steps_size() > 0) writer->Write(batch);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status GetPolicyArtifact(grpc::ServerContext* context,
+                                 const v1::GetPolicyArtifactRequest* request,
+                                 grpc::ServerWriter<v1::ArtifactChunk>* writer) override {
+    if (!Authorized(context)) return {grpc::StatusCode::UNAUTHENTICATED, "bad token"};
+    ++artifact_calls;
+    std::string bytes;
+    {
+      std::lock_guard lock(mutex_);
+      auto found = artifacts_.find(request->version());
+      if (found == artifacts_.end()) {
+        return {grpc::StatusCode::NOT_FOUND, "no policy " + request->version()};
+      }
+      bytes = found->second;
+    }
+    // Small chunks, to exercise reassembly.
+    constexpr size_t kChunk = 4096;
+    for (size_t offset = 0; offset < bytes.size(); offset += kChunk) {
+      v1::ArtifactChunk chunk;
+      chunk.set_offset(offset);
+      chunk.set_data(bytes.substr(offset, kChunk));
+      chunk.set_total_bytes(bytes.size());
+      chunk.set_sha256_hex(Sha256Hex(bytes));
+      chunk.set_last(offset + kChunk >= bytes.size());
+      writer->Write(chunk);
+    }
+    return grpc::Status::OK;
+  }
+
+  void StoreArtifact(const std::string& version, std::string bytes) {
+    std::lock_guard lock(mutex_);
+    artifacts_[version] = std::move(bytes);
+  }
+
+  std::atomic<int> read_calls{0};
+  std::atomic<int> artifact_calls{0};
+
+ private:
+  std::map<std::string, TrainingEpisode> episodes_;
+  std::mutex mutex_;
+  std::map<std::string, std::string> artifacts_;
+};
+
+// The drc-policy process, stopped with SIGTERM when destroyed.
+class TrainerProcess {
+ public:
+  TrainerProcess(const std::string& server_address, const std::string& token) {
+    int out[2];
+    if (pipe(out) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(out[1], STDOUT_FILENO);
+      close(out[0]);
+      close(out[1]);
+      execl(DRC_POLICY_BINARY, DRC_POLICY_BINARY, "--listen", "127.0.0.1:0", "--server",
+            server_address.c_str(), "--token", token.c_str(), "--threads", "1",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(out[1]);
+    // Read until the "listening on HOST:PORT" line, for at most 20 s.
+    std::string text;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (address_.empty() && std::chrono::steady_clock::now() < deadline) {
+      pollfd fd{out[0], POLLIN, 0};
+      if (poll(&fd, 1, 100) <= 0) continue;
+      char buffer[256];
+      const ssize_t n = read(out[0], buffer, sizeof(buffer));
+      if (n <= 0) break;
+      text.append(buffer, n);
+      const size_t at = text.find("listening on ");
+      const size_t end = text.find('\n', at);
+      if (at != std::string::npos && end != std::string::npos) {
+        address_ = text.substr(at + 13, end - at - 13);
+      }
+    }
+    close(out[0]);
+  }
+
+  ~TrainerProcess() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 50 && waitpid(pid_, &status, WNOHANG) == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (waitpid(pid_, &status, WNOHANG) == 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+    }
+  }
+
+  const std::string& address() const { return address_; }
+  bool Alive() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+
+ private:
+  pid_t pid_ = -1;
+  std::string address_;
+};
+
+struct TrainOutcome {
+  grpc::Status status;
+  std::vector<v1::TrainingProgress> progress;
+  std::string artifact;
+  std::string sha256_hex;
+  bool saw_last = false;
+};
+
+class TrainerBinaryTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fake_ = new FakeServer();
+    grpc::ServerBuilder builder;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &fake_port_);
+    builder.RegisterService(static_cast<v1::Episodes::Service*>(fake_));
+    builder.RegisterService(static_cast<v1::Policies::Service*>(fake_));
+    server_ = builder.BuildAndStart().release();
+    trainer_ = new TrainerProcess("127.0.0.1:" + std::to_string(fake_port_), kToken);
+  }
+  static void TearDownTestSuite() {
+    delete trainer_;
+    server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(1));
+    delete server_;
+    delete fake_;
+  }
+
+  void SetUp() override {
+    ASSERT_GT(fake_port_, 0);
+    ASSERT_FALSE(trainer_->address().empty()) << "drc-policy did not report its port";
+    stub_ = v1::Trainer::NewStub(
+        grpc::CreateChannel(trainer_->address(), grpc::InsecureChannelCredentials()));
+  }
+
+  static v1::TrainRequest Request(const std::string& version, int epochs) {
+    v1::TrainRequest request;
+    request.set_job_id("job-" + version);
+    request.set_version(version);
+    request.set_task("reach");
+    for (int i = 0; i < 4; ++i)
+      request.mutable_dataset()->add_demo_episode_ids("reach-" + std::to_string(300 + i));
+    request.mutable_config()->set_model("diffusion");
+    request.mutable_config()->set_epochs(epochs);
+    request.mutable_config()->set_batch_size(64);
+    request.mutable_config()->set_seed(5);
+    return request;
+  }
+
+  TrainOutcome Train(const v1::TrainRequest& request, grpc::ClientContext* context = nullptr) {
+    grpc::ClientContext own;
+    if (context == nullptr) context = &own;
+    context->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    TrainOutcome outcome;
+    auto reader = stub_->Train(context, request);
+    v1::TrainUpdate update;
+    while (reader->Read(&update)) {
+      if (update.has_progress()) {
+        outcome.progress.push_back(update.progress());
+      } else {
+        EXPECT_EQ(update.artifact().offset(), outcome.artifact.size());
+        EXPECT_LE(update.artifact().data().size(), 1u << 20);
+        outcome.artifact += update.artifact().data();
+        outcome.sha256_hex = update.artifact().sha256_hex();
+        outcome.saw_last = update.artifact().last();
+      }
+    }
+    outcome.status = reader->Finish();
+    return outcome;
+  }
+
+  static ExpectedSpec Spec(const std::string& version) {
+    ExpectedSpec spec;
+    spec.image_feature_count = ReachingTask{}.feature_count;
+    spec.model = "diffusion";
+    spec.version = version;
+    return spec;
+  }
+
+  static inline FakeServer* fake_ = nullptr;
+  static inline int fake_port_ = 0;
+  static inline grpc::Server* server_ = nullptr;
+  static inline TrainerProcess* trainer_ = nullptr;
+  std::unique_ptr<v1::Trainer::Stub> stub_;
+};
+
+TEST_F(TrainerBinaryTest, TrainStreamsProgressThenALoadableArtifact) {
+  const TrainOutcome outcome = Train(Request("v1", 20));
+  ASSERT_TRUE(outcome.status.ok()) << outcome.status.error_message();
+  ASSERT_FALSE(outcome.progress.empty());
+  EXPECT_EQ(outcome.progress.front().epoch(), 1u);
+  EXPECT_EQ(outcome.progress.back().epoch(), 20u);
+  EXPECT_EQ(outcome.progress.back().total_epochs(), 20u);
+  EXPECT_TRUE(outcome.saw_last);
+  EXPECT_EQ(Sha256Hex(outcome.artifact), outcome.sha256_hex);
+  absl::StatusOr<std::unique_ptr<Policy>> policy = LoadPolicy(outcome.artifact, Spec("v1"));
+  ASSERT_TRUE(policy.ok()) << policy.status();
+  EXPECT_EQ((*policy)->version(), "v1");
+  absl::StatusOr<Artifact> artifact = DecodeArtifact(outcome.artifact);
+  ASSERT_TRUE(artifact.ok());
+  EXPECT_EQ(artifact->metadata.demo_episode_ids.size(), 4u);
+  EXPECT_EQ(artifact->metadata.job_id, "job-v1");
+  EXPECT_EQ(artifact->metadata.train_samples, 4 * ReachingTask{}.steps);
+  // Trained on the executed actions: the identity "policy actions" the fake sends would put the
+  // targets at the origin; the learned chunk heads for the target instead.
+  std::mt19937_64 rng(1);
+  core::GripperAction state;
+  state.pose.translation_m = ReachingTask{}.Start(300);
+  auto episode = (*policy)->NewEpisode(1);
+  absl::StatusOr<core::ActionChunk> chunk =
+      (*policy)->Infer(ReachingTask{}.Observe(300, state, rng), *episode);
+  ASSERT_TRUE(chunk.ok());
+  EXPECT_GT(chunk->actions[15].pose.translation_m.norm(), 0.1);
+
+  // A second job warm-starts from v1, fetched from the server.
+  fake_->StoreArtifact("v1", outcome.artifact);
+  v1::TrainRequest update = Request("v2", 3);
+  update.set_parent_version("v1");
+  update.mutable_dataset()->add_corrected_episode_ids("reach-305");
+  const int fetches = fake_->artifact_calls;
+  const TrainOutcome child = Train(update);
+  ASSERT_TRUE(child.status.ok()) << child.status.error_message();
+  EXPECT_EQ(fake_->artifact_calls, fetches + 1);
+  absl::StatusOr<Artifact> child_artifact = DecodeArtifact(child.artifact);
+  ASSERT_TRUE(child_artifact.ok());
+  EXPECT_EQ(child_artifact->metadata.parent_version, "v1");
+  EXPECT_EQ(child_artifact->metadata.corrected_episode_ids, std::vector<std::string>{"reach-305"});
+  EXPECT_TRUE(LoadPolicy(child.artifact, Spec("v2")).ok());
+}
+
+TEST_F(TrainerBinaryTest, BadJobsFailWithTheRightCode) {
+  v1::TrainRequest empty = Request("v3", 2);
+  empty.mutable_dataset()->clear_demo_episode_ids();
+  EXPECT_EQ(Train(empty).status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+
+  v1::TrainRequest orphan = Request("v4", 2);
+  orphan.set_parent_version("v-unknown");
+  EXPECT_EQ(Train(orphan).status.error_code(), grpc::StatusCode::NOT_FOUND);
+
+  v1::TrainRequest unknown = Request("v5", 2);
+  unknown.mutable_dataset()->add_demo_episode_ids("no-such-episode");
+  EXPECT_EQ(Train(unknown).status.error_code(), grpc::StatusCode::NOT_FOUND);
+
+  v1::TrainRequest images = Request("v6", 2);
+  images.mutable_config()->set_use_images(true);
+  EXPECT_EQ(Train(images).status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(TrainerBinaryTest, ATrainerWithTheWrongTokenIsRefusedByTheServer) {
+  TrainerProcess impostor("127.0.0.1:" + std::to_string(fake_port_), "wrong");
+  ASSERT_FALSE(impostor.address().empty());
+  auto stub = v1::Trainer::NewStub(
+      grpc::CreateChannel(impostor.address(), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  auto reader = stub->Train(&context, Request("v7", 2));
+  v1::TrainUpdate update;
+  while (reader->Read(&update)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED);
+}
+
+TEST_F(TrainerBinaryTest, CancellingTheCallStopsTrainingWithinASecond) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  auto reader = stub_->Train(&context, Request("v8", 100000));
+  v1::TrainUpdate update;
+  ASSERT_TRUE(reader->Read(&update));  // Training has started.
+  ASSERT_TRUE(update.has_progress());
+  const auto cancelled_at = std::chrono::steady_clock::now();
+  context.TryCancel();
+  while (reader->Read(&update)) {
+    EXPECT_FALSE(update.has_artifact());
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  // The trainer takes one job at a time, so a new job is accepted only once the old one has
+  // stopped.
+  grpc::StatusCode code = grpc::StatusCode::RESOURCE_EXHAUSTED;
+  TrainOutcome next;
+  while (code == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+         std::chrono::steady_clock::now() - cancelled_at < std::chrono::seconds(5)) {
+    next = Train(Request("v9", 1));
+    code = next.status.error_code();
+    if (code == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  const double stopped_after_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - cancelled_at).count();
+  EXPECT_EQ(code, grpc::StatusCode::OK) << next.status.error_message();
+  // The new job itself (fetch + 1 epoch) is part of this time.
+  EXPECT_LT(stopped_after_s, 1.5);
+  EXPECT_TRUE(trainer_->Alive());
+}
+
+}  // namespace
+}  // namespace drc::policy
