@@ -1,0 +1,3 @@
+add_executable(storage_ingest_bench ingest_bench.cc)
+target_link_libraries(storage_ingest_bench PRIVATE drc_storage drc_warnings)
+target_compile_options(storage_ingest_bench PRIVATE -Wno-missing-field-initializers)
