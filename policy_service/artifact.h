@@ -38,9 +38,11 @@ struct ModelConfig {
   int history_lag = 8;
   // Width of the hidden layers, residual blocks of the denoiser (hidden layers of the mlp), and
   // width of the observation/timestep conditioning embedding.
-  int hidden_dim = 256;
+  // The defaults (about 151k parameters for the diffusion denoiser on 20 features, 55k for the
+  // mlp) keep 1500 epochs on 20 demos of 400 steps near 5 minutes on two cores.
+  int hidden_dim = 128;
   int blocks = 2;
-  int condition_dim = 128;
+  int condition_dim = 64;
   // Diffusion only: DDPM timesteps in training, DDIM steps in inference.
   int train_timesteps = 100;
   int inference_steps = 10;

@@ -11,8 +11,7 @@
 #include "spdlog/spdlog.h"
 
 int main(int argc, char** argv) {
-  // One BLAS thread per torch thread: torch parallelises, OpenBLAS must not on top of it.
-  setenv("OPENBLAS_NUM_THREADS", "1", 1);
+  drc::policy::ExecWithThreadEnvironment(argv);
   drc::policy::TrainerServerOptions options;
   CLI::App app{"drc-policy: trains policies for drc-server (the Trainer service)"};
   app.add_option("--listen", options.listen_address, "host:port to serve on (port 0 = any)")

@@ -1,10 +1,12 @@
 #include "policy_service/trainer.h"
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 #include <optional>
 
@@ -132,6 +134,22 @@ torch::Tensor Gather(const torch::Tensor& demo, const std::vector<int64_t>& demo
 }
 
 }  // namespace
+
+void ExecWithThreadEnvironment(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr && std::getenv("OPENBLAS_NUM_THREADS") != nullptr) {
+    return;
+  }
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);
+  execv("/proc/self/exe", argv);
+}
+
+int64_t ParameterCount(const PolicySpec& spec, const ModelConfig& config) {
+  const internal::Networks networks = internal::MakeNetworks(spec, config);
+  int64_t count = 0;
+  for (const torch::Tensor& p : networks.module()->parameters()) count += p.numel();
+  return count;
+}
 
 void SetTorchThreads(int threads) {
   if (threads <= 0) return;

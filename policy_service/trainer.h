@@ -72,6 +72,17 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
                                            const ProgressCallback& progress,
                                            const std::atomic<bool>* cancel);
 
+// Makes the process's thread pools suit a torch job on a few cores: when OMP_WAIT_POLICY or
+// OPENBLAS_NUM_THREADS is unset, sets OMP_WAIT_POLICY=PASSIVE (idle OpenMP workers sleep instead
+// of spinning, which costs many-fold on a shared machine) and OPENBLAS_NUM_THREADS=1, and
+// re-executes /proc/self/exe with the same argv, because both libraries read them when loaded,
+// before main runs. Returns (with nothing changed) when both are set or the exec fails. Call it
+// first thing in main.
+void ExecWithThreadEnvironment(char** argv);
+
+// Number of trainable parameters of the network a spec and config describe.
+int64_t ParameterCount(const PolicySpec& spec, const ModelConfig& config);
+
 // Sets torch's intra-op thread count and, when OpenBLAS provides BLAS, OpenBLAS's own pool to one
 // thread so the two pools do not oversubscribe the cores. No-op for threads <= 0.
 void SetTorchThreads(int threads);
