@@ -1,0 +1,226 @@
+#include "operator_console/client.h"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "operator_console/names.h"
+
+namespace drc::console {
+namespace {
+
+constexpr int kMaxMessageBytes = 64 * 1024 * 1024;
+
+std::chrono::system_clock::time_point DeadlineAfter(double seconds) {
+  return std::chrono::system_clock::now() +
+         std::chrono::duration_cast<std::chrono::system_clock::duration>(
+             std::chrono::duration<double>(seconds));
+}
+
+}  // namespace
+
+absl::Status FromGrpc(const grpc::Status& status) {
+  if (status.ok()) return absl::OkStatus();
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+}
+
+std::string DescribeError(const absl::Status& status) {
+  return absl::StrCat(absl::StatusCodeToString(status.code()), ": ", status.message());
+}
+
+absl::StatusOr<std::unique_ptr<ConsoleClient>> ConsoleClient::Create(
+    const ConnectionOptions& options) {
+  if (options.server.empty()) return absl::InvalidArgumentError("--server is empty");
+  if (!(options.deadline_s > 0.0)) return absl::InvalidArgumentError("the deadline must be > 0");
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!options.tls_ca_file.empty()) {
+    std::ifstream in(options.tls_ca_file);
+    if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", options.tls_ca_file));
+    std::stringstream pem;
+    pem << in.rdbuf();
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = pem.str();
+    credentials = grpc::SslCredentials(ssl);
+  }
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(kMaxMessageBytes);
+  // Reconnect quickly after a server restart: the operator is waiting.
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 200);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
+  std::shared_ptr<grpc::Channel> channel =
+      grpc::CreateCustomChannel(options.server, credentials, args);
+  return std::unique_ptr<ConsoleClient>(new ConsoleClient(options, std::move(channel)));
+}
+
+ConsoleClient::ConsoleClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel)
+    : options_(std::move(options)),
+      channel_(std::move(channel)),
+      operator_(v1::Operator::NewStub(channel_)),
+      episodes_(v1::Episodes::NewStub(channel_)),
+      training_(v1::Training::NewStub(channel_)),
+      policies_(v1::Policies::NewStub(channel_)) {}
+
+std::unique_ptr<grpc::ClientContext> ConsoleClient::StreamContext() const {
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->AddMetadata("authorization", "Bearer " + options_.token);
+  return context;
+}
+
+std::unique_ptr<grpc::ClientContext> ConsoleClient::UnaryContext() const {
+  std::unique_ptr<grpc::ClientContext> context = StreamContext();
+  context->set_deadline(DeadlineAfter(options_.deadline_s));
+  return context;
+}
+
+absl::StatusOr<v1::ListArmsResponse> ConsoleClient::ListArms() const {
+  v1::ListArmsResponse response;
+  auto context = UnaryContext();
+  grpc::Status status = operator_->ListArms(context.get(), v1::ListArmsRequest(), &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::StatusOr<v1::ArmParameters> ConsoleClient::SetArmParameters(
+    const v1::ArmParameters& parameters) const {
+  v1::ArmParameters response;
+  auto context = UnaryContext();
+  grpc::Status status = operator_->SetArmParameters(context.get(), parameters, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::Status ConsoleClient::CommandArm(const v1::CommandArmRequest& request) const {
+  v1::CommandArmResponse response;
+  auto context = UnaryContext();
+  return FromGrpc(operator_->CommandArm(context.get(), request, &response));
+}
+
+absl::StatusOr<std::vector<v1::EpisodeSummary>> ConsoleClient::ListEpisodes(
+    const v1::EpisodeFilter& filter, size_t limit) const {
+  std::vector<v1::EpisodeSummary> rows;
+  v1::ListEpisodesRequest request;
+  *request.mutable_filter() = filter;
+  while (true) {
+    const size_t wanted = limit == 0 ? 1000 : std::min<size_t>(1000, limit - rows.size());
+    request.mutable_page()->set_page_size(static_cast<uint32_t>(wanted));
+    v1::ListEpisodesResponse response;
+    auto context = UnaryContext();
+    grpc::Status status = episodes_->ListEpisodes(context.get(), request, &response);
+    if (!status.ok()) return FromGrpc(status);
+    for (v1::EpisodeSummary& row : *response.mutable_episodes()) {
+      rows.push_back(std::move(row));
+      if (limit != 0 && rows.size() >= limit) return rows;
+    }
+    if (response.next_page_token().empty() || response.episodes_size() == 0) return rows;
+    request.mutable_page()->set_page_token(response.next_page_token());
+  }
+}
+
+absl::StatusOr<v1::GetEpisodeResponse> ConsoleClient::GetEpisode(const std::string& episode_id,
+                                                                 bool include_images) const {
+  v1::GetEpisodeRequest request;
+  request.set_episode_id(episode_id);
+  request.set_include_images(include_images);
+  v1::GetEpisodeResponse response;
+  auto context = UnaryContext();
+  grpc::Status status = episodes_->GetEpisode(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::StatusOr<v1::GetStatsResponse> ConsoleClient::GetStats(
+    const v1::EpisodeFilter& filter) const {
+  v1::GetStatsRequest request;
+  *request.mutable_filter() = filter;
+  v1::GetStatsResponse response;
+  auto context = UnaryContext();
+  grpc::Status status = episodes_->GetStats(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::StatusOr<v1::TrainingJob> ConsoleClient::TriggerTraining(
+    const v1::TriggerTrainingRequest& request) const {
+  v1::TrainingJob job;
+  auto context = UnaryContext();
+  grpc::Status status = training_->TriggerTraining(context.get(), request, &job);
+  if (!status.ok()) return FromGrpc(status);
+  return job;
+}
+
+absl::StatusOr<v1::TrainingJob> ConsoleClient::GetJob(const std::string& job_id) const {
+  v1::GetJobRequest request;
+  request.set_job_id(job_id);
+  v1::TrainingJob job;
+  auto context = UnaryContext();
+  grpc::Status status = training_->GetJob(context.get(), request, &job);
+  if (!status.ok()) return FromGrpc(status);
+  return job;
+}
+
+absl::StatusOr<v1::ListJobsResponse> ConsoleClient::ListJobs(
+    const v1::ListJobsRequest& request) const {
+  v1::ListJobsResponse response;
+  auto context = UnaryContext();
+  grpc::Status status = training_->ListJobs(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::StatusOr<v1::TrainingJob> ConsoleClient::WatchJob(
+    const std::string& job_id, double timeout_s,
+    const std::function<void(const v1::TrainingJob&)>& on_update) const {
+  v1::GetJobRequest request;
+  request.set_job_id(job_id);
+  auto context = StreamContext();
+  if (timeout_s > 0.0) context->set_deadline(DeadlineAfter(timeout_s));
+  std::unique_ptr<grpc::ClientReader<v1::TrainingJob>> reader =
+      training_->WatchJob(context.get(), request);
+  v1::TrainingJob job;
+  bool seen = false;
+  while (reader->Read(&job)) {
+    seen = true;
+    if (on_update) on_update(job);
+    if (IsFinished(job.state())) {
+      context->TryCancel();
+      break;
+    }
+  }
+  grpc::Status status = reader->Finish();
+  if (seen && IsFinished(job.state())) return job;
+  if (!status.ok()) return FromGrpc(status);
+  if (!seen) return absl::UnavailableError("the server closed the watch without any job state");
+  return job;
+}
+
+absl::StatusOr<v1::ListPoliciesResponse> ConsoleClient::ListPolicies(
+    const std::string& task) const {
+  v1::ListPoliciesRequest request;
+  request.set_task(task);
+  v1::ListPoliciesResponse response;
+  auto context = UnaryContext();
+  grpc::Status status = policies_->ListPolicies(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::StatusOr<v1::DeployResponse> ConsoleClient::Deploy(const v1::DeployRequest& request) const {
+  v1::DeployResponse response;
+  auto context = UnaryContext();
+  grpc::Status status = policies_->Deploy(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::StatusOr<v1::DeployResponse> ConsoleClient::Rollback(
+    const v1::RollbackRequest& request) const {
+  v1::DeployResponse response;
+  auto context = UnaryContext();
+  grpc::Status status = policies_->Rollback(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+}  // namespace drc::console

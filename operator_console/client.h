@@ -1,0 +1,97 @@
+#ifndef DRC_OPERATOR_CONSOLE_CLIENT_H_
+#define DRC_OPERATOR_CONSOLE_CLIENT_H_
+
+// The console's side of drc-server's Operator, Episodes, Training and Policies services.
+//
+// Every call carries "authorization: Bearer TOKEN" metadata. Every unary call has a deadline
+// (ConnectionOptions::deadline_s); errors come back as absl::Status with gRPC's code (the codes
+// map one to one) and the server's message.
+//
+// Thread-safety: a ConsoleClient may be used from several threads at once (gRPC stubs are).
+
+#include <grpcpp/grpcpp.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "drc/v1/episodes.grpc.pb.h"
+#include "drc/v1/operator.grpc.pb.h"
+#include "drc/v1/policies.grpc.pb.h"
+#include "drc/v1/training.grpc.pb.h"
+
+namespace drc::console {
+
+struct ConnectionOptions {
+  // drc-server's address, host:port.
+  std::string server = "127.0.0.1:7700";
+  std::string token;
+  // PEM CA certificate of the server; empty = plaintext.
+  std::string tls_ca_file;
+  // Deadline of every unary call.
+  double deadline_s = 10.0;
+};
+
+// gRPC's status as an absl::Status (same code, same message).
+absl::Status FromGrpc(const grpc::Status& status);
+
+// "UNAVAILABLE: failed to connect ..." — what the console prints for an error.
+std::string DescribeError(const absl::Status& status);
+
+class ConsoleClient {
+ public:
+  // INVALID_ARGUMENT for an empty address, NOT_FOUND when the CA file cannot be read. Does not
+  // connect yet (the first call does).
+  static absl::StatusOr<std::unique_ptr<ConsoleClient>> Create(const ConnectionOptions& options);
+
+  // A context with the token and the unary deadline.
+  std::unique_ptr<grpc::ClientContext> UnaryContext() const;
+  // A context with the token and no deadline (for long streams).
+  std::unique_ptr<grpc::ClientContext> StreamContext() const;
+
+  // Operator.
+  absl::StatusOr<v1::ListArmsResponse> ListArms() const;
+  absl::StatusOr<v1::ArmParameters> SetArmParameters(const v1::ArmParameters& parameters) const;
+  absl::Status CommandArm(const v1::CommandArmRequest& request) const;
+
+  // Episodes. ListEpisodes follows next_page_token until `limit` rows (0 = all of them).
+  absl::StatusOr<std::vector<v1::EpisodeSummary>> ListEpisodes(const v1::EpisodeFilter& filter,
+                                                               size_t limit) const;
+  absl::StatusOr<v1::GetEpisodeResponse> GetEpisode(const std::string& episode_id,
+                                                    bool include_images) const;
+  absl::StatusOr<v1::GetStatsResponse> GetStats(const v1::EpisodeFilter& filter) const;
+
+  // Training. WatchJob calls `on_update` for every state the server streams until the job has
+  // finished or `timeout_s` (0 = none) has passed (DEADLINE_EXCEEDED then).
+  absl::StatusOr<v1::TrainingJob> TriggerTraining(const v1::TriggerTrainingRequest& request) const;
+  absl::StatusOr<v1::TrainingJob> GetJob(const std::string& job_id) const;
+  absl::StatusOr<v1::ListJobsResponse> ListJobs(const v1::ListJobsRequest& request) const;
+  absl::StatusOr<v1::TrainingJob> WatchJob(
+      const std::string& job_id, double timeout_s,
+      const std::function<void(const v1::TrainingJob&)>& on_update) const;
+
+  // Policies.
+  absl::StatusOr<v1::ListPoliciesResponse> ListPolicies(const std::string& task) const;
+  absl::StatusOr<v1::DeployResponse> Deploy(const v1::DeployRequest& request) const;
+  absl::StatusOr<v1::DeployResponse> Rollback(const v1::RollbackRequest& request) const;
+
+  v1::Operator::Stub& operator_stub() const { return *operator_; }
+  const ConnectionOptions& options() const { return options_; }
+
+ private:
+  ConsoleClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel);
+
+  ConnectionOptions options_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::Operator::Stub> operator_;
+  std::unique_ptr<v1::Episodes::Stub> episodes_;
+  std::unique_ptr<v1::Training::Stub> training_;
+  std::unique_ptr<v1::Policies::Stub> policies_;
+};
+
+}  // namespace drc::console
+
+#endif  // DRC_OPERATOR_CONSOLE_CLIENT_H_

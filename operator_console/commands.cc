@@ -1,0 +1,202 @@
+#include "operator_console/commands.h"
+
+#include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+#include "operator_console/format.h"
+#include "operator_console/names.h"
+
+namespace drc::console {
+
+absl::StatusOr<v1::EpisodeFilter> BuildFilter(const EpisodeFilterFlags& flags) {
+  v1::EpisodeFilter filter;
+  for (const std::string& id : flags.episode_ids) filter.add_episode_ids(id);
+  filter.set_arm_id(flags.arm);
+  filter.set_task(flags.task);
+  filter.set_object(flags.object);
+  filter.set_policy_version(flags.policy_version);
+  filter.set_label(flags.label);
+  if (!flags.method.empty()) {
+    DRC_ASSIGN_OR_RETURN(v1::CorrectionMethod method, ParseMethod(flags.method));
+    filter.set_method(method);
+  }
+  if (!flags.tag.empty()) {
+    DRC_ASSIGN_OR_RETURN(v1::DatasetTag tag, ParseTag(flags.tag));
+    filter.set_dataset_tag(tag);
+  }
+  if (flags.round) filter.set_round(*flags.round);
+  if (flags.min_score) filter.set_min_score(*flags.min_score);
+  if (flags.max_score) filter.set_max_score(*flags.max_score);
+  if (flags.min_score && flags.max_score && *flags.min_score > *flags.max_score) {
+    return absl::InvalidArgumentError("--min-score is above --max-score");
+  }
+  filter.set_ended_only(flags.ended_only);
+  return filter;
+}
+
+absl::Status RunArms(const ConsoleClient& client, bool json, std::ostream& out) {
+  DRC_ASSIGN_OR_RETURN(v1::ListArmsResponse response, client.ListArms());
+  std::vector<v1::ArmState> arms(response.arms().begin(), response.arms().end());
+  if (json) {
+    out << ArmsJson(arms).dump(2) << "\n";
+  } else {
+    out << ArmsTable(arms);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunEpisodesList(const ConsoleClient& client, const EpisodeFilterFlags& flags,
+                             size_t limit, bool json, std::ostream& out) {
+  DRC_ASSIGN_OR_RETURN(v1::EpisodeFilter filter, BuildFilter(flags));
+  DRC_ASSIGN_OR_RETURN(std::vector<v1::EpisodeSummary> episodes,
+                       client.ListEpisodes(filter, limit));
+  if (json) {
+    out << EpisodesJson(episodes).dump(2) << "\n";
+  } else {
+    out << EpisodesTable(episodes);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunEpisodesShow(const ConsoleClient& client, const std::string& episode_id,
+                             bool with_steps, bool include_images, bool json, std::ostream& out) {
+  DRC_ASSIGN_OR_RETURN(v1::GetEpisodeResponse response,
+                       client.GetEpisode(episode_id, include_images));
+  if (json) {
+    out << EpisodeDetailJson(response, with_steps).dump(2) << "\n";
+  } else {
+    out << EpisodeDetailText(response, with_steps);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunEpisodesStats(const ConsoleClient& client, const EpisodeFilterFlags& flags,
+                              bool json, std::ostream& out) {
+  DRC_ASSIGN_OR_RETURN(v1::EpisodeFilter filter, BuildFilter(flags));
+  DRC_ASSIGN_OR_RETURN(v1::GetStatsResponse stats, client.GetStats(filter));
+  if (json) {
+    out << StatsJson(stats).dump(2) << "\n";
+  } else {
+    out << StatsText(stats);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunTrain(const ConsoleClient& client, const TrainFlags& flags, bool json,
+                      std::ostream& out, std::ostream& progress) {
+  v1::TriggerTrainingRequest request;
+  request.set_task(flags.task);
+  request.set_object(flags.object);
+  request.set_base_policy_version(flags.base_policy_version);
+  request.set_deploy_on_success(flags.deploy_on_success);
+  v1::TrainingConfig* config = request.mutable_config();
+  config->set_model(flags.model);
+  config->set_epochs(flags.epochs);
+  config->set_batch_size(flags.batch_size);
+  config->set_learning_rate(flags.learning_rate);
+  config->set_seed(flags.seed);
+  config->set_use_images(flags.use_images);
+  DRC_ASSIGN_OR_RETURN(v1::TrainingJob job, client.TriggerTraining(request));
+  if (flags.wait) {
+    progress << JobLine(job) << "\n";
+    DRC_ASSIGN_OR_RETURN(job, client.WatchJob(job.job_id(), flags.wait_timeout_s,
+                                              [&progress](const v1::TrainingJob& update) {
+                                                progress << JobLine(update) << "\n";
+                                              }));
+  }
+  if (json) {
+    out << JobJson(job).dump(2) << "\n";
+  } else {
+    out << JobsTable({job});
+  }
+  if (flags.wait && job.state() != v1::JOB_STATE_SUCCEEDED) {
+    return absl::AbortedError(absl::StrCat("job ", job.job_id(), " ", JobStateName(job.state()),
+                                           job.error().empty() ? "" : ": ", job.error()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunJobs(const ConsoleClient& client, const std::string& job_id,
+                     const std::string& state, uint32_t limit, bool json, std::ostream& out) {
+  std::vector<v1::TrainingJob> jobs;
+  if (!job_id.empty()) {
+    DRC_ASSIGN_OR_RETURN(v1::TrainingJob job, client.GetJob(job_id));
+    jobs.push_back(std::move(job));
+  } else {
+    v1::ListJobsRequest request;
+    if (!state.empty()) {
+      DRC_ASSIGN_OR_RETURN(v1::JobState parsed, ParseJobState(state));
+      request.set_state(parsed);
+    }
+    request.set_limit(limit);
+    DRC_ASSIGN_OR_RETURN(v1::ListJobsResponse response, client.ListJobs(request));
+    jobs.assign(response.jobs().begin(), response.jobs().end());
+  }
+  if (json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const v1::TrainingJob& job : jobs) list.push_back(JobJson(job));
+    out << (job_id.empty() ? list : list[0]).dump(2) << "\n";
+  } else {
+    out << JobsTable(jobs);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunPoliciesList(const ConsoleClient& client, const std::string& task, bool json,
+                             std::ostream& out) {
+  DRC_ASSIGN_OR_RETURN(v1::ListPoliciesResponse response, client.ListPolicies(task));
+  if (json) {
+    out << PoliciesJson(response).dump(2) << "\n";
+  } else {
+    out << PoliciesText(response);
+  }
+  return absl::OkStatus();
+}
+
+namespace {
+
+void PrintDeploy(const std::string& what, const v1::DeployResponse& response, bool json,
+                 std::ostream& out) {
+  if (json) {
+    out << DeployJson(response).dump(2) << "\n";
+    return;
+  }
+  out << what << " started on " << response.arm_ids_size() << " arm(s):";
+  for (const std::string& arm : response.arm_ids()) out << " " << arm;
+  out << "\n(each arm's acknowledgement shows in `drc-console policies list`)\n";
+}
+
+}  // namespace
+
+absl::Status RunDeploy(const ConsoleClient& client, const std::string& version,
+                       const std::vector<std::string>& arm_ids, bool json, std::ostream& out) {
+  if (version.empty()) return absl::InvalidArgumentError("deploy needs a policy version");
+  v1::DeployRequest request;
+  request.set_version(version);
+  for (const std::string& arm : arm_ids) request.add_arm_ids(arm);
+  DRC_ASSIGN_OR_RETURN(v1::DeployResponse response, client.Deploy(request));
+  PrintDeploy("deploy of " + version, response, json, out);
+  return absl::OkStatus();
+}
+
+absl::Status RunRollback(const ConsoleClient& client, const std::string& version,
+                         const std::vector<std::string>& arm_ids, bool json, std::ostream& out) {
+  v1::RollbackRequest request;
+  request.set_version(version);
+  for (const std::string& arm : arm_ids) request.add_arm_ids(arm);
+  DRC_ASSIGN_OR_RETURN(v1::DeployResponse response, client.Rollback(request));
+  PrintDeploy(version.empty() ? "rollback to the previous version" : "rollback to " + version,
+              response, json, out);
+  return absl::OkStatus();
+}
+
+int RunCommand(const ConnectionOptions& connection,
+               const std::function<absl::Status(const ConsoleClient&)>& command,
+               std::ostream& err) {
+  absl::StatusOr<std::unique_ptr<ConsoleClient>> client = ConsoleClient::Create(connection);
+  absl::Status status = client.ok() ? command(**client) : client.status();
+  if (status.ok()) return 0;
+  err << "error: " << DescribeError(status) << "\n";
+  return 1;
+}
+
+}  // namespace drc::console

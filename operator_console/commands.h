@@ -1,0 +1,87 @@
+#ifndef DRC_OPERATOR_CONSOLE_COMMANDS_H_
+#define DRC_OPERATOR_CONSOLE_COMMANDS_H_
+
+// The commands that drive the learning loop: arms, episodes list|show|stats, train, jobs,
+// policies list|deploy|rollback. Each writes a table (or, with json, one JSON document) to `out`
+// and returns the call's error, if any; RunCommand turns that into the exit code.
+//
+// Thread-safety: each function is safe to call from any thread (it only reads the client).
+
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "drc/v1/episodes.pb.h"
+#include "operator_console/client.h"
+
+namespace drc::console {
+
+// Episode filters as typed on the command line; empty / unset = match everything.
+struct EpisodeFilterFlags {
+  std::vector<std::string> episode_ids;
+  std::string arm;
+  std::string task;
+  std::string object;
+  std::string policy_version;
+  std::string method;
+  std::string tag;
+  std::string label;
+  std::optional<int> round;
+  std::optional<double> min_score;
+  std::optional<double> max_score;
+  bool ended_only = false;
+};
+
+// INVALID_ARGUMENT for an unknown method or tag, or min_score > max_score.
+absl::StatusOr<v1::EpisodeFilter> BuildFilter(const EpisodeFilterFlags& flags);
+
+struct TrainFlags {
+  std::string task;
+  std::string object;
+  // "" = the newest stored policy; "none" = from scratch.
+  std::string base_policy_version;
+  std::string model;
+  uint32_t epochs = 0;
+  uint32_t batch_size = 0;
+  double learning_rate = 0.0;
+  uint64_t seed = 0;
+  bool use_images = false;
+  bool deploy_on_success = false;
+  // Follow the job until it finishes; a failed or cancelled job is an error (ABORTED).
+  bool wait = false;
+  // Give up waiting after this long (0 = never): DEADLINE_EXCEEDED.
+  double wait_timeout_s = 0.0;
+};
+
+absl::Status RunArms(const ConsoleClient& client, bool json, std::ostream& out);
+absl::Status RunEpisodesList(const ConsoleClient& client, const EpisodeFilterFlags& filter,
+                             size_t limit, bool json, std::ostream& out);
+absl::Status RunEpisodesShow(const ConsoleClient& client, const std::string& episode_id,
+                             bool with_steps, bool include_images, bool json, std::ostream& out);
+absl::Status RunEpisodesStats(const ConsoleClient& client, const EpisodeFilterFlags& filter,
+                              bool json, std::ostream& out);
+// Progress lines while waiting go to `progress` (stderr in the program).
+absl::Status RunTrain(const ConsoleClient& client, const TrainFlags& flags, bool json,
+                      std::ostream& out, std::ostream& progress);
+// One job when job_id is set, else the list (state "" = all).
+absl::Status RunJobs(const ConsoleClient& client, const std::string& job_id,
+                     const std::string& state, uint32_t limit, bool json, std::ostream& out);
+absl::Status RunPoliciesList(const ConsoleClient& client, const std::string& task, bool json,
+                             std::ostream& out);
+absl::Status RunDeploy(const ConsoleClient& client, const std::string& version,
+                       const std::vector<std::string>& arm_ids, bool json, std::ostream& out);
+absl::Status RunRollback(const ConsoleClient& client, const std::string& version,
+                         const std::vector<std::string>& arm_ids, bool json, std::ostream& out);
+
+// Makes a client for `connection`, runs `command` with it, prints an error as
+// "error: CODE_NAME: message" to `err`. Returns 0 on success, 1 on any error.
+int RunCommand(const ConnectionOptions& connection,
+               const std::function<absl::Status(const ConsoleClient&)>& command, std::ostream& err);
+
+}  // namespace drc::console
+
+#endif  // DRC_OPERATOR_CONSOLE_COMMANDS_H_

@@ -1,0 +1,217 @@
+#include "operator_console/live_view.h"
+
+#include <curses.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "operator_console/format.h"
+#include "operator_console/names.h"
+
+namespace drc::console {
+namespace {
+
+double OffsetMm(const v1::Offset6& o) {
+  return 1000.0 * std::sqrt(o.dx_m() * o.dx_m() + o.dy_m() * o.dy_m() + o.dz_m() * o.dz_m());
+}
+
+std::string OrDash(const std::string& text) { return text.empty() ? "-" : text; }
+
+std::string Phase(const v1::ArmState& arm) {
+  if (!arm.telemetry().has_ground_truth()) return "-";
+  const v1::SimGroundTruth& truth = arm.telemetry().ground_truth();
+  return absl::StrFormat("%s %.0f%%", OrDash(truth.phase()), truth.progress() * 100.0);
+}
+
+int64_t SteadyMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+std::vector<std::string> ArmColumns() {
+  return {"#",     "ARM",       "TASK",    "MODE",  "POLICY", "EPISODE", "STEP", "SCORE",
+          "PHASE", "OFFSET mm", "DECAY s", "PEDAL", "RTT ms", "ATTN",    "WHY"};
+}
+
+std::vector<std::string> ArmRowCells(const v1::ArmState& arm) {
+  const v1::Telemetry& t = arm.telemetry();
+  return {"",
+          arm.arm_id(),
+          OrDash(arm.task()),
+          arm.connected() ? ModeName(t.mode()) : "offline",
+          OrDash(arm.policy_version()),
+          OrDash(t.episode_id()),
+          t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()),
+          ScoreText(t.last_score()),
+          Phase(arm),
+          absl::StrFormat("%.1f", OffsetMm(t.offset())),
+          absl::StrFormat("%.2f", t.decay_factor()),
+          t.pedal_held() ? "held" : "",
+          absl::StrFormat("%.1f", arm.round_trip_s() * 1000.0),
+          absl::StrFormat("%.2f", arm.needs_attention()),
+          absl::StrJoin(arm.attention_reasons(), "; ")};
+}
+
+std::string PlainArmLine(const v1::ArmState& arm, bool selected) {
+  const std::vector<std::string> cells = ArmRowCells(arm);
+  const std::vector<std::string> columns = ArmColumns();
+  std::string line = selected ? "> " : "  ";
+  for (size_t i = 1; i < cells.size(); ++i) {
+    if (i > 1) line += " | ";
+    absl::StrAppend(&line, columns[i], " ", cells[i]);
+  }
+  return line;
+}
+
+std::string PlainStatusLine(const SessionStatus& s) {
+  std::string line = s.link_up ? "link up" : absl::StrCat("LINK DOWN (", s.link_message, ")");
+  absl::StrAppend(&line, " | arm ", OrDash(s.selected_arm));
+  if (s.handle.pedal) {
+    absl::StrAppendFormat(&line, " | pedal DOWN %.1f mm",
+                          1000.0 * s.handle.displacement.translation_m.norm());
+  } else {
+    absl::StrAppend(&line, " | pedal up");
+  }
+  absl::StrAppendFormat(&line, " | %s r=%.3f scale %.2f", MethodName(s.method), s.decay_rate,
+                        s.motion_scale);
+  absl::StrAppend(&line, " | ", s.input);
+  if (!s.activity.empty()) absl::StrAppend(&line, " | ", s.activity);
+  if (!s.notice.empty()) absl::StrAppend(&line, " | ", s.notice);
+  return line;
+}
+
+namespace {
+
+class CursesScreen final : public Screen {
+ public:
+  CursesScreen() {
+    initscr();
+    cbreak();
+    noecho();
+    nodelay(stdscr, TRUE);
+    keypad(stdscr, TRUE);
+    curs_set(0);
+    if (has_colors()) {
+      start_color();
+      use_default_colors();
+      init_pair(1, COLOR_BLACK, COLOR_CYAN);
+      init_pair(2, COLOR_RED, -1);
+      init_pair(3, COLOR_YELLOW, -1);
+    }
+  }
+  ~CursesScreen() override { endwin(); }
+
+  void Draw(const v1::ArmsView& view, const SessionStatus& s) override {
+    erase();
+    int row = 0;
+    mvprintw(row++, 0, "drc-console  server %s  %s", s.server.c_str(),
+             s.link_up ? "link up" : ("LINK DOWN: " + s.link_message).c_str());
+    mvprintw(row++, 0, "input: %s", s.input.c_str());
+    if (s.handle.pedal) attron(A_BOLD | COLOR_PAIR(2));
+    mvprintw(row++, 0, "PEDAL %s  handle %.1f mm  %s", s.handle.pedal ? "DOWN (correcting)" : "up",
+             1000.0 * s.handle.displacement.translation_m.norm(),
+             s.handle.has_gripper
+                 ? absl::StrFormat("gripper %.2f", s.handle.gripper_opening).c_str()
+                 : "");
+    if (s.handle.pedal) attroff(A_BOLD | COLOR_PAIR(2));
+    mvprintw(row++, 0, "arm %s   method %s [m]   decay rate %.3f [ / ]   motion scale %.2f [- / =]",
+             s.selected_arm.empty() ? "-" : s.selected_arm.c_str(), MethodName(s.method).c_str(),
+             s.decay_rate, s.motion_scale);
+    ++row;
+
+    Table table(ArmColumns());
+    int index = 1;
+    for (const v1::ArmState& arm : view.arms()) {
+      std::vector<std::string> cells = ArmRowCells(arm);
+      cells[0] = absl::StrCat(index++);
+      table.AddRow(std::move(cells));
+    }
+    const std::string rendered = table.Render();
+    size_t start = 0;
+    int line_index = 0;
+    while (start < rendered.size()) {
+      const size_t end = rendered.find('\n', start);
+      const std::string line = rendered.substr(start, end - start);
+      const bool selected = line_index > 0 && line_index - 1 < view.arms_size() &&
+                            view.arms(line_index - 1).arm_id() == s.selected_arm;
+      const bool alert = line_index > 0 && line_index - 1 < view.arms_size() &&
+                         view.arms(line_index - 1).needs_attention() >= 0.8;
+      if (selected) attron(COLOR_PAIR(1) | A_BOLD);
+      if (!selected && alert) attron(COLOR_PAIR(3));
+      mvaddnstr(row++, 0, line.c_str(), COLS - 1);
+      if (selected) attroff(COLOR_PAIR(1) | A_BOLD);
+      if (!selected && alert) attroff(COLOR_PAIR(3));
+      ++line_index;
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+    ++row;
+    if (!s.activity.empty()) mvaddnstr(row++, 0, s.activity.c_str(), COLS - 1);
+    if (!s.notice.empty()) {
+      attron(COLOR_PAIR(3));
+      mvaddnstr(row++, 0, ("notice: " + s.notice).c_str(), COLS - 1);
+      attroff(COLOR_PAIR(3));
+    }
+    mvaddnstr(row++, 0, "select arm: 1-9, n/TAB next, p previous   quit: q", COLS - 1);
+    if (!s.key_help.empty()) mvaddnstr(row++, 0, s.key_help.c_str(), COLS - 1);
+    refresh();
+  }
+
+  int ReadKey() override {
+    const int key = getch();
+    if (key == ERR) return -1;
+    if (key == '\t') return 'n';
+    return key;
+  }
+};
+
+class PlainScreen final : public Screen {
+ public:
+  explicit PlainScreen(std::ostream& out) : out_(out) {}
+
+  void Draw(const v1::ArmsView& view, const SessionStatus& s) override {
+    const std::string status = PlainStatusLine(s);
+    // The status line changes with every handle movement; print it when its gist changes
+    // (link, arm, pedal, method, notice, activity) or once a second.
+    const std::string gist =
+        absl::StrCat(s.link_up, s.selected_arm, s.handle.pedal, MethodName(s.method), s.notice,
+                     s.activity, s.decay_rate, s.motion_scale);
+    const int64_t now_ms = SteadyMs();
+    if (gist != last_gist_ || now_ms - last_status_ms_ >= 1000) {
+      out_ << status << "\n";
+      last_gist_ = gist;
+      last_status_ms_ = now_ms;
+    }
+    if (now_ms - last_arms_ms_ >= 5000 && view.arms_size() > 0) {
+      for (const v1::ArmState& arm : view.arms()) {
+        out_ << PlainArmLine(arm, arm.arm_id() == s.selected_arm) << "\n";
+      }
+      last_arms_ms_ = now_ms;
+    }
+    out_.flush();
+  }
+
+  int ReadKey() override { return -1; }
+
+ private:
+  std::ostream& out_;
+  std::string last_gist_;
+  int64_t last_status_ms_ = 0;
+  int64_t last_arms_ms_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Screen> MakeCursesScreen() { return std::make_unique<CursesScreen>(); }
+std::unique_ptr<Screen> MakePlainScreen(std::ostream& out) {
+  return std::make_unique<PlainScreen>(out);
+}
+
+}  // namespace drc::console

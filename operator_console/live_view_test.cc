@@ -1,0 +1,93 @@
+#include "operator_console/live_view.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace drc::console {
+namespace {
+
+using ::testing::HasSubstr;
+
+v1::ArmState Arm() {
+  v1::ArmState arm;
+  arm.set_arm_id("a2");
+  arm.set_task("harvest");
+  arm.set_connected(true);
+  arm.set_policy_version("v4");
+  arm.set_round_trip_s(0.0021);
+  arm.set_needs_attention(0.9);
+  arm.add_attention_reasons("sim: failing in grasp");
+  v1::Telemetry* t = arm.mutable_telemetry();
+  t->set_mode(v1::ARM_MODE_CORRECTING);
+  t->set_episode_id("a2-1-5");
+  t->set_episode_step(120);
+  t->set_last_score(1.0);
+  t->set_pedal_held(true);
+  t->mutable_offset()->set_dx_m(0.003);
+  t->mutable_offset()->set_dy_m(0.004);
+  t->set_decay_factor(0.61);
+  t->mutable_ground_truth()->set_phase("grasp");
+  t->mutable_ground_truth()->set_progress(0.2);
+  return arm;
+}
+
+TEST(LiveViewTest, RowHasEveryColumn) {
+  const std::vector<std::string> cells = ArmRowCells(Arm());
+  ASSERT_EQ(cells.size(), ArmColumns().size());
+  EXPECT_EQ(cells[1], "a2");
+  EXPECT_EQ(cells[3], "correcting");
+  EXPECT_EQ(cells[4], "v4");
+  EXPECT_EQ(cells[6], "120");
+  EXPECT_EQ(cells[7], "1.00");
+  EXPECT_EQ(cells[8], "grasp 20%");
+  EXPECT_EQ(cells[9], "5.0");
+  EXPECT_EQ(cells[10], "0.61");
+  EXPECT_EQ(cells[11], "held");
+  EXPECT_EQ(cells[12], "2.1");
+  EXPECT_EQ(cells[13], "0.90");
+  EXPECT_EQ(cells[14], "sim: failing in grasp");
+}
+
+TEST(LiveViewTest, OfflineArmSaysSo) {
+  v1::ArmState arm = Arm();
+  arm.set_connected(false);
+  EXPECT_EQ(ArmRowCells(arm)[3], "offline");
+}
+
+TEST(LiveViewTest, PlainLines) {
+  EXPECT_THAT(PlainArmLine(Arm(), true), HasSubstr("> ARM a2"));
+  SessionStatus status;
+  status.link_up = false;
+  status.link_message = "UNAVAILABLE: connection refused";
+  status.selected_arm = "a2";
+  status.handle.pedal = true;
+  status.handle.displacement.translation_m.x() = 0.012;
+  status.input = "keyboard";
+  const std::string line = PlainStatusLine(status);
+  EXPECT_THAT(line, HasSubstr("LINK DOWN (UNAVAILABLE: connection refused)"));
+  EXPECT_THAT(line, HasSubstr("pedal DOWN 12.0 mm"));
+  EXPECT_THAT(line, HasSubstr("drc r=0.050 scale 1.00"));
+}
+
+TEST(LiveViewTest, PlainScreenPrintsStatusAndArms) {
+  std::ostringstream out;
+  std::unique_ptr<Screen> screen = MakePlainScreen(out);
+  v1::ArmsView view;
+  *view.add_arms() = Arm();
+  SessionStatus status;
+  status.link_up = true;
+  status.selected_arm = "a2";
+  screen->Draw(view, status);
+  screen->Draw(view, status);
+  const std::string text = out.str();
+  EXPECT_THAT(text, HasSubstr("link up | arm a2"));
+  EXPECT_THAT(text, HasSubstr("> ARM a2"));
+  // Unchanged status is not repeated within a second.
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2);
+  EXPECT_EQ(screen->ReadKey(), -1);
+}
+
+}  // namespace
+}  // namespace drc::console

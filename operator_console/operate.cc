@@ -1,0 +1,824 @@
+#include "operator_console/operate.h"
+
+#include <poll.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <csignal>
+#include <deque>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "operator_console/format.h"
+#include "operator_console/input_encoder.h"
+#include "operator_console/input_record.h"
+#include "operator_console/live_view.h"
+#include "operator_console/names.h"
+#ifdef DRC_CONSOLE_HAVE_HIGHGUI
+#include "operator_console/camera_view.h"
+#endif
+
+namespace drc::console {
+namespace {
+
+using nlohmann::json;
+
+std::shared_ptr<spdlog::logger> Log() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto existing = spdlog::get("console");
+    return existing ? existing : spdlog::stderr_color_mt("console");
+  }();
+  return logger;
+}
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+int64_t WallNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// One Operate stream at a time, opened on a thread of its own so that connecting never blocks
+// the input loop. The loop writes inputs; the thread reads views.
+class OperatorLink {
+ public:
+  OperatorLink(const ConsoleClient& client, v1::OperatorHello hello)
+      : client_(client), hello_(std::move(hello)) {}
+  ~OperatorLink() { Stop(); }
+
+  // Starts connecting unless a stream is up or on its way.
+  void Connect() {
+    Stop();
+    std::lock_guard<std::mutex> lock(mu_);
+    context_ = client_.StreamContext();
+    connecting_ = true;
+    reason_.clear();
+    thread_ = std::thread([this, context = context_.get()] { Run(context); });
+  }
+
+  bool up() const { return up_; }
+  bool connecting() const { return connecting_; }
+
+  // False when the stream has broken (the reader thread reports why).
+  bool Send(const v1::OperatorInput& input) {
+    if (!up_) return false;
+    v1::ConsoleToServer message;
+    *message.mutable_input() = input;
+    std::lock_guard<std::mutex> lock(write_mu_);
+    if (!up_ || !stream_->Write(message)) {
+      up_ = false;
+      return false;
+    }
+    return true;
+  }
+
+  std::optional<v1::ArmsView> TakeView() {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::optional<v1::ArmsView> view = std::move(view_);
+    view_.reset();
+    return view;
+  }
+
+  std::string reason() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return reason_;
+  }
+
+  // Whether the stream has ended since the last call (and the thread is done).
+  bool TakeEnded() {
+    if (!ended_) return false;
+    ended_ = false;
+    return true;
+  }
+
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (context_) context_->TryCancel();
+    }
+    if (thread_.joinable()) thread_.join();
+    std::lock_guard<std::mutex> lock(mu_);
+    stream_.reset();
+    context_.reset();
+    up_ = false;
+    connecting_ = false;
+  }
+
+ private:
+  void Run(grpc::ClientContext* context) {
+    std::unique_ptr<grpc::ClientReaderWriter<v1::ConsoleToServer, v1::ArmsView>> stream =
+        client_.operator_stub().Operate(context);
+    v1::ConsoleToServer hello;
+    *hello.mutable_hello() = hello_;
+    bool ok = stream->Write(hello);
+    if (ok) {
+      stream_ = std::move(stream);
+      up_ = true;
+      connecting_ = false;
+      v1::ArmsView view;
+      while (stream_->Read(&view)) {
+        std::lock_guard<std::mutex> lock(mu_);
+        view_ = view;
+      }
+      up_ = false;
+      // Finish only once no Write is under way on the other thread.
+      std::unique_lock<std::mutex> writing(write_mu_);
+      grpc::Status status = stream_->Finish();
+      writing.unlock();
+      std::lock_guard<std::mutex> lock(mu_);
+      reason_ = status.ok() ? "the server closed the stream" : DescribeError(FromGrpc(status));
+    } else {
+      grpc::Status status = stream->Finish();
+      std::lock_guard<std::mutex> lock(mu_);
+      reason_ = DescribeError(FromGrpc(status));
+    }
+    connecting_ = false;
+    ended_ = true;
+  }
+
+  const ConsoleClient& client_;
+  v1::OperatorHello hello_;
+  mutable std::mutex mu_;
+  std::mutex write_mu_;
+  std::unique_ptr<grpc::ClientContext> context_;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::ConsoleToServer, v1::ArmsView>> stream_;
+  std::thread thread_;
+  std::atomic<bool> up_{false};
+  std::atomic<bool> connecting_{false};
+  std::atomic<bool> ended_{false};
+  std::optional<v1::ArmsView> view_;
+  std::string reason_;
+};
+
+// Unary calls made off the input loop (a slow server must not delay the handle), in order.
+class CallQueue {
+ public:
+  CallQueue() : thread_([this] { Run(); }) {}
+  ~CallQueue() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  void Post(std::function<void()> call) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      calls_.push_back(std::move(call));
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  void Run() {
+    while (true) {
+      std::function<void()> call;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [this] { return stopping_ || !calls_.empty(); });
+        if (calls_.empty()) return;
+        call = std::move(calls_.front());
+        calls_.pop_front();
+      }
+      call();
+    }
+  }
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> calls_;
+  bool stopping_ = false;
+  std::thread thread_;
+};
+
+class Session {
+ public:
+  Session(const OperateOptions& options, std::unique_ptr<ConsoleClient> client)
+      : options_(options), client_(std::move(client)) {}
+
+  int Run();
+
+ private:
+  absl::Status Setup();
+  void OnView(const v1::ArmsView& view, int64_t now_ns);
+  void HandleKey(int key);
+  void SelectArm(const std::string& arm_id, const std::string& why);
+  void ChangeParameters(const std::function<void(v1::ArmParameters&)>& change);
+  void Command(const v1::CommandArmRequest& request, const std::string& what);
+  void Notice(std::string text) { status_.notice = std::move(text); }
+  double SimTime(int64_t now_ns) const { return (now_ns - start_ns_) * 1e-9 * options_.time_scale; }
+  const v1::ArmState* SelectedArm() const;
+  int Finish(int code);
+  json Summary();
+
+  OperateOptions options_;
+  std::unique_ptr<ConsoleClient> client_;
+  std::unique_ptr<OperatorLink> link_;
+  std::unique_ptr<InputSource> source_;
+  ReplaySource* replay_ = nullptr;
+  std::unique_ptr<SimExpert> expert_;
+  std::unique_ptr<InputRecorder> recorder_;
+  std::unique_ptr<EpisodeRunner> runner_;
+  std::unique_ptr<Screen> screen_;
+#ifdef DRC_CONSOLE_HAVE_HIGHGUI
+  std::unique_ptr<CameraView> camera_;
+#endif
+  std::unique_ptr<CallQueue> calls_;
+  InputEncoder encoder_;
+  SessionStatus status_;
+  v1::ArmsView view_;
+  bool have_view_ = false;
+  int64_t start_ns_ = 0;
+  std::optional<int64_t> origin_ns_;
+  std::string last_target_;
+  std::mutex results_mu_;
+  std::vector<std::pair<std::string, absl::Status>> command_results_;
+  std::vector<EndedEpisode> ended_;
+};
+
+absl::Status Session::Setup() {
+  const std::string& input = options_.input;
+  if (input == "keyboard") {
+    source_ = std::make_unique<KeyboardSource>(options_.keyboard);
+    status_.key_help = KeyboardSource::KeyHelp();
+  } else if (absl::StartsWith(input, "evdev:")) {
+    absl::StatusOr<std::unique_ptr<EvdevSource>> evdev =
+        EvdevSource::Open(input.substr(6), options_.evdev);
+    if (!evdev.ok()) return evdev.status();
+    source_ = *std::move(evdev);
+  } else if (absl::StartsWith(input, "replay:")) {
+    absl::StatusOr<std::unique_ptr<ReplaySource>> replay = ReplaySource::Load(input.substr(7));
+    if (!replay.ok()) return replay.status();
+    replay_ = replay->get();
+    source_ = *std::move(replay);
+  } else if (input == "sim-expert") {
+    if (absl::Status valid = options_.expert.Validate(); !valid.ok()) return valid;
+    expert_ =
+        std::make_unique<SimExpert>(options_.expert, options_.method,
+                                    options_.all_arms ? std::vector<std::string>() : options_.arms);
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "unknown --input '", input, "' (keyboard, evdev:PATH, replay:FILE, sim-expert)"));
+  }
+  status_.input = expert_ ? absl::StrCat("simulated expert (", MethodName(options_.method),
+                                         ", time scale ", options_.time_scale, ")")
+                          : source_->Describe();
+  if (!options_.record_input.empty()) {
+    absl::StatusOr<std::unique_ptr<InputRecorder>> recorder =
+        InputRecorder::Create(options_.record_input, status_.input);
+    if (!recorder.ok()) return recorder.status();
+    recorder_ = *std::move(recorder);
+  }
+  if (options_.episodes > 0 && !options_.all_arms) {
+    runner_ = std::make_unique<EpisodeRunner>(options_.plan, options_.arms, options_.period_s,
+                                              options_.time_scale);
+  }
+  if (!options_.arms.empty()) status_.selected_arm = options_.arms.front();
+  const bool terminal = ::isatty(STDOUT_FILENO) && ::isatty(STDIN_FILENO);
+  if (options_.plain || !terminal) {
+    screen_ = MakePlainScreen(options_.json ? std::cerr : std::cout);
+  } else {
+    screen_ = MakeCursesScreen();
+  }
+  if (options_.view) {
+#ifdef DRC_CONSOLE_HAVE_HIGHGUI
+    absl::StatusOr<std::unique_ptr<CameraView>> camera = OpenCameraView();
+    if (camera.ok()) {
+      camera_ = *std::move(camera);
+    } else {
+      Notice(absl::StrCat(camera.status().message(), "; continuing without the camera view"));
+    }
+#else
+    Notice("--view: this build has no OpenCV highgui; continuing without the camera view");
+#endif
+  }
+  v1::OperatorHello hello;
+  hello.set_console_name(options_.console_name);
+  hello.set_watch_only(options_.watch_only);
+  hello.set_want_frames(options_.view);
+  link_ = std::make_unique<OperatorLink>(*client_, hello);
+  calls_ = std::make_unique<CallQueue>();
+  status_.server = options_.connection.server;
+  return absl::OkStatus();
+}
+
+const v1::ArmState* Session::SelectedArm() const {
+  for (const v1::ArmState& arm : view_.arms()) {
+    if (arm.arm_id() == status_.selected_arm) return &arm;
+  }
+  return nullptr;
+}
+
+void Session::SelectArm(const std::string& arm_id, const std::string& why) {
+  if (arm_id == status_.selected_arm) return;
+  const std::string previous = status_.selected_arm;
+  status_.selected_arm = arm_id;
+  if (source_) source_->ForceRelease();
+  Notice(absl::StrCat(why, "selected ", arm_id,
+                      previous.empty() ? "" : absl::StrCat(" (pedal released on ", previous, ")")));
+}
+
+void Session::Command(const v1::CommandArmRequest& request, const std::string& what) {
+  calls_->Post([this, request, what] {
+    absl::Status status = client_->CommandArm(request);
+    std::lock_guard<std::mutex> lock(results_mu_);
+    command_results_.emplace_back(what, status);
+  });
+}
+
+void Session::ChangeParameters(const std::function<void(v1::ArmParameters&)>& change) {
+  const v1::ArmState* arm = SelectedArm();
+  if (arm == nullptr) {
+    Notice("no arm selected");
+    return;
+  }
+  v1::ArmParameters parameters = arm->parameters();
+  parameters.set_arm_id(arm->arm_id());
+  change(parameters);
+  calls_->Post([this, parameters] {
+    absl::StatusOr<v1::ArmParameters> set = client_->SetArmParameters(parameters);
+    std::lock_guard<std::mutex> lock(results_mu_);
+    command_results_.emplace_back(
+        absl::StrFormat("%s: %s r=%.3f scale %.2f", parameters.arm_id(),
+                        MethodName(parameters.method()), parameters.decay_rate(),
+                        parameters.motion_scale()),
+        set.status());
+  });
+}
+
+void Session::HandleKey(int key) {
+  if (source_ && source_->OnKey(key)) return;
+  const int arms = view_.arms_size();
+  auto select_index = [&](int index) {
+    if (index >= 0 && index < arms) SelectArm(view_.arms(index).arm_id(), "");
+  };
+  int current = -1;
+  for (int i = 0; i < arms; ++i) {
+    if (view_.arms(i).arm_id() == status_.selected_arm) current = i;
+  }
+  switch (key) {
+    case 'q':
+      g_stop = true;
+      return;
+    case 'n':
+      if (arms > 0) select_index((current + 1) % arms);
+      return;
+    case 'p':
+      if (arms > 0) select_index((current - 1 + arms) % arms);
+      return;
+    case 'm':
+      ChangeParameters([](v1::ArmParameters& p) {
+        switch (p.method()) {
+          case v1::CORRECTION_METHOD_DRC:
+            p.set_method(v1::CORRECTION_METHOD_ABSOLUTE);
+            break;
+          case v1::CORRECTION_METHOD_ABSOLUTE:
+            p.set_method(v1::CORRECTION_METHOD_TELEOP);
+            break;
+          default:
+            p.set_method(v1::CORRECTION_METHOD_DRC);
+            break;
+        }
+      });
+      return;
+    case '[':
+    case ']':
+      ChangeParameters([key](v1::ArmParameters& p) {
+        const double step = key == ']' ? 0.01 : -0.01;
+        p.set_decay_rate(
+            std::clamp(std::round((p.decay_rate() + step) * 1000.0) / 1000.0, 0.0, 0.99));
+      });
+      return;
+    case '-':
+    case '=':
+    case '+':
+      ChangeParameters([key](v1::ArmParameters& p) {
+        const double scale = p.motion_scale() > 0.0 ? p.motion_scale() : 1.0;
+        p.set_motion_scale(std::clamp(key == '-' ? scale / 1.25 : scale * 1.25, 0.1, 10.0));
+      });
+      return;
+    case 'H':
+    case 'G':
+    case 'E':
+    case 'X': {
+      if (status_.selected_arm.empty()) return;
+      v1::CommandArmRequest request;
+      request.set_arm_id(status_.selected_arm);
+      v1::ModeCommand::Command command = key == 'H'   ? v1::ModeCommand::COMMAND_HOLD
+                                         : key == 'G' ? v1::ModeCommand::COMMAND_RESUME
+                                         : key == 'E' ? v1::ModeCommand::COMMAND_ESTOP
+                                                      : v1::ModeCommand::COMMAND_RESET_ESTOP;
+      request.mutable_mode()->set_command(command);
+      request.mutable_mode()->set_reason("operator key in drc-console");
+      Command(request, absl::StrCat(status_.selected_arm, ": mode command"));
+      return;
+    }
+    default:
+      if (key >= '1' && key <= '9') select_index(key - '1');
+      return;
+  }
+}
+
+void Session::OnView(const v1::ArmsView& view, int64_t now_ns) {
+  view_ = view;
+  have_view_ = true;
+  if (!view.notice().empty()) Notice(view.notice());
+  if (options_.all_arms && options_.episodes > 0 && !runner_) {
+    std::vector<std::string> arms;
+    for (const v1::ArmState& arm : view.arms()) {
+      if (arm.connected()) arms.push_back(arm.arm_id());
+    }
+    if (!arms.empty()) {
+      runner_ = std::make_unique<EpisodeRunner>(options_.plan, arms, options_.period_s,
+                                                options_.time_scale);
+    }
+  }
+  if (status_.selected_arm.empty() && view.arms_size() > 0) {
+    SelectArm(view.arms(0).arm_id(), "");
+  }
+  if (runner_) {
+    for (const v1::CommandArmRequest& request : runner_->OnView(view, now_ns)) {
+      const std::string arm = request.arm_id();
+      calls_->Post([this, request, arm] {
+        absl::Status status = client_->CommandArm(request);
+        std::lock_guard<std::mutex> lock(results_mu_);
+        command_results_.emplace_back("start:" + arm, status);
+      });
+    }
+    for (EndedEpisode& ended : runner_->TakeEnded()) {
+      Log()->info("episode {} on {} ended (score {})", ended.episode_id, ended.arm_id,
+                  ended.last_score);
+      ended_.push_back(std::move(ended));
+    }
+    status_.activity = runner_->Progress();
+    if (!origin_ns_ && runner_->first_start_wall_ns()) origin_ns_ = runner_->first_start_wall_ns();
+  }
+  if (expert_) expert_->See(SimTime(now_ns), view);
+#ifdef DRC_CONSOLE_HAVE_HIGHGUI
+  if (camera_) {
+    if (const v1::ArmState* arm = SelectedArm()) camera_->Show(*arm);
+  }
+#endif
+}
+
+json Session::Summary() {
+  json episodes = json::array();
+  std::map<std::string, std::vector<v1::EpisodeSummary>> per_arm;
+  for (const EndedEpisode& ended : ended_) {
+    // The server stores the end event shortly after the arm reports it; wait for it.
+    std::optional<v1::EpisodeSummary> summary;
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      absl::StatusOr<v1::GetEpisodeResponse> got = client_->GetEpisode(ended.episode_id, false);
+      if (got.ok() && got->episode().ended()) {
+        summary = got->episode();
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    json row{{"arm_id", ended.arm_id},
+             {"episode_id", ended.episode_id},
+             {"seed", ended.seed},
+             {"wall_s", (ended.ended_wall_ns - ended.started_wall_ns) * 1e-9}};
+    if (summary) {
+      row["score"] = summary->score();
+      row["outcome"] = summary->outcome();
+      row["step_count"] = summary->step_count();
+      row["intervention_steps"] = summary->intervention_steps();
+      row["intervention_rate"] = summary->intervention_rate();
+      per_arm[ended.arm_id].push_back(*summary);
+    } else {
+      row["score"] = ended.last_score;
+      row["stored"] = false;
+    }
+    episodes.push_back(std::move(row));
+  }
+  json arms = json::object();
+  std::vector<std::string> arm_ids = runner_ ? runner_->arm_ids() : options_.arms;
+  for (const std::string& arm : arm_ids) {
+    const std::vector<v1::EpisodeSummary>& rows = per_arm[arm];
+    double score = 0.0, full = 0.0, rate = 0.0;
+    for (const v1::EpisodeSummary& s : rows) {
+      score += s.score();
+      full += s.score() >= 1.0 ? 1.0 : 0.0;
+      rate += s.intervention_rate();
+    }
+    const double n = rows.empty() ? 1.0 : static_cast<double>(rows.size());
+    json entry{{"episodes", rows.size()},
+               {"mean_score", score / n},
+               {"full_success_fraction", full / n},
+               {"mean_intervention_rate", rate / n}};
+    if (expert_) {
+      auto it = expert_->load().find(arm);
+      const ArmLoad load = it == expert_->load().end() ? ArmLoad() : it->second;
+      entry["pedal_held_sim_s"] = load.pressed_s;
+      entry["presses"] = load.presses;
+      entry["waiting_sim_s"] = load.waiting_s;
+    }
+    arms[arm] = std::move(entry);
+  }
+  json out{{"method", MethodName(options_.method)},
+           {"input", options_.input},
+           {"time_scale", options_.time_scale},
+           {"episodes", std::move(episodes)},
+           {"arms", std::move(arms)}};
+  if (expert_) {
+    const ExpertConfig& c = options_.expert;
+    out["expert"] = json{{"idle_sim_s", expert_->idle_s()},
+                         {"switching_sim_s", expert_->switching_s()},
+                         {"config",
+                          {{"reaction_delay_s", c.reaction_delay_s},
+                           {"max_hand_speed_mps", c.max_hand_speed_mps},
+                           {"max_hand_rate_radps", c.max_hand_rate_radps},
+                           {"hand_gain_per_s", c.hand_gain_per_s},
+                           {"hand_noise_m", c.hand_noise_m},
+                           {"perception_noise_m", c.perception_noise_m},
+                           {"tolerance_m", c.tolerance_m},
+                           {"settle_s", c.settle_s},
+                           {"switch_cost_s", c.switch_cost_s},
+                           {"attention_threshold", c.attention_threshold},
+                           {"engage_attention", c.engage_attention},
+                           {"handle_range_m", c.handle_range_m},
+                           {"clutch_s", c.clutch_s},
+                           {"gripper_time_s", c.gripper_time_s},
+                           {"seed", c.seed}}}};
+  }
+  return out;
+}
+
+int Session::Finish(int code) {
+  // Let go everywhere before leaving.
+  if (link_ && link_->up()) {
+    for (int i = 0; i < 3; ++i) {
+      for (const v1::OperatorInput& input :
+           encoder_.Encode("", HandleState(), SendParams(), WallNs(), true)) {
+        link_->Send(input);
+      }
+    }
+  }
+  if (recorder_) (void)recorder_->Flush();
+  screen_.reset();
+  if (link_) link_->Stop();
+  if (code == 0 && runner_) {
+    const json summary = Summary();
+    if (options_.json) {
+      std::cout << summary.dump(2) << std::endl;
+    } else {
+      Table table({"ARM", "EPISODE", "SEED", "SCORE", "OUTCOME", "STEPS", "HELD", "RATE"});
+      for (const json& row : summary["episodes"]) {
+        table.AddRow({row["arm_id"].get<std::string>(), row["episode_id"].get<std::string>(),
+                      absl::StrCat(row["seed"].get<uint64_t>()),
+                      ScoreText(row["score"].get<double>()), row.value("outcome", "-"),
+                      absl::StrCat(row.value("step_count", 0u)),
+                      absl::StrCat(row.value("intervention_steps", 0u)),
+                      absl::StrFormat("%.3f", row.value("intervention_rate", 0.0))});
+      }
+      std::cout << table.Render();
+      for (const auto& [arm, entry] : summary["arms"].items()) {
+        std::cout << absl::StrFormat(
+            "%s: mean score %.3f, full success %.3f, intervention rate %.3f", arm,
+            entry["mean_score"].get<double>(), entry["full_success_fraction"].get<double>(),
+            entry["mean_intervention_rate"].get<double>());
+        if (entry.contains("pedal_held_sim_s")) {
+          std::cout << absl::StrFormat(", pedal held %.1f s, %d presses, waiting %.1f s",
+                                       entry["pedal_held_sim_s"].get<double>(),
+                                       entry["presses"].get<int>(),
+                                       entry["waiting_sim_s"].get<double>());
+        }
+        std::cout << "\n";
+      }
+      if (summary.contains("expert")) {
+        std::cout << absl::StrFormat("expert: idle %.1f s, switching %.1f s (simulated)\n",
+                                     summary["expert"]["idle_sim_s"].get<double>(),
+                                     summary["expert"]["switching_sim_s"].get<double>());
+      }
+    }
+  }
+  return code;
+}
+
+int Session::Run() {
+  if (absl::Status status = Setup(); !status.ok()) {
+    screen_.reset();
+    std::cerr << "error: " << DescribeError(status) << "\n";
+    return 1;
+  }
+  start_ns_ = WallNs();
+  double timeout_s = options_.timeout_s;
+  if (timeout_s <= 0.0 && options_.episodes > 0) {
+    const double limit_s = options_.plan.time_limit_s > 0.0 ? options_.plan.time_limit_s : 60.0;
+    timeout_s = options_.episodes * (limit_s / options_.time_scale + 15.0) + 30.0;
+  }
+  const int64_t tick_ns = static_cast<int64_t>(1e9 / options_.rate_hz);
+  int64_t next_tick_ns = start_ns_;
+  int64_t next_connect_ns = start_ns_;
+  int64_t backoff_ns = 250'000'000;
+  int64_t next_reopen_ns = 0;
+  int64_t next_draw_ns = 0;
+  bool device_ok = true;
+  bool was_up = false;
+  link_->Connect();
+
+  while (!g_stop) {
+    int64_t now_ns = WallNs();
+    // Sleep until the next tick, or less when the device has something to say.
+    const int wait_ms = static_cast<int>(std::max<int64_t>(0, (next_tick_ns - now_ns) / 1000000));
+    if (source_ && source_->fd() >= 0) {
+      pollfd fds{source_->fd(), POLLIN, 0};
+      ::poll(&fds, 1, wait_ms);
+    } else if (wait_ms > 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
+    }
+    now_ns = WallNs();
+    const bool tick = now_ns >= next_tick_ns;
+    if (tick) next_tick_ns = std::max(next_tick_ns + tick_ns, now_ns - tick_ns);
+
+    // The link.
+    if (link_->TakeEnded() || (was_up && !link_->up() && !link_->connecting())) {
+      if (was_up) {
+        Notice(
+            absl::StrCat("server link lost (", link_->reason(), "): pedal released, reconnecting"));
+        Log()->warn("link lost: {}", link_->reason());
+      } else {
+        Notice(absl::StrCat("cannot reach the server (", link_->reason(), "), retrying"));
+      }
+      was_up = false;
+      if (source_) source_->ForceRelease();
+      if (expert_) expert_->ForceRelease(SimTime(now_ns));
+      encoder_.Reset();
+      next_connect_ns = now_ns + backoff_ns;
+      backoff_ns = std::min<int64_t>(backoff_ns * 2, 4'000'000'000);
+      link_->Stop();
+    }
+    if (!link_->up() && !link_->connecting() && now_ns >= next_connect_ns) link_->Connect();
+    if (link_->up() && !was_up) {
+      was_up = true;
+      backoff_ns = 250'000'000;
+      if (absl::StrContains(status_.notice, "server")) Notice("server link up");
+    }
+    status_.link_up = link_->up();
+    status_.link_message = link_->up() ? "" : link_->reason();
+
+    if (std::optional<v1::ArmsView> view = link_->TakeView()) OnView(*view, now_ns);
+    {
+      std::lock_guard<std::mutex> lock(results_mu_);
+      for (const auto& [what, result] : command_results_) {
+        if (absl::StartsWith(what, "start:")) {
+          if (runner_) runner_->CommandResult(what.substr(6), result, now_ns);
+          if (!result.ok())
+            Notice(absl::StrCat("starting an episode on ", what.substr(6),
+                                " failed: ", DescribeError(result)));
+        } else {
+          Notice(result.ok() ? what : absl::StrCat(what, " failed: ", DescribeError(result)));
+        }
+      }
+      command_results_.clear();
+    }
+    for (int key = screen_->ReadKey(); key != -1; key = screen_->ReadKey()) HandleKey(key);
+
+    // Where recording and replay count time from.
+    if (!origin_ns_ && !runner_ && !(options_.all_arms && options_.episodes > 0) && was_up) {
+      origin_ns_ = now_ns;
+    }
+    if (replay_ && origin_ns_ && !replay_->has_origin()) replay_->SetOrigin(*origin_ns_);
+
+    // The handle.
+    HandleState handle;
+    std::string target = status_.selected_arm;
+    bool replay_over = false;
+    if (expert_) {
+      const ExpertAction action = expert_->Act(SimTime(now_ns));
+      handle = action.handle;
+      if (!action.arm_id.empty()) target = action.arm_id;
+      if (!action.arm_id.empty() && action.arm_id != status_.selected_arm) {
+        status_.selected_arm = action.arm_id;
+      }
+      if (!runner_) status_.activity = action.activity;
+    } else {
+      absl::StatusOr<HandleState> polled = source_->Poll(now_ns);
+      if (polled.ok()) {
+        handle = *polled;
+        if (!device_ok) Notice("input device back: press the pedal again to correct");
+        device_ok = true;
+      } else if (absl::IsOutOfRange(polled.status())) {
+        replay_over = true;
+      } else {
+        if (device_ok) {
+          Notice(
+              absl::StrCat("input device gone (", polled.status().message(), "): pedal released"));
+          Log()->warn("input device gone: {}", std::string(polled.status().message()));
+        }
+        device_ok = false;
+        if (now_ns >= next_reopen_ns) {
+          (void)source_->Reopen();
+          next_reopen_ns = now_ns + 1'000'000'000;
+        }
+      }
+      if (replay_ && options_.arms.empty() && !source_->TargetArm().empty()) {
+        target = source_->TargetArm();
+      }
+    }
+    if (options_.watch_only) handle = HandleState();
+    status_.handle = handle;
+
+    SendParams params;
+    if (expert_ || runner_) {
+      params.method = options_.method;
+      params.decay_rate = options_.plan.decay_rate;
+    }
+    if (recorder_ && origin_ns_ && now_ns >= *origin_ns_ && (tick || handle.pedal)) {
+      RecordedSample sample;
+      sample.t_s = (now_ns - *origin_ns_) * 1e-9;
+      sample.arm_id = target;
+      sample.handle = handle;
+      if (absl::Status recorded = recorder_->Record(sample); !recorded.ok()) {
+        Notice(std::string(recorded.message()));
+      }
+    }
+    if (link_->up() && !options_.watch_only) {
+      for (const v1::OperatorInput& input : encoder_.Encode(target, handle, params, now_ns, tick)) {
+        if (link_->Send(input)) ++status_.inputs_sent;
+      }
+    }
+
+    if (now_ns >= next_draw_ns) {
+      screen_->Draw(view_, status_);
+      next_draw_ns = now_ns + 100'000'000;
+    }
+
+    if (runner_ && runner_->Done()) {
+      if (!runner_->error().ok()) {
+        const absl::Status error = runner_->error();
+        Finish(1);
+        std::cerr << "error: " << DescribeError(error) << "\n";
+        return 1;
+      }
+      return Finish(0);
+    }
+    if (replay_over && !runner_) return Finish(0);
+    if (timeout_s > 0.0 && (now_ns - start_ns_) * 1e-9 > timeout_s) {
+      Finish(2);
+      std::cerr << "error: DEADLINE_EXCEEDED: gave up after " << timeout_s << " s"
+                << (runner_ ? absl::StrCat(" (", runner_->Progress(), ")") : "") << "\n";
+      return 2;
+    }
+  }
+  return Finish(runner_ ? 1 : 0);
+}
+
+}  // namespace
+
+absl::Status ValidateOperateOptions(const OperateOptions& o) {
+  if (!(o.rate_hz >= 20.0 && o.rate_hz <= 1000.0)) {
+    return absl::InvalidArgumentError(
+        "--rate-hz must be in [20, 1000] (the arm drops input older than 100 ms)");
+  }
+  if (!(o.time_scale > 0.0)) return absl::InvalidArgumentError("--time-scale must be > 0");
+  if (!(o.period_s > 0.0)) return absl::InvalidArgumentError("--period-s must be > 0");
+  if (o.episodes < 0) return absl::InvalidArgumentError("--episodes must be >= 0");
+  if (o.episodes > 0 && o.arms.empty() && !o.all_arms) {
+    return absl::InvalidArgumentError("--episodes needs --arm ID (repeatable) or --arms all");
+  }
+  if (o.input == "sim-expert" && o.arms.empty() && !o.all_arms) {
+    return absl::InvalidArgumentError("--input sim-expert needs --arm ID or --arms all");
+  }
+  if (o.plan.decay_rate < 0.0 || o.plan.decay_rate >= 1.0) {
+    return absl::InvalidArgumentError("--decay-rate must be in [0, 1)");
+  }
+  return o.expert.Validate();
+}
+
+int RunOperate(const OperateOptions& options) {
+  if (absl::Status valid = ValidateOperateOptions(options); !valid.ok()) {
+    std::cerr << "error: " << DescribeError(valid) << "\n";
+    return 1;
+  }
+  absl::StatusOr<std::unique_ptr<ConsoleClient>> client = ConsoleClient::Create(options.connection);
+  if (!client.ok()) {
+    std::cerr << "error: " << DescribeError(client.status()) << "\n";
+    return 1;
+  }
+  g_stop = false;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  Session session(options, *std::move(client));
+  return session.Run();
+}
+
+}  // namespace drc::console

@@ -1,0 +1,368 @@
+#include "operator_console/sim_expert.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "proto/convert.h"
+
+namespace drc::console {
+namespace {
+
+// The gripper action a phase ends with, where the operator must do it (absolute, teleop).
+std::optional<double> PhaseGripperGoal(const std::string& task, const std::string& phase) {
+  if (task == "harvest" && phase == "grasp") return 0.0;
+  if (task == "harvest" && phase == "place") return 1.0;
+  return std::nullopt;
+}
+
+Eigen::Vector3d ClampNorm(const Eigen::Vector3d& v, double limit) {
+  const double norm = v.norm();
+  return norm > limit && norm > 0.0 ? Eigen::Vector3d(v * (limit / norm)) : v;
+}
+
+}  // namespace
+
+absl::Status ExpertConfig::Validate() const {
+  auto positive = [](double value, const char* name) -> absl::Status {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      return absl::InvalidArgumentError(absl::StrCat("expert: ", name, " must be > 0"));
+    }
+    return absl::OkStatus();
+  };
+  auto non_negative = [](double value, const char* name) -> absl::Status {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      return absl::InvalidArgumentError(absl::StrCat("expert: ", name, " must be >= 0"));
+    }
+    return absl::OkStatus();
+  };
+  for (absl::Status status : {
+           non_negative(reaction_delay_s, "reaction_delay_s"),
+           positive(max_hand_speed_mps, "max_hand_speed_mps"),
+           positive(max_hand_rate_radps, "max_hand_rate_radps"),
+           positive(hand_gain_per_s, "hand_gain_per_s"),
+           non_negative(hand_noise_m, "hand_noise_m"),
+           non_negative(perception_noise_m, "perception_noise_m"),
+           positive(tolerance_m, "tolerance_m"),
+           non_negative(settle_s, "settle_s"),
+           non_negative(switch_cost_s, "switch_cost_s"),
+           non_negative(attention_threshold, "attention_threshold"),
+           positive(engage_attention, "engage_attention"),
+           positive(handle_range_m, "handle_range_m"),
+           non_negative(clutch_s, "clutch_s"),
+           non_negative(gripper_time_s, "gripper_time_s"),
+       }) {
+    if (!status.ok()) return status;
+  }
+  return absl::OkStatus();
+}
+
+bool ArmPercept::Running() const {
+  return connected && !episode_id.empty() && has_truth && phase != "done" &&
+         mode != v1::ARM_MODE_HOLD && mode != v1::ARM_MODE_ESTOP;
+}
+
+SimExpert::SimExpert(const ExpertConfig& config, v1::CorrectionMethod method,
+                     std::vector<std::string> arms)
+    : config_(config), method_(method), arms_(std::move(arms)), rng_(config.seed) {
+  if (absl::Status status = config_.Validate(); !status.ok()) {
+    std::fprintf(stderr, "%s\n", status.ToString().c_str());
+    std::abort();
+  }
+}
+
+bool SimExpert::Supervised(const std::string& arm_id) const {
+  return arms_.empty() || std::find(arms_.begin(), arms_.end(), arm_id) != arms_.end();
+}
+
+SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bool noisy) {
+  Percepts percepts;
+  for (const v1::ArmState& arm : view.arms()) {
+    if (!Supervised(arm.arm_id())) continue;
+    ArmPercept p;
+    p.seen_t_s = t_s;
+    p.connected = arm.connected();
+    p.task = arm.task();
+    const v1::Telemetry& telemetry = arm.telemetry();
+    p.episode_id = telemetry.episode_id();
+    p.mode = telemetry.mode();
+    p.needs_attention = arm.needs_attention();
+    p.motion_scale = arm.parameters().motion_scale() > 0.0 ? arm.parameters().motion_scale() : 1.0;
+    p.has_truth = telemetry.has_ground_truth();
+    if (p.has_truth) {
+      const v1::SimGroundTruth& truth = telemetry.ground_truth();
+      p.phase = truth.phase();
+      p.failing = truth.failing();
+      const core::Pose measured = convert::FromProto(telemetry.pose());
+      const core::Pose desired = convert::FromProto(truth.desired_pose());
+      const core::Offset pose_error = convert::FromProto(truth.pose_error());
+      // The eyes see the real gripper, not the motors' idea of it.
+      const Eigen::Vector3d actual = measured.translation_m - pose_error.translation_m;
+      p.error_m = desired.translation_m - actual;
+      p.rotation_error_rad = core::LogSO3(desired.rotation * measured.rotation.inverse());
+      p.task_error_m = truth.task_error_m();
+      if (noisy && config_.perception_noise_m > 0.0) {
+        const Eigen::Vector3d noise(unit_normal_(rng_), unit_normal_(rng_), unit_normal_(rng_));
+        p.error_m += config_.perception_noise_m * noise;
+        p.task_error_m = std::abs(p.task_error_m + config_.perception_noise_m * unit_normal_(rng_));
+      }
+    }
+    percepts[arm.arm_id()] = std::move(p);
+  }
+  return percepts;
+}
+
+void SimExpert::See(double t_s, const v1::ArmsView& view) {
+  latest_ = Perceive(t_s, view, /*noisy=*/false);
+  pending_.emplace_back(t_s, Perceive(t_s, view, /*noisy=*/true));
+  // A person does not keep more than a few seconds of views in mind.
+  while (pending_.size() > 2000) pending_.pop_front();
+}
+
+bool SimExpert::NeedsHelp(const ArmPercept& p) const {
+  if (!p.Running()) return false;
+  if (method_ == v1::CORRECTION_METHOD_TELEOP) return true;
+  return p.failing || p.needs_attention >= config_.engage_attention;
+}
+
+std::string SimExpert::PickArm() const {
+  if (method_ == v1::CORRECTION_METHOD_TELEOP) {
+    // A demonstration is finished before turning to the next arm.
+    if (auto it = current_.find(attended_); it != current_.end() && it->second.Running()) {
+      return attended_;
+    }
+    for (const auto& [arm_id, percept] : current_) {
+      if (percept.Running()) return arm_id;
+    }
+    return "";
+  }
+  if (auto it = current_.find(attended_); it != current_.end() && NeedsHelp(it->second)) {
+    return attended_;
+  }
+  std::string best;
+  double best_score = -1.0;
+  for (const auto& [arm_id, p] : current_) {
+    if (!p.Running()) continue;
+    const double score = p.failing ? std::max(p.needs_attention, 0.9) : p.needs_attention;
+    if (score > best_score) {
+      best_score = score;
+      best = arm_id;
+    }
+  }
+  if (best_score >= config_.attention_threshold) return best;
+  // Nothing is calling: keep watching the one in view (or the first that runs).
+  if (attended_.empty()) {
+    for (const auto& [arm_id, p] : current_) {
+      if (p.Running()) return arm_id;
+    }
+  }
+  return "";
+}
+
+void SimExpert::Press(double t_s, const ArmPercept& percept) {
+  pressed_ = true;
+  press_t_s_ = t_s;
+  press_phase_ = percept.phase;
+  displacement_ = core::Offset::Zero();
+  history_.clear();
+  history_.emplace_back(t_s, displacement_);
+  settled_since_t_s_ = -1.0;
+  load_[attended_].presses += 1;
+}
+
+void SimExpert::Release(double t_s) {
+  if (pressed_) {
+    release_t_s_ = t_s;
+    released_arm_ = attended_;
+  }
+  pressed_ = false;
+  displacement_ = core::Offset::Zero();
+  history_.clear();
+  settled_since_t_s_ = -1.0;
+}
+
+void SimExpert::ForceRelease(double t_s) {
+  Release(t_s);
+  clutching_ = false;
+}
+
+core::Offset SimExpert::DisplacementAt(double t_s) const {
+  if (history_.empty() || t_s < history_.front().first) return core::Offset::Zero();
+  core::Offset at = history_.front().second;
+  for (const auto& [t, displacement] : history_) {
+    if (t > t_s) break;
+    at = displacement;
+  }
+  return at;
+}
+
+void SimExpert::Account(double t_s, double dt) {
+  if (dt <= 0.0) return;
+  bool anyone_needs_help = false;
+  for (const auto& [arm_id, p] : latest_) {
+    const bool helping = pressed_ && attended_ == arm_id;
+    const bool needs = NeedsHelp(p);
+    anyone_needs_help = anyone_needs_help || needs;
+    ArmLoad& load = load_[arm_id];
+    if (helping) load.pressed_s += dt;
+    if (needs && !helping && !(clutching_ && attended_ == arm_id)) load.waiting_s += dt;
+  }
+  if (t_s < switch_done_t_s_) switching_s_ += dt;
+  if (!pressed_ && !clutching_ && !anyone_needs_help) idle_s_ += dt;
+}
+
+ExpertAction SimExpert::Act(double t_s) {
+  const double dt = started_ ? std::clamp(t_s - last_t_s_, 0.0, 1.0) : 0.0;
+  started_ = true;
+  last_t_s_ = t_s;
+  while (!pending_.empty() && pending_.front().first + config_.reaction_delay_s <= t_s) {
+    current_ = std::move(pending_.front().second);
+    pending_.pop_front();
+  }
+  Account(t_s, dt);
+
+  ExpertAction action;
+  if (!pressed_ && !clutching_) {
+    const std::string pick = PickArm();
+    if (!pick.empty() && pick != attended_) {
+      if (!attended_.empty()) switch_done_t_s_ = t_s + config_.switch_cost_s;
+      attended_ = pick;
+    }
+  }
+  action.arm_id = attended_;
+  if (attended_.empty()) {
+    action.activity = "watching";
+    return action;
+  }
+  if (t_s < switch_done_t_s_) {
+    action.activity = absl::StrCat("turning to ", attended_);
+    return action;
+  }
+  const auto it = current_.find(attended_);
+  if (it == current_.end() || !it->second.Running()) {
+    ForceRelease(t_s);
+    action.activity = absl::StrCat("watching ", attended_);
+    return action;
+  }
+  const ArmPercept& p = it->second;
+  if (p.episode_id != episode_id_) {
+    // A new episode: the gripper starts open, and in a harvest demonstration the expert holds it.
+    episode_id_ = p.episode_id;
+    has_gripper_ =
+        method_ == v1::CORRECTION_METHOD_TELEOP && PhaseGripperGoal(p.task, "grasp").has_value();
+    gripper_opening_ = 1.0;
+    gripper_busy_until_t_s_ = 0.0;
+    if (pressed_) Release(t_s);
+    clutching_ = false;
+  }
+
+  if (!pressed_) {
+    if (clutching_) {
+      if (t_s >= clutch_until_t_s_) {
+        clutching_ = false;
+        const std::string phase = press_phase_;
+        Press(t_s, p);
+        // A re-grip continues the same correction.
+        press_phase_ = phase;
+        load_[attended_].presses -= 1;
+      }
+    } else if (NeedsHelp(p) && (method_ == v1::CORRECTION_METHOD_TELEOP ||
+                                attended_ != released_arm_ || p.seen_t_s > release_t_s_)) {
+      // (After letting go of an arm, only a view newer than the release makes it press again.)
+      if (method_ != v1::CORRECTION_METHOD_TELEOP) has_gripper_ = false;
+      Press(t_s, p);
+    }
+  }
+  if (!pressed_) {
+    action.activity = absl::StrCat(clutching_ ? "re-gripping for " : "watching ", attended_);
+    return action;
+  }
+
+  // Drive towards what the eyes report, minus what the hand has done since that view.
+  const double scale = p.motion_scale;
+  const core::Offset seen_at = DisplacementAt(p.seen_t_s);
+  const Eigen::Vector3d still_needed_m =
+      p.error_m - scale * (displacement_.translation_m - seen_at.translation_m);
+  const Eigen::Vector3d still_needed_rad =
+      p.rotation_error_rad - scale * (displacement_.rotation_rad - seen_at.rotation_rad);
+  Eigen::Vector3d velocity =
+      ClampNorm(config_.hand_gain_per_s * still_needed_m / scale, config_.max_hand_speed_mps);
+  Eigen::Vector3d rate =
+      ClampNorm(config_.hand_gain_per_s * still_needed_rad / scale, config_.max_hand_rate_radps);
+  if (t_s < gripper_busy_until_t_s_) {
+    velocity.setZero();
+    rate.setZero();
+  }
+  displacement_.translation_m += velocity * dt;
+  displacement_.rotation_rad += rate * dt;
+  history_.emplace_back(t_s, displacement_);
+  while (history_.size() > 2 && history_[1].first < t_s - config_.reaction_delay_s - 5.0) {
+    history_.pop_front();
+  }
+
+  // The phase's gripper action, where the policy cannot do it.
+  const std::optional<double> goal = PhaseGripperGoal(p.task, p.phase);
+  if (method_ != v1::CORRECTION_METHOD_DRC && goal && p.task_error_m <= config_.tolerance_m &&
+      t_s >= gripper_busy_until_t_s_ && (!has_gripper_ || gripper_opening_ != *goal)) {
+    has_gripper_ = true;
+    gripper_opening_ = *goal;
+    gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+  }
+
+  // Letting go.
+  const bool past_phase = p.phase != press_phase_;
+  const bool close_enough = p.task_error_m <= config_.tolerance_m || past_phase;
+  bool done = false;
+  switch (method_) {
+    case v1::CORRECTION_METHOD_ABSOLUTE: {
+      const bool gripper_phase_pending = PhaseGripperGoal(p.task, press_phase_) && !past_phase;
+      done = close_enough && !p.failing && !gripper_phase_pending;
+      break;
+    }
+    case v1::CORRECTION_METHOD_TELEOP:
+      done = false;
+      break;
+    default:
+      done = close_enough;
+      break;
+  }
+  if (done && t_s >= gripper_busy_until_t_s_) {
+    if (settled_since_t_s_ < 0.0) settled_since_t_s_ = t_s;
+  } else {
+    settled_since_t_s_ = -1.0;
+  }
+  const double error_mm = p.task_error_m * 1000.0;
+  if (settled_since_t_s_ >= 0.0 && t_s - settled_since_t_s_ >= config_.settle_s) {
+    Release(t_s);
+    action.activity = absl::StrFormat("let go of %s (%s, %.1f mm)", attended_, p.phase, error_mm);
+    return action;
+  }
+  if (displacement_.translation_m.norm() * scale > config_.handle_range_m) {
+    Release(t_s);
+    clutching_ = true;
+    clutch_until_t_s_ = t_s + config_.clutch_s;
+    action.activity = absl::StrCat("re-gripping for ", attended_);
+    return action;
+  }
+
+  action.handle.pedal = true;
+  action.handle.displacement = displacement_;
+  if (config_.hand_noise_m > 0.0) {
+    action.handle.displacement.translation_m +=
+        config_.hand_noise_m *
+        Eigen::Vector3d(unit_normal_(rng_), unit_normal_(rng_), unit_normal_(rng_));
+  }
+  action.handle.has_gripper = has_gripper_;
+  action.handle.gripper_opening = gripper_opening_;
+  action.activity =
+      absl::StrFormat("%s %s (%s, %.1f mm)",
+                      method_ == v1::CORRECTION_METHOD_TELEOP ? "demonstrating on" : "correcting",
+                      attended_, p.phase, error_mm);
+  return action;
+}
+
+}  // namespace drc::console

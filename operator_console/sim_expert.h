@@ -1,0 +1,188 @@
+#ifndef DRC_OPERATOR_CONSOLE_SIM_EXPERT_H_
+#define DRC_OPERATOR_CONSOLE_SIM_EXPERT_H_
+
+// `--input sim-expert`: an operator model. It looks at the simulator's ground truth in each arm's
+// telemetry (where the gripper should be, how far off it is, whether the sim judges the episode
+// to be failing) as a person looks at the arm, and it has a person's limits:
+//   - it sees with a reaction delay: it acts on what the view showed reaction_delay_s ago;
+//   - its eyes are noisy (perception_noise_m) and so is its hand (hand_noise_m);
+//   - its hand moves the handle at most max_hand_speed_mps, closing the error it sees at
+//     hand_gain_per_s, and it knows where it has moved its own hand since (a person's
+//     efference copy), so it does not overshoot because of its delay;
+//   - the handle has a limited range: beyond handle_range_m it lets go and re-grips (clutch_s);
+//   - it attends to one arm at a time, chosen by the server's needs-attention score, and
+//     turning to another arm costs switch_cost_s.
+// What it does, per method (DESIGN.md, "The operator model"):
+//   - drc: when the attended arm needs help (sim says failing, or needs_attention >=
+//     engage_attention) it presses, drives the handle until the task error is within
+//     tolerance_m (or the phase it pressed in is over) for settle_s, and lets go;
+//   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
+//     does the phase's gripper action (grasp, release over the box) itself — until the arm no
+//     longer needs it: not failing and within tolerance (or past the phase) for settle_s;
+//   - teleop: it demonstrates the whole task, driving to the sim's desired pose phase by phase
+//     with the gripper actions (how the pretraining demonstrations are made).
+// Every parameter is one of a person's, in one struct, documented in docs/console.md; none
+// depends on the method. Times are simulated seconds (the session multiplies wall time by the
+// arms' --time-scale).
+//
+// Deterministic: the same config (seed), method and sequence of See/Act calls give the same
+// actions. Thread-safety: none (one thread).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "drc/v1/operator.pb.h"
+#include "operator_console/input_source.h"
+
+namespace drc::console {
+
+struct ExpertConfig {
+  // Perception to action.
+  double reaction_delay_s = 0.3;
+  // Handle speed limit, and rotation rate limit.
+  double max_hand_speed_mps = 0.10;
+  double max_hand_rate_radps = 0.5;
+  // Handle speed per metre of error seen (a first-order approach, time constant 1/gain).
+  double hand_gain_per_s = 2.5;
+  // Standard deviation of the hand's tremor on every sample, and of the eyes' estimate of the
+  // gripper's error on every view.
+  double hand_noise_m = 0.0003;
+  double perception_noise_m = 0.001;
+  // "Close enough", and how long it must stay so before the expert lets go.
+  double tolerance_m = 0.003;
+  double settle_s = 0.5;
+  // Turning attention to another arm.
+  double switch_cost_s = 1.0;
+  // Arms scoring at least this are worth looking at; at least engage_attention (or failing in
+  // the sim's judgement) they need a correction.
+  double attention_threshold = 0.3;
+  double engage_attention = 0.8;
+  // The handle's usable range (inside the arm's 5 cm offset cap at motion scale 1) and the time
+  // to let go and re-grip when it is used up.
+  double handle_range_m = 0.045;
+  double clutch_s = 0.2;
+  // Time the gripper needs to close or open, during which the hand holds still.
+  double gripper_time_s = 0.5;
+  uint64_t seed = 1;
+
+  // INVALID_ARGUMENT naming the first bad field.
+  absl::Status Validate() const;
+};
+
+// What the expert knows of one arm from one view (after its perception noise).
+struct ArmPercept {
+  double seen_t_s = 0.0;
+  bool connected = false;
+  std::string task;
+  std::string episode_id;
+  v1::ArmMode mode = v1::ARM_MODE_UNSPECIFIED;
+  bool has_truth = false;
+  std::string phase;
+  bool failing = false;
+  double task_error_m = 0.0;
+  // Desired minus actual gripper position (actual = measured minus the sim's pose error), and
+  // the rotation still needed (rotation vector).
+  Eigen::Vector3d error_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_error_rad = Eigen::Vector3d::Zero();
+  double needs_attention = 0.0;
+  double motion_scale = 1.0;
+
+  // An episode is on and there is something to do (sim ground truth, phase not "done").
+  bool Running() const;
+};
+
+struct ExpertAction {
+  // The arm the handle drives (empty: none).
+  std::string arm_id;
+  HandleState handle;
+  // For the screen, e.g. "correcting a1 (grasp, 6.1 mm)".
+  std::string activity;
+};
+
+// Per-arm load on the expert, in simulated seconds.
+struct ArmLoad {
+  // Pedal held on this arm.
+  double pressed_s = 0.0;
+  int presses = 0;
+  // The arm needed help (by the latest view) while the expert was elsewhere or turning to it.
+  double waiting_s = 0.0;
+};
+
+class SimExpert {
+ public:
+  // `arms`: the arms to supervise (empty = every arm in the views). `config` must pass
+  // Validate() (aborts otherwise).
+  SimExpert(const ExpertConfig& config, v1::CorrectionMethod method, std::vector<std::string> arms);
+
+  // A view arrived at simulated time t_s.
+  void See(double t_s, const v1::ArmsView& view);
+  // What the hand and pedal do at simulated time t_s (non-decreasing between calls).
+  ExpertAction Act(double t_s);
+  // Let go at once (the link or the arm went away); the next press starts afresh.
+  void ForceRelease(double t_s);
+
+  const std::map<std::string, ArmLoad>& load() const { return load_; }
+  // Time with nothing to do (no arm needing help and the pedal up), and time spent switching.
+  double idle_s() const { return idle_s_; }
+  double switching_s() const { return switching_s_; }
+  const std::string& attended_arm() const { return attended_; }
+  bool pressed() const { return pressed_; }
+
+ private:
+  using Percepts = std::map<std::string, ArmPercept>;
+
+  Percepts Perceive(double t_s, const v1::ArmsView& view, bool noisy);
+  bool Supervised(const std::string& arm_id) const;
+  bool NeedsHelp(const ArmPercept& percept) const;
+  std::string PickArm() const;
+  void Press(double t_s, const ArmPercept& percept);
+  void Release(double t_s);
+  // Displacement sent at time t_s (zero before the current press).
+  core::Offset DisplacementAt(double t_s) const;
+  void Account(double t_s, double dt);
+
+  ExpertConfig config_;
+  v1::CorrectionMethod method_;
+  std::vector<std::string> arms_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> unit_normal_{0.0, 1.0};
+
+  // Views waiting out the reaction delay; what the expert perceives now; the newest view.
+  std::deque<std::pair<double, Percepts>> pending_;
+  Percepts current_;
+  Percepts latest_;
+
+  double last_t_s_ = 0.0;
+  bool started_ = false;
+  std::string attended_;
+  double switch_done_t_s_ = 0.0;
+  bool pressed_ = false;
+  double press_t_s_ = 0.0;
+  double release_t_s_ = -1.0;
+  std::string released_arm_;
+  std::string press_phase_;
+  core::Offset displacement_;
+  // (time, displacement) of recent samples of the current press, for the efference copy.
+  std::deque<std::pair<double, core::Offset>> history_;
+  bool clutching_ = false;
+  double clutch_until_t_s_ = 0.0;
+  double settled_since_t_s_ = -1.0;
+  bool has_gripper_ = false;
+  double gripper_opening_ = 1.0;
+  double gripper_busy_until_t_s_ = 0.0;
+  std::string episode_id_;
+
+  std::map<std::string, ArmLoad> load_;
+  double idle_s_ = 0.0;
+  double switching_s_ = 0.0;
+};
+
+}  // namespace drc::console
+
+#endif  // DRC_OPERATOR_CONSOLE_SIM_EXPERT_H_

@@ -1,0 +1,301 @@
+#include "operator_console/sim_expert.h"
+
+#include <gtest/gtest.h>
+
+namespace drc::console {
+namespace {
+
+struct FakeArm {
+  std::string arm_id = "a1";
+  std::string task = "harvest";
+  std::string episode_id = "a1-ep-1";
+  std::string phase = "grasp";
+  bool failing = true;
+  Eigen::Vector3d error_m = Eigen::Vector3d(0.02, 0.0, 0.0);
+  double needs_attention = 0.9;
+  // Backlash: measured (motor) minus actual.
+  Eigen::Vector3d pose_error_m = Eigen::Vector3d::Zero();
+};
+
+v1::ArmState MakeArm(const FakeArm& f) {
+  v1::ArmState arm;
+  arm.set_arm_id(f.arm_id);
+  arm.set_task(f.task);
+  arm.set_connected(true);
+  arm.set_needs_attention(f.needs_attention);
+  arm.mutable_parameters()->set_motion_scale(1.0);
+  v1::Telemetry* t = arm.mutable_telemetry();
+  t->set_episode_id(f.episode_id);
+  t->set_mode(v1::ARM_MODE_AUTONOMOUS);
+  const Eigen::Vector3d measured(0.1, 0.3, 0.3);
+  t->mutable_pose()->set_x_m(measured.x());
+  t->mutable_pose()->set_y_m(measured.y());
+  t->mutable_pose()->set_z_m(measured.z());
+  t->mutable_pose()->set_qw(1.0);
+  v1::SimGroundTruth* g = t->mutable_ground_truth();
+  g->set_phase(f.phase);
+  g->set_failing(f.failing);
+  g->set_task_error_m(f.error_m.norm());
+  const Eigen::Vector3d actual = measured - f.pose_error_m;
+  const Eigen::Vector3d desired = actual + f.error_m;
+  g->mutable_desired_pose()->set_x_m(desired.x());
+  g->mutable_desired_pose()->set_y_m(desired.y());
+  g->mutable_desired_pose()->set_z_m(desired.z());
+  g->mutable_desired_pose()->set_qw(1.0);
+  g->mutable_pose_error()->set_dx_m(f.pose_error_m.x());
+  g->mutable_pose_error()->set_dy_m(f.pose_error_m.y());
+  g->mutable_pose_error()->set_dz_m(f.pose_error_m.z());
+  return arm;
+}
+
+v1::ArmsView View(std::initializer_list<FakeArm> arms) {
+  v1::ArmsView view;
+  for (const FakeArm& arm : arms) *view.add_arms() = MakeArm(arm);
+  return view;
+}
+
+ExpertConfig Noiseless() {
+  ExpertConfig config;
+  config.hand_noise_m = 0.0;
+  config.perception_noise_m = 0.0;
+  return config;
+}
+
+// Runs Act every 10 ms from `from` to `to`; returns the last action.
+ExpertAction RunUntil(SimExpert& expert, double from, double to) {
+  ExpertAction action;
+  for (double t = from; t <= to + 1e-9; t += 0.01) action = expert.Act(t);
+  return action;
+}
+
+TEST(SimExpertTest, PressesOnlyAfterItsReactionDelay) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  expert.See(0.0, View({FakeArm()}));
+  EXPECT_FALSE(RunUntil(expert, 0.0, 0.29).handle.pedal);
+  EXPECT_TRUE(RunUntil(expert, 0.30, 0.31).handle.pedal);
+  EXPECT_EQ(expert.attended_arm(), "a1");
+}
+
+TEST(SimExpertTest, HandSpeedIsLimitedAndItDoesNotOvershootDespiteTheDelay) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm arm;
+  arm.error_m = Eigen::Vector3d(0.03, -0.01, 0.0);
+  expert.See(0.0, View({arm}));
+  double previous = 0.0;
+  double t = 0.3;
+  for (; t < 0.6; t += 0.01) {
+    const ExpertAction action = expert.Act(t);
+    const double moved = action.handle.displacement.translation_m.norm();
+    EXPECT_LE(moved - previous, 0.1 * 0.01 + 1e-9);
+    previous = moved;
+  }
+  // No new view: the expert knows what its hand has done and stops at the error it saw.
+  ExpertAction action = RunUntil(expert, t, 5.0);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_NEAR(action.handle.displacement.translation_m.x(), 0.03, 1e-4);
+  EXPECT_NEAR(action.handle.displacement.translation_m.y(), -0.01, 1e-4);
+  EXPECT_LE(action.handle.displacement.translation_m.x(), 0.03 + 1e-9);
+}
+
+TEST(SimExpertTest, UsesTheActualGripperNotTheMotorPose) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm arm;
+  arm.error_m = Eigen::Vector3d(0.0, 0.0, 0.01);
+  arm.pose_error_m = Eigen::Vector3d(0.0, 0.0, 0.004);
+  expert.See(0.0, View({arm}));
+  const ExpertAction action = RunUntil(expert, 0.3, 5.0);
+  EXPECT_NEAR(action.handle.displacement.translation_m.z(), 0.01, 1e-4);
+}
+
+TEST(SimExpertTest, DrcLetsGoOnceWithinToleranceForTheSettleTime) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  expert.See(0.0, View({FakeArm()}));
+  RunUntil(expert, 0.0, 1.0);
+  ASSERT_TRUE(expert.pressed());
+  FakeArm fixed;
+  fixed.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  fixed.failing = false;
+  fixed.needs_attention = 0.5;
+  expert.See(1.0, View({fixed}));
+  // Seen at 1.3, settled at 1.8.
+  EXPECT_TRUE(RunUntil(expert, 1.01, 1.75).handle.pedal);
+  EXPECT_FALSE(RunUntil(expert, 1.76, 1.85).handle.pedal);
+  EXPECT_EQ(expert.load().at("a1").presses, 1);
+  // The same (old) view does not make it press again.
+  EXPECT_FALSE(RunUntil(expert, 1.86, 3.0).handle.pedal);
+}
+
+TEST(SimExpertTest, DrcNeverCommandsTheGripper) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm arm;
+  arm.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  expert.See(0.0, View({arm}));
+  const ExpertAction action = RunUntil(expert, 0.0, 0.5);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_FALSE(action.handle.has_gripper);
+}
+
+TEST(SimExpertTest, AbsoluteGraspsItselfAndHoldsUntilThePhaseIsOver) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
+  expert.See(0.0, View({FakeArm()}));
+  RunUntil(expert, 0.0, 1.0);
+  FakeArm aligned;
+  aligned.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  aligned.failing = false;
+  expert.See(1.0, View({aligned}));
+  ExpertAction action = RunUntil(expert, 1.01, 3.0);
+  // Aligned but the grasp phase is not over: it closes the gripper and keeps holding.
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_TRUE(action.handle.has_gripper);
+  EXPECT_EQ(action.handle.gripper_opening, 0.0);
+  FakeArm lifted = aligned;
+  lifted.phase = "lift";
+  lifted.error_m = Eigen::Vector3d(0.0, 0.0, 0.02);
+  expert.See(3.0, View({lifted}));
+  // Past the phase and not failing: lets go after the settle time (seen at 3.3, + 0.5 s).
+  EXPECT_TRUE(RunUntil(expert, 3.01, 3.75).handle.pedal);
+  EXPECT_FALSE(RunUntil(expert, 3.76, 3.85).handle.pedal);
+}
+
+TEST(SimExpertTest, AbsoluteDoesNotLetGoWhileFailing) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
+  FakeArm arm;
+  arm.phase = "retreat";
+  arm.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  expert.See(0.0, View({arm}));
+  EXPECT_TRUE(RunUntil(expert, 0.0, 5.0).handle.pedal);
+  arm.failing = false;
+  arm.needs_attention = 0.5;
+  expert.See(5.0, View({arm}));
+  EXPECT_FALSE(RunUntil(expert, 5.01, 6.0).handle.pedal);
+}
+
+TEST(SimExpertTest, TeleopDemonstratesWithTheGripperPhaseByPhase) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_TELEOP, {"a1"});
+  FakeArm approach;
+  approach.phase = "approach";
+  approach.failing = false;
+  approach.needs_attention = 0.0;
+  approach.error_m = Eigen::Vector3d(0.0, 0.04, 0.0);
+  expert.See(0.0, View({approach}));
+  ExpertAction action = RunUntil(expert, 0.0, 0.5);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_TRUE(action.handle.has_gripper);
+  EXPECT_EQ(action.handle.gripper_opening, 1.0);
+  FakeArm grasp = approach;
+  grasp.phase = "grasp";
+  grasp.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  expert.See(1.0, View({grasp}));
+  action = RunUntil(expert, 0.51, 1.5);
+  EXPECT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.gripper_opening, 0.0);
+  FakeArm place = grasp;
+  place.phase = "place";
+  expert.See(2.0, View({place}));
+  action = RunUntil(expert, 1.51, 2.5);
+  EXPECT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.gripper_opening, 1.0);
+  FakeArm done = place;
+  done.phase = "done";
+  expert.See(3.0, View({done}));
+  EXPECT_FALSE(RunUntil(expert, 2.51, 3.5).handle.pedal);
+}
+
+TEST(SimExpertTest, ReGripsWhenTheHandleRangeIsUsedUp) {
+  ExpertConfig config = Noiseless();
+  config.handle_range_m = 0.02;
+  config.clutch_s = 0.2;
+  SimExpert expert(config, v1::CORRECTION_METHOD_TELEOP, {"a1"});
+  FakeArm far;
+  far.phase = "place";
+  far.error_m = Eigen::Vector3d(0.1, 0.0, 0.0);
+  expert.See(0.0, View({far}));
+  bool released = false;
+  bool pressed_again = false;
+  for (double t = 0.0; t < 1.5; t += 0.01) {
+    const ExpertAction action = expert.Act(t);
+    EXPECT_LE(action.handle.displacement.translation_m.norm(), 0.02 + 0.001 + 1e-9);
+    if (t > 0.35 && !action.handle.pedal) released = true;
+    if (released && action.handle.pedal) pressed_again = true;
+  }
+  EXPECT_TRUE(released);
+  EXPECT_TRUE(pressed_again);
+  EXPECT_EQ(expert.load().at("a1").presses, 1);
+}
+
+TEST(SimExpertTest, IgnoresArmsWithoutARunningEpisode) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {});
+  FakeArm idle;
+  idle.episode_id = "";
+  FakeArm done;
+  done.arm_id = "a2";
+  done.phase = "done";
+  expert.See(0.0, View({idle, done}));
+  EXPECT_FALSE(RunUntil(expert, 0.0, 2.0).handle.pedal);
+}
+
+TEST(SimExpertTest, AttendsTheArmThatNeedsItMostAndPaysToSwitch) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1", "a2"});
+  FakeArm a1;
+  a1.failing = false;
+  a1.needs_attention = 0.1;
+  FakeArm a2;
+  a2.arm_id = "a2";
+  a2.episode_id = "a2-ep-1";
+  expert.See(0.0, View({a1, a2}));
+  ExpertAction action = RunUntil(expert, 0.0, 0.5);
+  EXPECT_EQ(action.arm_id, "a2");
+  EXPECT_TRUE(action.handle.pedal);
+  // a2 is fixed and a1 now fails.
+  FakeArm a2_fixed = a2;
+  a2_fixed.failing = false;
+  a2_fixed.needs_attention = 0.5;
+  a2_fixed.error_m = Eigen::Vector3d(0.001, 0, 0);
+  FakeArm a1_failing = a1;
+  a1_failing.failing = true;
+  a1_failing.needs_attention = 0.9;
+  RunUntil(expert, 0.51, 0.99);
+  expert.See(1.0, View({a1_failing, a2_fixed}));
+  // Lets go of a2 at 1.8, turns to a1 (1 s), presses.
+  action = RunUntil(expert, 1.0, 1.85);
+  EXPECT_FALSE(action.handle.pedal);
+  action = RunUntil(expert, 1.86, 2.7);
+  EXPECT_EQ(action.arm_id, "a1");
+  EXPECT_FALSE(action.handle.pedal);
+  action = RunUntil(expert, 2.71, 2.9);
+  EXPECT_EQ(action.arm_id, "a1");
+  EXPECT_TRUE(action.handle.pedal);
+  EXPECT_GT(expert.switching_s(), 0.9);
+  // a1 waited from when it failed (1.0, latest view) until the press.
+  EXPECT_NEAR(expert.load().at("a1").waiting_s, 1.8, 0.05);
+}
+
+TEST(SimExpertTest, SameSeedSameActionsDifferentSeedDifferentNoise) {
+  auto run = [](uint64_t seed) {
+    ExpertConfig config;
+    config.seed = seed;
+    SimExpert expert(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+    std::vector<double> xs;
+    for (int i = 0; i < 200; ++i) {
+      const double t = i * 0.01;
+      if (i % 5 == 0) expert.See(t, View({FakeArm()}));
+      xs.push_back(expert.Act(t).handle.displacement.translation_m.x());
+    }
+    return xs;
+  };
+  EXPECT_EQ(run(7), run(7));
+  EXPECT_NE(run(7), run(8));
+}
+
+TEST(SimExpertTest, ConfigValidation) {
+  EXPECT_TRUE(ExpertConfig().Validate().ok());
+  ExpertConfig bad;
+  bad.max_hand_speed_mps = 0.0;
+  EXPECT_FALSE(bad.Validate().ok());
+  bad = ExpertConfig();
+  bad.reaction_delay_s = -1.0;
+  EXPECT_FALSE(bad.Validate().ok());
+}
+
+}  // namespace
+}  // namespace drc::console
