@@ -1,0 +1,17 @@
+# drc-console against the real drc-server and drc-arm (simulated), all on 127.0.0.1. The test
+# talks to them only through their command lines (drc-console --json), as a script would.
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
+
+if(TARGET drc-server AND TARGET drc-arm AND TARGET drc-console)
+  add_executable(console_e2e_test console_e2e_test.cc)
+  target_link_libraries(console_e2e_test PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBEVDEV
+    drc_warnings GTest::gtest GTest::gtest_main)
+  target_compile_definitions(console_e2e_test PRIVATE
+    DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>"
+    DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>"
+    DRC_CONSOLE_BINARY="$<TARGET_FILE:drc-console>")
+  add_dependencies(console_e2e_test drc-server drc-arm drc-console)
+  gtest_discover_tests(console_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,546 @@
+// drc-console against real processes: drc-server and simulated drc-arm agents on 127.0.0.1,
+// driven through drc-console's command line exactly as an operator's script would.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <libevdev/libevdev-uinput.h>
+#include <libevdev/libevdev.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+constexpr char kOperatorToken[] = "op-token";
+constexpr char kArmToken[] = "arm-token";
+constexpr double kTimeScale = 10.0;
+
+// A child process with its stdout in a pipe (optional) and stderr appended to a log file.
+class Child {
+ public:
+  Child(std::vector<std::string> argv, const std::string& log_path, bool capture_stdout) {
+    int out_pipe[2] = {-1, -1};
+    if (capture_stdout && ::pipe(out_pipe) != 0) return;
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      ::dup2(log, STDERR_FILENO);
+      if (capture_stdout) {
+        ::dup2(out_pipe[1], STDOUT_FILENO);
+        ::close(out_pipe[0]);
+      } else {
+        ::dup2(log, STDOUT_FILENO);
+      }
+      const int null = ::open("/dev/null", O_RDONLY);
+      ::dup2(null, STDIN_FILENO);
+      std::vector<char*> args;
+      for (std::string& arg : argv) args.push_back(arg.data());
+      args.push_back(nullptr);
+      ::execv(args[0], args.data());
+      std::_Exit(127);
+    }
+    if (capture_stdout) {
+      ::close(out_pipe[1]);
+      out_fd_ = out_pipe[0];
+    }
+  }
+  Child(const Child&) = delete;
+  ~Child() {
+    Stop();
+    if (out_fd_ >= 0) ::close(out_fd_);
+  }
+
+  // Reads stdout until `done` says stop or the time is up.
+  std::string ReadUntil(const std::function<bool(const std::string&)>& done, double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    ::fcntl(out_fd_, F_SETFL, O_NONBLOCK);
+    while (Clock::now() < deadline && !done(out_)) {
+      char buffer[4096];
+      const ssize_t n = ::read(out_fd_, buffer, sizeof(buffer));
+      if (n > 0) {
+        out_.append(buffer, static_cast<size_t>(n));
+      } else if (n == 0) {
+        break;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+    return out_;
+  }
+
+  // Waits for the exit (reading stdout meanwhile); -1 if killed after the timeout.
+  int Wait(double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (Clock::now() < deadline) {
+      if (out_fd_ >= 0) ReadUntil([](const std::string&) { return false; }, 0.05);
+      int status = 0;
+      const pid_t done = ::waitpid(pid_, &status, WNOHANG);
+      if (done == pid_) {
+        pid_ = -1;
+        if (out_fd_ >= 0) ReadUntil([](const std::string&) { return false; }, 0.2);
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      if (out_fd_ < 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    Stop();
+    return -1;
+  }
+
+  void Stop() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    for (int i = 0; i < 100; ++i) {
+      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) {
+        pid_ = -1;
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
+  const std::string& out() const { return out_; }
+  bool started() const { return pid_ > 0; }
+
+ private:
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+  std::string out_;
+};
+
+struct ConsoleResult {
+  int code = -1;
+  std::string out;
+};
+
+class ConsoleE2ETest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("drc-console-e2e-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    {
+      std::ofstream tokens(dir_ / "tokens");
+      tokens << "operator " << kOperatorToken << " test-operator\n"
+             << "arm " << kArmToken << " test-arms\n";
+    }
+    server_ = std::make_unique<Child>(
+        std::vector<std::string>{DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db",
+                                 (dir_ / "drc.sqlite").string(), "--tokens",
+                                 (dir_ / "tokens").string(), "--retrain-every", "0"},
+        (dir_ / "server.log").string(), /*capture_stdout=*/true);
+    const std::string out = server_->ReadUntil(
+        [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
+    const size_t colon = out.rfind(':');
+    ASSERT_NE(colon, std::string::npos) << "server did not start: " << Log("server.log");
+    address_ = "127.0.0.1:" + std::to_string(std::stoi(out.substr(colon + 1)));
+  }
+
+  void TearDown() override {
+    arms_.clear();
+    server_.reset();
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  std::string Log(const std::string& name) const {
+    std::ifstream in(dir_ / name);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    return s.size() > 4000 ? s.substr(s.size() - 4000) : s;
+  }
+
+  void StartArm(const std::string& arm_id, const std::string& task,
+                double time_scale = kTimeScale) {
+    arms_.push_back(std::make_unique<Child>(
+        std::vector<std::string>{DRC_ARM_BINARY, "--server", address_, "--arm-id", arm_id,
+                                 "--token", kArmToken, "--task", task, "--time-scale",
+                                 std::to_string(time_scale), "--spool",
+                                 (dir_ / (arm_id + ".spool")).string(), "--policy", "scripted"},
+        (dir_ / (arm_id + ".log")).string(), /*capture_stdout=*/false));
+  }
+
+  ConsoleResult Console(std::vector<std::string> args, double timeout_s = 60.0) {
+    std::vector<std::string> argv = {DRC_CONSOLE_BINARY};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"--server", address_, "--token", kOperatorToken});
+    Child child(argv, (dir_ / "console.log").string(), /*capture_stdout=*/true);
+    ConsoleResult result;
+    result.code = child.Wait(timeout_s);
+    result.out = child.out();
+    return result;
+  }
+
+  json ConsoleJson(std::vector<std::string> args, double timeout_s = 60.0) {
+    args.push_back("--json");
+    ConsoleResult result = Console(args, timeout_s);
+    EXPECT_EQ(result.code, 0) << Log("console.log");
+    json parsed = json::parse(result.out, nullptr, false);
+    EXPECT_FALSE(parsed.is_discarded()) << result.out;
+    return parsed;
+  }
+
+  // Waits until every named arm shows as connected.
+  void WaitForArms(const std::vector<std::string>& ids) {
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (Clock::now() < deadline) {
+      ConsoleResult result = Console({"arms", "--json"}, 10.0);
+      json arms = json::parse(result.out, nullptr, false);
+      size_t connected = 0;
+      if (arms.is_array()) {
+        for (const json& arm : arms) {
+          for (const std::string& id : ids) connected += arm["arm_id"] == id && arm["connected"];
+        }
+      }
+      if (connected == ids.size()) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    FAIL() << "arms did not connect: " << Log("a1.log");
+  }
+
+  // `operate --input sim-expert ...` with the episodes; returns its JSON summary.
+  json RunExpert(const std::string& method, int episodes, uint64_t seed,
+                 std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"operate",
+                                     "--input",
+                                     "sim-expert",
+                                     "--method",
+                                     method,
+                                     "--episodes",
+                                     std::to_string(episodes),
+                                     "--seed",
+                                     std::to_string(seed),
+                                     "--time-scale",
+                                     std::to_string(kTimeScale),
+                                     "--plain"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    if (std::find(args.begin(), args.end(), "--arm") == args.end()) {
+      args.insert(args.end(), {"--arm", "a1"});
+    }
+    return ConsoleJson(args, 120.0 * episodes);
+  }
+
+  json Steps(const std::string& episode_id) {
+    return ConsoleJson({"episodes", "show", episode_id, "--steps"});
+  }
+
+  fs::path dir_;
+  std::string address_;
+  std::unique_ptr<Child> server_;
+  std::vector<std::unique_ptr<Child>> arms_;
+};
+
+int HeldSteps(const json& detail) {
+  int held = 0;
+  for (const json& step : detail["steps"]) held += step.value("pedal_held", false);
+  return held;
+}
+
+double OffsetNorm(const json& step) {
+  if (!step.contains("offset")) return 0.0;
+  const json& o = step["offset"];
+  return std::sqrt(std::pow(o.value("dx_m", 0.0), 2) + std::pow(o.value("dy_m", 0.0), 2) +
+                   std::pow(o.value("dz_m", 0.0), 2));
+}
+
+class ExpertMethodTest : public ConsoleE2ETest,
+                         public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(ExpertMethodTest, SimExpertCorrectsAScriptedArmAndHeldStepsAreInterventions) {
+  const std::string method = GetParam();
+  StartArm("a1", "harvest");
+  WaitForArms({"a1"});
+  const json summary = RunExpert(method, 3, 21);
+  ASSERT_EQ(summary["episodes"].size(), 3u) << summary.dump(2);
+  EXPECT_EQ(summary["method"], method);
+  int total_held = 0;
+  for (const json& episode : summary["episodes"]) {
+    ASSERT_FALSE(episode.contains("stored")) << episode.dump();
+    const json detail = Steps(episode["episode_id"].get<std::string>());
+    EXPECT_EQ(detail["method"], method);
+    EXPECT_EQ(detail["dataset_tag"], "corrected");
+    EXPECT_TRUE(detail["ended"].get<bool>());
+    ASSERT_EQ(detail["steps"].size(), detail["step_count"].get<size_t>());
+    // Every step with the pedal held is counted as an intervention, and only those.
+    const int held = HeldSteps(detail);
+    EXPECT_EQ(held, detail["intervention_steps"].get<int>());
+    EXPECT_EQ(episode["intervention_steps"].get<int>(), held);
+    for (const json& step : detail["steps"]) {
+      if (step.value("pedal_held", false)) {
+        EXPECT_EQ(step["mode"], "ARM_MODE_CORRECTING");
+      }
+    }
+    if (method == "drc" && held > 0) {
+      double largest = 0.0;
+      for (const json& step : detail["steps"]) largest = std::max(largest, OffsetNorm(step));
+      EXPECT_GT(largest, 0.001) << "a DRC correction leaves an offset";
+    }
+    total_held += held;
+  }
+  // The scripted policy misses often enough on these seeds that the expert has to help.
+  EXPECT_GT(total_held, 0) << summary.dump(2);
+  EXPECT_GT(summary["arms"]["a1"]["presses"].get<int>(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ExpertMethodTest, ::testing::Values("drc", "absolute"));
+
+TEST_F(ConsoleE2ETest, TeleopDemonstrationIsADemoEpisodeDrivenByTheExpert) {
+  StartArm("a1", "harvest");
+  WaitForArms({"a1"});
+  const json summary = RunExpert("teleop", 1, 5);
+  ASSERT_EQ(summary["episodes"].size(), 1u);
+  const json& episode = summary["episodes"][0];
+  const json detail = Steps(episode["episode_id"].get<std::string>());
+  EXPECT_EQ(detail["dataset_tag"], "demo");
+  EXPECT_EQ(detail["method"], "teleop");
+  // The expert holds the pedal through the demonstration (re-grips aside).
+  EXPECT_GT(detail["intervention_rate"].get<double>(), 0.8);
+  EXPECT_GE(detail["score"].get<double>(), 0.5) << "the demonstration picked the fruit";
+}
+
+TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
+  StartArm("a1", "harvest");
+  WaitForArms({"a1"});
+  const std::string recording = (dir_ / "expert.jsonl").string();
+  const json original = RunExpert("drc", 1, 21, {"--record-input", recording});
+  ASSERT_EQ(original["episodes"].size(), 1u);
+  const json first = Steps(original["episodes"][0]["episode_id"].get<std::string>());
+  ASSERT_GT(HeldSteps(first), 0) << "nothing to replay";
+
+  const json replayed = ConsoleJson(
+      {"operate", "--input", "replay:" + recording, "--arm", "a1", "--method", "drc", "--episodes",
+       "1", "--seed", "21", "--time-scale", std::to_string(kTimeScale), "--plain"},
+      120.0);
+  ASSERT_EQ(replayed["episodes"].size(), 1u) << replayed.dump(2);
+  const json second = Steps(replayed["episodes"][0]["episode_id"].get<std::string>());
+
+  // The same scene (seed) and the same input at the same times: the same corrections, up to a
+  // few control steps of timing jitter between the processes.
+  auto held_steps = [](const json& detail) {
+    std::vector<int> steps;
+    for (const json& step : detail["steps"]) {
+      if (step.value("pedal_held", false)) steps.push_back(step.value("step_index", 0));
+    }
+    return steps;
+  };
+  const std::vector<int> a = held_steps(first);
+  const std::vector<int> b = held_steps(second);
+  ASSERT_FALSE(b.empty());
+  EXPECT_NEAR(a.front(), b.front(), 3);
+  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()), 3.0 + 0.1 * a.size());
+  double largest_a = 0.0, largest_b = 0.0;
+  for (const json& step : first["steps"]) largest_a = std::max(largest_a, OffsetNorm(step));
+  for (const json& step : second["steps"]) largest_b = std::max(largest_b, OffsetNorm(step));
+  EXPECT_NEAR(largest_a, largest_b, 0.002);
+}
+
+TEST_F(ConsoleE2ETest, QueryCommandsReturnTheRightRowsAndStatistics) {
+  StartArm("a1", "harvest");
+  WaitForArms({"a1"});
+  RunExpert("drc", 2, 31, {"--round", "1"});
+  RunExpert("absolute", 2, 41, {"--round", "1"});
+  RunExpert("drc", 1, 51, {"--round", "2", "--dataset-tag", "evaluation"});
+
+  const json all = ConsoleJson({"episodes", "list"});
+  ASSERT_EQ(all.size(), 5u) << all.dump(2);
+  auto count = [&](const std::function<bool(const json&)>& keep) {
+    return static_cast<size_t>(std::count_if(all.begin(), all.end(), keep));
+  };
+  EXPECT_EQ(ConsoleJson({"episodes", "list", "--method", "drc"}).size(), 3u);
+  EXPECT_EQ(ConsoleJson({"episodes", "list", "--method", "absolute"}).size(), 2u);
+  EXPECT_EQ(ConsoleJson({"episodes", "list", "--round", "1"}).size(), 4u);
+  EXPECT_EQ(ConsoleJson({"episodes", "list", "--tag", "evaluation"}).size(), 1u);
+  EXPECT_EQ(ConsoleJson({"episodes", "list", "--arm", "a1", "--task", "harvest"}).size(), 5u);
+  EXPECT_EQ(ConsoleJson({"episodes", "list", "--arm", "nobody"}).size(), 0u);
+  EXPECT_EQ(ConsoleJson({"episodes", "list", "--limit", "2"}).size(), 2u);
+  const json full = ConsoleJson({"episodes", "list", "--min-score", "1"});
+  EXPECT_EQ(full.size(), count([](const json& e) { return e["score"].get<double>() >= 1.0; }));
+  for (const json& e : full) EXPECT_GE(e["score"].get<double>(), 1.0);
+  const json seeded = ConsoleJson({"episodes", "list", "--method", "absolute"});
+  std::vector<uint64_t> seeds;
+  for (const json& e : seeded) seeds.push_back(e["seed"].get<uint64_t>());
+  std::sort(seeds.begin(), seeds.end());
+  EXPECT_EQ(seeds, (std::vector<uint64_t>{41, 42}));
+
+  // Statistics, recomputed from the rows.
+  const json stats = ConsoleJson({"episodes", "stats"});
+  bool saw_drc_round1 = false;
+  for (const json& group : stats["intervention"]) {
+    std::vector<double> rates;
+    for (const json& e : all) {
+      if (e["task"] == group["task"] && e["round"] == group["round"] &&
+          e["method"] == group["method"]) {
+        rates.push_back(e["intervention_rate"].get<double>());
+      }
+    }
+    ASSERT_EQ(rates.size(), group["episodes"].get<size_t>()) << group.dump();
+    double mean = 0.0;
+    for (double r : rates) mean += r / rates.size();
+    double var = 0.0;
+    for (double r : rates)
+      var += rates.size() > 1 ? (r - mean) * (r - mean) / (rates.size() - 1) : 0;
+    EXPECT_NEAR(group["mean_rate"].get<double>(), mean, 1e-9);
+    EXPECT_NEAR(group["std_rate"].get<double>(), std::sqrt(var), 1e-9);
+    saw_drc_round1 = saw_drc_round1 || (group["method"] == "drc" && group["round"] == 1);
+  }
+  EXPECT_TRUE(saw_drc_round1);
+  size_t trials = 0;
+  for (const json& group : stats["success"]) {
+    std::vector<double> scores;
+    for (const json& e : all) {
+      if (e["policy_version"] == group["policy_version"] && e["object"] == group["object"] &&
+          e["ended"].get<bool>()) {
+        scores.push_back(e["score"].get<double>());
+      }
+    }
+    ASSERT_EQ(scores.size(), group["trials"].get<size_t>());
+    double mean = 0.0;
+    for (double s : scores) mean += s / scores.size();
+    EXPECT_NEAR(group["mean_score"].get<double>(), mean, 1e-9);
+    trials += scores.size();
+  }
+  EXPECT_EQ(trials, 5u);
+  const json filtered = ConsoleJson({"episodes", "stats", "--method", "absolute"});
+  ASSERT_EQ(filtered["intervention"].size(), 1u);
+  EXPECT_EQ(filtered["intervention"][0]["episodes"], 2);
+
+  // Tables for people carry the same numbers.
+  const ConsoleResult table = Console({"episodes", "stats"});
+  EXPECT_EQ(table.code, 0);
+  EXPECT_NE(table.out.find("±"), std::string::npos);
+  const ConsoleResult arms = Console({"arms"});
+  EXPECT_NE(arms.out.find("a1"), std::string::npos);
+  EXPECT_NE(arms.out.find("connected"), std::string::npos);
+
+  // Commands that need what this server lacks fail with the code's name and exit non-zero.
+  const ConsoleResult train = Console({"train", "--task", "harvest"});
+  EXPECT_NE(train.code, 0);
+  EXPECT_NE(Log("console.log").find("error: FAILED_PRECONDITION"), std::string::npos);
+  const ConsoleResult deploy = Console({"policies", "deploy", "no-such-version"});
+  EXPECT_NE(deploy.code, 0);
+  EXPECT_NE(Log("console.log").find("error: NOT_FOUND"), std::string::npos);
+  const ConsoleResult missing = Console({"episodes", "show", "no-such-episode"});
+  EXPECT_NE(missing.code, 0);
+  EXPECT_TRUE(ConsoleJson({"jobs"}).is_array());
+  EXPECT_TRUE(ConsoleJson({"policies", "list"}).contains("rollout"));
+}
+
+TEST_F(ConsoleE2ETest, OneExpertSupervisesTwoArms) {
+  StartArm("a1", "harvest");
+  StartArm("a2", "harvest");
+  WaitForArms({"a1", "a2"});
+  const json summary = RunExpert("drc", 2, 61, {"--arm", "a1", "--arm", "a2"});
+  ASSERT_EQ(summary["episodes"].size(), 4u) << summary.dump(2);
+  for (const std::string arm : {"a1", "a2"}) {
+    const json& entry = summary["arms"][arm];
+    EXPECT_EQ(entry["episodes"], 2);
+    EXPECT_GE(entry["waiting_sim_s"].get<double>(), 0.0);
+    EXPECT_GE(entry["mean_score"].get<double>(), 0.0);
+  }
+  EXPECT_TRUE(summary["expert"].contains("idle_sim_s"));
+}
+
+TEST_F(ConsoleE2ETest, EvdevDeviceDrivesTheArmThroughUinput) {
+  const int uinput = ::open("/dev/uinput", O_RDWR | O_CLOEXEC);
+  if (uinput < 0) {
+    GTEST_SKIP() << "/dev/uinput cannot be opened here (" << std::strerror(errno)
+                 << "): no virtual input device to test evdev with";
+  }
+  libevdev* device = libevdev_new();
+  libevdev_set_name(device, "drc test spacemouse");
+  libevdev_enable_event_type(device, EV_REL);
+  for (int code = REL_X; code <= REL_RZ; ++code)
+    libevdev_enable_event_code(device, EV_REL, code, nullptr);
+  libevdev_enable_event_type(device, EV_KEY);
+  libevdev_enable_event_code(device, EV_KEY, BTN_0, nullptr);
+  libevdev_enable_event_code(device, EV_KEY, BTN_1, nullptr);
+  libevdev_uinput* virtual_device = nullptr;
+  const int created = libevdev_uinput_create_from_device(device, uinput, &virtual_device);
+  if (created < 0) {
+    libevdev_free(device);
+    ::close(uinput);
+    GTEST_SKIP() << "cannot create a uinput device: " << std::strerror(-created);
+  }
+  const std::string node = libevdev_uinput_get_devnode(virtual_device);
+  // Slower simulated time, so the episode is still on when the test presses the pedal.
+  StartArm("a1", "harvest", 2.0);
+  WaitForArms({"a1"});
+  const std::string recording = (dir_ / "evdev.jsonl").string();
+  std::vector<std::string> argv = {DRC_CONSOLE_BINARY,
+                                   "operate",
+                                   "--input",
+                                   "evdev:" + node,
+                                   "--arm",
+                                   "a1",
+                                   "--method",
+                                   "drc",
+                                   "--episodes",
+                                   "1",
+                                   "--seed",
+                                   "3",
+                                   "--time-scale",
+                                   "2",
+                                   "--plain",
+                                   "--json",
+                                   "--record-input",
+                                   recording,
+                                   "--server",
+                                   address_,
+                                   "--token",
+                                   kOperatorToken};
+  Child console(argv, (dir_ / "console.log").string(), /*capture_stdout=*/true);
+  // Let the console open the device and the episode start, then hold the pedal and push the
+  // puck towards the user (Y+, i.e. the arm's -x) for half a second.
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  libevdev_uinput_write_event(virtual_device, EV_KEY, BTN_0, 1);
+  libevdev_uinput_write_event(virtual_device, EV_SYN, SYN_REPORT, 0);
+  for (int i = 0; i < 50; ++i) {
+    libevdev_uinput_write_event(virtual_device, EV_REL, REL_Y, 300);
+    libevdev_uinput_write_event(virtual_device, EV_SYN, SYN_REPORT, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  libevdev_uinput_write_event(virtual_device, EV_KEY, BTN_0, 0);
+  libevdev_uinput_write_event(virtual_device, EV_SYN, SYN_REPORT, 0);
+  const int code = console.Wait(120.0);
+  libevdev_uinput_destroy(virtual_device);
+  libevdev_free(device);
+  ::close(uinput);
+  ASSERT_EQ(code, 0) << Log("console.log");
+  const json summary = json::parse(console.out(), nullptr, false);
+  ASSERT_FALSE(summary.is_discarded());
+  ASSERT_EQ(summary["episodes"].size(), 1u);
+  EXPECT_GT(summary["episodes"][0]["intervention_steps"].get<int>(), 0);
+  std::ifstream in(recording);
+  std::string line;
+  double most_negative_x = 0.0;
+  while (std::getline(in, line)) {
+    const json sample = json::parse(line, nullptr, false);
+    if (sample.contains("d"))
+      most_negative_x = std::min(most_negative_x, sample["d"][0].get<double>());
+  }
+  EXPECT_LT(most_negative_x, -0.005) << "the puck moved the handle";
+}
+
+}  // namespace
