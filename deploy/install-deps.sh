@@ -14,7 +14,7 @@ packages=(
   libtorch-dev libopenblas0-pthread
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   prometheus-cpp-dev libncurses-dev libevdev-dev
-  gnuplot-nox openssl clang-format
+  gnuplot-nox openssl libssl-dev clang-format
 )
 
 missing=()

@@ -148,12 +148,29 @@ class Fleet {
     for (int i = 1; i <= options_.arms; ++i) {
       const std::string id = task + "-" + std::to_string(i);
       fs::remove(Path(id + ".spool"));
-      absl::StatusOr<ChildProcess> arm = ChildProcess::Start(
-          {Binary("arm_agent/drc-arm"), "--server", server_address_, "--arm-id", id, "--token",
-           tokens_.arm, "--task", task, "--time-scale", Number(options_.time_scale), "--spool",
-           Path(id + ".spool"), "--policy", "none", "--decay-rate", Number(options_.decay_rate),
-           "--telemetry-frames-hz", "0"},
-          Path("logs/" + id + ".log"));
+      absl::StatusOr<ChildProcess> arm =
+          ChildProcess::Start({Binary("arm_agent/drc-arm"),
+                               "--server",
+                               server_address_,
+                               "--arm-id",
+                               id,
+                               "--token",
+                               tokens_.arm,
+                               "--task",
+                               task,
+                               "--time-scale",
+                               Number(options_.time_scale),
+                               "--spool",
+                               Path(id + ".spool"),
+                               "--policy",
+                               "none",
+                               "--decay-rate",
+                               Number(options_.decay_rate),
+                               "--telemetry-hz",
+                               Number(kSimTelemetryHz * options_.time_scale),
+                               "--telemetry-frames-hz",
+                               "0"},
+                              Path("logs/" + id + ".log"));
       if (!arm.ok()) return arm.status();
       arms_.push_back(std::make_unique<ChildProcess>(std::move(*arm)));
       ids.push_back(id);
@@ -214,6 +231,8 @@ class Fleet {
                                        Number(options_.time_scale),
                                        "--label",
                                        label,
+                                       "--rate-hz",
+                                       Number(std::min(1000.0, kSimInputHz * options_.time_scale)),
                                        "--plain",
                                        "--json"};
       if (!object.empty()) argv.insert(argv.end(), {"--object", object});
@@ -297,6 +316,15 @@ class Fleet {
   }
 
   ServerClient& client() { return *client_; }
+
+  // What the expert sees and sends must keep its rate in simulated time when the arms run K
+  // times faster: telemetry 20 Hz, the server's view 20 Hz, handle input 25 Hz (the paper's
+  // master ran at 12 Hz), all multiplied by K on the wall clock.
+  static constexpr double kSimTelemetryHz = 20.0;
+  static constexpr double kSimInputHz = 25.0;
+  int ViewPeriodMs() const {
+    return std::max(1, static_cast<int>(std::lround(50.0 / options_.time_scale)));
+  }
   std::string Path(const std::string& name) const {
     return (fs::path(options_.out_dir) / name).string();
   }
@@ -653,13 +681,14 @@ void ExperimentOptions::ApplyQuick() {
   update_epochs = 10;
   transfer_corrections = 3;
   multi_arm_episodes_per_arm = 1;
-  time_scale = std::max(time_scale, 30.0);
 }
 
 absl::Status ExperimentOptions::Validate() const {
   if (arms < 1 || arms > 8) return absl::InvalidArgumentError("--arms must be 1..8");
-  if (!(time_scale > 0 && time_scale <= 100)) {
-    return absl::InvalidArgumentError("--time-scale must be in (0, 100]");
+  if (!(time_scale > 0 && time_scale <= 40)) {
+    return absl::InvalidArgumentError(
+        "--time-scale must be in (0, 40] (the console sends at most 1 kHz, 25 Hz of simulated "
+        "time)");
   }
   for (const std::string& task : tasks) {
     if (task != "harvest" && task != "wipe") {

@@ -25,7 +25,10 @@ struct ExperimentOptions {
   std::string build_dir;
   bool quick = false;
   uint64_t seed = 1;
-  double time_scale = 20.0;
+  // Simulated time runs this many times faster than the wall clock. Every rate the simulated
+  // expert depends on (telemetry, the server's view, handle input) is scaled with it; at 10 the
+  // expert's input stays at 25 Hz of simulated time within the 1 kHz the console can send.
+  double time_scale = 10.0;
   std::vector<std::string> tasks = {"harvest", "wipe"};
   int arms = 3;
   // Protocol sizes (the paper's); --quick shrinks them.

@@ -43,6 +43,11 @@ int main(int argc, char** argv) {
   app.add_option("--image-dir", o.image_dir, "directory for --images files");
   app.add_option("--reader-threads", o.reader_threads, "threads serving database queries")
       ->capture_default_str();
+  app.add_option("--view-period-ms", o.view_period_ms,
+                 "period of the ArmsView sent to consoles (shorten it when the arms run simulated "
+                 "time faster than the wall clock, so the operator sees them as often)")
+      ->check(CLI::Range(int64_t{1}, int64_t{1000}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   o.images =
       images == "files" ? drc::storage::ImageStorage::kFiles : drc::storage::ImageStorage::kBlob;

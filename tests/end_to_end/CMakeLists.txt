@@ -15,3 +15,13 @@ foreach(binary drc-experiment drc-server drc-arm drc-policy drc-console)
 endforeach()
 add_test(NAME experiment_quick COMMAND experiment_quick_test)
 set_tests_properties(experiment_quick PROPERTIES TIMEOUT 900)
+
+# The real server killed under real arms: nothing lost, nothing doubled.
+add_executable(server_crash_real_arms_test server_crash_real_arms_test.cc)
+target_link_libraries(server_crash_real_arms_test PRIVATE drc_experiment SQLite::SQLite3
+  drc_warnings GTest::gtest GTest::gtest_main)
+target_compile_definitions(server_crash_real_arms_test PRIVATE
+  DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>" DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>")
+add_dependencies(server_crash_real_arms_test drc-server drc-arm)
+add_test(NAME server_crash_real_arms COMMAND server_crash_real_arms_test)
+set_tests_properties(server_crash_real_arms PROPERTIES TIMEOUT 180)
