@@ -682,7 +682,8 @@ struct ArmAgent::Impl {
     auto next = Clock::now();
     int episodes_started = 0;
     while (!stop_requested) {
-      DrainMailboxes(SteadyNs());
+      const int64_t woke_ns = SteadyNs();
+      DrainMailboxes(woke_ns);
       if (!episode_active) {
         if (!pending_start && config.episodes > 0 && episodes_started < config.episodes) {
           drc::v1::EpisodeCommand command;
@@ -711,6 +712,7 @@ struct ArmAgent::Impl {
         ++loop_overruns;
         next = now;  // fell behind by more than a period: do not try to catch up in a burst
       }
+      if (config.on_loop_iteration) config.on_loop_iteration(woke_ns, SteadyNs());
       std::this_thread::sleep_until(next);
     }
     if (episode_active) EndEpisode(0.0, "aborted");

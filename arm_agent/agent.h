@@ -76,6 +76,10 @@ struct AgentConfig {
   int round = 0;
   double time_limit_s = 60.0;
   std::string label;
+  // Called by the control loop at the end of every iteration, before it sleeps, with the steady
+  // clock (ns) when the iteration woke and when its work was done (for benchmarks of the loop's
+  // timing). Runs on the loop thread: it must be cheap and must not block. Empty = none.
+  std::function<void(int64_t woke_ns, int64_t done_ns)> on_loop_iteration;
 };
 
 // What Run() did, for the caller's exit message.
