@@ -483,11 +483,16 @@ struct ArmAgent::Impl {
   }
 
   void EmitIdle() {
-    if (!ReadObservation()) return;
     LoopOutput output;
     output.kind = LoopOutput::Kind::kIdle;
-    output.state = state;
-    output.images = images;
+    // Before its first episode a backend may have no scene to read (the sim refuses until
+    // StartEpisode): the idle output then carries the controller's state alone, without an
+    // error per period, so a fresh arm still reports telemetry.
+    if (episode_counter > 0 || backend->Read().ok()) {
+      if (!ReadObservation()) return;
+      output.state = state;
+      output.images = images;
+    }
     output.truth = backend->GroundTruth();
     output.step.mode = controller.mode();
     output.step.method = controller.params().method;

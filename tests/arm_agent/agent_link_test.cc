@@ -229,6 +229,20 @@ drc::v1::OperatorInput Sample(bool pedal, const Eigen::Vector3d& translation_m,
   return input;
 }
 
+TEST_F(AgentLinkTest, IdleArmReportsTelemetryBeforeItsFirstEpisode) {
+  // Regression: before its first episode the sim has no scene to read, and the idle loop used
+  // to give up on the whole idle output (logging an error every period), so a fresh arm sent
+  // the server no telemetry at all until an episode started.
+  StartArm("idle");
+  ASSERT_TRUE(server_.WaitFor([](const ArmLinkRecord& r) { return r.telemetry.size() >= 3; }, 5.0))
+      << "an idle arm sent no telemetry";
+  server_.Read([](const ArmLinkRecord& r) {
+    EXPECT_TRUE(r.telemetry.back().episode_id().empty());
+    EXPECT_EQ(r.telemetry.back().policy_version(), "scripted");
+    EXPECT_TRUE(r.steps.empty());
+  });
+}
+
 TEST_F(AgentLinkTest, DrcCorrectionShiftsExecutedTargetsAndDecaysByTheLaw) {
   StartArm("drc");
   // Past the first chunk, so the policy drives.
