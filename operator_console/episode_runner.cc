@@ -10,6 +10,8 @@ namespace {
 constexpr int64_t kStartTimeoutNs = 10'000'000'000;
 constexpr int64_t kRetryAfterNs = 1'000'000'000;
 constexpr int kMaxFailures = 5;
+// Views in a row without the episode's id before it counts as ended.
+constexpr int kEndViews = 3;
 
 }  // namespace
 
@@ -75,7 +77,16 @@ std::vector<v1::CommandArmRequest> EpisodeRunner::OnView(const v1::ArmsView& vie
       case Phase::kRunning: {
         if (t.episode_id() == run.episode_id) {
           run.last_score = t.last_score();
+          run.empty_views = 0;
           break;
+        }
+        // A telemetry sample between steps can carry no episode id: the episode has ended only
+        // when another one runs, or when the id stays away and the arm holds (it does at the end).
+        if (t.episode_id().empty()) {
+          const bool holding = t.mode() != v1::ARM_MODE_AUTONOMOUS &&
+                               t.mode() != v1::ARM_MODE_CORRECTING &&
+                               t.mode() != v1::ARM_MODE_TELEOP;
+          if (++run.empty_views < kEndViews || !holding) break;
         }
         EndedEpisode ended;
         ended.arm_id = arm.arm_id();
@@ -87,6 +98,7 @@ std::vector<v1::CommandArmRequest> EpisodeRunner::OnView(const v1::ArmsView& vie
         ended_.push_back(std::move(ended));
         run.ended += 1;
         run.episode_id.clear();
+        run.empty_views = 0;
         run.phase = run.started >= plan_.episodes ? Phase::kFinished : Phase::kIdle;
         break;
       }

@@ -3,8 +3,8 @@
 
 // `operate --episodes N`: starts N episodes one after another on each named arm (through
 // Operator.CommandArm, EpisodeCommand START) and tells when they have all ended, watching each
-// arm's telemetry: a new non-empty episode_id means the START took effect, and the id going
-// away (or changing) means the episode ended.
+// arm's telemetry: a new non-empty episode_id means the START took effect, and another id, or
+// the id staying away for three views while the arm holds, means the episode ended.
 //
 // Pure bookkeeping on the views it is shown (no RPCs): the session sends the commands it asks
 // for and reports back. Thread-safety: none (the session's loop owns it).
@@ -86,6 +86,7 @@ class EpisodeRunner {
     std::string episode_id;
     int64_t started_wall_ns = 0;
     double last_score = -1.0;
+    int empty_views = 0;
   };
 
   EpisodePlan plan_;

@@ -51,9 +51,17 @@ TEST(EpisodeRunnerTest, StartsEpisodesOneAfterAnotherWithIncreasingSeeds) {
   EXPECT_EQ(*runner.first_start_wall_ns(), 5 * kSecond - kSecond / 5);
   EXPECT_TRUE(runner.OnView(View("a1", "ep1", 300, 8 * kSecond), 8 * kSecond).empty());
 
-  // Ended: the id goes away; the next episode starts with the next seed.
-  commands = runner.OnView(View("a1", "", 0, 9 * kSecond, 1.0), 9 * kSecond);
-  EXPECT_TRUE(commands.empty());
+  // One telemetry sample without the id while the arm still runs is not the end.
+  v1::ArmsView between = View("a1", "", 0, 8 * kSecond);
+  between.mutable_arms(0)->mutable_telemetry()->set_mode(v1::ARM_MODE_AUTONOMOUS);
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(runner.OnView(between, 8 * kSecond).empty());
+  EXPECT_TRUE(runner.TakeEnded().empty());
+  EXPECT_TRUE(runner.OnView(View("a1", "ep1", 301, 8 * kSecond), 8 * kSecond).empty());
+  // Ended: the id stays away while the arm holds; the next episode starts with the next seed.
+  for (int i = 0; i < 3; ++i) {
+    commands = runner.OnView(View("a1", "", 0, 9 * kSecond, 1.0), 9 * kSecond);
+    EXPECT_TRUE(commands.empty());
+  }
   std::vector<EndedEpisode> ended = runner.TakeEnded();
   ASSERT_EQ(ended.size(), 1u);
   EXPECT_EQ(ended[0].episode_id, "ep1");

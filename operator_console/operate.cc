@@ -222,7 +222,11 @@ class Session {
   void SelectArm(const std::string& arm_id, const std::string& why);
   void ChangeParameters(const std::function<void(v1::ArmParameters&)>& change);
   void Command(const v1::CommandArmRequest& request, const std::string& what);
-  void Notice(std::string text) { status_.notice = std::move(text); }
+  // A notice stays on the screen for five seconds.
+  void Notice(std::string text) {
+    status_.notice = std::move(text);
+    notice_until_ns_ = WallNs() + 5'000'000'000;
+  }
   double SimTime(int64_t now_ns) const { return (now_ns - start_ns_) * 1e-9 * options_.time_scale; }
   const v1::ArmState* SelectedArm() const;
   int Finish(int code);
@@ -246,8 +250,9 @@ class Session {
   v1::ArmsView view_;
   bool have_view_ = false;
   int64_t start_ns_ = 0;
+  int64_t notice_until_ns_ = 0;
   std::optional<int64_t> origin_ns_;
-  std::string last_target_;
+  std::string last_server_notice_;
   std::mutex results_mu_;
   std::vector<std::pair<std::string, absl::Status>> command_results_;
   std::vector<EndedEpisode> ended_;
@@ -439,7 +444,8 @@ void Session::HandleKey(int key) {
 void Session::OnView(const v1::ArmsView& view, int64_t now_ns) {
   view_ = view;
   have_view_ = true;
-  if (!view.notice().empty()) Notice(view.notice());
+  if (!view.notice().empty() && view.notice() != last_server_notice_) Notice(view.notice());
+  last_server_notice_ = view.notice();
   if (options_.all_arms && options_.episodes > 0 && !runner_) {
     std::vector<std::string> arms;
     for (const v1::ArmState& arm : view.arms()) {
@@ -709,7 +715,8 @@ int Session::Run() {
       if (!action.arm_id.empty() && action.arm_id != status_.selected_arm) {
         status_.selected_arm = action.arm_id;
       }
-      if (!runner_) status_.activity = action.activity;
+      status_.activity =
+          runner_ ? absl::StrCat(runner_->Progress(), " | ", action.activity) : action.activity;
     } else {
       absl::StatusOr<HandleState> polled = source_->Poll(now_ns);
       if (polled.ok()) {
@@ -757,6 +764,7 @@ int Session::Run() {
       }
     }
 
+    if (!status_.notice.empty() && now_ns > notice_until_ns_) status_.notice.clear();
     if (now_ns >= next_draw_ns) {
       screen_->Draw(view_, status_);
       next_draw_ns = now_ns + 100'000'000;

@@ -256,6 +256,7 @@ ExpertAction SimExpert::Act(double t_s) {
         method_ == v1::CORRECTION_METHOD_TELEOP && PhaseGripperGoal(p.task, "grasp").has_value();
     gripper_opening_ = 1.0;
     gripper_busy_until_t_s_ = 0.0;
+    gripper_acted_t_s_ = -1.0;
     if (pressed_) Release(t_s);
     clutching_ = false;
   }
@@ -304,13 +305,24 @@ ExpertAction SimExpert::Act(double t_s) {
     history_.pop_front();
   }
 
-  // The phase's gripper action, where the policy cannot do it.
+  // The phase's gripper action, where the policy cannot do it: once the gripper is where it
+  // should be and the sim no longer says the attempt would fail (a person sees the fruit between
+  // the jaws). A grasp that closed but did not end the phase missed: open and try again.
   const std::optional<double> goal = PhaseGripperGoal(p.task, p.phase);
-  if (method_ != v1::CORRECTION_METHOD_DRC && goal && p.task_error_m <= config_.tolerance_m &&
-      t_s >= gripper_busy_until_t_s_ && (!has_gripper_ || gripper_opening_ != *goal)) {
-    has_gripper_ = true;
-    gripper_opening_ = *goal;
-    gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+  if (method_ != v1::CORRECTION_METHOD_DRC && goal && t_s >= gripper_busy_until_t_s_) {
+    const bool ready = p.task_error_m <= config_.tolerance_m && !p.failing;
+    const bool done = has_gripper_ && gripper_opening_ == *goal;
+    if (!done && ready) {
+      has_gripper_ = true;
+      gripper_opening_ = *goal;
+      gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+      gripper_acted_t_s_ = t_s;
+    } else if (done && *goal == 0.0 && gripper_acted_t_s_ >= 0.0 &&
+               p.seen_t_s > gripper_acted_t_s_ + config_.gripper_time_s + config_.settle_s) {
+      gripper_opening_ = 1.0;
+      gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+      gripper_acted_t_s_ = -1.0;
+    }
   }
 
   // Letting go.
@@ -327,7 +339,9 @@ ExpertAction SimExpert::Act(double t_s) {
       done = false;
       break;
     default:
-      done = close_enough;
+      // Within tolerance and no longer heading for failure (the sim's judgement stands in for
+      // a person seeing that the gripper is right).
+      done = close_enough && !p.failing;
       break;
   }
   if (done && t_s >= gripper_busy_until_t_s_) {

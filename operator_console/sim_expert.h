@@ -15,9 +15,11 @@
 // What it does, per method (DESIGN.md, "The operator model"):
 //   - drc: when the attended arm needs help (sim says failing, or needs_attention >=
 //     engage_attention) it presses, drives the handle until the task error is within
-//     tolerance_m (or the phase it pressed in is over) for settle_s, and lets go;
+//     tolerance_m (or the phase it pressed in is over) and the sim no longer says failing, for
+//     settle_s, and lets go;
 //   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
-//     does the phase's gripper action (grasp, release over the box) itself — until the arm no
+//     does the phase's gripper action (grasp, release over the box) itself, once aligned and not
+//     failing, re-opening after a missed grasp — until the arm no
 //     longer needs it: not failing and within tolerance (or past the phase) for settle_s;
 //   - teleop: it demonstrates the whole task, driving to the sim's desired pose phase by phase
 //     with the gripper actions (how the pretraining demonstrations are made).
@@ -62,7 +64,7 @@ struct ExpertConfig {
   // Arms scoring at least this are worth looking at; at least engage_attention (or failing in
   // the sim's judgement) they need a correction.
   double attention_threshold = 0.3;
-  double engage_attention = 0.8;
+  double engage_attention = 0.85;
   // The handle's usable range (inside the arm's 5 cm offset cap at motion scale 1) and the time
   // to let go and re-grip when it is used up.
   double handle_range_m = 0.045;
@@ -176,6 +178,8 @@ class SimExpert {
   bool has_gripper_ = false;
   double gripper_opening_ = 1.0;
   double gripper_busy_until_t_s_ = 0.0;
+  // When the gripper last closed for a grasp (-1 = not since it opened).
+  double gripper_acted_t_s_ = -1.0;
   std::string episode_id_;
 
   std::map<std::string, ArmLoad> load_;
