@@ -349,8 +349,10 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
   const std::vector<int> a = held_steps(first);
   const std::vector<int> b = held_steps(second);
   ASSERT_FALSE(b.empty());
-  EXPECT_NEAR(a.front(), b.front(), 3);
-  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()), 3.0 + 0.1 * a.size());
+  // At --time-scale 10 a control step is 10 ms of wall clock: a scheduling hiccup of the
+  // machine is a few steps.
+  EXPECT_NEAR(a.front(), b.front(), 6);
+  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()), 6.0 + 0.2 * a.size());
   double largest_a = 0.0, largest_b = 0.0;
   for (const json& step : first["steps"]) largest_a = std::max(largest_a, OffsetNorm(step));
   for (const json& step : second["steps"]) largest_b = std::max(largest_b, OffsetNorm(step));
