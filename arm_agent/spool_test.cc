@@ -74,7 +74,8 @@ TEST(SpoolTest, AckDeletesExactlyTheAcknowledgedSteps) {
   ASSERT_TRUE(spool->AppendSteps(steps).ok());
   ASSERT_TRUE(spool->Acknowledge(Ack("e1", 2, 5)).ok());
   std::set<uint32_t> left;
-  for (const SpooledItem& item : *spool->ReadAfter(0, 100)) {
+  const std::vector<SpooledItem> items = *spool->ReadAfter(0, 100);
+  for (const SpooledItem& item : items) {
     if (item.step.episode_id() == "e1") left.insert(item.step.step_index());
   }
   EXPECT_EQ(left, (std::set<uint32_t>{0, 1, 6, 7, 8, 9}));

@@ -25,3 +25,14 @@ target_compile_definitions(server_crash_real_arms_test PRIVATE
 add_dependencies(server_crash_real_arms_test drc-server drc-arm)
 add_test(NAME server_crash_real_arms COMMAND server_crash_real_arms_test)
 set_tests_properties(server_crash_real_arms PROPERTIES TIMEOUT 180)
+
+# The learning loop: demos, a first policy, corrections, automatic retraining, rollout.
+add_executable(learning_loop_test learning_loop_test.cc)
+target_link_libraries(learning_loop_test PRIVATE drc_experiment drc_warnings GTest::gtest
+  GTest::gtest_main)
+target_compile_definitions(learning_loop_test PRIVATE
+  DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>" DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>"
+  DRC_POLICY_BINARY="$<TARGET_FILE:drc-policy>" DRC_CONSOLE_BINARY="$<TARGET_FILE:drc-console>")
+add_dependencies(learning_loop_test drc-server drc-arm drc-policy drc-console)
+add_test(NAME learning_loop COMMAND learning_loop_test)
+set_tests_properties(learning_loop PROPERTIES TIMEOUT 400)

@@ -1,0 +1,148 @@
+// The online-learning loop with every real process: teleop demonstrations by the simulated
+// expert, a first policy trained by drc-policy and deployed, then DRC-corrected episodes until
+// the server's automatic trigger (--retrain-every 2) trains a new version from demos and
+// corrections, pushes it to the arm, and the arm's next episode runs it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "experiment/child_process.h"
+#include "experiment/server_client.h"
+
+namespace drc::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr char kTimeScale[] = "10";
+
+class LearningLoopTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("drc_learning_loop_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "tokens") << "admin admin-token-1\narm arm-token-12\n"
+                                   << "operator operator-token\ntrainer trainer-token\n";
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  ChildProcess Start(const std::vector<std::string>& argv, const std::string& log,
+                     const std::string& out = "") {
+    absl::StatusOr<ChildProcess> child =
+        ChildProcess::Start(argv, (dir_ / log).string(), out.empty() ? "" : (dir_ / out).string());
+    EXPECT_TRUE(child.ok()) << child.status();
+    return std::move(*child);
+  }
+
+  // Runs drc-console to completion; returns its exit code.
+  int Console(std::vector<std::string> args, const std::string& log) {
+    args.insert(args.begin(), DRC_CONSOLE_BINARY);
+    args.insert(args.end(), {"--server", address_, "--token", "operator-token"});
+    ChildProcess console = Start(args, log);
+    return console.Wait();
+  }
+
+  std::vector<std::string> Expert(const std::string& method, const std::string& tag) {
+    return {"operate",  "--input",      "sim-expert", "--arm",     "h1",
+            "--method", method,         "--episodes", "2",         "--dataset-tag",
+            tag,        "--time-scale", kTimeScale,   "--rate-hz", "250",
+            "--plain",  "--json",       "--label",    method};
+  }
+
+  // Waits until the arm reports `version` (or any version when empty); returns what it runs.
+  std::string WaitForArmPolicy(ServerClient& client, const std::string& not_version,
+                               double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (Clock::now() < deadline) {
+      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client.ListArms();
+      if (arms.ok() && !arms->empty() && !(*arms)[0].policy_version().empty() &&
+          (*arms)[0].policy_version() != not_version) {
+        return (*arms)[0].policy_version();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    return "";
+  }
+
+  fs::path dir_;
+  std::string address_;
+};
+
+TEST_F(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
+  absl::StatusOr<int> port = PickFreePort();
+  absl::StatusOr<int> trainer_port = PickFreePort();
+  ASSERT_TRUE(port.ok() && trainer_port.ok());
+  address_ = "127.0.0.1:" + std::to_string(*port);
+  const std::string trainer = "127.0.0.1:" + std::to_string(*trainer_port);
+  ChildProcess server =
+      Start({DRC_SERVER_BINARY, "--listen", address_, "--db", (dir_ / "drc.db").string(),
+             "--tokens", (dir_ / "tokens").string(), "--trainer", trainer, "--trainer-token",
+             "trainer-token", "--retrain-every", "2", "--view-period-ms", "5"},
+            "server.log");
+  ChildProcess policy = Start(
+      {DRC_POLICY_BINARY, "--listen", trainer, "--server", address_, "--token", "trainer-token"},
+      "policy.log");
+  ASSERT_TRUE(WaitForPort(*port, 20.0));
+  ASSERT_TRUE(WaitForPort(*trainer_port, 20.0));
+  ChildProcess arm =
+      Start({DRC_ARM_BINARY, "--server", address_, "--arm-id", "h1", "--token", "arm-token-12",
+             "--task", "harvest", "--time-scale", kTimeScale, "--telemetry-hz", "200", "--policy",
+             "none", "--spool", (dir_ / "h1.spool").string()},
+            "arm.log");
+  ServerClient client(address_, "admin-token-1");
+
+  ASSERT_EQ(Console(Expert("teleop", "demo"), "demos.log"), 0);
+  ASSERT_EQ(Console({"train", "--task", "harvest", "--base", "none", "--epochs", "20", "--deploy",
+                     "--wait", "--json"},
+                    "train.log"),
+            0);
+  const std::string first = WaitForArmPolicy(client, "", 60.0);
+  ASSERT_FALSE(first.empty()) << "the first policy never reached the arm";
+
+  // Two corrected episodes make the server queue a job by itself (deployed on success).
+  ASSERT_EQ(Console(Expert("drc", "corrected"), "corrected.log"), 0);
+  const std::string second = WaitForArmPolicy(client, first, 240.0);
+  ASSERT_FALSE(second.empty()) << "no automatic retraining reached the arm";
+
+  drc::v1::EpisodeFilter corrected;
+  corrected.set_label("drc");
+  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes = client.ListEpisodes(corrected);
+  ASSERT_TRUE(episodes.ok());
+  ASSERT_EQ(episodes->size(), 2u);
+  for (const drc::v1::EpisodeSummary& e : *episodes) EXPECT_EQ(e.policy_version(), first);
+
+  // The arm's next episode runs, and records, the new version.
+  drc::v1::EpisodeCommand next;
+  next.set_command(drc::v1::EpisodeCommand::COMMAND_START);
+  next.set_dataset_tag(drc::v1::DATASET_TAG_EVALUATION);
+  next.set_label("after");
+  next.set_seed(99);
+  ASSERT_TRUE(client.CommandArm("h1", next).ok());
+  drc::v1::EpisodeFilter after;
+  after.set_label("after");
+  after.set_ended_only(true);
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ended;
+  do {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ended = client.ListEpisodes(after);
+  } while (Clock::now() < deadline && (!ended.ok() || ended->empty()));
+  ASSERT_TRUE(ended.ok());
+  ASSERT_EQ(ended->size(), 1u);
+  EXPECT_EQ((*ended)[0].policy_version(), second);
+  absl::StatusOr<drc::v1::GetEpisodeResponse> full = client.GetEpisode((*ended)[0].episode_id());
+  ASSERT_TRUE(full.ok());
+  ASSERT_GT(full->steps_size(), 0);
+  EXPECT_EQ(full->steps(full->steps_size() - 1).policy_version(), second);
+}
+
+}  // namespace
+}  // namespace drc::experiment
