@@ -5,6 +5,7 @@
 // a policy push with a wrong checksum is refused. Each test is bounded (its waits time out).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
