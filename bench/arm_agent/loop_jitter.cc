@@ -191,11 +191,13 @@ int RunOne(const std::string& which, size_t iterations, size_t warmup) {
   LinkConfig link;
   // Nothing listens there: the link keeps retrying in the background.
   link.server_address = "127.0.0.1:1";
-  ArmAgent agent(config, std::move(backend), std::move(build), std::move(policy), nullptr,
-                 std::move(*spool), link, nullptr);
-  samples->agent = &agent;
-  absl::StatusOr<AgentSummary> summary = agent.Run();
+  auto agent =
+      std::make_unique<ArmAgent>(config, std::move(backend), std::move(build), std::move(policy),
+                                 nullptr, std::move(*spool), link, nullptr);
+  samples->agent = agent.get();
+  absl::StatusOr<AgentSummary> summary = agent->Run();
   samples->agent = nullptr;
+  agent.reset();  // closes the spool before its files go
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
     std::remove((spool_path + suffix).c_str());
   }

@@ -145,6 +145,7 @@ class RunningArm {
 
   ~RunningArm() {
     Stop();
+    agent_.reset();  // closes the spool before its files go
     RemoveSpool(spool_path_);
   }
 
