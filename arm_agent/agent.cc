@@ -167,40 +167,47 @@ struct ArmAgent::Impl {
     if (!commands.Push(std::move(command))) Log()->error("command mailbox full; command dropped");
   }
 
+  // On the link's reader thread: reassembles and checks the checksum (cheap), then hands the
+  // load (deserialising a model can take seconds on a small board) to a loader thread, so the
+  // reader keeps answering pings and the link is not cut.
   void OnPolicyChunk(const drc::v1::PolicyChunk& chunk) {
     absl::StatusOr<std::optional<AssembledPolicy>> assembled = assembler.Add(chunk);
-    drc::v1::PolicyAck ack;
-    ack.set_version(chunk.version());
     if (assembled.ok() && !assembled->has_value()) return;  // more chunks to come
     if (!assembled.ok()) {
-      ack.set_accepted(false);
-      ack.set_error(std::string(assembled.status().message()));
-    } else {
+      FinishPolicyUpdate(chunk.version(), assembled.status());
+      return;
+    }
+    if (policy_loader.joinable()) policy_loader.join();  // one load at a time, in push order
+    policy_loader = std::thread([this, artifact = std::move(**assembled)]() mutable {
       absl::StatusOr<std::unique_ptr<policy::Policy>> loaded =
-          load_policy ? load_policy((*assembled)->bytes)
+          load_policy ? load_policy(artifact.bytes)
                       : absl::StatusOr<std::unique_ptr<policy::Policy>>(
                             absl::UnimplementedError("this arm cannot load learned policies"));
-      if (loaded.ok() && (*loaded)->version() != chunk.version()) {
+      if (loaded.ok() && (*loaded)->version() != artifact.version) {
         loaded = absl::InvalidArgumentError("artifact carries version '" + (*loaded)->version() +
-                                            "', pushed as '" + chunk.version() + "'");
+                                            "', pushed as '" + artifact.version + "'");
       }
-      if (!loaded.ok()) {
-        ack.set_accepted(false);
-        ack.set_error(std::string(loaded.status().message()));
-      } else {
-        ack.set_accepted(true);
+      if (loaded.ok()) {
         {
           std::lock_guard<std::mutex> lock(policy_mutex);
           incoming_policy = std::shared_ptr<const policy::Policy>(std::move(*loaded));
         }
         has_policy = true;
-        link->SetPolicyVersion(chunk.version());
+        link->SetPolicyVersion(artifact.version);
       }
-    }
-    if (ack.accepted()) {
-      Log()->info("policy {} verified; it takes over at the next chunk boundary", ack.version());
+      FinishPolicyUpdate(artifact.version, loaded.status());
+    });
+  }
+
+  void FinishPolicyUpdate(const std::string& version, const absl::Status& status) {
+    drc::v1::PolicyAck ack;
+    ack.set_version(version);
+    ack.set_accepted(status.ok());
+    if (status.ok()) {
+      Log()->info("policy {} verified; it takes over at the next chunk boundary", version);
     } else {
-      Log()->warn("policy {} refused, keeping the current one: {}", ack.version(), ack.error());
+      ack.set_error(std::string(status.message()));
+      Log()->warn("policy {} refused, keeping the current one: {}", version, ack.error());
     }
     link->SendPolicyAck(ack);
   }
@@ -338,12 +345,16 @@ struct ArmAgent::Impl {
     }
     if (command.decay_rate() > 0.0) params.decay_rate = command.decay_rate();
     controller.ReleasePedal();
-    (void)controller.SetParams(params);
     if (!ReadObservation()) return;
     core::GripperAction start;
     start.pose = state.measured_pose;
     start.gripper_opening = state.gripper_opening;
     controller.StartEpisode(start, SteadyNs());
+    // After the reset: a pedal still held at the end of the last episode would otherwise make
+    // the controller keep the old method (parameters wait while the pedal is down).
+    if (absl::StatusOr<bool> set = controller.SetParams(params); !set.ok() || !*set) {
+      Log()->warn("episode parameters not applied");
+    }
     time_limit_s = setup.time_limit_s;
     ++episode_serial;
     episode_seed = setup.seed;
@@ -732,6 +743,7 @@ struct ArmAgent::Impl {
     infer_wake.notify_all();
     inference.join();
     link->Stop();
+    if (policy_loader.joinable()) policy_loader.join();
     (void)backend->Deactivate();
     (void)backend->Shutdown();
     if (output_overruns > 0 || loop_overruns > 0) {
@@ -769,6 +781,7 @@ struct ArmAgent::Impl {
   std::shared_ptr<const policy::Policy> incoming_policy;
   std::atomic<bool> has_policy{false};
   PolicyAssembler assembler;
+  std::thread policy_loader;
 
   // Control-loop state.
   BackendState state;

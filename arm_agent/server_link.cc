@@ -224,7 +224,7 @@ std::string ServerLink::RunConnection() {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         pong.swap(pong_nonce_);
-        ack.swap(policy_ack_);
+        if (connected_) ack.swap(policy_ack_);  // kept until a connection can carry it
         telemetry.swap(telemetry_);
         woken_ = false;
       }

@@ -68,8 +68,8 @@ class ServerLink {
 
   // The newest telemetry; older unsent telemetry is replaced (telemetry is a state, not a log).
   void SendTelemetry(drc::v1::Telemetry telemetry);
-  // A policy acknowledgement, sent once on the current connection (dropped when offline; the
-  // server learns the running version from the next hello).
+  // A policy acknowledgement, sent once; while offline it waits for the next connection (a newer
+  // acknowledgement replaces it, and the next hello carries the running version anyway).
   void SendPolicyAck(drc::v1::PolicyAck ack);
   // The policy version later hellos announce.
   void SetPolicyVersion(const std::string& version);

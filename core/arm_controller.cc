@@ -52,6 +52,7 @@ void ArmController::StartEpisode(const GripperAction& start, int64_t now_ns) {
   latest_input_ = HandleSample{};
   last_executed_ = start;
   last_executed_.pose = limiter_.ClampToWorkspace(start.pose, nullptr);
+  policy_base_ = last_executed_;
   if (modes_.mode() == ArmMode::kEStop) return;
   modes_ = ModeMachine(params_.method == CorrectionMethod::kTeleop ? ArmMode::kTeleop
                                                                    : ArmMode::kAutonomous);
@@ -127,8 +128,11 @@ ControlStep ArmController::Step(int64_t now_ns) {
     out.chunk_boundary = chunk.boundary;
     out.chunk_starved = chunk.starved;
     out.policy_action_valid = chunk.valid;
-    // Without any chunk yet the arm holds where it is, and corrections apply to that.
-    out.policy_action = chunk.valid ? chunk.action : last_executed_;
+    // Without any chunk yet the arm holds the last uncorrected target (the start pose), and
+    // corrections apply to that. The executed target would not do: it already holds the offset,
+    // which would then be applied again every step.
+    if (chunk.valid) policy_base_ = chunk.action;
+    out.policy_action = policy_base_;
     CorrectionParams params = params_;
     const CorrectionOutput corrected =
         law_.Step(step_, out.policy_action, handle, last_executed_, params);
@@ -152,6 +156,8 @@ ControlStep ArmController::Step(int64_t now_ns) {
   out.safety.Merge(limited.report);
   out.executed = limited.value;
   last_executed_ = limited.value;
+  // Where the operator leaves the arm in teleop is what the policy side holds afterwards.
+  if (out.mode == ArmMode::kTeleop) policy_base_ = last_executed_;
   interventions_.Record(out.pedal_held);
   ++step_;
   return out;

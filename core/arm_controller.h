@@ -106,6 +106,8 @@ class ArmController {
   CorrectionParams params_;
   HandleSample latest_input_;
   GripperAction last_executed_;
+  // The policy's last target before any correction (the start pose before the first chunk).
+  GripperAction policy_base_;
   int64_t step_ = 0;
 };
 

@@ -228,6 +228,37 @@ TEST_F(ArmControllerTest, SetParamsWaitsForPedalUpAndValidates) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// Regression: before the first chunk (or with no policy at all) a held DRC offset was applied on
+// top of the already-corrected executed target every step, so the arm drifted by the offset per
+// step instead of standing shifted by it, and kept drifting after release.
+TEST(ArmControllerNoChunkTest, DrcWithoutAnyChunkShiftsOnceAndDecaysBack) {
+  ControllerConfig config;
+  config.initial_params.decay_rate = 0.1;
+  ArmController controller(config);
+  GripperAction start;
+  start.pose.translation_m = Eigen::Vector3d(0.0, 0.0, 0.2);
+  controller.StartEpisode(start, 0);
+  uint64_t seq = 0;
+  auto send = [&](bool pedal, double dy) {
+    OperatorSample sample;
+    sample.input_seq = ++seq;
+    sample.pedal = pedal;
+    sample.handle_displacement.translation_m = Eigen::Vector3d(0.0, dy, 0.0);
+    controller.OnOperatorSample(sample, controller.step_index() * kPeriodNs);
+  };
+  ControlStep step;
+  for (int i = 0; i < 10; ++i) {
+    send(true, 0.015);
+    step = controller.Step(controller.step_index() * kPeriodNs);
+    EXPECT_FALSE(step.policy_action_valid);
+  }
+  EXPECT_NEAR(step.executed.pose.translation_m.y(), 0.015, 1e-12);
+  send(false, 0.0);
+  for (int i = 0; i < 60; ++i) step = controller.Step(controller.step_index() * kPeriodNs);
+  EXPECT_NEAR(step.executed.pose.translation_m.y(), 0.015 * std::pow(0.9, 60), 1e-9);
+  EXPECT_NEAR(step.executed.pose.translation_m.z(), 0.2, 1e-12);
+}
+
 TEST(ControllerConfigTest, ValidationNamesTheProblem) {
   ControllerConfig config;
   EXPECT_TRUE(config.Validate().ok());

@@ -317,6 +317,31 @@ class Fleet {
 
   ServerClient& client() { return *client_; }
 
+  // Waits until every arm has reported, after this call, that nothing is left in its spool: an
+  // episode can be marked ended while its last steps are still being acknowledged, and the
+  // statistics must count them all.
+  absl::Status WaitForUploads(const std::vector<std::string>& arm_ids) {
+    const int64_t since_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 std::chrono::system_clock::now().time_since_epoch())
+                                 .count();
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    while (Clock::now() < deadline) {
+      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client_->ListArms();
+      int drained = 0;
+      if (arms.ok()) {
+        for (const drc::v1::ArmState& arm : *arms) {
+          for (const std::string& id : arm_ids) {
+            drained += arm.arm_id() == id && arm.telemetry().stamp_ns() > since_ns &&
+                       arm.telemetry().link().unacked_steps() == 0;
+          }
+        }
+      }
+      if (drained == static_cast<int>(arm_ids.size())) return absl::OkStatus();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return absl::DeadlineExceededError("arms still had unacknowledged steps after 60 s");
+  }
+
   // What the expert sees and sends must keep its rate in simulated time when the arms run K
   // times faster: telemetry 20 Hz, the server's view 20 Hz, handle input 25 Hz (the paper's
   // master ran at 12 Hz), all multiplied by K on the wall clock.
@@ -496,6 +521,7 @@ class Protocol {
                              object, label, seed, false);
         if (!corrected.ok()) return corrected.status();
         seed += 1000;
+        if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
         absl::StatusOr<json> rate = Intervention(fleet_.client(), task, label);
         if (!rate.ok()) return rate.status();
         (*rate)["round"] = round;
@@ -529,6 +555,7 @@ class Protocol {
             options_.rounds, object, label, seed, true);
         if (!summary.ok()) return summary.status();
         seed += 1000;
+        if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
         absl::StatusOr<json> success = Success(fleet_.client(), task, label, "");
         absl::StatusOr<json> rate = Intervention(fleet_.client(), task, label);
         if (!success.ok()) return success.status();
