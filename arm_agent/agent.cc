@@ -498,11 +498,18 @@ struct ArmAgent::Impl {
     output.kind = LoopOutput::Kind::kIdle;
     // Before its first episode a backend may have no scene to read (the sim refuses until
     // StartEpisode): the idle output then carries the controller's state alone, without an
-    // error per period, so a fresh arm still reports telemetry.
-    if (episode_counter > 0 || backend->Read().ok()) {
-      if (!ReadObservation()) return;
+    // error per period, so a fresh arm still reports telemetry. Between episodes nothing is
+    // recorded, so the cameras are read only as often as telemetry carries frames.
+    if (absl::StatusOr<BackendState> read = backend->Read(); read.ok()) {
+      state = *read;
       output.state = state;
-      output.images = images;
+      const int64_t now_ns = SteadyNs();
+      if (config.telemetry_frames_hz > 0.0 && now_ns >= next_idle_capture_ns) {
+        if (absl::StatusOr<CameraImages> captured = backend->Capture(); captured.ok()) {
+          output.images = std::move(*captured);
+        }
+        next_idle_capture_ns = now_ns + static_cast<int64_t>(1e9 / config.telemetry_frames_hz);
+      }
     }
     output.truth = backend->GroundTruth();
     output.step.mode = controller.mode();
@@ -794,6 +801,7 @@ struct ArmAgent::Impl {
   uint64_t episode_seed = 0;
   int episode_counter = 0;
   double time_limit_s = 60.0;
+  int64_t next_idle_capture_ns = 0;
   std::shared_ptr<const policy::Policy> current_policy;
   std::shared_ptr<const policy::Policy> pending_chunk_policy;
   bool link_lost = true;

@@ -17,6 +17,7 @@
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
 #include "policy_service/artifact.h"
+#include "proto/convert.h"
 #include "spdlog/spdlog.h"
 
 namespace drc::policy {
@@ -46,13 +47,12 @@ absl::Status FromGrpc(const grpc::Status& status, const std::string& what) {
 }
 
 absl::StatusOr<core::Pose> PoseFromProto(const v1::Pose& p) {
-  const Eigen::Quaterniond q(p.qw(), p.qx(), p.qy(), p.qz());
-  const Eigen::Vector3d t(p.x_m(), p.y_m(), p.z_m());
-  if (!t.allFinite() || !q.coeffs().allFinite() ||
-      std::abs(q.norm() - 1.0) > kMaxQuaternionNormError) {
+  const double norm =
+      std::sqrt(p.qw() * p.qw() + p.qx() * p.qx() + p.qy() * p.qy() + p.qz() * p.qz());
+  if (!convert::IsFinite(p) || std::abs(norm - 1.0) > kMaxQuaternionNormError) {
     return absl::InvalidArgumentError("pose is not finite or its quaternion is not unit");
   }
-  return core::Pose{t, q.normalized()};
+  return convert::FromProto(p);
 }
 
 // Sets `cancelled` when the server-side call is cancelled and then cancels the client call

@@ -2,7 +2,7 @@
 if(DRC_BUILD_TESTS)
   drc_add_unit_test(policy_trainer_binary_test
     SOURCES trainer_binary_test.cc
-    LIBS drc_policy drc_policy_synthetic drc_proto)
+    LIBS drc_policy drc_policy_synthetic drc_proto drc_proto_convert)
   target_compile_definitions(policy_trainer_binary_test PRIVATE
     DRC_POLICY_BINARY="$<TARGET_FILE:drc-policy>")
   add_dependencies(policy_trainer_binary_test drc-policy)

@@ -21,21 +21,14 @@
 #include "policy_service/artifact.h"
 #include "policy_service/learned_policy.h"
 #include "policy_service/synthetic_demos.h"
+#include "proto/convert.h"
 
 namespace drc::policy {
 namespace {
 
 constexpr char kToken[] = "trainer-secret";
 
-void ToProto(const core::Pose& pose, v1::Pose* out) {
-  out->set_x_m(pose.translation_m.x());
-  out->set_y_m(pose.translation_m.y());
-  out->set_z_m(pose.translation_m.z());
-  out->set_qw(pose.rotation.w());
-  out->set_qx(pose.rotation.x());
-  out->set_qy(pose.rotation.y());
-  out->set_qz(pose.rotation.z());
-}
+using convert::ToProto;
 
 bool Authorized(grpc::ServerContext* context) {
   const auto& metadata = context->client_metadata();
