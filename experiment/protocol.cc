@@ -190,18 +190,27 @@ class Fleet {
     return absl::DeadlineExceededError("arms did not connect within 30 s; see " + Path("logs"));
   }
 
-  // Runs drc-console's simulated expert on `arm_ids` (one console per arm unless together) and
-  // returns each console's JSON summary.
+  // Runs drc-console's simulated expert and returns each console's JSON summary. Apart (one
+  // console per arm), `episodes` in total are split over the arms as evenly as possible;
+  // together (one expert watching every arm), each arm runs `episodes`.
   absl::StatusOr<std::vector<json>> RunExpert(const std::vector<std::string>& arm_ids,
-                                              const std::string& method, int episodes_per_arm,
+                                              const std::string& method, int episodes,
                                               drc::v1::DatasetTag tag, int round,
                                               const std::string& object, const std::string& label,
                                               uint64_t seed, bool together) {
     std::vector<std::vector<std::string>> groups;
+    std::vector<int> counts;
     if (together) {
       groups.push_back(arm_ids);
+      counts.push_back(episodes);
     } else {
-      for (const std::string& id : arm_ids) groups.push_back({id});
+      const int n = static_cast<int>(arm_ids.size());
+      for (int i = 0; i < n; ++i) {
+        const int count = episodes / n + (i < episodes % n ? 1 : 0);
+        if (count == 0) continue;
+        groups.push_back({arm_ids[i]});
+        counts.push_back(count);
+      }
     }
     std::vector<std::unique_ptr<ChildProcess>> consoles;
     std::vector<std::string> outputs;
@@ -218,7 +227,7 @@ class Fleet {
                                        "--method",
                                        method,
                                        "--episodes",
-                                       std::to_string(episodes_per_arm),
+                                       std::to_string(counts[index]),
                                        "--dataset-tag",
                                        TagName(tag),
                                        "--round",
@@ -486,10 +495,9 @@ class Protocol {
     uint64_t seed = options_.seed * 100000 + (harvest ? 0 : 50000);
 
     // 1. Demonstrations by teleop, spread over the arms.
-    const int per_arm = (options_.demos + options_.arms - 1) / options_.arms;
-    progress_.Phase(task + ": demonstrations", per_arm * options_.arms);
+    progress_.Phase(task + ": demonstrations", options_.demos);
     absl::StatusOr<std::vector<json>> demos =
-        fleet_.RunExpert(arms_, "teleop", per_arm, drc::v1::DATASET_TAG_DEMO, 0, object,
+        fleet_.RunExpert(arms_, "teleop", options_.demos, drc::v1::DATASET_TAG_DEMO, 0, object,
                          task + "-demo", seed, false);
     if (!demos.ok()) return demos.status();
     absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> demo_episodes =
@@ -513,12 +521,10 @@ class Protocol {
       if (round == options_.rounds) break;
       for (const std::string method : {"drc", "absolute"}) {
         const std::string label = task + "-r" + std::to_string(round) + "-" + method;
-        const int per_arm_corr =
-            (options_.corrections_per_round + options_.arms - 1) / options_.arms;
-        progress_.Phase(label, per_arm_corr * options_.arms);
+        progress_.Phase(label, options_.corrections_per_round);
         absl::StatusOr<std::vector<json>> corrected =
-            fleet_.RunExpert(arms_, method, per_arm_corr, drc::v1::DATASET_TAG_CORRECTED, round,
-                             object, label, seed, false);
+            fleet_.RunExpert(arms_, method, options_.corrections_per_round,
+                             drc::v1::DATASET_TAG_CORRECTED, round, object, label, seed, false);
         if (!corrected.ok()) return corrected.status();
         seed += 1000;
         if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
@@ -666,11 +672,10 @@ class Protocol {
     const std::vector<std::string> base_corrections = corrected_ids_;
     for (const std::string object : {"green_tomato", "orange_tomato"}) {
       const std::string label = task_ + "-transfer-corrections-" + object;
-      const int per_arm = (options_.transfer_corrections + options_.arms - 1) / options_.arms;
-      progress_.Phase(label, per_arm * options_.arms);
-      absl::StatusOr<std::vector<json>> corrected =
-          fleet_.RunExpert(arms_, "drc", per_arm, drc::v1::DATASET_TAG_CORRECTED, options_.rounds,
-                           object, label, seed, false);
+      progress_.Phase(label, options_.transfer_corrections);
+      absl::StatusOr<std::vector<json>> corrected = fleet_.RunExpert(
+          arms_, "drc", options_.transfer_corrections, drc::v1::DATASET_TAG_CORRECTED,
+          options_.rounds, object, label, seed, false);
       if (!corrected.ok()) return corrected.status();
       seed += 1000;
       absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
