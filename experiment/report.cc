@@ -162,7 +162,11 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
   std::ofstream(dir / "intervention.dat") << intervention_dat.str();
   std::ofstream(dir / "success.dat") << success_dat.str();
   std::ofstream(dir / "transfer.dat") << transfer_dat.str();
-  const std::string plots = R"(set terminal pngcairo size 900,500 font ",11"
+  // Only the tasks that ran: gnuplot stops at a plot without any valid point.
+  std::string tasks;
+  for (const auto& [task, out] : results["tasks"].items())
+    tasks += (tasks.empty() ? "" : " ") + task;
+  std::string plots = R"(set terminal pngcairo size 900,500 font ",11"
 set grid ytics
 set key top right
 set output 'intervention.png'
@@ -188,6 +192,11 @@ set style histogram clustered gap 1
 set ylabel 'mean score'
 plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange tomato', '' using 4 title 'green tomato'
 )";
+  for (size_t at = plots.find("harvest wipe"); at != std::string::npos;
+       at = plots.find("harvest wipe", at + tasks.size())) {
+    plots.replace(at, 12, tasks);
+  }
+  if (transfer_dat.str().empty()) plots = plots.substr(0, plots.find("set output 'transfer.png'"));
   std::ofstream(dir / "plots.gp") << plots;
   const std::string command = "cd '" + dir.string() + "' && gnuplot plots.gp 2> plots.log";
   const bool plotted = std::system(command.c_str()) == 0;
