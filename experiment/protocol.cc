@@ -425,6 +425,21 @@ std::vector<std::string> Ids(const std::vector<drc::v1::EpisodeSummary>& episode
   return ids;
 }
 
+// The expert's pedal time per task phase, summed over the consoles' summaries and their arms.
+json PedalHeldByPhase(const std::vector<json>& summaries) {
+  std::map<std::string, double> total;
+  for (const json& summary : summaries) {
+    if (!summary.contains("arms")) continue;
+    for (const auto& [arm, entry] : summary["arms"].items()) {
+      if (!entry.contains("pedal_held_sim_s_by_phase")) continue;
+      for (const auto& [phase, seconds] : entry["pedal_held_sim_s_by_phase"].items()) {
+        total[phase] += seconds.get<double>();
+      }
+    }
+  }
+  return total;
+}
+
 // Mean score and trials of the ended episodes with this label (the paper's success rate).
 absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
                              const std::string& label, const std::string& object) {
@@ -455,11 +470,21 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
       client.ListEpisodes(LabelFilter(task, label));
   if (!episodes.ok()) return episodes.status();
   std::vector<double> rates;
+  // Why a rate is what it is: held steps whose offset hit the arm's cap (a nudge cannot reach
+  // further), and how the corrected episodes ended.
+  int held_total = 0, held_at_cap = 0;
+  double score_sum = 0.0;
   for (const drc::v1::EpisodeSummary& e : *episodes) {
     absl::StatusOr<drc::v1::GetEpisodeResponse> full = client.GetEpisode(e.episode_id());
     if (!full.ok()) return full.status();
     int held = 0;
-    for (const drc::v1::StepRecord& step : full->steps()) held += step.pedal_held();
+    for (const drc::v1::StepRecord& step : full->steps()) {
+      held += step.pedal_held();
+      held_at_cap += step.pedal_held() && (step.safety().offset_translation_clamped() ||
+                                           step.safety().offset_rotation_clamped());
+    }
+    held_total += held;
+    score_sum += e.score();
     rates.push_back(full->steps_size() > 0 ? static_cast<double>(held) / full->steps_size() : 0.0);
   }
   double mean = 0.0, var = 0.0;
@@ -471,7 +496,10 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
               {"episodes", rates.size()},
               {"from_steps_mean", mean},
               {"from_steps_std", std_rate},
-              {"rates", rates}};
+              {"rates", rates},
+              {"held_at_offset_cap_fraction",
+               held_total > 0 ? static_cast<double>(held_at_cap) / held_total : 0.0},
+              {"mean_score", rates.empty() ? 0.0 : score_sum / rates.size()}};
   if (stats->intervention_size() > 0) {
     out["server_mean"] = stats->intervention(0).mean_rate();
     out["server_std"] = stats->intervention(0).std_rate();
@@ -532,6 +560,7 @@ class Protocol {
         if (!rate.ok()) return rate.status();
         (*rate)["round"] = round;
         (*rate)["method"] = method;
+        (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
         (*rate)["policy_version"] = *policy;
         out["intervention"].push_back(*rate);
         if (std::string(method) == "drc") {

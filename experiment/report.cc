@@ -104,6 +104,21 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
            << Fixed(Get(row, "from_steps_mean"), 3) << " ± " << Fixed(Get(row, "from_steps_std"), 3)
            << " | " << Fixed(Get(row, "server_mean", -1), 3) << " | " << ratio << " |\n";
       }
+      md << "\nWhy: where the expert held the pedal (simulated seconds per task phase, all "
+            "episodes), the share of held steps whose offset was at the arm's cap, and how the "
+            "corrected episodes scored.\n\n| round | method | pedal held by phase (s) | held at "
+            "offset cap | corrected episodes' mean score |\n|---|---|---|---|---|\n";
+      for (const json& row : out["intervention"]) {
+        std::string phases;
+        if (row.contains("pedal_held_sim_s_by_phase")) {
+          for (const auto& [phase, seconds] : row["pedal_held_sim_s_by_phase"].items()) {
+            phases += (phases.empty() ? "" : ", ") + phase + " " + Fixed(seconds.get<double>(), 1);
+          }
+        }
+        md << "| " << row["round"].get<int>() << " | " << row["method"].get<std::string>()
+           << " | " << phases << " | " << Fixed(Get(row, "held_at_offset_cap_fraction")) << " | "
+           << Fixed(Get(row, "mean_score")) << " |\n";
+      }
       for (const auto& [round, methods] : by_round) {
         intervention_dat << task << " " << round << " " << methods.at("drc") << " "
                          << std_by_round[round]["drc"] << " "

@@ -534,6 +534,7 @@ json Session::Summary() {
       auto it = expert_->load().find(arm);
       const ArmLoad load = it == expert_->load().end() ? ArmLoad() : it->second;
       entry["pedal_held_sim_s"] = load.pressed_s;
+      entry["pedal_held_sim_s_by_phase"] = load.pressed_s_by_phase;
       entry["presses"] = load.presses;
       entry["waiting_sim_s"] = load.waiting_s;
     }

@@ -20,6 +20,9 @@ std::optional<double> PhaseGripperGoal(const std::string& task, const std::strin
   return std::nullopt;
 }
 
+// Jaws narrower than this (10 mm of the 20 mm stroke) hold no fruit: every object is wider.
+constexpr double kJawsClosedBelow = 0.5;
+
 Eigen::Vector3d ClampNorm(const Eigen::Vector3d& v, double limit) {
   const double norm = v.norm();
   return norm > limit && norm > 0.0 ? Eigen::Vector3d(v * (limit / norm)) : v;
@@ -92,6 +95,7 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
     p.mode = telemetry.mode();
     p.needs_attention = arm.needs_attention();
     p.motion_scale = arm.parameters().motion_scale() > 0.0 ? arm.parameters().motion_scale() : 1.0;
+    p.gripper_opening = telemetry.gripper_opening();
     p.has_truth = telemetry.has_ground_truth();
     if (p.has_truth) {
       const v1::SimGroundTruth& truth = telemetry.ground_truth();
@@ -208,7 +212,10 @@ void SimExpert::Account(double t_s, double dt) {
     const bool needs = NeedsHelp(p);
     anyone_needs_help = anyone_needs_help || needs;
     ArmLoad& load = load_[arm_id];
-    if (helping) load.pressed_s += dt;
+    if (helping) {
+      load.pressed_s += dt;
+      load.pressed_s_by_phase[p.phase] += dt;
+    }
     if (needs && !helping && !(clutching_ && attended_ == arm_id)) load.waiting_s += dt;
   }
   if (t_s < switch_done_t_s_) switching_s_ += dt;
@@ -305,23 +312,34 @@ ExpertAction SimExpert::Act(double t_s) {
     history_.pop_front();
   }
 
-  // The phase's gripper action, where the policy cannot do it: once the gripper is where it
-  // should be and the sim no longer says the attempt would fail (a person sees the fruit between
-  // the jaws). A grasp that closed but did not end the phase missed: open and try again.
+  // The phase's gripper action where the policy cannot do it (absolute ignores the policy;
+  // teleop has none), or where it got it wrong: jaws closed on nothing in the grasp phase. Once
+  // the gripper is where it should be and the sim no longer says the attempt would fail (a
+  // person sees the fruit between the jaws), it closes; a grasp that closed but did not end the
+  // phase missed: open and try again.
   const std::optional<double> goal = PhaseGripperGoal(p.task, p.phase);
-  if (method_ != v1::CORRECTION_METHOD_DRC && goal && t_s >= gripper_busy_until_t_s_) {
+  if (goal && t_s >= gripper_busy_until_t_s_) {
+    const bool jaws_closed_on_nothing =
+        *goal == 0.0 && !has_gripper_ && p.gripper_opening < kJawsClosedBelow;
     const bool ready = p.task_error_m <= config_.tolerance_m && !p.failing;
     const bool done = has_gripper_ && gripper_opening_ == *goal;
-    if (!done && ready) {
+    if (jaws_closed_on_nothing) {
       has_gripper_ = true;
-      gripper_opening_ = *goal;
-      gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
-      gripper_acted_t_s_ = t_s;
-    } else if (done && *goal == 0.0 && gripper_acted_t_s_ >= 0.0 &&
-               p.seen_t_s > gripper_acted_t_s_ + config_.gripper_time_s + config_.settle_s) {
       gripper_opening_ = 1.0;
       gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
       gripper_acted_t_s_ = -1.0;
+    } else if (method_ != v1::CORRECTION_METHOD_DRC || has_gripper_) {
+      if (!done && ready) {
+        has_gripper_ = true;
+        gripper_opening_ = *goal;
+        gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+        gripper_acted_t_s_ = t_s;
+      } else if (done && *goal == 0.0 && gripper_acted_t_s_ >= 0.0 &&
+                 p.seen_t_s > gripper_acted_t_s_ + config_.gripper_time_s + config_.settle_s) {
+        gripper_opening_ = 1.0;
+        gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+        gripper_acted_t_s_ = -1.0;
+      }
     }
   }
 
@@ -338,11 +356,14 @@ ExpertAction SimExpert::Act(double t_s) {
     case v1::CORRECTION_METHOD_TELEOP:
       done = false;
       break;
-    default:
+    default: {
       // Within tolerance and no longer heading for failure (the sim's judgement stands in for
-      // a person seeing that the gripper is right).
-      done = close_enough && !p.failing;
+      // a person seeing that the gripper is right); a gripper taken over is kept until its
+      // phase is over, as letting go hands it back to the policy.
+      const bool holding_gripper_for_phase = has_gripper_ && goal.has_value();
+      done = close_enough && !p.failing && !holding_gripper_for_phase;
       break;
+    }
   }
   if (done && t_s >= gripper_busy_until_t_s_) {
     if (settled_since_t_s_ < 0.0) settled_since_t_s_ = t_s;

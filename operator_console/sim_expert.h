@@ -16,7 +16,11 @@
 //   - drc: when the attended arm needs help (sim says failing, or needs_attention >=
 //     engage_attention) it presses, drives the handle until the task error is within
 //     tolerance_m (or the phase it pressed in is over) and the sim no longer says failing, for
-//     settle_s, and lets go;
+//     settle_s, and lets go. The gripper it leaves to the policy, unless it sees the jaws closed
+//     on nothing in the grasp phase (closed early, or a missed grasp): then it takes the gripper
+//     with the handle's trigger (the paper: translation, orientation and gripper "can be adjusted
+//     seamlessly during any time of the motion"), opens it, closes it once aligned, and keeps the
+//     pedal down until the grasp phase is over, since letting go hands the gripper back;
 //   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
 //     does the phase's gripper action (grasp, release over the box) itself, once aligned and not
 //     failing, re-opening after a missed grasp — until the arm no
@@ -94,6 +98,8 @@ struct ArmPercept {
   Eigen::Vector3d rotation_error_rad = Eigen::Vector3d::Zero();
   double needs_attention = 0.0;
   double motion_scale = 1.0;
+  // Measured jaw opening, 0 (closed) .. 1 (fully open).
+  double gripper_opening = 1.0;
 
   // An episode is on and there is something to do (sim ground truth, phase not "done").
   bool Running() const;
@@ -111,6 +117,8 @@ struct ExpertAction {
 struct ArmLoad {
   // Pedal held on this arm.
   double pressed_s = 0.0;
+  // The same, split by the task phase the sim reported while the pedal was held.
+  std::map<std::string, double> pressed_s_by_phase;
   int presses = 0;
   // The arm needed help (by the latest view) while the expert was elsewhere or turning to it.
   double waiting_s = 0.0;

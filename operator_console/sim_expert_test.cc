@@ -13,6 +13,8 @@ struct FakeArm {
   bool failing = true;
   Eigen::Vector3d error_m = Eigen::Vector3d(0.02, 0.0, 0.0);
   double needs_attention = 0.9;
+  // Measured jaw opening (1 = open).
+  double gripper_opening = 1.0;
   // Backlash: measured (motor) minus actual.
   Eigen::Vector3d pose_error_m = Eigen::Vector3d::Zero();
 };
@@ -27,6 +29,7 @@ v1::ArmState MakeArm(const FakeArm& f) {
   v1::Telemetry* t = arm.mutable_telemetry();
   t->set_episode_id(f.episode_id);
   t->set_mode(v1::ARM_MODE_AUTONOMOUS);
+  t->set_gripper_opening(f.gripper_opening);
   const Eigen::Vector3d measured(0.1, 0.3, 0.3);
   t->mutable_pose()->set_x_m(measured.x());
   t->mutable_pose()->set_y_m(measured.y());
@@ -125,7 +128,7 @@ TEST(SimExpertTest, DrcLetsGoOnceWithinToleranceForTheSettleTime) {
   EXPECT_FALSE(RunUntil(expert, 1.86, 3.0).handle.pedal);
 }
 
-TEST(SimExpertTest, DrcNeverCommandsTheGripper) {
+TEST(SimExpertTest, DrcLeavesOpenJawsToThePolicy) {
   SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
   FakeArm arm;
   arm.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
@@ -133,6 +136,38 @@ TEST(SimExpertTest, DrcNeverCommandsTheGripper) {
   const ExpertAction action = RunUntil(expert, 0.0, 0.5);
   ASSERT_TRUE(action.handle.pedal);
   EXPECT_FALSE(action.handle.has_gripper);
+}
+
+TEST(SimExpertTest, DrcOpensJawsClosedOnNothingGraspsAndHoldsUntilThePhaseIsOver) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm closed;
+  closed.gripper_opening = 0.05;
+  expert.See(0.0, View({closed}));
+  // The policy closed the jaws before reaching the fruit: the expert opens them.
+  ExpertAction action = RunUntil(expert, 0.0, 0.5);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_TRUE(action.handle.has_gripper);
+  EXPECT_EQ(action.handle.gripper_opening, 1.0);
+  // Open (as commanded) and aligned: it closes them itself and keeps the pedal down, since
+  // letting go would hand the gripper back to the policy mid-grasp.
+  FakeArm aligned;
+  aligned.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  aligned.failing = false;
+  aligned.needs_attention = 0.5;
+  expert.See(1.0, View({aligned}));
+  action = RunUntil(expert, 0.51, 3.0);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.gripper_opening, 0.0);
+  // Grasped (phase lift): lets go after the settle time (seen at 3.3, + 0.5 s).
+  FakeArm lifted = aligned;
+  lifted.phase = "lift";
+  lifted.gripper_opening = 0.6;
+  expert.See(3.0, View({lifted}));
+  EXPECT_TRUE(RunUntil(expert, 3.01, 3.75).handle.pedal);
+  EXPECT_FALSE(RunUntil(expert, 3.76, 3.85).handle.pedal);
+  EXPECT_EQ(expert.load().at("a1").presses, 1);
+  EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("grasp"), 3.0 - 0.3, 0.05);
+  EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("lift"), 0.8, 0.06);
 }
 
 TEST(SimExpertTest, AbsoluteGraspsItselfAndHoldsUntilThePhaseIsOver) {
