@@ -10,3 +10,7 @@ target_link_libraries(drc_experiment
 
 add_executable(drc-experiment main.cc)
 target_link_libraries(drc-experiment PRIVATE drc_experiment CLI11::CLI11 drc_warnings)
+
+drc_add_unit_test(experiment_report_test
+  SOURCES report_test.cc
+  LIBS drc_experiment)

@@ -2,8 +2,11 @@
 // runs the experiment.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "experiment/protocol.h"
+#include "experiment/report.h"
 
 int main(int argc, char** argv) {
   drc::experiment::ExperimentOptions options;
@@ -28,9 +31,15 @@ int main(int argc, char** argv) {
   app.add_option("--pretrain-epochs", options.pretrain_epochs)->capture_default_str();
   app.add_option("--update-epochs", options.update_epochs)->capture_default_str();
   app.add_option("--trainer-threads", options.trainer_threads)->capture_default_str();
+  std::vector<std::string> summarize;
+  app.add_option("--summarize", summarize,
+                 "run nothing: read these runs' results.json (one folder per seed) and write "
+                 "summary.md, summary.json and plots of the spread into --out");
   CLI11_PARSE(app, argc, argv);
   if (options.quick) options.ApplyQuick();
-  const absl::Status status = drc::experiment::RunExperiment(options);
+  const absl::Status status = summarize.empty()
+                                  ? drc::experiment::RunExperiment(options)
+                                  : drc::experiment::WriteSummary(summarize, options.out_dir);
   if (!status.ok()) {
     std::fprintf(stderr, "drc-experiment: %s\n", status.ToString().c_str());
     return 1;

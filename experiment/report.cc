@@ -1,5 +1,6 @@
 #include "experiment/report.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,6 +22,32 @@ std::string Fixed(double v, int digits = 2) {
 
 double Get(const json& j, const char* key, double fallback = 0.0) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+}
+
+// Writes `script` as <dir>/<name>.gp and runs gnuplot on it there; false when gnuplot failed or
+// is missing (its errors go to <name>.log).
+bool RunGnuplot(const fs::path& dir, const std::string& name, const std::string& script) {
+  std::ofstream(dir / (name + ".gp")) << script;
+  const std::string command =
+      "cd '" + dir.string() + "' && gnuplot " + name + ".gp 2> " + name + ".log";
+  return std::system(command.c_str()) == 0;
+}
+
+// Mean, sample standard deviation and the values themselves.
+json Stat(const std::vector<double>& values) {
+  double mean = 0.0, var = 0.0;
+  for (double v : values) mean += v;
+  if (!values.empty()) mean /= values.size();
+  for (double v : values) var += (v - mean) * (v - mean);
+  return {{"mean", mean},
+          {"std", values.size() > 1 ? std::sqrt(var / (values.size() - 1)) : 0.0},
+          {"n", values.size()},
+          {"values", values}};
+}
+
+std::string MeanStd(const json& stat, int digits = 2) {
+  if (!stat.is_object() || Get(stat, "n") == 0) return "";
+  return Fixed(Get(stat, "mean"), digits) + " ± " + Fixed(Get(stat, "std"), digits);
 }
 
 }  // namespace
@@ -115,8 +142,8 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
             phases += (phases.empty() ? "" : ", ") + phase + " " + Fixed(seconds.get<double>(), 1);
           }
         }
-        md << "| " << row["round"].get<int>() << " | " << row["method"].get<std::string>()
-           << " | " << phases << " | " << Fixed(Get(row, "held_at_offset_cap_fraction")) << " | "
+        md << "| " << row["round"].get<int>() << " | " << row["method"].get<std::string>() << " | "
+           << phases << " | " << Fixed(Get(row, "held_at_offset_cap_fraction")) << " | "
            << Fixed(Get(row, "mean_score")) << " |\n";
       }
       for (const auto& [round, methods] : by_round) {
@@ -212,9 +239,7 @@ plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange 
     plots.replace(at, 12, tasks);
   }
   if (transfer_dat.str().empty()) plots = plots.substr(0, plots.find("set output 'transfer.png'"));
-  std::ofstream(dir / "plots.gp") << plots;
-  const std::string command = "cd '" + dir.string() + "' && gnuplot plots.gp 2> plots.log";
-  const bool plotted = std::system(command.c_str()) == 0;
+  const bool plotted = RunGnuplot(dir, "plots", plots);
   md << "## Plots\n\n";
   if (plotted) {
     md << "![intervention](intervention.png)\n\n![success](success.png)\n\n";
@@ -225,6 +250,176 @@ plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange 
     md << "gnuplot failed or is missing (see plots.log); the data are in the .dat files.\n";
   }
   std::ofstream(dir / "report.md") << md.str();
+  return absl::OkStatus();
+}
+
+json SummarizeRuns(const std::vector<json>& runs) {
+  // task -> key -> values over runs.
+  std::map<std::string, std::map<std::string, std::vector<double>>> values;
+  json out;
+  for (const json& run : runs) {
+    out["runs"].push_back({{"seed", run["options"].value("seed", 0)},
+                           {"model", run["options"].value("model", "")},
+                           {"duration_s", Get(run, "duration_s")}});
+    if (!run.contains("tasks")) continue;
+    for (const auto& [task, t] : run["tasks"].items()) {
+      auto& v = values[task];
+      for (const json& row : t.value("success", json::array())) {
+        v["success/" + std::to_string(row["round"].get<int>())].push_back(Get(row, "mean_score"));
+      }
+      std::map<int, std::map<std::string, double>> rate;
+      for (const json& row : t.value("intervention", json::array())) {
+        const std::string key =
+            std::to_string(row["round"].get<int>()) + "/" + row["method"].get<std::string>();
+        rate[row["round"].get<int>()][row["method"].get<std::string>()] =
+            Get(row, "from_steps_mean");
+        v["rate/" + key].push_back(Get(row, "from_steps_mean"));
+        v["corrected_score/" + key].push_back(Get(row, "mean_score"));
+        v["held_at_cap/" + key].push_back(Get(row, "held_at_offset_cap_fraction"));
+      }
+      for (const auto& [round, methods] : rate) {
+        if (methods.count("drc") && methods.count("absolute") && methods.at("absolute") > 0) {
+          v["ratio/" + std::to_string(round)].push_back(methods.at("drc") / methods.at("absolute"));
+        }
+      }
+      if (t.contains("transfer")) {
+        for (const auto& [policy, per_object] : t["transfer"].items()) {
+          for (const auto& [object, row] : per_object.items()) {
+            v["transfer/" + policy + "/" + object].push_back(Get(row, "mean_score"));
+          }
+        }
+      }
+      if (t.contains("multi_arm")) {
+        for (const auto& [method, row] : t["multi_arm"].items()) {
+          v["multi_success/" + method].push_back(Get(row["success"], "mean_score"));
+          v["multi_rate/" + method].push_back(Get(row["intervention"], "from_steps_mean"));
+        }
+      }
+    }
+  }
+  for (const auto& [task, keyed] : values) {
+    for (const auto& [key, vs] : keyed) out["tasks"][task][key] = Stat(vs);
+  }
+  return out;
+}
+
+absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::string& out_dir) {
+  std::vector<json> runs;
+  for (const std::string& dir : run_dirs) {
+    const fs::path path = fs::path(dir) / "results.json";
+    std::ifstream in(path);
+    if (!in) return absl::NotFoundError("no " + path.string());
+    json run = json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (run.is_discarded() || !run.contains("options")) {
+      return absl::InvalidArgumentError(path.string() + " is not a drc-experiment results.json");
+    }
+    runs.push_back(std::move(run));
+  }
+  if (runs.empty()) return absl::InvalidArgumentError("--summarize needs at least one run folder");
+  const json summary = SummarizeRuns(runs);
+  const fs::path dir(out_dir);
+  fs::create_directories(dir);
+  WriteJson(summary, (dir / "summary.json").string());
+
+  const json& paper = runs.front()["paper"];
+  std::ostringstream md, intervention_dat, success_dat;
+  md << "# drc experiment: spread over " << runs.size()
+     << " runs\n\n| seed | model | duration s "
+        "|\n|---|---|---|\n";
+  for (const json& r : summary["runs"]) {
+    md << "| " << r["seed"] << " | " << r["model"].get<std::string>() << " | "
+       << Fixed(Get(r, "duration_s"), 0) << " |\n";
+  }
+  md << "\nEvery cell is mean ± sample standard deviation over the runs.\n";
+  for (const auto& [task, t] : summary["tasks"].items()) {
+    auto stat = [&](const std::string& key) { return t.contains(key) ? t[key] : json(); };
+    const json paper_success = task == "harvest" ? paper["harvest_success"] : paper["wipe_success"];
+    md << "\n## " << task
+       << "\n\n| round | success | paper | DRC intervention rate | absolute "
+          "intervention rate | DRC / absolute (paper ~0.70) | DRC-corrected score | "
+          "absolute-corrected score | DRC held at offset cap |\n"
+          "|---|---|---|---|---|---|---|---|---|\n";
+    for (int round = 0; round < 16; ++round) {
+      const std::string r = std::to_string(round);
+      const json success = stat("success/" + r), drc = stat("rate/" + r + "/drc");
+      if (success.is_null() && drc.is_null()) break;
+      std::string paper_value;
+      if (round == 0) paper_value = Fixed(paper_success["pretrained"].get<double>());
+      if (round == 3) paper_value = "~" + Fixed(paper_success["round3"].get<double>());
+      md << "| " << round << " | " << MeanStd(success) << " | " << paper_value << " | "
+         << MeanStd(drc, 3) << " | " << MeanStd(stat("rate/" + r + "/absolute"), 3) << " | "
+         << MeanStd(stat("ratio/" + r)) << " | " << MeanStd(stat("corrected_score/" + r + "/drc"))
+         << " | " << MeanStd(stat("corrected_score/" + r + "/absolute")) << " | "
+         << MeanStd(stat("held_at_cap/" + r + "/drc")) << " |\n";
+      if (!success.is_null()) {
+        success_dat << task << " " << round << " " << Get(success, "mean") << " "
+                    << Get(success, "std") << "\n";
+      }
+      if (!drc.is_null()) {
+        const json absolute = stat("rate/" + r + "/absolute");
+        intervention_dat << task << " " << round << " " << Get(drc, "mean") << " "
+                         << Get(drc, "std") << " " << Get(absolute, "mean") << " "
+                         << Get(absolute, "std") << "\n";
+      }
+    }
+    std::string transfer_rows;
+    for (const auto& [key, value] : t.items()) {
+      if (key.rfind("transfer/", 0) == 0) {
+        transfer_rows += "| " + key.substr(9) + " | " + MeanStd(value) + " |\n";
+      }
+    }
+    if (!transfer_rows.empty()) {
+      md << "\nTransfer (policy/object: mean score)\n\n| policy / object | score |\n|---|---|\n"
+         << transfer_rows;
+    }
+    if (t.contains("multi_success/drc")) {
+      md << "\nOne expert, several arms\n\n| method | success | intervention rate "
+            "|\n|---|---|---|\n";
+      for (const char* method : {"drc", "absolute"}) {
+        md << "| " << method << " | " << MeanStd(stat(std::string("multi_success/") + method))
+           << " | " << MeanStd(stat(std::string("multi_rate/") + method), 3) << " |\n";
+      }
+    }
+  }
+  std::ofstream(dir / "summary_intervention.dat") << intervention_dat.str();
+  std::ofstream(dir / "summary_success.dat") << success_dat.str();
+  std::string tasks;
+  for (const auto& [task, t] : summary["tasks"].items()) tasks += (tasks.empty() ? "" : " ") + task;
+  const std::string n = std::to_string(runs.size());
+  const std::string script =
+      R"(set terminal pngcairo size 900,500 font ",11"
+set grid ytics
+set key top right
+set output 'summary_intervention.png'
+set title 'Intervention rate per round, mean ± std over )" +
+      n + R"( seeds'
+set ylabel 'intervention steps / steps'
+set xlabel 'policy round (0 = pretrained)'
+set style data histograms
+set style histogram errorbars gap 2 lw 1
+set style fill solid 0.6 border -1
+set yrange [0:*]
+plot for [t in ")" +
+      tasks +
+      R"("] 'summary_intervention.dat' using (strcol(1) eq t ? $3 : NaN):4:xtic(2) title t.' DRC', \
+     for [t in ")" +
+      tasks + R"("] '' using (strcol(1) eq t ? $5 : NaN):6 title t.' absolute'
+set output 'summary_success.png'
+set title 'Success rate per round, mean ± std over )" +
+      n + R"( seeds'
+set style data yerrorlines
+set ylabel 'mean score'
+set yrange [0:1.05]
+plot for [t in ")" +
+      tasks + R"("] 'summary_success.dat' using 2:(strcol(1) eq t ? $3 : NaN):4 title t lw 2 pt 7
+)";
+  md << "\n## Plots\n\n";
+  if (RunGnuplot(dir, "summary_plots", script)) {
+    md << "![intervention](summary_intervention.png)\n\n![success](summary_success.png)\n";
+  } else {
+    md << "gnuplot failed or is missing (see summary_plots.log); the data are in the .dat files.\n";
+  }
+  std::ofstream(dir / "summary.md") << md.str();
   return absl::OkStatus();
 }
 

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 
@@ -19,6 +20,17 @@ void WriteJson(const nlohmann::json& value, const std::string& path);
 // Writes report.md and intervention.png, success.png, transfer.png into out_dir. Plots need
 // gnuplot; without it the report says so and the tables are still written.
 absl::Status WriteReport(const nlohmann::json& results, const std::string& out_dir);
+
+// The spread over runs (seeds) of the headline numbers: for each task and round, success,
+// intervention rate of DRC and of absolute, their ratio per run, and how the corrected
+// episodes scored; transfer and the multi-arm comparison. Each statistic is
+// {"mean", "std" (sample, 0 for one run), "n", "values"}. `runs` are results.json documents.
+nlohmann::json SummarizeRuns(const std::vector<nlohmann::json>& runs);
+
+// Reads <dir>/results.json of every run directory and writes summary.json, summary.md and
+// summary_intervention.png / summary_success.png (gnuplot) into out_dir. NOT_FOUND or
+// INVALID_ARGUMENT naming the file when a run's results are missing or unreadable.
+absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::string& out_dir);
 
 }  // namespace drc::experiment
 
