@@ -350,6 +350,7 @@ struct ArmAgent::Impl {
     start.pose = state.measured_pose;
     start.gripper_opening = state.gripper_opening;
     controller.StartEpisode(start, SteadyNs());
+    applied_offset = core::Offset::Zero();
     // After the reset: a pedal still held at the end of the last episode would otherwise make
     // the controller keep the old method (parameters wait while the pedal is down).
     if (absl::StatusOr<bool> set = controller.SetParams(params); !set.ok() || !*set) {
@@ -456,8 +457,12 @@ struct ArmAgent::Impl {
       }
     }
     if (has_policy && core::ModeMachine::PolicyDrives(controller.mode()) && chunks.WantsRequest()) {
-      if (requests.Push(InferenceRequest{observation, controller.step_index(), episode_serial,
-                                         episode_seed})) {
+      core::Observation seen = observation;
+      if (config.policy_pose == PolicyPose::kUncorrected) {
+        seen.gripper_pose = core::RemoveOffset(applied_offset, seen.gripper_pose);
+      }
+      if (requests.Push(
+              InferenceRequest{seen, controller.step_index(), episode_serial, episode_seed})) {
         chunks.MarkRequested();
         infer_wake.notify_one();
       }
@@ -466,6 +471,7 @@ struct ArmAgent::Impl {
     LoopOutput output;
     output.kind = LoopOutput::Kind::kStep;
     output.step = controller.Step(now_ns);
+    applied_offset = output.step.offset;
     if (output.step.chunk_boundary) current_policy = pending_chunk_policy;
     output.policy = current_policy;
     output.observation = observation;
@@ -794,6 +800,8 @@ struct ArmAgent::Impl {
   BackendState state;
   CameraImages images;
   core::Observation observation;
+  // The correction offset in the last executed target (what moved the arm to `observation`).
+  core::Offset applied_offset;
   bool episode_active = false;
   std::optional<drc::v1::EpisodeCommand> pending_start;
   std::string episode_id;

@@ -54,6 +54,17 @@ class EpisodeVideoSink {
   virtual void End() = 0;
 };
 
+// Which pose the policy observes while a correction offset moves the arm.
+enum class PolicyPose {
+  // The measured pose, as recorded (the paper's a'_t = a_t + v s_t with a_t from the real
+  // observation). A policy whose targets follow its observed pose then re-adds the offset at
+  // every chunk (bench/policy_service/policy_sensitivity measures how much).
+  kMeasured,
+  // The measured pose with the applied offset taken out: the policy acts in its own, uncorrected
+  // frame and the offset is added to its targets once. Recorded observations stay measured.
+  kUncorrected,
+};
+
 struct AgentConfig {
   std::string arm_id;
   std::string task;
@@ -62,6 +73,7 @@ struct AgentConfig {
   // Simulated time runs this many times faster than the wall clock (sim backends only).
   double time_scale = 1.0;
   core::ControllerConfig controller;
+  PolicyPose policy_pose = PolicyPose::kMeasured;
   double telemetry_hz = 20.0;
   // Camera frames in telemetry for a live view (0 = none).
   double telemetry_frames_hz = 2.0;

@@ -49,6 +49,15 @@ int main(int argc, char** argv) {
   app.add_option("--decay-rate", controller.initial_params.decay_rate,
                  "DRC decay rate r per control step, in [0, 1)")
       ->capture_default_str();
+  app.add_option("--policy-pose", agent.policy_pose,
+                 "pose the policy observes under a correction: measured (as recorded) or "
+                 "uncorrected (the applied offset taken out, so the offset is added once)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, drc::arm::PolicyPose>{
+              {"measured", drc::arm::PolicyPose::kMeasured},
+              {"uncorrected", drc::arm::PolicyPose::kUncorrected}},
+          CLI::ignore_case))
+      ->capture_default_str();
   app.add_option("--motion-scale", controller.initial_params.motion_scale,
                  "arm displacement per unit of handle displacement")
       ->capture_default_str();

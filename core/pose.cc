@@ -53,6 +53,13 @@ Pose ApplyOffset(const Offset& offset, const Pose& pose) {
   return out;
 }
 
+Pose RemoveOffset(const Offset& offset, const Pose& pose) {
+  Offset inverse;
+  inverse.translation_m = -offset.translation_m;
+  inverse.rotation_rad = -offset.rotation_rad;
+  return ApplyOffset(inverse, pose);
+}
+
 Offset OffsetBetween(const Pose& from, const Pose& to) {
   return Offset{to.translation_m - from.translation_m,
                 LogSO3(to.rotation * from.rotation.conjugate())};

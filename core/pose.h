@@ -54,6 +54,9 @@ Pose Exp(const Offset& offset);
 // gripper rotates about its own position by the offset's rotation expressed in the base frame.
 Pose ApplyOffset(const Offset& offset, const Pose& pose);
 
+// The pose p with ApplyOffset(offset, p) == pose: the offset taken out again.
+Pose RemoveOffset(const Offset& offset, const Pose& pose);
+
 // The offset that ApplyOffset would need to move `from` onto `to`.
 Offset OffsetBetween(const Pose& from, const Pose& to);
 

@@ -99,6 +99,16 @@ TEST(PoseTest, OffsetBetweenInvertsApplyOffset) {
   }
 }
 
+TEST(PoseTest, RemoveOffsetUndoesApplyOffset) {
+  std::mt19937_64 rng(16);
+  for (int i = 0; i < 200; ++i) {
+    const Pose pose = RandomPose(rng);
+    const Offset offset{RandomVector(rng, 0.05), RandomVector(rng, 0.4)};
+    ExpectPoseNear(RemoveOffset(offset, ApplyOffset(offset, pose)), pose, 1e-9);
+    ExpectPoseNear(ApplyOffset(offset, RemoveOffset(offset, pose)), pose, 1e-9);
+  }
+}
+
 TEST(PoseTest, ScaleOffsetKeepsAxisAndScalesAngle) {
   std::mt19937_64 rng(15);
   std::uniform_real_distribution<double> unit(0.0, 1.0);

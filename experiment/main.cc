@@ -28,6 +28,13 @@ int main(int argc, char** argv) {
   app.add_option("--model", options.model, "policy model: diffusion or mlp")->capture_default_str();
   app.add_option("--decay-rate", options.decay_rate, "DRC decay rate per control step")
       ->capture_default_str();
+  app.add_option("--policy-pose", options.policy_pose,
+                 "pose the arms' policy observes under a correction: measured or uncorrected "
+                 "(see drc-arm --help)")
+      ->capture_default_str();
+  app.add_option("--rounds", options.rounds, "online-learning rounds")->capture_default_str();
+  app.add_flag("!--no-transfer", options.transfer, "skip the transfer to unseen fruits");
+  app.add_flag("!--no-multi-arm", options.multi_arm, "skip one expert on several arms");
   app.add_option("--pretrain-epochs", options.pretrain_epochs)->capture_default_str();
   app.add_option("--update-epochs", options.update_epochs)->capture_default_str();
   app.add_option("--trainer-threads", options.trainer_threads)->capture_default_str();

@@ -166,6 +166,8 @@ class Fleet {
                                "none",
                                "--decay-rate",
                                Number(options_.decay_rate),
+                               "--policy-pose",
+                               options_.policy_pose,
                                "--telemetry-hz",
                                Number(kSimTelemetryHz * options_.time_scale),
                                "--telemetry-frames-hz",
@@ -756,6 +758,10 @@ absl::Status ExperimentOptions::Validate() const {
       return absl::InvalidArgumentError("--task must be harvest or wipe, not '" + task + "'");
     }
   }
+  if (policy_pose != "measured" && policy_pose != "uncorrected") {
+    return absl::InvalidArgumentError("--policy-pose must be measured or uncorrected, not '" +
+                                      policy_pose + "'");
+  }
   if (demos < 1 || rounds < 0 || corrections_per_round < 1 || pretrain_epochs < 1 ||
       update_epochs < 1) {
     return absl::InvalidArgumentError("protocol sizes must be positive");
@@ -785,7 +791,10 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"transfer_corrections", options.transfer_corrections},
                         {"multi_arm_episodes_per_arm", options.multi_arm_episodes_per_arm},
                         {"model", options.model},
-                        {"decay_rate", options.decay_rate}};
+                        {"decay_rate", options.decay_rate},
+                        {"policy_pose", options.policy_pose},
+                        {"transfer", options.transfer},
+                        {"multi_arm", options.multi_arm}};
   results["paper"] = PaperFigures();
   Fleet fleet(options, build_dir, &progress);
   if (absl::Status s = fleet.StartHub(); !s.ok()) return s;

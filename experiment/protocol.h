@@ -47,6 +47,9 @@ struct ExperimentOptions {
   // DRC decay rate per control step: the offset halves in about 1.4 s at 10 Hz, long enough to
   // carry a short touch through one task phase (fixed before any run, not tuned).
   double decay_rate = 0.05;
+  // The pose the policy observes under a correction (drc-arm --policy-pose): "measured" (the
+  // paper's law on the real observation) or "uncorrected" (the offset taken out).
+  std::string policy_pose = "measured";
   int trainer_threads = 2;
 
   // Shrinks the protocol for --quick (same code path, fewer episodes and epochs).

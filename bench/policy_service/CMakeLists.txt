@@ -3,3 +3,8 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(policy_bench policy_bench.cc)
 target_link_libraries(policy_bench PRIVATE drc_policy drc_policy_synthetic CLI11::CLI11
                                            drc_warnings)
+
+# policy_sensitivity: how much a stored policy's targets follow its observed pose (why a DRC
+# offset is taken once or re-added every chunk).
+add_executable(policy_sensitivity policy_sensitivity.cc)
+target_link_libraries(policy_sensitivity PRIVATE drc_policy drc_storage CLI11::CLI11 drc_warnings)

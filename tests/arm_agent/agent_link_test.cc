@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -103,11 +104,41 @@ class RenamedPolicy : public policy::Policy {
   std::string version_;
 };
 
+// The scripted controller, keeping every pose it was shown.
+class PoseRecordingPolicy : public policy::Policy {
+ public:
+  explicit PoseRecordingPolicy(std::shared_ptr<const policy::Policy> inner)
+      : inner_(std::move(inner)) {}
+  const policy::PolicySpec& spec() const override { return inner_->spec(); }
+  const std::string& version() const override { return inner_->version(); }
+  std::unique_ptr<policy::PolicyEpisodeState> NewEpisode(uint64_t seed) const override {
+    return inner_->NewEpisode(seed);
+  }
+  absl::StatusOr<core::ActionChunk> Infer(const core::Observation& observation,
+                                          policy::PolicyEpisodeState& state) const override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      seen_.push_back(observation.gripper_pose.translation_m);
+    }
+    return inner_->Infer(observation, state);
+  }
+  std::vector<Eigen::Vector3d> seen() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return seen_;
+  }
+
+ private:
+  std::shared_ptr<const policy::Policy> inner_;
+  mutable std::mutex mutex_;
+  mutable std::vector<Eigen::Vector3d> seen_;
+};
+
 // A real ArmAgent on its own thread.
 class RunningArm {
  public:
   RunningArm(const std::string& server_address, const std::string& spool_path,
-             PolicyLoader loader = nullptr)
+             PolicyLoader loader = nullptr, PolicyPose policy_pose = PolicyPose::kMeasured,
+             std::shared_ptr<const policy::Policy> policy = ScriptedHarvest())
       : spool_path_(spool_path) {
     AgentConfig config;
     config.arm_id = kArmId;
@@ -115,6 +146,7 @@ class RunningArm {
     config.object = "raspberry";
     config.time_scale = kTimeScale;
     config.controller = ControllerConfig();
+    config.policy_pose = policy_pose;
     config.telemetry_hz = 20.0;
     config.telemetry_frames_hz = 0.0;
     config.hold_on_link_loss = true;
@@ -135,7 +167,7 @@ class RunningArm {
     link.server_address = server_address;
     link.token = "test-token";
     agent_ = std::make_unique<ArmAgent>(config, std::make_unique<sim::SimBackend>(sim_config),
-                                        std::move(build), ScriptedHarvest(), std::move(loader),
+                                        std::move(build), std::move(policy), std::move(loader),
                                         std::move(*spool), link, nullptr);
     thread_ = std::thread([this] {
       summary_ = agent_->Run();
@@ -190,8 +222,11 @@ class AgentLinkTest : public ::testing::Test {
  protected:
   void SetUp() override { ASSERT_TRUE(server_.Start().ok()); }
 
-  void StartArm(const std::string& name, PolicyLoader loader = nullptr) {
-    arm_ = std::make_unique<RunningArm>(server_.address(), TempSpoolPath(name), std::move(loader));
+  void StartArm(const std::string& name, PolicyLoader loader = nullptr,
+                PolicyPose policy_pose = PolicyPose::kMeasured,
+                std::shared_ptr<const policy::Policy> policy = ScriptedHarvest()) {
+    arm_ = std::make_unique<RunningArm>(server_.address(), TempSpoolPath(name), std::move(loader),
+                                        policy_pose, std::move(policy));
     ASSERT_TRUE(server_.WaitFor([](const ArmLinkRecord& r) { return !r.hellos.empty(); }, 10.0))
         << "the arm never said hello";
   }
@@ -341,6 +376,68 @@ TEST_F(AgentLinkTest, DrcCorrectionShiftsExecutedTargetsAndDecaysByTheLaw) {
               0.05 * v.translation_m.norm());
   }
 }
+
+// Presses the pedal with the handle 15 mm along +y for 300 ms, then releases.
+void PressAlongY(FakeArmLinkServer& server) {
+  const auto press_start = std::chrono::steady_clock::now();
+  while (true) {
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - press_start).count();
+    if (t > 0.3) break;
+    const double ramp = std::min(1.0, t / 0.1);
+    ASSERT_TRUE(server.SendInput(
+        Sample(true, ramp * Eigen::Vector3d(0.0, 0.015, 0.0), Eigen::Vector3d::Zero())));
+    SleepS(0.02);
+  }
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(server.SendInput(Sample(false, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())));
+    SleepS(0.02);
+  }
+}
+
+// With --policy-pose uncorrected the policy sees the measured pose with the offset that moved
+// the arm there taken out (step k is observed after step k - 1 executed with its offset); the
+// steps still record the measured pose. With measured, it sees the recorded pose itself.
+class PolicyPoseTest : public AgentLinkTest, public ::testing::WithParamInterface<PolicyPose> {};
+
+TEST_P(PolicyPoseTest, PolicySeesThePoseItWasConfiguredFor) {
+  auto policy = std::make_shared<PoseRecordingPolicy>(ScriptedHarvest());
+  StartArm("pose", nullptr, GetParam(), policy);
+  const std::string episode = StartEpisode(/*seed=*/4, /*time_limit_s=*/40.0, /*steps=*/12);
+  ASSERT_FALSE(episode.empty());
+  PressAlongY(server_);
+  ASSERT_TRUE(server_.WaitFor(
+      [&](const ArmLinkRecord& r) {
+        return r.episode_ends.count(episode) > 0 || LatestEpisodeSteps(r) > 80;
+      },
+      15.0));
+  const std::vector<drc::v1::StepRecord> steps =
+      server_.Read([&](const ArmLinkRecord& r) { return r.EpisodeSteps(episode); });
+  const std::vector<Eigen::Vector3d> seen = policy->seen();
+  // Every inference under a non-zero offset must match one step k by the configured rule.
+  int matched_with_offset = 0;
+  for (size_t k = 1; k < steps.size(); ++k) {
+    const Eigen::Vector3d offset = convert::FromProto(steps[k - 1].offset()).translation_m;
+    if (offset.norm() < 0.005) continue;
+    const Eigen::Vector3d measured =
+        convert::FromProto(steps[k].observation().gripper_pose()).translation_m;
+    const Eigen::Vector3d expected =
+        GetParam() == PolicyPose::kUncorrected ? Eigen::Vector3d(measured - offset) : measured;
+    for (const Eigen::Vector3d& pose : seen) {
+      if ((pose - expected).norm() < 1e-9) {
+        ++matched_with_offset;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(matched_with_offset, 2) << seen.size() << " inferences, " << steps.size() << " steps";
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, PolicyPoseTest,
+                         ::testing::Values(PolicyPose::kMeasured, PolicyPose::kUncorrected),
+                         [](const ::testing::TestParamInfo<PolicyPose>& info) {
+                           return info.param == PolicyPose::kMeasured ? "measured" : "uncorrected";
+                         });
 
 TEST_F(AgentLinkTest, ServerThatDisappearsAndComesBackLosesNoStepAndStoresNoneTwice) {
   StartArm("outage");
