@@ -519,6 +519,9 @@ class Protocol {
     if (!arms.ok()) return arms.status();
     arms_ = *arms;
     task_ = task;
+    // Each task learns from its own episodes only.
+    demo_ids_.clear();
+    corrected_ids_.clear();
     const bool harvest = task == "harvest";
     const int eval_trials = harvest ? options_.eval_trials_harvest : options_.eval_trials_wipe;
     const std::string object = harvest ? "raspberry" : "stain";

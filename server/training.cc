@@ -161,6 +161,16 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
     for (const std::string& id : *ids) {
       absl::Status s = ValidateId("episode id", id);
       if (!s.ok()) return s;
+      // A policy learns one task: an episode of another would teach it the wrong motion.
+      absl::StatusOr<storage::EpisodeRow> episode = store.GetEpisode(id);
+      if (!episode.ok()) {
+        return absl::NotFoundError(absl::StrCat("dataset episode '", id, "' is not stored"));
+      }
+      if (episode->start.task != request.task()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("dataset episode '", id, "' is a '", episode->start.task,
+                         "' episode; this job trains '", request.task(), "'"));
+      }
     }
   }
   if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {

@@ -440,6 +440,20 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   EXPECT_EQ(list.policies(0).sha256_hex(), chunks[0].sha256_hex());
   EXPECT_DOUBLE_EQ(list.policies(0).metrics().at("final_loss"), 1.0 / 3);
 
+  // An explicit dataset must hold stored episodes of the job's task.
+  v1::TriggerTrainingRequest mixed;
+  mixed.set_task("wipe");
+  mixed.mutable_dataset()->add_corrected_episode_ids("c-0");
+  v1::TrainingJob refused;
+  grpc::Status wrong_task =
+      training->TriggerTraining(AuthedContext(kOperator).get(), mixed, &refused);
+  EXPECT_EQ(wrong_task.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(wrong_task.error_message(), ::testing::HasSubstr("'harvest' episode"));
+  mixed.set_task("harvest");
+  mixed.mutable_dataset()->add_corrected_episode_ids("never-recorded");
+  EXPECT_EQ(training->TriggerTraining(AuthedContext(kOperator).get(), mixed, &refused).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+
   // A manual trigger with watch; then rollback returns the arm to v1.
   v1::TriggerTrainingRequest trigger;
   trigger.set_task("harvest");
