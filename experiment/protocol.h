@@ -43,7 +43,10 @@ struct ExperimentOptions {
   int multi_arm_episodes_per_arm = 4;
   bool transfer = true;
   bool multi_arm = true;
-  std::string model = "diffusion";
+  // "mlp" by default: with it the full protocol of both tasks fits the 45-minute budget on a
+  // 2-core machine (measured: README); "diffusion" is the paper's policy, whose 1500-epoch
+  // pretraining alone takes ~8 minutes there.
+  std::string model = "mlp";
   // DRC decay rate per control step: the offset halves in about 1.4 s at 10 Hz, long enough to
   // carry a short touch through one task phase (fixed before any run, not tuned).
   double decay_rate = 0.05;

@@ -53,7 +53,9 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
       fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()));
   fs::remove_all(out);
   absl::StatusOr<ChildProcess> run = ChildProcess::Start(
-      {DRC_EXPERIMENT_BINARY, "--quick", "--out", out.string(), "--build-dir", DRC_BUILD_DIR},
+      // The paper's policy; the full run defaults to the MLP (see protocol.h).
+      {DRC_EXPERIMENT_BINARY, "--quick", "--model", "diffusion", "--out", out.string(),
+       "--build-dir", DRC_BUILD_DIR},
       (fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()) + ".log"))
           .string());
   ASSERT_TRUE(run.ok()) << run.status();
@@ -74,6 +76,8 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
     }
     // Pretraining plus one update in --quick.
     EXPECT_EQ(t["policies"].size(), std::string(task) == "harvest" ? 4u : 2u);
+    // Pretraining sees demonstrations only, of this task (wipe once got harvest's corrections).
+    EXPECT_EQ(t["policies"][0]["corrected_episodes"].get<int>(), 0);
     EXPECT_EQ(t["success"].size(), 2u);
     EXPECT_EQ(t["intervention"].size(), 2u);  // DRC and absolute in round 0
     EXPECT_TRUE(t["multi_arm"].contains("drc"));
@@ -101,6 +105,17 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
     }
   }
   sqlite3_close(db);
+
+  // The spread over runs, here over this one run.
+  absl::StatusOr<ChildProcess> summary = ChildProcess::Start(
+      {DRC_EXPERIMENT_BINARY, "--summarize", out.string(), "--out", (out / "summary").string()},
+      (out / "summary.log").string());
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  ASSERT_EQ(summary->Wait(), 0) << ReadAll(out / "summary.log");
+  const std::string summary_md = ReadAll(out / "summary" / "summary.md");
+  EXPECT_NE(summary_md.find("## harvest"), std::string::npos) << summary_md;
+  EXPECT_NE(summary_md.find("## wipe"), std::string::npos) << summary_md;
+  EXPECT_TRUE(IsPng(out / "summary" / "summary_intervention.png"));
   fs::remove_all(out);
 }
 
