@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace drc::experiment {
@@ -260,6 +261,7 @@ json SummarizeRuns(const std::vector<json>& runs) {
   for (const json& run : runs) {
     out["runs"].push_back({{"seed", run["options"].value("seed", 0)},
                            {"model", run["options"].value("model", "")},
+                           {"tasks", run["options"].value("tasks", json::array())},
                            {"duration_s", Get(run, "duration_s")}});
     if (!run.contains("tasks")) continue;
     for (const auto& [task, t] : run["tasks"].items()) {
@@ -324,10 +326,13 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
   const json& paper = runs.front()["paper"];
   std::ostringstream md, intervention_dat, success_dat;
   md << "# drc experiment: spread over " << runs.size()
-     << " runs\n\n| seed | model | duration s "
-        "|\n|---|---|---|\n";
+     << " runs\n\n| seed | tasks | model | duration s |\n|---|---|---|---|\n";
   for (const json& r : summary["runs"]) {
-    md << "| " << r["seed"] << " | " << r["model"].get<std::string>() << " | "
+    std::string tasks;
+    for (const json& task : r["tasks"]) {
+      tasks += (tasks.empty() ? "" : ", ") + task.get<std::string>();
+    }
+    md << "| " << r["seed"] << " | " << tasks << " | " << r["model"].get<std::string>() << " | "
        << Fixed(Get(r, "duration_s"), 0) << " |\n";
   }
   md << "\nEvery cell is mean ± sample standard deviation over the runs.\n";
@@ -385,7 +390,9 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
   std::ofstream(dir / "summary_success.dat") << success_dat.str();
   std::string tasks;
   for (const auto& [task, t] : summary["tasks"].items()) tasks += (tasks.empty() ? "" : " ") + task;
-  const std::string n = std::to_string(runs.size());
+  std::set<uint64_t> seeds;
+  for (const json& r : summary["runs"]) seeds.insert(r["seed"].get<uint64_t>());
+  const std::string n = std::to_string(seeds.size());
   const std::string script =
       R"(set terminal pngcairo size 900,500 font ",11"
 set grid ytics
