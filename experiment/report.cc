@@ -225,10 +225,14 @@ plot for [t in "harvest wipe"] 'intervention.dat' using (strcol(1) eq t ? $3 : N
 set output 'success.png'
 set title 'Success rate per round'
 set style data linespoints
+set xtics 1
+set offsets 0.3, 0.3, 0, 0
 set ylabel 'mean score'
 set yrange [0:1.05]
 plot for [t in "harvest wipe"] 'success.dat' using 2:(strcol(1) eq t ? $3 : NaN) title t lw 2 pt 7
 set output 'transfer.png'
+unset offsets
+set xtics autofreq
 set title 'Transfer to unseen fruits (harvest)'
 set style data histograms
 set style histogram clustered gap 1
@@ -415,6 +419,8 @@ set output 'summary_success.png'
 set title 'Success rate per round, mean ± std over )" +
       n + R"( seeds'
 set style data yerrorlines
+set xtics 1
+set offsets 0.3, 0.3, 0, 0
 set ylabel 'mean score'
 set yrange [0:1.05]
 plot for [t in ")" +

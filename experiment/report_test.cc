@@ -19,15 +19,21 @@ json ResultsOf(uint64_t seed, double success0, double success1, double drc, doub
   run["paper"] = PaperFigures();
   run["duration_s"] = 100.0;
   json& t = run["tasks"]["harvest"];
-  t["success"].push_back({{"round", 0}, {"mean_score", success0}});
-  t["success"].push_back({{"round", 1}, {"mean_score", success1}});
+  t["success"].push_back(
+      {{"round", 0}, {"mean_score", success0}, {"policy_version", "v1"}, {"trials", 20}});
+  t["success"].push_back(
+      {{"round", 1}, {"mean_score", success1}, {"policy_version", "v2"}, {"trials", 20}});
   t["intervention"].push_back({{"round", 0},
                                {"method", "drc"},
+                               {"episodes", 10},
                                {"from_steps_mean", drc},
                                {"mean_score", 0.5},
                                {"held_at_offset_cap_fraction", 0.25}});
-  t["intervention"].push_back(
-      {{"round", 0}, {"method", "absolute"}, {"from_steps_mean", absolute}, {"mean_score", 1.0}});
+  t["intervention"].push_back({{"round", 0},
+                               {"method", "absolute"},
+                               {"episodes", 10},
+                               {"from_steps_mean", absolute},
+                               {"mean_score", 1.0}});
   return run;
 }
 
@@ -71,6 +77,23 @@ TEST(WriteSummaryTest, WritesTheTablesAndRefusesAMissingRun) {
   EXPECT_EQ(WriteSummary({(root / "s2").string()}, (root / "out").string()).code(),
             absl::StatusCode::kInvalidArgument);
   fs::remove_all(root);
+}
+
+TEST(WriteReportTest, WritesTablesAndEveryPlot) {
+  const fs::path dir = fs::temp_directory_path() / ("drc-report-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  json results = ResultsOf(1, 0.2, 0.6, 0.1, 0.2);
+  results["options"]["arms"] = 3;
+  results["tasks"]["harvest"]["transfer"]["round3"]["raspberry"] = {{"mean_score", 0.5}};
+  ASSERT_TRUE(WriteReport(results, dir.string()).ok());
+  std::ifstream in(dir / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("0.50 (paper ~0.70)"), std::string::npos) << md;  // DRC 0.1 / absolute 0.2
+  EXPECT_NE(md.find("![transfer](transfer.png)"), std::string::npos) << md;
+  for (const char* png : {"intervention.png", "success.png", "transfer.png"}) {
+    EXPECT_GT(fs::file_size(dir / png), 1000u) << png;
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -14,6 +14,8 @@ plot for [t in "harvest wipe"] 'summary_intervention.dat' using (strcol(1) eq t 
 set output 'summary_success.png'
 set title 'Success rate per round, mean ± std over 3 seeds'
 set style data yerrorlines
+set xtics 1
+set offsets 0.3, 0.3, 0, 0
 set ylabel 'mean score'
 set yrange [0:1.05]
 plot for [t in "harvest wipe"] 'summary_success.dat' using 2:(strcol(1) eq t ? $3 : NaN):4 title t lw 2 pt 7
