@@ -140,7 +140,9 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
         std::string phases;
         if (row.contains("pedal_held_sim_s_by_phase")) {
           for (const auto& [phase, seconds] : row["pedal_held_sim_s_by_phase"].items()) {
-            phases += (phases.empty() ? "" : ", ") + phase + " " + Fixed(seconds.get<double>(), 1);
+            phases += (phases.empty() ? "" : ", ") +
+                      (phase.empty() ? std::string("no episode") : phase) + " " +
+                      Fixed(seconds.get<double>(), 1);
           }
         }
         md << "| " << row["round"].get<int>() << " | " << row["method"].get<std::string>() << " | "
