@@ -318,8 +318,13 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
     std::ifstream in(path);
     if (!in) return absl::NotFoundError("no " + path.string());
     json run = json::parse(in, nullptr, /*allow_exceptions=*/false);
-    if (run.is_discarded() || !run.contains("options")) {
+    if (run.is_discarded() || !run.contains("options") || !run.contains("paper")) {
       return absl::InvalidArgumentError(path.string() + " is not a drc-experiment results.json");
+    }
+    try {
+      SummarizeRuns({run});
+    } catch (const json::exception& e) {
+      return absl::InvalidArgumentError(path.string() + " has a malformed entry: " + e.what());
     }
     runs.push_back(std::move(run));
   }

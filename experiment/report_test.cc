@@ -73,6 +73,12 @@ TEST(WriteSummaryTest, WritesTheTablesAndRefusesAMissingRun) {
 
   const absl::Status missing = WriteSummary({(root / "nope").string()}, (root / "out").string());
   EXPECT_EQ(missing.code(), absl::StatusCode::kNotFound);
+  json no_round = ResultsOf(3, 0.1, 0.1, 0.1, 0.1);
+  no_round["tasks"]["harvest"]["success"][0].erase("round");
+  std::ofstream(root / "s1" / "results.json") << no_round.dump();
+  const absl::Status malformed = WriteSummary({(root / "s1").string()}, (root / "out").string());
+  EXPECT_EQ(malformed.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(malformed.message().find("malformed"), std::string::npos) << malformed;
   std::ofstream(root / "s2" / "results.json") << "not json";
   EXPECT_EQ(WriteSummary({(root / "s2").string()}, (root / "out").string()).code(),
             absl::StatusCode::kInvalidArgument);
