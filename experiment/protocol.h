@@ -44,8 +44,8 @@ struct ExperimentOptions {
   bool transfer = true;
   bool multi_arm = true;
   // "mlp" by default: with it the full protocol of both tasks fits the 45-minute budget on a
-  // 2-core machine (measured: README); "diffusion" is the paper's policy, whose 1500-epoch
-  // pretraining alone takes ~8 minutes there.
+  // 2-core machine (measured: README); "diffusion" is the paper's policy (one harvest run
+  // without transfer took 18 minutes there; both tasks with transfer were not measured).
   std::string model = "mlp";
   // DRC decay rate per control step: the offset halves in about 1.4 s at 10 Hz, long enough to
   // carry a short touch through one task phase (fixed before any run, not tuned).
