@@ -34,6 +34,53 @@ bool RunGnuplot(const fs::path& dir, const std::string& name, const std::string&
   return std::system(command.c_str()) == 0;
 }
 
+// The per-round plots of a report and of a summary: <prefix>intervention.png (DRC and absolute
+// per task, with error bars) and <prefix>success.png, from <prefix>intervention.dat (task round
+// drc std absolute std) and <prefix>success.dat (task round mean [std]). Only `tasks` are
+// plotted: gnuplot stops at a plot without any valid point.
+std::string RoundPlots(const std::string& prefix, const std::string& tasks,
+                       const std::string& intervention_title, const std::string& success_title,
+                       bool success_has_std) {
+  const std::string each_task = "for [t in \"" + tasks + "\"]";
+  return "set terminal pngcairo size 900,500 font \",11\"\n"
+         "set grid ytics\n"
+         "set key top right\n"
+         "set output '" +
+         prefix +
+         "intervention.png'\n"
+         "set title '" +
+         intervention_title +
+         "'\n"
+         "set ylabel 'intervention steps / steps'\n"
+         "set xlabel 'policy round (0 = pretrained)'\n"
+         "set style data histograms\n"
+         "set style histogram errorbars gap 2 lw 1\n"
+         "set style fill solid 0.6 border -1\n"
+         "set yrange [0:*]\n"
+         "plot " +
+         each_task + " '" + prefix +
+         "intervention.dat' using (strcol(1) eq t ? $3 : NaN):4:xtic(2) title t.' DRC', \\\n"
+         "     " +
+         each_task +
+         " '' using (strcol(1) eq t ? $5 : NaN):6 title t.' absolute'\n"
+         "set output '" +
+         prefix +
+         "success.png'\n"
+         "set title '" +
+         success_title +
+         "'\n"
+         "set style data " +
+         (success_has_std ? "yerrorlines" : "linespoints") +
+         "\n"
+         "set xtics 1\n"
+         "set offsets 0.3, 0.3, 0, 0\n"
+         "set ylabel 'mean score'\n"
+         "set yrange [0:1.05]\n"
+         "plot " +
+         each_task + " '" + prefix + "success.dat' using 2:(strcol(1) eq t ? $3 : NaN)" +
+         (success_has_std ? ":4" : "") + " title t lw 2 pt 7\n";
+}
+
 // Mean, sample standard deviation and the values themselves.
 json Stat(const std::vector<double>& values) {
   double mean = 0.0, var = 0.0;
@@ -207,32 +254,14 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
   std::ofstream(dir / "intervention.dat") << intervention_dat.str();
   std::ofstream(dir / "success.dat") << success_dat.str();
   std::ofstream(dir / "transfer.dat") << transfer_dat.str();
-  // Only the tasks that ran: gnuplot stops at a plot without any valid point.
   std::string tasks;
   for (const auto& [task, out] : results["tasks"].items())
     tasks += (tasks.empty() ? "" : " ") + task;
-  std::string plots = R"(set terminal pngcairo size 900,500 font ",11"
-set grid ytics
-set key top right
-set output 'intervention.png'
-set title 'Intervention rate per round (mean ± std over corrected episodes)'
-set ylabel 'intervention steps / steps'
-set xlabel 'policy round (0 = pretrained)'
-set style data histograms
-set style histogram errorbars gap 2 lw 1
-set style fill solid 0.6 border -1
-set yrange [0:*]
-plot for [t in "harvest wipe"] 'intervention.dat' using (strcol(1) eq t ? $3 : NaN):4:xtic(2) title t.' DRC', \
-     for [t in "harvest wipe"] '' using (strcol(1) eq t ? $5 : NaN):6 title t.' absolute'
-set output 'success.png'
-set title 'Success rate per round'
-set style data linespoints
-set xtics 1
-set offsets 0.3, 0.3, 0, 0
-set ylabel 'mean score'
-set yrange [0:1.05]
-plot for [t in "harvest wipe"] 'success.dat' using 2:(strcol(1) eq t ? $3 : NaN) title t lw 2 pt 7
-set output 'transfer.png'
+  std::string plots =
+      RoundPlots("", tasks, "Intervention rate per round (mean ± std over corrected episodes)",
+                 "Success rate per round", /*success_has_std=*/false);
+  if (!transfer_dat.str().empty()) {
+    plots += R"(set output 'transfer.png'
 unset offsets
 set xtics autofreq
 set title 'Transfer to unseen fruits (harvest)'
@@ -241,11 +270,7 @@ set style histogram clustered gap 1
 set ylabel 'mean score'
 plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange tomato', '' using 4 title 'green tomato'
 )";
-  for (size_t at = plots.find("harvest wipe"); at != std::string::npos;
-       at = plots.find("harvest wipe", at + tasks.size())) {
-    plots.replace(at, 12, tasks);
   }
-  if (transfer_dat.str().empty()) plots = plots.substr(0, plots.find("set output 'transfer.png'"));
   const bool plotted = RunGnuplot(dir, "plots", plots);
   md << "## Plots\n\n";
   if (plotted) {
@@ -404,35 +429,10 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
   std::set<uint64_t> seeds;
   for (const json& r : summary["runs"]) seeds.insert(r["seed"].get<uint64_t>());
   const std::string n = std::to_string(seeds.size());
+  const std::string spread = "mean ± std over " + n + " seeds";
   const std::string script =
-      R"(set terminal pngcairo size 900,500 font ",11"
-set grid ytics
-set key top right
-set output 'summary_intervention.png'
-set title 'Intervention rate per round, mean ± std over )" +
-      n + R"( seeds'
-set ylabel 'intervention steps / steps'
-set xlabel 'policy round (0 = pretrained)'
-set style data histograms
-set style histogram errorbars gap 2 lw 1
-set style fill solid 0.6 border -1
-set yrange [0:*]
-plot for [t in ")" +
-      tasks +
-      R"("] 'summary_intervention.dat' using (strcol(1) eq t ? $3 : NaN):4:xtic(2) title t.' DRC', \
-     for [t in ")" +
-      tasks + R"("] '' using (strcol(1) eq t ? $5 : NaN):6 title t.' absolute'
-set output 'summary_success.png'
-set title 'Success rate per round, mean ± std over )" +
-      n + R"( seeds'
-set style data yerrorlines
-set xtics 1
-set offsets 0.3, 0.3, 0, 0
-set ylabel 'mean score'
-set yrange [0:1.05]
-plot for [t in ")" +
-      tasks + R"("] 'summary_success.dat' using 2:(strcol(1) eq t ? $3 : NaN):4 title t lw 2 pt 7
-)";
+      RoundPlots("summary_", tasks, "Intervention rate per round, " + spread,
+                 "Success rate per round, " + spread, /*success_has_std=*/true);
   md << "\n## Plots\n\n";
   if (RunGnuplot(dir, "summary_plots", script)) {
     md << "![intervention](summary_intervention.png)\n\n![success](summary_success.png)\n";

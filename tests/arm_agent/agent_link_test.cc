@@ -280,30 +280,34 @@ TEST_F(AgentLinkTest, IdleArmReportsTelemetryBeforeItsFirstEpisode) {
   });
 }
 
-TEST_F(AgentLinkTest, DrcCorrectionShiftsExecutedTargetsAndDecaysByTheLaw) {
-  StartArm("drc");
-  // Past the first chunk, so the policy drives.
-  const std::string episode = StartEpisode(/*seed=*/3, /*time_limit_s=*/40.0, /*steps=*/12);
-  ASSERT_FALSE(episode.empty());
-
-  // Pedal down with the handle moved 15 mm along x and 0.1 rad about z, ramped in over the first
-  // 100 ms (so the per-step speed limit does not cut the press), held for another 200 ms, then
-  // released. Samples every 20 ms: well inside the 100 ms stale-input timeout.
-  const Eigen::Vector3d full_translation(0.015, 0.0, 0.0);
-  const Eigen::Vector3d full_rotation(0.0, 0.0, 0.1);
+// Pedal down with the handle ramped to `translation_m` / `rotation_rad` over the first 100 ms (so
+// the per-step speed limit does not cut the press), held for another 200 ms, then released.
+// Samples every 20 ms: well inside the 100 ms stale-input timeout.
+void PressAndRelease(FakeArmLinkServer& server, const Eigen::Vector3d& translation_m,
+                     const Eigen::Vector3d& rotation_rad) {
   const auto press_start = std::chrono::steady_clock::now();
   while (true) {
     const double t =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - press_start).count();
     if (t > 0.3) break;
     const double ramp = std::min(1.0, t / 0.1);
-    ASSERT_TRUE(server_.SendInput(Sample(true, ramp * full_translation, ramp * full_rotation)));
+    ASSERT_TRUE(server.SendInput(Sample(true, ramp * translation_m, ramp * rotation_rad)));
     SleepS(0.02);
   }
   for (int i = 0; i < 5; ++i) {
-    ASSERT_TRUE(server_.SendInput(Sample(false, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())));
+    ASSERT_TRUE(server.SendInput(Sample(false, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())));
     SleepS(0.02);
   }
+}
+
+TEST_F(AgentLinkTest, DrcCorrectionShiftsExecutedTargetsAndDecaysByTheLaw) {
+  StartArm("drc");
+  // Past the first chunk, so the policy drives.
+  const std::string episode = StartEpisode(/*seed=*/3, /*time_limit_s=*/40.0, /*steps=*/12);
+  ASSERT_FALSE(episode.empty());
+
+  // 15 mm along x and 0.1 rad about z.
+  PressAndRelease(server_, Eigen::Vector3d(0.015, 0.0, 0.0), Eigen::Vector3d(0.0, 0.0, 0.1));
 
   // Wait until 30 steps after the last held one are stored (or the episode ended).
   auto last_held = [&](const ArmLinkRecord& r) -> std::optional<uint32_t> {
@@ -377,24 +381,6 @@ TEST_F(AgentLinkTest, DrcCorrectionShiftsExecutedTargetsAndDecaysByTheLaw) {
   }
 }
 
-// Presses the pedal with the handle 15 mm along +y for 300 ms, then releases.
-void PressAlongY(FakeArmLinkServer& server) {
-  const auto press_start = std::chrono::steady_clock::now();
-  while (true) {
-    const double t =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - press_start).count();
-    if (t > 0.3) break;
-    const double ramp = std::min(1.0, t / 0.1);
-    ASSERT_TRUE(server.SendInput(
-        Sample(true, ramp * Eigen::Vector3d(0.0, 0.015, 0.0), Eigen::Vector3d::Zero())));
-    SleepS(0.02);
-  }
-  for (int i = 0; i < 5; ++i) {
-    ASSERT_TRUE(server.SendInput(Sample(false, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero())));
-    SleepS(0.02);
-  }
-}
-
 // With --policy-pose uncorrected the policy sees the measured pose with the offset that moved
 // the arm there taken out (step k is observed after step k - 1 executed with its offset); the
 // steps still record the measured pose. With measured, it sees the recorded pose itself.
@@ -405,7 +391,7 @@ TEST_P(PolicyPoseTest, PolicySeesThePoseItWasConfiguredFor) {
   StartArm("pose", nullptr, GetParam(), policy);
   const std::string episode = StartEpisode(/*seed=*/4, /*time_limit_s=*/40.0, /*steps=*/12);
   ASSERT_FALSE(episode.empty());
-  PressAlongY(server_);
+  PressAndRelease(server_, Eigen::Vector3d(0.0, 0.015, 0.0), Eigen::Vector3d::Zero());
   ASSERT_TRUE(server_.WaitFor(
       [&](const ArmLinkRecord& r) {
         return r.episode_ends.count(episode) > 0 || LatestEpisodeSteps(r) > 80;
