@@ -22,7 +22,7 @@ target_link_libraries(drc_arm_link
   PRIVATE drc_policy_artifact SQLite::SQLite3 spdlog::spdlog drc_warnings)
 
 # The agent: control loop, inference and recorder threads around any ArmBackend.
-add_library(drc_arm_agent STATIC agent.cc)
+add_library(drc_arm_agent STATIC agent.cc arm_clock.cc)
 target_include_directories(drc_arm_agent PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(drc_arm_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(drc_arm_agent
@@ -40,3 +40,5 @@ target_link_libraries(drc-arm PRIVATE drc_arm_app CLI11::CLI11 drc_warnings)
 drc_add_unit_test(arm_link_test
   SOURCES spool_test.cc policy_assembler_test.cc spsc_ring_test.cc
   LIBS drc_arm_link drc_policy_artifact)
+
+drc_add_unit_test(arm_clock_test SOURCES arm_clock_test.cc LIBS drc_arm_agent)

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -22,10 +23,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
-      .count();
-}
+// Lockstep: an unanswered Telemetry is sent again this often (a lost message or a reconnect
+// then only pauses the simulation).
+constexpr int64_t kLockstepResendNs = 500'000'000;
 
 int64_t WallNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -62,6 +62,41 @@ struct InferenceResult {
   uint64_t episode_serial = 0;
   std::shared_ptr<const policy::Policy> policy;
   bool ok = false;
+};
+
+// Runs the policy on one request, keeping the policy's per-episode state between requests of
+// the same episode. Used by exactly one thread: the inference thread (wall clock) or the
+// control loop (lockstep).
+class InferenceRunner {
+ public:
+  InferenceResult Run(const InferenceRequest& request, std::shared_ptr<const policy::Policy> now) {
+    if (now != policy_) {
+      policy_ = std::move(now);
+      state_.reset();
+    }
+    InferenceResult result;
+    result.episode_serial = request.episode_serial;
+    result.policy = policy_;
+    if (!policy_) return result;
+    if (!state_ || state_serial_ != request.episode_serial) {
+      state_ = policy_->NewEpisode(request.episode_seed);
+      state_serial_ = request.episode_serial;
+    }
+    absl::StatusOr<core::ActionChunk> chunk = policy_->Infer(request.observation, *state_);
+    if (chunk.ok()) {
+      result.chunk = *chunk;
+      result.chunk.first_step = request.step;
+      result.ok = true;
+    } else {
+      Log()->warn("inference failed: {}", chunk.status().ToString());
+    }
+    return result;
+  }
+
+ private:
+  std::shared_ptr<const policy::Policy> policy_;
+  std::unique_ptr<policy::PolicyEpisodeState> state_;
+  uint64_t state_serial_ = 0;
 };
 
 // One loop output for the recorder: a step, an episode boundary, or (between episodes) the
@@ -122,6 +157,7 @@ struct ArmAgent::Impl {
         spool(std::move(spool_in)),
         video(std::move(video_in)),
         controller(config.controller),
+        clock(config.clock, config.controller.period_s, config.time_scale, config.steady_ns),
         active_policy(std::move(initial)) {
     std::random_device device;
     boot_id = (static_cast<uint64_t>(device()) << 32) ^ device();
@@ -136,6 +172,7 @@ struct ArmAgent::Impl {
     hello.set_policy_version(active_policy ? active_policy->version() : "");
     hello.set_control_period_s(config.controller.period_s);
     hello.set_protocol_revision(1);
+    hello.set_clock(clock.lockstep() ? drc::v1::CLOCK_MODE_LOCKSTEP : drc::v1::CLOCK_MODE_WALL);
     hello.set_boot_id(boot_id);
     LinkCallbacks callbacks;
     callbacks.on_connected = [this](const drc::v1::HelloAck& ack) {
@@ -145,8 +182,11 @@ struct ArmAgent::Impl {
       PushCommand(Command{Command::Kind::kLinkDown, {}, {}, {}});
     };
     callbacks.on_input = [this](const drc::v1::OperatorInput& input) {
-      std::lock_guard<std::mutex> lock(input_push_mutex);
-      if (!inputs.Push(input)) ++dropped_inputs;
+      {
+        std::lock_guard<std::mutex> lock(input_push_mutex);
+        if (!inputs.Push(input)) ++dropped_inputs;
+      }
+      WakeLoop();
     };
     callbacks.on_mode = [this](const drc::v1::ModeCommand& mode) {
       PushCommand(Command{Command::Kind::kMode, mode, {}, {}});
@@ -163,8 +203,29 @@ struct ArmAgent::Impl {
   // for disconnects); the rings have one producer, so pushes are serialised here. The control
   // loop, the only consumer, never takes these locks.
   void PushCommand(Command command) {
-    std::lock_guard<std::mutex> lock(command_push_mutex);
-    if (!commands.Push(std::move(command))) Log()->error("command mailbox full; command dropped");
+    {
+      std::lock_guard<std::mutex> lock(command_push_mutex);
+      if (!commands.Push(std::move(command))) Log()->error("command mailbox full; command dropped");
+    }
+    WakeLoop();
+  }
+
+  // Lockstep: the loop waits for input or a command instead of sleeping a period.
+  void WakeLoop() {
+    if (!clock.lockstep()) return;
+    {
+      std::lock_guard<std::mutex> lock(loop_wait_mutex);
+      ++loop_signals;
+    }
+    loop_wake.notify_one();
+  }
+
+  // Lockstep: waits until WakeLoop() was called since `*seen` (or `timeout_ns` passed).
+  void WaitForLoopSignal(uint64_t* seen, int64_t timeout_ns) {
+    std::unique_lock<std::mutex> lock(loop_wait_mutex);
+    loop_wake.wait_for(lock, std::chrono::nanoseconds(timeout_ns),
+                       [&] { return loop_signals != *seen || stop_requested; });
+    *seen = loop_signals;
   }
 
   // On the link's reader thread: reassembles and checks the checksum (cheap), then hands the
@@ -213,10 +274,18 @@ struct ArmAgent::Impl {
   }
 
   // ---- inference thread ----
+  // The policy the next inference uses: a newly verified one takes over here, so its first
+  // chunk starts at a chunk boundary.
+  std::shared_ptr<const policy::Policy> PolicyForInference() {
+    std::lock_guard<std::mutex> lock(policy_mutex);
+    if (incoming_policy) {
+      active_policy = std::move(incoming_policy);
+      incoming_policy = nullptr;
+    }
+    return active_policy;
+  }
+
   void InferenceLoop() {
-    std::unique_ptr<policy::PolicyEpisodeState> state;
-    uint64_t state_serial = 0;
-    std::shared_ptr<const policy::Policy> policy;
     while (!stopping) {
       std::optional<InferenceRequest> request = requests.Pop();
       if (!request) {
@@ -224,34 +293,7 @@ struct ArmAgent::Impl {
         infer_wake.wait_for(lock, std::chrono::milliseconds(2));
         continue;
       }
-      {
-        std::lock_guard<std::mutex> lock(policy_mutex);
-        if (incoming_policy) {
-          active_policy = std::move(incoming_policy);
-          incoming_policy = nullptr;
-        }
-        if (active_policy != policy) {
-          policy = active_policy;
-          state.reset();
-        }
-      }
-      InferenceResult result;
-      result.episode_serial = request->episode_serial;
-      result.policy = policy;
-      if (policy) {
-        if (!state || state_serial != request->episode_serial) {
-          state = policy->NewEpisode(request->episode_seed);
-          state_serial = request->episode_serial;
-        }
-        absl::StatusOr<core::ActionChunk> chunk = policy->Infer(request->observation, *state);
-        if (chunk.ok()) {
-          result.chunk = *chunk;
-          result.chunk.first_step = request->step;
-          result.ok = true;
-        } else {
-          Log()->warn("inference failed: {}", chunk.status().ToString());
-        }
-      }
+      InferenceResult result = inference.Run(*request, PolicyForInference());
       if (!results.Push(std::move(result))) Log()->error("inference results mailbox full");
     }
   }
@@ -266,16 +308,24 @@ struct ArmAgent::Impl {
     }
   }
 
+  // Hands one operator sample to the controller.
+  void ApplyInput(const drc::v1::OperatorInput& input, int64_t now_ns) {
+    if (input.arm_id() != config.arm_id) {
+      ++rejected_inputs;
+      return;
+    }
+    const core::InputVerdict verdict =
+        controller.OnOperatorSample(convert::FromProto(input), now_ns);
+    if (core::IsRejected(verdict)) ++rejected_inputs;
+    if (verdict == core::InputVerdict::kClamped) ++clamped_inputs;
+  }
+
   void DrainMailboxes(int64_t now_ns) {
-    while (std::optional<drc::v1::OperatorInput> input = inputs.Pop()) {
-      if (input->arm_id() != config.arm_id) {
-        ++rejected_inputs;
-        continue;
-      }
-      const core::InputVerdict verdict =
-          controller.OnOperatorSample(convert::FromProto(*input), now_ns);
-      if (core::IsRejected(verdict)) ++rejected_inputs;
-      if (verdict == core::InputVerdict::kClamped) ++clamped_inputs;
+    // In lockstep the samples belong to the step they answer: AwaitAnswer takes them.
+    while (!clock.lockstep()) {
+      std::optional<drc::v1::OperatorInput> input = inputs.Pop();
+      if (!input) break;
+      ApplyInput(*input, now_ns);
     }
     while (std::optional<Command> command = commands.Pop()) {
       switch (command->kind) {
@@ -349,8 +399,9 @@ struct ArmAgent::Impl {
     core::GripperAction start;
     start.pose = state.measured_pose;
     start.gripper_opening = state.gripper_opening;
-    controller.StartEpisode(start, SteadyNs());
+    controller.StartEpisode(start, clock.NowNs());
     applied_offset = core::Offset::Zero();
+    last_step = core::ControlStep();
     // After the reset: a pedal still held at the end of the last episode would otherwise make
     // the controller keep the old method (parameters wait while the pedal is down).
     if (absl::StatusOr<bool> set = controller.SetParams(params); !set.ok() || !*set) {
@@ -408,6 +459,7 @@ struct ArmAgent::Impl {
                 controller.interventions().rate());
     Emit(std::move(output));
     episode_active = false;
+    next_idle_telemetry_ns = 0;  // lockstep: say at once that the episode is over
     ++episodes_finished;
     (void)controller.ApplyModeEvent(core::ModeEvent::kHold);
   }
@@ -437,7 +489,6 @@ struct ArmAgent::Impl {
   }
 
   void RunStep() {
-    const int64_t now_ns = SteadyNs();
     core::ChunkExecutor& chunks = controller.chunks();
     // On link loss, finish the executing chunk and hold (unless told to continue).
     if (link_lost && config.hold_on_link_loss && !held_for_link &&
@@ -461,16 +512,28 @@ struct ArmAgent::Impl {
       if (config.policy_pose == PolicyPose::kUncorrected) {
         seen.gripper_pose = core::RemoveOffset(applied_offset, seen.gripper_pose);
       }
-      if (requests.Push(
-              InferenceRequest{seen, controller.step_index(), episode_serial, episode_seed})) {
+      InferenceRequest request{seen, controller.step_index(), episode_serial, episode_seed};
+      if (clock.lockstep()) {
+        // Synchronous, so a chunk's timing is the same in every run.
+        chunks.MarkRequested();
+        InferenceResult result = inference.Run(request, PolicyForInference());
+        if (result.ok && chunks.Offer(result.chunk).ok()) {
+          pending_chunk_policy = std::move(result.policy);
+        } else {
+          chunks.CancelRequest();
+        }
+      } else if (requests.Push(std::move(request))) {
         chunks.MarkRequested();
         infer_wake.notify_one();
       }
     }
+    if (clock.lockstep() && !AwaitAnswer()) return;
 
     LoopOutput output;
     output.kind = LoopOutput::Kind::kStep;
-    output.step = controller.Step(now_ns);
+    output.step = controller.Step(clock.NowNs());
+    clock.Advance();
+    last_step = output.step;
     applied_offset = output.step.offset;
     if (output.step.chunk_boundary) current_policy = pending_chunk_policy;
     output.policy = current_policy;
@@ -499,6 +562,53 @@ struct ArmAgent::Impl {
     }
   }
 
+  // Lockstep: what the loop knows now, as a telemetry snapshot: the measured state the next
+  // step acts on and the last step's correction.
+  LoopOutput Snapshot(LoopOutput::Kind kind) {
+    LoopOutput snapshot;
+    snapshot.kind = kind;
+    snapshot.step = last_step;
+    snapshot.step.step = controller.step_index();
+    snapshot.step.mode = controller.mode();
+    snapshot.step.method = controller.params().method;
+    snapshot.state = state;
+    snapshot.truth = backend->GroundTruth();
+    snapshot.task = backend->Task();
+    {
+      std::lock_guard<std::mutex> lock(policy_mutex);
+      snapshot.policy = current_policy ? current_policy : active_policy;
+    }
+    return snapshot;
+  }
+
+  // Lockstep: tells the server which step waits and applies, in order, every sample that
+  // arrives until the one answering it (older answers are duplicates and are skipped). False
+  // when the agent is stopping.
+  bool AwaitAnswer() {
+    const uint64_t awaited = clock.next_step();
+    const LoopOutput snapshot = Snapshot(LoopOutput::Kind::kStep);
+    uint64_t seen = loop_signals_seen;
+    SendTelemetry(snapshot, false, episode_id, awaited, true);
+    int64_t resend_ns = clock.SteadyNs() + kLockstepResendNs;
+    while (!stop_requested) {
+      while (std::optional<drc::v1::OperatorInput> input = inputs.Pop()) {
+        if (input->answers_step() != 0 && input->answers_step() < awaited) continue;
+        ApplyInput(*input, clock.NowNs());
+        if (input->answers_step() == awaited) {
+          loop_signals_seen = seen;
+          return true;
+        }
+      }
+      const int64_t now = clock.SteadyNs();
+      if (now >= resend_ns) {
+        SendTelemetry(snapshot, false, episode_id, awaited, true);
+        resend_ns = now + kLockstepResendNs;
+      }
+      WaitForLoopSignal(&seen, resend_ns - now);
+    }
+    return false;
+  }
+
   void EmitIdle() {
     LoopOutput output;
     output.kind = LoopOutput::Kind::kIdle;
@@ -509,7 +619,7 @@ struct ArmAgent::Impl {
     if (absl::StatusOr<BackendState> read = backend->Read(); read.ok()) {
       state = *read;
       output.state = state;
-      const int64_t now_ns = SteadyNs();
+      const int64_t now_ns = clock.SteadyNs();
       if (config.telemetry_frames_hz > 0.0 && now_ns >= next_idle_capture_ns) {
         if (absl::StatusOr<CameraImages> captured = backend->Capture(); captured.ok()) {
           output.images = std::move(*captured);
@@ -524,6 +634,12 @@ struct ArmAgent::Impl {
     {
       std::lock_guard<std::mutex> lock(policy_mutex);
       output.policy = incoming_policy ? incoming_policy : active_policy;
+    }
+    // Lockstep: the loop is the only sender, so telemetry keeps the order of the steps.
+    if (clock.lockstep() && clock.SteadyNs() >= next_idle_telemetry_ns) {
+      SendTelemetry(output, false, "", clock.next_step(), false);
+      next_idle_telemetry_ns =
+          clock.SteadyNs() + static_cast<int64_t>(1e9 / config.telemetry_hz);
     }
     Emit(std::move(output));
   }
@@ -556,9 +672,15 @@ struct ArmAgent::Impl {
     convert::ToProto(step.safety, record->mutable_safety());
   }
 
-  void SendTelemetry(const LoopOutput& latest, bool with_frames) {
+  // `episode`: the id of the running episode (telemetry of a step carries it). `clock_step` and
+  // `awaiting`: Telemetry.clock_step and awaiting_input (lockstep; 0 and false otherwise).
+  void SendTelemetry(const LoopOutput& latest, bool with_frames, const std::string& episode,
+                     uint64_t clock_step, bool awaiting) {
     drc::v1::Telemetry telemetry;
     telemetry.set_stamp_ns(WallNs());
+    telemetry.set_arm_time_s(static_cast<double>(clock.NowNs()) * 1e-9);
+    telemetry.set_clock_step(clock_step);
+    telemetry.set_awaiting_input(awaiting);
     telemetry.set_mode(convert::ToProto(latest.step.mode));
     telemetry.set_method(convert::ToProto(latest.step.method));
     convert::ToProto(latest.state.measured_pose, telemetry.mutable_pose());
@@ -570,7 +692,7 @@ struct ArmAgent::Impl {
     }
     convert::ToProto(latest.step.executed, telemetry.mutable_executed_action());
     if (latest.kind == LoopOutput::Kind::kStep) {
-      telemetry.set_episode_id(episode_id_recorded);
+      telemetry.set_episode_id(episode);
       telemetry.set_episode_step(static_cast<uint32_t>(latest.step.step));
     }
     telemetry.set_pedal_held(latest.step.pedal_held);
@@ -578,11 +700,7 @@ struct ArmAgent::Impl {
     drc::v1::LinkHealth* health = telemetry.mutable_link();
     health->set_round_trip_s(link->round_trip_s());
     health->set_reconnects(link->reconnects());
-    {
-      std::lock_guard<std::mutex> lock(spool_mutex);
-      absl::StatusOr<int64_t> pending = spool->PendingSteps();
-      health->set_unacked_steps(pending.ok() ? static_cast<uint64_t>(*pending) : 0);
-    }
+    health->set_unacked_steps(unacked_steps.load());
     health->set_rejected_inputs(rejected_inputs.load());
     health->set_clamped_inputs(clamped_inputs.load());
     convert::ToProto(latest.step.safety, telemetry.mutable_last_safety());
@@ -604,6 +722,14 @@ struct ArmAgent::Impl {
     }
     telemetry.set_last_score(last_score.load());
     link->SendTelemetry(std::move(telemetry));
+  }
+
+  // Telemetry reports the spool's backlog from this count, so that no telemetry (some is sent
+  // by the control loop in lockstep) waits on the spool's lock.
+  void RefreshUnackedSteps() {
+    std::lock_guard<std::mutex> lock(spool_mutex);
+    absl::StatusOr<int64_t> pending = spool->PendingSteps();
+    if (pending.ok()) unacked_steps = static_cast<uint64_t>(*pending);
   }
 
   // Appends until it succeeds: a step that reached the recorder is never dropped. Steps go
@@ -637,6 +763,7 @@ struct ArmAgent::Impl {
         config.telemetry_frames_hz > 0 ? 1.0 / config.telemetry_frames_hz : 1e9);
     auto next_telemetry = Clock::now();
     auto next_frames = Clock::now();
+    auto next_pending_count = Clock::now();
     std::optional<LoopOutput> latest;
     std::vector<drc::v1::StepRecord> batch;
     std::vector<drc::v1::EpisodeEvent> events;
@@ -672,9 +799,13 @@ struct ArmAgent::Impl {
       }
       Persist(batch, events);
       const auto now = Clock::now();
-      if (latest && now >= next_telemetry) {
+      if (now >= next_pending_count) {
+        RefreshUnackedSteps();
+        next_pending_count = now + std::chrono::milliseconds(20);
+      }
+      if (latest && now >= next_telemetry && !clock.lockstep()) {
         const bool frames = now >= next_frames;
-        SendTelemetry(*latest, frames);
+        SendTelemetry(*latest, frames, episode_id_recorded, 0, false);
         next_telemetry = now + std::chrono::duration_cast<Clock::duration>(telemetry_period);
         if (frames) next_frames = now + std::chrono::duration_cast<Clock::duration>(frames_period);
       }
@@ -710,9 +841,10 @@ struct ArmAgent::Impl {
         std::chrono::duration<double>(config.controller.period_s / config.time_scale));
     auto next = Clock::now();
     int episodes_started = 0;
+    uint64_t idle_signals_seen = 0;
     while (!stop_requested) {
-      const int64_t woke_ns = SteadyNs();
-      DrainMailboxes(woke_ns);
+      const int64_t woke_ns = clock.SteadyNs();
+      DrainMailboxes(clock.NowNs());
       if (!episode_active) {
         if (!pending_start && config.episodes > 0 && episodes_started < config.episodes) {
           drc::v1::EpisodeCommand command;
@@ -735,13 +867,22 @@ struct ArmAgent::Impl {
         if (config.episodes > 0 && episodes_started >= config.episodes) break;
         EmitIdle();
       }
+      if (clock.lockstep()) {
+        // A step waited for its answer already; between episodes, wait for a command.
+        if (config.on_loop_iteration) config.on_loop_iteration(woke_ns, clock.SteadyNs());
+        if (!episode_active && !pending_start) {
+          const int64_t until_telemetry = next_idle_telemetry_ns - clock.SteadyNs();
+          WaitForLoopSignal(&idle_signals_seen, std::max<int64_t>(until_telemetry, 1'000'000));
+        }
+        continue;
+      }
       next += wall_period;
       const auto now = Clock::now();
       if (now > next + wall_period) {
         ++loop_overruns;
         next = now;  // fell behind by more than a period: do not try to catch up in a burst
       }
-      if (config.on_loop_iteration) config.on_loop_iteration(woke_ns, SteadyNs());
+      if (config.on_loop_iteration) config.on_loop_iteration(woke_ns, clock.SteadyNs());
       std::this_thread::sleep_until(next);
     }
     if (episode_active) EndEpisode(0.0, "aborted");
@@ -775,6 +916,7 @@ struct ArmAgent::Impl {
   std::unique_ptr<EpisodeVideoSink> video;
   std::unique_ptr<ServerLink> link;
   core::ArmController controller;
+  ArmClock clock;
   uint64_t boot_id = 0;
 
   // Mailboxes (each with one producer and one consumer).
@@ -787,6 +929,12 @@ struct ArmAgent::Impl {
   std::mutex command_push_mutex;
   std::mutex infer_wait_mutex;
   std::condition_variable infer_wake;
+  // Lockstep: counts input and command arrivals, so the loop can wait for either.
+  std::mutex loop_wait_mutex;
+  std::condition_variable loop_wake;
+  uint64_t loop_signals = 0;
+  uint64_t loop_signals_seen = 0;
+  InferenceRunner inference;
 
   // Policies: set by the link (verified), taken by the inference thread.
   std::mutex policy_mutex;
@@ -810,6 +958,9 @@ struct ArmAgent::Impl {
   int episode_counter = 0;
   double time_limit_s = 60.0;
   int64_t next_idle_capture_ns = 0;
+  int64_t next_idle_telemetry_ns = 0;
+  // The last executed step (lockstep telemetry reports its correction).
+  core::ControlStep last_step;
   std::shared_ptr<const policy::Policy> current_policy;
   std::shared_ptr<const policy::Policy> pending_chunk_policy;
   bool link_lost = true;
@@ -828,6 +979,7 @@ struct ArmAgent::Impl {
   std::atomic<uint64_t> clamped_inputs{0};
   std::atomic<uint64_t> dropped_inputs{0};
   std::atomic<uint64_t> output_overruns{0};
+  std::atomic<uint64_t> unacked_steps{0};
   std::atomic<double> last_score{-1.0};
 };
 

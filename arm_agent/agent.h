@@ -7,13 +7,18 @@
 // Threads and what they own:
 //   control loop  the backend, the core ArmController, the episode; each cycle it drains its
 //                 mailboxes (operator input, commands, policy chunks), runs one core step, writes
-//                 the target, reads the state and builds the next observation. It never blocks on
-//                 a lock, and it hands data out only through SpscRing mailboxes.
+//                 the target, reads the state and builds the next observation (camera capture
+//                 and perception included, so a step's period must cover them). In wall mode it
+//                 takes no lock on the path of a step (the policy lock is taken only at an
+//                 episode's start) and hands data out only through SpscRing mailboxes. In
+//                 lockstep mode it also sends each step's telemetry, waits for the step's
+//                 answer and runs inference itself (determinism, not latency, is the goal).
 //   inference     runs the policy on the observations the loop sends and returns action chunks;
 //                 swaps in a newly verified policy before its next inference (so the new policy's
 //                 first chunk takes over at a chunk boundary).
 //   recorder      turns loop outputs into StepRecords and episode events, appends them to the
-//                 spool, feeds video, and sends telemetry at its own rate.
+//                 spool, feeds video, and sends telemetry at its own rate (wall mode only: in
+//                 lockstep mode every telemetry comes from the loop, in step order).
 //   link          ServerLink's threads (uploads the spool, relays the server's messages).
 
 #include <atomic>
@@ -24,6 +29,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "arm_agent/arm_clock.h"
 #include "arm_agent/backend.h"
 #include "arm_agent/server_link.h"
 #include "arm_agent/spool.h"
@@ -70,8 +76,14 @@ struct AgentConfig {
   std::string task;
   std::string object;
   uint64_t seed = 1;
-  // Simulated time runs this many times faster than the wall clock (sim backends only).
+  // Simulated time runs this many times faster than the wall clock (sim backends, wall clock).
   double time_scale = 1.0;
+  // Wall: a fixed period on the steady clock. Lockstep (sim backends): a step runs only once
+  // the operator input answering it has arrived (arm_link.proto, "Clocks"), and inference runs
+  // on the loop's thread, so the same seed gives the same episode whatever the machine's load.
+  ClockMode clock = ClockMode::kWall;
+  // The steady clock in ns (empty = the process's); tests inject one.
+  std::function<int64_t()> steady_ns;
   core::ControllerConfig controller;
   PolicyPose policy_pose = PolicyPose::kMeasured;
   double telemetry_hz = 20.0;

@@ -29,6 +29,15 @@ int main(int argc, char** argv) {
   app.add_option("--time-scale", agent.time_scale,
                  "run simulated time this many times faster than the wall clock")
       ->capture_default_str();
+  app.add_option("--clock", agent.clock,
+                 "wall: a fixed period on the wall clock (times --time-scale); lockstep (sim): "
+                 "run a step only once its operator input (or the server's 'nothing') has "
+                 "arrived, as fast as the machine allows, the same in every run")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, drc::arm::ClockMode>{{"wall", drc::arm::ClockMode::kWall},
+                                                     {"lockstep", drc::arm::ClockMode::kLockstep}},
+          CLI::ignore_case))
+      ->capture_default_str();
   app.add_option("--period-s", controller.period_s, "control period")->capture_default_str();
   app.add_option("--spool", options.spool_path,
                  "SQLite spool of unacknowledged steps (default drc-arm-<id>.spool)");

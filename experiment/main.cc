@@ -19,7 +19,11 @@ int main(int argc, char** argv) {
   app.add_flag("--quick", options.quick, "reduced protocol (same code path) for smoke tests");
   app.add_option("--seed", options.seed, "seed of the whole run")->capture_default_str();
   app.add_option("--time-scale", options.time_scale,
-                 "simulated time runs this many times faster than the wall clock")
+                 "--clock wall: simulated time runs this many times faster than the wall clock")
+      ->capture_default_str();
+  app.add_option("--clock", options.clock,
+                 "lockstep (each step waits for its operator answer: the same results every "
+                 "run, as fast as the machine goes) or wall (real-time loops at --time-scale)")
       ->capture_default_str();
   app.add_option("--task", options.tasks, "tasks to run (harvest, wipe)")->capture_default_str();
   app.add_option("--arms", options.arms, "simulated arms per task")->capture_default_str();

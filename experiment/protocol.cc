@@ -169,9 +169,11 @@ class Fleet {
                                "--policy-pose",
                                options_.policy_pose,
                                "--telemetry-hz",
-                               Number(kSimTelemetryHz * options_.time_scale),
+                               Number(kSimTelemetryHz * (lockstep() ? 1.0 : options_.time_scale)),
                                "--telemetry-frames-hz",
-                               "0"},
+                               "0",
+                               "--clock",
+                               options_.clock},
                               Path("logs/" + id + ".log"));
       if (!arm.ok()) return arm.status();
       arms_.push_back(std::make_unique<ChildProcess>(std::move(*arm)));
@@ -245,7 +247,9 @@ class Fleet {
                                        "--rate-hz",
                                        Number(std::min(1000.0, kSimInputHz * options_.time_scale)),
                                        "--plain",
-                                       "--json"};
+                                       "--json",
+                                       "--clock",
+                                       options_.clock};
       if (!object.empty()) argv.insert(argv.end(), {"--object", object});
       for (const std::string& id : group) argv.insert(argv.end(), {"--arm", id});
       const std::string stem = "logs/console-" + label + "-" + std::to_string(index);
@@ -272,20 +276,25 @@ class Fleet {
     return summaries;
   }
 
-  // Runs `count` uncorrected episodes spread over the arms, each arm one at a time, and waits
-  // until all have ended.
+  // Runs `count` uncorrected episodes spread over the arms (episode i on arm i mod arms), each
+  // arm one at a time, and waits until all have ended.
   absl::Status RunUncorrected(const std::vector<std::string>& arm_ids, int count,
                               drc::v1::EpisodeCommand command, const std::string& task,
                               uint64_t seed) {
-    std::atomic<int> next{0};
     std::mutex error_mutex;
     absl::Status error;
     std::vector<std::thread> workers;
-    const double episode_timeout_s = 70.0 / options_.time_scale + 30.0;
-    for (const std::string& arm : arm_ids) {
-      workers.emplace_back([&, arm] {
+    const int arms = static_cast<int>(arm_ids.size());
+    // A liveness bound in wall seconds: the episode's own limit is in simulated time.
+    const double episode_timeout_s =
+        lockstep() ? 300.0 : 70.0 / options_.time_scale + 30.0;
+    for (int a = 0; a < arms; ++a) {
+      // Episode i runs on arm i mod arms: which arm ran which scene (and so every arm's
+      // episode sequence) is the same in every run.
+      workers.emplace_back([&, a] {
+        const std::string& arm = arm_ids[a];
         int mine = 0;
-        for (int i = next++; i < count; i = next++) {
+        for (int i = a; i < count; i += arms) {
           drc::v1::EpisodeCommand start = command;
           start.set_command(drc::v1::EpisodeCommand::COMMAND_START);
           start.set_seed(seed + static_cast<uint64_t>(i));
@@ -358,6 +367,7 @@ class Fleet {
   // master ran at 12 Hz), all multiplied by K on the wall clock.
   static constexpr double kSimTelemetryHz = 20.0;
   static constexpr double kSimInputHz = 25.0;
+  bool lockstep() const { return options_.clock == "lockstep"; }
   int ViewPeriodMs() const {
     return std::max(1, static_cast<int>(std::lround(50.0 / options_.time_scale)));
   }
@@ -751,6 +761,9 @@ void ExperimentOptions::ApplyQuick() {
 
 absl::Status ExperimentOptions::Validate() const {
   if (arms < 1 || arms > 8) return absl::InvalidArgumentError("--arms must be 1..8");
+  if (clock != "lockstep" && clock != "wall") {
+    return absl::InvalidArgumentError("--clock must be lockstep or wall, not '" + clock + "'");
+  }
   if (!(time_scale > 0 && time_scale <= 40)) {
     return absl::InvalidArgumentError(
         "--time-scale must be in (0, 40] (the console sends at most 1 kHz, 25 Hz of simulated "
@@ -781,6 +794,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
   json results;
   results["options"] = {{"quick", options.quick},
                         {"seed", options.seed},
+                        {"clock", options.clock},
                         {"time_scale", options.time_scale},
                         {"tasks", options.tasks},
                         {"arms", options.arms},

@@ -29,6 +29,10 @@ struct ExperimentOptions {
   // expert depends on (telemetry, the server's view, handle input) is scaled with it; at 10 the
   // expert's input stays at 25 Hz of simulated time within the 1 kHz the console can send.
   double time_scale = 10.0;
+  // "lockstep" (default): arms run drc-arm --clock lockstep and the consoles answer each step,
+  // so a seed repeats exactly and the run goes as fast as the machine allows (time_scale does
+  // not apply). "wall": real-time loops at time_scale.
+  std::string clock = "lockstep";
   std::vector<std::string> tasks = {"harvest", "wipe"};
   int arms = 3;
   // Protocol sizes (the paper's); --quick shrinks them.

@@ -2,6 +2,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <algorithm>
 #include <chrono>
 
 namespace drc::experiment {
@@ -72,6 +73,14 @@ absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ServerClient::ListEpisodes(
     out.insert(out.end(), response.episodes().begin(), response.episodes().end());
     token = response.next_page_token();
   } while (!token.empty());
+  // The server lists by start time, which depends on how the arms' episodes interleaved on the
+  // wall clock; (seed, arm) depends only on the protocol, so datasets and lists repeat exactly.
+  std::sort(out.begin(), out.end(),
+            [](const drc::v1::EpisodeSummary& a, const drc::v1::EpisodeSummary& b) {
+              if (a.seed() != b.seed()) return a.seed() < b.seed();
+              if (a.arm_id() != b.arm_id()) return a.arm_id() < b.arm_id();
+              return a.start_ns() < b.start_ns();
+            });
   return out;
 }
 

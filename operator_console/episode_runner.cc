@@ -16,11 +16,12 @@ constexpr int kEndViews = 3;
 }  // namespace
 
 EpisodeRunner::EpisodeRunner(EpisodePlan plan, std::vector<std::string> arm_ids, double period_s,
-                             double time_scale)
+                             double time_scale, bool lockstep)
     : plan_(std::move(plan)),
       arm_ids_(std::move(arm_ids)),
       period_s_(period_s),
-      time_scale_(time_scale) {
+      time_scale_(time_scale),
+      lockstep_(lockstep) {
   for (const std::string& arm : arm_ids_) runs_[arm];
   if (plan_.episodes <= 0) {
     for (auto& [arm, run] : runs_) run.phase = Phase::kFinished;
@@ -82,7 +83,7 @@ std::vector<v1::CommandArmRequest> EpisodeRunner::OnView(const v1::ArmsView& vie
         }
         // A telemetry sample between steps can carry no episode id: the episode has ended only
         // when another one runs, or when the id stays away and the arm holds (it does at the end).
-        if (t.episode_id().empty()) {
+        if (t.episode_id().empty() && !lockstep_) {
           const bool holding = t.mode() != v1::ARM_MODE_AUTONOMOUS &&
                                t.mode() != v1::ARM_MODE_CORRECTING &&
                                t.mode() != v1::ARM_MODE_TELEOP;

@@ -48,9 +48,11 @@ struct EndedEpisode {
 class EpisodeRunner {
  public:
   // `period_s` and `time_scale` are the arms' control period and time scale; they date an
-  // episode's start from its telemetry (stamp minus steps run).
+  // episode's start from its telemetry (stamp minus steps run). `lockstep`: the arms run
+  // lockstep and every view is taken at a tick (operate's lockstep loop), so an episode has
+  // ended as soon as its arm reports no episode (no waiting for the id to stay away).
   EpisodeRunner(EpisodePlan plan, std::vector<std::string> arm_ids, double period_s,
-                double time_scale);
+                double time_scale, bool lockstep = false);
 
   // Feeds a view at wall time `wall_ns`; returns the START commands to send now.
   std::vector<v1::CommandArmRequest> OnView(const v1::ArmsView& view, int64_t wall_ns);
@@ -93,6 +95,7 @@ class EpisodeRunner {
   std::vector<std::string> arm_ids_;
   double period_s_;
   double time_scale_;
+  bool lockstep_ = false;
   std::map<std::string, ArmRun> runs_;
   std::vector<EndedEpisode> ended_;
   std::optional<int64_t> first_start_wall_ns_;

@@ -51,6 +51,14 @@ std::vector<v1::OperatorInput> InputEncoder::Encode(const std::string& arm_id,
   return out;
 }
 
+v1::OperatorInput InputEncoder::Answer(const std::string& arm_id, const HandleState& handle,
+                                       const SendParams& params, uint64_t clock_step,
+                                       int64_t wall_ns) {
+  v1::OperatorInput input = Make(arm_id, handle, params, wall_ns);
+  input.set_answers_step(clock_step);
+  return input;
+}
+
 void InputEncoder::Reset() {
   held_ = false;
   held_arm_.clear();

@@ -42,6 +42,12 @@ class InputEncoder {
   std::vector<v1::OperatorInput> Encode(const std::string& arm_id, const HandleState& handle,
                                         const SendParams& params, int64_t wall_ns, bool tick);
 
+  // Lockstep (arm_link.proto, "Clocks"): the one sample answering step `clock_step` of a
+  // lockstep arm, with the pedal and handle as given (a released pedal answers "nothing").
+  // Leaves the held/release bookkeeping of Encode alone: every step gets its own answer.
+  v1::OperatorInput Answer(const std::string& arm_id, const HandleState& handle,
+                           const SendParams& params, uint64_t clock_step, int64_t wall_ns);
+
   // Forget the pedal (the stream was lost: the server has released it already).
   void Reset();
 

@@ -208,6 +208,12 @@ int main(int argc, char** argv) {
   operate->add_option("--time-scale", op.time_scale, "the arms' --time-scale (simulated time)")
       ->capture_default_str();
   operate->add_option("--period-s", op.period_s, "the arms' control period")->capture_default_str();
+  operate
+      ->add_option("--clock", op.clock,
+                   "wall, or lockstep: the --arm arms run drc-arm --clock lockstep and this "
+                   "console answers each of their steps (sim-expert only; same run every time)")
+      ->check(CLI::IsMember({"wall", "lockstep"}))
+      ->capture_default_str();
   operate->add_option("--rate-hz", op.rate_hz, "input samples per second while the pedal is held")
       ->capture_default_str();
   operate->add_option("--timeout-s", op.timeout_s, "give up after this long (0 = automatic)");

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -95,6 +96,15 @@ class OperatorLink {
     return view;
   }
 
+  // TakeView, waiting up to `timeout` for a view (or the stream's end).
+  std::optional<v1::ArmsView> WaitView(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mu_);
+    view_arrived_.wait_for(lock, timeout, [this] { return view_.has_value() || ended_; });
+    std::optional<v1::ArmsView> view = std::move(view_);
+    view_.reset();
+    return view;
+  }
+
   std::string reason() const {
     std::lock_guard<std::mutex> lock(mu_);
     return reason_;
@@ -133,8 +143,11 @@ class OperatorLink {
       connecting_ = false;
       v1::ArmsView view;
       while (stream_->Read(&view)) {
-        std::lock_guard<std::mutex> lock(mu_);
-        view_ = view;
+        {
+          std::lock_guard<std::mutex> lock(mu_);
+          view_ = view;
+        }
+        view_arrived_.notify_all();
       }
       up_ = false;
       // Finish only once no Write is under way on the other thread.
@@ -149,7 +162,11 @@ class OperatorLink {
       reason_ = DescribeError(FromGrpc(status));
     }
     connecting_ = false;
-    ended_ = true;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ended_ = true;
+    }
+    view_arrived_.notify_all();
   }
 
   const ConsoleClient& client_;
@@ -163,6 +180,7 @@ class OperatorLink {
   std::atomic<bool> connecting_{false};
   std::atomic<bool> ended_{false};
   std::optional<v1::ArmsView> view_;
+  std::condition_variable view_arrived_;
   std::string reason_;
 };
 
@@ -216,7 +234,18 @@ class Session {
   int Run();
 
  private:
+  // One arm the next lockstep tick waits for: its telemetry must move past `clock_step` (the
+  // step answered), or, for an arm just told to start, show an episode other than `episode_id`.
+  struct Awaited {
+    uint64_t clock_step = 0;
+    std::string episode_id;
+    bool starting = false;
+  };
+
   absl::Status Setup();
+  int RunLockstep();
+  bool LockstepTickReady(const std::map<std::string, Awaited>& awaited) const;
+  bool lockstep() const { return options_.clock == "lockstep"; }
   void OnView(const v1::ArmsView& view, int64_t now_ns);
   void HandleKey(int key);
   void SelectArm(const std::string& arm_id, const std::string& why);
@@ -283,7 +312,10 @@ absl::Status Session::Setup() {
         "unknown --input '", input, "' (keyboard, evdev:PATH, replay:FILE, sim-expert)"));
   }
   status_.input = expert_ ? absl::StrCat("simulated expert (", MethodName(options_.method),
-                                         ", time scale ", options_.time_scale, ")")
+                                         lockstep() ? ", lockstep"
+                                                    : absl::StrCat(", time scale ",
+                                                                   options_.time_scale),
+                                         ")")
                           : source_->Describe();
   if (!options_.record_input.empty()) {
     absl::StatusOr<std::unique_ptr<InputRecorder>> recorder =
@@ -293,7 +325,7 @@ absl::Status Session::Setup() {
   }
   if (options_.episodes > 0 && !options_.all_arms) {
     runner_ = std::make_unique<EpisodeRunner>(options_.plan, options_.arms, options_.period_s,
-                                              options_.time_scale);
+                                              options_.time_scale, lockstep());
   }
   if (!options_.arms.empty()) status_.selected_arm = options_.arms.front();
   const bool terminal = ::isatty(STDOUT_FILENO) && ::isatty(STDIN_FILENO);
@@ -318,6 +350,9 @@ absl::Status Session::Setup() {
   hello.set_console_name(options_.console_name);
   hello.set_watch_only(options_.watch_only);
   hello.set_want_frames(options_.view);
+  if (lockstep()) {
+    for (const std::string& arm : options_.arms) hello.add_lockstep_arms(arm);
+  }
   link_ = std::make_unique<OperatorLink>(*client_, hello);
   calls_ = std::make_unique<CallQueue>();
   status_.server = options_.connection.server;
@@ -542,6 +577,7 @@ json Session::Summary() {
   }
   json out{{"method", MethodName(options_.method)},
            {"input", options_.input},
+           {"clock", options_.clock},
            {"time_scale", options_.time_scale},
            {"episodes", std::move(episodes)},
            {"arms", std::move(arms)}};
@@ -626,6 +662,7 @@ int Session::Run() {
     std::cerr << "error: " << DescribeError(status) << "\n";
     return 1;
   }
+  if (lockstep()) return RunLockstep();
   start_ns_ = WallNs();
   double timeout_s = options_.timeout_s;
   if (timeout_s <= 0.0 && options_.episodes > 0) {
@@ -791,6 +828,157 @@ int Session::Run() {
   return Finish(runner_ ? 1 : 0);
 }
 
+bool Session::LockstepTickReady(const std::map<std::string, Awaited>& awaited) const {
+  for (const auto& [arm_id, wait] : awaited) {
+    const v1::ArmState* arm = nullptr;
+    for (const v1::ArmState& state : view_.arms()) {
+      if (state.arm_id() == arm_id) arm = &state;
+    }
+    if (arm == nullptr || !arm->connected()) continue;  // gone: nothing to wait for
+    const v1::Telemetry& t = arm->telemetry();
+    const bool moved = wait.starting ? (t.awaiting_input() && !t.episode_id().empty() &&
+                                        t.episode_id() != wait.episode_id)
+                                     : t.clock_step() > wait.clock_step;
+    if (!moved) return false;
+  }
+  return true;
+}
+
+int Session::RunLockstep() {
+  start_ns_ = WallNs();
+  // A tick normally follows the last within milliseconds; this long without one is a fault.
+  constexpr int64_t kStallNs = 60'000'000'000;
+  constexpr int64_t kResendNs = 500'000'000;
+  std::map<std::string, Awaited> awaited;
+  std::map<std::string, v1::OperatorInput> answers;
+  int64_t ticks = 0;
+  int64_t last_tick_ns = start_ns_;
+  int64_t last_resend_ns = start_ns_;
+  int64_t next_draw_ns = 0;
+  bool was_up = false;
+  link_->Connect();
+  SendParams params;
+  params.method = options_.method;
+  params.decay_rate = options_.plan.decay_rate;
+
+  while (!g_stop) {
+    std::optional<v1::ArmsView> view = link_->WaitView(std::chrono::milliseconds(50));
+    const int64_t now_ns = WallNs();
+    if (link_->TakeEnded() || (was_up && !link_->up() && !link_->connecting())) {
+      const std::string why = link_->reason();
+      Finish(1);
+      std::cerr << "error: UNAVAILABLE: lost the server link in a lockstep session (" << why
+                << "); the arms were released and answered by the server, so the run cannot "
+                   "resume where it was\n";
+      return 1;
+    }
+    if (link_->up()) was_up = true;
+    status_.link_up = link_->up();
+    if (view) {
+      view_ = *view;
+      have_view_ = true;
+      if (!view->notice().empty() && view->notice() != last_server_notice_) {
+        Notice(view->notice());
+      }
+      last_server_notice_ = view->notice();
+    }
+    if (now_ns >= next_draw_ns) {
+      screen_->Draw(view_, status_);
+      next_draw_ns = now_ns + 100'000'000;
+    }
+    if (options_.timeout_s > 0.0 && (now_ns - start_ns_) * 1e-9 > options_.timeout_s) {
+      Finish(2);
+      std::cerr << "error: DEADLINE_EXCEEDED: gave up after " << options_.timeout_s << " s\n";
+      return 2;
+    }
+    if (now_ns - last_tick_ns > kStallNs) {
+      Finish(2);
+      std::cerr << "error: DEADLINE_EXCEEDED: no lockstep tick for 60 s"
+                << (runner_ ? absl::StrCat(" (", runner_->Progress(), ")") : "") << "\n";
+      return 2;
+    }
+    if (!have_view_ || !link_->up()) continue;
+    // An arm still waiting on an answer it was sent (a lost message) gets it again.
+    if (now_ns - last_resend_ns >= kResendNs) {
+      last_resend_ns = now_ns;
+      for (const v1::ArmState& arm : view_.arms()) {
+        auto answer = answers.find(arm.arm_id());
+        if (answer != answers.end() && arm.telemetry().awaiting_input() &&
+            arm.telemetry().clock_step() == answer->second.answers_step()) {
+          link_->Send(answer->second);
+        }
+      }
+    }
+    // With nothing to wait for, tick only on a new view (an idle session does not spin).
+    if (!LockstepTickReady(awaited) || (awaited.empty() && !view)) continue;
+
+    // One tick.
+    ++ticks;
+    last_tick_ns = now_ns;
+    const double t_s = static_cast<double>(ticks) * options_.period_s;
+    std::map<std::string, Awaited> next_awaited;
+    if (runner_) {
+      // Twice: the first pass ends episodes, the second starts the next ones on those arms.
+      for (int pass = 0; pass < 2; ++pass) {
+        for (const v1::CommandArmRequest& request : runner_->OnView(view_, now_ns)) {
+          const absl::Status sent = client_->CommandArm(request);
+          runner_->CommandResult(request.arm_id(), sent, now_ns);
+          if (!sent.ok()) {
+            Notice(absl::StrCat("starting an episode on ", request.arm_id(),
+                                " failed: ", DescribeError(sent)));
+            continue;
+          }
+          for (const v1::ArmState& arm : view_.arms()) {
+            if (arm.arm_id() != request.arm_id()) continue;
+            next_awaited[arm.arm_id()] =
+                Awaited{arm.telemetry().clock_step(), arm.telemetry().episode_id(), true};
+          }
+        }
+      }
+      for (EndedEpisode& ended : runner_->TakeEnded()) {
+        Log()->info("episode {} on {} ended (score {})", ended.episode_id, ended.arm_id,
+                    ended.last_score);
+        ended_.push_back(std::move(ended));
+      }
+      if (runner_->Done()) {
+        if (!runner_->error().ok()) {
+          const absl::Status error = runner_->error();
+          Finish(1);
+          std::cerr << "error: " << DescribeError(error) << "\n";
+          return 1;
+        }
+        return Finish(0);
+      }
+    }
+    expert_->See(t_s, view_);
+    const ExpertAction action = expert_->Act(t_s);
+    if (!action.arm_id.empty()) status_.selected_arm = action.arm_id;
+    status_.handle = action.handle;
+    status_.activity =
+        runner_ ? absl::StrCat(runner_->Progress(), " | ", action.activity) : action.activity;
+    for (const v1::ArmState& arm : view_.arms()) {
+      const v1::Telemetry& t = arm.telemetry();
+      if (!t.awaiting_input() || next_awaited.count(arm.arm_id()) > 0 ||
+          std::find(options_.arms.begin(), options_.arms.end(), arm.arm_id()) ==
+              options_.arms.end()) {
+        continue;
+      }
+      auto answered = answers.find(arm.arm_id());
+      if (answered != answers.end() && answered->second.answers_step() >= t.clock_step()) {
+        continue;  // answered already (it has not moved on yet)
+      }
+      const HandleState handle = arm.arm_id() == action.arm_id ? action.handle : HandleState();
+      v1::OperatorInput input =
+          encoder_.Answer(arm.arm_id(), handle, params, t.clock_step(), now_ns);
+      if (link_->Send(input)) ++status_.inputs_sent;
+      answers[arm.arm_id()] = std::move(input);
+      next_awaited[arm.arm_id()] = Awaited{t.clock_step(), t.episode_id(), false};
+    }
+    awaited = std::move(next_awaited);
+  }
+  return Finish(runner_ ? 1 : 0);
+}
+
 }  // namespace
 
 absl::Status ValidateOperateOptions(const OperateOptions& o) {
@@ -806,6 +994,14 @@ absl::Status ValidateOperateOptions(const OperateOptions& o) {
   }
   if (o.input == "sim-expert" && o.arms.empty() && !o.all_arms) {
     return absl::InvalidArgumentError("--input sim-expert needs --arm ID or --arms all");
+  }
+  if (o.clock != "wall" && o.clock != "lockstep") {
+    return absl::InvalidArgumentError("--clock must be wall or lockstep");
+  }
+  if (o.clock == "lockstep" && (o.input != "sim-expert" || o.arms.empty())) {
+    return absl::InvalidArgumentError(
+        "--clock lockstep needs --input sim-expert and the arms named with --arm (the console "
+        "answers each of their steps)");
   }
   if (o.plan.decay_rate < 0.0 || o.plan.decay_rate >= 1.0) {
     return absl::InvalidArgumentError("--decay-rate must be in [0, 1)");

@@ -11,6 +11,13 @@
 // the session reconnects by itself (backoff 0.25 s doubling to 4 s). With episodes > 0 it
 // starts that many episodes on each arm (EpisodeRunner), waits for them to end, prints a
 // summary (JSON with json) and exits.
+//
+// Lockstep (clock = "lockstep", arm_link.proto "Clocks"): the session is a barrier over its
+// arms. It waits until every arm it answered last tick (and every arm it started an episode
+// on) has reported its next state, then runs one tick for all of them at once: the episode
+// runner's starts (sent synchronously, so they land between two steps), the expert's See and
+// Act at simulated time tick x period_s, and one answer per waiting arm. Nothing depends on
+// when a message arrived, so the same seeds give the same session.
 
 #include <string>
 #include <vector>
@@ -49,6 +56,9 @@ struct OperateOptions {
   // The arms' --time-scale and control period (the expert thinks in simulated seconds).
   double time_scale = 1.0;
   double period_s = 0.1;
+  // "wall", or "lockstep": the arms run --clock lockstep and the session answers each of their
+  // steps; the expert's time is ticks x period_s (time_scale and rate_hz do not apply).
+  std::string clock = "wall";
   // Episodes to run on each arm, then exit (0 = run until quit).
   int episodes = 0;
   EpisodePlan plan;

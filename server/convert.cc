@@ -132,6 +132,7 @@ absl::Status ValidateHello(const v1::ArmHello& hello) {
   if (hello.control_period_s() < 0 || hello.control_period_s() > 10) {
     return Invalid("control_period_s must be in [0, 10]");
   }
+  DRC_CHECK_OK(CheckEnum("clock", hello.clock(), 2));
   if (hello.protocol_revision() > 1) {
     return Invalid(absl::StrCat("protocol revision ", hello.protocol_revision(),
                                 " is newer than this server's (1)"));
@@ -152,6 +153,10 @@ absl::Status ValidateTelemetry(const v1::Telemetry& t) {
   DRC_CHECK_OK(CheckText("policy_version", t.policy_version()));
   DRC_CHECK_OK(CheckFinite("link.round_trip_s", t.link().round_trip_s()));
   DRC_CHECK_OK(CheckFinite("last_score", t.last_score()));
+  DRC_CHECK_OK(CheckFinite("arm_time_s", t.arm_time_s()));
+  if (t.awaiting_input() && t.clock_step() == 0) {
+    return Invalid("awaiting_input needs the clock_step it awaits (lockstep steps count from 1)");
+  }
   if (t.has_ground_truth()) {
     const v1::SimGroundTruth& g = t.ground_truth();
     DRC_CHECK_OK(CheckFinite("ground_truth.task_error_m", g.task_error_m()));

@@ -135,6 +135,7 @@ void Hub::Tick() {
       for (const auto& [id, arm] : arms_) *base.add_arms() = StateLocked(arm, now);
       for (auto& [console_id, console] : consoles_) {
         v1::ArmsView view = base;
+        view.set_sequence(next_view_sequence_++);
         view.set_controlled_arm_id(console.controlled_arm);
         for (v1::ArmState& state : *view.mutable_arms()) {
           if (!console.want_frames || state.arm_id() != console.controlled_arm) {
@@ -187,7 +188,7 @@ v1::ArmState Hub::StateLocked(const ArmEntry& arm, int64_t now_ns) const {
   in.failing = t.ground_truth().failing();
   in.task_error_m = t.ground_truth().task_error_m();
   in.phase = t.ground_truth().phase();
-  in.stalled_s = arm.tracker.StalledSeconds(now_ns);
+  in.stalled_s = arm.tracker.StalledSeconds(arm.has_arm_clock ? arm.arm_clock_ns : now_ns);
   Attention a = ScoreAttention(in);
   s.set_needs_attention(a.score);
   for (std::string& r : a.reasons) s.add_attention_reasons(std::move(r));
@@ -291,8 +292,11 @@ absl::Status Hub::ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer>
     arm.telemetry.Clear();
     arm.round_trip_s = 0;
     arm.last_ping_ns = 0;
-    arm.controller = 0;
+    arm.controller = LockstepConsoleLocked(arm.arm_id);
     arm.pedal = false;
+    // A restarted arm's clock starts again from zero.
+    arm.tracker = AttentionTracker();
+    arm.has_arm_clock = false;
     if (first || arm.first_seen_ns == 0) arm.first_seen_ns = now;
     arm.last_seen_ns = now;
     arm.parameters.set_arm_id(arm.arm_id);
@@ -334,15 +338,59 @@ void Hub::DisconnectArm(const std::string& arm_id, const ArmPeer* link) {
 
 void Hub::OnTelemetry(const std::string& arm_id, const v1::Telemetry& telemetry) {
   int64_t now = clock_();
-  std::lock_guard<std::mutex> lock(mu_);
-  auto it = arms_.find(arm_id);
-  if (it == arms_.end()) return;
-  ArmEntry& arm = it->second;
-  arm.telemetry = telemetry;
-  const v1::Pose& p = telemetry.pose();
-  arm.tracker.Observe(now, p.x_m(), p.y_m(), p.z_m(),
-                      telemetry.has_ground_truth() ? telemetry.ground_truth().progress() : -1,
-                      telemetry.episode_id());
+  std::shared_ptr<ConsolePeer> console_link;
+  v1::ArmsView view;
+  std::shared_ptr<ArmPeer> answer_link;
+  v1::OperatorInput answer;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = arms_.find(arm_id);
+    if (it == arms_.end()) return;
+    ArmEntry& arm = it->second;
+    // A lockstep arm's clock moved or it left an episode: its console hears of it at once.
+    const bool lockstep_news = telemetry.clock_step() != arm.telemetry.clock_step() ||
+                               telemetry.awaiting_input() != arm.telemetry.awaiting_input() ||
+                               telemetry.episode_id() != arm.telemetry.episode_id();
+    arm.telemetry = telemetry;
+    if (telemetry.arm_time_s() > 0.0 || telemetry.clock_step() > 0) {
+      arm.has_arm_clock = true;
+      arm.arm_clock_ns = static_cast<int64_t>(telemetry.arm_time_s() * 1e9);
+    }
+    const v1::Pose& p = telemetry.pose();
+    arm.tracker.Observe(arm.has_arm_clock ? arm.arm_clock_ns : now, p.x_m(), p.y_m(), p.z_m(),
+                        telemetry.has_ground_truth() ? telemetry.ground_truth().progress() : -1,
+                        telemetry.episode_id());
+    const uint64_t console_id = telemetry.clock_step() > 0 ? LockstepConsoleLocked(arm_id) : 0;
+    if (console_id != 0 && (telemetry.awaiting_input() || lockstep_news)) {
+      ConsoleEntry& console = consoles_.at(console_id);
+      console_link = console.link;
+      view = ViewLocked(console, now, "");
+    } else if (console_id == 0 && telemetry.awaiting_input() && arm.link) {
+      answer_link = arm.link;
+      answer = NothingFor(arm_id, telemetry.clock_step());
+    }
+  }
+  if (console_link) console_link->SendView(std::move(view));
+  if (answer_link) answer_link->SendInput(answer, now);
+}
+
+uint64_t Hub::LockstepConsoleLocked(const std::string& arm_id) const {
+  for (const auto& [id, console] : consoles_) {
+    for (const std::string& arm : console.lockstep_arms) {
+      if (arm == arm_id) return id;
+    }
+  }
+  return 0;
+}
+
+v1::OperatorInput Hub::NothingFor(const std::string& arm_id, uint64_t clock_step) const {
+  v1::OperatorInput nothing;
+  nothing.set_arm_id(arm_id);
+  nothing.set_stamp_ns(clock_());
+  nothing.set_pedal(false);
+  nothing.set_answers_step(clock_step);
+  nothing.set_operator_id("drc-server (no lockstep console supervises this arm)");
+  return nothing;
 }
 
 void Hub::OnPong(const std::string& arm_id, uint64_t nonce) {
@@ -385,9 +433,25 @@ std::string Hub::ArmTask(const std::string& arm_id) {
   return it == arms_.end() ? "" : it->second.hello.task();
 }
 
-uint64_t Hub::ConnectConsole(const std::string& console_name, const std::string& caller_name,
-                             bool watch_only, bool want_frames, std::shared_ptr<ConsolePeer> link) {
+absl::StatusOr<uint64_t> Hub::ConnectConsole(const std::string& console_name,
+                                              const std::string& caller_name, bool watch_only,
+                                              bool want_frames,
+                                              const std::vector<std::string>& lockstep_arms,
+                                              std::shared_ptr<ConsolePeer> link) {
   std::lock_guard<std::mutex> lock(mu_);
+  for (const std::string& arm_id : lockstep_arms) {
+    const uint64_t other = LockstepConsoleLocked(arm_id);
+    auto arm = arms_.find(arm_id);
+    const uint64_t controller = arm == arms_.end() ? 0 : arm->second.controller;
+    if (other != 0 || controller != 0) {
+      const uint64_t holder = other != 0 ? other : controller;
+      auto it = consoles_.find(holder);
+      return absl::FailedPreconditionError(absl::StrCat(
+          "arm ", arm_id, " is already supervised by ",
+          it == consoles_.end() ? "another console" : it->second.name,
+          "; a lockstep console needs its arms to itself"));
+    }
+  }
   uint64_t id = next_console_id_++;
   ConsoleEntry& c = consoles_[id];
   c.name = console_name.empty() ? absl::StrCat("console-", id) : console_name;
@@ -395,6 +459,11 @@ uint64_t Hub::ConnectConsole(const std::string& console_name, const std::string&
   c.watch_only = watch_only;
   c.want_frames = want_frames;
   c.link = std::move(link);
+  c.lockstep_arms = lockstep_arms;
+  for (const std::string& arm_id : lockstep_arms) {
+    auto arm = arms_.find(arm_id);
+    if (arm != arms_.end()) arm->second.controller = id;
+  }
   if (metrics_ != nullptr) metrics_->SetConsolesConnected(static_cast<int>(consoles_.size()));
   AuditLocked(absl::StrCat(c.name, " (", caller_name, ")"), "", "console_connected",
               watch_only ? "watch only" : "");
@@ -413,11 +482,24 @@ v1::OperatorInput Hub::ReleaseInput(const std::string& arm_id, const ConsoleEntr
 void Hub::DisconnectConsole(uint64_t console_id) {
   std::shared_ptr<ArmPeer> release_link;
   v1::OperatorInput release;
+  // Lockstep arms it supervised: released, and an awaited step answered at once.
+  std::vector<std::pair<std::shared_ptr<ArmPeer>, v1::OperatorInput>> answers;
   {
     std::lock_guard<std::mutex> lock(mu_);
     auto it = consoles_.find(console_id);
     if (it == consoles_.end()) return;
     ConsoleEntry& c = it->second;
+    for (const std::string& arm_id : c.lockstep_arms) {
+      auto arm = arms_.find(arm_id);
+      if (arm == arms_.end() || arm->second.controller != console_id) continue;
+      arm->second.controller = 0;
+      arm->second.pedal = false;
+      if (!arm->second.link) continue;
+      const v1::Telemetry& t = arm->second.telemetry;
+      answers.emplace_back(arm->second.link, t.awaiting_input()
+                                                 ? NothingFor(arm_id, t.clock_step())
+                                                 : ReleaseInput(arm_id, c));
+    }
     auto arm = arms_.find(c.controlled_arm);
     if (arm != arms_.end() && arm->second.controller == console_id) {
       arm->second.controller = 0;
@@ -430,6 +512,7 @@ void Hub::DisconnectConsole(uint64_t console_id) {
     if (metrics_ != nullptr) metrics_->SetConsolesConnected(static_cast<int>(consoles_.size()));
   }
   if (release_link) release_link->SendInput(release, clock_());
+  for (auto& [link, input] : answers) link->SendInput(input, clock_());
 }
 
 std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_t received_ns) {
@@ -453,7 +536,13 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
                           "; input dropped");
     }
     std::string actor = absl::StrCat(console.name, " (", console.caller_name, ")");
-    if (console.controlled_arm != input.arm_id()) {
+    const bool lockstep_arm = arm.controller == console_id &&
+                              std::find(console.lockstep_arms.begin(), console.lockstep_arms.end(),
+                                        input.arm_id()) != console.lockstep_arms.end();
+    if (lockstep_arm) {
+      // Driven together with the console's other lockstep arms: no release, no switch.
+      console.controlled_arm = input.arm_id();
+    } else if (console.controlled_arm != input.arm_id()) {
       auto previous = arms_.find(console.controlled_arm);
       if (previous != arms_.end() && previous->second.controller == console_id) {
         previous->second.controller = 0;
@@ -489,16 +578,23 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
 v1::ArmsView Hub::ViewFor(uint64_t console_id, const std::string& notice) {
   int64_t now = clock_();
   std::lock_guard<std::mutex> lock(mu_);
-  v1::ArmsView view;
-  view.set_stamp_ns(now);
-  view.set_notice(notice);
   auto c = consoles_.find(console_id);
+  static const ConsoleEntry kNoConsole;
+  return ViewLocked(c == consoles_.end() ? kNoConsole : c->second, now, notice);
+}
+
+v1::ArmsView Hub::ViewLocked(const ConsoleEntry& console, int64_t now_ns,
+                             const std::string& notice) {
+  v1::ArmsView view;
+  view.set_stamp_ns(now_ns);
+  view.set_sequence(next_view_sequence_++);
+  view.set_notice(notice);
   for (const auto& [id, arm] : arms_) {
     v1::ArmState* s = view.add_arms();
-    *s = StateLocked(arm, now);
+    *s = StateLocked(arm, now_ns);
     s->mutable_telemetry()->clear_frames();
   }
-  if (c != consoles_.end()) view.set_controlled_arm_id(c->second.controlled_arm);
+  view.set_controlled_arm_id(console.controlled_arm);
   return view;
 }
 

@@ -86,6 +86,9 @@ class Hub {
   absl::Status ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer> link);
   // Forgets the link if it is still the arm's current one.
   void DisconnectArm(const std::string& arm_id, const ArmPeer* link);
+  // Stores the arm's state. A lockstep arm awaiting input gets its answer here: a view at once
+  // to the lockstep console supervising it, or, when none does, a released-pedal input
+  // answering the awaited step (so an unsupervised lockstep arm runs as fast as it can).
   void OnTelemetry(const std::string& arm_id, const v1::Telemetry& telemetry);
   void OnPong(const std::string& arm_id, uint64_t nonce);
   void OnPolicyAck(const std::string& arm_id, const v1::PolicyAck& ack);
@@ -93,12 +96,18 @@ class Hub {
   std::string ArmTask(const std::string& arm_id);
 
   // --- Consoles ------------------------------------------------------------------------
-  uint64_t ConnectConsole(const std::string& console_name, const std::string& caller_name,
-                          bool watch_only, bool want_frames, std::shared_ptr<ConsolePeer> link);
+  // `lockstep_arms`: the lockstep arms this console answers for (OperatorHello.lockstep_arms);
+  // it controls them all at once. FAILED_PRECONDITION when one is controlled by another console.
+  absl::StatusOr<uint64_t> ConnectConsole(const std::string& console_name,
+                                          const std::string& caller_name, bool watch_only,
+                                          bool want_frames,
+                                          const std::vector<std::string>& lockstep_arms,
+                                          std::shared_ptr<ConsolePeer> link);
   // Releases the arm the console controlled (pedal up) and forgets the console.
   void DisconnectConsole(uint64_t console_id);
   // Routes an input to its target arm. Returns "" when routed, else why it was dropped (the
-  // caller tells the console). Taking a new arm releases the console's previous one.
+  // caller tells the console). Taking a new arm releases the console's previous one, except for
+  // a lockstep console's own lockstep arms, which it drives together.
   std::string RouteInput(uint64_t console_id, v1::OperatorInput input, int64_t received_ns);
   // The view for one console now (with `notice`).
   v1::ArmsView ViewFor(uint64_t console_id, const std::string& notice);
@@ -146,7 +155,11 @@ class Hub {
     bool pedal = false;
     v1::OperatorInput last_input;
     storage::RolloutRow rollout;
+    // Fed with the arm's own clock when its telemetry carries one (Telemetry.arm_time_s), so
+    // "stuck" means stuck in the time the arm runs on (lockstep, or a time-scaled sim).
     AttentionTracker tracker;
+    bool has_arm_clock = false;
+    int64_t arm_clock_ns = 0;
   };
   struct ConsoleEntry {
     std::string name;
@@ -155,9 +168,17 @@ class Hub {
     bool want_frames = false;
     std::shared_ptr<ConsolePeer> link;
     std::string controlled_arm;
+    std::vector<std::string> lockstep_arms;
   };
 
   v1::ArmState StateLocked(const ArmEntry& arm, int64_t now_ns) const;
+  // The view for one console, numbered with the next view sequence.
+  v1::ArmsView ViewLocked(const ConsoleEntry& console, int64_t now_ns,
+                          const std::string& notice);
+  // The lockstep console that answers for this arm (0 = none).
+  uint64_t LockstepConsoleLocked(const std::string& arm_id) const;
+  // A released-pedal input answering lockstep step `clock_step` of the arm.
+  v1::OperatorInput NothingFor(const std::string& arm_id, uint64_t clock_step) const;
   void AuditLocked(const std::string& actor, const std::string& arm_id, const std::string& action,
                    const std::string& detail);
   void PersistArmLocked(const ArmEntry& arm);
@@ -183,6 +204,7 @@ class Hub {
   std::map<uint64_t, ConsoleEntry> consoles_;
   uint64_t next_console_id_ = 1;
   uint64_t next_nonce_ = 1;
+  uint64_t next_view_sequence_ = 1;
   int64_t last_view_ns_ = 0;
   int64_t last_rate_ns_ = 0;
   // Artifacts of versions some arm should run, by version.

@@ -1,5 +1,6 @@
 #include "server/operator_service.h"
 
+#include <algorithm>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -33,6 +34,9 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (finishing_) return;
+      // Views are built on several threads; one built earlier never overtakes a later one.
+      if (view.sequence() != 0 && view.sequence() < last_sequence_) return;
+      last_sequence_ = std::max(last_sequence_, view.sequence());
       pending_ = std::move(view);
     }
     Pump();
@@ -99,8 +103,30 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
                            "a viewer token may only open a watch_only console"));
         return false;
       }
-      console_id_ = deps_.hub->ConnectConsole(hello.console_name(), caller_.name, watch_only_,
-                                              hello.want_frames(), shared_from_this());
+      if (hello.lockstep_arms_size() > 0 && watch_only_) {
+        Close(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                           "a watch_only console cannot supervise lockstep arms"));
+        return false;
+      }
+      if (hello.lockstep_arms_size() > 64) {
+        Close(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "more than 64 lockstep_arms"));
+        return false;
+      }
+      for (const std::string& arm : hello.lockstep_arms()) {
+        if (absl::Status valid = ValidateArmId(arm); !valid.ok()) {
+          Close(ToGrpc(absl::InvalidArgumentError(
+              absl::StrCat("lockstep_arms: ", valid.message()))));
+          return false;
+        }
+      }
+      absl::StatusOr<uint64_t> id = deps_.hub->ConnectConsole(
+          hello.console_name(), caller_.name, watch_only_, hello.want_frames(),
+          {hello.lockstep_arms().begin(), hello.lockstep_arms().end()}, shared_from_this());
+      if (!id.ok()) {
+        Close(ToGrpc(id.status()));
+        return false;
+      }
+      console_id_ = *id;
       SendView(deps_.hub->ViewFor(console_id_, ""));
       return true;
     }
@@ -157,6 +183,7 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
 
   std::mutex mu_;
   std::optional<v1::ArmsView> pending_;
+  uint64_t last_sequence_ = 0;
   v1::ArmsView current_;
   bool writing_ = false;
   bool finishing_ = false;

@@ -1,7 +1,8 @@
 // The main job's smoke test: `drc-experiment --quick` with every real process on 127.0.0.1.
-// Checks that every phase completed, results.json has every field, the plots are PNGs, and the
-// database agrees with the report: each intervention rate recomputed here with SQL from the
-// stored steps equals the one in results.json.
+// Checks that every phase completed, results.json has every field, the plots are PNGs, the
+// database agrees with the report (each intervention rate recomputed here with SQL from the
+// stored steps equals the one in results.json), and that a second run of the same seed gives
+// the same results.json apart from wall-clock durations (the lockstep clock).
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -48,22 +49,51 @@ double InterventionFromDatabase(sqlite3* db, const std::string& label, int* epis
   return rate;
 }
 
-TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
-  const fs::path out =
-      fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()));
+// Runs `drc-experiment --quick --seed 5` (lockstep, the default clock) into `out`.
+void RunQuick(const fs::path& out) {
   fs::remove_all(out);
   absl::StatusOr<ChildProcess> run = ChildProcess::Start(
       // The paper's policy; the full run defaults to the MLP (see protocol.h).
-      {DRC_EXPERIMENT_BINARY, "--quick", "--model", "diffusion", "--out", out.string(),
-       "--build-dir", DRC_BUILD_DIR},
-      (fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()) + ".log"))
-          .string());
+      {DRC_EXPERIMENT_BINARY, "--quick", "--seed", "5", "--model", "diffusion", "--out",
+       out.string(), "--build-dir", DRC_BUILD_DIR},
+      out.string() + ".log");
   ASSERT_TRUE(run.ok()) << run.status();
   const int code = run->Wait();
   ASSERT_EQ(code, 0) << "drc-experiment failed; log: " << run->log_path() << "\n"
                      << ReadAll(run->log_path()).substr(0, 20000);
+}
+
+// results.json without what may differ between two runs of one seed: wall-clock durations,
+// and episode ids (they carry each arm process's random boot id, so that a restart is never
+// taken for a reconnect).
+json WithoutWallClock(json value) {
+  if (value.is_object()) {
+    json out = json::object();
+    for (auto& [key, item] : value.items()) {
+      if (key == "duration_s" || key == "wall_s" || key == "train_seconds" ||
+          key == "episode_id") {
+        continue;
+      }
+      out[key] = WithoutWallClock(item);
+    }
+    return out;
+  }
+  if (value.is_array()) {
+    json out = json::array();
+    for (json& item : value) out.push_back(WithoutWallClock(item));
+    return out;
+  }
+  return value;
+}
+
+TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
+  const fs::path out =
+      fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()));
+  RunQuick(out);
+  if (HasFatalFailure()) return;
 
   const json results = json::parse(ReadAll(out / "results.json"));
+  EXPECT_EQ(results["options"]["clock"], "lockstep");
   ASSERT_TRUE(results.contains("options"));
   ASSERT_TRUE(results.contains("paper"));
   ASSERT_TRUE(results.contains("duration_s"));
@@ -116,7 +146,18 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
   EXPECT_NE(summary_md.find("## harvest"), std::string::npos) << summary_md;
   EXPECT_NE(summary_md.find("## wipe"), std::string::npos) << summary_md;
   EXPECT_TRUE(IsPng(out / "summary" / "summary_intervention.png"));
+
+  // The same seed again, in lockstep: the same results, whatever the machine's load did.
+  const fs::path again = out.string() + "_again";
+  RunQuick(again);
+  if (HasFatalFailure()) return;
+  const json repeated = json::parse(ReadAll(again / "results.json"));
+  const json first = WithoutWallClock(results);
+  const json second = WithoutWallClock(repeated);
+  EXPECT_EQ(first, second) << "differences (RFC 6902 patch from the first run to the second):\n"
+                           << json::diff(first, second).dump(1).substr(0, 8000);
   fs::remove_all(out);
+  fs::remove_all(again);
 }
 
 }  // namespace

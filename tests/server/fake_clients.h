@@ -242,12 +242,14 @@ class FakeConsole {
   ~FakeConsole() { Close(); }
 
   // Sends the hello; true once the first view arrived.
-  bool Open(const std::string& name, bool watch_only = false) {
+  bool Open(const std::string& name, bool watch_only = false,
+            const std::vector<std::string>& lockstep_arms = {}) {
     context_ = AuthedContext(token_);
     stream_ = stub_->Operate(context_.get());
     v1::ConsoleToServer hello;
     hello.mutable_hello()->set_console_name(name);
     hello.mutable_hello()->set_watch_only(watch_only);
+    for (const std::string& arm : lockstep_arms) hello.mutable_hello()->add_lockstep_arms(arm);
     stream_->Write(hello);
     reader_ = std::thread([this] { ReadLoop(); });
     return WaitFor([this] { return !views_.empty() || ended_; }) && !views_.empty();

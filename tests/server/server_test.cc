@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
@@ -123,6 +124,87 @@ TEST_F(ServerTest, InputsReachOnlyTheTargetedArmAndSwitchingReleasesTheFirst) {
   bool saw_pedal = false;
   for (const auto& row : audit) saw_pedal |= row.action == "pedal_down";
   EXPECT_TRUE(saw_pedal);
+}
+
+// A lockstep arm's awaiting telemetry, as drc-arm --clock lockstep sends it.
+v1::ArmToServer Awaiting(uint64_t clock_step, double arm_time_s, const std::string& episode) {
+  v1::ArmToServer m;
+  v1::Telemetry* t = m.mutable_telemetry();
+  t->set_mode(v1::ARM_MODE_AUTONOMOUS);
+  t->mutable_pose()->set_qw(1);
+  t->set_episode_id(episode);
+  t->set_clock_step(clock_step);
+  t->set_awaiting_input(true);
+  t->set_arm_time_s(arm_time_s);
+  return m;
+}
+
+TEST_F(ServerTest, LockstepStepsAreAnsweredByTheirConsoleOrElseByTheServer) {
+  StartServer();
+  FakeArm arm(channel_, kArm, "arm-l");
+  ASSERT_TRUE(arm.Connect().ok());
+  // Nobody supervises it: the server answers "nothing" for the awaited step at once.
+  ASSERT_TRUE(arm.Send(Awaiting(1, 0.0, "arm-l-ep-1")));
+  ASSERT_TRUE(arm.WaitFor([&] { return arm.inputs_locked().size() == 1; }));
+  EXPECT_EQ(arm.inputs()[0].answers_step(), 1u);
+  EXPECT_FALSE(arm.inputs()[0].pedal());
+
+  // A lockstep console takes it over: a view per awaited step, and its answers reach the arm.
+  FakeConsole console(channel_, kOperator);
+  ASSERT_TRUE(console.Open("expert", false, {"arm-l"}));
+  const size_t views_before = console.views().size();
+  ASSERT_TRUE(arm.Send(Awaiting(2, 0.1, "arm-l-ep-1")));
+  ASSERT_TRUE(console.WaitFor([&] {
+    const auto& v = console.views_locked();
+    return v.size() > views_before && v.back().arms_size() == 1 &&
+           v.back().arms(0).telemetry().clock_step() == 2;
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(arm.inputs().size(), 1u) << "the server must not answer for a supervised arm";
+  v1::ConsoleToServer answer;
+  answer.mutable_input()->set_arm_id("arm-l");
+  answer.mutable_input()->set_input_seq(1);
+  answer.mutable_input()->set_pedal(true);
+  answer.mutable_input()->set_answers_step(2);
+  ASSERT_TRUE(console.Send(answer));
+  ASSERT_TRUE(arm.WaitFor([&] { return arm.inputs_locked().size() == 2; }));
+  EXPECT_EQ(arm.inputs()[1].answers_step(), 2u);
+  EXPECT_TRUE(arm.inputs()[1].pedal());
+  // Views are numbered in the order they were built.
+  const std::vector<v1::ArmsView> views = console.views();
+  for (size_t i = 1; i < views.size(); ++i) {
+    EXPECT_LT(views[i - 1].sequence(), views[i].sequence());
+  }
+
+  // A second lockstep console for the same arm is refused.
+  FakeConsole second(channel_, kOperator2);
+  second.Open("other", false, {"arm-l"});
+  EXPECT_EQ(second.WaitEnded().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+
+  // "Stuck" is judged on the arm's clock: 3.2 s of arm time without motion since step 1, a
+  // moment of wall time.
+  for (int i = 3; i <= 33; ++i) {
+    ASSERT_TRUE(arm.Send(Awaiting(i, 0.1 * (i - 1), "arm-l-ep-1")));
+  }
+  ASSERT_TRUE(console.WaitFor([&] {
+    const auto& v = console.views_locked();
+    if (v.empty() || v.back().arms_size() != 1) return false;
+    if (v.back().arms(0).telemetry().clock_step() != 33) return false;
+    for (const std::string& reason : v.back().arms(0).attention_reasons()) {
+      if (reason.find("stuck 3.2 s") != std::string::npos) return true;
+    }
+    return false;
+  }));
+
+  // The console leaves while the arm waits: the server answers the awaited step.
+  const size_t inputs_before = arm.inputs().size();
+  console.Close();
+  ASSERT_TRUE(arm.WaitFor([&] {
+    for (size_t i = inputs_before; i < arm.inputs_locked().size(); ++i) {
+      if (arm.inputs_locked()[i].answers_step() == 33) return true;
+    }
+    return false;
+  }));
 }
 
 TEST_F(ServerTest, ASecondConnectionForAConnectedArmIsRefused) {
