@@ -7,6 +7,8 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -86,6 +88,29 @@ json WithoutWallClock(json value) {
   return value;
 }
 
+// Equal, with floating-point numbers equal to 1e-12 relative: the server's SQL averages add
+// the rows in the order they were stored, which follows how the arms' uploads interleaved.
+bool SameResults(const json& a, const json& b) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::abs(x - y) <= 1e-12 * std::max({1.0, std::abs(x), std::abs(y)});
+  }
+  if (a.type() != b.type() || a.size() != b.size()) return false;
+  if (a.is_object()) {
+    for (auto& [key, item] : a.items()) {
+      if (!b.contains(key) || !SameResults(item, b[key])) return false;
+    }
+    return true;
+  }
+  if (a.is_array()) {
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (!SameResults(a[i], b[i])) return false;
+    }
+    return true;
+  }
+  return a == b;
+}
+
 TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
   const fs::path out =
       fs::temp_directory_path() / ("drc_experiment_quick_" + std::to_string(::getpid()));
@@ -154,7 +179,7 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
   const json repeated = json::parse(ReadAll(again / "results.json"));
   const json first = WithoutWallClock(results);
   const json second = WithoutWallClock(repeated);
-  EXPECT_EQ(first, second) << "differences (RFC 6902 patch from the first run to the second):\n"
+  EXPECT_TRUE(SameResults(first, second)) << "differences (RFC 6902 patch from the first run to the second):\n"
                            << json::diff(first, second).dump(1).substr(0, 8000);
   fs::remove_all(out);
   fs::remove_all(again);
