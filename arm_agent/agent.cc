@@ -308,6 +308,14 @@ struct ArmAgent::Impl {
     }
   }
 
+  // The time the controller's rules (the stale-input watchdog) read. Lockstep: the arm's clock,
+  // so a step's answer is never stale. Wall: the steady clock, because staleness guards against
+  // messages that stopped arriving in real time (a console sending at 50 Hz keeps a sim at
+  // --time-scale 10 fed, as before).
+  int64_t ControllerNowNs() const {
+    return clock.lockstep() ? clock.NowNs() : clock.SteadyNs();
+  }
+
   // Hands one operator sample to the controller.
   void ApplyInput(const drc::v1::OperatorInput& input, int64_t now_ns) {
     if (input.arm_id() != config.arm_id) {
@@ -399,7 +407,7 @@ struct ArmAgent::Impl {
     core::GripperAction start;
     start.pose = state.measured_pose;
     start.gripper_opening = state.gripper_opening;
-    controller.StartEpisode(start, clock.NowNs());
+    controller.StartEpisode(start, ControllerNowNs());
     applied_offset = core::Offset::Zero();
     last_step = core::ControlStep();
     // After the reset: a pedal still held at the end of the last episode would otherwise make
@@ -531,7 +539,7 @@ struct ArmAgent::Impl {
 
     LoopOutput output;
     output.kind = LoopOutput::Kind::kStep;
-    output.step = controller.Step(clock.NowNs());
+    output.step = controller.Step(ControllerNowNs());
     clock.Advance();
     last_step = output.step;
     applied_offset = output.step.offset;
@@ -593,7 +601,7 @@ struct ArmAgent::Impl {
     while (!stop_requested) {
       while (std::optional<drc::v1::OperatorInput> input = inputs.Pop()) {
         if (input->answers_step() != 0 && input->answers_step() < awaited) continue;
-        ApplyInput(*input, clock.NowNs());
+        ApplyInput(*input, ControllerNowNs());
         if (input->answers_step() == awaited) {
           loop_signals_seen = seen;
           return true;
@@ -844,7 +852,7 @@ struct ArmAgent::Impl {
     uint64_t idle_signals_seen = 0;
     while (!stop_requested) {
       const int64_t woke_ns = clock.SteadyNs();
-      DrainMailboxes(clock.NowNs());
+      DrainMailboxes(ControllerNowNs());
       if (!episode_active) {
         if (!pending_start && config.episodes > 0 && episodes_started < config.episodes) {
           drc::v1::EpisodeCommand command;

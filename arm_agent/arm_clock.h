@@ -9,9 +9,9 @@
 //   lockstep  the loop runs a step only when it has been answered; arm time is the number of
 //             steps run times the control period, whatever the wall clock did meanwhile.
 //
-// Every time-based rule on the arm (the stale-input watchdog, the episode's time limit) and
-// the arm_time_s its telemetry reports read this clock, so the same rule means the same thing
-// in both modes.
+// The arm_time_s its telemetry reports reads this clock (the server's "stuck" rule uses it),
+// and so does the stale-input watchdog in lockstep mode; on the wall clock the watchdog reads
+// SteadyNs(), since it guards against input that stopped arriving in real time.
 //
 // Thread-safety: NowNs() and the accessors may be called from any thread in wall mode; in
 // lockstep mode Advance() and NowNs() belong to the control loop's thread.

@@ -28,7 +28,7 @@ TEST(ArmClockTest, LockstepTimeCountsStepsAndIgnoresTheWallClock) {
   EXPECT_EQ(clock.NowNs(), 2'500'000'000);
 }
 
-// The stale-input rule (100 ms) means the same in both modes: in arm time.
+// Arm time (Telemetry.arm_time_s, the server's "stuck" rule) means the same in both modes.
 TEST(ArmClockTest, OneSecondOfArmTimeIsTenStepsAtTenHertz) {
   int64_t steady = 0;
   ArmClock wall(ClockMode::kWall, 0.1, 4.0, [&] { return steady; });
