@@ -312,9 +312,7 @@ struct ArmAgent::Impl {
   // so a step's answer is never stale. Wall: the steady clock, because staleness guards against
   // messages that stopped arriving in real time (a console sending at 50 Hz keeps a sim at
   // --time-scale 10 fed, as before).
-  int64_t ControllerNowNs() const {
-    return clock.lockstep() ? clock.NowNs() : clock.SteadyNs();
-  }
+  int64_t ControllerNowNs() const { return clock.lockstep() ? clock.NowNs() : clock.SteadyNs(); }
 
   // Hands one operator sample to the controller.
   void ApplyInput(const drc::v1::OperatorInput& input, int64_t now_ns) {
@@ -646,8 +644,7 @@ struct ArmAgent::Impl {
     // Lockstep: the loop is the only sender, so telemetry keeps the order of the steps.
     if (clock.lockstep() && clock.SteadyNs() >= next_idle_telemetry_ns) {
       SendTelemetry(output, false, "", clock.next_step(), false);
-      next_idle_telemetry_ns =
-          clock.SteadyNs() + static_cast<int64_t>(1e9 / config.telemetry_hz);
+      next_idle_telemetry_ns = clock.SteadyNs() + static_cast<int64_t>(1e9 / config.telemetry_hz);
     }
     Emit(std::move(output));
   }

@@ -286,8 +286,7 @@ class Fleet {
     std::vector<std::thread> workers;
     const int arms = static_cast<int>(arm_ids.size());
     // A liveness bound in wall seconds: the episode's own limit is in simulated time.
-    const double episode_timeout_s =
-        lockstep() ? 300.0 : 70.0 / options_.time_scale + 30.0;
+    const double episode_timeout_s = lockstep() ? 300.0 : 70.0 / options_.time_scale + 30.0;
     for (int a = 0; a < arms; ++a) {
       // Episode i runs on arm i mod arms: which arm ran which scene (and so every arm's
       // episode sequence) is the same in every run.

@@ -259,6 +259,8 @@ class Session {
   double SimTime(int64_t now_ns) const { return (now_ns - start_ns_) * 1e-9 * options_.time_scale; }
   const v1::ArmState* SelectedArm() const;
   int Finish(int code);
+  // The runner is done: the exit code, with its error printed when it gave up on an arm.
+  int FinishEpisodes();
   json Summary();
 
   OperateOptions options_;
@@ -311,12 +313,12 @@ absl::Status Session::Setup() {
     return absl::InvalidArgumentError(absl::StrCat(
         "unknown --input '", input, "' (keyboard, evdev:PATH, replay:FILE, sim-expert)"));
   }
-  status_.input = expert_ ? absl::StrCat("simulated expert (", MethodName(options_.method),
-                                         lockstep() ? ", lockstep"
-                                                    : absl::StrCat(", time scale ",
-                                                                   options_.time_scale),
-                                         ")")
-                          : source_->Describe();
+  status_.input =
+      expert_
+          ? absl::StrCat(
+                "simulated expert (", MethodName(options_.method),
+                lockstep() ? ", lockstep" : absl::StrCat(", time scale ", options_.time_scale), ")")
+          : source_->Describe();
   if (!options_.record_input.empty()) {
     absl::StatusOr<std::unique_ptr<InputRecorder>> recorder =
         InputRecorder::Create(options_.record_input, status_.input);
@@ -605,6 +607,14 @@ json Session::Summary() {
   return out;
 }
 
+int Session::FinishEpisodes() {
+  if (runner_->error().ok()) return Finish(0);
+  const absl::Status error = runner_->error();
+  Finish(1);
+  std::cerr << "error: " << DescribeError(error) << "\n";
+  return 1;
+}
+
 int Session::Finish(int code) {
   // Let go everywhere before leaving.
   if (link_ && link_->up()) {
@@ -808,15 +818,7 @@ int Session::Run() {
       next_draw_ns = now_ns + 100'000'000;
     }
 
-    if (runner_ && runner_->Done()) {
-      if (!runner_->error().ok()) {
-        const absl::Status error = runner_->error();
-        Finish(1);
-        std::cerr << "error: " << DescribeError(error) << "\n";
-        return 1;
-      }
-      return Finish(0);
-    }
+    if (runner_ && runner_->Done()) return FinishEpisodes();
     if (replay_over && !runner_) return Finish(0);
     if (timeout_s > 0.0 && (now_ns - start_ns_) * 1e-9 > timeout_s) {
       Finish(2);
@@ -940,15 +942,7 @@ int Session::RunLockstep() {
                     ended.last_score);
         ended_.push_back(std::move(ended));
       }
-      if (runner_->Done()) {
-        if (!runner_->error().ok()) {
-          const absl::Status error = runner_->error();
-          Finish(1);
-          std::cerr << "error: " << DescribeError(error) << "\n";
-          return 1;
-        }
-        return Finish(0);
-      }
+      if (runner_->Done()) return FinishEpisodes();
     }
     expert_->See(t_s, view_);
     const ExpertAction action = expert_->Act(t_s);

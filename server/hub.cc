@@ -434,10 +434,10 @@ std::string Hub::ArmTask(const std::string& arm_id) {
 }
 
 absl::StatusOr<uint64_t> Hub::ConnectConsole(const std::string& console_name,
-                                              const std::string& caller_name, bool watch_only,
-                                              bool want_frames,
-                                              const std::vector<std::string>& lockstep_arms,
-                                              std::shared_ptr<ConsolePeer> link) {
+                                             const std::string& caller_name, bool watch_only,
+                                             bool want_frames,
+                                             const std::vector<std::string>& lockstep_arms,
+                                             std::shared_ptr<ConsolePeer> link) {
   std::lock_guard<std::mutex> lock(mu_);
   for (const std::string& arm_id : lockstep_arms) {
     const uint64_t other = LockstepConsoleLocked(arm_id);
@@ -446,10 +446,10 @@ absl::StatusOr<uint64_t> Hub::ConnectConsole(const std::string& console_name,
     if (other != 0 || controller != 0) {
       const uint64_t holder = other != 0 ? other : controller;
       auto it = consoles_.find(holder);
-      return absl::FailedPreconditionError(absl::StrCat(
-          "arm ", arm_id, " is already supervised by ",
-          it == consoles_.end() ? "another console" : it->second.name,
-          "; a lockstep console needs its arms to itself"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("arm ", arm_id, " is already supervised by ",
+                       it == consoles_.end() ? "another console" : it->second.name,
+                       "; a lockstep console needs its arms to itself"));
     }
   }
   uint64_t id = next_console_id_++;
@@ -496,9 +496,8 @@ void Hub::DisconnectConsole(uint64_t console_id) {
       arm->second.pedal = false;
       if (!arm->second.link) continue;
       const v1::Telemetry& t = arm->second.telemetry;
-      answers.emplace_back(arm->second.link, t.awaiting_input()
-                                                 ? NothingFor(arm_id, t.clock_step())
-                                                 : ReleaseInput(arm_id, c));
+      answers.emplace_back(arm->second.link, t.awaiting_input() ? NothingFor(arm_id, t.clock_step())
+                                                                : ReleaseInput(arm_id, c));
     }
     auto arm = arms_.find(c.controlled_arm);
     if (arm != arms_.end() && arm->second.controller == console_id) {

@@ -173,8 +173,7 @@ class Hub {
 
   v1::ArmState StateLocked(const ArmEntry& arm, int64_t now_ns) const;
   // The view for one console, numbered with the next view sequence.
-  v1::ArmsView ViewLocked(const ConsoleEntry& console, int64_t now_ns,
-                          const std::string& notice);
+  v1::ArmsView ViewLocked(const ConsoleEntry& console, int64_t now_ns, const std::string& notice);
   // The lockstep console that answers for this arm (0 = none).
   uint64_t LockstepConsoleLocked(const std::string& arm_id) const;
   // A released-pedal input answering lockstep step `clock_step` of the arm.

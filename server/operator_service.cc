@@ -114,8 +114,8 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
       }
       for (const std::string& arm : hello.lockstep_arms()) {
         if (absl::Status valid = ValidateArmId(arm); !valid.ok()) {
-          Close(ToGrpc(absl::InvalidArgumentError(
-              absl::StrCat("lockstep_arms: ", valid.message()))));
+          Close(
+              ToGrpc(absl::InvalidArgumentError(absl::StrCat("lockstep_arms: ", valid.message()))));
           return false;
         }
       }

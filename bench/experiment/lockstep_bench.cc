@@ -29,7 +29,9 @@ namespace {
 namespace fs = std::filesystem;
 using drc::experiment::ChildProcess;
 
-std::string Binary(const std::string& relative) { return std::string(DRC_BUILD_DIR) + "/" + relative; }
+std::string Binary(const std::string& relative) {
+  return std::string(DRC_BUILD_DIR) + "/" + relative;
+}
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -53,25 +55,26 @@ long StoredSteps(drc::experiment::ServerClient& client, const std::string& label
 }
 
 int Run(int episodes) {
-  const fs::path dir = fs::temp_directory_path() / ("drc_lockstep_bench_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("drc_lockstep_bench_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "tokens") << "admin bench-admin\noperator bench-operator\narm bench-arm\n";
   absl::StatusOr<int> port = drc::experiment::PickFreePort();
   if (!port.ok()) return 1;
   const std::string address = "127.0.0.1:" + std::to_string(*port);
-  absl::StatusOr<ChildProcess> server = ChildProcess::Start(
-      {Binary("server/drc-server"), "--listen", address, "--db", (dir / "drc.db").string(),
-       "--tokens", (dir / "tokens").string()},
-      (dir / "server.log").string());
+  absl::StatusOr<ChildProcess> server =
+      ChildProcess::Start({Binary("server/drc-server"), "--listen", address, "--db",
+                           (dir / "drc.db").string(), "--tokens", (dir / "tokens").string()},
+                          (dir / "server.log").string());
   if (!server.ok() || !drc::experiment::WaitForPort(*port, 20.0)) {
     std::fprintf(stderr, "drc-server did not start\n");
     return 1;
   }
   absl::StatusOr<ChildProcess> arm = ChildProcess::Start(
       {Binary("arm_agent/drc-arm"), "--server", address, "--arm-id", "bench-1", "--token",
-       "bench-arm", "--task", "harvest", "--clock", "lockstep", "--policy", "scripted",
-       "--spool", (dir / "arm.spool").string(), "--telemetry-frames-hz", "0"},
+       "bench-arm", "--task", "harvest", "--clock", "lockstep", "--policy", "scripted", "--spool",
+       (dir / "arm.spool").string(), "--telemetry-frames-hz", "0"},
       (dir / "arm.log").string());
   if (!arm.ok()) return 1;
   drc::experiment::ServerClient client(address, "bench-admin");
@@ -83,12 +86,28 @@ int Run(int episodes) {
 
   // 1. With the simulated expert answering every step.
   auto started = std::chrono::steady_clock::now();
-  absl::StatusOr<ChildProcess> console = ChildProcess::Start(
-      {Binary("operator_console/drc-console"), "operate", "--server", address, "--token",
-       "bench-operator", "--input", "sim-expert", "--clock", "lockstep", "--method", "drc",
-       "--arm", "bench-1", "--episodes", std::to_string(episodes), "--label", "bench-expert",
-       "--plain", "--json"},
-      (dir / "console.log").string(), (dir / "console.json").string());
+  absl::StatusOr<ChildProcess> console =
+      ChildProcess::Start({Binary("operator_console/drc-console"),
+                           "operate",
+                           "--server",
+                           address,
+                           "--token",
+                           "bench-operator",
+                           "--input",
+                           "sim-expert",
+                           "--clock",
+                           "lockstep",
+                           "--method",
+                           "drc",
+                           "--arm",
+                           "bench-1",
+                           "--episodes",
+                           std::to_string(episodes),
+                           "--label",
+                           "bench-expert",
+                           "--plain",
+                           "--json"},
+                          (dir / "console.log").string(), (dir / "console.json").string());
   if (!console.ok() || console->Wait() != 0) {
     std::fprintf(stderr, "drc-console failed; see %s\n", (dir / "console.log").c_str());
     return 1;
@@ -114,9 +133,10 @@ int Run(int episodes) {
   std::printf("%-34s %8s %8s %10s %10s\n", "", "wall s", "steps", "steps/s", "x real");
   std::printf("%-34s %8.1f %8ld %10.0f %10.1f\n", "with its simulated expert", expert_s,
               expert_steps, expert_steps / expert_s, expert_steps / expert_s / 10.0);
-  std::printf("%-34s %8.1f %8ld %10.0f %10.1f\n", "answered by the server", server_s,
-              server_steps, server_steps / server_s, server_steps / server_s / 10.0);
-  std::printf("(expert wall time includes starting the console; episode ends are polled at 10 Hz)\n");
+  std::printf("%-34s %8.1f %8ld %10.0f %10.1f\n", "answered by the server", server_s, server_steps,
+              server_steps / server_s, server_steps / server_s / 10.0);
+  std::printf(
+      "(expert wall time includes starting the console; episode ends are polled at 10 Hz)\n");
   arm->Stop();
   server->Stop();
   fs::remove_all(dir);

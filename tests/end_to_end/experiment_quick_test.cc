@@ -72,8 +72,7 @@ json WithoutWallClock(json value) {
   if (value.is_object()) {
     json out = json::object();
     for (auto& [key, item] : value.items()) {
-      if (key == "duration_s" || key == "wall_s" || key == "train_seconds" ||
-          key == "episode_id") {
+      if (key == "duration_s" || key == "wall_s" || key == "train_seconds" || key == "episode_id") {
         continue;
       }
       out[key] = WithoutWallClock(item);
@@ -179,8 +178,9 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
   const json repeated = json::parse(ReadAll(again / "results.json"));
   const json first = WithoutWallClock(results);
   const json second = WithoutWallClock(repeated);
-  EXPECT_TRUE(SameResults(first, second)) << "differences (RFC 6902 patch from the first run to the second):\n"
-                           << json::diff(first, second).dump(1).substr(0, 8000);
+  EXPECT_TRUE(SameResults(first, second))
+      << "differences (RFC 6902 patch from the first run to the second):\n"
+      << json::diff(first, second).dump(1).substr(0, 8000);
   fs::remove_all(out);
   fs::remove_all(again);
 }
