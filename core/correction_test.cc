@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/intervention.h"
+
 namespace drc::core {
 namespace {
 
@@ -222,6 +224,37 @@ TEST_F(CorrectionTest, PropertyNoJumpOnRepress) {
     prev_offset = out.offset;
     was_pressed = pressed;
   }
+}
+
+// What the store and the trainer call each step, on the law's own output: held while the pedal is
+// down, decaying while s >= 0.1 (21 steps at r = 0.1: 0.9^21 = 0.109, 0.9^22 = 0.098), then
+// autonomous; absolute with the pedal down is a takeover and leaves no decay behind.
+TEST_F(CorrectionTest, StepsAreClassifiedIntoHeldDecayingAndAutonomousSegments) {
+  auto classify = [](const CorrectionOutput& out, CorrectionMethod method) {
+    return ClassifyStep(out.pedal_held, method == CorrectionMethod::kDrc, out.decay_factor);
+  };
+  std::vector<StepSegment> segments;
+  for (int t = 0; t < 40; ++t) {
+    const HandleSample handle = t >= 5 && t < 10 ? Held(Translation(0.01, 0, 0)) : HandleSample{};
+    segments.push_back(
+        classify(law_.Step(t, PolicyAt(0.0), handle, PolicyAt(0.0), drc_), CorrectionMethod::kDrc));
+  }
+  for (int t = 0; t < 40; ++t) {
+    const StepSegment expected = t < 5    ? StepSegment::kAutonomous
+                                 : t < 10 ? StepSegment::kHeld
+                                 : t < 31 ? StepSegment::kDecaying
+                                          : StepSegment::kAutonomous;
+    EXPECT_EQ(segments[t], expected) << t;
+  }
+  CorrectionLaw absolute_law(limiter_);
+  const CorrectionParams absolute{CorrectionMethod::kAbsolute, 0.1, 1.0};
+  EXPECT_EQ(classify(absolute_law.Step(0, PolicyAt(0.0), Held(Translation(0.01, 0, 0)),
+                                       PolicyAt(0.0), absolute),
+                     CorrectionMethod::kAbsolute),
+            StepSegment::kTakeover);
+  EXPECT_EQ(classify(absolute_law.Step(1, PolicyAt(0.0), HandleSample{}, PolicyAt(0.0), absolute),
+                     CorrectionMethod::kAbsolute),
+            StepSegment::kAutonomous);
 }
 
 }  // namespace

@@ -2,10 +2,11 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
-add_library(drc_experiment STATIC child_process.cc protocol.cc report.cc server_client.cc)
+add_library(drc_experiment STATIC child_process.cc protocol.cc report.cc server_client.cc
+  stats.cc)
 target_include_directories(drc_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_experiment
-  PUBLIC drc_proto nlohmann_json::nlohmann_json absl::status absl::statusor
+  PUBLIC drc_proto drc_proto_convert nlohmann_json::nlohmann_json absl::status absl::statusor
   PRIVATE drc_warnings)
 
 add_executable(drc-experiment main.cc)
@@ -13,4 +14,8 @@ target_link_libraries(drc-experiment PRIVATE drc_experiment CLI11::CLI11 drc_war
 
 drc_add_unit_test(experiment_report_test
   SOURCES report_test.cc
+  LIBS drc_experiment)
+
+drc_add_unit_test(experiment_stats_test
+  SOURCES stats_test.cc
   LIBS drc_experiment)

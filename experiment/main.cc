@@ -37,6 +37,12 @@ int main(int argc, char** argv) {
                  "(see drc-arm --help)")
       ->capture_default_str();
   app.add_option("--rounds", options.rounds, "online-learning rounds")->capture_default_str();
+  app.add_option("--corrections", options.corrections,
+                 "what the rounds retrain on: interventions, whole, successful, absolute or "
+                 "drc+absolute (see docs/policy.md)")
+      ->capture_default_str();
+  app.add_flag("!--no-ablation", options.ablation,
+               "skip retraining the round-0 policy once per correction mode");
   app.add_flag("!--no-transfer", options.transfer, "skip the transfer to unseen fruits");
   app.add_flag("!--no-multi-arm", options.multi_arm, "skip one expert on several arms");
   app.add_option("--pretrain-epochs", options.pretrain_epochs)->capture_default_str();

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -19,6 +20,8 @@
 #include "experiment/child_process.h"
 #include "experiment/report.h"
 #include "experiment/server_client.h"
+#include "experiment/stats.h"
+#include "proto/convert.h"
 
 namespace drc::experiment {
 namespace {
@@ -87,6 +90,28 @@ class Progress {
 struct Tokens {
   std::string admin, operator_, arm, trainer;
 };
+
+// Scene seeds per arm. Scenes with the same seed are the same scene whichever arm runs them,
+// so two phases given the same list run on the same (paired) scenes.
+using ArmScenes = std::vector<std::vector<uint64_t>>;
+
+// How the expert's episodes are spread over `arms` consoles: console a runs
+// episodes / arms (+1 for the first episodes % arms) scenes from seed + 1000 a on.
+ArmScenes ExpertScenes(int arms, int episodes, uint64_t seed) {
+  ArmScenes scenes(arms);
+  for (int a = 0; a < arms; ++a) {
+    const int count = episodes / arms + (a < episodes % arms ? 1 : 0);
+    for (int k = 0; k < count; ++k) scenes[a].push_back(seed + 1000 * a + k);
+  }
+  return scenes;
+}
+
+// `count` scenes seed, seed + 1, ... with scene i on arm i mod arms.
+ArmScenes RoundRobinScenes(int arms, int count, uint64_t seed) {
+  ArmScenes scenes(arms);
+  for (int i = 0; i < count; ++i) scenes[i % arms].push_back(seed + i);
+  return scenes;
+}
 
 // Everything the run started, stopped in reverse order when it goes out of scope.
 class Fleet {
@@ -208,12 +233,11 @@ class Fleet {
       groups.push_back(arm_ids);
       counts.push_back(episodes);
     } else {
-      const int n = static_cast<int>(arm_ids.size());
-      for (int i = 0; i < n; ++i) {
-        const int count = episodes / n + (i < episodes % n ? 1 : 0);
-        if (count == 0) continue;
+      const ArmScenes scenes = ExpertScenes(static_cast<int>(arm_ids.size()), episodes, seed);
+      for (size_t i = 0; i < arm_ids.size(); ++i) {
+        if (scenes[i].empty()) continue;
         groups.push_back({arm_ids[i]});
-        counts.push_back(count);
+        counts.push_back(static_cast<int>(scenes[i].size()));
       }
     }
     std::vector<std::unique_ptr<ChildProcess>> consoles;
@@ -276,27 +300,24 @@ class Fleet {
     return summaries;
   }
 
-  // Runs `count` uncorrected episodes spread over the arms (episode i on arm i mod arms), each
-  // arm one at a time, and waits until all have ended.
-  absl::Status RunUncorrected(const std::vector<std::string>& arm_ids, int count,
-                              drc::v1::EpisodeCommand command, const std::string& task,
-                              uint64_t seed) {
+  // Runs uncorrected episodes on the given scenes (scenes[a] on arm a, in order), each arm one
+  // at a time, and waits until all have ended. Which arm ran which scene is the same in every run.
+  absl::Status RunUncorrected(const std::vector<std::string>& arm_ids, const ArmScenes& scenes,
+                              drc::v1::EpisodeCommand command, const std::string& task) {
     std::mutex error_mutex;
     absl::Status error;
     std::vector<std::thread> workers;
     const int arms = static_cast<int>(arm_ids.size());
     // A liveness bound in wall seconds: the episode's own limit is in simulated time.
     const double episode_timeout_s = lockstep() ? 300.0 : 70.0 / options_.time_scale + 30.0;
-    for (int a = 0; a < arms; ++a) {
-      // Episode i runs on arm i mod arms: which arm ran which scene (and so every arm's
-      // episode sequence) is the same in every run.
+    for (int a = 0; a < arms && a < static_cast<int>(scenes.size()); ++a) {
       workers.emplace_back([&, a] {
         const std::string& arm = arm_ids[a];
         int mine = 0;
-        for (int i = a; i < count; i += arms) {
+        for (uint64_t scene : scenes[a]) {
           drc::v1::EpisodeCommand start = command;
           start.set_command(drc::v1::EpisodeCommand::COMMAND_START);
-          start.set_seed(seed + static_cast<uint64_t>(i));
+          start.set_seed(scene);
           absl::Status status = client_->CommandArm(arm, start);
           ++mine;
           if (status.ok())
@@ -306,7 +327,7 @@ class Fleet {
             error = status;
             return;
           }
-          progress_->Step(arm + " episode " + std::to_string(i + 1));
+          progress_->Step(arm + " scene " + std::to_string(scene));
         }
       });
     }
@@ -451,7 +472,15 @@ json PedalHeldByPhase(const std::vector<json>& summaries) {
   return total;
 }
 
-// Mean score and trials of the ended episodes with this label (the paper's success rate).
+// Score per scene seed of a phase's episodes (the pairing key across phases).
+json ScoresByScene(const std::vector<drc::v1::EpisodeSummary>& episodes) {
+  json scores = json::object();
+  for (const drc::v1::EpisodeSummary& e : episodes) scores[std::to_string(e.seed())] = e.score();
+  return scores;
+}
+
+// Success of the ended episodes with this label: full successes out of trials with their 95 %
+// Wilson interval, the mean score (the paper's success rate) and each scene's score.
 absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
                              const std::string& label, const std::string& object) {
   drc::v1::EpisodeFilter filter = LabelFilter(task, label);
@@ -464,10 +493,15 @@ absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
     sum += e.score();
     full += e.score() >= 1.0;
   }
-  const double n = static_cast<double>(episodes->size());
-  return json{{"trials", episodes->size()},
+  const int trials = static_cast<int>(episodes->size());
+  const double n = static_cast<double>(trials);
+  const Interval interval = WilsonInterval(full, trials);
+  return json{{"trials", trials},
+              {"successes", full},
+              {"interval95", {interval.low, interval.high}},
               {"mean_score", n > 0 ? sum / n : 0.0},
               {"full_success_fraction", n > 0 ? full / n : 0.0},
+              {"scores_by_scene", ScoresByScene(*episodes)},
               {"label", label}};
 }
 
@@ -510,7 +544,8 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
               {"rates", rates},
               {"held_at_offset_cap_fraction",
                held_total > 0 ? static_cast<double>(held_at_cap) / held_total : 0.0},
-              {"mean_score", rates.empty() ? 0.0 : score_sum / rates.size()}};
+              {"mean_score", rates.empty() ? 0.0 : score_sum / rates.size()},
+              {"scores_by_scene", ScoresByScene(*episodes)}};
   if (stats->intervention_size() > 0) {
     out["server_mean"] = stats->intervention(0).mean_rate();
     out["server_std"] = stats->intervention(0).std_rate();
@@ -552,41 +587,29 @@ class Protocol {
     seed += 1000;
 
     // 2. Pretraining.
-    absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, out);
+    absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, "", out);
     if (!policy.ok()) return policy.status();
 
-    // 3. Rounds: evaluate, compare DRC with absolute on the same policy, retrain on the DRC ones.
+    // 3. Rounds: evaluate, compare DRC with absolute on the same policy and scenes, retrain.
+    // Scene blocks 10000 apart: every round's evaluation runs on the same scenes (paired across
+    // rounds), and DRC, absolute and the uncorrected policy share each round's correction scenes.
+    eval_scenes_ = RoundRobinScenes(static_cast<int>(arms_.size()), eval_trials, seed + 10000);
+    eval_object_ = object;
     for (int round = 0; round <= options_.rounds; ++round) {
-      if (absl::Status s = Evaluate(round, *policy, object, eval_trials, seed, out); !s.ok())
-        return s;
-      seed += 1000;
+      absl::StatusOr<json> success =
+          Evaluate(task + "-r" + std::to_string(round) + "-eval-" + object, round, *policy);
+      if (!success.ok()) return success.status();
+      out["success"].push_back(*success);
       if (round == options_.rounds) break;
-      for (const std::string method : {"drc", "absolute"}) {
-        const std::string label = task + "-r" + std::to_string(round) + "-" + method;
-        progress_.Phase(label, options_.corrections_per_round);
-        absl::StatusOr<std::vector<json>> corrected =
-            fleet_.RunExpert(arms_, method, options_.corrections_per_round,
-                             drc::v1::DATASET_TAG_CORRECTED, round, object, label, seed, false);
-        if (!corrected.ok()) return corrected.status();
-        seed += 1000;
-        if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
-        absl::StatusOr<json> rate = Intervention(fleet_.client(), task, label);
-        if (!rate.ok()) return rate.status();
-        (*rate)["round"] = round;
-        (*rate)["method"] = method;
-        (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
-        (*rate)["policy_version"] = *policy;
-        out["intervention"].push_back(*rate);
-        if (std::string(method) == "drc") {
-          absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> drc_episodes =
-              fleet_.client().ListEpisodes(LabelFilter(task, label));
-          if (!drc_episodes.ok()) return drc_episodes.status();
-          for (const std::string& id : Ids(*drc_episodes)) corrected_ids_.push_back(id);
-        }
+      const uint64_t correction_seed = seed + 20000 + 10000 * static_cast<uint64_t>(round);
+      if (absl::Status s = CorrectionRound(round, *policy, correction_seed, out); !s.ok()) return s;
+      if (round == 0 && options_.ablation) {
+        if (absl::Status s = Ablation(*policy, out); !s.ok()) return s;
       }
-      policy = Train(*policy, options_.update_epochs, round + 1, out);
+      policy = Train(*policy, options_.update_epochs, round + 1, options_.corrections, out);
       if (!policy.ok()) return policy.status();
     }
+    seed += 20000 + 10000 * static_cast<uint64_t>(options_.rounds);
 
     // 4. Transfer to the unseen fruits (harvest only).
     if (harvest && options_.transfer) {
@@ -603,7 +626,7 @@ class Protocol {
             arms_, method, options_.multi_arm_episodes_per_arm, drc::v1::DATASET_TAG_EVALUATION,
             options_.rounds, object, label, seed, true);
         if (!summary.ok()) return summary.status();
-        seed += 1000;
+        // Both methods on the same scenes (the seed is not advanced between them).
         if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
         absl::StatusOr<json> success = Success(fleet_.client(), task, label, "");
         absl::StatusOr<json> rate = Intervention(fleet_.client(), task, label);
@@ -618,9 +641,12 @@ class Protocol {
   }
 
  private:
-  absl::Status Evaluate(int round, const std::string& policy, const std::string& object, int trials,
-                        uint64_t seed, json& out) {
-    const std::string label = task_ + "-r" + std::to_string(round) + "-eval-" + object;
+  // Runs `policy` (already on every arm) without an operator on `scenes` under `label`.
+  absl::StatusOr<json> RunPolicyAlone(const std::string& label, int round,
+                                      const std::string& policy, const std::string& object,
+                                      const ArmScenes& scenes) {
+    int trials = 0;
+    for (const auto& arm : scenes) trials += static_cast<int>(arm.size());
     progress_.Phase(label, trials);
     drc::v1::EpisodeCommand command;
     command.set_object(object);
@@ -628,31 +654,105 @@ class Protocol {
     command.set_round(round);
     command.set_method(drc::v1::CORRECTION_METHOD_DRC);
     command.set_label(label);
-    if (absl::Status s = fleet_.RunUncorrected(arms_, trials, command, task_, seed); !s.ok())
-      return s;
+    if (absl::Status s = fleet_.RunUncorrected(arms_, scenes, command, task_); !s.ok()) return s;
     absl::StatusOr<json> success = Success(fleet_.client(), task_, label, object);
     if (!success.ok()) return success.status();
     (*success)["round"] = round;
     (*success)["object"] = object;
     (*success)["policy_version"] = policy;
-    out["success"].push_back(*success);
-    progress_.Note("success " + std::to_string((*success)["mean_score"].get<double>()));
+    progress_.Note("success " + std::to_string((*success)["successes"].get<int>()) + "/" +
+                   std::to_string(trials));
+    return *success;
+  }
+
+  // The evaluation of `policy` on the run's evaluation scenes.
+  absl::StatusOr<json> Evaluate(const std::string& label, int round, const std::string& policy) {
+    return RunPolicyAlone(label, round, policy, eval_object_, eval_scenes_);
+  }
+
+  // One round's corrections: DRC and absolute by the expert on the same scenes, and the same
+  // policy alone on them, for the intervention rates and the corrected-against-uncorrected
+  // outcome scene by scene. Every corrected episode joins the candidates the selection reads.
+  absl::Status CorrectionRound(int round, const std::string& policy, uint64_t seed, json& out) {
+    const std::string prefix = task_ + "-r" + std::to_string(round);
+    const ArmScenes scenes =
+        ExpertScenes(static_cast<int>(arms_.size()), options_.corrections_per_round, seed);
+    absl::StatusOr<json> alone =
+        RunPolicyAlone(prefix + "-uncorrected", round, policy, eval_object_, scenes);
+    if (!alone.ok()) return alone.status();
+    for (const std::string method : {"drc", "absolute"}) {
+      const std::string label = prefix + "-" + method;
+      progress_.Phase(label, options_.corrections_per_round);
+      absl::StatusOr<std::vector<json>> corrected =
+          fleet_.RunExpert(arms_, method, options_.corrections_per_round,
+                           drc::v1::DATASET_TAG_CORRECTED, round, eval_object_, label, seed, false);
+      if (!corrected.ok()) return corrected.status();
+      if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
+      absl::StatusOr<json> rate = Intervention(fleet_.client(), task_, label);
+      if (!rate.ok()) return rate.status();
+      (*rate)["round"] = round;
+      (*rate)["method"] = method;
+      (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
+      (*rate)["policy_version"] = policy;
+      (*rate)["uncorrected"] = *alone;
+      out["intervention"].push_back(*rate);
+      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
+          fleet_.client().ListEpisodes(LabelFilter(task_, label));
+      if (!episodes.ok()) return episodes.status();
+      for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);
+    }
     return absl::OkStatus();
   }
 
-  absl::StatusOr<std::string> Train(const std::string& parent, int epochs, int round, json& out) {
+  // Which data teaches: the round-0 policy retrained once per correction mode (and on the
+  // demonstrations alone) from round 0's corrections, each evaluated on the evaluation scenes.
+  absl::Status Ablation(const std::string& parent, json& out) {
+    std::vector<std::pair<std::string, std::string>> modes = {
+        {"demos-only", "no corrections: D_P alone, the same update epochs"},
+        {"whole", "every step of the DRC episodes (autonomous ones too)"},
+        {"interventions", "the DRC episodes' held and decaying steps"},
+        {"successful", "whole DRC episodes that succeeded"},
+        {"absolute", "the absolute episodes' takeover steps"},
+        {"drc+absolute", "held, decaying and takeover steps of both"}};
+    for (const auto& [mode, description] : modes) {
+      absl::StatusOr<std::string> version = Train(parent, options_.update_epochs, 1, mode, out);
+      if (!version.ok()) return version.status();
+      absl::StatusOr<json> success = Evaluate(task_ + "-ablation-" + mode, 1, *version);
+      if (!success.ok()) return success.status();
+      out["ablation"].push_back({{"mode", mode},
+                                 {"description", description},
+                                 {"policy_version", *version},
+                                 {"corrected_episodes", last_corrected_episodes_},
+                                 {"success", *success}});
+    }
+    return absl::OkStatus();
+  }
+
+  // Trains from `parent` ("none": from scratch) on the demonstrations and the corrections `mode`
+  // selects ("": none; "demos-only": none), deploys it and returns its version.
+  absl::StatusOr<std::string> Train(const std::string& parent, int epochs, int round,
+                                    const std::string& mode, json& out) {
     drc::v1::TriggerTrainingRequest request;
     request.set_base_policy_version(parent);
     request.set_task(task_);
     for (const std::string& id : demo_ids_) request.mutable_dataset()->add_demo_episode_ids(id);
-    for (const std::string& id : corrected_ids_) {
-      request.mutable_dataset()->add_corrected_episode_ids(id);
+    const bool with_corrections = !mode.empty() && mode != "demos-only";
+    if (with_corrections) {
+      for (const std::string& id : corrected_ids_) {
+        request.mutable_dataset()->add_corrected_episode_ids(id);
+      }
+      absl::StatusOr<drc::v1::CorrectionSelection> selection =
+          convert::CorrectionSelectionNamed(mode);
+      if (!selection.ok()) return selection.status();
+      *request.mutable_config()->mutable_corrections() = *selection;
     }
     request.mutable_config()->set_model(options_.model);
     request.mutable_config()->set_epochs(static_cast<uint32_t>(epochs));
     request.mutable_config()->set_seed(options_.seed + static_cast<uint64_t>(round));
     request.set_deploy_on_success(true);
-    progress_.Phase(task_ + ": train round " + std::to_string(round), epochs);
+    progress_.Phase(
+        task_ + ": train round " + std::to_string(round) + (mode.empty() ? "" : " (" + mode + ")"),
+        epochs);
     absl::StatusOr<drc::v1::TrainingJob> job = fleet_.client().TriggerTraining(request);
     if (!job.ok()) return job.status();
     int last_reported = -1;
@@ -673,14 +773,16 @@ class Protocol {
     }
     const std::string version = done->result_policy_version();
     if (absl::Status s = fleet_.WaitForPolicyOnArms(arms_, version); !s.ok()) return s;
+    last_corrected_episodes_ = done->dataset().corrected_episode_ids_size();
     out["policies"].push_back(
         {{"round", round},
          {"version", version},
          {"parent", parent},
+         {"corrections", mode},
          {"job_id", done->job_id()},
          {"epochs", epochs},
          {"demo_episodes", demo_ids_.size()},
-         {"corrected_episodes", corrected_ids_.size()},
+         {"corrected_episodes", last_corrected_episodes_},
          {"final_loss", done->progress().loss()},
          {"train_seconds", (done->finished_ns() - done->started_ns()) / 1e9}});
     progress_.Note("policy " + version + " on every arm");
@@ -690,25 +792,21 @@ class Protocol {
   absl::Status Transfer(const std::string& policy, int trials, uint64_t seed, json& out) {
     const std::vector<std::string> objects = {"raspberry", "orange_tomato", "green_tomato"};
     json& transfer = out["transfer"];
+    // Each fruit has its scenes, the same for every policy evaluated on it (paired).
+    const uint64_t scenes_seed = seed;
     auto evaluate_all = [&](const std::string& version, const std::string& name) -> absl::Status {
-      for (const std::string& object : objects) {
-        const std::string label = task_ + "-transfer-" + name + "-" + object;
-        progress_.Phase(label, trials);
-        drc::v1::EpisodeCommand command;
-        command.set_object(object);
-        command.set_dataset_tag(drc::v1::DATASET_TAG_EVALUATION);
-        command.set_round(options_.rounds);
-        command.set_label(label);
-        if (absl::Status s = fleet_.RunUncorrected(arms_, trials, command, task_, seed); !s.ok())
-          return s;
-        seed += 1000;
-        absl::StatusOr<json> success = Success(fleet_.client(), task_, label, object);
+      for (size_t i = 0; i < objects.size(); ++i) {
+        const std::string& object = objects[i];
+        const ArmScenes scenes =
+            RoundRobinScenes(static_cast<int>(arms_.size()), trials, scenes_seed + 1000 * i);
+        absl::StatusOr<json> success = RunPolicyAlone(task_ + "-transfer-" + name + "-" + object,
+                                                      options_.rounds, version, object, scenes);
         if (!success.ok()) return success.status();
-        (*success)["policy_version"] = version;
         transfer[name][object] = *success;
       }
       return absl::OkStatus();
     };
+    seed += 1000 * objects.size();
     if (absl::Status s = evaluate_all(policy, "round" + std::to_string(options_.rounds)); !s.ok()) {
       return s;
     }
@@ -727,7 +825,7 @@ class Protocol {
       corrected_ids_ = base_corrections;
       for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);
       absl::StatusOr<std::string> adapted =
-          Train(policy, options_.update_epochs, options_.rounds + 1, out);
+          Train(policy, options_.update_epochs, options_.rounds + 1, options_.corrections, out);
       if (!adapted.ok()) return adapted.status();
       if (absl::Status s = evaluate_all(*adapted, "adapted-" + object); !s.ok()) return s;
     }
@@ -741,7 +839,11 @@ class Protocol {
   std::string task_;
   std::vector<std::string> arms_;
   std::vector<std::string> demo_ids_;
+  // Every corrected episode of the task so far (DRC and absolute); the selection picks.
   std::vector<std::string> corrected_ids_;
+  ArmScenes eval_scenes_;
+  std::string eval_object_;
+  int last_corrected_episodes_ = 0;
 };
 
 }  // namespace
@@ -777,6 +879,9 @@ absl::Status ExperimentOptions::Validate() const {
     return absl::InvalidArgumentError("--policy-pose must be measured or uncorrected, not '" +
                                       policy_pose + "'");
   }
+  if (absl::Status s = convert::CorrectionSelectionNamed(corrections).status(); !s.ok()) {
+    return absl::InvalidArgumentError("--" + std::string(s.message()));
+  }
   if (demos < 1 || rounds < 0 || corrections_per_round < 1 || pretrain_epochs < 1 ||
       update_epochs < 1) {
     return absl::InvalidArgumentError("protocol sizes must be positive");
@@ -809,6 +914,8 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"model", options.model},
                         {"decay_rate", options.decay_rate},
                         {"policy_pose", options.policy_pose},
+                        {"corrections", options.corrections},
+                        {"ablation", options.ablation},
                         {"transfer", options.transfer},
                         {"multi_arm", options.multi_arm}};
   results["paper"] = PaperFigures();

@@ -57,6 +57,15 @@ struct ExperimentOptions {
   // The pose the policy observes under a correction (drc-arm --policy-pose): "measured" (the
   // paper's law on the real observation) or "uncorrected" (the offset taken out).
   std::string policy_pose = "measured";
+  // Which corrections the main protocol retrains on (drc.v1.CorrectionSelection through the
+  // server): "interventions" (the DRC episodes' held and decaying steps; the default, see
+  // docs/policy.md), "whole" (every step of every DRC episode: the paper's D_H as this project
+  // first read it), "successful" (whole DRC episodes that succeeded), "absolute" (the absolute
+  // episodes' takeover steps), "drc+absolute" (the intervention steps of both).
+  std::string corrections = "interventions";
+  // After round 0's corrections, retrain the round-0 policy once per correction mode (and on the
+  // demonstrations alone) and evaluate each on the same scenes: which data teaches.
+  bool ablation = true;
   int trainer_threads = 2;
 
   // Shrinks the protocol for --quick (same code path, fewer episodes and epochs).

@@ -1,5 +1,7 @@
 #include "experiment/report.h"
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +10,8 @@
 #include <map>
 #include <set>
 #include <sstream>
+
+#include "experiment/stats.h"
 
 namespace drc::experiment {
 namespace {
@@ -98,6 +102,391 @@ std::string MeanStd(const json& stat, int digits = 2) {
   return Fixed(Get(stat, "mean"), digits) + " ± " + Fixed(Get(stat, "std"), digits);
 }
 
+// Two significant digits, trailing zeros kept: 0.34, 0.0020, 2.7e-10, 1.0.
+std::string FormatP(double p) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%#.2g", p);
+  return buffer;
+}
+
+std::string FormatInterval(const Interval& interval) {
+  return "[" + Fixed(interval.low) + ", " + Fixed(interval.high) + "]";
+}
+
+// Full successes (score 1), trials and the score sum of one or more success entries.
+struct Tally {
+  int successes = 0;
+  int trials = 0;
+  double score_sum = 0.0;
+  bool counted = true;  // False once an entry had neither successes nor full_success_fraction.
+
+  void Add(const json& entry) {
+    const int n = static_cast<int>(Get(entry, "trials"));
+    int k = 0;
+    if (entry.contains("successes") && entry["successes"].is_number()) {
+      k = entry["successes"].get<int>();
+    } else if (entry.contains("full_success_fraction")) {
+      // Files from before "successes": the fraction is successes / trials exactly.
+      k = static_cast<int>(std::lround(Get(entry, "full_success_fraction") * n));
+    } else {
+      counted = false;
+    }
+    trials += std::max(n, 0);
+    // A hand-edited file must not abort the report: keep the counts in range.
+    successes += std::clamp(k, 0, std::max(n, 0));
+    score_sum += Get(entry, "mean_score") * std::max(n, 0);
+  }
+  Interval Wilson() const { return WilsonInterval(successes, trials); }
+  double MeanScore() const { return trials > 0 ? score_sum / trials : 0.0; }
+  // "17/20", or "—" when the entries did not count full successes.
+  std::string Fraction() const {
+    return counted ? std::to_string(successes) + "/" + std::to_string(trials) : "—";
+  }
+  std::string WilsonText() const { return counted ? FormatInterval(Wilson()) : "—"; }
+  json ToJson() const {
+    json out = {{"trials", trials}, {"mean_score", MeanScore()}};
+    if (counted) {
+      const Interval interval = Wilson();
+      out["successes"] = successes;
+      out["interval95"] = {interval.low, interval.high};
+    }
+    return out;
+  }
+};
+
+Tally TallyOf(const json& entry) {
+  Tally tally;
+  tally.Add(entry);
+  return tally;
+}
+
+bool HasScenes(const json& entry) {
+  return entry.is_object() && entry.contains("scores_by_scene") &&
+         entry["scores_by_scene"].is_object();
+}
+
+// Pairs the scenes scored in both entries' scores_by_scene (A = a, B = b); a scene counts as a
+// success when its score is >= 1. All zero when either has no scores_by_scene.
+PairedCounts PairScenes(const json& a, const json& b) {
+  PairedCounts counts;
+  if (!HasScenes(a) || !HasScenes(b)) return counts;
+  const json& b_scores = b["scores_by_scene"];
+  for (const auto& [scene, a_score] : a["scores_by_scene"].items()) {
+    if (!b_scores.contains(scene) || !a_score.is_number() || !b_scores[scene].is_number()) {
+      continue;
+    }
+    const bool a_success = a_score.get<double>() >= 1.0;
+    const bool b_success = b_scores[scene].get<double>() >= 1.0;
+    counts.both += a_success && b_success;
+    counts.only_a += a_success && !b_success;
+    counts.only_b += !a_success && b_success;
+    counts.neither += !a_success && !b_success;
+  }
+  return counts;
+}
+
+int Scenes(const PairedCounts& c) { return c.both + c.only_a + c.only_b + c.neither; }
+
+void AddTo(PairedCounts& total, const PairedCounts& c) {
+  total.both += c.both;
+  total.only_a += c.only_a;
+  total.only_b += c.only_b;
+  total.neither += c.neither;
+}
+
+// {"scenes", "both", "only_<a_name>", "only_<b_name>", "neither", "mcnemar_p"}.
+json PairedJson(const PairedCounts& c, const std::string& a_name, const std::string& b_name) {
+  return {{"scenes", Scenes(c)},        {"both", c.both},       {"only_" + a_name, c.only_a},
+          {"only_" + b_name, c.only_b}, {"neither", c.neither}, {"mcnemar_p", McNemarExactP(c)}};
+}
+
+// "both 5, only round 0 1, only round 3 9, neither 5; McNemar exact two-sided p = 0.021".
+std::string PairedText(const PairedCounts& c, const std::string& a_name,
+                       const std::string& b_name) {
+  return "both " + std::to_string(c.both) + ", only " + a_name + " " + std::to_string(c.only_a) +
+         ", only " + b_name + " " + std::to_string(c.only_b) + ", neither " +
+         std::to_string(c.neither) + "; McNemar exact two-sided p = " + FormatP(McNemarExactP(c));
+}
+
+// The success entry of `round` in a task's "success" array; null when there is none.
+const json* SuccessOfRound(const json& task, int round) {
+  if (!task.contains("success")) return nullptr;
+  for (const json& row : task["success"]) {
+    if (row["round"].get<int>() == round) return &row;
+  }
+  return nullptr;
+}
+
+// The highest round in a task's "success" array; -1 when it has none.
+int LastRound(const json& task) {
+  int last = -1;
+  for (const json& row : task.value("success", json::array())) {
+    last = std::max(last, row["round"].get<int>());
+  }
+  return last;
+}
+
+// The per-round success table, then the paired test of the last round against round 0.
+std::string SuccessSection(const std::string& task, const json& out, const json& paper) {
+  std::ostringstream md;
+  md << "### Success per round\n\nFull successes (score 1) out of trials with their Wilson 95 % "
+        "interval, and the mean score (1 / 0.5 / 0 per trial, the paper's metric).\n\n"
+        "| round | policy | full successes | 95 % interval | mean score | paper |\n"
+        "|---|---|---|---|---|---|\n";
+  const json paper_success = task == "harvest" ? paper["harvest_success"] : paper["wipe_success"];
+  if (!out.contains("success")) return md.str();
+  for (const json& row : out["success"]) {
+    const int round = row["round"].get<int>();
+    std::string paper_value = "";
+    if (round == 0) paper_value = Fixed(paper_success["pretrained"].get<double>());
+    if (round == 3) paper_value = "~" + Fixed(paper_success["round3"].get<double>());
+    const Tally tally = TallyOf(row);
+    md << "| " << round << " | " << row["policy_version"].get<std::string>() << " | "
+       << tally.Fraction() << " | " << tally.WilsonText() << " | " << Fixed(Get(row, "mean_score"))
+       << " | " << paper_value << " |\n";
+  }
+  const int last = LastRound(out);
+  const json* first = SuccessOfRound(out, 0);
+  const json* last_row = last > 0 ? SuccessOfRound(out, last) : nullptr;
+  if (first != nullptr && last_row != nullptr && HasScenes(*first) && HasScenes(*last_row)) {
+    const PairedCounts c = PairScenes(*first, *last_row);
+    if (Scenes(c) == 0) return md.str();
+    const std::string r = "round " + std::to_string(last);
+    md << "\nPaired exact test, " << r << " against round 0 on the " << Scenes(c)
+       << " scenes both evaluated (success = score 1): " << PairedText(c, "round 0", r) << ".\n";
+  }
+  return md.str();
+}
+
+// The ablation table: each mode's policy, trained from round 0 on round 0's corrections, against
+// round 0 on the same evaluation scenes.
+std::string AblationSection(const json& out, const json& options) {
+  if (!out.contains("ablation") || !out["ablation"].is_array()) return "";
+  std::ostringstream md;
+  md << "\n### Ablation: which corrections teach\n\nEach policy is the round-0 policy trained "
+        "once on round 0's corrections as the mode selects, evaluated on round 0's evaluation "
+        "scenes; the last column pairs it with round 0 scene by scene (McNemar exact, "
+        "two-sided).";
+  if (options.contains("corrections") && options["corrections"].is_string()) {
+    md << " The main protocol's rounds used `" << options["corrections"].get<std::string>() << "`.";
+  }
+  md << "\n\n| mode | description | corrected episodes | full successes | 95 % interval | mean "
+        "score | vs round 0: only round 0 / only mode, p |\n|---|---|---|---|---|---|---|\n";
+  const json* round0 = SuccessOfRound(out, 0);
+  for (const json& row : out["ablation"]) {
+    const json success = row.value("success", json::object());
+    const Tally tally = TallyOf(success);
+    std::string paired;
+    if (round0 != nullptr && HasScenes(*round0) && HasScenes(success)) {
+      const PairedCounts c = PairScenes(*round0, success);
+      paired = std::to_string(c.only_a) + " / " + std::to_string(c.only_b) +
+               ", p = " + FormatP(McNemarExactP(c));
+    }
+    md << "| " << row.value("mode", "") << " | " << row.value("description", "") << " | "
+       << static_cast<int>(Get(row, "corrected_episodes")) << " | " << tally.Fraction() << " | "
+       << tally.WilsonText() << " | " << Fixed(tally.MeanScore()) << " | " << paired << " |\n";
+  }
+  return md.str();
+}
+
+// Corrected episodes against the same policy alone on the same scenes, per intervention row.
+std::string UncorrectedSection(const json& out) {
+  bool any = false;
+  for (const json& row : out.value("intervention", json::array())) {
+    any = any || (row.contains("uncorrected") && row["uncorrected"].is_object());
+  }
+  if (!any) return "";
+  std::ostringstream md;
+  md << "\nCorrected episodes against the same policy without an operator on the same scenes: "
+        "mean scores over the scenes both ran, how many scenes the correction scored better / "
+        "the same / worse on, and McNemar's exact p on full successes.\n\n"
+        "| round | method | scenes | corrected score | uncorrected score | corrected better / "
+        "same / worse | McNemar p |\n|---|---|---|---|---|---|---|\n";
+  for (const json& row : out["intervention"]) {
+    if (!row.contains("uncorrected") || !row["uncorrected"].is_object()) continue;
+    const json& alone = row["uncorrected"];
+    md << "| " << row["round"].get<int>() << " | " << row["method"].get<std::string>() << " | ";
+    if (!HasScenes(row) || !HasScenes(alone)) {
+      md << " | " << Fixed(Get(row, "mean_score")) << " | " << Fixed(Get(alone, "mean_score"))
+         << " | | |\n";
+      continue;
+    }
+    int scenes = 0, better = 0, same = 0, worse = 0;
+    double corrected_sum = 0.0, alone_sum = 0.0;
+    const json& alone_scores = alone["scores_by_scene"];
+    for (const auto& [scene, score] : row["scores_by_scene"].items()) {
+      if (!alone_scores.contains(scene) || !score.is_number() || !alone_scores[scene].is_number()) {
+        continue;
+      }
+      const double corrected = score.get<double>(), uncorrected = alone_scores[scene].get<double>();
+      ++scenes;
+      corrected_sum += corrected;
+      alone_sum += uncorrected;
+      better += corrected > uncorrected;
+      same += corrected == uncorrected;
+      worse += corrected < uncorrected;
+    }
+    const PairedCounts c = PairScenes(row, alone);
+    md << scenes << " | " << Fixed(scenes > 0 ? corrected_sum / scenes : 0.0) << " | "
+       << Fixed(scenes > 0 ? alone_sum / scenes : 0.0) << " | " << better << " / " << same << " / "
+       << worse << " | " << FormatP(McNemarExactP(c)) << " |\n";
+  }
+  return md.str();
+}
+
+// Counts of one task pooled over runs (`task_runs` are run["tasks"][task]): per round the summed
+// full successes and trials; the last round every run reached against round 0, paired over the
+// scenes of every run (a scene is (run, seed)) and unpaired (Fisher exact); and per ablation
+// mode the summed counts, paired with round 0 of the same run.
+json PoolTask(const std::vector<const json*>& task_runs) {
+  std::map<int, Tally> success;
+  std::map<int, int> runs_of_round;
+  int last = INT_MAX;
+  for (const json* t : task_runs) {
+    for (const json& row : t->value("success", json::array())) {
+      success[row["round"].get<int>()].Add(row);
+      ++runs_of_round[row["round"].get<int>()];
+    }
+    last = std::min(last, LastRound(*t));
+  }
+  json pooled = json::object();
+  for (const auto& [round, tally] : success) {
+    pooled["success"][std::to_string(round)] = tally.ToJson();
+    pooled["success"][std::to_string(round)]["runs"] = runs_of_round[round];
+  }
+  if (last > 0 && last != INT_MAX && success.count(0) && success.count(last)) {
+    json& versus = pooled["last_vs_round0"];
+    versus = {
+        {"last_round", last}, {"round0", success[0].ToJson()}, {"last", success[last].ToJson()}};
+    if (success[0].counted && success[last].counted) {
+      versus["fisher_p"] = FisherExactTwoSidedP(success[0].successes, success[0].trials,
+                                                success[last].successes, success[last].trials);
+    }
+    PairedCounts paired;
+    int paired_runs = 0;
+    for (const json* t : task_runs) {
+      const json* first = SuccessOfRound(*t, 0);
+      const json* last_row = SuccessOfRound(*t, last);
+      if (first == nullptr || last_row == nullptr || !HasScenes(*first) || !HasScenes(*last_row)) {
+        continue;
+      }
+      AddTo(paired, PairScenes(*first, *last_row));
+      ++paired_runs;
+    }
+    if (paired_runs > 0) {
+      versus["paired"] = PairedJson(paired, "round0", "last");
+      versus["paired"]["runs"] = paired_runs;
+    }
+  }
+  struct Mode {
+    Tally tally;
+    int runs = 0, corrected_episodes = 0, paired_runs = 0;
+    PairedCounts paired;
+  };
+  std::map<std::string, Mode> modes;
+  for (const json* t : task_runs) {
+    const json* first = SuccessOfRound(*t, 0);
+    for (const json& row : t->value("ablation", json::array())) {
+      Mode& mode = modes[row.value("mode", "")];
+      const json success = row.value("success", json::object());
+      mode.tally.Add(success);
+      ++mode.runs;
+      mode.corrected_episodes += static_cast<int>(Get(row, "corrected_episodes"));
+      if (first != nullptr && HasScenes(*first) && HasScenes(success)) {
+        AddTo(mode.paired, PairScenes(*first, success));
+        ++mode.paired_runs;
+      }
+    }
+  }
+  for (const auto& [name, mode] : modes) {
+    json& out = pooled["ablation"][name];
+    out = mode.tally.ToJson();
+    out["runs"] = mode.runs;
+    out["corrected_episodes"] = mode.corrected_episodes;
+    if (mode.paired_runs > 0) {
+      out["paired_vs_round0"] = PairedJson(mode.paired, "round0", "ablation");
+      out["paired_vs_round0"]["runs"] = mode.paired_runs;
+    }
+  }
+  return pooled;
+}
+
+// "17/20" and "[0.64, 0.95]" of a pooled {"successes", "trials", "interval95"}; "—" without counts.
+std::string PooledFraction(const json& counts) {
+  if (!counts.contains("successes")) return "—";
+  return std::to_string(counts["successes"].get<int>()) + "/" +
+         std::to_string(counts["trials"].get<int>());
+}
+
+std::string PooledInterval(const json& counts) {
+  if (!counts.contains("interval95")) return "—";
+  return FormatInterval(
+      {counts["interval95"][0].get<double>(), counts["interval95"][1].get<double>()});
+}
+
+// PairedText of a PairedJson.
+std::string PairedJsonText(const json& paired, const std::string& a_key, const std::string& b_key,
+                           const std::string& a_name, const std::string& b_name) {
+  PairedCounts c;
+  c.both = paired["both"].get<int>();
+  c.only_a = paired["only_" + a_key].get<int>();
+  c.only_b = paired["only_" + b_key].get<int>();
+  c.neither = paired["neither"].get<int>();
+  return PairedText(c, a_name, b_name);
+}
+
+// The summary.md tables of PoolTask's output.
+std::string PooledSection(const json& pooled) {
+  if (!pooled.contains("success")) return "";
+  std::ostringstream md;
+  md << "\nPooled over runs: full successes (score 1) summed over the runs, their Wilson 95 % "
+        "interval and the trial-weighted mean score.\n\n| round | runs | full successes | 95 % "
+        "interval | mean score |\n|---|---|---|---|---|\n";
+  std::map<int, const json*> by_round;  // JSON keys sort as text: "10" before "2".
+  for (const auto& [round, counts] : pooled["success"].items()) {
+    by_round[std::stoi(round)] = &counts;
+  }
+  for (const auto& [round, counts_pointer] : by_round) {
+    const json& counts = *counts_pointer;
+    md << "| " << round << " | " << counts["runs"].get<int>() << " | " << PooledFraction(counts)
+       << " | " << PooledInterval(counts) << " | " << Fixed(Get(counts, "mean_score")) << " |\n";
+  }
+  if (pooled.contains("last_vs_round0")) {
+    const json& versus = pooled["last_vs_round0"];
+    const std::string r = "round " + std::to_string(versus["last_round"].get<int>());
+    if (versus.contains("paired")) {
+      const json& paired = versus["paired"];
+      md << "\nPaired exact test, " << r << " against round 0 on " << paired["scenes"].get<int>()
+         << " scenes of " << paired["runs"].get<int>() << " runs (a scene is a run's seed): "
+         << PairedJsonText(paired, "round0", "last", "round 0", r) << ".\n";
+    }
+    if (versus.contains("fisher_p")) {
+      md << "\nUnpaired check on the pooled counts, " << r << " " << PooledFraction(versus["last"])
+         << " against round 0 " << PooledFraction(versus["round0"])
+         << ": Fisher exact two-sided p = " << FormatP(versus["fisher_p"].get<double>()) << ".\n";
+    }
+  }
+  if (pooled.contains("ablation")) {
+    md << "\nAblation pooled over runs (each mode paired with round 0 of its own run)\n\n| mode | "
+          "runs | corrected episodes | full successes | 95 % interval | mean score | vs round 0: "
+          "only round 0 / only mode, p |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& [mode, counts] : pooled["ablation"].items()) {
+      std::string paired;
+      if (counts.contains("paired_vs_round0")) {
+        const json& c = counts["paired_vs_round0"];
+        paired = std::to_string(c["only_round0"].get<int>()) + " / " +
+                 std::to_string(c["only_ablation"].get<int>()) +
+                 ", p = " + FormatP(c["mcnemar_p"].get<double>());
+      }
+      md << "| " << mode << " | " << counts["runs"].get<int>() << " | "
+         << counts["corrected_episodes"].get<int>() << " | " << PooledFraction(counts) << " | "
+         << PooledInterval(counts) << " | " << Fixed(Get(counts, "mean_score")) << " | " << paired
+         << " |\n";
+    }
+  }
+  return md.str();
+}
+
 }  // namespace
 
 json PaperFigures() {
@@ -138,20 +527,11 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
          << out["demonstrations"]["trials"].get<int>() << " episodes, mean score "
          << Fixed(Get(out["demonstrations"], "mean_score")) << ".\n\n";
     }
-    md << "### Success per round (mean score, 1 / 0.5 / 0 per trial)\n\n";
-    md << "| round | policy | trials | success (ours) | full successes | paper "
-          "|\n|---|---|---|---|---|---|\n";
-    const json paper_success = task == "harvest" ? paper["harvest_success"] : paper["wipe_success"];
+    md << SuccessSection(task, out, paper);
     if (out.contains("success")) {
       for (const json& row : out["success"]) {
-        const int round = row["round"].get<int>();
-        std::string paper_value = "";
-        if (round == 0) paper_value = Fixed(paper_success["pretrained"].get<double>());
-        if (round == 3) paper_value = "~" + Fixed(paper_success["round3"].get<double>());
-        md << "| " << round << " | " << row["policy_version"].get<std::string>() << " | "
-           << row["trials"].get<int>() << " | " << Fixed(Get(row, "mean_score")) << " | "
-           << Fixed(Get(row, "full_success_fraction")) << " | " << paper_value << " |\n";
-        success_dat << task << " " << round << " " << Get(row, "mean_score") << "\n";
+        success_dat << task << " " << row["round"].get<int>() << " " << Get(row, "mean_score")
+                    << "\n";
       }
     }
     md << "\n### Intervention rate, DRC against absolute (same policy each round)\n\n";
@@ -196,6 +576,7 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
            << phases << " | " << Fixed(Get(row, "held_at_offset_cap_fraction")) << " | "
            << Fixed(Get(row, "mean_score")) << " |\n";
       }
+      md << UncorrectedSection(out);
       for (const auto& [round, methods] : by_round) {
         intervention_dat << task << " " << round << " " << methods.at("drc") << " "
                          << std_by_round[round]["drc"] << " "
@@ -203,6 +584,7 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
                          << std_by_round[round]["absolute"] << "\n";
       }
     }
+    md << AblationSection(out, results["options"]);
     if (out.contains("transfer")) {
       md << "\n### Transfer to unseen fruits\n\n| policy | raspberry | orange tomato | green "
             "tomato |\n|---|---|---|---|\n";
@@ -288,6 +670,7 @@ plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange 
 json SummarizeRuns(const std::vector<json>& runs) {
   // task -> key -> values over runs.
   std::map<std::string, std::map<std::string, std::vector<double>>> values;
+  std::map<std::string, std::vector<const json*>> task_runs;
   json out;
   for (const json& run : runs) {
     out["runs"].push_back({{"seed", run["options"].value("seed", 0)},
@@ -296,6 +679,7 @@ json SummarizeRuns(const std::vector<json>& runs) {
                            {"duration_s", Get(run, "duration_s")}});
     if (!run.contains("tasks")) continue;
     for (const auto& [task, t] : run["tasks"].items()) {
+      task_runs[task].push_back(&t);
       auto& v = values[task];
       for (const json& row : t.value("success", json::array())) {
         v["success/" + std::to_string(row["round"].get<int>())].push_back(Get(row, "mean_score"));
@@ -332,6 +716,7 @@ json SummarizeRuns(const std::vector<json>& runs) {
   }
   for (const auto& [task, keyed] : values) {
     for (const auto& [key, vs] : keyed) out["tasks"][task][key] = Stat(vs);
+    out["tasks"][task]["pooled"] = PoolTask(task_runs[task]);
   }
   return out;
 }
@@ -413,6 +798,7 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
       md << "\nTransfer (policy/object: mean score)\n\n| policy / object | score |\n|---|---|\n"
          << transfer_rows;
     }
+    if (t.contains("pooled")) md << PooledSection(t["pooled"]);
     if (t.contains("multi_success/drc")) {
       md << "\nOne expert, several arms\n\n| method | success | intervention rate "
             "|\n|---|---|---|\n";

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string>
 
 namespace drc::experiment {
 namespace {
@@ -37,6 +39,68 @@ json ResultsOf(uint64_t seed, double success0, double success1, double drc, doub
   return run;
 }
 
+// A success entry as protocol.cc writes it today, from each scene's score.
+json SuccessOf(int round, const std::string& version, const std::map<int, double>& scores) {
+  json entry = {{"round", round}, {"policy_version", version}, {"label", "eval"}};
+  int successes = 0;
+  double sum = 0.0;
+  for (const auto& [seed, score] : scores) {
+    entry["scores_by_scene"][std::to_string(seed)] = score;
+    successes += score >= 1.0;
+    sum += score;
+  }
+  const int trials = static_cast<int>(scores.size());
+  entry["trials"] = trials;
+  entry["successes"] = successes;
+  entry["mean_score"] = sum / trials;
+  entry["full_success_fraction"] = static_cast<double>(successes) / trials;
+  entry["interval95"] = {0.0, 1.0};  // Not read: the report recomputes it from the counts.
+  return entry;
+}
+
+// Scores 1 on the seeds in [first, last], 0 elsewhere on seeds 100..119.
+std::map<int, double> FullOn(int first, int last) {
+  std::map<int, double> scores;
+  for (int seed = 100; seed < 120; ++seed) scores[seed] = first <= seed && seed <= last ? 1.0 : 0.0;
+  return scores;
+}
+
+// A new-style results.json: round 0 and round 1 on seeds 100..119, one ablation mode on the same
+// scenes and one intervention row with its uncorrected twin. Run 1 has round 0 full on 100..104
+// (half on the odd seeds above), round 1 full on 100 and 105..116, the ablation full on 100..102
+// and 105..110; run 2 has round 0 full on 100..109, round 1 on 100..117, the ablation on
+// 100..104.
+json NewResultsOf(int run) {
+  json results = ResultsOf(static_cast<uint64_t>(run), 0.0, 0.0, 0.1, 0.2);
+  results["options"]["arms"] = 3;
+  results["options"]["corrections"] = "interventions";
+  json& t = results["tasks"]["harvest"];
+  std::map<int, double> round0 = run == 1 ? FullOn(100, 104) : FullOn(100, 109);
+  if (run == 1) {
+    for (int seed = 105; seed < 120; seed += 2) round0[seed] = 0.5;
+  }
+  std::map<int, double> round1 = run == 1 ? FullOn(105, 116) : FullOn(100, 117);
+  round1[100] = 1.0;
+  std::map<int, double> ablation = run == 1 ? FullOn(105, 110) : FullOn(100, 104);
+  for (int seed = 100; run == 1 && seed <= 102; ++seed) ablation[seed] = 1.0;
+  t["success"] = {SuccessOf(0, "v1", round0), SuccessOf(1, "v2", round1)};
+  t["ablation"].push_back({{"mode", "interventions"},
+                           {"description", "held and decaying steps"},
+                           {"policy_version", "v9"},
+                           {"corrected_episodes", 10},
+                           {"success", SuccessOf(1, "v9", ablation)}});
+  json& drc = t["intervention"][0];
+  drc["scores_by_scene"] = {{"200", 1.0}, {"201", 1.0}, {"202", 0.5}, {"203", 0.0}, {"204", 1.0}};
+  drc["uncorrected"] =
+      SuccessOf(0, "v1", {{200, 0.0}, {201, 1.0}, {202, 0.0}, {203, 0.5}, {204, 0.0}, {205, 1.0}});
+  return results;
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 TEST(SummarizeRunsTest, MeanAndSampleStdOverRunsAndTheRatioPerRun) {
   const json summary =
       SummarizeRuns({ResultsOf(1, 0.2, 0.6, 0.1, 0.2), ResultsOf(2, 0.4, 0.8, 0.3, 0.3)});
@@ -55,6 +119,54 @@ TEST(SummarizeRunsTest, MeanAndSampleStdOverRunsAndTheRatioPerRun) {
 TEST(SummarizeRunsTest, OneRunHasZeroSpread) {
   const json summary = SummarizeRuns({ResultsOf(1, 0.2, 0.6, 0.1, 0.2)});
   EXPECT_EQ(summary["tasks"]["harvest"]["success/0"]["std"].get<double>(), 0.0);
+}
+
+TEST(SummarizeRunsTest, PoolsCountsAndPairsScenesOverRuns) {
+  const json summary = SummarizeRuns({NewResultsOf(1), NewResultsOf(2)});
+  const json& pooled = summary["tasks"]["harvest"]["pooled"];
+  // Round 0: 5/20 + 10/20; round 1: 13/20 + 18/20.
+  EXPECT_EQ(pooled["success"]["0"]["successes"].get<int>(), 15);
+  EXPECT_EQ(pooled["success"]["0"]["trials"].get<int>(), 40);
+  EXPECT_EQ(pooled["success"]["0"]["runs"].get<int>(), 2);
+  EXPECT_NEAR(pooled["success"]["0"]["interval95"][0].get<double>(), 0.2422298, 1e-6);
+  EXPECT_NEAR(pooled["success"]["0"]["interval95"][1].get<double>(), 0.5296757, 1e-6);
+  EXPECT_NEAR(pooled["success"]["0"]["mean_score"].get<double>(), (9.0 + 10.0) / 40, 1e-12);
+  EXPECT_EQ(pooled["success"]["1"]["successes"].get<int>(), 31);
+  // Paired: run 1 has both 1, only round 0 4, only round 1 12, neither 3; run 2 has 10, 0, 8, 2.
+  const json& versus = pooled["last_vs_round0"];
+  EXPECT_EQ(versus["last_round"].get<int>(), 1);
+  const json& paired = versus["paired"];
+  EXPECT_EQ(paired["scenes"].get<int>(), 40);
+  EXPECT_EQ(paired["both"].get<int>(), 11);
+  EXPECT_EQ(paired["only_round0"].get<int>(), 4);
+  EXPECT_EQ(paired["only_last"].get<int>(), 20);
+  EXPECT_EQ(paired["neither"].get<int>(), 5);
+  EXPECT_EQ(paired["runs"].get<int>(), 2);
+  EXPECT_NEAR(paired["mcnemar_p"].get<double>(), 0.001543879508972168, 1e-12);
+  EXPECT_NEAR(versus["fisher_p"].get<double>(), 0.0005915939770083987, 1e-12);
+  // Ablation: 9/20 + 5/20; against round 0, only round 0 2 + 5, only ablation 6 + 0.
+  const json& ablation = pooled["ablation"]["interventions"];
+  EXPECT_EQ(ablation["successes"].get<int>(), 14);
+  EXPECT_EQ(ablation["trials"].get<int>(), 40);
+  EXPECT_EQ(ablation["corrected_episodes"].get<int>(), 20);
+  EXPECT_NEAR(ablation["interval95"][0].get<double>(), 0.2213453, 1e-6);
+  EXPECT_EQ(ablation["paired_vs_round0"]["only_round0"].get<int>(), 7);
+  EXPECT_EQ(ablation["paired_vs_round0"]["only_ablation"].get<int>(), 6);
+  EXPECT_NEAR(ablation["paired_vs_round0"]["mcnemar_p"].get<double>(), 1.0, 1e-12);
+  // The spread over runs is still there beside the pooled counts.
+  EXPECT_NEAR(summary["tasks"]["harvest"]["success/0"]["mean"].get<double>(), 0.475, 1e-12);
+}
+
+TEST(SummarizeRunsTest, OldFilesPoolDerivedCountsWithoutPairs) {
+  json old = ResultsOf(1, 0.6, 0.8, 0.1, 0.2);
+  old["tasks"]["harvest"]["success"][0]["full_success_fraction"] = 0.5;
+  old["tasks"]["harvest"]["success"][1]["full_success_fraction"] = 0.75;
+  const json pooled = SummarizeRuns({old, old})["tasks"]["harvest"]["pooled"];
+  EXPECT_EQ(pooled["success"]["0"]["successes"].get<int>(), 20);
+  EXPECT_EQ(pooled["success"]["1"]["successes"].get<int>(), 30);
+  EXPECT_FALSE(pooled["last_vs_round0"].contains("paired"));
+  EXPECT_TRUE(pooled["last_vs_round0"].contains("fisher_p"));
+  EXPECT_FALSE(pooled.contains("ablation"));
 }
 
 TEST(WriteSummaryTest, WritesTheTablesAndRefusesAMissingRun) {
@@ -85,6 +197,32 @@ TEST(WriteSummaryTest, WritesTheTablesAndRefusesAMissingRun) {
   fs::remove_all(root);
 }
 
+TEST(WriteSummaryTest, WritesThePooledTables) {
+  const fs::path root =
+      fs::temp_directory_path() / ("drc-summary-pooled-" + std::to_string(getpid()));
+  fs::create_directories(root / "s1");
+  fs::create_directories(root / "s2");
+  std::ofstream(root / "s1" / "results.json") << NewResultsOf(1).dump();
+  std::ofstream(root / "s2" / "results.json") << NewResultsOf(2).dump();
+  ASSERT_TRUE(
+      WriteSummary({(root / "s1").string(), (root / "s2").string()}, (root / "out").string()).ok());
+  const std::string md = ReadFile(root / "out" / "summary.md");
+  EXPECT_NE(md.find("| 0 | 2 | 15/40 | [0.24, 0.53] | 0.47 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 | 2 | 31/40 | [0.62, 0.88] |"), std::string::npos) << md;
+  EXPECT_NE(md.find("on 40 scenes of 2 runs"), std::string::npos) << md;
+  EXPECT_NE(md.find("both 11, only round 0 4, only round 1 20, neither 5; McNemar exact "
+                    "two-sided p = 0.0015"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Fisher exact two-sided p = 0.00059"), std::string::npos) << md;
+  EXPECT_NE(md.find("| interventions | 2 | 20 | 14/40 | [0.22, 0.50] | 0.35 | 7 / 6, p = 1.0 |"),
+            std::string::npos)
+      << md;
+  const json summary = json::parse(ReadFile(root / "out" / "summary.json"));
+  EXPECT_EQ(summary["tasks"]["harvest"]["pooled"]["success"]["1"]["successes"].get<int>(), 31);
+  fs::remove_all(root);
+}
+
 TEST(WriteReportTest, WritesTablesAndEveryPlot) {
   const fs::path dir = fs::temp_directory_path() / ("drc-report-" + std::to_string(getpid()));
   fs::create_directories(dir);
@@ -99,6 +237,50 @@ TEST(WriteReportTest, WritesTablesAndEveryPlot) {
   for (const char* png : {"intervention.png", "success.png", "transfer.png"}) {
     EXPECT_GT(fs::file_size(dir / png), 1000u) << png;
   }
+  fs::remove_all(dir);
+}
+
+TEST(WriteReportTest, CountsIntervalsAndPairedTests) {
+  const fs::path dir = fs::temp_directory_path() / ("drc-report-new-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  ASSERT_TRUE(WriteReport(NewResultsOf(1), dir.string()).ok());
+  const std::string md = ReadFile(dir / "report.md");
+  // 5/20: Wilson [0.112, 0.469]; 13/20: [0.433, 0.819].
+  EXPECT_NE(md.find("| 0 | v1 | 5/20 | [0.11, 0.47] | 0.45 | 0.15 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 | v2 | 13/20 | [0.43, 0.82] | 0.65 |"), std::string::npos) << md;
+  // 16 discordant pairs, 4 against round 1: p = 2 * P(X <= 4 | n = 16, 0.5) = 0.0768.
+  EXPECT_NE(md.find("round 1 against round 0 on the 20 scenes both evaluated (success = score 1): "
+                    "both 1, only round 0 4, only round 1 12, neither 3; McNemar exact two-sided "
+                    "p = 0.077."),
+            std::string::npos)
+      << md;
+  // 9/20: [0.26, 0.66]; against round 0 2 / 6 discordant, p = 0.289.
+  EXPECT_NE(md.find("| interventions | held and decaying steps | 10 | 9/20 | [0.26, 0.66] | 0.45 | "
+                    "2 / 6, p = 0.29 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("The main protocol's rounds used `interventions`."), std::string::npos) << md;
+  // Five shared scenes: corrected 3.5 / 5, alone 1.5 / 5; 3 better, 1 same, 1 worse.
+  EXPECT_NE(md.find("| 0 | drc | 5 | 0.70 | 0.30 | 3 / 1 / 1 | 0.50 |"), std::string::npos) << md;
+  fs::remove_all(dir);
+}
+
+TEST(WriteReportTest, OldFilesStillGiveEveryTable) {
+  const fs::path dir = fs::temp_directory_path() / ("drc-report-old-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  json results = ResultsOf(1, 0.2, 0.6, 0.1, 0.2);
+  results["options"]["arms"] = 3;
+  results["tasks"]["harvest"]["success"][1]["full_success_fraction"] = 0.55;
+  ASSERT_TRUE(WriteReport(results, dir.string()).ok());
+  const std::string md = ReadFile(dir / "report.md");
+  // Without successes or full_success_fraction the count is unknown; with the fraction it is
+  // derived.
+  EXPECT_NE(md.find("| 0 | v1 | — | — | 0.20 | 0.15 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 | v2 | 11/20 | [0.34, 0.74] | 0.60 |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Paired exact test"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Ablation"), std::string::npos) << md;
+  EXPECT_EQ(md.find("without an operator"), std::string::npos) << md;
+  EXPECT_NE(md.find("0.50 (paper ~0.70)"), std::string::npos) << md;
   fs::remove_all(dir);
 }
 

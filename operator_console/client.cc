@@ -130,6 +130,18 @@ absl::StatusOr<v1::GetEpisodeResponse> ConsoleClient::GetEpisode(const std::stri
   return response;
 }
 
+absl::StatusOr<v1::EpisodeSummary> ConsoleClient::MarkEpisode(const std::string& episode_id,
+                                                              const std::string& outcome) const {
+  v1::MarkEpisodeRequest request;
+  request.set_episode_id(episode_id);
+  request.set_outcome(outcome);
+  v1::EpisodeSummary response;
+  auto context = UnaryContext();
+  grpc::Status status = episodes_->MarkEpisode(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
 absl::StatusOr<v1::GetStatsResponse> ConsoleClient::GetStats(
     const v1::EpisodeFilter& filter) const {
   v1::GetStatsRequest request;

@@ -63,6 +63,9 @@ class ConsoleClient {
   absl::StatusOr<v1::GetEpisodeResponse> GetEpisode(const std::string& episode_id,
                                                     bool include_images) const;
   absl::StatusOr<v1::GetStatsResponse> GetStats(const v1::EpisodeFilter& filter) const;
+  // An operator's outcome mark ("success", "partial", "failure"; "" clears it).
+  absl::StatusOr<v1::EpisodeSummary> MarkEpisode(const std::string& episode_id,
+                                                 const std::string& outcome) const;
 
   // Training. WatchJob calls `on_update` for every state the server streams until the job has
   // finished or `timeout_s` (0 = none) has passed (DEADLINE_EXCEEDED then).

@@ -4,6 +4,7 @@
 #include "core/status_macros.h"
 #include "operator_console/format.h"
 #include "operator_console/names.h"
+#include "proto/convert.h"
 
 namespace drc::console {
 
@@ -69,6 +70,18 @@ absl::Status RunEpisodesShow(const ConsoleClient& client, const std::string& epi
   return absl::OkStatus();
 }
 
+absl::Status RunEpisodesMark(const ConsoleClient& client, const std::string& episode_id,
+                             const std::string& outcome, bool json, std::ostream& out) {
+  DRC_ASSIGN_OR_RETURN(v1::EpisodeSummary episode,
+                       client.MarkEpisode(episode_id, outcome == "none" ? "" : outcome));
+  if (json) {
+    out << EpisodesJson({episode}).dump(2) << "\n";
+  } else {
+    out << EpisodesTable({episode});
+  }
+  return absl::OkStatus();
+}
+
 absl::Status RunEpisodesStats(const ConsoleClient& client, const EpisodeFilterFlags& flags,
                               bool json, std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(v1::EpisodeFilter filter, BuildFilter(flags));
@@ -95,6 +108,11 @@ absl::Status RunTrain(const ConsoleClient& client, const TrainFlags& flags, bool
   config->set_learning_rate(flags.learning_rate);
   config->set_seed(flags.seed);
   config->set_use_images(flags.use_images);
+  if (!flags.corrections.empty()) {
+    DRC_ASSIGN_OR_RETURN(*config->mutable_corrections(),
+                         convert::CorrectionSelectionNamed(flags.corrections));
+  }
+  config->mutable_corrections()->set_context_steps(flags.context_steps);
   DRC_ASSIGN_OR_RETURN(v1::TrainingJob job, client.TriggerTraining(request));
   if (flags.wait) {
     progress << JobLine(job) << "\n";

@@ -50,6 +50,11 @@ struct TrainFlags {
   double learning_rate = 0.0;
   uint64_t seed = 0;
   bool use_images = false;
+  // A named correction selection (proto/convert.h, CorrectionSelectionNamed); "" = the
+  // server's default (interventions of DRC and absolute episodes).
+  std::string corrections;
+  // Steps before each press kept as context (interventions selections).
+  uint32_t context_steps = 0;
   bool deploy_on_success = false;
   // Follow the job until it finishes; a failed or cancelled job is an error (ABORTED).
   bool wait = false;
@@ -60,6 +65,9 @@ struct TrainFlags {
 absl::Status RunArms(const ConsoleClient& client, bool json, std::ostream& out);
 absl::Status RunEpisodesList(const ConsoleClient& client, const EpisodeFilterFlags& filter,
                              size_t limit, bool json, std::ostream& out);
+// `outcome`: success, partial, failure, or none (clears the mark).
+absl::Status RunEpisodesMark(const ConsoleClient& client, const std::string& episode_id,
+                             const std::string& outcome, bool json, std::ostream& out);
 absl::Status RunEpisodesShow(const ConsoleClient& client, const std::string& episode_id,
                              bool with_steps, bool include_images, bool json, std::ostream& out);
 absl::Status RunEpisodesStats(const ConsoleClient& client, const EpisodeFilterFlags& filter,

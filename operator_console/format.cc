@@ -194,17 +194,41 @@ json EpisodesJson(const std::vector<v1::EpisodeSummary>& episodes) {
   return out;
 }
 
+namespace {
+
+std::string SegmentCounts(const v1::EpisodeSummary& e) {
+  return absl::StrCat(e.held_steps(), "/", e.decaying_steps(), "/", e.takeover_steps());
+}
+
+std::string SegmentName(int segment) {
+  switch (segment) {
+    case v1::STEP_SEGMENT_AUTONOMOUS:
+      return "autonomous";
+    case v1::STEP_SEGMENT_HELD:
+      return "held";
+    case v1::STEP_SEGMENT_DECAYING:
+      return "decaying";
+    case v1::STEP_SEGMENT_TAKEOVER:
+      return "takeover";
+    default:
+      return "-";
+  }
+}
+
+}  // namespace
+
 std::string EpisodesTable(const std::vector<v1::EpisodeSummary>& episodes) {
   Table table({"EPISODE", "ARM", "TASK", "OBJECT", "POLICY", "METHOD", "TAG", "ROUND", "SEED",
-               "SCORE", "OUTCOME", "STEPS", "HELD", "RATE", "STARTED (UTC)"});
+               "SCORE", "OUTCOME", "MARK", "STEPS", "HELD", "RATE", "HELD/DECAY/TAKEOVER",
+               "STARTED (UTC)"});
   for (const v1::EpisodeSummary& e : episodes) {
     table.AddRow({e.episode_id(), e.arm_id(), e.task(), OrDash(e.object()),
                   OrDash(e.policy_version()), MethodName(e.method()), TagName(e.dataset_tag()),
                   absl::StrCat(e.round()), absl::StrCat(e.seed()),
                   e.ended() ? ScoreText(e.score()) : "-",
-                  e.ended() ? OrDash(e.outcome()) : "running", absl::StrCat(e.step_count()),
-                  absl::StrCat(e.intervention_steps()), Fixed(e.intervention_rate(), 3),
-                  UtcTime(e.start_ns())});
+                  e.ended() ? OrDash(e.outcome()) : "running", OrDash(e.operator_outcome()),
+                  absl::StrCat(e.step_count()), absl::StrCat(e.intervention_steps()),
+                  Fixed(e.intervention_rate(), 3), SegmentCounts(e), UtcTime(e.start_ns())});
   }
   return table.Render();
 }
@@ -213,7 +237,12 @@ json EpisodeDetailJson(const v1::GetEpisodeResponse& response, bool with_steps) 
   json out = EpisodeJson(response.episode());
   if (with_steps) {
     json steps = json::array();
-    for (const v1::StepRecord& step : response.steps()) steps.push_back(MessageJson(step));
+    for (int i = 0; i < response.steps_size(); ++i) {
+      json step = MessageJson(response.steps(i));
+      if (i < response.step_segments_size())
+        step["segment"] = SegmentName(response.step_segments(i));
+      steps.push_back(std::move(step));
+    }
     out["steps"] = std::move(steps);
   }
   return out;
@@ -233,20 +262,33 @@ std::string EpisodeDetailText(const v1::GetEpisodeResponse& response, bool with_
   summary.AddRow({"label", OrDash(e.label())});
   summary.AddRow({"score", e.ended() ? absl::StrCat(ScoreText(e.score()), " (", e.outcome(), ")")
                                      : "running"});
+  summary.AddRow({"operator mark", e.operator_outcome().empty()
+                                       ? "-"
+                                       : absl::StrCat(e.operator_outcome(), " (counts as ",
+                                                      ScoreText(e.outcome_score()), ")")});
+  summary.AddRow(
+      {"segments",
+       absl::StrFormat("%u held, %u decaying, %u takeover, %u autonomous", e.held_steps(),
+                       e.decaying_steps(), e.takeover_steps(),
+                       e.step_count() - e.held_steps() - e.decaying_steps() - e.takeover_steps())});
   summary.AddRow({"steps", absl::StrFormat("%u, %u with the pedal held (rate %.3f)", e.step_count(),
                                            e.intervention_steps(), e.intervention_rate())});
   summary.AddRow({"started (UTC)", UtcTime(e.start_ns())});
   summary.AddRow({"ended (UTC)", UtcTime(e.end_ns())});
   std::string out = summary.Render();
   if (with_steps) {
-    Table steps({"STEP", "MODE", "PEDAL", "OFFSET mm", "DECAY", "EXEC x mm", "EXEC y mm",
+    Table steps({"STEP", "MODE", "SEGMENT", "PEDAL", "OFFSET mm", "DECAY", "EXEC x mm", "EXEC y mm",
                  "EXEC z mm", "GRIP", "POLICY"});
-    for (const v1::StepRecord& s : response.steps()) {
+    for (int i = 0; i < response.steps_size(); ++i) {
+      const v1::StepRecord& s = response.steps(i);
       const v1::Pose& p = s.executed_action().pose();
-      steps.AddRow({absl::StrCat(s.step_index()), ModeName(s.mode()), s.pedal_held() ? "held" : "",
-                    Millimetres(OffsetNorm(s.offset())), Fixed(s.decay_factor(), 3),
-                    Millimetres(p.x_m()), Millimetres(p.y_m()), Millimetres(p.z_m()),
-                    Fixed(s.executed_action().gripper_opening(), 2), OrDash(s.policy_version())});
+      const std::string segment =
+          i < response.step_segments_size() ? SegmentName(response.step_segments(i)) : "-";
+      steps.AddRow({absl::StrCat(s.step_index()), ModeName(s.mode()), segment,
+                    s.pedal_held() ? "held" : "", Millimetres(OffsetNorm(s.offset())),
+                    Fixed(s.decay_factor(), 3), Millimetres(p.x_m()), Millimetres(p.y_m()),
+                    Millimetres(p.z_m()), Fixed(s.executed_action().gripper_opening(), 2),
+                    OrDash(s.policy_version())});
     }
     out += "\n" + steps.Render();
   }

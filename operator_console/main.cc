@@ -94,6 +94,18 @@ int main(int argc, char** argv) {
       return drc::console::RunEpisodesShow(c, episode_id, with_steps, with_images, json, std::cout);
     });
   });
+  std::string mark_outcome;
+  CLI::App* mark = episodes->add_subcommand(
+      "mark", "record your judgement of an ended episode; it wins over the backend's score");
+  mark->add_option("episode_id", episode_id, "episode id")->required();
+  mark->add_option("--outcome", mark_outcome, "success, partial, failure, or none to clear")
+      ->required()
+      ->check(CLI::IsMember({"success", "partial", "failure", "none"}));
+  mark->callback([&] {
+    with_client([&](const ConsoleClient& c) {
+      return drc::console::RunEpisodesMark(c, episode_id, mark_outcome, json, std::cout);
+    });
+  });
   CLI::App* stats = episodes->add_subcommand(
       "stats",
       "intervention rate (mean ± std) per task, round and method; success per policy "
@@ -117,6 +129,11 @@ int main(int argc, char** argv) {
   train->add_option("--learning-rate", train_flags.learning_rate, "0 = default");
   train->add_option("--seed", train_flags.seed, "training seed");
   train->add_flag("--use-images", train_flags.use_images, "learn from the images too");
+  train->add_option("--corrections", train_flags.corrections,
+                    "which corrections teach: interventions, whole, successful, absolute or "
+                    "drc+absolute ('' = the server's default; docs/policy.md)");
+  train->add_option("--context-steps", train_flags.context_steps,
+                    "steps before each press kept with an intervention selection");
   train->add_flag("--deploy", train_flags.deploy_on_success,
                   "deploy the result to every arm of the task when it succeeds");
   train->add_flag("--wait", train_flags.wait, "follow the job until it finishes");

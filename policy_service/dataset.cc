@@ -18,11 +18,12 @@ bool ObservationIsFinite(const core::Observation& observation) {
 
 }  // namespace
 
-int64_t Dataset::StepCount() const {
+int64_t Dataset::SampleCount() const {
   int64_t count = 0;
   for (const auto* pool : {&demos, &corrected}) {
-    for (const TrainingEpisode& episode : *pool)
-      count += static_cast<int64_t>(episode.steps.size());
+    for (const TrainingEpisode& episode : *pool) {
+      for (const TrainingStep& step : episode.steps) count += step.sampled;
+    }
   }
   return count;
 }
@@ -97,7 +98,9 @@ core::GripperAction VectorToAction(const float* values) {
 
 SampleSet BuildSamples(const std::vector<TrainingEpisode>& episodes, const SampleLayout& layout) {
   SampleSet samples;
-  for (const TrainingEpisode& episode : episodes) samples.count += episode.steps.size();
+  for (const TrainingEpisode& episode : episodes) {
+    for (const TrainingStep& step : episode.steps) samples.count += step.sampled;
+  }
   const int frame_dim = FrameDim(layout.feature_count);
   const int observation_dim = layout.ObservationDim();
   const int chunk_dim = layout.ActionChunkDim();
@@ -106,7 +109,8 @@ SampleSet BuildSamples(const std::vector<TrainingEpisode>& episodes, const Sampl
   int64_t row = 0;
   for (const TrainingEpisode& episode : episodes) {
     const int64_t n = static_cast<int64_t>(episode.steps.size());
-    for (int64_t t = 0; t < n; ++t, ++row) {
+    for (int64_t t = 0; t < n; ++t) {
+      if (!episode.steps[t].sampled) continue;
       float* obs = samples.observations.data() + row * observation_dim;
       for (int frame = 0; frame < layout.history; ++frame) {
         const int64_t source = std::max<int64_t>(0, t - frame * layout.history_lag);
@@ -118,9 +122,26 @@ SampleSet BuildSamples(const std::vector<TrainingEpisode>& episodes, const Sampl
         const int64_t source = std::min<int64_t>(n - 1, t + k);
         ActionToVector(episode.steps[source].executed_action, act + k * kActionDim);
       }
+      ++row;
     }
   }
   return samples;
+}
+
+int64_t SelectInterventionSamples(TrainingEpisode& episode, int context_steps) {
+  auto pressed = [](core::StepSegment s) {
+    return s == core::StepSegment::kHeld || s == core::StepSegment::kTakeover;
+  };
+  std::vector<TrainingStep>& steps = episode.steps;
+  const int64_t n = static_cast<int64_t>(steps.size());
+  for (TrainingStep& step : steps) step.sampled = step.segment != core::StepSegment::kAutonomous;
+  for (int64_t t = 0; t < n; ++t) {
+    if (!pressed(steps[t].segment) || (t > 0 && pressed(steps[t - 1].segment))) continue;
+    for (int64_t c = std::max<int64_t>(0, t - context_steps); c < t; ++c) steps[c].sampled = true;
+  }
+  int64_t sampled = 0;
+  for (const TrainingStep& step : steps) sampled += step.sampled;
+  return sampled;
 }
 
 }  // namespace drc::policy

@@ -15,6 +15,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/intervention.h"
 #include "core/observation.h"
 #include "core/pose.h"
 
@@ -28,6 +29,11 @@ inline constexpr int kProprioceptionDim = 7;
 struct TrainingStep {
   core::Observation observation;
   core::GripperAction executed_action;
+  // What the step was (who shaped the executed action).
+  core::StepSegment segment = core::StepSegment::kAutonomous;
+  // Whether a training sample is cut at this step. A sample's observation history and action
+  // chunk read the episode's neighbouring steps whether or not they are sampled.
+  bool sampled = true;
 };
 
 struct TrainingEpisode {
@@ -41,7 +47,8 @@ struct Dataset {
   std::vector<TrainingEpisode> demos;
   std::vector<TrainingEpisode> corrected;
 
-  int64_t StepCount() const;
+  // Steps a training sample is cut at (TrainingStep::sampled).
+  int64_t SampleCount() const;
   std::vector<std::string> EpisodeIds() const;
 };
 
@@ -73,8 +80,8 @@ struct SampleLayout {
   int ActionChunkDim() const { return horizon * kActionDim; }
 };
 
-// Flat row-major training samples: one per step of every episode, the observation at t and the
-// executed actions t .. t + horizon - 1, padded with the episode's last action.
+// Flat row-major training samples: one per sampled step of every episode, the observation at t and
+// the executed actions t .. t + horizon - 1, padded with the episode's last action.
 struct SampleSet {
   int64_t count = 0;
   // count x layout.ObservationDim()
@@ -84,6 +91,11 @@ struct SampleSet {
 };
 
 SampleSet BuildSamples(const std::vector<TrainingEpisode>& episodes, const SampleLayout& layout);
+
+// Keeps as samples only the steps the operator shaped (held, decaying, takeover) and the
+// `context_steps` before each press (a held or takeover step after one that was neither), the
+// drc.v1.CorrectionSelection STEPS_INTERVENTIONS choice. Returns the number of sampled steps.
+int64_t SelectInterventionSamples(TrainingEpisode& episode, int context_steps);
 
 }  // namespace drc::policy
 

@@ -83,5 +83,33 @@ TEST(DatasetTest, SyntheticHarvestDemoHasTheRequestedShape) {
   EXPECT_EQ(*CommonFeatureCount(dataset), 20);
 }
 
+TEST(DatasetTest, InterventionSelectionKeepsShapedStepsAndContextAndChunksStillReadTheRest) {
+  using core::StepSegment;
+  TrainingEpisode episode = LineEpisode(12, 1);
+  const std::vector<StepSegment> segments = {
+      StepSegment::kAutonomous, StepSegment::kAutonomous, StepSegment::kAutonomous,
+      StepSegment::kAutonomous, StepSegment::kHeld,       StepSegment::kHeld,
+      StepSegment::kDecaying,   StepSegment::kAutonomous, StepSegment::kAutonomous,
+      StepSegment::kAutonomous, StepSegment::kTakeover,   StepSegment::kAutonomous};
+  for (size_t t = 0; t < segments.size(); ++t) episode.steps[t].segment = segments[t];
+  EXPECT_EQ(SelectInterventionSamples(episode, 2), 4 + 2 + 2);
+  std::vector<int> sampled;
+  for (size_t t = 0; t < episode.steps.size(); ++t) {
+    if (episode.steps[t].sampled) sampled.push_back(static_cast<int>(t));
+  }
+  EXPECT_EQ(sampled, (std::vector<int>{2, 3, 4, 5, 6, 8, 9, 10}));
+  EXPECT_EQ(SelectInterventionSamples(episode, 0), 4);
+
+  const SampleLayout layout{.feature_count = 1, .horizon = 3, .history = 2, .history_lag = 2};
+  const SampleSet samples = BuildSamples({episode}, layout);
+  ASSERT_EQ(samples.count, 4);
+  // Row 0 is step 4: its chunk is steps 4..6 and its older frame step 2, unsampled or not.
+  EXPECT_FLOAT_EQ(samples.actions[0], 4.5f);
+  EXPECT_FLOAT_EQ(samples.actions[2 * 7], 6.5f);
+  EXPECT_FLOAT_EQ(samples.observations[(1 + 7) + 1], 2.0f);  // second frame's x
+  // Row 3 is step 10.
+  EXPECT_FLOAT_EQ(samples.actions[3 * 3 * 7], 10.5f);
+}
+
 }  // namespace
 }  // namespace drc::policy

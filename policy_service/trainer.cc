@@ -33,9 +33,9 @@ absl::Status ValidateOptions(const TrainingOptions& o) {
     return absl::InvalidArgumentError(
         absl::StrCat("unknown model \"", o.model, "\" (diffusion or mlp)"));
   }
-  if (o.epochs < 0 || o.batch_size < 1 || !(o.learning_rate > 0.0) || o.weight_decay < 0.0 ||
-      o.prediction_horizon < 1 || o.prediction_horizon > core::kMaxPredictionHorizon ||
-      o.threads < 0) {
+  if (o.epochs < kDefaultEpochs || o.batch_size < 1 || !(o.learning_rate > 0.0) ||
+      o.weight_decay < 0.0 || o.prediction_horizon < 1 ||
+      o.prediction_horizon > core::kMaxPredictionHorizon || o.threads < 0) {
     return absl::InvalidArgumentError(absl::StrCat(
         "training options out of range: epochs ", o.epochs, ", batch ", o.batch_size, ", lr ",
         o.learning_rate, ", horizon ", o.prediction_horizon, ", threads ", o.threads));
@@ -51,10 +51,8 @@ absl::Status ValidateOptions(const TrainingOptions& o) {
   return absl::OkStatus();
 }
 
-// Min and max of each frame and action dimension over every step, widened by `parent` (when
-// warm-starting) so the parent's weights keep seeing the scale they were trained on.
-Normalization ComputeNormalization(const Dataset& dataset, int feature_count,
-                                   const Normalization* parent) {
+// Min and max of each frame and action dimension over every step of the dataset.
+Normalization ComputeNormalization(const Dataset& dataset, int feature_count) {
   const int frame_dim = FrameDim(feature_count);
   Normalization n;
   n.observation_min.assign(frame_dim, std::numeric_limits<float>::infinity());
@@ -77,16 +75,6 @@ Normalization ComputeNormalization(const Dataset& dataset, int feature_count,
           n.action_max[i] = std::max(n.action_max[i], action[i]);
         }
       }
-    }
-  }
-  if (parent != nullptr) {
-    for (int i = 0; i < frame_dim; ++i) {
-      n.observation_min[i] = std::min(n.observation_min[i], parent->observation_min[i]);
-      n.observation_max[i] = std::max(n.observation_max[i], parent->observation_max[i]);
-    }
-    for (int i = 0; i < kActionDim; ++i) {
-      n.action_min[i] = std::min(n.action_min[i], parent->action_min[i]);
-      n.action_max[i] = std::max(n.action_max[i], parent->action_max[i]);
     }
   }
   return n;
@@ -207,12 +195,16 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
     if (metadata.parent_version.empty()) metadata.parent_version = decoded->metadata.version;
     parent = std::move(*decoded);
   }
-  const int epochs = options.epochs > 0 ? options.epochs
-                     : parent           ? kDefaultUpdateEpochs
-                                        : kDefaultPretrainEpochs;
+  const int epochs = options.epochs >= 0 ? options.epochs
+                     : parent            ? kDefaultUpdateEpochs
+                                         : kDefaultPretrainEpochs;
   const ModelConfig& config = metadata.model_config;
-  metadata.normalization = ComputeNormalization(dataset, *feature_count,
-                                                parent ? &parent->metadata.normalization : nullptr);
+  // A warm start keeps the parent's normalisation exactly: the parent's weights map the same
+  // inputs to the same outputs, and new data outside its ranges lands beyond [-1, 1] (learnable
+  // by the MLP; the diffusion sampler clips its chunk to [-1, 1], i.e. to the parent's range).
+  // Widening the ranges instead would change what every weight means before the first step.
+  metadata.normalization =
+      parent ? parent->metadata.normalization : ComputeNormalization(dataset, *feature_count);
   for (const TrainingEpisode& e : dataset.demos) metadata.demo_episode_ids.push_back(e.episode_id);
   for (const TrainingEpisode& e : dataset.corrected) {
     metadata.corrected_episode_ids.push_back(e.episode_id);
@@ -221,7 +213,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
   metadata.epochs = epochs;
   metadata.batch_size = options.batch_size;
   metadata.learning_rate = options.learning_rate;
-  metadata.train_samples = dataset.StepCount();
+  metadata.train_samples = dataset.SampleCount();
 
   try {
     SetTorchThreads(options.threads);
@@ -324,7 +316,8 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
     metadata.train_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     Logger()->info("trained {} in {:.1f} s, final loss {:.5f}", metadata.spec.model,
-                   metadata.train_seconds, metadata.loss_curve.back());
+                   metadata.train_seconds,
+                   metadata.loss_curve.empty() ? 0.0 : metadata.loss_curve.back());
     TrainingResult result;
     result.artifact = EncodeArtifact(metadata, payload);
     metadata.payload_sha256 = Sha256Hex(payload);

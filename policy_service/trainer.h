@@ -17,14 +17,18 @@ namespace drc::policy {
 
 inline constexpr int kDefaultPretrainEpochs = 1500;
 inline constexpr int kDefaultUpdateEpochs = 500;
+// TrainingOptions::epochs value that picks the default for the job (pretrain or update).
+inline constexpr int kDefaultEpochs = -1;
 
 struct TrainingOptions {
   // "diffusion" or "mlp". A warm start keeps the parent's model and network shape.
   std::string model = "diffusion";
-  // 0 = kDefaultPretrainEpochs from scratch, kDefaultUpdateEpochs warm-started.
-  int epochs = 0;
+  // kDefaultEpochs = kDefaultPretrainEpochs from scratch, kDefaultUpdateEpochs warm-started.
+  // 0 trains nothing: the artifact holds the initial (or the parent's) weights.
+  int epochs = kDefaultEpochs;
   int batch_size = 256;
-  // AdamW; the rate follows a cosine from this value down to 10 % of it over the run.
+  // AdamW; the rate follows a cosine from this value down to 10 % of it over the run. A warm
+  // start runs the same schedule again from this rate (docs/policy.md, "Warm start").
   double learning_rate = 1e-3;
   double weight_decay = 1e-6;
   uint64_t seed = 0;

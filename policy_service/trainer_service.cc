@@ -123,6 +123,29 @@ absl::StatusOr<std::vector<TrainingEpisode>> ToEpisodes(
   return episodes;
 }
 
+// The selection's step choice on the corrected episodes (the server made the episode choice).
+// Episodes left without a sampled step are dropped.
+void SelectCorrectionSteps(const v1::CorrectionSelection& selection,
+                           std::vector<TrainingEpisode>& corrected) {
+  if (selection.steps() == v1::CorrectionSelection::STEPS_WHOLE_EPISODE) return;
+  std::vector<TrainingEpisode> kept;
+  int64_t steps = 0, sampled = 0;
+  for (TrainingEpisode& episode : corrected) {
+    steps += static_cast<int64_t>(episode.steps.size());
+    const int64_t n =
+        SelectInterventionSamples(episode, static_cast<int>(selection.context_steps()));
+    sampled += n;
+    if (n > 0) {
+      kept.push_back(std::move(episode));
+    } else {
+      Logger()->info("episode {} has no intervention steps; left out", episode.episode_id);
+    }
+  }
+  Logger()->info("corrections: {} of {} steps sampled (interventions, {} context steps)", sampled,
+                 steps, selection.context_steps());
+  corrected = std::move(kept);
+}
+
 absl::StatusOr<Dataset> FetchDataset(v1::Episodes::Stub& stub, const v1::DatasetSpec& spec,
                                      const TrainerServiceOptions& options, CancelWatcher& watcher) {
   v1::ReadStepsRequest request;
@@ -215,7 +238,7 @@ absl::StatusOr<TrainingOptions> OptionsFromRequest(const v1::TrainRequest& reque
   }
   TrainingOptions options;
   options.model = c.model().empty() ? "diffusion" : c.model();
-  options.epochs = static_cast<int>(c.epochs());
+  options.epochs = c.epochs() > 0 ? static_cast<int>(c.epochs()) : kDefaultEpochs;
   if (c.batch_size() > 0) options.batch_size = static_cast<int>(c.batch_size());
   if (c.learning_rate() != 0.0) options.learning_rate = c.learning_rate();
   options.seed = c.seed();
@@ -261,6 +284,8 @@ absl::StatusOr<TrainingStep> StepFromRecord(const v1::StepRecord& record) {
   if (!executed.ok()) return executed.status();
   step.executed_action.pose = *executed;
   step.executed_action.gripper_opening = record.executed_action().gripper_opening();
+  step.segment = core::ClassifyStep(
+      record.pedal_held(), record.method() == v1::CORRECTION_METHOD_DRC, record.decay_factor());
   if (!std::isfinite(step.observation.gripper_opening) ||
       !std::isfinite(step.executed_action.gripper_opening)) {
     return absl::InvalidArgumentError("gripper opening is not finite");
@@ -290,6 +315,7 @@ grpc::Status TrainerService::Train(grpc::ServerContext* context, const v1::Train
   v1::Episodes::Stub episodes(channel_);
   absl::StatusOr<Dataset> dataset = FetchDataset(episodes, request->dataset(), options_, watcher);
   if (!dataset.ok()) return ToGrpc(dataset.status());
+  SelectCorrectionSteps(request->config().corrections(), dataset->corrected);
   std::string parent;
   if (!request->parent_version().empty()) {
     v1::Policies::Stub policies(channel_);

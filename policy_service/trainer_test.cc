@@ -251,5 +251,54 @@ TEST(TrainerTest, WarmStartContinuesFromTheParent) {
             absl::StatusCode::kDataLoss);
 }
 
+// Issue 11: a warm start must not change what the parent computes before it has learned anything.
+// The new data reaches 10 cm beyond the parent's ranges (which the old range merge widened, so the
+// same weights read different inputs); with zero epochs the child must answer as the parent does.
+TEST(TrainerTest, ZeroEpochWarmStartReproducesTheParentOnNewData) {
+  for (const std::string model : {"mlp", "diffusion"}) {
+    SCOPED_TRACE(model);
+    Dataset dataset = ReachingDataset(3, 7);
+    absl::StatusOr<TrainingResult> parent =
+        TrainPolicy(dataset, SmallOptions(model, 3), "", nullptr, nullptr);
+    ASSERT_TRUE(parent.ok()) << parent.status();
+    dataset.corrected = MakeEpisodes(ReachingTask{}, 2, 900);
+    for (TrainingEpisode& episode : dataset.corrected) {
+      for (TrainingStep& step : episode.steps) {
+        step.observation.gripper_pose.translation_m.x() += 0.10;
+        step.executed_action.pose.translation_m.x() += 0.10;
+      }
+    }
+    TrainingOptions update = SmallOptions(model, 0);
+    update.version = "v2";
+    update.parent_version = "v1";
+    absl::StatusOr<TrainingResult> child =
+        TrainPolicy(dataset, update, parent->artifact, nullptr, nullptr);
+    ASSERT_TRUE(child.ok()) << child.status();
+    EXPECT_EQ(child->metadata.normalization.action_max, parent->metadata.normalization.action_max);
+    EXPECT_TRUE(child->metadata.loss_curve.empty());
+
+    absl::StatusOr<std::unique_ptr<Policy>> before = LoadPolicy(parent->artifact, ReachingSpec());
+    absl::StatusOr<std::unique_ptr<Policy>> after = LoadPolicy(child->artifact, ReachingSpec());
+    ASSERT_TRUE(before.ok() && after.ok());
+    int compared = 0;
+    for (const TrainingEpisode& episode : dataset.corrected) {
+      std::unique_ptr<PolicyEpisodeState> a = (*before)->NewEpisode(5);
+      std::unique_ptr<PolicyEpisodeState> b = (*after)->NewEpisode(5);
+      for (size_t t = 0; t < episode.steps.size(); t += 8) {
+        absl::StatusOr<core::ActionChunk> x = (*before)->Infer(episode.steps[t].observation, *a);
+        absl::StatusOr<core::ActionChunk> y = (*after)->Infer(episode.steps[t].observation, *b);
+        ASSERT_TRUE(x.ok() && y.ok());
+        ASSERT_EQ(x->length, y->length);
+        for (int k = 0; k < x->length; ++k) {
+          EXPECT_EQ(x->actions[k].pose.translation_m, y->actions[k].pose.translation_m);
+          EXPECT_EQ(x->actions[k].gripper_opening, y->actions[k].gripper_opening);
+        }
+        ++compared;
+      }
+    }
+    EXPECT_GT(compared, 10);
+  }
+}
+
 }  // namespace
 }  // namespace drc::policy

@@ -1,5 +1,6 @@
 #include "proto/convert.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace drc::convert {
@@ -119,6 +120,31 @@ bool IsFinite(const drc::v1::Offset6& offset) {
   return std::isfinite(offset.dx_m()) && std::isfinite(offset.dy_m()) &&
          std::isfinite(offset.dz_m()) && std::isfinite(offset.rx_rad()) &&
          std::isfinite(offset.ry_rad()) && std::isfinite(offset.rz_rad());
+}
+
+const std::vector<std::string>& CorrectionSelectionNames() {
+  static const std::vector<std::string>* names = new std::vector<std::string>{
+      "interventions", "whole", "successful", "absolute", "drc+absolute"};
+  return *names;
+}
+
+absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std::string& name) {
+  const std::vector<std::string>& names = CorrectionSelectionNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    return absl::InvalidArgumentError("corrections '" + name.substr(0, 32) +
+                                      "' is not interventions, whole, successful, absolute or "
+                                      "drc+absolute");
+  }
+  drc::v1::CorrectionSelection selection;
+  const bool whole = name == "whole" || name == "successful";
+  selection.set_steps(whole ? drc::v1::CorrectionSelection::STEPS_WHOLE_EPISODE
+                            : drc::v1::CorrectionSelection::STEPS_INTERVENTIONS);
+  if (name == "successful") selection.set_min_outcome_score(1.0);
+  if (name != "absolute") selection.add_methods(drc::v1::CORRECTION_METHOD_DRC);
+  if (name == "absolute" || name == "drc+absolute") {
+    selection.add_methods(drc::v1::CORRECTION_METHOD_ABSOLUTE);
+  }
+  return selection;
 }
 
 }  // namespace drc::convert

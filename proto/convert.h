@@ -4,6 +4,10 @@
 // Conversions between core's value types and their drc.v1 wire messages. Components convert
 // here, at their gRPC adapters, and nowhere else.
 
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
 #include "core/arm_controller.h"
 #include "core/correction.h"
 #include "core/mode_machine.h"
@@ -11,6 +15,7 @@
 #include "core/safety_limiter.h"
 #include "drc/v1/arm_link.pb.h"
 #include "drc/v1/common.pb.h"
+#include "drc/v1/training.pb.h"
 
 namespace drc::convert {
 
@@ -32,6 +37,17 @@ std::optional<core::CorrectionMethod> FromProto(drc::v1::CorrectionMethod method
 
 // The operator sample core understands, from what the server relayed.
 core::OperatorSample FromProto(const drc::v1::OperatorInput& input);
+
+// The named correction selections drc-console train --corrections and drc-experiment
+// --corrections offer (docs/policy.md, "Which corrections teach"):
+//   interventions  the DRC episodes' held and decaying steps (the default)
+//   whole          every step of every DRC episode
+//   successful     whole DRC episodes whose outcome is a full success
+//   absolute       the absolute episodes' takeover steps
+//   drc+absolute   the held, decaying and takeover steps of both
+// INVALID_ARGUMENT naming the choices for any other name.
+absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std::string& name);
+const std::vector<std::string>& CorrectionSelectionNames();
 
 // Whether every double in the message is finite.
 bool IsFinite(const drc::v1::Pose& pose);

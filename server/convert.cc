@@ -385,6 +385,11 @@ v1::EpisodeSummary ToProto(const storage::EpisodeRow& e) {
   s.set_start_ns(e.start.start_ns);
   s.set_end_ns(e.end_ns);
   s.set_ended(e.ended);
+  s.set_operator_outcome(e.operator_outcome);
+  s.set_outcome_score(e.ended ? e.outcome_score : -1);
+  s.set_held_steps(e.held_steps);
+  s.set_decaying_steps(e.decaying_steps);
+  s.set_takeover_steps(e.takeover_steps);
   return s;
 }
 
@@ -400,6 +405,9 @@ absl::Status ValidateFilter(const v1::EpisodeFilter& f) {
   DRC_CHECK_OK(CheckEnum("dataset_tag", f.dataset_tag(), 3));
   if (f.has_min_score()) DRC_CHECK_OK(CheckFinite("min_score", f.min_score()));
   if (f.has_max_score()) DRC_CHECK_OK(CheckFinite("max_score", f.max_score()));
+  if (f.has_min_outcome_score()) {
+    DRC_CHECK_OK(CheckFinite("min_outcome_score", f.min_outcome_score()));
+  }
   return absl::OkStatus();
 }
 
@@ -415,6 +423,7 @@ storage::EpisodeFilter ToFilter(const v1::EpisodeFilter& f) {
   if (f.has_round()) out.round = f.round();
   if (f.has_min_score()) out.min_score = f.min_score();
   if (f.has_max_score()) out.max_score = f.max_score();
+  if (f.has_min_outcome_score()) out.min_outcome_score = f.min_outcome_score();
   out.label = f.label();
   out.ended_only = f.ended_only();
   return out;

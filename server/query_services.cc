@@ -155,9 +155,58 @@ grpc::ServerUnaryReactor* EpisodesService::GetEpisode(grpc::CallbackServerContex
     *response->mutable_episode() = ToProto(*row);
     absl::StatusOr<std::vector<storage::StepRow>> steps = store.ReadSteps(id, -1, 0, images);
     if (!steps.ok()) return steps.status();
-    for (const storage::StepRow& s : *steps) *response->add_steps() = ToProto(s);
+    for (const storage::StepRow& s : *steps) {
+      *response->add_steps() = ToProto(s);
+      response->add_step_segments(static_cast<v1::StepSegment>(s.segment));
+    }
     return absl::OkStatus();
   });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* EpisodesService::MarkEpisode(grpc::CallbackServerContext* context,
+                                                       const v1::MarkEpisodeRequest* request,
+                                                       v1::EpisodeSummary* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
+  if (!caller) return reactor;
+  absl::Status valid = ValidateId("episode_id", request->episode_id());
+  if (valid.ok() && !storage::IsOperatorOutcome(request->outcome())) {
+    valid = absl::InvalidArgumentError(
+        absl::StrCat("outcome '", request->outcome().substr(0, 32),
+                     "' is not success, partial or failure (or empty to clear the mark)"));
+  }
+  if (!valid.ok()) {
+    reactor->Finish(ToGrpc(valid));
+    return reactor;
+  }
+  // On the writer, so the mark is durable before the answer, and audited with who gave it.
+  auto result = std::make_shared<absl::StatusOr<storage::EpisodeRow>>();
+  const std::string id = request->episode_id();
+  const std::string outcome = request->outcome();
+  const std::string actor = caller->name;
+  const int64_t now_ns = deps_.clock ? deps_.clock() : 0;
+  absl::Status submitted = deps_.writer->Submit(
+      [=](storage::Store& store) {
+        *result = store.MarkEpisode(id, outcome);
+        if (result->ok()) {
+          absl::Status audit =
+              store.AppendAudit({0, now_ns, actor, (*result)->start.arm_id, "mark_episode",
+                                 absl::StrCat(id, " ", outcome.empty() ? "(cleared)" : outcome)});
+          if (!audit.ok()) *result = audit;
+        }
+      },
+      [=](const absl::Status& commit) {
+        if (!commit.ok()) {
+          reactor->Finish(ToGrpc(commit));
+        } else if (!result->ok()) {
+          reactor->Finish(ToGrpc(result->status()));
+        } else {
+          *response = ToProto(**result);
+          reactor->Finish(grpc::Status::OK);
+        }
+      });
+  if (!submitted.ok()) reactor->Finish(ToGrpc(submitted));
   return reactor;
 }
 

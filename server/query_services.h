@@ -25,6 +25,9 @@ class EpisodesService final : public v1::Episodes::CallbackService {
                                      v1::GetStatsResponse* response) override;
   grpc::ServerWriteReactor<v1::StepBatch>* ReadSteps(grpc::CallbackServerContext* context,
                                                      const v1::ReadStepsRequest* request) override;
+  grpc::ServerUnaryReactor* MarkEpisode(grpc::CallbackServerContext* context,
+                                        const v1::MarkEpisodeRequest* request,
+                                        v1::EpisodeSummary* response) override;
 
  private:
   ServiceDeps deps_;

@@ -41,7 +41,35 @@ absl::Status ValidateConfig(const v1::TrainingConfig& c) {
       (c.prediction_horizon() != 0 && c.action_horizon() > c.prediction_horizon())) {
     return absl::InvalidArgumentError("action_horizon must not exceed prediction_horizon");
   }
+  const v1::CorrectionSelection& corrections = c.corrections();
+  if (!v1::CorrectionSelection::Steps_IsValid(corrections.steps())) {
+    return absl::InvalidArgumentError(
+        "corrections.steps must be DEFAULT, WHOLE_EPISODE or INTERVENTIONS");
+  }
+  if (corrections.context_steps() > 1000) {
+    return absl::InvalidArgumentError("corrections.context_steps exceeds 1000");
+  }
+  if (corrections.has_min_outcome_score() &&
+      !(corrections.min_outcome_score() >= 0.0 && corrections.min_outcome_score() <= 1.0)) {
+    return absl::InvalidArgumentError("corrections.min_outcome_score must be in [0, 1]");
+  }
+  for (int method : corrections.methods()) {
+    if (method != v1::CORRECTION_METHOD_DRC && method != v1::CORRECTION_METHOD_ABSOLUTE) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("corrections.methods: ", method, " is not DRC or ABSOLUTE"));
+    }
+  }
   return absl::OkStatus();
+}
+
+// Whether a corrected episode passes the selection's episode choice (method and outcome).
+bool Selected(const v1::CorrectionSelection& selection, const storage::EpisodeRow& episode) {
+  const bool method_counts = selection.methods().empty() ||
+                             std::find(selection.methods().begin(), selection.methods().end(),
+                                       episode.start.method) != selection.methods().end();
+  if (!method_counts || !episode.ended) return false;
+  return !selection.has_min_outcome_score() ||
+         episode.outcome_score >= selection.min_outcome_score();
 }
 
 // Runs `work` on the writer and waits for its commit (the worker thread may block).
@@ -183,6 +211,22 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
     for (std::string& id : *demos) dataset.add_demo_episode_ids(std::move(id));
     for (std::string& id : *corrected) dataset.add_corrected_episode_ids(std::move(id));
   }
+  // The selection's episode choice, on explicit and automatic datasets alike; the job records
+  // the episodes it kept.
+  int left_out = 0;
+  {
+    google::protobuf::RepeatedPtrField<std::string> kept;
+    for (const std::string& id : dataset.corrected_episode_ids()) {
+      absl::StatusOr<storage::EpisodeRow> episode = store.GetEpisode(id);
+      if (!episode.ok()) return episode.status();
+      if (Selected(request.config().corrections(), *episode)) {
+        *kept.Add() = id;
+      } else {
+        ++left_out;
+      }
+    }
+    dataset.mutable_corrected_episode_ids()->Swap(&kept);
+  }
   if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {
     return absl::FailedPreconditionError(absl::StrCat(
         "the dataset is empty: no ended demo or corrected episodes of task '", request.task(), "'",
@@ -220,9 +264,11 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
     events_.push_back(Event{job.job_id(), ""});
   }
   wake_.notify_one();
-  Log()->info("{} queued ({}, task {}, {} demo + {} corrected episodes, base '{}')", job.job_id(),
-              trigger, job.task(), dataset.demo_episode_ids_size(),
-              dataset.corrected_episode_ids_size(), base);
+  Log()->info(
+      "{} queued ({}, task {}, {} demo + {} corrected episodes ({} left out by the selection), "
+      "base '{}')",
+      job.job_id(), trigger, job.task(), dataset.demo_episode_ids_size(),
+      dataset.corrected_episode_ids_size(), left_out, base);
   return job;
 }
 

@@ -128,6 +128,18 @@ CREATE TABLE meta (
 CREATE INDEX episodes_by_task_tag ON episodes (task, dataset_tag, ended);
 CREATE INDEX audit_by_arm ON audit_log (arm_id, id DESC);
 )sql",
+      // 2 -> 3: step segments (core::ClassifyStep, computed on insert; existing rows filled in
+      // by the same rule: pedal held -> held under DRC (method 1) else takeover; released DRC
+      // with decay factor >= 0.1 -> decaying; else autonomous) and the operator's outcome mark.
+      R"sql(
+ALTER TABLE steps ADD COLUMN segment INTEGER NOT NULL DEFAULT 0;
+UPDATE steps SET segment = CASE
+  WHEN pedal = 1 AND method = 1 THEN 2
+  WHEN pedal = 1 THEN 4
+  WHEN method = 1 AND decay >= 0.1 THEN 3
+  ELSE 1 END;
+ALTER TABLE episodes ADD COLUMN operator_outcome TEXT NOT NULL DEFAULT '';
+)sql",
   };
   return kMigrations;
 }

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "core/intervention.h"
 #include "nlohmann/json.hpp"
 #include "storage/schema.h"
 #include "storage/sha256.h"
@@ -124,6 +125,13 @@ void BindAll(sqlite3_stmt* stmt, const std::vector<Param>& params) {
   }
 }
 
+constexpr int kMethodDrc = 1;  // drc.v1.CORRECTION_METHOD_DRC
+
+// EpisodeRow::outcome_score: an operator's mark wins over the backend's score.
+constexpr char kOutcomeScoreSql[] =
+    "(CASE e.operator_outcome WHEN 'success' THEN 1.0 WHEN 'partial' THEN 0.5 "
+    "WHEN 'failure' THEN 0.0 ELSE e.score END)";
+
 // The WHERE clause (without the keyword; "1" when empty) for a filter over episodes `e`.
 std::string FilterClause(const EpisodeFilter& f, std::vector<Param>* params) {
   std::vector<std::string> terms;
@@ -162,16 +170,29 @@ std::string FilterClause(const EpisodeFilter& f, std::vector<Param>* params) {
     terms.push_back("e.ended = 1 AND e.score <= ?");
     params->emplace_back(*f.max_score);
   }
+  if (f.min_outcome_score.has_value()) {
+    terms.push_back(absl::StrCat("e.ended = 1 AND ", kOutcomeScoreSql, " >= ?"));
+    params->emplace_back(*f.min_outcome_score);
+  }
   if (f.ended_only) terms.push_back("e.ended = 1");
   return terms.empty() ? "1" : absl::StrJoin(terms, " AND ");
 }
 
-constexpr char kEpisodeColumns[] =
-    "e.episode_id, e.arm_id, e.task, e.object, e.policy_version, e.method, e.decay_rate, "
-    "e.dataset_tag, e.round, e.seed, e.label, e.start_ns, e.ended, e.score, e.outcome, e.end_ns, "
-    "e.reported_step_count, e.reported_intervention_steps, "
-    "(SELECT COUNT(*) FROM steps s WHERE s.episode_id = e.episode_id), "
-    "(SELECT COALESCE(SUM(s.pedal), 0) FROM steps s WHERE s.episode_id = e.episode_id)";
+// The columns ReadEpisode reads, in its order.
+const std::string& EpisodeColumns() {
+  static const std::string* columns = new std::string(absl::StrCat(
+      "e.episode_id, e.arm_id, e.task, e.object, e.policy_version, e.method, e.decay_rate, "
+      "e.dataset_tag, e.round, e.seed, e.label, e.start_ns, e.ended, e.score, e.outcome, e.end_ns, "
+      "e.reported_step_count, e.reported_intervention_steps, "
+      "(SELECT COUNT(*) FROM steps s WHERE s.episode_id = e.episode_id), "
+      "(SELECT COALESCE(SUM(s.pedal), 0) FROM steps s WHERE s.episode_id = e.episode_id), "
+      "e.operator_outcome, ",
+      kOutcomeScoreSql,
+      ", (SELECT COALESCE(SUM(s.segment = 2), 0) FROM steps s WHERE s.episode_id = e.episode_id), "
+      "(SELECT COALESCE(SUM(s.segment = 3), 0) FROM steps s WHERE s.episode_id = e.episode_id), "
+      "(SELECT COALESCE(SUM(s.segment = 4), 0) FROM steps s WHERE s.episode_id = e.episode_id)"));
+  return *columns;
+}
 
 EpisodeRow ReadEpisode(sqlite3_stmt* stmt) {
   Reader r(stmt);
@@ -196,6 +217,11 @@ EpisodeRow ReadEpisode(sqlite3_stmt* stmt) {
   row.reported_intervention_steps = static_cast<uint32_t>(r.Int());
   row.step_count = static_cast<uint32_t>(r.Int());
   row.intervention_steps = static_cast<uint32_t>(r.Int());
+  row.operator_outcome = r.Text();
+  row.outcome_score = r.Real();
+  row.held_steps = static_cast<uint32_t>(r.Int());
+  row.decaying_steps = static_cast<uint32_t>(r.Int());
+  row.takeover_steps = static_cast<uint32_t>(r.Int());
   return row;
 }
 
@@ -205,7 +231,7 @@ constexpr char kStepColumns[] =
     "pa_x, pa_y, pa_z, pa_qw, pa_qx, pa_qy, pa_qz, pa_open, "
     "off_dx, off_dy, off_dz, off_rx, off_ry, off_rz, decay, "
     "ea_x, ea_y, ea_z, ea_qw, ea_qx, ea_qy, ea_qz, ea_open, "
-    "pedal, mode, method, policy_version, safety_flags";
+    "pedal, mode, method, policy_version, safety_flags, segment";
 
 // A file write that reaches the disk before we return (fsync), so a committed row never names
 // a file that a power cut lost.
@@ -364,7 +390,7 @@ absl::Status Store::InsertOneStep(const StepRow& step) {
   static const std::string kSql =
       absl::StrCat("INSERT OR IGNORE INTO steps (", kStepColumns,
                    ") VALUES (?,?,?,?, ?,?,?,?,?,?,?,?, ?,?,?,?,?,?,?,?, ?,?,?,?,?,?,?, "
-                   "?,?,?,?,?,?,?,?, ?,?,?,?,?)");
+                   "?,?,?,?,?,?,?,?, ?,?,?,?,?,?)");
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(kSql);
   if (!stmt.ok()) return stmt.status();
   ResetOnExit reset_stmt(*stmt);
@@ -389,7 +415,9 @@ absl::Status Store::InsertOneStep(const StepRow& step) {
       .Int(step.mode)
       .Int(step.method)
       .Text(step.policy_version)
-      .Int(step.safety_flags);
+      .Int(step.safety_flags)
+      .Int(static_cast<int>(
+          core::ClassifyStep(step.pedal_held, step.method == kMethodDrc, step.decay_factor)));
   if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("insert step");
   if (sqlite3_changes(db_) == 0) return absl::AlreadyExistsError("duplicate");
   for (const FrameValue& frame : step.frames) {
@@ -493,7 +521,7 @@ absl::StatusOr<std::vector<EpisodeRow>> Store::ListEpisodes(const EpisodeFilter&
                                                             int offset) {
   std::vector<Param> params;
   std::string where = FilterClause(filter, &params);
-  std::string sql = absl::StrCat("SELECT ", kEpisodeColumns, " FROM episodes e WHERE ", where,
+  std::string sql = absl::StrCat("SELECT ", EpisodeColumns(), " FROM episodes e WHERE ", where,
                                  " ORDER BY e.start_ns DESC, e.episode_id DESC LIMIT ? OFFSET ?");
   params.emplace_back(int64_t{limit <= 0 ? -1 : limit});
   params.emplace_back(int64_t{offset < 0 ? 0 : offset});
@@ -515,6 +543,27 @@ absl::StatusOr<EpisodeRow> Store::GetEpisode(const std::string& episode_id) {
   if (!rows.ok()) return rows.status();
   if (rows->empty()) return absl::NotFoundError(absl::StrCat("no episode ", episode_id));
   return std::move(rows->front());
+}
+
+absl::StatusOr<EpisodeRow> Store::MarkEpisode(const std::string& episode_id,
+                                              const std::string& operator_outcome) {
+  if (!IsOperatorOutcome(operator_outcome)) {
+    return absl::InvalidArgumentError(absl::StrCat("outcome '", operator_outcome.substr(0, 32),
+                                                   "' is not success, partial or failure"));
+  }
+  absl::StatusOr<EpisodeRow> episode = GetEpisode(episode_id);
+  if (!episode.ok()) return episode.status();
+  if (!episode->ended) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("episode ", episode_id, " is still running; mark it once it has ended"));
+  }
+  absl::StatusOr<sqlite3_stmt*> stmt =
+      Prepare("UPDATE episodes SET operator_outcome = ? WHERE episode_id = ?");
+  if (!stmt.ok()) return stmt.status();
+  ResetOnExit reset_stmt(*stmt);
+  Binder(*stmt).Text(operator_outcome).Text(episode_id);
+  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("mark episode");
+  return GetEpisode(episode_id);
 }
 
 absl::StatusOr<std::vector<StepRow>> Store::ReadSteps(const std::string& episode_id,
@@ -554,6 +603,7 @@ absl::StatusOr<std::vector<StepRow>> Store::ReadSteps(const std::string& episode
     s.method = static_cast<int>(r.Int());
     s.policy_version = r.Text();
     s.safety_flags = static_cast<uint32_t>(r.Int());
+    s.segment = static_cast<int>(r.Int());
     rows.push_back(std::move(s));
   }
   if (rc != SQLITE_DONE) return SqlError("read steps");

@@ -46,7 +46,7 @@ struct StoreOptions {
 };
 
 // The schema version this build writes; Open migrates older files up to it.
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 class Store {
  public:
@@ -82,6 +82,11 @@ class Store {
                                                        int offset);
   // NOT_FOUND for an unknown id.
   absl::StatusOr<EpisodeRow> GetEpisode(const std::string& episode_id);
+  // Sets (or, with "", clears) the operator's mark of an ended episode and returns the episode.
+  // INVALID_ARGUMENT for a mark that is not success, partial or failure; NOT_FOUND for an
+  // unknown id; FAILED_PRECONDITION while the episode runs.
+  absl::StatusOr<EpisodeRow> MarkEpisode(const std::string& episode_id,
+                                         const std::string& operator_outcome);
   // Steps of one episode with index > after_step (-1 for all), ascending, at most `limit`.
   absl::StatusOr<std::vector<StepRow>> ReadSteps(const std::string& episode_id, int64_t after_step,
                                                  int limit, bool include_images);

@@ -210,6 +210,62 @@ TEST(StoreTest, CountsComeFromTheStoredStepsNotFromTheArm) {
   EXPECT_TRUE(absl::IsNotFound(store->GetEpisode("nope").status()));
 }
 
+TEST(StoreTest, StepsGetTheirSegmentAndEpisodesCountThem) {
+  auto store = OpenMemory();
+  ASSERT_TRUE(store->StartEpisode(MakeStart("ep-1", "harvest", 1, 1, 100)).ok());
+  std::vector<StepRow> steps;
+  for (uint32_t i = 0; i < 10; ++i) {
+    StepRow step = MakeStep("ep-1", i, i >= 2 && i < 4);                   // held at 2, 3 (DRC)
+    step.decay_factor = i < 2 ? 0.0 : i < 4 ? 1.0 : std::pow(0.5, i - 3);  // >= 0.1 for 4..6
+    if (i == 9) {
+      step.method = 2;  // an absolute press
+      step.pedal_held = true;
+    }
+    step.segment = 99;  // ignored: the store classifies
+    steps.push_back(step);
+  }
+  ASSERT_TRUE(store->InsertSteps(steps).rejected.empty());
+  const EpisodeRow e = *store->GetEpisode("ep-1");
+  EXPECT_EQ(e.held_steps, 2u);
+  EXPECT_EQ(e.decaying_steps, 3u);
+  EXPECT_EQ(e.takeover_steps, 1u);
+  EXPECT_EQ(e.intervention_steps, 3u);
+  std::vector<int> segments;
+  const absl::StatusOr<std::vector<StepRow>> stored = store->ReadSteps("ep-1", -1, 0, false);
+  ASSERT_TRUE(stored.ok());
+  for (const StepRow& s : *stored) segments.push_back(s.segment);
+  EXPECT_THAT(segments, ElementsAre(1, 1, 2, 2, 3, 3, 3, 1, 1, 4));
+}
+
+TEST(StoreTest, AnOperatorsMarkWinsOverTheScore) {
+  auto store = OpenMemory();
+  ASSERT_TRUE(store->StartEpisode(MakeStart("ep-1", "harvest", 1, 1, 100)).ok());
+  ASSERT_TRUE(store->StartEpisode(MakeStart("ep-2", "harvest", 1, 1, 200)).ok());
+  EXPECT_TRUE(absl::IsFailedPrecondition(store->MarkEpisode("ep-1", "success").status()));
+  ASSERT_TRUE(store->EndEpisode({"ep-1", 0.0, 1, 0, 900, "failed"}, "arm-1").ok());
+  ASSERT_TRUE(store->EndEpisode({"ep-2", 1.0, 1, 0, 900, "success"}, "arm-1").ok());
+  EXPECT_DOUBLE_EQ(store->GetEpisode("ep-1")->outcome_score, 0.0);
+
+  absl::StatusOr<EpisodeRow> marked = store->MarkEpisode("ep-1", "partial");
+  ASSERT_TRUE(marked.ok()) << marked.status();
+  EXPECT_EQ(marked->operator_outcome, "partial");
+  EXPECT_DOUBLE_EQ(marked->outcome_score, 0.5);
+  EXPECT_DOUBLE_EQ(marked->score, 0.0);  // the backend's score is kept as it was
+  ASSERT_TRUE(store->MarkEpisode("ep-2", "failure").ok());
+  EpisodeFilter at_least_half;
+  at_least_half.min_outcome_score = 0.5;
+  std::vector<std::string> ids;
+  const absl::StatusOr<std::vector<EpisodeRow>> listed = store->ListEpisodes(at_least_half, 0, 0);
+  ASSERT_TRUE(listed.ok());
+  for (const EpisodeRow& e : *listed) ids.push_back(e.start.episode_id);
+  EXPECT_THAT(ids, ElementsAre("ep-1"));
+
+  ASSERT_TRUE(store->MarkEpisode("ep-2", "").ok());  // cleared: the score counts again
+  EXPECT_DOUBLE_EQ(store->GetEpisode("ep-2")->outcome_score, 1.0);
+  EXPECT_TRUE(absl::IsInvalidArgument(store->MarkEpisode("ep-2", "great").status()));
+  EXPECT_TRUE(absl::IsNotFound(store->MarkEpisode("nope", "success").status()));
+}
+
 TEST(StoreTest, FiltersMatchEveryColumn) {
   auto store = OpenMemory();
   ASSERT_TRUE(store->StartEpisode(MakeStart("a", "harvest", 1, 1, 100)).ok());
@@ -377,15 +433,26 @@ TEST(StoreTest, MigratesAVersionOneFileAndKeepsItsRows) {
       "CREATE TABLE schema_version (version INTEGER NOT NULL);"
       "INSERT INTO schema_version VALUES (1);" +
       Migrations()[0] +
-      "INSERT INTO episodes (episode_id, task, has_start) VALUES ('old', 'wipe', 1);";
+      "INSERT INTO episodes (episode_id, task, has_start) VALUES ('old', 'wipe', 1);"
+      "INSERT INTO steps (episode_id, step_index, stamp_ns, pedal, mode, method, policy_version, "
+      "safety_flags, decay) VALUES ('old', 0, 1, 1, 2, 1, 'v1', 0, 1), "
+      "('old', 1, 2, 0, 1, 1, 'v1', 0, 0.5), ('old', 2, 3, 0, 1, 1, 'v1', 0, 0.05), "
+      "('old', 3, 4, 1, 2, 2, 'v1', 0, 0);";
   ASSERT_EQ(sqlite3_exec(raw, v1.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
 
   auto store = Store::Open({.path = path});
   ASSERT_TRUE(store.ok()) << store.status();
-  EXPECT_EQ((*store)->schema_version(), 2);
-  EXPECT_EQ((*store)->GetEpisode("old")->start.task, "wipe");
+  EXPECT_EQ((*store)->schema_version(), kSchemaVersion);
+  const EpisodeRow old = *(*store)->GetEpisode("old");
+  EXPECT_EQ(old.start.task, "wipe");
   EXPECT_TRUE((*store)->PutMeta("after", "migration").ok());  // the table migration 2 added
+  // Migration 3 gave the old steps their segments by the rule new steps get on insert.
+  EXPECT_EQ(old.held_steps, 1u);
+  EXPECT_EQ(old.decaying_steps, 1u);
+  EXPECT_EQ(old.takeover_steps, 1u);
+  EXPECT_EQ(*(*store)->QueryInt("SELECT segment FROM steps WHERE step_index = 2"), 1);
+  EXPECT_EQ(old.operator_outcome, "");
   store->reset();
   std::filesystem::remove(path);
 }

@@ -64,6 +64,9 @@ struct StepRow {
   int method = 0;  // drc.v1.CorrectionMethod
   std::string policy_version;
   uint32_t safety_flags = 0;  // kSafety* bits
+  // drc.v1.StepSegment (core::StepSegment). Computed by the store on insert from pedal_held,
+  // method and decay_factor; what a caller sets here is ignored.
+  int segment = 0;
 };
 
 // The identity of a step.
@@ -82,6 +85,11 @@ struct StepInsertResult {
   // Steps refused (with why); the others of the batch are stored.
   std::vector<std::pair<StepKey, std::string>> rejected;
 };
+
+// The operator's marks an episode can carry ("" clears one).
+inline bool IsOperatorOutcome(const std::string& mark) {
+  return mark.empty() || mark == "success" || mark == "partial" || mark == "failure";
+}
 
 struct EpisodeStartRow {
   std::string episode_id;
@@ -118,9 +126,16 @@ struct EpisodeRow {
   int64_t end_ns = 0;
   uint32_t reported_step_count = 0;
   uint32_t reported_intervention_steps = 0;
-  // Computed from the stored steps: all of them, and those with the pedal held.
+  // An operator's mark ("success", "partial", "failure"; "" = none); it wins over `score`.
+  std::string operator_outcome;
+  // Computed from the stored steps: all of them, those with the pedal held, and per segment.
   uint32_t step_count = 0;
   uint32_t intervention_steps = 0;
+  uint32_t held_steps = 0;
+  uint32_t decaying_steps = 0;
+  uint32_t takeover_steps = 0;
+  // The outcome that counts: the mark's 1 / 0.5 / 0, else the score (-1 while running).
+  double outcome_score = -1;
   double intervention_rate() const {
     return step_count == 0 ? 0.0 : static_cast<double>(intervention_steps) / step_count;
   }
@@ -138,6 +153,8 @@ struct EpisodeFilter {
   std::optional<int32_t> round;
   std::optional<double> min_score;
   std::optional<double> max_score;
+  // Ended episodes whose outcome_score() is at least this.
+  std::optional<double> min_outcome_score;
   std::string label;
   bool ended_only = false;
 };

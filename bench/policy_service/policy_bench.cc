@@ -113,7 +113,7 @@ int Run(const Flags& flags) {
                     .prediction_horizon = options.prediction_horizon,
                     .action_dim = 7};
     const EpochTiming timing = TimeTraining(dataset, options, flags.timing_epochs);
-    const int64_t batches = (dataset.StepCount() + options.batch_size - 1) / options.batch_size;
+    const int64_t batches = (dataset.SampleCount() + options.batch_size - 1) / options.batch_size;
     std::printf(
         "train %-9s %lld params, hidden %d x %d blocks, cond %d, batch %d: %.3f s/epoch (%lld "
         "batches, %.2f ms/batch) -> 1500 epochs extrapolated %.1f s\n",

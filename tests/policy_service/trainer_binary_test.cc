@@ -70,6 +70,11 @@ class FakeServer final : public v1::Episodes::Service, public v1::Policies::Serv
         ToProto(step.executed_action.pose, record->mutable_executed_action()->mutable_pose());
         record->mutable_executed_action()->set_gripper_opening(
             step.executed_action.gripper_opening);
+        // An operator's DRC press on steps 10..19 of every episode (what a corrected episode
+        // records; demonstrations are used whole whatever they carry).
+        record->set_method(v1::CORRECTION_METHOD_DRC);
+        record->set_pedal_held(i >= 10 && i < 20);
+        record->set_decay_factor(i >= 10 && i < 20 ? 1.0 : 0.0);
         if (static_cast<uint32_t>(batch.steps_size()) == batch_size) {
           writer->Write(batch);
           batch.clear_steps();
@@ -305,6 +310,17 @@ TEST_F(TrainerBinaryTest, TrainStreamsProgressThenALoadableArtifact) {
   EXPECT_EQ(child_artifact->metadata.parent_version, "v1");
   EXPECT_EQ(child_artifact->metadata.corrected_episode_ids, std::vector<std::string>{"reach-305"});
   EXPECT_TRUE(LoadPolicy(child.artifact, Spec("v2")).ok());
+  // The default selection samples the corrected episode's 10 held steps only; a whole-episode
+  // selection samples all of them.
+  const int64_t demo_samples = 4 * ReachingTask{}.steps;
+  EXPECT_EQ(child_artifact->metadata.train_samples, demo_samples + 10);
+  update.mutable_config()->mutable_corrections()->set_steps(
+      v1::CorrectionSelection::STEPS_WHOLE_EPISODE);
+  update.set_version("v3");
+  const TrainOutcome whole = Train(update);
+  ASSERT_TRUE(whole.status.ok()) << whole.status.error_message();
+  EXPECT_EQ(DecodeArtifact(whole.artifact)->metadata.train_samples,
+            demo_samples + ReachingTask{}.steps);
 }
 
 TEST_F(TrainerBinaryTest, BadJobsFailWithTheRightCode) {

@@ -358,6 +358,38 @@ TEST_F(ServerTest, EpisodesAreQueryableAndCountsComeFromSteps) {
   EXPECT_EQ(one.episode().intervention_steps(), 4u);
   EXPECT_DOUBLE_EQ(one.episode().intervention_rate(), 0.4);
   EXPECT_EQ(one.episode().arm_id(), "arm-1");
+  // Segments: 4 held, then a released DRC offset at s = 0.5 (MakeStep) is still decaying.
+  ASSERT_EQ(one.step_segments_size(), 10);
+  EXPECT_EQ(one.step_segments(0), v1::STEP_SEGMENT_HELD);
+  EXPECT_EQ(one.step_segments(4), v1::STEP_SEGMENT_DECAYING);
+  EXPECT_EQ(one.episode().held_steps(), 4u);
+  EXPECT_EQ(one.episode().decaying_steps(), 6u);
+  EXPECT_EQ(one.episode().takeover_steps(), 0u);
+  EXPECT_DOUBLE_EQ(one.episode().outcome_score(), 0.0);
+
+  // An operator's mark wins over the score; viewers may not mark; nonsense is refused.
+  v1::MarkEpisodeRequest mark;
+  mark.set_episode_id("ep-1");
+  mark.set_outcome("success");
+  v1::EpisodeSummary marked;
+  EXPECT_EQ(episodes->MarkEpisode(AuthedContext(kViewer).get(), mark, &marked).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  ASSERT_TRUE(episodes->MarkEpisode(AuthedContext(kOperator).get(), mark, &marked).ok());
+  EXPECT_EQ(marked.operator_outcome(), "success");
+  EXPECT_DOUBLE_EQ(marked.outcome_score(), 1.0);
+  EXPECT_DOUBLE_EQ(marked.score(), 0.0);
+  mark.set_outcome("brilliant");
+  EXPECT_EQ(episodes->MarkEpisode(AuthedContext(kOperator).get(), mark, &marked).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  mark.set_episode_id("missing");
+  mark.set_outcome("failure");
+  EXPECT_EQ(episodes->MarkEpisode(AuthedContext(kOperator).get(), mark, &marked).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  v1::ListEpisodesRequest good;
+  good.mutable_filter()->set_min_outcome_score(1.0);
+  v1::ListEpisodesResponse good_ones;
+  ASSERT_TRUE(episodes->ListEpisodes(AuthedContext(kViewer).get(), good, &good_ones).ok());
+  ASSERT_EQ(good_ones.episodes_size(), 2);  // ep-0 scored 1, ep-1 was marked a success
   get.set_episode_id("missing");
   EXPECT_EQ(episodes->GetEpisode(AuthedContext(kViewer).get(), get, &one).error_code(),
             grpc::StatusCode::NOT_FOUND);
@@ -593,6 +625,38 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   ASSERT_TRUE(artifact->Finish().ok());
   EXPECT_TRUE(saw_last);
   EXPECT_EQ(storage::Sha256Hex(bytes), chunk.sha256_hex());
+
+  // The correction selection's episode choice: refused when it is malformed or leaves nothing,
+  // and an operator's mark decides an outcome threshold.
+  v1::TriggerTrainingRequest selective;
+  selective.set_task("harvest");
+  selective.mutable_dataset()->add_corrected_episode_ids("c-0");
+  selective.mutable_dataset()->add_corrected_episode_ids("c-1");
+  v1::CorrectionSelection* selection = selective.mutable_config()->mutable_corrections();
+  selection->add_methods(v1::CORRECTION_METHOD_ABSOLUTE);  // c-0 and c-1 are not absolute
+  EXPECT_EQ(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
+      grpc::StatusCode::FAILED_PRECONDITION);
+  selection->clear_methods();
+  selection->add_methods(v1::CORRECTION_METHOD_TELEOP);
+  EXPECT_EQ(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
+      grpc::StatusCode::INVALID_ARGUMENT);
+  selection->clear_methods();
+  selection->set_min_outcome_score(1.5);
+  EXPECT_EQ(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
+      grpc::StatusCode::INVALID_ARGUMENT);
+  auto episodes = v1::Episodes::NewStub(channel_);
+  v1::MarkEpisodeRequest mark;
+  mark.set_episode_id("c-1");
+  mark.set_outcome("failure");
+  v1::EpisodeSummary marked;
+  ASSERT_TRUE(episodes->MarkEpisode(AuthedContext(kOperator).get(), mark, &marked).ok());
+  selection->set_min_outcome_score(1.0);
+  v1::TrainingJob selected;
+  ASSERT_TRUE(training->TriggerTraining(AuthedContext(kOperator).get(), selective, &selected).ok());
+  EXPECT_THAT(selected.dataset().corrected_episode_ids(), ::testing::ElementsAre("c-0"));
   trainer_server->Shutdown();
 }
 

@@ -1,0 +1,96 @@
+#include "experiment/stats.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+namespace drc::experiment {
+namespace {
+
+// Counts come from our own bookkeeping; a count out of range is a bug upstream.
+void CheckCounts(bool ok, const char* what) {
+  if (ok) return;
+  std::fprintf(stderr, "drc::experiment stats: invalid counts (%s)\n", what);
+  std::abort();
+}
+
+// log(i!) for i = 0..n, summed rather than taken from lgamma, which writes the global signgam
+// and so is not thread-safe.
+std::vector<double> LogFactorials(int n) {
+  std::vector<double> table(n + 1, 0.0);
+  for (int i = 2; i <= n; ++i) table[i] = table[i - 1] + std::log(static_cast<double>(i));
+  return table;
+}
+
+double LogChoose(const std::vector<double>& log_factorial, int n, int k) {
+  return log_factorial[n] - log_factorial[k] - log_factorial[n - k];
+}
+
+}  // namespace
+
+Interval WilsonInterval(int successes, int trials, double z) {
+  CheckCounts(0 <= successes && successes <= trials, "WilsonInterval");
+  if (trials == 0) return {0.0, 1.0};
+  const double n = trials;
+  const double p = successes / n;
+  const double z2 = z * z;
+  const double denominator = 1.0 + z2 / n;
+  const double center = p + z2 / (2.0 * n);
+  const double half_width = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n));
+  // At p = 0 or 1 the bound is exactly 0 or 1; rounding must not move it.
+  const double low = successes == 0 ? 0.0 : (center - half_width) / denominator;
+  const double high = successes == trials ? 1.0 : (center + half_width) / denominator;
+  return {std::clamp(low, 0.0, 1.0), std::clamp(high, 0.0, 1.0)};
+}
+
+double BinomialTwoSidedP(int k, int n) {
+  CheckCounts(0 <= k && k <= n, "BinomialTwoSidedP");
+  if (n == 0) return 1.0;
+  // Binomial(n, 0.5) is symmetric, so the smaller tail is the lower tail of m = min(k, n - k),
+  // whose largest term is the one at m: sum the terms relative to it so nothing underflows
+  // before the final scaling.
+  const int m = std::min(k, n - k);
+  const std::vector<double> log_factorial = LogFactorials(n);
+  const double log_top = LogChoose(log_factorial, n, m);
+  double relative_sum = 0.0;
+  for (int i = 0; i <= m; ++i) relative_sum += std::exp(LogChoose(log_factorial, n, i) - log_top);
+  const double log_tail = log_top + std::log(relative_sum) - n * std::log(2.0);
+  return std::min(1.0, 2.0 * std::exp(log_tail));
+}
+
+double McNemarExactP(const PairedCounts& counts) {
+  CheckCounts(counts.both >= 0 && counts.only_a >= 0 && counts.only_b >= 0 && counts.neither >= 0,
+              "McNemarExactP");
+  return BinomialTwoSidedP(counts.only_a, counts.only_a + counts.only_b);
+}
+
+double FisherExactTwoSidedP(int a_successes, int a_trials, int b_successes, int b_trials) {
+  CheckCounts(
+      0 <= a_successes && a_successes <= a_trials && 0 <= b_successes && b_successes <= b_trials,
+      "FisherExactTwoSidedP");
+  if (a_trials == 0 || b_trials == 0) return 1.0;
+  const int total = a_trials + b_trials;
+  const int successes = a_successes + b_successes;
+  const std::vector<double> log_factorial = LogFactorials(total);
+  // log P(A has x successes) with both margins fixed (hypergeometric).
+  auto log_probability = [&](int x) {
+    return LogChoose(log_factorial, successes, x) +
+           LogChoose(log_factorial, total - successes, a_trials - x) -
+           LogChoose(log_factorial, total, a_trials);
+  };
+  const int lowest = std::max(0, successes - b_trials);
+  const int highest = std::min(successes, a_trials);
+  const double log_observed = log_probability(a_successes);
+  const double log_threshold = log_observed + std::log1p(1e-7);
+  // Sum relative to the observed table's probability, which every counted term is at most.
+  double relative_sum = 0.0;
+  for (int x = lowest; x <= highest; ++x) {
+    const double log_p = log_probability(x);
+    if (log_p <= log_threshold) relative_sum += std::exp(log_p - log_observed);
+  }
+  return std::min(1.0, relative_sum * std::exp(log_observed));
+}
+
+}  // namespace drc::experiment

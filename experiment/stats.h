@@ -1,0 +1,47 @@
+#ifndef DRC_EXPERIMENT_STATS_H_
+#define DRC_EXPERIMENT_STATS_H_
+
+// Small exact statistics for success counts: Wilson score intervals, the exact binomial sign
+// test, McNemar's exact test for paired trials and Fisher's exact test for unpaired ones. Plain
+// functions of their arguments; safe to call from any thread.
+
+namespace drc::experiment {
+
+// A closed interval [low, high] within [0, 1].
+struct Interval {
+  double low = 0.0;
+  double high = 1.0;
+};
+
+// The Wilson score interval of the success probability after `successes` out of `trials`
+// (z = 1.96 gives the 95 % interval). {0, 1} when trials == 0. Requires
+// 0 <= successes <= trials; aborts otherwise.
+Interval WilsonInterval(int successes, int trials, double z = 1.959963984540054);
+
+// The exact two-sided p-value of observing k successes out of n under Binomial(n, 0.5):
+// min(1, 2 * min(P(X <= k), P(X >= k))). 1 when n == 0. Computed in log space, accurate for n
+// up to many thousands. Requires 0 <= k <= n; aborts otherwise.
+double BinomialTwoSidedP(int k, int n);
+
+// Paired binary outcomes of two conditions A and B on the same trials (scenes).
+struct PairedCounts {
+  int both = 0;     // A and B succeeded.
+  int only_a = 0;   // A succeeded, B failed.
+  int only_b = 0;   // B succeeded, A failed.
+  int neither = 0;  // Both failed.
+};
+
+// McNemar's exact two-sided test of "A and B succeed equally often": the binomial sign test on
+// the discordant pairs, BinomialTwoSidedP(only_a, only_a + only_b). 1 without discordant pairs.
+// Requires non-negative counts; aborts otherwise.
+double McNemarExactP(const PairedCounts& counts);
+
+// Fisher's exact two-sided test that two independent groups have the same success probability:
+// the sum of the hypergeometric probabilities (margins fixed) of every table no more likely than
+// the observed one, within a 1e-7 relative tolerance; at most 1. 1 when either group has no
+// trials. Requires 0 <= successes <= trials for both groups; aborts otherwise.
+double FisherExactTwoSidedP(int a_successes, int a_trials, int b_successes, int b_trials);
+
+}  // namespace drc::experiment
+
+#endif  // DRC_EXPERIMENT_STATS_H_

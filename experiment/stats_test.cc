@@ -1,0 +1,92 @@
+#include "experiment/stats.h"
+
+#include <gtest/gtest.h>
+
+namespace drc::experiment {
+namespace {
+
+// Reference values computed exactly (rational arithmetic with Python's math.comb and
+// fractions.Fraction) and, for Wilson, from the closed form. The functions work in log space, so
+// they match to rounding (1e-12), not bit for bit.
+
+TEST(WilsonIntervalTest, KnownValues) {
+  Interval none = WilsonInterval(0, 10);
+  EXPECT_EQ(none.low, 0.0);
+  EXPECT_NEAR(none.high, 0.2775328, 1e-6);
+  Interval half = WilsonInterval(5, 10);
+  EXPECT_NEAR(half.low, 0.2365931, 1e-6);
+  EXPECT_NEAR(half.high, 0.7634069, 1e-6);
+  Interval all = WilsonInterval(20, 20);
+  EXPECT_NEAR(all.low, 0.8388748, 1e-6);
+  EXPECT_EQ(all.high, 1.0);
+  Interval most = WilsonInterval(17, 20);
+  EXPECT_NEAR(most.low, 0.6395811, 1e-6);
+  EXPECT_NEAR(most.high, 0.9476313, 1e-6);
+}
+
+TEST(WilsonIntervalTest, NoTrialsIsTheWholeRange) {
+  Interval unknown = WilsonInterval(0, 0);
+  EXPECT_EQ(unknown.low, 0.0);
+  EXPECT_EQ(unknown.high, 1.0);
+}
+
+TEST(WilsonIntervalTest, WiderForHigherConfidence) {
+  Interval narrow = WilsonInterval(5, 10, 1.0);
+  Interval wide = WilsonInterval(5, 10);
+  EXPECT_GT(narrow.low, wide.low);
+  EXPECT_LT(narrow.high, wide.high);
+}
+
+TEST(BinomialTwoSidedPTest, KnownValues) {
+  EXPECT_NEAR(BinomialTwoSidedP(0, 5), 0.0625, 1e-12);
+  EXPECT_NEAR(BinomialTwoSidedP(5, 5), 0.0625, 1e-12);
+  EXPECT_NEAR(BinomialTwoSidedP(3, 10), 0.34375, 1e-12);
+  EXPECT_NEAR(BinomialTwoSidedP(7, 10), 0.34375, 1e-12);
+  EXPECT_NEAR(BinomialTwoSidedP(5, 10), 1.0, 1e-12);
+  EXPECT_NEAR(BinomialTwoSidedP(7, 20), 0.26317596435546875, 1e-12);
+  EXPECT_NEAR(BinomialTwoSidedP(0, 0), 1.0, 1e-12);
+}
+
+TEST(BinomialTwoSidedPTest, LargeNStaysAccurate) {
+  EXPECT_NEAR(BinomialTwoSidedP(400, 1000) / 2.7284641560660184e-10, 1.0, 1e-9);
+  EXPECT_NEAR(BinomialTwoSidedP(1450, 3000), 0.07066904481175774, 1e-10);
+  // 2^-2999 is below the smallest double: the p-value underflows to 0, never to NaN.
+  EXPECT_EQ(BinomialTwoSidedP(0, 3000), 0.0);
+}
+
+TEST(McNemarExactPTest, UsesOnlyTheDiscordantPairs) {
+  EXPECT_NEAR(McNemarExactP({.both = 5, .only_a = 0, .only_b = 10, .neither = 5}), 0.001953125,
+              1e-12);
+  EXPECT_NEAR(McNemarExactP({.both = 0, .only_a = 10, .only_b = 0, .neither = 0}), 0.001953125,
+              1e-12);
+  EXPECT_NEAR(McNemarExactP({.both = 7, .only_a = 3, .only_b = 7, .neither = 3}), 0.34375, 1e-12);
+}
+
+TEST(McNemarExactPTest, NoDiscordantPairsIsOne) {
+  EXPECT_NEAR(McNemarExactP({.both = 12, .only_a = 0, .only_b = 0, .neither = 8}), 1.0, 1e-12);
+  EXPECT_NEAR(McNemarExactP({}), 1.0, 1e-12);
+}
+
+TEST(FisherExactTwoSidedPTest, KnownValues) {
+  EXPECT_NEAR(FisherExactTwoSidedP(25, 60, 9, 60), 0.00210885357609406, 1e-12);
+  EXPECT_NEAR(FisherExactTwoSidedP(9, 60, 25, 60), 0.00210885357609406, 1e-12);
+  EXPECT_NEAR(FisherExactTwoSidedP(3, 10, 8, 10), 0.06977851869492736, 1e-12);
+  EXPECT_NEAR(FisherExactTwoSidedP(0, 5, 5, 5), 0.007936507936507936, 1e-12);
+  EXPECT_NEAR(FisherExactTwoSidedP(1, 20, 12, 20), 0.00043162501449486987, 1e-13);
+  EXPECT_NEAR(FisherExactTwoSidedP(13, 40, 30, 40), 0.00027704552135084706, 1e-13);
+}
+
+TEST(FisherExactTwoSidedPTest, EqualGroupsAndEmptyGroupsGiveOne) {
+  EXPECT_NEAR(FisherExactTwoSidedP(10, 20, 10, 20), 1.0, 1e-12);
+  EXPECT_NEAR(FisherExactTwoSidedP(2, 4, 0, 0), 1.0, 1e-12);
+  EXPECT_NEAR(FisherExactTwoSidedP(0, 20, 0, 20), 1.0, 1e-12);
+}
+
+TEST(StatsDeathTest, CountsOutOfRangeAbort) {
+  EXPECT_DEATH(WilsonInterval(11, 10), "invalid counts");
+  EXPECT_DEATH(BinomialTwoSidedP(-1, 3), "invalid counts");
+  EXPECT_DEATH(FisherExactTwoSidedP(1, 0, 0, 1), "invalid counts");
+}
+
+}  // namespace
+}  // namespace drc::experiment
