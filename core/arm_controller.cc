@@ -49,6 +49,7 @@ void ArmController::StartEpisode(const GripperAction& start, int64_t now_ns) {
   interventions_.Reset();
   law_.Reset();
   chunks_.Reset();
+  pedal_needs_release_ = latest_input_.pedal;
   latest_input_ = HandleSample{};
   last_executed_ = start;
   last_executed_.pose = limiter_.ClampToWorkspace(start.pose, nullptr);
@@ -76,7 +77,8 @@ InputVerdict ArmController::OnOperatorSample(OperatorSample sample, int64_t now_
   const InputVerdict verdict = input_filter_.Check(sample);
   if (IsRejected(verdict)) return verdict;
   watchdog_.Feed(now_ns);
-  latest_input_.pedal = sample.pedal;
+  if (!sample.pedal) pedal_needs_release_ = false;
+  latest_input_.pedal = sample.pedal && !pedal_needs_release_;
   latest_input_.handle_displacement = sample.handle_displacement;
   latest_input_.has_gripper = sample.has_gripper;
   latest_input_.gripper_opening = sample.gripper_opening;

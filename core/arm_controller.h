@@ -64,7 +64,9 @@ class ArmController {
 
   // Begins an episode from the measured start pose: counters, offsets and chunks reset; mode
   // TELEOP when the current method is teleop, AUTONOMOUS otherwise (unless in ESTOP, which only
-  // a reset leaves).
+  // a reset leaves). A pedal held down across the start moves nothing until the operator has
+  // released it and pressed again: its handle displacement belongs to the last episode (carried
+  // over, it would jump the new episode's first target by up to the offset cap).
   void StartEpisode(const GripperAction& start, int64_t now_ns);
 
   // An operator sample that arrived at now_ns. Rejected samples change nothing.
@@ -105,6 +107,8 @@ class ArmController {
   InterventionCounter interventions_;
   CorrectionParams params_;
   HandleSample latest_input_;
+  // The pedal was down when the episode started and has not been seen up since.
+  bool pedal_needs_release_ = false;
   GripperAction last_executed_;
   // The policy's last target before any correction (the start pose before the first chunk).
   GripperAction policy_base_;

@@ -98,6 +98,30 @@ TEST_F(ArmControllerTest, DrcShiftsExecutedTargetsAndDecaysAfterRelease) {
   EXPECT_EQ(controller_.interventions().steps(), 39);
 }
 
+// A pedal held through the end of one episode and the start of the next carries the old
+// handle displacement: it must not move the new episode until released and pressed again.
+TEST_F(ArmControllerTest, APedalHeldAcrossAnEpisodeStartWaitsForARelease) {
+  Send(true, 0.03);
+  EXPECT_EQ(Run().mode, ArmMode::kCorrecting);
+  GripperAction start;
+  start.pose.translation_m = Eigen::Vector3d(0.0, 0.0, 0.2);
+  controller_.StartEpisode(start, now_ns_);
+  for (int i = 0; i < 5; ++i) {
+    Send(true, 0.03);
+    const ControlStep step = Run();
+    EXPECT_EQ(step.mode, ArmMode::kAutonomous) << i;
+    EXPECT_FALSE(step.pedal_held);
+    EXPECT_NEAR(step.executed.pose.translation_m.y(), 0.0, 1e-12) << i;
+  }
+  Send(false, 0.0);
+  Run();
+  Send(true, 0.005);  // a fresh press, from the handle's new origin
+  const ControlStep pressed = Run();
+  EXPECT_EQ(pressed.mode, ArmMode::kCorrecting);
+  EXPECT_NEAR(pressed.executed.pose.translation_m.y(), 0.005, 1e-12);
+  EXPECT_EQ(controller_.interventions().intervention_steps(), 1);
+}
+
 TEST_F(ArmControllerTest, StaleInputIsReleasedAfterTheTimeout) {
   Run();
   Send(true, 0.01);

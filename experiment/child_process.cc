@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -41,6 +42,7 @@ absl::StatusOr<ChildProcess> ChildProcess::Start(const std::vector<std::string>&
     ::close(log_fd);
     return absl::InternalError("cannot open '" + stdout_path + "': " + std::strerror(errno));
   }
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(log_fd);
@@ -48,8 +50,13 @@ absl::StatusOr<ChildProcess> ChildProcess::Start(const std::vector<std::string>&
     return absl::InternalError(std::string("fork failed: ") + std::strerror(errno));
   }
   if (pid == 0) {
-    // Child: its own process group, so a Ctrl-C of the experiment reaches it only through us.
+    // Child: its own process group, so a Ctrl-C of the experiment reaches it only through us;
+    // and a SIGTERM when the experiment dies without stopping it (killed, crashed), so no
+    // server, arm or console outlives the run. (Children are started from the main thread,
+    // whose exit is what PR_SET_PDEATHSIG watches.)
     ::setpgid(0, 0);
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(1);  // it died before the line above took effect
     ::dup2(out_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
     const int null_fd = ::open("/dev/null", O_RDONLY);

@@ -284,6 +284,8 @@ class Session {
   int64_t notice_until_ns_ = 0;
   std::optional<int64_t> origin_ns_;
   std::string last_server_notice_;
+  // The newest episode seen on each arm (the one an outcome key marks).
+  std::map<std::string, std::string> last_episode_;
   std::mutex results_mu_;
   std::vector<std::pair<std::string, absl::Status>> command_results_;
   std::vector<EndedEpisode> ended_;
@@ -456,6 +458,22 @@ void Session::HandleKey(int key) {
         p.set_motion_scale(std::clamp(key == '-' ? scale / 1.25 : scale * 1.25, 0.1, 10.0));
       });
       return;
+    case 'Y':
+    case 'P':
+    case 'F': {
+      // The operator's judgement of the selected arm's newest episode (once it has ended).
+      auto found = last_episode_.find(status_.selected_arm);
+      if (found == last_episode_.end()) return;
+      const std::string episode_id = found->second;
+      const std::string outcome = key == 'Y' ? "success" : key == 'P' ? "partial" : "failure";
+      calls_->Post([this, episode_id, outcome] {
+        absl::StatusOr<v1::EpisodeSummary> marked = client_->MarkEpisode(episode_id, outcome);
+        std::lock_guard<std::mutex> lock(results_mu_);
+        command_results_.emplace_back(absl::StrCat(episode_id, " marked ", outcome),
+                                      marked.status());
+      });
+      return;
+    }
     case 'H':
     case 'G':
     case 'E':
@@ -481,6 +499,11 @@ void Session::HandleKey(int key) {
 void Session::OnView(const v1::ArmsView& view, int64_t now_ns) {
   view_ = view;
   have_view_ = true;
+  for (const v1::ArmState& arm : view.arms()) {
+    if (!arm.telemetry().episode_id().empty()) {
+      last_episode_[arm.arm_id()] = arm.telemetry().episode_id();
+    }
+  }
   if (!view.notice().empty() && view.notice() != last_server_notice_) Notice(view.notice());
   last_server_notice_ = view.notice();
   if (options_.all_arms && options_.episodes > 0 && !runner_) {

@@ -264,8 +264,15 @@ ExpertAction SimExpert::Act(double t_s) {
     gripper_opening_ = 1.0;
     gripper_busy_until_t_s_ = 0.0;
     gripper_acted_t_s_ = -1.0;
-    if (pressed_) Release(t_s);
     clutching_ = false;
+    if (pressed_) {
+      // Let go for this sample: the arm ignores a pedal held across an episode start until it
+      // has been released (core::ArmController::StartEpisode), and a person lets go between
+      // episodes anyway.
+      Release(t_s);
+      action.activity = absl::StrCat("letting go for the new episode on ", attended_);
+      return action;
+    }
   }
 
   if (!pressed_) {

@@ -27,6 +27,8 @@
 //     longer needs it: not failing and within tolerance (or past the phase) for settle_s;
 //   - teleop: it demonstrates the whole task, driving to the sim's desired pose phase by phase
 //     with the gripper actions (how the pretraining demonstrations are made).
+// Between episodes it lets go for at least one sample (the arm ignores a pedal held across an
+// episode start until it has been released).
 // Every parameter is one of a person's, in one struct, documented in docs/console.md; none
 // depends on the method. Times are simulated seconds (the session multiplies wall time by the
 // arms' --time-scale).

@@ -236,6 +236,19 @@ TEST(SimExpertTest, TeleopDemonstratesWithTheGripperPhaseByPhase) {
   EXPECT_FALSE(RunUntil(expert, 2.51, 3.5).handle.pedal);
 }
 
+TEST(SimExpertTest, LetsGoBetweenEpisodesBeforePressingAgain) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_TELEOP, {"a1"});
+  expert.See(0.0, View({FakeArm()}));
+  ASSERT_TRUE(RunUntil(expert, 0.0, 1.0).handle.pedal);
+  FakeArm next;
+  next.episode_id = "a1-ep-2";
+  expert.See(1.0, View({next}));
+  // Still the old episode in its eyes until 1.3; then one released sample, then a new press.
+  EXPECT_TRUE(RunUntil(expert, 1.01, 1.29).handle.pedal);
+  EXPECT_FALSE(expert.Act(1.30).handle.pedal);
+  EXPECT_TRUE(expert.Act(1.31).handle.pedal);
+}
+
 TEST(SimExpertTest, ReGripsWhenTheHandleRangeIsUsedUp) {
   ExpertConfig config = Noiseless();
   config.handle_range_m = 0.02;
