@@ -31,3 +31,5 @@ drc_add_unit_test(proto_test SOURCES proto_test.cc LIBS drc_proto)
 add_library(drc_proto_convert STATIC convert.cc)
 target_include_directories(drc_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_proto_convert PUBLIC drc_proto drc_core PRIVATE drc_warnings)
+
+drc_add_unit_test(proto_convert_test SOURCES convert_test.cc LIBS drc_proto_convert)

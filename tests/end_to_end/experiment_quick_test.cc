@@ -125,15 +125,33 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
     SCOPED_TRACE(task);
     const json& t = results["tasks"][task];
     for (const char* field :
-         {"demonstrations", "policies", "success", "intervention", "multi_arm"}) {
+         {"demonstrations", "policies", "success", "intervention", "multi_arm", "ablation"}) {
       EXPECT_TRUE(t.contains(field)) << field;
     }
-    // Pretraining plus one update in --quick.
-    EXPECT_EQ(t["policies"].size(), std::string(task) == "harvest" ? 4u : 2u);
+    // Pretraining, six ablation policies and one update in --quick (harvest: two transfers).
+    EXPECT_EQ(t["policies"].size(), std::string(task) == "harvest" ? 10u : 8u);
     // Pretraining sees demonstrations only, of this task (wipe once got harvest's corrections).
     EXPECT_EQ(t["policies"][0]["corrected_episodes"].get<int>(), 0);
     EXPECT_EQ(t["success"].size(), 2u);
+    // Every evaluation runs on the same scenes.
+    EXPECT_EQ(t["success"][0]["scores_by_scene"].size(), t["success"][1]["scores_by_scene"].size());
+    for (const auto& [scene, score] : t["success"][0]["scores_by_scene"].items()) {
+      EXPECT_TRUE(t["success"][1]["scores_by_scene"].contains(scene)) << scene;
+    }
     EXPECT_EQ(t["intervention"].size(), 2u);  // DRC and absolute in round 0
+    // DRC, absolute and the policy alone ran on the same correction scenes.
+    EXPECT_EQ(t["intervention"][0]["scores_by_scene"].size(),
+              t["intervention"][0]["uncorrected"]["scores_by_scene"].size());
+    for (const auto& [scene, score] : t["intervention"][0]["scores_by_scene"].items()) {
+      EXPECT_TRUE(t["intervention"][1]["scores_by_scene"].contains(scene)) << scene;
+      EXPECT_TRUE(t["intervention"][0]["uncorrected"]["scores_by_scene"].contains(scene)) << scene;
+    }
+    ASSERT_EQ(t["ablation"].size(), 6u);
+    for (const json& mode : t["ablation"]) {
+      EXPECT_EQ(mode["success"]["trials"], t["success"][0]["trials"]) << mode["mode"];
+    }
+    // Demos-only learns from no corrections; the main update from the DRC episodes only.
+    EXPECT_EQ(t["ablation"][0]["corrected_episodes"].get<int>(), 0);
     EXPECT_TRUE(t["multi_arm"].contains("drc"));
     EXPECT_TRUE(t["multi_arm"].contains("absolute"));
   }

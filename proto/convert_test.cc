@@ -1,0 +1,44 @@
+#include "proto/convert.h"
+
+#include <gtest/gtest.h>
+
+namespace drc::convert {
+namespace {
+
+using v1::CorrectionSelection;
+
+TEST(CorrectionSelectionTest, EveryNameStandsForTheSelectionDocsPolicyMdDescribes) {
+  const CorrectionSelection interventions = *CorrectionSelectionNamed("interventions");
+  EXPECT_EQ(interventions.steps(), CorrectionSelection::STEPS_INTERVENTIONS);
+  EXPECT_FALSE(interventions.has_min_outcome_score());
+  ASSERT_EQ(interventions.methods_size(), 1);
+  EXPECT_EQ(interventions.methods(0), v1::CORRECTION_METHOD_DRC);
+
+  const CorrectionSelection whole = *CorrectionSelectionNamed("whole");
+  EXPECT_EQ(whole.steps(), CorrectionSelection::STEPS_WHOLE_EPISODE);
+  EXPECT_FALSE(whole.has_min_outcome_score());
+
+  const CorrectionSelection successful = *CorrectionSelectionNamed("successful");
+  EXPECT_EQ(successful.steps(), CorrectionSelection::STEPS_WHOLE_EPISODE);
+  EXPECT_DOUBLE_EQ(successful.min_outcome_score(), 1.0);
+
+  const CorrectionSelection absolute = *CorrectionSelectionNamed("absolute");
+  EXPECT_EQ(absolute.steps(), CorrectionSelection::STEPS_INTERVENTIONS);
+  ASSERT_EQ(absolute.methods_size(), 1);
+  EXPECT_EQ(absolute.methods(0), v1::CORRECTION_METHOD_ABSOLUTE);
+
+  EXPECT_EQ(CorrectionSelectionNamed("drc+absolute")->methods_size(), 2);
+  EXPECT_EQ(CorrectionSelectionNames().size(), 5u);
+  for (const std::string& name : CorrectionSelectionNames()) {
+    EXPECT_TRUE(CorrectionSelectionNamed(name).ok()) << name;
+  }
+}
+
+TEST(CorrectionSelectionTest, AnUnknownNameIsInvalidAndTheMessageListsTheChoices) {
+  const absl::StatusOr<CorrectionSelection> unknown = CorrectionSelectionNamed("everything");
+  EXPECT_EQ(unknown.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(unknown.status().message().find("drc+absolute"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace drc::convert
