@@ -230,7 +230,10 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
   if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {
     return absl::FailedPreconditionError(absl::StrCat(
         "the dataset is empty: no ended demo or corrected episodes of task '", request.task(), "'",
-        request.object().empty() ? "" : absl::StrCat(" with object '", request.object(), "'")));
+        request.object().empty() ? "" : absl::StrCat(" with object '", request.object(), "'"),
+        left_out == 0 ? ""
+                      : absl::StrCat(" (the correction selection left out ", left_out,
+                                     " corrected episodes)")));
   }
   std::string base;
   if (request.base_policy_version() == "none") {
