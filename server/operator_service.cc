@@ -242,6 +242,10 @@ grpc::ServerUnaryReactor* OperatorService::CommandArm(grpc::CallbackServerContex
     if (request->has_mode()) {
       if (request->mode().command() == v1::ModeCommand::COMMAND_UNSPECIFIED) {
         status = absl::InvalidArgumentError("mode command is UNSPECIFIED");
+      } else if (!v1::ModeCommand::Command_IsValid(request->mode().command())) {
+        status = absl::InvalidArgumentError(
+            absl::StrCat("mode command ", request->mode().command(),
+                         " is not defined (HOLD, RESUME, ESTOP or RESET_ESTOP)"));
       } else if (request->mode().reason().size() > kMaxTextLength) {
         status = absl::InvalidArgumentError("reason too long");
       }
@@ -249,6 +253,15 @@ grpc::ServerUnaryReactor* OperatorService::CommandArm(grpc::CallbackServerContex
       const v1::EpisodeCommand& e = request->episode();
       if (e.command() == v1::EpisodeCommand::COMMAND_UNSPECIFIED) {
         status = absl::InvalidArgumentError("episode command is UNSPECIFIED");
+      } else if (!v1::EpisodeCommand::Command_IsValid(e.command())) {
+        status = absl::InvalidArgumentError(
+            absl::StrCat("episode command ", e.command(), " is not defined (START or ABORT)"));
+      } else if (!v1::CorrectionMethod_IsValid(e.method())) {
+        status = absl::InvalidArgumentError(
+            absl::StrCat("episode method ", e.method(), " is not a defined CorrectionMethod"));
+      } else if (!v1::DatasetTag_IsValid(e.dataset_tag())) {
+        status = absl::InvalidArgumentError(
+            absl::StrCat("episode dataset_tag ", e.dataset_tag(), " is not a defined DatasetTag"));
       } else if (!std::isfinite(e.decay_rate()) || e.decay_rate() < 0 || e.decay_rate() >= 1) {
         status = absl::InvalidArgumentError("decay_rate must be in [0, 1)");
       } else if (!std::isfinite(e.time_limit_s()) || e.time_limit_s() < 0 ||

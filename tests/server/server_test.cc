@@ -272,6 +272,34 @@ TEST_F(ServerTest, TokensAndRolesAreEnforced) {
             grpc::StatusCode::UNAUTHENTICATED);
 }
 
+// Issue 14: an undefined enum value in a command is refused before it reaches any arm.
+TEST_F(ServerTest, UndefinedCommandValuesAreInvalidArguments) {
+  StartServer();
+  FakeArm arm(channel_, kArm, "arm-1");
+  ASSERT_TRUE(arm.Connect().ok());
+  auto ops = v1::Operator::NewStub(channel_);
+  v1::CommandArmResponse response;
+  v1::CommandArmRequest mode;
+  mode.set_arm_id("arm-1");
+  mode.mutable_mode()->set_command(static_cast<v1::ModeCommand::Command>(99));
+  grpc::Status refused = ops->CommandArm(AuthedContext(kOperator).get(), mode, &response);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(refused.error_message(), ::testing::HasSubstr("99 is not defined"));
+  v1::CommandArmRequest episode;
+  episode.set_arm_id("arm-1");
+  episode.mutable_episode()->set_command(v1::EpisodeCommand::COMMAND_START);
+  episode.mutable_episode()->set_method(static_cast<v1::CorrectionMethod>(7));
+  EXPECT_EQ(ops->CommandArm(AuthedContext(kOperator).get(), episode, &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  episode.mutable_episode()->set_method(v1::CORRECTION_METHOD_DRC);
+  episode.mutable_episode()->set_dataset_tag(static_cast<v1::DatasetTag>(42));
+  EXPECT_EQ(ops->CommandArm(AuthedContext(kOperator).get(), episode, &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  episode.mutable_episode()->set_command(static_cast<v1::EpisodeCommand::Command>(5));
+  EXPECT_EQ(ops->CommandArm(AuthedContext(kOperator).get(), episode, &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
 TEST_F(ServerTest, BadStepsAreRejectedAndTheRestStoredAndAcknowledged) {
   StartServer();
   FakeArm arm(channel_, kArm, "arm-1");
