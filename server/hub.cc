@@ -523,6 +523,14 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
     auto c = consoles_.find(console_id);
     if (c == consoles_.end()) return "console is not registered";
     ConsoleEntry& console = c->second;
+    if (input.input_seq() != 0) {
+      if (input.input_seq() <= console.last_input_seq) {
+        if (metrics_ != nullptr) metrics_->CountStaleInput();
+        return absl::StrCat("input ", input.input_seq(), " is not newer than input ",
+                            console.last_input_seq, "; stale input dropped");
+      }
+      console.last_input_seq = input.input_seq();
+    }
     auto it = arms_.find(input.arm_id());
     if (it == arms_.end() || !it->second.link) {
       return absl::StrCat("arm ", input.arm_id(), " is not connected; input dropped");

@@ -107,7 +107,10 @@ class Hub {
   void DisconnectConsole(uint64_t console_id);
   // Routes an input to its target arm. Returns "" when routed, else why it was dropped (the
   // caller tells the console). Taking a new arm releases the console's previous one, except for
-  // a lockstep console's own lockstep arms, which it drives together.
+  // a lockstep console's own lockstep arms, which it drives together. A console's numbered
+  // inputs must arrive in order: one whose input_seq is not above the console's last routed one
+  // is stale and dropped (counted in drc_stale_inputs_total), never renumbered and forwarded.
+  // input_seq 0 means unnumbered and is not checked.
   std::string RouteInput(uint64_t console_id, v1::OperatorInput input, int64_t received_ns);
   // The view for one console now (with `notice`).
   v1::ArmsView ViewFor(uint64_t console_id, const std::string& notice);
@@ -169,6 +172,8 @@ class Hub {
     std::shared_ptr<ConsolePeer> link;
     std::string controlled_arm;
     std::vector<std::string> lockstep_arms;
+    // The newest input_seq routed from this console (0 = none yet).
+    uint64_t last_input_seq = 0;
   };
 
   v1::ArmState StateLocked(const ArmEntry& arm, int64_t now_ns) const;

@@ -56,6 +56,11 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
                        .Help("Messages refused by validation")
                        .Register(r)
                        .Add({});
+  stale_inputs_ = &BuildCounter()
+                       .Name("drc_stale_inputs_total")
+                       .Help("Operator inputs dropped as not newer than their console's last")
+                       .Register(r)
+                       .Add({});
   db_size_ = &BuildGauge()
                   .Name("drc_db_size_bytes")
                   .Help("Size of the SQLite main file")
@@ -106,6 +111,7 @@ void Metrics::AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t rejected)
   steps_rejected_->Increment(static_cast<double>(rejected));
 }
 void Metrics::CountBadMessage() { bad_messages_->Increment(); }
+void Metrics::CountStaleInput() { stale_inputs_->Increment(); }
 void Metrics::SetDbSize(int64_t bytes) { db_size_->Set(static_cast<double>(bytes)); }
 void Metrics::SetJobs(int queued, int running, int succeeded, int failed, int cancelled) {
   int values[5] = {queued, running, succeeded, failed, cancelled};

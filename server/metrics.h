@@ -43,6 +43,8 @@ class Metrics {
   void ObserveRouting(double seconds);
   void AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t rejected);
   void CountBadMessage();
+  // An operator input dropped because its input_seq was not newer than its console's last.
+  void CountStaleInput();
   void SetDbSize(int64_t bytes);
   void SetJobs(int queued, int running, int succeeded, int failed, int cancelled);
   // Called about once a second: turns the message counts into drc_messages_per_second.
@@ -66,6 +68,7 @@ class Metrics {
   prometheus::Counter* steps_duplicate_;
   prometheus::Counter* steps_rejected_;
   prometheus::Counter* bad_messages_;
+  prometheus::Counter* stale_inputs_;
   prometheus::Gauge* db_size_;
   prometheus::Gauge* jobs_[5];
   std::atomic<uint64_t> messages_{0};

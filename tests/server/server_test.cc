@@ -92,6 +92,21 @@ TEST_F(ServerTest, InputsReachOnlyTheTargetedArmAndSwitchingReleasesTheFirst) {
   }
   EXPECT_FALSE(got_a[5].pedal());  // the release
   EXPECT_EQ(got_a[5].input_seq(), 6u);
+  // Issue 14: an input older than one already routed is dropped, not renumbered and forwarded.
+  ASSERT_TRUE(console.SendInput("arm-b", true, 0.05, 1000005));
+  ASSERT_TRUE(console.SendInput("arm-b", true, 0.09, 1000003));
+  ASSERT_TRUE(console.SendInput("arm-b", true, 0.06, 1000006));
+  ASSERT_TRUE(b.WaitFor([&] { return b.inputs_locked().size() == 3; }));
+  ASSERT_TRUE(console.WaitFor([&] {
+    for (const auto& v : console.views_locked()) {
+      if (v.notice().find("stale input dropped") != std::string::npos) return true;
+    }
+    return false;
+  }));
+  std::vector<v1::OperatorInput> latest_b = b.inputs();
+  ASSERT_EQ(latest_b.size(), 3u);
+  EXPECT_DOUBLE_EQ(latest_b[1].handle_displacement().dx_m(), 0.05);
+  EXPECT_DOUBLE_EQ(latest_b[2].handle_displacement().dx_m(), 0.06);
   std::vector<v1::OperatorInput> got_b = b.inputs();
   EXPECT_EQ(got_b[0].arm_id(), "arm-b");
   EXPECT_EQ(got_b[0].input_seq(), 1u);
@@ -113,11 +128,11 @@ TEST_F(ServerTest, InputsReachOnlyTheTargetedArmAndSwitchingReleasesTheFirst) {
   ASSERT_TRUE(other.SendInput("arm-a", true, 0.07));
   ASSERT_TRUE(a.WaitFor([&] { return a.inputs_locked().size() == 7; }));
   EXPECT_THAT(a.inputs().back().operator_id(), ::testing::HasSubstr("bob"));
-  EXPECT_EQ(b.inputs().size(), 1u);  // nothing from `other` reached arm-b
+  EXPECT_EQ(b.inputs().size(), 3u);  // nothing from `other` reached arm-b
   // Closing desk releases arm-b.
   console.Close();
   ASSERT_TRUE(b.WaitFor(
-      [&] { return b.inputs_locked().size() == 2 && !b.inputs_locked().back().pedal(); }));
+      [&] { return b.inputs_locked().size() == 4 && !b.inputs_locked().back().pedal(); }));
   // The audit log recorded who took and corrected which arm.
   server_->Shutdown();
   auto audit = *OpenDb()->ListAudit("arm-a", 0);
