@@ -51,7 +51,7 @@ struct TrainFlags {
   uint64_t seed = 0;
   bool use_images = false;
   // A named correction selection (proto/convert.h, CorrectionSelectionNamed); "" = the
-  // server's default (interventions of DRC and absolute episodes).
+  // server's default (the intervention steps of every corrected episode).
   std::string corrections;
   // Steps before each press kept as context (interventions selections).
   uint32_t context_steps = 0;
