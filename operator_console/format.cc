@@ -200,21 +200,6 @@ std::string SegmentCounts(const v1::EpisodeSummary& e) {
   return absl::StrCat(e.held_steps(), "/", e.decaying_steps(), "/", e.takeover_steps());
 }
 
-std::string SegmentName(int segment) {
-  switch (segment) {
-    case v1::STEP_SEGMENT_AUTONOMOUS:
-      return "autonomous";
-    case v1::STEP_SEGMENT_HELD:
-      return "held";
-    case v1::STEP_SEGMENT_DECAYING:
-      return "decaying";
-    case v1::STEP_SEGMENT_TAKEOVER:
-      return "takeover";
-    default:
-      return "-";
-  }
-}
-
 }  // namespace
 
 std::string EpisodesTable(const std::vector<v1::EpisodeSummary>& episodes) {

@@ -52,6 +52,13 @@ constexpr std::array<std::pair<v1::ArmMode, const char*>, 5> kModes = {{
     {v1::ARM_MODE_ESTOP, "estop"},
 }};
 
+constexpr std::array<std::pair<v1::StepSegment, const char*>, 4> kSegments = {{
+    {v1::STEP_SEGMENT_AUTONOMOUS, "autonomous"},
+    {v1::STEP_SEGMENT_HELD, "held"},
+    {v1::STEP_SEGMENT_DECAYING, "decaying"},
+    {v1::STEP_SEGMENT_TAKEOVER, "takeover"},
+}};
+
 constexpr std::array<std::pair<v1::JobState, const char*>, 5> kJobStates = {{
     {v1::JOB_STATE_QUEUED, "queued"},
     {v1::JOB_STATE_RUNNING, "running"},
@@ -71,6 +78,7 @@ absl::StatusOr<v1::DatasetTag> ParseTag(std::string_view name) {
   return Parse(kTags, name, "dataset tag");
 }
 std::string ModeName(v1::ArmMode mode) { return NameOf(kModes, mode); }
+std::string SegmentName(v1::StepSegment segment) { return NameOf(kSegments, segment); }
 std::string JobStateName(v1::JobState state) { return NameOf(kJobStates, state); }
 absl::StatusOr<v1::JobState> ParseJobState(std::string_view name) {
   return Parse(kJobStates, name, "job state");

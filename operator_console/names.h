@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "drc/v1/common.pb.h"
+#include "drc/v1/episodes.pb.h"
 #include "drc/v1/training.pb.h"
 
 namespace drc::console {
@@ -24,6 +25,9 @@ absl::StatusOr<v1::DatasetTag> ParseTag(std::string_view name);
 
 // "autonomous", "correcting", "teleop", "hold", "estop"; "-" for UNSPECIFIED.
 std::string ModeName(v1::ArmMode mode);
+
+// "autonomous", "held", "decaying", "takeover"; "-" for UNSPECIFIED.
+std::string SegmentName(v1::StepSegment segment);
 
 // "queued", "running", "succeeded", "failed", "cancelled"; "-" for UNSPECIFIED.
 std::string JobStateName(v1::JobState state);
