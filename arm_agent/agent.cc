@@ -447,7 +447,7 @@ struct ArmAgent::Impl {
     Emit(std::move(output));
   }
 
-  void EndEpisode(double score, const std::string& outcome) {
+  void EndEpisode(double score, const std::string& outcome, const std::string& failure = "") {
     LoopOutput output;
     output.kind = LoopOutput::Kind::kEpisodeEnd;
     output.episode_serial = episode_serial;
@@ -459,6 +459,7 @@ struct ArmAgent::Impl {
         static_cast<uint32_t>(controller.interventions().intervention_steps()));
     end->set_end_ns(WallNs());
     end->set_outcome(outcome);
+    end->set_failure(failure);
     last_score = score;
     Log()->info("episode {} ended: {} (score {}, {} steps, intervention rate {:.3f})", episode_id,
                 outcome, score, controller.interventions().steps(),
@@ -560,7 +561,7 @@ struct ArmAgent::Impl {
     const double elapsed_s = controller.step_index() * config.controller.period_s;
     const std::optional<TaskStatus> task = backend->Task();
     if (task && task->done) {
-      EndEpisode(task->score, task->outcome);
+      EndEpisode(task->score, task->outcome, task->failure);
     } else if (!task && elapsed_s >= time_limit_s) {
       EndEpisode(0.0, "timeout");
     } else if (!observed) {

@@ -51,6 +51,11 @@ struct TaskStatus {
   double score = 0.0;
   // "success", "partial", "failed" or "timeout" once done; "" before.
   std::string outcome;
+  // Why an episode that did not fully succeed went wrong, when the backend can tell (the sim;
+  // docs/simulation.md, "Failure taxonomy"): harvest "misaligned_grasp", "early_close",
+  // "stem_tear", "released_hooked", "rehooked", "dropped"; wipe "miss", "shallow_contact"; both
+  // "timeout" when nothing else happened; "" for a success and before the end.
+  std::string failure;
   // Current phase name and fraction of the task done, for the operator's view.
   std::string phase;
   double progress = 0.0;

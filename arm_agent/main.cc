@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "arm_agent/arm_app.h"
+#include "core/correction.h"
 
 int main(int argc, char** argv) {
   drc::arm::ArmOptions options;
@@ -55,9 +56,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--method", options.method, "correction method: drc, absolute or teleop")
       ->capture_default_str();
-  app.add_option("--decay-rate", controller.initial_params.decay_rate,
-                 "DRC decay rate r per control step, in [0, 1)")
-      ->capture_default_str();
+  auto* decay_rate = app.add_option("--decay-rate", controller.initial_params.decay_rate,
+                                    "DRC decay rate r per control step, in [0, 1)")
+                         ->capture_default_str();
+  double decay_half_life_s = 0.0;
+  app.add_option("--decay-half-life", decay_half_life_s,
+                 "DRC decay as the offset's half-life in seconds (converted to a rate with "
+                 "--period-s; instead of --decay-rate)")
+      ->check(CLI::PositiveNumber)
+      ->excludes(decay_rate);
   app.add_option("--policy-pose", agent.policy_pose,
                  "pose the policy observes under a correction: measured (as recorded) or "
                  "uncorrected (the applied offset taken out, so the offset is added once)")
@@ -111,6 +118,10 @@ int main(int argc, char** argv) {
     std::getline(in, options.link.token);
   }
   controller.stale_input_timeout_ns = static_cast<int64_t>(stale_timeout_ms * 1e6);
+  if (decay_half_life_s > 0.0) {
+    controller.initial_params.decay_rate =
+        drc::core::DecayRateForHalfLife(decay_half_life_s, controller.period_s);
+  }
   if (workspace_half_m > 0.0) {
     options.workspace_overridden = true;
     controller.limits.workspace_min_m = Eigen::Vector3d(-workspace_half_m, -workspace_half_m, 0.0);

@@ -16,6 +16,14 @@ const char* CorrectionMethodName(CorrectionMethod method) {
   return "unknown";
 }
 
+double DecayRateForHalfLife(double half_life_s, double period_s) {
+  return 1.0 - std::pow(0.5, period_s / half_life_s);
+}
+
+double DecayHalfLife(double decay_rate, double period_s) {
+  return period_s * std::log(0.5) / std::log1p(-decay_rate);
+}
+
 CorrectionLaw::CorrectionLaw(const SafetyLimiter& limiter) : limiter_(limiter) {}
 
 void CorrectionLaw::Reset() {
@@ -24,7 +32,13 @@ void CorrectionLaw::Reset() {
   drc_offset_ = Offset::Zero();
   last_input_step_ = 0;
   drc_decay_rate_ = 0.0;
+  gripper_latch_.reset();
 }
+
+namespace {
+// Open and closed are the two sides of half open; a learned policy's opening is continuous.
+bool SameGripperSide(double a, double b) { return (a < 0.5) == (b < 0.5); }
+}  // namespace
 
 Offset CorrectionLaw::DecayedOffset(int64_t step, double* decay_factor) const {
   if (drc_offset_.IsZero()) {
@@ -50,6 +64,10 @@ CorrectionOutput CorrectionLaw::Step(int64_t step, const GripperAction& policy_a
   }
   pressed_ = handle.pedal;
   out.pedal_held = handle.pedal;
+
+  if (handle.pedal && handle.has_gripper && latched_.method != CorrectionMethod::kTeleop) {
+    gripper_latch_ = handle.gripper_opening;
+  }
 
   const Offset scaled_handle =
       ScaleOffset(handle.handle_displacement, handle.pedal ? latched_.motion_scale : 0.0);
@@ -83,8 +101,12 @@ CorrectionOutput CorrectionLaw::Step(int64_t step, const GripperAction& policy_a
   // The policy drives, with the DRC offset (held or decaying) applied on top.
   out.offset = DecayedOffset(step, &out.decay_factor);
   out.target.pose = ApplyOffset(out.offset, policy_action.pose);
+  if (gripper_latch_.has_value() && !handle.pedal &&
+      SameGripperSide(*gripper_latch_, policy_action.gripper_opening)) {
+    gripper_latch_.reset();
+  }
   out.target.gripper_opening =
-      handle.pedal && handle.has_gripper ? handle.gripper_opening : policy_action.gripper_opening;
+      gripper_latch_.has_value() ? *gripper_latch_ : policy_action.gripper_opening;
   return out;
 }
 

@@ -13,8 +13,15 @@
 //
 // In every method the handle displacement is the one since the pedal went down (a clutch),
 // multiplied by the motion scale.
+//
+// Gripper latch (DRC and absolute): a gripper command the operator gave while holding the pedal
+// stays in force after the release until the policy's own command agrees with it (both on the
+// same side of half open) or the episode ends; a later press with a gripper command replaces
+// it. A person who closes the jaws on a fruit can let go of the pedal without the policy
+// reopening them, and the policy gets the gripper back as soon as it asks for the same.
 
 #include <cstdint>
+#include <optional>
 
 #include "core/pose.h"
 #include "core/safety_limiter.h"
@@ -24,6 +31,12 @@ namespace drc::core {
 enum class CorrectionMethod { kDrc, kAbsolute, kTeleop };
 
 const char* CorrectionMethodName(CorrectionMethod method);
+
+// The decay as a half-life in seconds and as the rate r per control step of period_s:
+// (1 - r)^(half_life / period) = 1/2. Both need positive arguments; a rate of 0 (no decay) has
+// an infinite half-life.
+double DecayRateForHalfLife(double half_life_s, double period_s);
+double DecayHalfLife(double decay_rate, double period_s);
 
 struct CorrectionParams {
   CorrectionMethod method = CorrectionMethod::kDrc;
@@ -74,6 +87,8 @@ class CorrectionLaw {
   Offset DecayedOffset(int64_t step, double* decay_factor) const;
 
   bool pressed() const { return pressed_; }
+  // The operator's gripper command still in force (see the latch above), if any.
+  std::optional<double> gripper_latch() const { return gripper_latch_; }
 
  private:
   const SafetyLimiter& limiter_;
@@ -86,6 +101,7 @@ class CorrectionLaw {
   double drc_decay_rate_ = 0.0;
   // Absolute and teleop: the executed target when the pedal went down.
   GripperAction clutch_origin_;
+  std::optional<double> gripper_latch_;
 };
 
 }  // namespace drc::core

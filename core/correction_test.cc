@@ -257,5 +257,64 @@ TEST_F(CorrectionTest, StepsAreClassifiedIntoHeldDecayingAndAutonomousSegments) 
             StepSegment::kAutonomous);
 }
 
+GripperAction PolicyWithGripper(double opening) {
+  GripperAction a = PolicyAt(0.0);
+  a.gripper_opening = opening;
+  return a;
+}
+
+HandleSample HeldWithGripper(double opening) {
+  HandleSample h = Held(Offset::Zero());
+  h.has_gripper = true;
+  h.gripper_opening = opening;
+  return h;
+}
+
+TEST_F(CorrectionTest, OperatorGripperStaysLatchedAfterReleaseUntilThePolicyAgrees) {
+  for (const CorrectionMethod method : {CorrectionMethod::kDrc, CorrectionMethod::kAbsolute}) {
+    SCOPED_TRACE(CorrectionMethodName(method));
+    law_.Reset();
+    const CorrectionParams params{method, 0.1, 1.0};
+    const GripperAction open = PolicyWithGripper(1.0);
+    // The operator closes the jaws while the policy still asks for them open.
+    EXPECT_DOUBLE_EQ(law_.Step(0, open, HeldWithGripper(0.0), open, params).target.gripper_opening,
+                     0.0);
+    // Released: the jaws stay closed although the policy says open.
+    EXPECT_DOUBLE_EQ(law_.Step(1, open, HandleSample{}, open, params).target.gripper_opening, 0.0);
+    EXPECT_DOUBLE_EQ(law_.Step(2, PolicyWithGripper(0.6), HandleSample{}, open, params)
+                         .target.gripper_opening,
+                     0.0);
+    ASSERT_TRUE(law_.gripper_latch().has_value());
+    // The policy closes too (below half open): it has the gripper back, and its later command
+    // to open is obeyed.
+    EXPECT_DOUBLE_EQ(law_.Step(3, PolicyWithGripper(0.2), HandleSample{}, open, params)
+                         .target.gripper_opening,
+                     0.2);
+    EXPECT_FALSE(law_.gripper_latch().has_value());
+    EXPECT_DOUBLE_EQ(law_.Step(4, open, HandleSample{}, open, params).target.gripper_opening, 1.0);
+  }
+}
+
+TEST_F(CorrectionTest, GripperLatchEndsWithTheEpisodeAndAPressWithoutGripperKeepsIt) {
+  const GripperAction closed = PolicyWithGripper(0.0);
+  law_.Step(0, closed, HeldWithGripper(1.0), closed, drc_);  // opens jaws closed too early
+  // A press that moves only the handle keeps the operator's gripper command.
+  EXPECT_DOUBLE_EQ(
+      law_.Step(1, closed, Held(Translation(0.01, 0, 0)), closed, drc_).target.gripper_opening,
+      1.0);
+  EXPECT_DOUBLE_EQ(law_.Step(2, closed, HandleSample{}, closed, drc_).target.gripper_opening, 1.0);
+  law_.Reset();
+  EXPECT_FALSE(law_.gripper_latch().has_value());
+  EXPECT_DOUBLE_EQ(law_.Step(0, closed, HandleSample{}, closed, drc_).target.gripper_opening, 0.0);
+}
+
+TEST_F(CorrectionTest, WithoutAnOperatorGripperCommandThePolicyKeepsTheGripper) {
+  const GripperAction half = PolicyWithGripper(0.4);
+  EXPECT_DOUBLE_EQ(
+      law_.Step(0, half, Held(Translation(0.01, 0, 0)), half, drc_).target.gripper_opening, 0.4);
+  EXPECT_DOUBLE_EQ(law_.Step(1, half, HandleSample{}, half, drc_).target.gripper_opening, 0.4);
+  EXPECT_FALSE(law_.gripper_latch().has_value());
+}
+
 }  // namespace
 }  // namespace drc::core

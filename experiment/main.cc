@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/correction.h"
 #include "experiment/protocol.h"
 #include "experiment/report.h"
 
@@ -30,8 +31,15 @@ int main(int argc, char** argv) {
   app.add_option("--build-dir", options.build_dir,
                  "build tree holding the binaries (default: this program's own)");
   app.add_option("--model", options.model, "policy model: diffusion or mlp")->capture_default_str();
-  app.add_option("--decay-rate", options.decay_rate, "DRC decay rate per control step")
-      ->capture_default_str();
+  auto* decay_rate =
+      app.add_option("--decay-rate", options.decay_rate, "DRC decay rate per control step")
+          ->capture_default_str();
+  double decay_half_life_s = 0.0;
+  app.add_option("--decay-half-life", decay_half_life_s,
+                 "DRC decay as the offset's half-life in seconds of simulated time (the arms' "
+                 "0.1 s control period converts it to a rate; instead of --decay-rate)")
+      ->check(CLI::PositiveNumber)
+      ->excludes(decay_rate);
   app.add_option("--policy-pose", options.policy_pose,
                  "pose the arms' policy observes under a correction: measured or uncorrected "
                  "(see drc-arm --help)")
@@ -54,6 +62,10 @@ int main(int argc, char** argv) {
                  "summary.md, summary.json and plots of the spread into --out");
   CLI11_PARSE(app, argc, argv);
   if (options.quick) options.ApplyQuick();
+  if (decay_half_life_s > 0.0) {
+    options.decay_rate =
+        drc::core::DecayRateForHalfLife(decay_half_life_s, drc::experiment::kArmPeriodS);
+  }
   const absl::Status status = summarize.empty()
                                   ? drc::experiment::RunExperiment(options)
                                   : drc::experiment::WriteSummary(summarize, options.out_dir);

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/correction.h"
 #include "experiment/child_process.h"
 #include "experiment/report.h"
 #include "experiment/server_client.h"
@@ -479,6 +480,18 @@ json ScoresByScene(const std::vector<drc::v1::EpisodeSummary>& episodes) {
   return scores;
 }
 
+// How many of the episodes ended with each failure cause (docs/simulation.md, "Failure
+// taxonomy"); full successes are not counted, an unknown cause counts as "unknown".
+json FailureCounts(const std::vector<drc::v1::EpisodeSummary>& episodes) {
+  json counts = json::object();
+  for (const drc::v1::EpisodeSummary& e : episodes) {
+    if (e.score() >= 1.0) continue;
+    const std::string cause = e.failure().empty() ? "unknown" : e.failure();
+    counts[cause] = counts.value(cause, 0) + 1;
+  }
+  return counts;
+}
+
 // Success of the ended episodes with this label: full successes out of trials with their 95 %
 // Wilson interval, the mean score (the paper's success rate) and each scene's score.
 absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
@@ -502,6 +515,7 @@ absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
               {"mean_score", n > 0 ? sum / n : 0.0},
               {"full_success_fraction", n > 0 ? full / n : 0.0},
               {"scores_by_scene", ScoresByScene(*episodes)},
+              {"failures", FailureCounts(*episodes)},
               {"label", label}};
 }
 
@@ -518,6 +532,10 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
   // Why a rate is what it is: held steps whose offset hit the arm's cap (a nudge cannot reach
   // further), and how the corrected episodes ended.
   int held_total = 0, held_at_cap = 0;
+  // Intervention steps per scene (the pairing key), and those the operator drove as takeover
+  // inside the episode (under DRC: corrections escalated to absolute).
+  json steps_by_scene = json::object();
+  int takeover_total = 0;
   double score_sum = 0.0;
   for (const drc::v1::EpisodeSummary& e : *episodes) {
     absl::StatusOr<drc::v1::GetEpisodeResponse> full = client.GetEpisode(e.episode_id());
@@ -529,6 +547,8 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
                                            step.safety().offset_rotation_clamped());
     }
     held_total += held;
+    takeover_total += static_cast<int>(e.takeover_steps());
+    steps_by_scene[std::to_string(e.seed())] = held;
     score_sum += e.score();
     rates.push_back(full->steps_size() > 0 ? static_cast<double>(held) / full->steps_size() : 0.0);
   }
@@ -545,6 +565,10 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
               {"held_at_offset_cap_fraction",
                held_total > 0 ? static_cast<double>(held_at_cap) / held_total : 0.0},
               {"mean_score", rates.empty() ? 0.0 : score_sum / rates.size()},
+              {"intervention_steps", held_total},
+              {"takeover_steps", takeover_total},
+              {"intervention_steps_by_scene", steps_by_scene},
+              {"failures", FailureCounts(*episodes)},
               {"scores_by_scene", ScoresByScene(*episodes)}};
   if (stats->intervention_size() > 0) {
     out["server_mean"] = stats->intervention(0).mean_rate();
@@ -913,6 +937,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"multi_arm_episodes_per_arm", options.multi_arm_episodes_per_arm},
                         {"model", options.model},
                         {"decay_rate", options.decay_rate},
+                        {"decay_half_life_s", core::DecayHalfLife(options.decay_rate, kArmPeriodS)},
                         {"policy_pose", options.policy_pose},
                         {"corrections", options.corrections},
                         {"ablation", options.ablation},

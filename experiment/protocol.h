@@ -20,6 +20,9 @@
 
 namespace drc::experiment {
 
+// The control period of the arms the experiment starts (drc-arm's default --period-s).
+inline constexpr double kArmPeriodS = 0.1;
+
 struct ExperimentOptions {
   std::string out_dir = "out/experiment";
   // Folder with the build's binaries laid out as the build tree is (server/drc-server, ...);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -334,6 +335,126 @@ std::string UncorrectedSection(const json& out) {
   return md.str();
 }
 
+// Adds `entry`'s failure counts into `into`.
+void AddFailures(const json& entry, json& into) {
+  if (!entry.contains("failures") || !entry["failures"].is_object()) return;
+  for (const auto& [cause, count] : entry["failures"].items()) {
+    if (count.is_number()) into[cause] = into.value(cause, 0) + count.get<int>();
+  }
+}
+
+// "early_close 3, timeout 1" of a failure-count object.
+std::string CausesText(const json& counts) {
+  std::string text;
+  if (!counts.is_object()) return text;
+  for (const auto& [cause, n] : counts.items()) {
+    if (n.is_number()) text += (text.empty() ? "" : ", ") + cause + " " + std::to_string(n.get<int>());
+  }
+  return text;
+}
+
+// DRC against absolute in each round, pooled over runs on the scenes both corrected (a scene
+// is a run's seed): intervention steps summed per method, their ratio with a 95 % percentile
+// bootstrap interval over scenes (10000 resamples, fixed seed: the same files give the same
+// interval), an exact sign test on the per-scene differences, and the corrected episodes' full
+// successes with Wilson intervals and McNemar's exact test.
+json PoolMethods(const std::vector<const json*>& task_runs) {
+  struct Pair {
+    double drc_steps = 0, absolute_steps = 0;
+    bool drc_success = false, absolute_success = false;
+  };
+  std::map<int, std::vector<Pair>> pairs;
+  std::map<int, std::map<std::string, json>> failures;
+  std::map<int, int> runs;
+  for (const json* t : task_runs) {
+    std::map<int, std::map<std::string, const json*>> rows;
+    for (const json& row : t->value("intervention", json::array())) {
+      rows[row["round"].get<int>()][row.value("method", "")] = &row;
+      AddFailures(row, failures[row["round"].get<int>()][row.value("method", "")]);
+    }
+    for (const auto& [round, methods] : rows) {
+      if (!methods.count("drc") || !methods.count("absolute")) continue;
+      const json& drc = *methods.at("drc");
+      const json& absolute = *methods.at("absolute");
+      if (!drc.contains("intervention_steps_by_scene") ||
+          !absolute.contains("intervention_steps_by_scene") || !HasScenes(drc) ||
+          !HasScenes(absolute)) {
+        continue;
+      }
+      ++runs[round];
+      const json& absolute_steps = absolute["intervention_steps_by_scene"];
+      for (const auto& [scene, steps] : drc["intervention_steps_by_scene"].items()) {
+        if (!absolute_steps.contains(scene) || !steps.is_number() ||
+            !absolute_steps[scene].is_number()) {
+          continue;
+        }
+        Pair pair;
+        pair.drc_steps = steps.get<double>();
+        pair.absolute_steps = absolute_steps[scene].get<double>();
+        pair.drc_success = Get(drc["scores_by_scene"], scene.c_str()) >= 1.0;
+        pair.absolute_success = Get(absolute["scores_by_scene"], scene.c_str()) >= 1.0;
+        pairs[round].push_back(pair);
+      }
+    }
+  }
+  json out = json::object();
+  for (const auto& [round, list] : pairs) {
+    if (list.empty()) continue;
+    double drc_sum = 0, absolute_sum = 0;
+    int drc_fewer = 0, absolute_fewer = 0, drc_successes = 0, absolute_successes = 0;
+    PairedCounts success;
+    for (const Pair& pair : list) {
+      drc_sum += pair.drc_steps;
+      absolute_sum += pair.absolute_steps;
+      drc_fewer += pair.drc_steps < pair.absolute_steps;
+      absolute_fewer += pair.absolute_steps < pair.drc_steps;
+      drc_successes += pair.drc_success;
+      absolute_successes += pair.absolute_success;
+      success.both += pair.drc_success && pair.absolute_success;
+      success.only_a += pair.drc_success && !pair.absolute_success;
+      success.only_b += !pair.drc_success && pair.absolute_success;
+      success.neither += !pair.drc_success && !pair.absolute_success;
+    }
+    std::mt19937_64 rng(20261216);
+    std::uniform_int_distribution<size_t> pick(0, list.size() - 1);
+    std::vector<double> ratios;
+    for (int resample = 0; resample < 10000; ++resample) {
+      double d = 0, a = 0;
+      for (size_t i = 0; i < list.size(); ++i) {
+        const Pair& pair = list[pick(rng)];
+        d += pair.drc_steps;
+        a += pair.absolute_steps;
+      }
+      if (a > 0) ratios.push_back(d / a);
+    }
+    std::sort(ratios.begin(), ratios.end());
+    const int n = static_cast<int>(list.size());
+    const Interval drc_interval = WilsonInterval(drc_successes, n);
+    const Interval absolute_interval = WilsonInterval(absolute_successes, n);
+    json& r = out[std::to_string(round)];
+    r = {{"runs", runs[round]},
+         {"scenes", n},
+         {"drc_intervention_steps", drc_sum},
+         {"absolute_intervention_steps", absolute_sum},
+         {"scenes_drc_fewer", drc_fewer},
+         {"scenes_absolute_fewer", absolute_fewer},
+         {"sign_test_p", BinomialTwoSidedP(drc_fewer, drc_fewer + absolute_fewer)},
+         {"drc_successes", drc_successes},
+         {"drc_interval95", {drc_interval.low, drc_interval.high}},
+         {"absolute_successes", absolute_successes},
+         {"absolute_interval95", {absolute_interval.low, absolute_interval.high}},
+         {"success_paired", PairedJson(success, "drc", "absolute")},
+         {"drc_failures", failures[round]["drc"]},
+         {"absolute_failures", failures[round]["absolute"]}};
+    if (absolute_sum > 0) r["ratio"] = drc_sum / absolute_sum;
+    if (!ratios.empty()) {
+      r["ratio_interval95"] = {ratios[static_cast<size_t>(0.025 * (ratios.size() - 1))],
+                               ratios[static_cast<size_t>(0.975 * (ratios.size() - 1))]};
+    }
+  }
+  return out;
+}
+
 // Counts of one task pooled over runs (`task_runs` are run["tasks"][task]): per round the summed
 // full successes and trials; the last round every run reached against round 0, paired over the
 // scenes of every run (a scene is (run, seed)) and unpaired (Fisher exact); and per ablation
@@ -350,10 +471,20 @@ json PoolTask(const std::vector<const json*>& task_runs) {
     last = std::min(last, LastRound(*t));
   }
   json pooled = json::object();
+  std::map<int, json> round_failures;
+  for (const json* t : task_runs) {
+    for (const json& row : t->value("success", json::array())) {
+      AddFailures(row, round_failures[row["round"].get<int>()]);
+    }
+  }
   for (const auto& [round, tally] : success) {
     pooled["success"][std::to_string(round)] = tally.ToJson();
     pooled["success"][std::to_string(round)]["runs"] = runs_of_round[round];
+    if (!round_failures[round].is_null()) {
+      pooled["success"][std::to_string(round)]["failures"] = round_failures[round];
+    }
   }
+  if (json methods = PoolMethods(task_runs); !methods.empty()) pooled["methods"] = methods;
   if (last > 0 && last != INT_MAX && success.count(0) && success.count(last)) {
     json& versus = pooled["last_vs_round0"];
     versus = {
@@ -451,6 +582,49 @@ std::string PooledSection(const json& pooled) {
     md << "| " << round << " | " << counts["runs"].get<int>() << " | " << PooledFraction(counts)
        << " | " << PooledInterval(counts) << " | " << Fixed(Get(counts, "mean_score")) << " |\n";
   }
+  md << "\nWhy the evaluation episodes that did not fully succeed failed (docs/simulation.md, "
+        "\"Failure taxonomy\"), pooled over runs.\n\n| round | failures by cause |\n|---|---|\n";
+  for (const auto& [round, counts_pointer] : by_round) {
+    md << "| " << round << " | " << CausesText(counts_pointer->value("failures", json())) << " |\n";
+  }
+  if (pooled.contains("methods")) {
+    md << "\nDRC against absolute, pooled over runs on the scenes both corrected (same policy, "
+          "same scenes): intervention steps summed, their ratio with a 95 % bootstrap interval "
+          "over scenes, the scenes where each method needed fewer steps (exact sign test), and "
+          "the corrected episodes' full successes (Wilson 95 %; McNemar exact).\n\n| round | "
+          "scenes | DRC steps | absolute steps | DRC / absolute [95 %] | fewer: DRC / absolute, "
+          "p | DRC-corrected success | absolute-corrected success | McNemar p |\n"
+          "|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& [round, r] : pooled["methods"].items()) {
+      const int n = r["scenes"].get<int>();
+      std::string ratio = "—";
+      if (r.contains("ratio")) {
+        ratio = Fixed(r["ratio"].get<double>());
+        if (r.contains("ratio_interval95")) {
+          ratio += " " + FormatInterval({r["ratio_interval95"][0].get<double>(),
+                                         r["ratio_interval95"][1].get<double>()});
+        }
+      }
+      md << "| " << round << " | " << n << " | " << Fixed(Get(r, "drc_intervention_steps"), 0)
+         << " | " << Fixed(Get(r, "absolute_intervention_steps"), 0) << " | " << ratio << " | "
+         << r["scenes_drc_fewer"].get<int>() << " / " << r["scenes_absolute_fewer"].get<int>()
+         << ", p = " << FormatP(Get(r, "sign_test_p")) << " | " << r["drc_successes"].get<int>()
+         << "/" << n << " "
+         << FormatInterval(
+                {r["drc_interval95"][0].get<double>(), r["drc_interval95"][1].get<double>()})
+         << " | " << r["absolute_successes"].get<int>() << "/" << n << " "
+         << FormatInterval({r["absolute_interval95"][0].get<double>(),
+                            r["absolute_interval95"][1].get<double>()})
+         << " | " << FormatP(Get(r["success_paired"], "mcnemar_p")) << " |\n";
+    }
+    md << "\nWhy the corrected episodes that did not fully succeed failed:\n\n| round | DRC | "
+          "absolute |\n|---|---|---|\n";
+    for (const auto& [round, r] : pooled["methods"].items()) {
+      md << "| " << round << " | " << CausesText(r.value("drc_failures", json())) << " | "
+         << CausesText(r.value("absolute_failures", json())) << " |\n";
+    }
+  }
+
   if (pooled.contains("last_vs_round0")) {
     const json& versus = pooled["last_vs_round0"];
     const std::string r = "round " + std::to_string(versus["last_round"].get<int>());

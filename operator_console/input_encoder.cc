@@ -18,7 +18,9 @@ v1::OperatorInput InputEncoder::Make(const std::string& arm_id, const HandleStat
   } else {
     input.mutable_handle_displacement();
   }
-  input.set_method(params.method);
+  // The handle's own method (one correction switched by the operator) wins over the session's.
+  input.set_method(handle.method != v1::CORRECTION_METHOD_UNSPECIFIED ? handle.method
+                                                                       : params.method);
   input.set_decay_rate(params.decay_rate);
   input.set_motion_scale(params.motion_scale);
   last_sent_ns_ = wall_ns;

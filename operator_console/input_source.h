@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/pose.h"
+#include "drc/v1/common.pb.h"
 
 namespace drc::console {
 
@@ -22,6 +23,9 @@ struct HandleState {
   // Whether the operator commands the gripper (else the policy keeps it).
   bool has_gripper = false;
   double gripper_opening = 1.0;
+  // The method this correction uses; UNSPECIFIED = the session's. The arm takes a new method
+  // when the pedal goes down, never in the middle of a press.
+  v1::CorrectionMethod method = v1::CORRECTION_METHOD_UNSPECIFIED;
 };
 
 // Thread-safety: a source is used by one thread (the operate session's input loop).

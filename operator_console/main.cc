@@ -310,6 +310,10 @@ int main(int argc, char** argv) {
       ->add_option("--expert-gripper-time-s", ex.gripper_time_s,
                    "expert: time to close or open the gripper")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-escalate-after-s", ex.escalate_after_s,
+                   "expert: time at the offset cap before a drc correction goes on as absolute")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   operate->callback([&] {

@@ -20,6 +20,11 @@ std::optional<double> PhaseGripperGoal(const std::string& task, const std::strin
   return std::nullopt;
 }
 
+// The fruit still hangs on its hook: jaws shut now are shut on nothing.
+bool FruitHanging(const ArmPercept& p) {
+  return p.task == "harvest" && (p.phase == "approach" || p.phase == "grasp");
+}
+
 // Jaws narrower than this (10 mm of the 20 mm stroke) hold no fruit: every object is wider.
 constexpr double kJawsClosedBelow = 0.5;
 
@@ -58,6 +63,7 @@ absl::Status ExpertConfig::Validate() const {
            positive(handle_range_m, "handle_range_m"),
            non_negative(clutch_s, "clutch_s"),
            non_negative(gripper_time_s, "gripper_time_s"),
+           non_negative(escalate_after_s, "escalate_after_s"),
        }) {
     if (!status.ok()) return status;
   }
@@ -109,9 +115,19 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
       p.error_m = desired.translation_m - actual;
       p.rotation_error_rad = core::LogSO3(desired.rotation * measured.rotation.inverse());
       p.task_error_m = truth.task_error_m();
+      // Where the arm is heading: a person sees the arm's motion as well as its position.
+      const Eigen::Vector3d heading =
+          telemetry.has_executed_action()
+              ? Eigen::Vector3d(
+                    convert::FromProto(telemetry.executed_action().pose()).translation_m -
+                    pose_error.translation_m)
+              : actual;
+      p.heading_error_m = desired.translation_m - heading;
+      p.offset_capped = telemetry.last_safety().offset_translation_clamped();
       if (noisy && config_.perception_noise_m > 0.0) {
         const Eigen::Vector3d noise(unit_normal_(rng_), unit_normal_(rng_), unit_normal_(rng_));
         p.error_m += config_.perception_noise_m * noise;
+        p.heading_error_m += config_.perception_noise_m * noise;
         p.task_error_m = std::abs(p.task_error_m + config_.perception_noise_m * unit_normal_(rng_));
       }
     }
@@ -169,6 +185,8 @@ std::string SimExpert::PickArm() const {
 
 void SimExpert::Press(double t_s, const ArmPercept& percept) {
   pressed_ = true;
+  press_method_ = escalated_ ? v1::CORRECTION_METHOD_ABSOLUTE : method_;
+  capped_since_t_s_ = -1.0;
   press_t_s_ = t_s;
   press_phase_ = percept.phase;
   displacement_ = core::Offset::Zero();
@@ -192,6 +210,7 @@ void SimExpert::Release(double t_s) {
 void SimExpert::ForceRelease(double t_s) {
   Release(t_s);
   clutching_ = false;
+  escalated_ = false;
 }
 
 core::Offset SimExpert::DisplacementAt(double t_s) const {
@@ -265,6 +284,7 @@ ExpertAction SimExpert::Act(double t_s) {
     gripper_busy_until_t_s_ = 0.0;
     gripper_acted_t_s_ = -1.0;
     clutching_ = false;
+    escalated_ = false;
     if (pressed_) {
       // Let go for this sample: the arm ignores a pedal held across an episode start until it
       // has been released (core::ArmController::StartEpisode), and a person lets go between
@@ -297,11 +317,10 @@ ExpertAction SimExpert::Act(double t_s) {
     return action;
   }
 
-  // Drive towards what the eyes report, minus what the hand has done since that view.
+  // Drive the correction the eyes report, minus what the hand has done since that view.
   const double scale = p.motion_scale;
   const core::Offset seen_at = DisplacementAt(p.seen_t_s);
-  const Eigen::Vector3d still_needed_m =
-      p.error_m - scale * (displacement_.translation_m - seen_at.translation_m);
+  const Eigen::Vector3d still_needed_m = StillNeeded(p);
   const Eigen::Vector3d still_needed_rad =
       p.rotation_error_rad - scale * (displacement_.rotation_rad - seen_at.rotation_rad);
   Eigen::Vector3d velocity =
@@ -318,61 +337,10 @@ ExpertAction SimExpert::Act(double t_s) {
   while (history_.size() > 2 && history_[1].first < t_s - config_.reaction_delay_s - 5.0) {
     history_.pop_front();
   }
-
-  // The phase's gripper action where the policy cannot do it (absolute ignores the policy;
-  // teleop has none), or where it got it wrong: jaws closed on nothing in the grasp phase. Once
-  // the gripper is where it should be and the sim no longer says the attempt would fail (a
-  // person sees the fruit between the jaws), it closes; a grasp that closed but did not end the
-  // phase missed: open and try again.
-  const std::optional<double> goal = PhaseGripperGoal(p.task, p.phase);
-  if (goal && t_s >= gripper_busy_until_t_s_) {
-    const bool jaws_closed_on_nothing =
-        *goal == 0.0 && !has_gripper_ && p.gripper_opening < kJawsClosedBelow;
-    const bool ready = p.task_error_m <= config_.tolerance_m && !p.failing;
-    const bool done = has_gripper_ && gripper_opening_ == *goal;
-    if (jaws_closed_on_nothing) {
-      has_gripper_ = true;
-      gripper_opening_ = 1.0;
-      gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
-      gripper_acted_t_s_ = -1.0;
-    } else if (method_ != v1::CORRECTION_METHOD_DRC || has_gripper_) {
-      if (!done && ready) {
-        has_gripper_ = true;
-        gripper_opening_ = *goal;
-        gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
-        gripper_acted_t_s_ = t_s;
-      } else if (done && *goal == 0.0 && gripper_acted_t_s_ >= 0.0 &&
-                 p.seen_t_s > gripper_acted_t_s_ + config_.gripper_time_s + config_.settle_s) {
-        gripper_opening_ = 1.0;
-        gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
-        gripper_acted_t_s_ = -1.0;
-      }
-    }
-  }
+  UpdateGripper(t_s, p);
 
   // Letting go.
-  const bool past_phase = p.phase != press_phase_;
-  const bool close_enough = p.task_error_m <= config_.tolerance_m || past_phase;
-  bool done = false;
-  switch (method_) {
-    case v1::CORRECTION_METHOD_ABSOLUTE: {
-      const bool gripper_phase_pending = PhaseGripperGoal(p.task, press_phase_) && !past_phase;
-      done = close_enough && !p.failing && !gripper_phase_pending;
-      break;
-    }
-    case v1::CORRECTION_METHOD_TELEOP:
-      done = false;
-      break;
-    default: {
-      // Within tolerance and no longer heading for failure (the sim's judgement stands in for
-      // a person seeing that the gripper is right); a gripper taken over is kept until its
-      // phase is over, as letting go hands it back to the policy.
-      const bool holding_gripper_for_phase = has_gripper_ && goal.has_value();
-      done = close_enough && !p.failing && !holding_gripper_for_phase;
-      break;
-    }
-  }
-  if (done && t_s >= gripper_busy_until_t_s_) {
+  if (PressDone(p) && t_s >= gripper_busy_until_t_s_) {
     if (settled_since_t_s_ < 0.0) settled_since_t_s_ = t_s;
   } else {
     settled_since_t_s_ = -1.0;
@@ -380,18 +348,30 @@ ExpertAction SimExpert::Act(double t_s) {
   const double error_mm = p.task_error_m * 1000.0;
   if (settled_since_t_s_ >= 0.0 && t_s - settled_since_t_s_ >= config_.settle_s) {
     Release(t_s);
+    escalated_ = false;
     action.activity = absl::StrFormat("let go of %s (%s, %.1f mm)", attended_, p.phase, error_mm);
     return action;
   }
-  if (displacement_.translation_m.norm() * scale > config_.handle_range_m) {
+  // A drc offset stuck at the cap: let go and go on with this correction as absolute.
+  if (press_method_ == v1::CORRECTION_METHOD_DRC && p.offset_capped) {
+    if (capped_since_t_s_ < 0.0) capped_since_t_s_ = t_s;
+  } else {
+    capped_since_t_s_ = -1.0;
+  }
+  const bool escalate =
+      capped_since_t_s_ >= 0.0 && t_s - capped_since_t_s_ >= config_.escalate_after_s;
+  if (escalate || displacement_.translation_m.norm() * scale > config_.handle_range_m) {
     Release(t_s);
+    escalated_ = escalated_ || escalate;
     clutching_ = true;
     clutch_until_t_s_ = t_s + config_.clutch_s;
-    action.activity = absl::StrCat("re-gripping for ", attended_);
+    action.activity = absl::StrCat(escalate ? "switching to absolute for " : "re-gripping for ",
+                                   attended_);
     return action;
   }
 
   action.handle.pedal = true;
+  action.handle.method = press_method_;
   action.handle.displacement = displacement_;
   if (config_.hand_noise_m > 0.0) {
     action.handle.displacement.translation_m +=
@@ -400,11 +380,78 @@ ExpertAction SimExpert::Act(double t_s) {
   }
   action.handle.has_gripper = has_gripper_;
   action.handle.gripper_opening = gripper_opening_;
-  action.activity =
-      absl::StrFormat("%s %s (%s, %.1f mm)",
-                      method_ == v1::CORRECTION_METHOD_TELEOP ? "demonstrating on" : "correcting",
-                      attended_, p.phase, error_mm);
+  action.activity = absl::StrFormat(
+      "%s %s (%s, %.1f mm%s)",
+      method_ == v1::CORRECTION_METHOD_TELEOP ? "demonstrating on" : "correcting", attended_,
+      p.phase, error_mm, escalated_ ? ", absolute" : "");
   return action;
+}
+
+Eigen::Vector3d SimExpert::StillNeeded(const ArmPercept& p) const {
+  const core::Offset seen_at = DisplacementAt(p.seen_t_s);
+  Eigen::Vector3d goal = p.heading_error_m;
+  // Under drc, near a hanging fruit, the depth is the policy's to close; a gripper the expert
+  // has taken it drives all the way.
+  if (press_method_ == v1::CORRECTION_METHOD_DRC && FruitHanging(p) && !has_gripper_) {
+    goal.y() = 0.0;
+  }
+  Eigen::Vector3d done = p.motion_scale * (displacement_.translation_m - seen_at.translation_m);
+  if (press_method_ == v1::CORRECTION_METHOD_DRC && FruitHanging(p) && !has_gripper_) {
+    done.y() = 0.0;
+  }
+  return goal - done;
+}
+
+void SimExpert::UpdateGripper(double t_s, const ArmPercept& p) {
+  if (t_s < gripper_busy_until_t_s_) return;
+  // Jaws shut on nothing while the fruit hangs (closed early, or a missed grasp): take the
+  // gripper and open it, whatever the method.
+  if (FruitHanging(p) && !has_gripper_ && p.gripper_opening < kJawsClosedBelow) {
+    has_gripper_ = true;
+    gripper_opening_ = 1.0;
+    gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+    gripper_acted_t_s_ = -1.0;
+    return;
+  }
+  // The phase's gripper action where the policy cannot do it (absolute ignores the policy;
+  // teleop has none), or where the expert has taken the gripper. It closes once the gripper
+  // is where it should be (a person sees the fruit between the jaws) and no failure is
+  // predicted; a grasp that closed but did not end the phase missed: open and try again.
+  const std::optional<double> goal = PhaseGripperGoal(p.task, p.phase);
+  if (!goal || (press_method_ == v1::CORRECTION_METHOD_DRC && !has_gripper_)) return;
+  const bool ready = p.error_m.norm() <= config_.tolerance_m && !p.failing;
+  const bool done = has_gripper_ && gripper_opening_ == *goal;
+  if (!done && ready) {
+    has_gripper_ = true;
+    gripper_opening_ = *goal;
+    gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+    gripper_acted_t_s_ = t_s;
+  } else if (done && *goal == 0.0 && gripper_acted_t_s_ >= 0.0 &&
+             p.seen_t_s > gripper_acted_t_s_ + config_.gripper_time_s + config_.settle_s) {
+    gripper_opening_ = 1.0;
+    gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
+    gripper_acted_t_s_ = -1.0;
+  }
+}
+
+bool SimExpert::PressDone(const ArmPercept& p) const {
+  const bool past_phase = p.phase != press_phase_;
+  switch (press_method_) {
+    case v1::CORRECTION_METHOD_TELEOP:
+      return false;
+    case v1::CORRECTION_METHOD_DRC:
+      // Delivered: the hand has made the correction it saw. A gripper taken over while the
+      // fruit hangs is kept until the grasp has held (the arm latches the last command after
+      // the release, but a missed grasp must be seen and retried).
+      if (has_gripper_ && FruitHanging(p)) return false;
+      return past_phase || StillNeeded(p).norm() <= config_.tolerance_m;
+    default: {
+      // Absolute: the arm no longer needs the hand.
+      const bool close_enough = p.task_error_m <= config_.tolerance_m || past_phase;
+      const bool gripper_phase_pending = PhaseGripperGoal(p.task, press_phase_) && !past_phase;
+      return close_enough && !p.failing && !gripper_phase_pending;
+    }
+  }
 }
 
 }  // namespace drc::console

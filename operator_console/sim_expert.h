@@ -2,8 +2,8 @@
 #define DRC_OPERATOR_CONSOLE_SIM_EXPERT_H_
 
 // `--input sim-expert`: an operator model. It looks at the simulator's ground truth in each arm's
-// telemetry (where the gripper should be, how far off it is, whether the sim judges the episode
-// to be failing) as a person looks at the arm, and it has a person's limits:
+// telemetry (where the gripper should be, where it really is and where it is heading, whether
+// the sim predicts a failure) as a person looks at the arm, and it has a person's limits:
 //   - it sees with a reaction delay: it acts on what the view showed reaction_delay_s ago;
 //   - its eyes are noisy (perception_noise_m) and so is its hand (hand_noise_m);
 //   - its hand moves the handle at most max_hand_speed_mps, closing the error it sees at
@@ -12,19 +12,29 @@
 //   - the handle has a limited range: beyond handle_range_m it lets go and re-grips (clutch_s);
 //   - it attends to one arm at a time, chosen by the server's needs-attention score, and
 //     turning to another arm costs switch_cost_s.
-// What it does, per method (DESIGN.md, "The operator model"):
-//   - drc: when the attended arm needs help (sim says failing, or needs_attention >=
-//     engage_attention) it presses, drives the handle until the task error is within
-//     tolerance_m (or the phase it pressed in is over) and the sim no longer says failing, for
-//     settle_s, and lets go. The gripper it leaves to the policy, unless it sees the jaws closed
-//     on nothing in the grasp phase (closed early, or a missed grasp): then it takes the gripper
-//     with the handle's trigger (the paper: translation, orientation and gripper "can be adjusted
-//     seamlessly during any time of the motion"), opens it, closes it once aligned, and keeps the
-//     pedal down until the grasp phase is over, since letting go hands the gripper back;
+// The rules (docs/console.md, "The simulated expert", fixed before the results runs):
+//   - When it presses: the attended arm is heading for a failure (the sim's prediction, e.g. the
+//     jaws would close beside the fruit, or the cloth's stroke misses the stain; never a timer),
+//     or the server scores it at least engage_attention (stuck). After letting go of an arm it
+//     presses again only on a view newer than the release.
+//   - What it corrects: where the arm is heading (the executed target less the sim's pose
+//     error), not where it is: the correction is the desired pose minus that. In the harvest's
+//     approach and grasp it corrects only the lateral and vertical error (the depth is the
+//     policy's to close), elsewhere all three axes.
+//   - drc: it presses, moves the handle by the correction once and lets go as soon as the
+//     correction is delivered (what its hand still has to do is within tolerance_m for
+//     settle_s), leaving the offset to carry the policy. It leaves the gripper to the policy
+//     unless the jaws are shut on nothing while the fruit hangs: then it takes the gripper with
+//     the handle's trigger, opens it, aligns the gripper fully, closes it, and lets go once the
+//     grasp phase is over (the arm keeps an operator's gripper command latched after the
+//     release until the policy agrees, core/correction.h). When the offset has been at the
+//     arm's cap for escalate_after_s it lets go and continues that correction as absolute (the
+//     press carries the method), back to drc for the next one.
 //   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
-//     does the phase's gripper action (grasp, release over the box) itself, once aligned and not
-//     failing, re-opening after a missed grasp — until the arm no
-//     longer needs it: not failing and within tolerance (or past the phase) for settle_s;
+//     does the phase's gripper action (grasp, release over the box) itself once aligned,
+//     re-opening after a missed grasp — until the arm no longer needs it: the gripper within
+//     tolerance_m of where it should be (or past the phase) and no failure predicted, for
+//     settle_s.
 //   - teleop: it demonstrates the whole task, driving to the sim's desired pose phase by phase
 //     with the gripper actions (how the pretraining demonstrations are made).
 // Between episodes it lets go for at least one sample (the arm ignores a pedal held across an
@@ -77,6 +87,9 @@ struct ExpertConfig {
   double clutch_s = 0.2;
   // Time the gripper needs to close or open, during which the hand holds still.
   double gripper_time_s = 0.5;
+  // Under drc: how long the offset may sit at the arm's cap before the expert continues the
+  // correction as absolute ("about a second": long enough to see that pushing does nothing).
+  double escalate_after_s = 1.0;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.
@@ -97,6 +110,11 @@ struct ArmPercept {
   // Desired minus actual gripper position (actual = measured minus the sim's pose error), and
   // the rotation still needed (rotation vector).
   Eigen::Vector3d error_m = Eigen::Vector3d::Zero();
+  // Desired minus where the arm is heading (the executed target minus the pose error; the
+  // actual position when the telemetry has no executed target).
+  Eigen::Vector3d heading_error_m = Eigen::Vector3d::Zero();
+  // The arm's correction offset is at its cap (its last step clamped it).
+  bool offset_capped = false;
   Eigen::Vector3d rotation_error_rad = Eigen::Vector3d::Zero();
   double needs_attention = 0.0;
   double motion_scale = 1.0;
@@ -154,6 +172,13 @@ class SimExpert {
   bool NeedsHelp(const ArmPercept& percept) const;
   std::string PickArm() const;
   void Press(double t_s, const ArmPercept& percept);
+  // The correction this press drives: what the hand must still move (arm frame, before the
+  // motion scale), from the percept and the efference copy.
+  Eigen::Vector3d StillNeeded(const ArmPercept& p) const;
+  // Takes, opens and closes the gripper where the phase needs it (see the rules above).
+  void UpdateGripper(double t_s, const ArmPercept& p);
+  // Whether the press has done its job (before settle_s is applied).
+  bool PressDone(const ArmPercept& p) const;
   void Release(double t_s);
   // Displacement sent at time t_s (zero before the current press).
   core::Offset DisplacementAt(double t_s) const;
@@ -179,6 +204,10 @@ class SimExpert {
   double release_t_s_ = -1.0;
   std::string released_arm_;
   std::string press_phase_;
+  // The method of the current press: the session's, or absolute after an escalation.
+  v1::CorrectionMethod press_method_ = v1::CORRECTION_METHOD_UNSPECIFIED;
+  bool escalated_ = false;
+  double capped_since_t_s_ = -1.0;
   core::Offset displacement_;
   // (time, displacement) of recent samples of the current press, for the efference copy.
   std::deque<std::pair<double, core::Offset>> history_;

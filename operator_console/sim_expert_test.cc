@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 namespace drc::console {
 namespace {
 
@@ -17,6 +19,11 @@ struct FakeArm {
   double gripper_opening = 1.0;
   // Backlash: measured (motor) minus actual.
   Eigen::Vector3d pose_error_m = Eigen::Vector3d::Zero();
+  // The executed target minus the measured pose (where the arm is heading); none = no
+  // executed target in the telemetry.
+  std::optional<Eigen::Vector3d> heading_ahead_m;
+  // The arm's last step clamped the correction offset at its cap.
+  bool offset_capped = false;
 };
 
 v1::ArmState MakeArm(const FakeArm& f) {
@@ -35,6 +42,15 @@ v1::ArmState MakeArm(const FakeArm& f) {
   t->mutable_pose()->set_y_m(measured.y());
   t->mutable_pose()->set_z_m(measured.z());
   t->mutable_pose()->set_qw(1.0);
+  if (f.heading_ahead_m) {
+    const Eigen::Vector3d executed = measured + *f.heading_ahead_m;
+    v1::Pose* pose = t->mutable_executed_action()->mutable_pose();
+    pose->set_x_m(executed.x());
+    pose->set_y_m(executed.y());
+    pose->set_z_m(executed.z());
+    pose->set_qw(1.0);
+  }
+  t->mutable_last_safety()->set_offset_translation_clamped(f.offset_capped);
   v1::SimGroundTruth* g = t->mutable_ground_truth();
   g->set_phase(f.phase);
   g->set_failing(f.failing);
@@ -80,8 +96,10 @@ TEST(SimExpertTest, PressesOnlyAfterItsReactionDelay) {
 }
 
 TEST(SimExpertTest, HandSpeedIsLimitedAndItDoesNotOvershootDespiteTheDelay) {
-  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  // (Absolute: it keeps holding while the view says failing, so the hand's path is all there.)
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
   FakeArm arm;
+  arm.phase = "retreat";
   arm.error_m = Eigen::Vector3d(0.03, -0.01, 0.0);
   expert.See(0.0, View({arm}));
   double previous = 0.0;
@@ -101,7 +119,7 @@ TEST(SimExpertTest, HandSpeedIsLimitedAndItDoesNotOvershootDespiteTheDelay) {
 }
 
 TEST(SimExpertTest, UsesTheActualGripperNotTheMotorPose) {
-  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
   FakeArm arm;
   arm.error_m = Eigen::Vector3d(0.0, 0.0, 0.01);
   arm.pose_error_m = Eigen::Vector3d(0.0, 0.0, 0.004);
@@ -110,22 +128,94 @@ TEST(SimExpertTest, UsesTheActualGripperNotTheMotorPose) {
   EXPECT_NEAR(action.handle.displacement.translation_m.z(), 0.01, 1e-4);
 }
 
-TEST(SimExpertTest, DrcLetsGoOnceWithinToleranceForTheSettleTime) {
+TEST(SimExpertTest, DrcLetsGoAsSoonAsTheCorrectionIsDelivered) {
   SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  // 20 mm to the side, failing; no newer view comes: the expert does not wait to see the arm
+  // arrive (the offset carries it). Its hand closes the error as 20 mm e^(-2.5 t) from 0.3 s,
+  // within the 3 mm tolerance at 1.06 s, and it lets go settle_s later.
   expert.See(0.0, View({FakeArm()}));
-  RunUntil(expert, 0.0, 1.0);
-  ASSERT_TRUE(expert.pressed());
-  FakeArm fixed;
-  fixed.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  EXPECT_TRUE(RunUntil(expert, 0.0, 1.5).handle.pedal);
+  const ExpertAction last_held = expert.Act(1.5);
+  EXPECT_NEAR(last_held.handle.displacement.translation_m.x(), 0.02, 0.003);
+  EXPECT_FALSE(RunUntil(expert, 1.51, 1.65).handle.pedal);
+  EXPECT_EQ(expert.load().at("a1").presses, 1);
+  // The same (old) view, still failing, does not make it press again.
+  EXPECT_FALSE(RunUntil(expert, 1.66, 3.0).handle.pedal);
+  // A newer view that still predicts the failure does.
+  expert.See(3.0, View({FakeArm()}));
+  EXPECT_TRUE(RunUntil(expert, 3.01, 3.4).handle.pedal);
+  EXPECT_EQ(expert.load().at("a1").presses, 2);
+}
+
+TEST(SimExpertTest, DoesNotPressOnAnOrdinaryApproach) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm approaching;
+  approaching.failing = false;
+  approaching.needs_attention = 0.4;
+  approaching.error_m = Eigen::Vector3d(0.002, 0.03, 0.001);
+  expert.See(0.0, View({approaching}));
+  EXPECT_FALSE(RunUntil(expert, 0.0, 3.0).handle.pedal);
+  EXPECT_EQ(expert.load().count("a1") == 0 ? 0 : expert.load().at("a1").presses, 0);
+}
+
+TEST(SimExpertTest, DrcNearAHangingFruitCorrectsLateralAndVerticalAndLeavesDepth) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm arm;
+  arm.error_m = Eigen::Vector3d(0.008, 0.025, -0.006);
+  expert.See(0.0, View({arm}));
+  const ExpertAction action = RunUntil(expert, 0.0, 1.2);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_NEAR(action.handle.displacement.translation_m.x(), 0.008, 0.002);
+  EXPECT_NEAR(action.handle.displacement.translation_m.z(), -0.006, 0.002);
+  EXPECT_DOUBLE_EQ(action.handle.displacement.translation_m.y(), 0.0);
+  // Past the fruit (lifting) it corrects all three axes.
+  SimExpert lifting(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  arm.phase = "lift";
+  lifting.See(0.0, View({arm}));
+  EXPECT_NEAR(RunUntil(lifting, 0.0, 1.2).handle.displacement.translation_m.y(), 0.025, 0.004);
+}
+
+TEST(SimExpertTest, CorrectsWhereTheArmIsHeadingNotWhereItIs) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
+  FakeArm arm;
+  arm.error_m = Eigen::Vector3d(0.01, 0.0, 0.0);
+  // The arm is already on its way 6 mm towards the goal: 4 mm are left to correct.
+  arm.heading_ahead_m = Eigen::Vector3d(0.006, 0.0, 0.0);
+  expert.See(0.0, View({arm}));
+  EXPECT_NEAR(RunUntil(expert, 0.0, 4.0).handle.displacement.translation_m.x(), 0.004, 1e-4);
+}
+
+TEST(SimExpertTest, DrcStuckAtTheOffsetCapGoesOnAsAbsoluteThenBackToDrc) {
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm capped;
+  capped.phase = "retreat";
+  capped.error_m = Eigen::Vector3d(0.04, 0.0, 0.0);
+  capped.offset_capped = true;
+  expert.See(0.0, View({capped}));
+  ExpertAction action = RunUntil(expert, 0.0, 1.25);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
+  // At the cap from 0.3 s: at 1.3 s it lets go, re-grips for clutch_s, and presses as absolute.
+  EXPECT_FALSE(RunUntil(expert, 1.26, 1.45).handle.pedal);
+  action = RunUntil(expert, 1.46, 2.0);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_ABSOLUTE);
+  EXPECT_EQ(expert.load().at("a1").presses, 1);
+  // Done (aligned, no failure predicted): it lets go; its next correction is drc again.
+  FakeArm fixed = capped;
   fixed.failing = false;
   fixed.needs_attention = 0.5;
-  expert.See(1.0, View({fixed}));
-  // Seen at 1.3, settled at 1.8.
-  EXPECT_TRUE(RunUntil(expert, 1.01, 1.75).handle.pedal);
-  EXPECT_FALSE(RunUntil(expert, 1.76, 1.85).handle.pedal);
-  EXPECT_EQ(expert.load().at("a1").presses, 1);
-  // The same (old) view does not make it press again.
-  EXPECT_FALSE(RunUntil(expert, 1.86, 3.0).handle.pedal);
+  fixed.offset_capped = false;
+  fixed.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
+  expert.See(2.0, View({fixed}));
+  EXPECT_FALSE(RunUntil(expert, 2.01, 3.0).handle.pedal);
+  FakeArm again = fixed;
+  again.failing = true;
+  again.error_m = Eigen::Vector3d(0.01, 0.0, 0.0);
+  expert.See(3.0, View({again}));
+  action = RunUntil(expert, 3.01, 3.4);
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
 }
 
 TEST(SimExpertTest, DrcLeavesOpenJawsToThePolicy) {
@@ -148,8 +238,8 @@ TEST(SimExpertTest, DrcOpensJawsClosedOnNothingGraspsAndHoldsUntilThePhaseIsOver
   ASSERT_TRUE(action.handle.pedal);
   EXPECT_TRUE(action.handle.has_gripper);
   EXPECT_EQ(action.handle.gripper_opening, 1.0);
-  // Open (as commanded) and aligned: it closes them itself and keeps the pedal down, since
-  // letting go would hand the gripper back to the policy mid-grasp.
+  // Open (as commanded) and aligned: it closes them itself and keeps the pedal down until the
+  // grasp has held (a missed one it would see and retry).
   FakeArm aligned;
   aligned.error_m = Eigen::Vector3d(0.001, 0.0, 0.0);
   aligned.failing = false;
@@ -304,18 +394,19 @@ TEST(SimExpertTest, AttendsTheArmThatNeedsItMostAndPaysToSwitch) {
   a1_failing.needs_attention = 0.9;
   RunUntil(expert, 0.51, 0.99);
   expert.See(1.0, View({a1_failing, a2_fixed}));
-  // Lets go of a2 at 1.8, turns to a1 (1 s), presses.
-  action = RunUntil(expert, 1.0, 1.85);
+  // Its 20 mm correction of a2 is delivered at 1.06 s (20 mm e^(-2.5 t) from 0.3 s, within
+  // 3 mm), so it lets go at 1.56, turns to a1 (1 s) and presses at 2.56.
+  action = RunUntil(expert, 1.0, 1.6);
   EXPECT_FALSE(action.handle.pedal);
-  action = RunUntil(expert, 1.86, 2.7);
+  action = RunUntil(expert, 1.61, 2.5);
   EXPECT_EQ(action.arm_id, "a1");
   EXPECT_FALSE(action.handle.pedal);
-  action = RunUntil(expert, 2.71, 2.9);
+  action = RunUntil(expert, 2.51, 2.7);
   EXPECT_EQ(action.arm_id, "a1");
   EXPECT_TRUE(action.handle.pedal);
   EXPECT_GT(expert.switching_s(), 0.9);
   // a1 waited from when it failed (1.0, latest view) until the press.
-  EXPECT_NEAR(expert.load().at("a1").waiting_s, 1.8, 0.05);
+  EXPECT_NEAR(expert.load().at("a1").waiting_s, 1.56, 0.05);
 }
 
 TEST(SimExpertTest, SameSeedSameActionsDifferentSeedDifferentNoise) {

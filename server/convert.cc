@@ -221,6 +221,7 @@ absl::Status ValidateEpisodeEvent(const v1::EpisodeEvent& e) {
     DRC_CHECK_OK(CheckFinite("score", end.score()));
     if (end.score() < 0 || end.score() > 1) return Invalid("score must be in [0, 1]");
     DRC_CHECK_OK(CheckText("outcome", end.outcome()));
+    DRC_CHECK_OK(CheckText("failure", end.failure()));
   } else {
     return Invalid("episode event has neither start nor end");
   }
@@ -361,6 +362,7 @@ storage::EpisodeEndRow ToRow(const std::string& episode_id, const v1::EpisodeEnd
   row.reported_intervention_steps = e.intervention_steps();
   row.end_ns = e.end_ns();
   row.outcome = e.outcome();
+  row.failure = e.failure();
   return row;
 }
 
@@ -390,6 +392,7 @@ v1::EpisodeSummary ToProto(const storage::EpisodeRow& e) {
   s.set_held_steps(e.held_steps);
   s.set_decaying_steps(e.decaying_steps);
   s.set_takeover_steps(e.takeover_steps);
+  s.set_failure(e.failure);
   return s;
 }
 

@@ -140,6 +140,10 @@ UPDATE steps SET segment = CASE
   ELSE 1 END;
 ALTER TABLE episodes ADD COLUMN operator_outcome TEXT NOT NULL DEFAULT '';
 )sql",
+      // 3 -> 4: the backend's failure cause of an ended episode (unknown for older rows).
+      R"sql(
+ALTER TABLE episodes ADD COLUMN failure TEXT NOT NULL DEFAULT '';
+)sql",
   };
   return kMigrations;
 }

@@ -190,7 +190,8 @@ const std::string& EpisodeColumns() {
       kOutcomeScoreSql,
       ", (SELECT COALESCE(SUM(s.segment = 2), 0) FROM steps s WHERE s.episode_id = e.episode_id), "
       "(SELECT COALESCE(SUM(s.segment = 3), 0) FROM steps s WHERE s.episode_id = e.episode_id), "
-      "(SELECT COALESCE(SUM(s.segment = 4), 0) FROM steps s WHERE s.episode_id = e.episode_id)"));
+      "(SELECT COALESCE(SUM(s.segment = 4), 0) FROM steps s WHERE s.episode_id = e.episode_id), "
+      "e.failure"));
   return *columns;
 }
 
@@ -222,6 +223,7 @@ EpisodeRow ReadEpisode(sqlite3_stmt* stmt) {
   row.held_steps = static_cast<uint32_t>(r.Int());
   row.decaying_steps = static_cast<uint32_t>(r.Int());
   row.takeover_steps = static_cast<uint32_t>(r.Int());
+  row.failure = r.Text();
   return row;
 }
 
@@ -502,7 +504,7 @@ absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string
   if (sqlite3_step(*bare) != SQLITE_DONE) return SqlError("end episode");
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "UPDATE episodes SET ended = 1, score = ?, outcome = ?, end_ns = ?, "
-      "reported_step_count = ?, reported_intervention_steps = ? "
+      "reported_step_count = ?, reported_intervention_steps = ?, failure = ? "
       "WHERE episode_id = ? AND ended = 0");
   if (!stmt.ok()) return stmt.status();
   ResetOnExit reset_stmt(*stmt);
@@ -512,6 +514,7 @@ absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string
       .Int(e.end_ns)
       .Int(e.reported_step_count)
       .Int(e.reported_intervention_steps)
+      .Text(e.failure)
       .Text(e.episode_id);
   if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("end episode");
   return sqlite3_changes(db_) > 0;

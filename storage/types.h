@@ -115,6 +115,7 @@ struct EpisodeEndRow {
   uint32_t reported_intervention_steps = 0;
   int64_t end_ns = 0;
   std::string outcome;
+  std::string failure;
 };
 
 // An episode as queries return it (drc.v1.EpisodeSummary).
@@ -123,6 +124,8 @@ struct EpisodeRow {
   bool ended = false;
   double score = -1;  // -1 while running
   std::string outcome;
+  // The backend's failure cause (drc.v1.EpisodeEnd.failure); "" for a success or unknown.
+  std::string failure;
   int64_t end_ns = 0;
   uint32_t reported_step_count = 0;
   uint32_t reported_intervention_steps = 0;

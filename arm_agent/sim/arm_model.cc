@@ -18,7 +18,8 @@ double ArmDeflection(const ArmParams& params, double y_m) {
   return params.arm_deflection_ref_m * ratio * ratio * ratio;
 }
 
-void ArmModel::Reset(const core::Pose& pose) {
+void ArmModel::Reset(const core::Pose& pose, const Eigen::Vector3d& settle_m) {
+  settle_m_ = settle_m;
   motor_ = pose;
   motor_.rotation.normalize();
   output_ = pose.translation_m;
@@ -59,7 +60,7 @@ void ArmModel::Step(const core::Pose& commanded, double dt_s, double stop_y_m) {
 }
 
 Eigen::Vector3d ArmModel::free_position() const {
-  Eigen::Vector3d position = output_;
+  Eigen::Vector3d position = output_ + settle_m_;
   position.z() -= RailDeflection(params_, output_.x()) + ArmDeflection(params_, output_.y());
   return position;
 }

@@ -3,7 +3,8 @@
 
 // The Cartesian gripper's kinematic model with the paper's non-idealities (docs/simulation.md,
 // "Arm model"): first-order tracking with a speed limit on the motor side, a backlash dead band
-// per axis between motor and output, and the downward deflection of the rail and the arm.
+// per axis between motor and output, the downward deflection of the rail and the arm, and the
+// rail's unmeasured settle, constant through an episode.
 //
 // Thread-safety: a plain value; not safe for concurrent mutation.
 
@@ -23,8 +24,10 @@ class ArmModel {
  public:
   explicit ArmModel(const ArmParams& params) : params_(params) {}
 
-  // Puts motor and output at `pose` (backlash centred, no motion).
-  void Reset(const core::Pose& pose);
+  // Puts motor and output at `pose` (backlash centred, no motion) with the arm as a whole
+  // displaced by `settle_m` (the rail's unmeasured deformation this episode; constant until the
+  // next Reset).
+  void Reset(const core::Pose& pose, const Eigen::Vector3d& settle_m = Eigen::Vector3d::Zero());
 
   // Advances by dt_s towards `commanded`. `stop_y_m`, when finite, is a rigid wall the output
   // cannot pass in +y (the whiteboard); the motor side is not stopped by it.
@@ -37,13 +40,15 @@ class ArmModel {
   core::Pose actual_pose() const;
   // Actual position without the wall (the arm's unconstrained position; > wall = pressing).
   Eigen::Vector3d free_position() const;
-  // Measured minus actual position from backlash and deflection (without the wall).
+  // Measured minus actual position from backlash, deflection and settle (without the wall).
   Eigen::Vector3d static_error() const;
+  const Eigen::Vector3d& settle() const { return settle_m_; }
 
  private:
   ArmParams params_;
   core::Pose motor_;
   Eigen::Vector3d output_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d settle_m_ = Eigen::Vector3d::Zero();
   double stop_y_m_ = std::numeric_limits<double>::infinity();
 };
 

@@ -31,6 +31,10 @@ struct ArmParams {
   double rail_span_m = 1.2;
   double arm_deflection_ref_m = 0.002;
   double arm_deflection_ref_reach_m = 0.35;
+  // The part of the suspended rail's deformation at the arm's carriage that changes from episode
+  // to episode and that no encoder measures (docs/simulation.md, "Rail settle per episode"): a
+  // displacement of the whole arm, each axis drawn uniformly in +-this from the episode seed.
+  Eigen::Vector3d rail_settle_max_m{0.008, 0.003, 0.008};
   // Normalised opening per second (full stroke in 0.5 s).
   double jaw_rate_per_s = 2.0;
 };
@@ -104,6 +108,10 @@ struct WipeParams {
   double align_standoff_m = 0.020;
   double expert_press_m = 0.003;
   double contact_zone_m = 0.005;
+  // The cloth counts as meant to press once the commanded target is within this of the board
+  // face (or beyond it); pressing for shallow_contact_s without contact is a shallow press.
+  double press_intent_m = 0.002;
+  double shallow_contact_s = 0.5;
 };
 
 struct SimParams {
@@ -112,8 +120,6 @@ struct SimParams {
   HarvestParams harvest;
   WipeParams wipe;
   Eigen::Vector3d home_m{0.0, 0.10, 0.30};
-  // "failing" is raised when less than this much time is left and the task is not done.
-  double failing_time_left_s = 10.0;
 };
 
 }  // namespace drc::arm::sim

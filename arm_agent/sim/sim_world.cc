@@ -83,10 +83,23 @@ absl::Status SimWorld::Reset(const EpisodeSetup& setup) {
   closing_ = false;
   grip_offset_m_.setZero();
 
+  failure_.clear();
+  pressing_without_contact_s_ = 0.0;
+  // The rail's settle comes from its own stream of the episode seed, so the scene (fruit, stain)
+  // drawn from `rng` is the one the same seed gave before the settle existed.
+  std::mt19937_64 settle_rng(setup.seed ^ 0x5e771e5e771e5e77ULL);
+  Eigen::Vector3d settle;
+  for (int i = 0; i < 3; ++i) {
+    settle[i] = Uniform(settle_rng, -params_.arm.rail_settle_max_m[i],
+                        params_.arm.rail_settle_max_m[i]);
+  }
   std::mt19937_64 rng(setup.seed);
-  arm_.Reset(PoseAt(params_.home_m));
+  arm_.Reset(PoseAt(params_.home_m), settle);
+  commanded_ = core::GripperAction{};
+  commanded_.pose = PoseAt(params_.home_m);
   if (task_ == Task::kHarvest) {
     aperture_m_ = params_.gripper.max_aperture_m;
+    commanded_.gripper_opening = 1.0;
     const HarvestParams& h = params_.harvest;
     const double x = Uniform(rng, h.area_min_x_m, h.area_max_x_m);
     hang_point_m_ = Eigen::Vector3d(x, h.rope_y_m, HangingZ(x));
@@ -95,6 +108,7 @@ absl::Status SimWorld::Reset(const EpisodeSetup& setup) {
     stain_ = Stain{};
   } else {
     aperture_m_ = 0.0;
+    commanded_.gripper_opening = 0.0;
     const WipeParams& w = params_.wipe;
     stain_ = Stain{};
     stain_.diameter_m = Uniform(rng, w.stain_min_diameter_m, w.stain_max_diameter_m);
@@ -126,7 +140,21 @@ absl::Status SimWorld::Reset(const EpisodeSetup& setup) {
 void SimWorld::Step(const core::GripperAction& target, double period_s) {
   const double dt = params_.arm.internal_step_s;
   const int substeps = std::max(1, static_cast<int>(std::llround(period_s / dt)));
+  commanded_ = target;
   for (int i = 0; i < substeps; ++i) SubStep(target, dt);
+  if (!done_ && task_ == Task::kWipe) {
+    const bool meant_to_press =
+        target.pose.translation_m.y() >= params_.wipe.board_y_m - params_.wipe.press_intent_m;
+    pressing_without_contact_s_ =
+        meant_to_press && !in_contact_ ? pressing_without_contact_s_ + period_s : 0.0;
+    if (pressing_without_contact_s_ >= params_.wipe.shallow_contact_s) {
+      failure_ = "shallow_contact";
+    }
+  }
+}
+
+Eigen::Vector3d SimWorld::Heading() const {
+  return commanded_.pose.translation_m - arm_.static_error();
 }
 
 void SimWorld::SubStep(const core::GripperAction& target, double dt_s) {
@@ -150,6 +178,11 @@ void SimWorld::SubStep(const core::GripperAction& target, double dt_s) {
     } else {
       score = stain_.ErasedFraction() > 0.5 ? 0.5 : 0.0;
     }
+    if (task_ == Task::kWipe) {
+      // Ink left after the cloth touched it is a miss; never touching, a shallow press or none.
+      if (stain_.remaining_cells < stain_.total_cells) failure_ = "miss";
+    }
+    if (failure_.empty()) failure_ = "timeout";
     Finish(score, "timeout");
   }
 }
@@ -197,6 +230,9 @@ void SimWorld::StepHarvest() {
           aperture_m_ = held;
         } else if (result == GraspResult::kSlipped) {
           ++failed_grasps_;
+          failure_ = "misaligned_grasp";
+        } else {
+          failure_ = "early_close";
         }
       }
       break;
@@ -211,6 +247,7 @@ void SimWorld::StepHarvest() {
             Eigen::Vector3d(fruit_center_m_.x(), h.rope_y_m, HangingZ(fruit_center_m_.x()));
         const Eigen::Vector3d pull = fruit_center_m_ - hang_point_m_;
         if (released || std::abs(pull.y()) > h.tear_y_m || pull.z() < -h.tear_down_m) {
+          failure_ = released ? "released_hooked" : "stem_tear";
           fruit_state_ = FruitState::kHanging;
           fruit_center_m_ = hang_point_m_;
         } else if (pull.z() >= h.unhook_lift_m) {
@@ -231,6 +268,7 @@ void SimWorld::StepHarvest() {
           Finish(1.0, "success");
         } else {
           fruit_state_ = FruitState::kDropped;
+          failure_ = "dropped";
           fruit_center_m_.z() = fruit_radius_m();
           Finish(0.5, "partial");
         }
@@ -240,6 +278,7 @@ void SimWorld::StepHarvest() {
       const double rope_z = RopeZ(curl.x());
       const bool over_rope = std::abs(fruit_center_m_.y() - h.rope_y_m) <= h.hook_clear_y_m;
       if (over_rope && curl.z() <= rope_z && curl.z() >= rope_z - h.rehook_depth_m) {
+        failure_ = "rehooked";
         fruit_state_ = FruitState::kGraspedHooked;
         hang_point_m_ = Eigen::Vector3d(curl.x(), h.rope_y_m, HangingZ(curl.x()));
       }
@@ -284,6 +323,7 @@ void SimWorld::Finish(double score, const std::string& outcome) {
   done_ = true;
   score_ = score;
   outcome_ = outcome;
+  if (score >= 1.0) failure_.clear();
 }
 
 SimWorld::Guidance SimWorld::HarvestGuidance() const {
@@ -299,9 +339,23 @@ SimWorld::Guidance SimWorld::HarvestGuidance() const {
       guidance.progress = in_zone ? 0.2 : 0.0;
       guidance.desired.translation_m = fruit_center_m_;
       guidance.task_error_m = std::hypot(relative.x(), relative.z());
+      // Heading for a failed grasp: the jaws are shut on nothing; or they are closing where a
+      // grasp now would not hold; or, near the fruit, a grasp at its depth with the gripper
+      // where the arm is heading would not (an ordinary approach, still short in depth but
+      // aligned, is not failing).
+      const Eigen::Vector3d heading = tcp.rotation.inverse() * (fruit_center_m_ - Heading());
+      const Eigen::Vector3d at_depth(heading.x(), 0.0, heading.z());
+      const bool jaws_shut = aperture_m_ <= HeldAperture();
+      const bool closing =
+          commanded_.gripper_opening * params_.gripper.max_aperture_m < aperture_m_ - 1e-4;
+      const double open = params_.gripper.max_aperture_m;
       guidance.failing =
-          in_zone && EvaluateGrasp(params_.gripper, fruit_radius_m(), relative,
-                                   params_.gripper.max_aperture_m) != GraspResult::kCaptured;
+          jaws_shut ||
+          (closing && EvaluateGrasp(params_.gripper, fruit_radius_m(), relative,
+                                    closing_ ? close_start_aperture_m_ : aperture_m_) !=
+                          GraspResult::kCaptured) ||
+          (in_zone && EvaluateGrasp(params_.gripper, fruit_radius_m(), at_depth, open) !=
+                          GraspResult::kCaptured);
       break;
     }
     case FruitState::kGraspedHooked: {
@@ -310,6 +364,10 @@ SimWorld::Guidance SimWorld::HarvestGuidance() const {
       const double needed = hang_point_m_.z() + h.unhook_lift_m + 0.003 - fruit_center_m_.z();
       guidance.desired.translation_m.z() += needed;
       guidance.task_error_m = std::max(0.0, needed);
+      // Heading for a stem tear: the fruit, carried to where the arm is heading, would be pulled
+      // off its hook in y or down.
+      const Eigen::Vector3d pull = Heading() + tcp.rotation * grip_offset_m_ - hang_point_m_;
+      guidance.failing = std::abs(pull.y()) > h.tear_y_m || pull.z() < -h.tear_down_m;
       break;
     }
     case FruitState::kCarried: {
@@ -367,6 +425,11 @@ SimWorld::Guidance SimWorld::WipeGuidance() const {
   const double x = sum_x / stain_.remaining_cells;
   const double start_z = min_z - 0.5 * w.patch_height_m;
   const Eigen::Vector2d tip_xz(tcp.translation_m.x(), tcp.translation_m.z());
+  // Heading for a miss: pressing with the cloth's stroke (its x band where the arm is heading)
+  // beside the remaining ink; or pressing without touching (a shallow press).
+  const bool stroke_beside_ink = std::abs(Heading().x() - x) > 0.5 * w.patch_width_m;
+  guidance.failing = (in_contact_ && stroke_beside_ink) ||
+                     pressing_without_contact_s_ >= w.shallow_contact_s;
   if (in_contact_) {
     guidance.phase = "erase";
     guidance.desired.translation_m =
@@ -390,6 +453,7 @@ TaskStatus SimWorld::Status() const {
   status.done = done_;
   status.score = score_;
   status.outcome = outcome_;
+  status.failure = done_ ? failure_ : "";
   return status;
 }
 
@@ -405,8 +469,7 @@ SimGroundTruth SimWorld::GroundTruth() const {
   truth.task_error_m = guidance.task_error_m;
   truth.desired_pose = guidance.desired;
   truth.pose_error.translation_m = arm_.static_error();
-  const double time_left = time_limit_s_ - time_s();
-  truth.failing = !done_ && (guidance.failing || time_left < params_.failing_time_left_s);
+  truth.failing = !done_ && guidance.failing;
   return truth;
 }
 

@@ -113,6 +113,9 @@ class SimWorld {
   void StepHarvest();
   void StepWipe();
   void Finish(double score, const std::string& outcome);
+  // Where the actual TCP would be with the motor at the commanded target (the static error
+  // taken as it is now): where the arm is heading.
+  Eigen::Vector3d Heading() const;
   double HeldAperture() const;
   Eigen::Vector3d FruitInGripper() const;
   Guidance HarvestGuidance() const;
@@ -144,6 +147,11 @@ class SimWorld {
   bool done_ = false;
   double score_ = 0.0;
   std::string outcome_;
+  // The last failure event (TaskStatus::failure); cleared by a success.
+  std::string failure_;
+  // The last commanded target, and how long the cloth has been meant to press without contact.
+  core::GripperAction commanded_;
+  double pressing_without_contact_s_ = 0.0;
 };
 
 }  // namespace drc::arm::sim

@@ -257,7 +257,9 @@ TEST(SimWorldTest, RejectsUnknownObjects) {
 }
 
 TEST(SimWorldTest, GroundTruthPoseErrorIsBacklashPlusDeflection) {
-  SimWorld world(Task::kHarvest);
+  SimParams params;
+  params.arm.rail_settle_max_m.setZero();  // (the settle has its own test)
+  SimWorld world(Task::kHarvest, params);
   ASSERT_TRUE(world.Reset(MakeSetup(2)).ok());
   core::GripperAction target;
   target.pose.translation_m = Eigen::Vector3d(0.0, 0.30, 0.35);
@@ -270,6 +272,178 @@ TEST(SimWorldTest, GroundTruthPoseErrorIsBacklashPlusDeflection) {
   // 4 mm + 2 (0.299/0.35)^3 mm + 0.5 mm backlash.
   EXPECT_NEAR(expected.z(), 0.004 + 0.002 * std::pow(0.299 / 0.35, 3) + 0.0005, 1e-7);
   EXPECT_NEAR(expected.y(), 0.001, 1e-6);
+}
+
+TEST(SimWorldTest, RailSettleIsDrawnPerEpisodeWithinItsBoundsAndLeavesTheSceneAsItWas) {
+  SimParams rigid;
+  rigid.arm.rail_settle_max_m.setZero();
+  const Eigen::Vector3d bound = SimParams().arm.rail_settle_max_m;
+  Eigen::Vector3d largest = Eigen::Vector3d::Zero();
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    SimWorld world(Task::kHarvest);
+    SimWorld without(Task::kHarvest, rigid);
+    ASSERT_TRUE(world.Reset(MakeSetup(seed)).ok());
+    ASSERT_TRUE(without.Reset(MakeSetup(seed)).ok());
+    // The same fruit as without the settle; the arm itself is displaced, unseen by encoders.
+    EXPECT_EQ(world.fruit_center_m(), without.fruit_center_m());
+    EXPECT_EQ(world.measured_pose().translation_m, without.measured_pose().translation_m);
+    const Eigen::Vector3d settle =
+        world.actual_pose().translation_m - without.actual_pose().translation_m;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LE(std::abs(settle[i]), bound[i] + 1e-12);
+      largest[i] = std::max(largest[i], std::abs(settle[i]));
+    }
+    // Constant through the episode, and part of the pose error the ground truth reports.
+    core::GripperAction hold;
+    hold.pose = world.measured_pose();
+    world.Step(hold, 1.0);
+    without.Step(hold, 1.0);
+    EXPECT_NEAR((world.actual_pose().translation_m - without.actual_pose().translation_m -
+                 settle).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((world.GroundTruth().pose_error.translation_m -
+                 without.GroundTruth().pose_error.translation_m + settle).norm(), 0.0, 1e-12);
+  }
+  // Uniform in the bounds: over 40 episodes some come near them.
+  for (int i = 0; i < 3; ++i) EXPECT_GT(largest[i], 0.7 * bound[i]);
+}
+
+TEST(SimWorldTest, FailingPredictsAMisalignedGraspNotAnOrdinaryApproach) {
+  SimWorld world(Task::kHarvest);
+  ASSERT_TRUE(world.Reset(MakeSetup(7)).ok());
+  const Eigen::Vector3d fruit = world.fruit_center_m();
+  // Aligned, 30 mm short in depth inside the grasp zone: an ordinary approach.
+  SteerActualTo(world, fruit + Eigen::Vector3d(0.0, -0.03, 0.0), 1.0);
+  ASSERT_EQ(world.Status().phase, "grasp");
+  EXPECT_FALSE(world.GroundTruth().failing);
+  // Heading 14 mm to the side of the fruit: a grasp there would not hold.
+  core::GripperAction aside;
+  aside.pose.translation_m = world.measured_pose().translation_m + Eigen::Vector3d(0.014, 0, 0);
+  aside.gripper_opening = 1.0;
+  world.Step(aside, 0.005);
+  EXPECT_TRUE(world.GroundTruth().failing);
+  // Heading back to the fruit: fine again.
+  SteerActualTo(world, fruit + Eigen::Vector3d(0.0, -0.02, 0.0), 1.0);
+  EXPECT_FALSE(world.GroundTruth().failing);
+}
+
+TEST(SimWorldTest, JawsShutOnNothingAreFailingAndEndAsAnEarlyClose) {
+  SimWorld world(Task::kHarvest);
+  EpisodeSetup setup = MakeSetup(9);
+  setup.time_limit_s = 20.0;
+  ASSERT_TRUE(world.Reset(setup).ok());
+  // Closed in mid-air, 80 mm in front of the fruit.
+  SteerActualTo(world, world.fruit_center_m() + Eigen::Vector3d(0.0, -0.08, 0.0), 0.0);
+  EXPECT_EQ(world.Status().phase, "approach");
+  EXPECT_TRUE(world.GroundTruth().failing);
+  HoldFor(world, 0.0, 20.0);
+  ASSERT_TRUE(world.Status().done);
+  EXPECT_EQ(world.Status().failure, "early_close");
+}
+
+TEST(SimWorldTest, NoFailingTimerNearTheEnd) {
+  SimWorld world(Task::kHarvest);
+  ASSERT_TRUE(world.Reset(MakeSetup(1)).ok());
+  core::GripperAction hold;
+  hold.pose = world.measured_pose();
+  hold.gripper_opening = 1.0;
+  world.Step(hold, 58.0);
+  EXPECT_FALSE(world.Status().done);
+  EXPECT_FALSE(world.GroundTruth().failing);
+}
+
+TEST(SimWorldTest, FailureTaxonomy) {
+  {
+    SimWorld world(Task::kHarvest);
+    ASSERT_TRUE(world.Reset(MakeSetup(7)).ok());
+    GraspAt(world, Eigen::Vector3d(0.012, 0.0, 0.0));
+    HoldFor(world, 0.0, 60.0);
+    EXPECT_EQ(world.Status().failure, "misaligned_grasp");
+  }
+  {
+    SimWorld world(Task::kHarvest);
+    ASSERT_TRUE(world.Reset(MakeSetup(6)).ok());
+    GraspAt(world, Eigen::Vector3d::Zero());
+    const Eigen::Vector3d tcp = world.actual_pose().translation_m;
+    // A pull back in y before the lift predicts the tear, then tears.
+    core::GripperAction back;
+    back.pose.translation_m = world.measured_pose().translation_m + Eigen::Vector3d(0, -0.05, 0);
+    back.gripper_opening = 0.0;
+    world.Step(back, 0.005);
+    EXPECT_TRUE(world.GroundTruth().failing);
+    SteerActualTo(world, tcp + Eigen::Vector3d(0.0, -0.05, 0.0), 0.0);
+    HoldFor(world, 0.0, 60.0);
+    EXPECT_EQ(world.Status().failure, "stem_tear");
+  }
+  {
+    SimWorld world(Task::kHarvest);
+    ASSERT_TRUE(world.Reset(MakeSetup(3)).ok());
+    GraspAt(world, Eigen::Vector3d::Zero());
+    const Eigen::Vector3d tcp = world.actual_pose().translation_m;
+    SteerActualTo(world, tcp + Eigen::Vector3d(0.0, 0.0, 0.025), 0.0);
+    SteerActualTo(world, tcp + Eigen::Vector3d(0.0, -0.06, 0.025), 0.0);
+    const HarvestParams h;
+    SteerActualTo(world, Eigen::Vector3d(h.box_center_xy_m.x(), h.box_center_xy_m.y(), 0.27), 0.0);
+    HoldFor(world, 1.0, 1.0);
+    ASSERT_EQ(world.Status().outcome, "success");
+    EXPECT_EQ(world.Status().failure, "");
+  }
+  {
+    SimWorld wipe(Task::kWipe);
+    EpisodeSetup setup = MakeSetup(2);
+    setup.time_limit_s = 10.0;
+    ASSERT_TRUE(wipe.Reset(setup).ok());
+    core::GripperAction hold;
+    hold.pose = wipe.measured_pose();
+    wipe.Step(hold, 10.0);
+    EXPECT_EQ(wipe.Status().failure, "timeout");
+  }
+}
+
+TEST(SimWorldTest, WipeStrokeBesideTheStainIsFailingAndEndsAsAMiss) {
+  SimWorld world(Task::kWipe);
+  EpisodeSetup setup = MakeSetup(4);
+  setup.time_limit_s = 30.0;
+  ASSERT_TRUE(world.Reset(setup).ok());
+  const WipeParams w;
+  const Stain& stain = world.stain();
+  // Pressed against the board 18 mm beside the stain's centre: a stroke there misses most.
+  const Eigen::Vector3d beside(stain.center_xz_m.x() + 0.018, w.board_y_m - 0.02,
+                               stain.center_xz_m.y());
+  SteerActualTo(world, beside, 0.0);
+  core::GripperAction press;
+  press.pose.translation_m = world.measured_pose().translation_m + Eigen::Vector3d(0, 0.024, 0);
+  world.Step(press, 1.0);
+  ASSERT_TRUE(world.in_contact());
+  EXPECT_TRUE(world.GroundTruth().failing);
+  HoldFor(world, 0.0, 30.0);
+  ASSERT_TRUE(world.Status().done);
+  EXPECT_EQ(world.Status().failure, "miss");
+}
+
+TEST(SimWorldTest, WipePressingShortOfTheBoardIsAShallowContact) {
+  // Without the rail's settle the arm's y error is the backlash's 1 mm at most.
+  SimParams params;
+  params.arm.rail_settle_max_m.setZero();
+  SimWorld world(Task::kWipe, params);
+  EpisodeSetup setup = MakeSetup(5);
+  setup.time_limit_s = 10.0;
+  ASSERT_TRUE(world.Reset(setup).ok());
+  const WipeParams w;
+  const Stain& stain = world.stain();
+  SteerActualTo(world, Eigen::Vector3d(stain.center_xz_m.x(), w.board_y_m - 0.02,
+                                       stain.center_xz_m.y()), 0.0);
+  // Commanded 1.9 mm in front of the face (meant to press), so the cloth stays short of it.
+  core::GripperAction press;
+  press.pose.translation_m = world.measured_pose().translation_m;
+  press.pose.translation_m.y() = w.board_y_m - 0.0019;
+  world.Step(press, 0.3);
+  EXPECT_FALSE(world.GroundTruth().failing);  // not yet: it may still be on its way
+  world.Step(press, 0.3);
+  ASSERT_FALSE(world.in_contact());
+  EXPECT_TRUE(world.GroundTruth().failing);
+  world.Step(press, 10.0);
+  ASSERT_TRUE(world.Status().done);
+  EXPECT_EQ(world.Status().failure, "shallow_contact");
 }
 
 }  // namespace
