@@ -186,7 +186,7 @@ std::string SimExpert::PickArm() const {
 void SimExpert::Press(double t_s, const ArmPercept& percept) {
   pressed_ = true;
   press_method_ = escalated_ ? v1::CORRECTION_METHOD_ABSOLUTE : method_;
-  capped_since_t_s_ = -1.0;
+  capped_s_ = 0.0;
   press_t_s_ = t_s;
   press_phase_ = percept.phase;
   displacement_ = core::Offset::Zero();
@@ -300,9 +300,11 @@ ExpertAction SimExpert::Act(double t_s) {
       if (t_s >= clutch_until_t_s_) {
         clutching_ = false;
         const std::string phase = press_phase_;
+        const double capped_s = capped_s_;
         Press(t_s, p);
-        // A re-grip continues the same correction.
+        // A re-grip continues the same correction (its phase, and its time at the cap).
         press_phase_ = phase;
+        if (press_method_ == v1::CORRECTION_METHOD_DRC) capped_s_ = capped_s;
         load_[attended_].presses -= 1;
       }
     } else if (NeedsHelp(p) && (method_ == v1::CORRECTION_METHOD_TELEOP ||
@@ -352,14 +354,10 @@ ExpertAction SimExpert::Act(double t_s) {
     action.activity = absl::StrFormat("let go of %s (%s, %.1f mm)", attended_, p.phase, error_mm);
     return action;
   }
-  // A drc offset stuck at the cap: let go and go on with this correction as absolute.
-  if (press_method_ == v1::CORRECTION_METHOD_DRC && p.offset_capped) {
-    if (capped_since_t_s_ < 0.0) capped_since_t_s_ = t_s;
-  } else {
-    capped_since_t_s_ = -1.0;
-  }
-  const bool escalate =
-      capped_since_t_s_ >= 0.0 && t_s - capped_since_t_s_ >= config_.escalate_after_s;
+  // A drc offset stuck at the cap: let go and go on with this correction as absolute. The time
+  // at the cap adds up over the correction, across re-grips of the handle.
+  if (press_method_ == v1::CORRECTION_METHOD_DRC && p.offset_capped) capped_s_ += dt;
+  const bool escalate = capped_s_ >= config_.escalate_after_s;
   if (escalate || displacement_.translation_m.norm() * scale > config_.handle_range_m) {
     Release(t_s);
     escalated_ = escalated_ || escalate;

@@ -28,8 +28,9 @@
 //     the handle's trigger, opens it, aligns the gripper fully, closes it, and lets go once the
 //     grasp phase is over (the arm keeps an operator's gripper command latched after the
 //     release until the policy agrees, core/correction.h). When the offset has been at the
-//     arm's cap for escalate_after_s it lets go and continues that correction as absolute (the
-//     press carries the method), back to drc for the next one.
+//     arm's cap for escalate_after_s in all during one correction (re-grips included) it lets
+//     go and continues that correction as absolute (the press carries the method), back to drc
+//     for the next one.
 //   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
 //     does the phase's gripper action (grasp, release over the box) itself once aligned,
 //     re-opening after a missed grasp — until the arm no longer needs it: the gripper within
@@ -207,7 +208,8 @@ class SimExpert {
   // The method of the current press: the session's, or absolute after an escalation.
   v1::CorrectionMethod press_method_ = v1::CORRECTION_METHOD_UNSPECIFIED;
   bool escalated_ = false;
-  double capped_since_t_s_ = -1.0;
+  // Time this correction has spent with the offset at the cap (drc).
+  double capped_s_ = 0.0;
   core::Offset displacement_;
   // (time, displacement) of recent samples of the current press, for the efference copy.
   std::deque<std::pair<double, core::Offset>> history_;

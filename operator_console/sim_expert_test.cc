@@ -185,6 +185,32 @@ TEST(SimExpertTest, CorrectsWhereTheArmIsHeadingNotWhereItIs) {
   EXPECT_NEAR(RunUntil(expert, 0.0, 4.0).handle.displacement.translation_m.x(), 0.004, 1e-4);
 }
 
+TEST(SimExpertTest, TimeAtTheCapAddsUpAcrossReGrips) {
+  ExpertConfig config = Noiseless();
+  config.handle_range_m = 0.02;  // re-grips every 0.2 s of hand motion, before 1 s at the cap
+  SimExpert expert(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm capped;
+  capped.phase = "retreat";
+  capped.error_m = Eigen::Vector3d(0.2, 0.0, 0.0);
+  capped.offset_capped = true;
+  expert.See(0.0, View({capped}));
+  double first_absolute_t = -1.0;
+  int releases = 0;
+  bool was_pressed = false;
+  for (double t = 0.0; t < 4.0 && first_absolute_t < 0.0; t += 0.01) {
+    const ExpertAction action = expert.Act(t);
+    if (was_pressed && !action.handle.pedal) ++releases;
+    was_pressed = action.handle.pedal;
+    if (action.handle.pedal && action.handle.method == v1::CORRECTION_METHOD_ABSOLUTE) {
+      first_absolute_t = t;
+    }
+  }
+  EXPECT_GE(releases, 3);  // several re-grips before it
+  // 1 s of pressing at the cap plus the re-grips' 0.2 s each.
+  EXPECT_GT(first_absolute_t, 1.3);
+  EXPECT_LT(first_absolute_t, 3.0);
+}
+
 TEST(SimExpertTest, DrcStuckAtTheOffsetCapGoesOnAsAbsoluteThenBackToDrc) {
   SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
   FakeArm capped;
