@@ -180,6 +180,7 @@ json EpisodeJson(const v1::EpisodeSummary& e) {
               {"label", e.label()},
               {"score", e.score()},
               {"outcome", e.outcome()},
+              {"failure", e.failure()},
               {"step_count", e.step_count()},
               {"intervention_steps", e.intervention_steps()},
               {"intervention_rate", e.intervention_rate()},
@@ -247,6 +248,7 @@ std::string EpisodeDetailText(const v1::GetEpisodeResponse& response, bool with_
   summary.AddRow({"label", OrDash(e.label())});
   summary.AddRow({"score", e.ended() ? absl::StrCat(ScoreText(e.score()), " (", e.outcome(), ")")
                                      : "running"});
+  if (!e.failure().empty()) summary.AddRow({"failure", e.failure()});
   summary.AddRow({"operator mark", e.operator_outcome().empty()
                                        ? "-"
                                        : absl::StrCat(e.operator_outcome(), " (counts as ",

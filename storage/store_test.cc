@@ -171,9 +171,9 @@ TEST(StoreTest, EpisodeStartAndEndAreIdempotent) {
   EXPECT_TRUE(*store->StartEpisode(MakeStart("ep-1", "harvest", 1, 1, 100)));
   EpisodeStartRow again = MakeStart("ep-1", "wipe", 3, 2, 200);
   EXPECT_FALSE(*store->StartEpisode(again));
-  EpisodeEndRow end{"ep-1", 0.5, 40, 12, 900, "partial"};
+  EpisodeEndRow end{"ep-1", 0.5, 40, 12, 900, "partial", "dropped"};
   EXPECT_TRUE(*store->EndEpisode(end, "arm-1"));
-  EpisodeEndRow later{"ep-1", 1.0, 41, 13, 950, "success"};
+  EpisodeEndRow later{"ep-1", 1.0, 41, 13, 950, "success", ""};
   EXPECT_FALSE(*store->EndEpisode(later, "arm-1"));
   EpisodeRow e = *store->GetEpisode("ep-1");
   EXPECT_EQ(e.start.task, "harvest");
@@ -181,6 +181,7 @@ TEST(StoreTest, EpisodeStartAndEndAreIdempotent) {
   EXPECT_TRUE(e.ended);
   EXPECT_DOUBLE_EQ(e.score, 0.5);
   EXPECT_EQ(e.outcome, "partial");
+  EXPECT_EQ(e.failure, "dropped");  // the first end stands, cause included
   EXPECT_EQ(e.reported_step_count, 40u);
   EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM episodes"), 1);
 }

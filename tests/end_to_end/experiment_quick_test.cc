@@ -139,6 +139,14 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
       EXPECT_TRUE(t["success"][1]["scores_by_scene"].contains(scene)) << scene;
     }
     EXPECT_EQ(t["intervention"].size(), 2u);  // DRC and absolute in round 0
+    // Every evaluation and corrected phase counts why its episodes failed, and the corrected
+    // ones their intervention steps per scene (the DRC/absolute pairing).
+    EXPECT_TRUE(t["success"][0]["failures"].is_object());
+    for (const json& row : t["intervention"]) {
+      EXPECT_TRUE(row["failures"].is_object()) << row["label"];
+      EXPECT_EQ(row["intervention_steps_by_scene"].size(), row["scores_by_scene"].size())
+          << row["label"];
+    }
     // DRC, absolute and the policy alone ran on the same correction scenes.
     EXPECT_EQ(t["intervention"][0]["scores_by_scene"].size(),
               t["intervention"][0]["uncorrected"]["scores_by_scene"].size());
@@ -176,6 +184,16 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
       }
     }
   }
+  // Every ended simulated episode that did not fully succeed has a failure cause.
+  sqlite3_stmt* unexplained = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT COUNT(*) FROM episodes WHERE ended = 1 AND score < 1 AND "
+                               "outcome != 'aborted' AND failure = ''",
+                               -1, &unexplained, nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(unexplained), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(unexplained, 0), 0);
+  sqlite3_finalize(unexplained);
   sqlite3_close(db);
 
   // The spread over runs, here over this one run.
@@ -187,6 +205,8 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
   const std::string summary_md = ReadAll(out / "summary" / "summary.md");
   EXPECT_NE(summary_md.find("## harvest"), std::string::npos) << summary_md;
   EXPECT_NE(summary_md.find("## wipe"), std::string::npos) << summary_md;
+  EXPECT_NE(summary_md.find("DRC against absolute, pooled over runs"), std::string::npos)
+      << summary_md;
   EXPECT_TRUE(IsPng(out / "summary" / "summary_intervention.png"));
 
   // The same seed again, in lockstep: the same results, whatever the machine's load did.
