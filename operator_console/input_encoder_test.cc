@@ -34,6 +34,20 @@ TEST(InputEncoderTest, HeldPedalGoesOutEveryTickWithIncreasingSequence) {
   }
 }
 
+TEST(InputEncoderTest, TheHandlesMethodWinsOverTheSessions) {
+  InputEncoder encoder;
+  SendParams params;
+  params.method = v1::CORRECTION_METHOD_DRC;
+  HandleState escalated = Held(0.01);
+  escalated.method = v1::CORRECTION_METHOD_ABSOLUTE;
+  auto out = encoder.Encode("a1", escalated, params, 0, true);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].method(), v1::CORRECTION_METHOD_ABSOLUTE);
+  out = encoder.Encode("a1", Held(0.01), params, 20 * kMs, true);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].method(), v1::CORRECTION_METHOD_DRC);
+}
+
 TEST(InputEncoderTest, DeviceEventsGoOutAtOnceButRateCapped) {
   InputEncoder encoder;
   EXPECT_EQ(encoder.Encode("a1", Held(0.0), {}, 0, false).size(), 1u);

@@ -51,7 +51,9 @@ std::vector<std::string> ArmRowCells(const v1::ArmState& arm) {
           t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()),
           ScoreText(t.last_score()),
           Phase(arm),
-          absl::StrFormat("%.1f", OffsetMm(t.offset())),
+          // CAP: the arm clamped the correction offset at its limit on its last step.
+          absl::StrFormat("%.1f%s", OffsetMm(t.offset()),
+                          t.last_safety().offset_translation_clamped() ? " CAP" : ""),
           absl::StrFormat("%.2f", t.decay_factor()),
           t.pedal_held() ? "held" : "",
           absl::StrFormat("%.1f", arm.round_trip_s() * 1000.0),
@@ -76,6 +78,9 @@ std::string PlainStatusLine(const SessionStatus& s) {
   if (s.handle.pedal) {
     absl::StrAppendFormat(&line, " | pedal DOWN %.1f mm",
                           1000.0 * s.handle.displacement.translation_m.norm());
+    if (s.handle.method != v1::CORRECTION_METHOD_UNSPECIFIED) {
+      absl::StrAppend(&line, " as ", MethodName(s.handle.method));
+    }
   } else {
     absl::StrAppend(&line, " | pedal up");
   }

@@ -50,6 +50,12 @@ TEST(LiveViewTest, RowHasEveryColumn) {
   EXPECT_EQ(cells[14], "sim: failing in grasp");
 }
 
+TEST(LiveViewTest, OffsetAtTheCapSaysSo) {
+  v1::ArmState arm = Arm();
+  arm.mutable_telemetry()->mutable_last_safety()->set_offset_translation_clamped(true);
+  EXPECT_EQ(ArmRowCells(arm)[9], "5.0 CAP");
+}
+
 TEST(LiveViewTest, OfflineArmSaysSo) {
   v1::ArmState arm = Arm();
   arm.set_connected(false);

@@ -269,6 +269,9 @@ class Session {
   std::unique_ptr<InputSource> source_;
   ReplaySource* replay_ = nullptr;
   std::unique_ptr<SimExpert> expert_;
+  // 'A': the method the operator's next presses use instead of the arm's own (UNSPECIFIED:
+  // the arm's). The arm takes it when the pedal goes down and records it with every step.
+  v1::CorrectionMethod press_method_ = v1::CORRECTION_METHOD_UNSPECIFIED;
   std::unique_ptr<InputRecorder> recorder_;
   std::unique_ptr<EpisodeRunner> runner_;
   std::unique_ptr<Screen> screen_;
@@ -458,6 +461,26 @@ void Session::HandleKey(int key) {
         p.set_motion_scale(std::clamp(key == '-' ? scale / 1.25 : scale * 1.25, 0.1, 10.0));
       });
       return;
+    case 'A': {
+      // Switch the next correction between the arm's method and the other of drc / absolute.
+      const v1::ArmState* arm = nullptr;
+      for (const v1::ArmState& state : view_.arms()) {
+        if (state.arm_id() == status_.selected_arm) arm = &state;
+      }
+      const v1::CorrectionMethod own =
+          arm != nullptr ? arm->parameters().method() : v1::CORRECTION_METHOD_DRC;
+      if (press_method_ != v1::CORRECTION_METHOD_UNSPECIFIED) {
+        press_method_ = v1::CORRECTION_METHOD_UNSPECIFIED;
+      } else {
+        press_method_ = own == v1::CORRECTION_METHOD_ABSOLUTE ? v1::CORRECTION_METHOD_DRC
+                                                              : v1::CORRECTION_METHOD_ABSOLUTE;
+      }
+      Notice(press_method_ == v1::CORRECTION_METHOD_UNSPECIFIED
+                 ? std::string("presses use the arm's method again")
+                 : absl::StrCat("next press: ", MethodName(press_method_),
+                                " (from the pedal going down; A switches back)"));
+      return;
+    }
     case 'Y':
     case 'P':
     case 'F': {
@@ -813,6 +836,7 @@ int Session::Run() {
       }
     }
     if (options_.watch_only) handle = HandleState();
+    if (press_method_ != v1::CORRECTION_METHOD_UNSPECIFIED) handle.method = press_method_;
     status_.handle = handle;
 
     SendParams params;
