@@ -120,6 +120,9 @@ absl::Status ValidateOptions(const ArmOptions& options) {
     return absl::InvalidArgumentError("--backend '" + options.backend +
                                       "' is not built in; see docs/backends.md to add one");
   }
+  if (!(options.sim_settle_scale >= 0.0 && options.sim_settle_scale <= 5.0)) {
+    return absl::InvalidArgumentError("--sim-settle-scale must be in [0, 5]");
+  }
   if (!sim::ParseTask(options.agent.task).ok()) {
     return absl::InvalidArgumentError("--task must be harvest or wipe");
   }
@@ -149,6 +152,7 @@ int RunArm(const ArmOptions& options_in) {
 
   sim::SimBackendConfig sim_config;
   sim_config.task = *sim::ParseTask(options.agent.task);
+  sim_config.params.arm.rail_settle_max_m *= options.sim_settle_scale;
   if (options.agent.object.empty()) {
     options.agent.object = sim_config.task == sim::Task::kHarvest ? "raspberry" : "stain";
   }

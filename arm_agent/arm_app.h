@@ -25,6 +25,9 @@ struct ArmOptions {
   std::string log_level = "info";
   // Whether the workspace limits were given on the command line (else the backend's box is used).
   bool workspace_overridden = false;
+  // Sim only: the rail's per-episode settle as a multiple of the documented one
+  // (docs/simulation.md; 0 = none, 1 = the paper's ~10 mm, 2 = twice that).
+  double sim_settle_scale = 1.0;
 };
 
 // Checks everything a person can get wrong on the command line; INVALID_ARGUMENT says what.

@@ -40,6 +40,10 @@ int main(int argc, char** argv) {
           CLI::ignore_case))
       ->capture_default_str();
   app.add_option("--period-s", controller.period_s, "control period")->capture_default_str();
+  app.add_option("--sim-settle-scale", options.sim_settle_scale,
+                 "sim: the rail's per-episode settle (the paper's ~10 mm misalignment) times "
+                 "this; 0 = none (docs/simulation.md)")
+      ->capture_default_str();
   app.add_option("--spool", options.spool_path,
                  "SQLite spool of unacknowledged steps (default drc-arm-<id>.spool)");
   app.add_option(
@@ -65,6 +69,10 @@ int main(int argc, char** argv) {
                  "--period-s; instead of --decay-rate)")
       ->check(CLI::PositiveNumber)
       ->excludes(decay_rate);
+  app.add_flag("--decay-adaptive", controller.initial_params.adaptive_decay,
+               "DRC: adapt the decay rate by the operator's next press (the half-life doubles "
+               "when a press pushes on along the decaying offset, halves on a counter-"
+               "correction; core/adaptive_decay.h)");
   app.add_option("--policy-pose", agent.policy_pose,
                  "pose the policy observes under a correction: measured (as recorded) or "
                  "uncorrected (the applied offset taken out, so the offset is added once)")

@@ -1,5 +1,6 @@
 # drc_core: the correction laws and control-step logic. Eigen and abseil only; no I/O.
 add_library(drc_core STATIC
+  adaptive_decay.cc
   arm_controller.cc
   chunk_executor.cc
   correction.cc
@@ -13,6 +14,7 @@ target_link_libraries(drc_core PUBLIC Eigen3::Eigen absl::status absl::statusor 
 
 drc_add_unit_test(core_test
   SOURCES
+    adaptive_decay_test.cc
     arm_controller_test.cc
     chunk_executor_test.cc
     correction_test.cc

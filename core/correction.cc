@@ -33,6 +33,7 @@ void CorrectionLaw::Reset() {
   last_input_step_ = 0;
   drc_decay_rate_ = 0.0;
   gripper_latch_.reset();
+  adaptive_.Reset(adaptive_.base_rate());
 }
 
 namespace {
@@ -56,8 +57,16 @@ CorrectionOutput CorrectionLaw::Step(int64_t step, const GripperAction& policy_a
                                      const CorrectionParams& params) {
   CorrectionOutput out;
   const bool press_edge = handle.pedal && !pressed_;
+  const bool release_edge = !handle.pedal && pressed_;
+  if (release_edge && latched_.method == CorrectionMethod::kDrc && latched_.adaptive_decay) {
+    adaptive_.OnPressEnded(press_base_, drc_offset_);
+    drc_decay_rate_ = adaptive_.rate();
+  }
   if (press_edge) {
     latched_ = params;
+    if (latched_.adaptive_decay && latched_.decay_rate != adaptive_.base_rate()) {
+      adaptive_.Reset(latched_.decay_rate);
+    }
     clutch_origin_ = last_executed;
     // A new DRC press starts from the offset as it has decayed by now: no jump.
     press_base_ = DecayedOffset(step, nullptr);
@@ -75,7 +84,7 @@ CorrectionOutput CorrectionLaw::Step(int64_t step, const GripperAction& policy_a
   if (handle.pedal && latched_.method == CorrectionMethod::kDrc) {
     const Limited<Offset> capped = limiter_.LimitOffset(ComposeOffsets(press_base_, scaled_handle));
     drc_offset_ = capped.value;
-    drc_decay_rate_ = latched_.decay_rate;
+    drc_decay_rate_ = latched_.adaptive_decay ? adaptive_.rate() : latched_.decay_rate;
     last_input_step_ = step;
     out.report = capped.report;
   }

@@ -6,7 +6,8 @@
 //
 // - DRC: while the pedal is held the offset v follows the handle and a'_t = v ∘ a_t. From the
 //   last held step t_DRC on, a'_t = v^s ∘ a_t with s = (1 - r)^(t - t_DRC); rotation decays along
-//   the geodesic. A new press starts from the decayed offset, so the target never jumps.
+//   the geodesic. A new press starts from the decayed offset, so the target never jumps. With
+//   adaptive_decay the rate r is AdaptiveDecay's, changed only when a press ends.
 // - Absolute: while held, the handle drives the arm from where it was at the press and the
 //   policy is ignored; on release the policy's target applies again at once.
 // - Teleop: no policy; the handle drives the arm while held and the arm holds when released.
@@ -23,6 +24,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "core/adaptive_decay.h"
 #include "core/pose.h"
 #include "core/safety_limiter.h"
 
@@ -44,6 +46,8 @@ struct CorrectionParams {
   double decay_rate = 0.05;
   // Arm displacement per unit of handle displacement, in (0, 10].
   double motion_scale = 1.0;
+  // DRC: adapt the rate from decay_rate by the operator's next press (core/adaptive_decay.h).
+  bool adaptive_decay = false;
 };
 
 // One operator sample after the stale-input watchdog: `pedal` is false when input went stale.
@@ -89,6 +93,8 @@ class CorrectionLaw {
   bool pressed() const { return pressed_; }
   // The operator's gripper command still in force (see the latch above), if any.
   std::optional<double> gripper_latch() const { return gripper_latch_; }
+  // The adaptive rate's state (meaningful with CorrectionParams::adaptive_decay).
+  const AdaptiveDecay& adaptive_decay() const { return adaptive_; }
 
  private:
   const SafetyLimiter& limiter_;
@@ -102,6 +108,7 @@ class CorrectionLaw {
   // Absolute and teleop: the executed target when the pedal went down.
   GripperAction clutch_origin_;
   std::optional<double> gripper_latch_;
+  AdaptiveDecay adaptive_;
 };
 
 }  // namespace drc::core

@@ -124,6 +124,8 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
               : actual;
       p.heading_error_m = desired.translation_m - heading;
       p.offset_capped = telemetry.last_safety().offset_translation_clamped();
+      p.jaws_commanded_closed =
+          telemetry.has_executed_action() && telemetry.executed_action().gripper_opening() < 0.5;
       if (noisy && config_.perception_noise_m > 0.0) {
         const Eigen::Vector3d noise(unit_normal_(rng_), unit_normal_(rng_), unit_normal_(rng_));
         p.error_m += config_.perception_noise_m * noise;
@@ -402,9 +404,13 @@ Eigen::Vector3d SimExpert::StillNeeded(const ArmPercept& p) const {
 
 void SimExpert::UpdateGripper(double t_s, const ArmPercept& p) {
   if (t_s < gripper_busy_until_t_s_) return;
-  // Jaws shut on nothing while the fruit hangs (closed early, or a missed grasp): take the
-  // gripper and open it, whatever the method.
-  if (FruitHanging(p) && !has_gripper_ && p.gripper_opening < kJawsClosedBelow) {
+  // Jaws shut on nothing while the fruit hangs (closed early, or a missed grasp), or being
+  // closed before the gripper is where a grasp would hold: take the gripper and keep it open,
+  // whatever the method (a person does not let a grasp they can see will miss go on).
+  const bool ready = p.error_m.norm() <= config_.tolerance_m && !p.failing;
+  const bool closing_early = p.jaws_commanded_closed && !ready;
+  if (FruitHanging(p) && !has_gripper_ &&
+      (p.gripper_opening < kJawsClosedBelow || closing_early)) {
     has_gripper_ = true;
     gripper_opening_ = 1.0;
     gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
@@ -417,7 +423,6 @@ void SimExpert::UpdateGripper(double t_s, const ArmPercept& p) {
   // predicted; a grasp that closed but did not end the phase missed: open and try again.
   const std::optional<double> goal = PhaseGripperGoal(p.task, p.phase);
   if (!goal || (press_method_ == v1::CORRECTION_METHOD_DRC && !has_gripper_)) return;
-  const bool ready = p.error_m.norm() <= config_.tolerance_m && !p.failing;
   const bool done = has_gripper_ && gripper_opening_ == *goal;
   if (!done && ready) {
     has_gripper_ = true;

@@ -24,9 +24,10 @@
 //   - drc: it presses, moves the handle by the correction once and lets go as soon as the
 //     correction is delivered (what its hand still has to do is within tolerance_m for
 //     settle_s), leaving the offset to carry the policy. It leaves the gripper to the policy
-//     unless the jaws are shut on nothing while the fruit hangs: then it takes the gripper with
-//     the handle's trigger, opens it, aligns the gripper fully, closes it, and lets go once the
-//     grasp phase is over (the arm keeps an operator's gripper command latched after the
+//     unless, while the fruit hangs, the jaws are shut on nothing or are being closed before
+//     the gripper is where a grasp would hold: then it takes the gripper with the handle's
+//     trigger, keeps it open, aligns the gripper fully, closes it, and lets go once the grasp
+//     phase is over (the arm keeps an operator's gripper command latched after the
 //     release until the policy agrees, core/correction.h). When the offset has been at the
 //     arm's cap for escalate_after_s in all during one correction (re-grips included) it lets
 //     go and continues that correction as absolute (the press carries the method), back to drc
@@ -116,6 +117,8 @@ struct ArmPercept {
   Eigen::Vector3d heading_error_m = Eigen::Vector3d::Zero();
   // The arm's correction offset is at its cap (its last step clamped it).
   bool offset_capped = false;
+  // The arm is commanding the jaws closed (executed gripper opening below half).
+  bool jaws_commanded_closed = false;
   Eigen::Vector3d rotation_error_rad = Eigen::Vector3d::Zero();
   double needs_attention = 0.0;
   double motion_scale = 1.0;

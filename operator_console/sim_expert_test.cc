@@ -24,6 +24,9 @@ struct FakeArm {
   std::optional<Eigen::Vector3d> heading_ahead_m;
   // The arm's last step clamped the correction offset at its cap.
   bool offset_capped = false;
+  // The executed gripper command (with an executed target at the measured pose plus
+  // heading_ahead_m); negative = none.
+  double executed_gripper = -1.0;
 };
 
 v1::ArmState MakeArm(const FakeArm& f) {
@@ -42,8 +45,10 @@ v1::ArmState MakeArm(const FakeArm& f) {
   t->mutable_pose()->set_y_m(measured.y());
   t->mutable_pose()->set_z_m(measured.z());
   t->mutable_pose()->set_qw(1.0);
-  if (f.heading_ahead_m) {
-    const Eigen::Vector3d executed = measured + *f.heading_ahead_m;
+  if (f.heading_ahead_m || f.executed_gripper >= 0.0) {
+    const Eigen::Vector3d executed =
+        measured + f.heading_ahead_m.value_or(Eigen::Vector3d::Zero());
+    t->mutable_executed_action()->set_gripper_opening(std::max(f.executed_gripper, 0.0));
     v1::Pose* pose = t->mutable_executed_action()->mutable_pose();
     pose->set_x_m(executed.x());
     pose->set_y_m(executed.y());
@@ -242,6 +247,27 @@ TEST(SimExpertTest, DrcStuckAtTheOffsetCapGoesOnAsAbsoluteThenBackToDrc) {
   action = RunUntil(expert, 3.01, 3.4);
   ASSERT_TRUE(action.handle.pedal);
   EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
+}
+
+TEST(SimExpertTest, HoldsTheJawsOpenWhenThePolicyClosesThemBeforeTheFruit) {
+  for (const v1::CorrectionMethod method :
+       {v1::CORRECTION_METHOD_DRC, v1::CORRECTION_METHOD_ABSOLUTE}) {
+    SimExpert expert(Noiseless(), method, {"a1"});
+    FakeArm closing;  // 20 mm to the side, failing, the jaws still open but commanded shut
+    closing.gripper_opening = 0.8;
+    closing.executed_gripper = 0.0;
+    expert.See(0.0, View({closing}));
+    const ExpertAction action = RunUntil(expert, 0.0, 0.5);
+    ASSERT_TRUE(action.handle.pedal);
+    EXPECT_TRUE(action.handle.has_gripper);
+    EXPECT_EQ(action.handle.gripper_opening, 1.0);
+  }
+  // Closing where the grasp will hold is the policy's business.
+  SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm lateral;
+  lateral.executed_gripper = 1.0;
+  expert.See(0.0, View({lateral}));
+  EXPECT_FALSE(RunUntil(expert, 0.0, 0.5).handle.has_gripper);
 }
 
 TEST(SimExpertTest, DrcLeavesOpenJawsToThePolicy) {
