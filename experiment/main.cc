@@ -52,6 +52,14 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-ablation", options.ablation,
                "skip retraining the round-0 policy once per correction mode");
   app.add_flag("!--no-transfer", options.transfer, "skip the transfer to unseen fruits");
+  app.add_flag("--sweep", options.sweep,
+               "instead of the rounds: DRC against absolute per error magnitude and DRC "
+               "half-life (and the adaptive rate), on the same scenes");
+  app.add_option("--sweep-settle-scales", options.sweep_settle_scales,
+                 "the rail settle per episode times these (1 = the paper's ~10 mm)")
+      ->capture_default_str();
+  app.add_option("--sweep-half-lives", options.sweep_half_lives_s, "DRC half-lives in seconds")
+      ->capture_default_str();
   app.add_flag("!--no-multi-arm", options.multi_arm, "skip one expert on several arms");
   app.add_option("--pretrain-epochs", options.pretrain_epochs)->capture_default_str();
   app.add_option("--update-epochs", options.update_epochs)->capture_default_str();

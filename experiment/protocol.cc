@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -87,6 +88,13 @@ class Progress {
   Clock::time_point run_start_ = Clock::now();
   Clock::time_point phase_start_ = Clock::now();
 };
+
+// A number as a flag value or label part: "0.05", "1.4", "2".
+std::string Number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
 
 struct Tokens {
   std::string admin, operator_, arm, trainer;
@@ -168,14 +176,17 @@ class Fleet {
   }
 
   // Starts the task's arms (no policy until one is deployed) and waits until all are connected.
-  absl::StatusOr<std::vector<std::string>> StartArms(const std::string& task) {
+  // `settle_scale` multiplies the sim's per-episode rail settle (drc-arm --sim-settle-scale);
+  // `adaptive_decay` starts them with drc-arm --decay-adaptive.
+  absl::StatusOr<std::vector<std::string>> StartArms(const std::string& task,
+                                                     double settle_scale = 1.0,
+                                                     bool adaptive_decay = false) {
     arms_.clear();
     std::vector<std::string> ids;
     for (int i = 1; i <= options_.arms; ++i) {
       const std::string id = task + "-" + std::to_string(i);
       fs::remove(Path(id + ".spool"));
-      absl::StatusOr<ChildProcess> arm =
-          ChildProcess::Start({Binary("arm_agent/drc-arm"),
+      std::vector<std::string> argv = {Binary("arm_agent/drc-arm"),
                                "--server",
                                server_address_,
                                "--arm-id",
@@ -198,9 +209,12 @@ class Fleet {
                                Number(kSimTelemetryHz * (lockstep() ? 1.0 : options_.time_scale)),
                                "--telemetry-frames-hz",
                                "0",
+                               "--sim-settle-scale",
+                               Number(settle_scale),
                                "--clock",
-                               options_.clock},
-                              Path("logs/" + id + ".log"));
+                               options_.clock};
+      if (adaptive_decay) argv.push_back("--decay-adaptive");
+      absl::StatusOr<ChildProcess> arm = ChildProcess::Start(argv, Path("logs/" + id + ".log"));
       if (!arm.ok()) return arm.status();
       arms_.push_back(std::make_unique<ChildProcess>(std::move(*arm)));
       ids.push_back(id);
@@ -264,7 +278,7 @@ class Fleet {
                                        "--seed",
                                        std::to_string(seed + 1000 * index),
                                        "--decay-rate",
-                                       Number(options_.decay_rate),
+                                       Number(console_decay_rate_.value_or(options_.decay_rate)),
                                        "--time-scale",
                                        Number(options_.time_scale),
                                        "--label",
@@ -357,6 +371,8 @@ class Fleet {
   }
 
   ServerClient& client() { return *client_; }
+  // The decay rate the consoles send with every sample (the arms take it), until reset.
+  void SetConsoleDecayRate(std::optional<double> rate) { console_decay_rate_ = rate; }
 
   // Waits until every arm has reported, after this call, that nothing is left in its spool: an
   // episode can be marked ended while its last steps are still being acknowledged, and the
@@ -397,11 +413,6 @@ class Fleet {
   }
 
  private:
-  static std::string Number(double v) {
-    std::ostringstream out;
-    out << v;
-    return out.str();
-  }
   static std::string TagName(drc::v1::DatasetTag tag) {
     switch (tag) {
       case drc::v1::DATASET_TAG_DEMO:
@@ -442,6 +453,7 @@ class Fleet {
   std::unique_ptr<ChildProcess> trainer_;
   std::vector<std::unique_ptr<ChildProcess>> arms_;
   std::unique_ptr<ServerClient> client_;
+  std::optional<double> console_decay_rate_;
 };
 
 drc::v1::EpisodeFilter LabelFilter(const std::string& task, const std::string& label) {
@@ -660,6 +672,79 @@ class Protocol {
                                     {"intervention", *rate},
                                     {"expert", summary->empty() ? json::object() : (*summary)[0]}};
       }
+    }
+    return absl::OkStatus();
+  }
+
+  // Where DRC wins (issue 13, docs/results): for each rail-settle scale (x the paper's error
+  // magnitude), fresh demonstrations and pretraining in that world; then on the same correction
+  // scenes the policy alone, absolute, DRC at each half-life, and DRC with the adaptive rate
+  // starting from the run's own half-life (--decay-rate). The scenes are the same for every
+  // scale (the settle's direction is the same, its size scaled), so everything is paired.
+  absl::Status Sweep(const std::string& task, json& out) {
+    const bool harvest = task == "harvest";
+    const std::string object = harvest ? "raspberry" : "stain";
+    const uint64_t seed = options_.seed * 100000 + (harvest ? 0 : 50000) + 70000;
+    task_ = task;
+    eval_object_ = object;
+    for (const double scale : options_.sweep_settle_scales) {
+      absl::StatusOr<std::vector<std::string>> arms = fleet_.StartArms(task, scale);
+      if (!arms.ok()) return arms.status();
+      arms_ = *arms;
+      demo_ids_.clear();
+      corrected_ids_.clear();
+      const std::string prefix = task + "-sweep-x" + Number(scale);
+      json entry = {{"settle_scale", scale}};
+      progress_.Phase(prefix + ": demonstrations", options_.demos);
+      absl::StatusOr<std::vector<json>> demos =
+          fleet_.RunExpert(arms_, "teleop", options_.demos, drc::v1::DATASET_TAG_DEMO, 0, object,
+                           prefix + "-demo", seed, false);
+      if (!demos.ok()) return demos.status();
+      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> demo_episodes =
+          fleet_.client().ListEpisodes(LabelFilter(task, prefix + "-demo"));
+      if (!demo_episodes.ok()) return demo_episodes.status();
+      demo_ids_ = Ids(*demo_episodes);
+      absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, "", entry);
+      if (!policy.ok()) return policy.status();
+      const uint64_t scenes_seed = seed + 20000;
+      const ArmScenes scenes =
+          ExpertScenes(static_cast<int>(arms_.size()), options_.corrections_per_round, scenes_seed);
+      absl::StatusOr<json> alone =
+          RunPolicyAlone(prefix + "-uncorrected", 0, *policy, object, scenes);
+      if (!alone.ok()) return alone.status();
+      entry["uncorrected"] = *alone;
+      auto correct = [&](const std::string& method, const std::string& label) -> absl::Status {
+        progress_.Phase(label, options_.corrections_per_round);
+        absl::StatusOr<std::vector<json>> corrected =
+            fleet_.RunExpert(arms_, method, options_.corrections_per_round,
+                             drc::v1::DATASET_TAG_CORRECTED, 0, object, label, scenes_seed, false);
+        if (!corrected.ok()) return corrected.status();
+        if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
+        absl::StatusOr<json> rate = Intervention(fleet_.client(), task_, label);
+        if (!rate.ok()) return rate.status();
+        (*rate)["method"] = method;
+        (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
+        entry["rows"].push_back(*rate);
+        return absl::OkStatus();
+      };
+      if (absl::Status s = correct("absolute", prefix + "-absolute"); !s.ok()) return s;
+      for (const double half_life_s : options_.sweep_half_lives_s) {
+        fleet_.SetConsoleDecayRate(core::DecayRateForHalfLife(half_life_s, kArmPeriodS));
+        const std::string label = prefix + "-drc-h" + Number(half_life_s);
+        absl::Status s = correct("drc", label);
+        fleet_.SetConsoleDecayRate(std::nullopt);
+        if (!s.ok()) return s;
+        entry["rows"].back()["half_life_s"] = half_life_s;
+      }
+      // The adaptive law lives in the arms: restart them with it (the server pushes the policy
+      // they are meant to run when they reconnect).
+      arms = fleet_.StartArms(task, scale, /*adaptive_decay=*/true);
+      if (!arms.ok()) return arms.status();
+      if (absl::Status s = fleet_.WaitForPolicyOnArms(arms_, *policy); !s.ok()) return s;
+      if (absl::Status s = correct("drc", prefix + "-drc-adaptive"); !s.ok()) return s;
+      entry["rows"].back()["half_life_s"] = core::DecayHalfLife(options_.decay_rate, kArmPeriodS);
+      entry["rows"].back()["adaptive"] = true;
+      out["sweep"].push_back(entry);
     }
     return absl::OkStatus();
   }
@@ -942,14 +1027,19 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"corrections", options.corrections},
                         {"ablation", options.ablation},
                         {"transfer", options.transfer},
-                        {"multi_arm", options.multi_arm}};
+                        {"multi_arm", options.multi_arm},
+                        {"sweep", options.sweep}};
+  if (options.sweep) {
+    results["options"]["sweep_settle_scales"] = options.sweep_settle_scales;
+    results["options"]["sweep_half_lives_s"] = options.sweep_half_lives_s;
+  }
   results["paper"] = PaperFigures();
   Fleet fleet(options, build_dir, &progress);
   if (absl::Status s = fleet.StartHub(); !s.ok()) return s;
   Protocol protocol(options, fleet, progress);
   for (const std::string& task : options.tasks) {
     json& out = results["tasks"][task];
-    absl::Status status = protocol.RunTask(task, out);
+    absl::Status status = options.sweep ? protocol.Sweep(task, out) : protocol.RunTask(task, out);
     results["duration_s"] = std::chrono::duration<double>(Clock::now() - started).count();
     WriteJson(results, fleet.Path("results.json"));
     if (!status.ok()) return status;

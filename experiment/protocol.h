@@ -71,6 +71,12 @@ struct ExperimentOptions {
   // After round 0's corrections, retrain the round-0 policy once per correction mode (and on the
   // demonstrations alone) and evaluate each on the same scenes: which data teaches.
   bool ablation = true;
+  // --sweep: instead of the rounds, where DRC wins: per rail-settle scale (x the paper's error
+  // magnitude; fresh demonstrations and pretraining each), absolute and DRC at each half-life
+  // (and the adaptive rate) on the same correction scenes (Protocol::Sweep).
+  bool sweep = false;
+  std::vector<double> sweep_settle_scales = {0.0, 1.0, 2.0};
+  std::vector<double> sweep_half_lives_s = {0.5, 1.4, 3.0, 6.0};
   int trainer_threads = 2;
 
   // Shrinks the protocol for --quick (same code path, fewer episodes and epochs).

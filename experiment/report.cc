@@ -353,35 +353,36 @@ std::string CausesText(const json& counts) {
   return text;
 }
 
-// DRC against absolute in each round, pooled over runs on the scenes both corrected (a scene
-// is a run's seed): intervention steps summed per method, their ratio with a 95 % percentile
-// bootstrap interval over scenes (10000 resamples, fixed seed: the same files give the same
-// interval), an exact sign test on the per-scene differences, and the corrected episodes' full
-// successes with Wilson intervals and McNemar's exact test.
-json PoolMethods(const std::vector<const json*>& task_runs) {
+// DRC against absolute, pooled over runs on the scenes both corrected (a scene is a run's
+// seed). `pairs` holds, per comparison key (a round, a sweep cell), each run's DRC row and
+// absolute row (Intervention() entries). Per key: intervention steps summed per method, their
+// ratio with a 95 % percentile bootstrap interval over scenes (10000 resamples, fixed seed: the
+// same files give the same interval), an exact sign test on the per-scene differences, the
+// corrected episodes' full successes with Wilson intervals and McNemar's exact test, and the
+// failure causes of each method's corrected episodes.
+using RowPairs = std::map<std::string, std::vector<std::pair<const json*, const json*>>>;
+
+json ComparePaired(const RowPairs& pairs) {
   struct Pair {
     double drc_steps = 0, absolute_steps = 0;
     bool drc_success = false, absolute_success = false;
   };
-  std::map<int, std::vector<Pair>> pairs;
-  std::map<int, std::map<std::string, json>> failures;
-  std::map<int, int> runs;
-  for (const json* t : task_runs) {
-    std::map<int, std::map<std::string, const json*>> rows;
-    for (const json& row : t->value("intervention", json::array())) {
-      rows[row["round"].get<int>()][row.value("method", "")] = &row;
-      AddFailures(row, failures[row["round"].get<int>()][row.value("method", "")]);
-    }
-    for (const auto& [round, methods] : rows) {
-      if (!methods.count("drc") || !methods.count("absolute")) continue;
-      const json& drc = *methods.at("drc");
-      const json& absolute = *methods.at("absolute");
+  json out = json::object();
+  for (const auto& [key, rows] : pairs) {
+    std::vector<Pair> list;
+    json drc_failures = json::object(), absolute_failures = json::object();
+    int runs = 0;
+    for (const auto& [drc_row, absolute_row] : rows) {
+      const json& drc = *drc_row;
+      const json& absolute = *absolute_row;
       if (!drc.contains("intervention_steps_by_scene") ||
           !absolute.contains("intervention_steps_by_scene") || !HasScenes(drc) ||
           !HasScenes(absolute)) {
         continue;
       }
-      ++runs[round];
+      ++runs;
+      AddFailures(drc, drc_failures);
+      AddFailures(absolute, absolute_failures);
       const json& absolute_steps = absolute["intervention_steps_by_scene"];
       for (const auto& [scene, steps] : drc["intervention_steps_by_scene"].items()) {
         if (!absolute_steps.contains(scene) || !steps.is_number() ||
@@ -393,12 +394,9 @@ json PoolMethods(const std::vector<const json*>& task_runs) {
         pair.absolute_steps = absolute_steps[scene].get<double>();
         pair.drc_success = Get(drc["scores_by_scene"], scene.c_str()) >= 1.0;
         pair.absolute_success = Get(absolute["scores_by_scene"], scene.c_str()) >= 1.0;
-        pairs[round].push_back(pair);
+        list.push_back(pair);
       }
     }
-  }
-  json out = json::object();
-  for (const auto& [round, list] : pairs) {
     if (list.empty()) continue;
     double drc_sum = 0, absolute_sum = 0;
     int drc_fewer = 0, absolute_fewer = 0, drc_successes = 0, absolute_successes = 0;
@@ -431,8 +429,8 @@ json PoolMethods(const std::vector<const json*>& task_runs) {
     const int n = static_cast<int>(list.size());
     const Interval drc_interval = WilsonInterval(drc_successes, n);
     const Interval absolute_interval = WilsonInterval(absolute_successes, n);
-    json& r = out[std::to_string(round)];
-    r = {{"runs", runs[round]},
+    json& r = out[key];
+    r = {{"runs", runs},
          {"scenes", n},
          {"drc_intervention_steps", drc_sum},
          {"absolute_intervention_steps", absolute_sum},
@@ -444,8 +442,8 @@ json PoolMethods(const std::vector<const json*>& task_runs) {
          {"absolute_successes", absolute_successes},
          {"absolute_interval95", {absolute_interval.low, absolute_interval.high}},
          {"success_paired", PairedJson(success, "drc", "absolute")},
-         {"drc_failures", failures[round]["drc"]},
-         {"absolute_failures", failures[round]["absolute"]}};
+         {"drc_failures", drc_failures},
+         {"absolute_failures", absolute_failures}};
     if (absolute_sum > 0) r["ratio"] = drc_sum / absolute_sum;
     if (!ratios.empty()) {
       r["ratio_interval95"] = {ratios[static_cast<size_t>(0.025 * (ratios.size() - 1))],
@@ -453,6 +451,61 @@ json PoolMethods(const std::vector<const json*>& task_runs) {
     }
   }
   return out;
+}
+
+// j[key] when it is an array, else an empty one; a reference, so pointers into it stay valid
+// (json::value returns a copy).
+const json& ArrayAt(const json& j, const char* key) {
+  static const json* const kEmpty = new json(json::array());
+  return j.is_object() && j.contains(key) && j[key].is_array() ? j[key] : *kEmpty;
+}
+
+// The rounds' DRC and absolute rows, paired per round (key: the round number).
+json PoolMethods(const std::vector<const json*>& task_runs) {
+  RowPairs pairs;
+  for (const json* t : task_runs) {
+    std::map<int, std::map<std::string, const json*>> rows;
+    for (const json& row : ArrayAt(*t, "intervention")) {
+      rows[row["round"].get<int>()][row.value("method", "")] = &row;
+    }
+    for (const auto& [round, methods] : rows) {
+      if (methods.count("drc") && methods.count("absolute")) {
+        pairs[std::to_string(round)].emplace_back(methods.at("drc"), methods.at("absolute"));
+      }
+    }
+  }
+  return ComparePaired(pairs);
+}
+
+// "x1 h1.4", "x2 adaptive": a sweep cell's key (settle scale, DRC half-life or the adaptive
+// rate); sorts as the table reads for scales and half-lives below 10.
+std::string SweepKey(double scale, const json& row) {
+  char key[64];
+  if (row.value("adaptive", false)) {
+    std::snprintf(key, sizeof(key), "x%g adaptive (from %.2g s)", scale, Get(row, "half_life_s"));
+  } else {
+    std::snprintf(key, sizeof(key), "x%g h%.1f s", scale, Get(row, "half_life_s"));
+  }
+  return key;
+}
+
+// The sweep's cells, each run's DRC row paired with its absolute row of the same scale.
+json PoolSweep(const std::vector<const json*>& task_runs) {
+  RowPairs pairs;
+  for (const json* t : task_runs) {
+    for (const json& entry : ArrayAt(*t, "sweep")) {
+      const double scale = Get(entry, "settle_scale");
+      const json* absolute = nullptr;
+      for (const json& row : ArrayAt(entry, "rows")) {
+        if (row.value("method", "") == "absolute") absolute = &row;
+      }
+      if (absolute == nullptr) continue;
+      for (const json& row : ArrayAt(entry, "rows")) {
+        if (row.value("method", "") == "drc") pairs[SweepKey(scale, row)].emplace_back(&row, absolute);
+      }
+    }
+  }
+  return ComparePaired(pairs);
 }
 
 // Counts of one task pooled over runs (`task_runs` are run["tasks"][task]): per round the summed
@@ -485,6 +538,7 @@ json PoolTask(const std::vector<const json*>& task_runs) {
     }
   }
   if (json methods = PoolMethods(task_runs); !methods.empty()) pooled["methods"] = methods;
+  if (json sweep = PoolSweep(task_runs); !sweep.empty()) pooled["sweep"] = sweep;
   if (last > 0 && last != INT_MAX && success.count(0) && success.count(last)) {
     json& versus = pooled["last_vs_round0"];
     versus = {
@@ -566,9 +620,53 @@ std::string PairedJsonText(const json& paired, const std::string& a_key, const s
   return PairedText(c, a_name, b_name);
 }
 
+// The markdown of ComparePaired's output: one row per key, then the failure causes.
+std::string ComparisonTables(const json& compared, const std::string& key_title) {
+  std::ostringstream md;
+  md << "\n| " << key_title
+     << " | scenes | DRC steps | absolute steps | DRC / absolute [95 %] | fewer: DRC / absolute, "
+        "p | DRC-corrected success | absolute-corrected success | McNemar p |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  auto interval = [](const json& pair) {
+    return FormatInterval({pair[0].get<double>(), pair[1].get<double>()});
+  };
+  for (const auto& [key, r] : compared.items()) {
+    const int n = r["scenes"].get<int>();
+    std::string ratio = "—";
+    if (r.contains("ratio")) {
+      ratio = Fixed(r["ratio"].get<double>());
+      if (r.contains("ratio_interval95")) ratio += " " + interval(r["ratio_interval95"]);
+    }
+    md << "| " << key << " | " << n << " | " << Fixed(Get(r, "drc_intervention_steps"), 0)
+       << " | " << Fixed(Get(r, "absolute_intervention_steps"), 0) << " | " << ratio << " | "
+       << r["scenes_drc_fewer"].get<int>() << " / " << r["scenes_absolute_fewer"].get<int>()
+       << ", p = " << FormatP(Get(r, "sign_test_p")) << " | " << r["drc_successes"].get<int>()
+       << "/" << n << " " << interval(r["drc_interval95"]) << " | "
+       << r["absolute_successes"].get<int>() << "/" << n << " "
+       << interval(r["absolute_interval95"]) << " | "
+       << FormatP(Get(r["success_paired"], "mcnemar_p")) << " |\n";
+  }
+  md << "\nWhy the corrected episodes that did not fully succeed failed:\n\n| " << key_title
+     << " | DRC | absolute |\n|---|---|---|\n";
+  for (const auto& [key, r] : compared.items()) {
+    md << "| " << key << " | " << CausesText(r.value("drc_failures", json())) << " | "
+       << CausesText(r.value("absolute_failures", json())) << " |\n";
+  }
+  return md.str();
+}
+
+// The sweep's table (PoolSweep's output).
+std::string SweepSection(const json& pooled) {
+  if (!pooled.contains("sweep")) return "";
+  return "\nWhere DRC wins: DRC against absolute per rail-settle scale (x the paper's ~10 mm "
+         "error; each scale with its own demonstrations and pretrained policy) and DRC "
+         "half-life (or the adaptive rate), pooled over runs on the same scenes.\n" +
+         ComparisonTables(pooled["sweep"], "scale, DRC decay");
+}
+
 // The summary.md tables of PoolTask's output.
 std::string PooledSection(const json& pooled) {
-  if (!pooled.contains("success")) return "";
+  if (!pooled.contains("success")) return SweepSection(pooled);
   std::ostringstream md;
   md << "\nPooled over runs: full successes (score 1) summed over the runs, their Wilson 95 % "
         "interval and the trial-weighted mean score.\n\n| round | runs | full successes | 95 % "
@@ -591,38 +689,8 @@ std::string PooledSection(const json& pooled) {
     md << "\nDRC against absolute, pooled over runs on the scenes both corrected (same policy, "
           "same scenes): intervention steps summed, their ratio with a 95 % bootstrap interval "
           "over scenes, the scenes where each method needed fewer steps (exact sign test), and "
-          "the corrected episodes' full successes (Wilson 95 %; McNemar exact).\n\n| round | "
-          "scenes | DRC steps | absolute steps | DRC / absolute [95 %] | fewer: DRC / absolute, "
-          "p | DRC-corrected success | absolute-corrected success | McNemar p |\n"
-          "|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& [round, r] : pooled["methods"].items()) {
-      const int n = r["scenes"].get<int>();
-      std::string ratio = "—";
-      if (r.contains("ratio")) {
-        ratio = Fixed(r["ratio"].get<double>());
-        if (r.contains("ratio_interval95")) {
-          ratio += " " + FormatInterval({r["ratio_interval95"][0].get<double>(),
-                                         r["ratio_interval95"][1].get<double>()});
-        }
-      }
-      md << "| " << round << " | " << n << " | " << Fixed(Get(r, "drc_intervention_steps"), 0)
-         << " | " << Fixed(Get(r, "absolute_intervention_steps"), 0) << " | " << ratio << " | "
-         << r["scenes_drc_fewer"].get<int>() << " / " << r["scenes_absolute_fewer"].get<int>()
-         << ", p = " << FormatP(Get(r, "sign_test_p")) << " | " << r["drc_successes"].get<int>()
-         << "/" << n << " "
-         << FormatInterval(
-                {r["drc_interval95"][0].get<double>(), r["drc_interval95"][1].get<double>()})
-         << " | " << r["absolute_successes"].get<int>() << "/" << n << " "
-         << FormatInterval({r["absolute_interval95"][0].get<double>(),
-                            r["absolute_interval95"][1].get<double>()})
-         << " | " << FormatP(Get(r["success_paired"], "mcnemar_p")) << " |\n";
-    }
-    md << "\nWhy the corrected episodes that did not fully succeed failed:\n\n| round | DRC | "
-          "absolute |\n|---|---|---|\n";
-    for (const auto& [round, r] : pooled["methods"].items()) {
-      md << "| " << round << " | " << CausesText(r.value("drc_failures", json())) << " | "
-         << CausesText(r.value("absolute_failures", json())) << " |\n";
-    }
+          "the corrected episodes' full successes (Wilson 95 %; McNemar exact).\n"
+       << ComparisonTables(pooled["methods"], "round");
   }
 
   if (pooled.contains("last_vs_round0")) {
@@ -759,6 +827,7 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
       }
     }
     md << AblationSection(out, results["options"]);
+    if (out.contains("sweep")) md << SweepSection(PoolTask({&out}));
     if (out.contains("transfer")) {
       md << "\n### Transfer to unseen fruits\n\n| policy | raspberry | orange tomato | green "
             "tomato |\n|---|---|---|---|\n";
@@ -998,6 +1067,48 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
     md << "![intervention](summary_intervention.png)\n\n![success](summary_success.png)\n";
   } else {
     md << "gnuplot failed or is missing (see summary_plots.log); the data are in the .dat files.\n";
+  }
+  // The sweep: DRC / absolute against the half-life, one line per task and settle scale.
+  std::ostringstream sweep_dat;
+  std::string sweep_plot;
+  int sweep_index = 0;
+  for (const auto& [task, t] : summary["tasks"].items()) {
+    if (!t.contains("pooled") || !t["pooled"].contains("sweep")) continue;
+    std::map<double, std::map<double, const json*>> by_scale;
+    for (const auto& [key, r] : t["pooled"]["sweep"].items()) {
+      double scale = 0, half_life = 0;
+      if (std::sscanf(key.c_str(), "x%lf h%lf", &scale, &half_life) == 2) {
+        by_scale[scale][half_life] = &r;
+      }
+    }
+    for (const auto& [scale, cells] : by_scale) {
+      sweep_dat << "# " << task << " x" << scale << "\n";
+      for (const auto& [half_life, r] : cells) {
+        if (!r->contains("ratio_interval95")) continue;
+        sweep_dat << half_life << " " << Get(*r, "ratio") << " "
+                  << (*r)["ratio_interval95"][0].get<double>() << " "
+                  << (*r)["ratio_interval95"][1].get<double>() << "\n";
+      }
+      sweep_dat << "\n\n";
+      char title[64];
+      std::snprintf(title, sizeof(title), "%s, settle x%g", task.c_str(), scale);
+      sweep_plot += std::string(sweep_plot.empty() ? "plot " : ", ") +
+                    "'summary_sweep.dat' index " + std::to_string(sweep_index++) +
+                    " using 1:2:3:4 with yerrorlines title '" + title + "'";
+    }
+  }
+  if (sweep_index > 0) {
+    std::ofstream(dir / "summary_sweep.dat") << sweep_dat.str();
+    const std::string sweep_script =
+        "set terminal png size 900,600\nset output 'summary_sweep.png'\n"
+        "set title 'DRC / absolute intervention steps (95 % bootstrap interval), paired scenes'\n"
+        "set xlabel 'DRC half-life (s)'\nset ylabel 'DRC / absolute'\nset logscale x\n"
+        "set key outside\nset arrow from graph 0, first 0.7 to graph 1, first 0.7 nohead dt 2\n"
+        "set arrow from graph 0, first 1 to graph 1, first 1 nohead\n" +
+        sweep_plot + "\n";
+    if (RunGnuplot(dir, "summary_sweep", sweep_script)) {
+      md << "\n![sweep](summary_sweep.png)\n\n(dashed: the paper's 0.7; solid: parity)\n";
+    }
   }
   std::ofstream(dir / "summary.md") << md.str();
   return absl::OkStatus();
