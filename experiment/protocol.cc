@@ -287,6 +287,10 @@ class Fleet {
                                        Number(std::min(1000.0, kSimInputHz * options_.time_scale)),
                                        "--plain",
                                        "--json",
+                                       // A hung session becomes an error instead of a wait
+                                       // without end: far above an episode's wall time.
+                                       "--timeout-s",
+                                       Number(300.0 + 120.0 * counts[index]),
                                        "--clock",
                                        options_.clock};
       if (!object.empty()) argv.insert(argv.end(), {"--object", object});

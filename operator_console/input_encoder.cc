@@ -61,6 +61,13 @@ v1::OperatorInput InputEncoder::Answer(const std::string& arm_id, const HandleSt
   return input;
 }
 
+v1::OperatorInput InputEncoder::Resend(const v1::OperatorInput& answer, int64_t wall_ns) {
+  v1::OperatorInput again = answer;
+  again.set_input_seq(++seq_);
+  again.set_stamp_ns(wall_ns);
+  return again;
+}
+
 void InputEncoder::Reset() {
   held_ = false;
   held_arm_.clear();

@@ -48,6 +48,11 @@ class InputEncoder {
   v1::OperatorInput Answer(const std::string& arm_id, const HandleState& handle,
                            const SendParams& params, uint64_t clock_step, int64_t wall_ns);
 
+  // The same answer sent again (it was lost: the arm still waits on its step) with the next
+  // sequence number: the server drops a sample not newer than the last it took from this
+  // console, so a copy under the old number would never arrive.
+  v1::OperatorInput Resend(const v1::OperatorInput& answer, int64_t wall_ns);
+
   // Forget the pedal (the stream was lost: the server has released it already).
   void Reset();
 

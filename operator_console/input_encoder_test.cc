@@ -48,6 +48,19 @@ TEST(InputEncoderTest, TheHandlesMethodWinsOverTheSessions) {
   EXPECT_EQ(out[0].method(), v1::CORRECTION_METHOD_DRC);
 }
 
+TEST(InputEncoderTest, AResentAnswerIsTheSameAnswerUnderTheNextSequenceNumber) {
+  InputEncoder encoder;
+  const v1::OperatorInput first = encoder.Answer("a1", Held(0.01), {}, 42, 0);
+  const v1::OperatorInput again = encoder.Resend(first, 5 * kMs);
+  EXPECT_GT(again.input_seq(), first.input_seq());
+  EXPECT_EQ(again.answers_step(), 42u);
+  EXPECT_TRUE(again.pedal());
+  EXPECT_DOUBLE_EQ(again.handle_displacement().dx_m(), 0.01);
+  EXPECT_EQ(again.stamp_ns(), 5 * kMs);
+  // The numbering goes on from there.
+  EXPECT_GT(encoder.Answer("a1", Held(0.0), {}, 43, 6 * kMs).input_seq(), again.input_seq());
+}
+
 TEST(InputEncoderTest, DeviceEventsGoOutAtOnceButRateCapped) {
   InputEncoder encoder;
   EXPECT_EQ(encoder.Encode("a1", Held(0.0), {}, 0, false).size(), 1u);

@@ -931,6 +931,7 @@ int Session::RunLockstep() {
       }
       last_server_notice_ = view->notice();
     }
+    if (!status_.notice.empty() && now_ns > notice_until_ns_) status_.notice.clear();
     if (now_ns >= next_draw_ns) {
       screen_->Draw(view_, status_);
       next_draw_ns = now_ns + 100'000'000;
@@ -954,6 +955,7 @@ int Session::RunLockstep() {
         auto answer = answers.find(arm.arm_id());
         if (answer != answers.end() && arm.telemetry().awaiting_input() &&
             arm.telemetry().clock_step() == answer->second.answers_step()) {
+          answer->second = encoder_.Resend(answer->second, now_ns);
           link_->Send(answer->second);
         }
       }
