@@ -53,6 +53,7 @@ struct TaskStatus {
   std::string outcome;
   // Why an episode that did not fully succeed went wrong, when the backend can tell (the sim;
   // docs/simulation.md, "Failure taxonomy"): harvest "misaligned_grasp", "early_close",
+  // "missed_fruit",
   // "stem_tear", "released_hooked", "rehooked", "dropped"; wipe "miss", "shallow_contact"; both
   // "timeout" when nothing else happened; "" for a success and before the end.
   std::string failure;

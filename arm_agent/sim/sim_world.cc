@@ -232,7 +232,9 @@ void SimWorld::StepHarvest() {
           ++failed_grasps_;
           failure_ = "misaligned_grasp";
         } else {
-          failure_ = "early_close";
+          // Closed on air: short of the fruit (its depth not reached), or beside or above it.
+          const double depth_reach = 0.5 * params_.gripper.finger_length_m + fruit_radius_m();
+          failure_ = std::abs(relative.y()) >= depth_reach ? "early_close" : "missed_fruit";
         }
       }
       break;

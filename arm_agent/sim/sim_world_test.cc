@@ -340,6 +340,17 @@ TEST(SimWorldTest, JawsShutOnNothingAreFailingAndEndAsAnEarlyClose) {
   EXPECT_EQ(world.Status().failure, "early_close");
 }
 
+TEST(SimWorldTest, ClosingOnAirBesideTheFruitIsAMissNotAnEarlyClose) {
+  SimWorld world(Task::kHarvest);
+  EpisodeSetup setup = MakeSetup(9);
+  setup.time_limit_s = 20.0;
+  ASSERT_TRUE(world.Reset(setup).ok());
+  GraspAt(world, Eigen::Vector3d(0.03, 0.0, 0.0));  // at its depth, 30 mm to the side
+  HoldFor(world, 0.0, 20.0);
+  ASSERT_TRUE(world.Status().done);
+  EXPECT_EQ(world.Status().failure, "missed_fruit");
+}
+
 TEST(SimWorldTest, NoFailingTimerNearTheEnd) {
   SimWorld world(Task::kHarvest);
   ASSERT_TRUE(world.Reset(MakeSetup(1)).ok());
