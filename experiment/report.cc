@@ -338,6 +338,7 @@ std::string UncorrectedSection(const json& out) {
 // Adds `entry`'s failure counts into `into`.
 void AddFailures(const json& entry, json& into) {
   if (!entry.contains("failures") || !entry["failures"].is_object()) return;
+  if (!into.is_object()) into = json::object();
   for (const auto& [cause, count] : entry["failures"].items()) {
     if (count.is_number()) into[cause] = into.value(cause, 0) + count.get<int>();
   }

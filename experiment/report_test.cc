@@ -157,6 +157,68 @@ TEST(SummarizeRunsTest, PoolsCountsAndPairsScenesOverRuns) {
   EXPECT_NEAR(summary["tasks"]["harvest"]["success/0"]["mean"].get<double>(), 0.475, 1e-12);
 }
 
+// An Intervention() row with per-scene intervention steps and scores.
+json CorrectedRow(const std::string& method, const std::map<int, std::pair<int, double>>& scenes,
+                  const json& failures) {
+  json row = {{"round", 0}, {"method", method}, {"episodes", scenes.size()},
+              {"from_steps_mean", 0.1}, {"failures", failures}};
+  for (const auto& [seed, steps_score] : scenes) {
+    row["intervention_steps_by_scene"][std::to_string(seed)] = steps_score.first;
+    row["scores_by_scene"][std::to_string(seed)] = steps_score.second;
+  }
+  return row;
+}
+
+TEST(SummarizeRunsTest, PoolsDrcAgainstAbsoluteOnPairedScenesAndTheFailureCauses) {
+  std::vector<json> runs;
+  for (int seed : {1, 2}) {
+    json run = ResultsOf(seed, 0.5, 0.5, 0.1, 0.1);
+    json& t = run["tasks"]["harvest"];
+    t["success"][0]["failures"] = {{"early_close", seed}, {"timeout", 1}};
+    // DRC needs 30 steps where absolute needs 60 on scene a, 10 against 10 on scene b; a
+    // scene only one method ran does not count.
+    t["intervention"] = json::array(
+        {CorrectedRow("drc", {{seed * 10, {30, 1.0}}, {seed * 10 + 1, {10, 0.0}}, {99, {500, 1.0}}},
+                      {{"stem_tear", 1}}),
+         CorrectedRow("absolute", {{seed * 10, {60, 1.0}}, {seed * 10 + 1, {10, 1.0}}},
+                      json::object())});
+    // The sweep: one scale, absolute and DRC at one half-life on the same scenes.
+    t["sweep"].push_back(
+        {{"settle_scale", 1.0},
+         {"rows", json::array({CorrectedRow("absolute", {{7, {40, 1.0}}}, json::object()),
+                               [&] {
+                                 json drc = CorrectedRow("drc", {{7, {20, 1.0}}}, json::object());
+                                 drc["half_life_s"] = 3.0;
+                                 return drc;
+                               }()})}});
+    runs.push_back(run);
+  }
+  const json pooled = SummarizeRuns(runs)["tasks"]["harvest"]["pooled"];
+  EXPECT_EQ(pooled["success"]["0"]["failures"]["early_close"].get<int>(), 3);
+  EXPECT_EQ(pooled["success"]["0"]["failures"]["timeout"].get<int>(), 2);
+  const json& r = pooled["methods"]["0"];
+  EXPECT_EQ(r["scenes"].get<int>(), 4);
+  EXPECT_EQ(r["runs"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(r["drc_intervention_steps"].get<double>(), 80.0);
+  EXPECT_DOUBLE_EQ(r["absolute_intervention_steps"].get<double>(), 140.0);
+  EXPECT_NEAR(r["ratio"].get<double>(), 80.0 / 140.0, 1e-12);
+  // The bootstrap interval holds the ratio and stays within the per-scene extremes (0.5, 1).
+  EXPECT_LE(r["ratio_interval95"][0].get<double>(), r["ratio"].get<double>());
+  EXPECT_GE(r["ratio_interval95"][1].get<double>(), r["ratio"].get<double>());
+  EXPECT_GE(r["ratio_interval95"][0].get<double>(), 0.5 - 1e-12);
+  EXPECT_LE(r["ratio_interval95"][1].get<double>(), 1.0 + 1e-12);
+  EXPECT_EQ(r["scenes_drc_fewer"].get<int>(), 2);
+  EXPECT_EQ(r["scenes_absolute_fewer"].get<int>(), 0);
+  EXPECT_NEAR(r["sign_test_p"].get<double>(), 0.5, 1e-12);
+  EXPECT_EQ(r["drc_successes"].get<int>(), 2);
+  EXPECT_EQ(r["absolute_successes"].get<int>(), 4);
+  EXPECT_EQ(r["success_paired"]["only_absolute"].get<int>(), 2);
+  EXPECT_EQ(r["drc_failures"]["stem_tear"].get<int>(), 2);
+  const json& cell = pooled["sweep"]["x1 h3.0 s"];
+  EXPECT_EQ(cell["scenes"].get<int>(), 2);
+  EXPECT_NEAR(cell["ratio"].get<double>(), 0.5, 1e-12);
+}
+
 TEST(SummarizeRunsTest, OldFilesPoolDerivedCountsWithoutPairs) {
   json old = ResultsOf(1, 0.6, 0.8, 0.1, 0.2);
   old["tasks"]["harvest"]["success"][0]["full_success_fraction"] = 0.5;
