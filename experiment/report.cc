@@ -765,6 +765,10 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
   std::ostringstream intervention_dat, success_dat, transfer_dat;
   for (const auto& [task, out] : results["tasks"].items()) {
     md << "## " << task << "\n\n";
+    if (out.contains("sweep") && !out.contains("success")) {
+      md << SweepSection(PoolTask({&out}));  // a --sweep run has no rounds
+      continue;
+    }
     if (out.contains("demonstrations")) {
       md << "Demonstrations (teleop by the simulated expert): "
          << out["demonstrations"]["trials"].get<int>() << " episodes, mean score "
@@ -828,7 +832,6 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
       }
     }
     md << AblationSection(out, results["options"]);
-    if (out.contains("sweep")) md << SweepSection(PoolTask({&out}));
     if (out.contains("transfer")) {
       md << "\n### Transfer to unseen fruits\n\n| policy | raspberry | orange tomato | green "
             "tomato |\n|---|---|---|---|\n";
