@@ -269,8 +269,8 @@ class Session {
   std::unique_ptr<InputSource> source_;
   ReplaySource* replay_ = nullptr;
   std::unique_ptr<SimExpert> expert_;
-  // 'A': the method the operator's next presses use instead of the arm's own (UNSPECIFIED:
-  // the arm's). The arm takes it when the pedal goes down and records it with every step.
+  // 'A': the method the operator's next presses use (UNSPECIFIED until A is first pressed:
+  // the arm's own). The arm takes it when the pedal goes down and records it with every step.
   v1::CorrectionMethod press_method_ = v1::CORRECTION_METHOD_UNSPECIFIED;
   std::unique_ptr<InputRecorder> recorder_;
   std::unique_ptr<EpisodeRunner> runner_;
@@ -467,18 +467,19 @@ void Session::HandleKey(int key) {
       for (const v1::ArmState& state : view_.arms()) {
         if (state.arm_id() == status_.selected_arm) arm = &state;
       }
+      // The arm's own method is the server's record of its parameters (samples do not change
+      // it); switching back sends it explicitly, since the arm keeps the last method it got.
       const v1::CorrectionMethod own =
-          arm != nullptr ? arm->parameters().method() : v1::CORRECTION_METHOD_DRC;
-      if (press_method_ != v1::CORRECTION_METHOD_UNSPECIFIED) {
-        press_method_ = v1::CORRECTION_METHOD_UNSPECIFIED;
-      } else {
-        press_method_ = own == v1::CORRECTION_METHOD_ABSOLUTE ? v1::CORRECTION_METHOD_DRC
-                                                              : v1::CORRECTION_METHOD_ABSOLUTE;
-      }
-      Notice(press_method_ == v1::CORRECTION_METHOD_UNSPECIFIED
-                 ? std::string("presses use the arm's method again")
-                 : absl::StrCat("next press: ", MethodName(press_method_),
-                                " (from the pedal going down; A switches back)"));
+          arm != nullptr && arm->parameters().method() != v1::CORRECTION_METHOD_UNSPECIFIED
+              ? arm->parameters().method()
+              : v1::CORRECTION_METHOD_DRC;
+      const v1::CorrectionMethod other = own == v1::CORRECTION_METHOD_ABSOLUTE
+                                             ? v1::CORRECTION_METHOD_DRC
+                                             : v1::CORRECTION_METHOD_ABSOLUTE;
+      press_method_ = press_method_ == other ? own : other;
+      Notice(absl::StrCat("next press: ", MethodName(press_method_),
+                          press_method_ == own ? " (the arm's own)" : " (A switches back)",
+                          "; it applies from the pedal going down"));
       return;
     }
     case 'Y':
