@@ -113,6 +113,11 @@ int main(int argc, char** argv) {
   app.add_option("--record-video", options.record_video_dir,
                  "write each episode's camera views with target and correction to DIR/<id>.avi");
   app.add_flag("--record-images", agent.record_images, "keep JPEG frames in every step record");
+  app.add_option("--link-dead-after-s", options.link.dead_after_s,
+                 "cut the server link after this long without a message from the server (the arm "
+                 "holds and reconnects)")
+      ->check(CLI::Range(0.2, 600.0))
+      ->capture_default_str();
   app.add_option("--tls-ca", options.link.tls_ca_file,
                  "CA certificate of the server (enables TLS)");
   app.add_option("--tls-cert", options.link.tls_cert_file, "this arm's certificate (mutual TLS)");

@@ -153,7 +153,8 @@ class Fleet {
     absl::StatusOr<ChildProcess> server =
         ChildProcess::Start({Binary("server/drc-server"), "--listen", server_address_, "--db",
                              Path("drc.db"), "--tokens", tokens_path, "--trainer", trainer_address,
-                             "--trainer-token", tokens_.trainer, "--retrain-every", "0"},
+                             "--trainer-token", tokens_.trainer, "--retrain-every", "0",
+                             "--arm-dead-after-ms", lockstep() ? "10000" : "1000"},
                             Path("logs/drc-server.log"));
     if (!server.ok()) return server.status();
     server_ = std::make_unique<ChildProcess>(std::move(*server));
@@ -211,6 +212,10 @@ class Fleet {
                                "0",
                                "--sim-settle-scale",
                                Number(settle_scale),
+                               // Lockstep needs no real-time liveness: a loaded 2-core machine
+                               // can stall a process past 1 s (it aborted episodes).
+                               "--link-dead-after-s",
+                               lockstep() ? "10" : "1",
                                "--clock",
                                options_.clock};
       if (adaptive_decay) argv.push_back("--decay-adaptive");

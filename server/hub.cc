@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "server/convert.h"
 
 namespace drc::server {
@@ -147,7 +148,9 @@ void Hub::Tick() {
     }
   }
   for (auto& link : dead) {
-    link->Close(grpc::Status(grpc::StatusCode::UNAVAILABLE, "no traffic from the arm for 1 s"));
+    link->Close(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                             absl::StrFormat("no traffic from the arm for %.1f s",
+                                             options_.dead_after_ns * 1e-9)));
   }
   for (auto& [link, ping] : pings) link->Send(std::move(ping), false);
   for (auto& [link, view] : views) link->SendView(std::move(view));

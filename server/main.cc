@@ -33,6 +33,11 @@ int main(int argc, char** argv) {
                  "bearer token the server presents to the trainer");
   app.add_option("--trainer-ca", o.trainer_ca,
                  "PEM CA of a TLS trainer (plaintext to the trainer without it)");
+  app.add_option("--arm-dead-after-ms", o.dead_after_ms,
+                 "close an arm's stream after this long without traffic from it (the arm holds "
+                 "and reconnects); raise it for simulated lockstep fleets on a loaded machine")
+      ->check(CLI::Range(int64_t{500}, int64_t{600000}))
+      ->capture_default_str();
   app.add_option("--metrics", o.metrics_address,
                  "host:port for the Prometheus /metrics endpoint (off without it)");
   std::string images = "blob";
