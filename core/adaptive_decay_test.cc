@@ -78,9 +78,9 @@ TEST(AdaptiveDecayTest, InTheLawItIsMonotoneWhenIdleAndNeverJumps) {
     sample.pedal = pedal;
     if (pedal) {
       // A hand that mostly keeps pushing one way, sometimes the other.
-      handle.translation_m +=
-          0.001 * Eigen::Vector3d(std::abs(step_mm(rng)), step_mm(rng) * 0.2, 0.0) *
-          (t % 3000 < 2000 ? 1.0 : -1.0);
+      handle.translation_m += 0.001 *
+                              Eigen::Vector3d(std::abs(step_mm(rng)), step_mm(rng) * 0.2, 0.0) *
+                              (t % 3000 < 2000 ? 1.0 : -1.0);
       sample.handle_displacement = handle;
     }
     const CorrectionOutput out = law.Step(t, policy, sample, last, params);

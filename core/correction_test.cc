@@ -281,15 +281,15 @@ TEST_F(CorrectionTest, OperatorGripperStaysLatchedAfterReleaseUntilThePolicyAgre
                      0.0);
     // Released: the jaws stay closed although the policy says open.
     EXPECT_DOUBLE_EQ(law_.Step(1, open, HandleSample{}, open, params).target.gripper_opening, 0.0);
-    EXPECT_DOUBLE_EQ(law_.Step(2, PolicyWithGripper(0.6), HandleSample{}, open, params)
-                         .target.gripper_opening,
-                     0.0);
+    EXPECT_DOUBLE_EQ(
+        law_.Step(2, PolicyWithGripper(0.6), HandleSample{}, open, params).target.gripper_opening,
+        0.0);
     ASSERT_TRUE(law_.gripper_latch().has_value());
     // The policy closes too (below half open): it has the gripper back, and its later command
     // to open is obeyed.
-    EXPECT_DOUBLE_EQ(law_.Step(3, PolicyWithGripper(0.2), HandleSample{}, open, params)
-                         .target.gripper_opening,
-                     0.2);
+    EXPECT_DOUBLE_EQ(
+        law_.Step(3, PolicyWithGripper(0.2), HandleSample{}, open, params).target.gripper_opening,
+        0.2);
     EXPECT_FALSE(law_.gripper_latch().has_value());
     EXPECT_DOUBLE_EQ(law_.Step(4, open, HandleSample{}, open, params).target.gripper_opening, 1.0);
   }

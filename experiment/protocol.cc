@@ -12,8 +12,8 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -150,12 +150,11 @@ class Fleet {
     server_address_ = "127.0.0.1:" + std::to_string(*server_port);
     const std::string trainer_address = "127.0.0.1:" + std::to_string(*trainer_port);
     fs::remove(Path("drc.db"));
-    absl::StatusOr<ChildProcess> server =
-        ChildProcess::Start({Binary("server/drc-server"), "--listen", server_address_, "--db",
-                             Path("drc.db"), "--tokens", tokens_path, "--trainer", trainer_address,
-                             "--trainer-token", tokens_.trainer, "--retrain-every", "0",
-                             "--arm-dead-after-ms", lockstep() ? "10000" : "1000"},
-                            Path("logs/drc-server.log"));
+    absl::StatusOr<ChildProcess> server = ChildProcess::Start(
+        {Binary("server/drc-server"), "--listen", server_address_, "--db", Path("drc.db"),
+         "--tokens", tokens_path, "--trainer", trainer_address, "--trainer-token", tokens_.trainer,
+         "--retrain-every", "0", "--arm-dead-after-ms", lockstep() ? "10000" : "1000"},
+        Path("logs/drc-server.log"));
     if (!server.ok()) return server.status();
     server_ = std::make_unique<ChildProcess>(std::move(*server));
     absl::StatusOr<ChildProcess> trainer =
@@ -187,37 +186,16 @@ class Fleet {
     for (int i = 1; i <= options_.arms; ++i) {
       const std::string id = task + "-" + std::to_string(i);
       fs::remove(Path(id + ".spool"));
-      std::vector<std::string> argv = {Binary("arm_agent/drc-arm"),
-                               "--server",
-                               server_address_,
-                               "--arm-id",
-                               id,
-                               "--token",
-                               tokens_.arm,
-                               "--task",
-                               task,
-                               "--time-scale",
-                               Number(options_.time_scale),
-                               "--spool",
-                               Path(id + ".spool"),
-                               "--policy",
-                               "none",
-                               "--decay-rate",
-                               Number(options_.decay_rate),
-                               "--policy-pose",
-                               options_.policy_pose,
-                               "--telemetry-hz",
-                               Number(kSimTelemetryHz * (lockstep() ? 1.0 : options_.time_scale)),
-                               "--telemetry-frames-hz",
-                               "0",
-                               "--sim-settle-scale",
-                               Number(settle_scale),
-                               // Lockstep needs no real-time liveness: a loaded 2-core machine
-                               // can stall a process past 1 s (it aborted episodes).
-                               "--link-dead-after-s",
-                               lockstep() ? "10" : "1",
-                               "--clock",
-                               options_.clock};
+      std::vector<std::string> argv = {
+          Binary("arm_agent/drc-arm"), "--server", server_address_, "--arm-id", id, "--token",
+          tokens_.arm, "--task", task, "--time-scale", Number(options_.time_scale), "--spool",
+          Path(id + ".spool"), "--policy", "none", "--decay-rate", Number(options_.decay_rate),
+          "--policy-pose", options_.policy_pose, "--telemetry-hz",
+          Number(kSimTelemetryHz * (lockstep() ? 1.0 : options_.time_scale)),
+          "--telemetry-frames-hz", "0", "--sim-settle-scale", Number(settle_scale),
+          // Lockstep needs no real-time liveness: a loaded 2-core machine
+          // can stall a process past 1 s (it aborted episodes).
+          "--link-dead-after-s", lockstep() ? "10" : "1", "--clock", options_.clock};
       if (adaptive_decay) argv.push_back("--decay-adaptive");
       absl::StatusOr<ChildProcess> arm = ChildProcess::Start(argv, Path("logs/" + id + ".log"));
       if (!arm.ok()) return arm.status();
@@ -264,40 +242,17 @@ class Fleet {
     std::vector<std::string> outputs;
     int index = 0;
     for (const std::vector<std::string>& group : groups) {
-      std::vector<std::string> argv = {Binary("operator_console/drc-console"),
-                                       "operate",
-                                       "--server",
-                                       server_address_,
-                                       "--token",
-                                       tokens_.operator_,
-                                       "--input",
-                                       "sim-expert",
-                                       "--method",
-                                       method,
-                                       "--episodes",
-                                       std::to_string(counts[index]),
-                                       "--dataset-tag",
-                                       TagName(tag),
-                                       "--round",
-                                       std::to_string(round),
-                                       "--seed",
-                                       std::to_string(seed + 1000 * index),
-                                       "--decay-rate",
-                                       Number(console_decay_rate_.value_or(options_.decay_rate)),
-                                       "--time-scale",
-                                       Number(options_.time_scale),
-                                       "--label",
-                                       label,
-                                       "--rate-hz",
-                                       Number(std::min(1000.0, kSimInputHz * options_.time_scale)),
-                                       "--plain",
-                                       "--json",
-                                       // A hung session becomes an error instead of a wait
-                                       // without end: far above an episode's wall time.
-                                       "--timeout-s",
-                                       Number(300.0 + 120.0 * counts[index]),
-                                       "--clock",
-                                       options_.clock};
+      std::vector<std::string> argv = {
+          Binary("operator_console/drc-console"), "operate", "--server", server_address_, "--token",
+          tokens_.operator_, "--input", "sim-expert", "--method", method, "--episodes",
+          std::to_string(counts[index]), "--dataset-tag", TagName(tag), "--round",
+          std::to_string(round), "--seed", std::to_string(seed + 1000 * index), "--decay-rate",
+          Number(console_decay_rate_.value_or(options_.decay_rate)), "--time-scale",
+          Number(options_.time_scale), "--label", label, "--rate-hz",
+          Number(std::min(1000.0, kSimInputHz * options_.time_scale)), "--plain", "--json",
+          // A hung session becomes an error instead of a wait
+          // without end: far above an episode's wall time.
+          "--timeout-s", Number(300.0 + 120.0 * counts[index]), "--clock", options_.clock};
       if (!object.empty()) argv.insert(argv.end(), {"--object", object});
       for (const std::string& id : group) argv.insert(argv.end(), {"--arm", id});
       const std::string stem = "logs/console-" + label + "-" + std::to_string(index);
@@ -617,15 +572,7 @@ class Protocol {
     uint64_t seed = options_.seed * 100000 + (harvest ? 0 : 50000);
 
     // 1. Demonstrations by teleop, spread over the arms.
-    progress_.Phase(task + ": demonstrations", options_.demos);
-    absl::StatusOr<std::vector<json>> demos =
-        fleet_.RunExpert(arms_, "teleop", options_.demos, drc::v1::DATASET_TAG_DEMO, 0, object,
-                         task + "-demo", seed, false);
-    if (!demos.ok()) return demos.status();
-    absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> demo_episodes =
-        fleet_.client().ListEpisodes(LabelFilter(task, task + "-demo"));
-    if (!demo_episodes.ok()) return demo_episodes.status();
-    demo_ids_ = Ids(*demo_episodes);
+    if (absl::Status s = Demonstrate(task, object, seed); !s.ok()) return s;
     absl::StatusOr<json> demo_quality = Success(fleet_.client(), task, task + "-demo", "");
     if (!demo_quality.ok()) return demo_quality.status();
     out["demonstrations"] = *demo_quality;
@@ -704,15 +651,7 @@ class Protocol {
       corrected_ids_.clear();
       const std::string prefix = task + "-sweep-x" + Number(scale);
       json entry = {{"settle_scale", scale}};
-      progress_.Phase(prefix + ": demonstrations", options_.demos);
-      absl::StatusOr<std::vector<json>> demos =
-          fleet_.RunExpert(arms_, "teleop", options_.demos, drc::v1::DATASET_TAG_DEMO, 0, object,
-                           prefix + "-demo", seed, false);
-      if (!demos.ok()) return demos.status();
-      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> demo_episodes =
-          fleet_.client().ListEpisodes(LabelFilter(task, prefix + "-demo"));
-      if (!demo_episodes.ok()) return demo_episodes.status();
-      demo_ids_ = Ids(*demo_episodes);
+      if (absl::Status s = Demonstrate(prefix, object, seed); !s.ok()) return s;
       absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, "", entry);
       if (!policy.ok()) return policy.status();
       const uint64_t scenes_seed = seed + 20000;
@@ -723,16 +662,8 @@ class Protocol {
       if (!alone.ok()) return alone.status();
       entry["uncorrected"] = *alone;
       auto correct = [&](const std::string& method, const std::string& label) -> absl::Status {
-        progress_.Phase(label, options_.corrections_per_round);
-        absl::StatusOr<std::vector<json>> corrected =
-            fleet_.RunExpert(arms_, method, options_.corrections_per_round,
-                             drc::v1::DATASET_TAG_CORRECTED, 0, object, label, scenes_seed, false);
-        if (!corrected.ok()) return corrected.status();
-        if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
-        absl::StatusOr<json> rate = Intervention(fleet_.client(), task_, label);
+        absl::StatusOr<json> rate = CorrectedPhase(method, label, 0, scenes_seed);
         if (!rate.ok()) return rate.status();
-        (*rate)["method"] = method;
-        (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
         entry["rows"].push_back(*rate);
         return absl::OkStatus();
       };
@@ -788,6 +719,39 @@ class Protocol {
     return RunPolicyAlone(label, round, policy, eval_object_, eval_scenes_);
   }
 
+  // Teleop demonstrations by the expert under the label `name`-demo, spread over the arms; they
+  // become the task's demonstration set (demo_ids_).
+  absl::Status Demonstrate(const std::string& name, const std::string& object, uint64_t seed) {
+    const std::string label = name + "-demo";
+    progress_.Phase(name + ": demonstrations", options_.demos);
+    absl::StatusOr<std::vector<json>> demos = fleet_.RunExpert(
+        arms_, "teleop", options_.demos, drc::v1::DATASET_TAG_DEMO, 0, object, label, seed, false);
+    if (!demos.ok()) return demos.status();
+    absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
+        fleet_.client().ListEpisodes(LabelFilter(task_, label));
+    if (!episodes.ok()) return episodes.status();
+    demo_ids_ = Ids(*episodes);
+    return absl::OkStatus();
+  }
+
+  // corrections_per_round episodes corrected by the expert with `method` on the scenes of
+  // `scenes_seed`, under `label`: their Intervention() row, with the method and where the
+  // pedal was held per phase, once every step is stored.
+  absl::StatusOr<json> CorrectedPhase(const std::string& method, const std::string& label,
+                                      int round, uint64_t scenes_seed) {
+    progress_.Phase(label, options_.corrections_per_round);
+    absl::StatusOr<std::vector<json>> corrected = fleet_.RunExpert(
+        arms_, method, options_.corrections_per_round, drc::v1::DATASET_TAG_CORRECTED, round,
+        eval_object_, label, scenes_seed, false);
+    if (!corrected.ok()) return corrected.status();
+    if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
+    absl::StatusOr<json> rate = Intervention(fleet_.client(), task_, label);
+    if (!rate.ok()) return rate.status();
+    (*rate)["method"] = method;
+    (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
+    return rate;
+  }
+
   // One round's corrections: DRC and absolute by the expert on the same scenes, and the same
   // policy alone on them, for the intervention rates and the corrected-against-uncorrected
   // outcome scene by scene. Every corrected episode joins the candidates the selection reads.
@@ -800,17 +764,9 @@ class Protocol {
     if (!alone.ok()) return alone.status();
     for (const std::string method : {"drc", "absolute"}) {
       const std::string label = prefix + "-" + method;
-      progress_.Phase(label, options_.corrections_per_round);
-      absl::StatusOr<std::vector<json>> corrected =
-          fleet_.RunExpert(arms_, method, options_.corrections_per_round,
-                           drc::v1::DATASET_TAG_CORRECTED, round, eval_object_, label, seed, false);
-      if (!corrected.ok()) return corrected.status();
-      if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
-      absl::StatusOr<json> rate = Intervention(fleet_.client(), task_, label);
+      absl::StatusOr<json> rate = CorrectedPhase(method, label, round, seed);
       if (!rate.ok()) return rate.status();
       (*rate)["round"] = round;
-      (*rate)["method"] = method;
-      (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
       (*rate)["policy_version"] = policy;
       (*rate)["uncorrected"] = *alone;
       out["intervention"].push_back(*rate);

@@ -349,7 +349,8 @@ std::string CausesText(const json& counts) {
   std::string text;
   if (!counts.is_object()) return text;
   for (const auto& [cause, n] : counts.items()) {
-    if (n.is_number()) text += (text.empty() ? "" : ", ") + cause + " " + std::to_string(n.get<int>());
+    if (n.is_number())
+      text += (text.empty() ? "" : ", ") + cause + " " + std::to_string(n.get<int>());
   }
   return text;
 }
@@ -502,7 +503,8 @@ json PoolSweep(const std::vector<const json*>& task_runs) {
       }
       if (absolute == nullptr) continue;
       for (const json& row : ArrayAt(entry, "rows")) {
-        if (row.value("method", "") == "drc") pairs[SweepKey(scale, row)].emplace_back(&row, absolute);
+        if (row.value("method", "") == "drc")
+          pairs[SweepKey(scale, row)].emplace_back(&row, absolute);
       }
     }
   }
@@ -638,8 +640,8 @@ std::string ComparisonTables(const json& compared, const std::string& key_title)
       ratio = Fixed(r["ratio"].get<double>());
       if (r.contains("ratio_interval95")) ratio += " " + interval(r["ratio_interval95"]);
     }
-    md << "| " << key << " | " << n << " | " << Fixed(Get(r, "drc_intervention_steps"), 0)
-       << " | " << Fixed(Get(r, "absolute_intervention_steps"), 0) << " | " << ratio << " | "
+    md << "| " << key << " | " << n << " | " << Fixed(Get(r, "drc_intervention_steps"), 0) << " | "
+       << Fixed(Get(r, "absolute_intervention_steps"), 0) << " | " << ratio << " | "
        << r["scenes_drc_fewer"].get<int>() << " / " << r["scenes_absolute_fewer"].get<int>()
        << ", p = " << FormatP(Get(r, "sign_test_p")) << " | " << r["drc_successes"].get<int>()
        << "/" << n << " " << interval(r["drc_interval95"]) << " | "

@@ -160,8 +160,11 @@ TEST(SummarizeRunsTest, PoolsCountsAndPairsScenesOverRuns) {
 // An Intervention() row with per-scene intervention steps and scores.
 json CorrectedRow(const std::string& method, const std::map<int, std::pair<int, double>>& scenes,
                   const json& failures) {
-  json row = {{"round", 0}, {"method", method}, {"episodes", scenes.size()},
-              {"from_steps_mean", 0.1}, {"failures", failures}};
+  json row = {{"round", 0},
+              {"method", method},
+              {"episodes", scenes.size()},
+              {"from_steps_mean", 0.1},
+              {"failures", failures}};
   for (const auto& [seed, steps_score] : scenes) {
     row["intervention_steps_by_scene"][std::to_string(seed)] = steps_score.first;
     row["scores_by_scene"][std::to_string(seed)] = steps_score.second;
@@ -185,8 +188,7 @@ TEST(SummarizeRunsTest, PoolsDrcAgainstAbsoluteOnPairedScenesAndTheFailureCauses
     // The sweep: one scale, absolute and DRC at one half-life on the same scenes.
     t["sweep"].push_back(
         {{"settle_scale", 1.0},
-         {"rows", json::array({CorrectedRow("absolute", {{7, {40, 1.0}}}, json::object()),
-                               [&] {
+         {"rows", json::array({CorrectedRow("absolute", {{7, {40, 1.0}}}, json::object()), [&] {
                                  json drc = CorrectedRow("drc", {{7, {20, 1.0}}}, json::object());
                                  drc["half_life_s"] = 3.0;
                                  return drc;

@@ -20,7 +20,7 @@ v1::OperatorInput InputEncoder::Make(const std::string& arm_id, const HandleStat
   }
   // The handle's own method (one correction switched by the operator) wins over the session's.
   input.set_method(handle.method != v1::CORRECTION_METHOD_UNSPECIFIED ? handle.method
-                                                                       : params.method);
+                                                                      : params.method);
   input.set_decay_rate(params.decay_rate);
   input.set_motion_scale(params.motion_scale);
   last_sent_ns_ = wall_ns;

@@ -42,20 +42,14 @@ std::vector<std::string> ArmColumns() {
 
 std::vector<std::string> ArmRowCells(const v1::ArmState& arm) {
   const v1::Telemetry& t = arm.telemetry();
-  return {"",
-          arm.arm_id(),
-          OrDash(arm.task()),
-          arm.connected() ? ModeName(t.mode()) : "offline",
-          OrDash(arm.policy_version()),
-          OrDash(t.episode_id()),
-          t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()),
-          ScoreText(t.last_score()),
+  return {"", arm.arm_id(), OrDash(arm.task()), arm.connected() ? ModeName(t.mode()) : "offline",
+          OrDash(arm.policy_version()), OrDash(t.episode_id()),
+          t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()), ScoreText(t.last_score()),
           Phase(arm),
           // CAP: the arm clamped the correction offset at its limit on its last step.
           absl::StrFormat("%.1f%s", OffsetMm(t.offset()),
                           t.last_safety().offset_translation_clamped() ? " CAP" : ""),
-          absl::StrFormat("%.2f", t.decay_factor()),
-          t.pedal_held() ? "held" : "",
+          absl::StrFormat("%.2f", t.decay_factor()), t.pedal_held() ? "held" : "",
           absl::StrFormat("%.1f", arm.round_trip_s() * 1000.0),
           absl::StrFormat("%.2f", arm.needs_attention()),
           absl::StrJoin(arm.attention_reasons(), "; ")};

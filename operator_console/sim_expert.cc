@@ -365,8 +365,8 @@ ExpertAction SimExpert::Act(double t_s) {
     escalated_ = escalated_ || escalate;
     clutching_ = true;
     clutch_until_t_s_ = t_s + config_.clutch_s;
-    action.activity = absl::StrCat(escalate ? "switching to absolute for " : "re-gripping for ",
-                                   attended_);
+    action.activity =
+        absl::StrCat(escalate ? "switching to absolute for " : "re-gripping for ", attended_);
     return action;
   }
 
@@ -380,26 +380,23 @@ ExpertAction SimExpert::Act(double t_s) {
   }
   action.handle.has_gripper = has_gripper_;
   action.handle.gripper_opening = gripper_opening_;
-  action.activity = absl::StrFormat(
-      "%s %s (%s, %.1f mm%s)",
-      method_ == v1::CORRECTION_METHOD_TELEOP ? "demonstrating on" : "correcting", attended_,
-      p.phase, error_mm, escalated_ ? ", absolute" : "");
+  action.activity =
+      absl::StrFormat("%s %s (%s, %.1f mm%s)",
+                      method_ == v1::CORRECTION_METHOD_TELEOP ? "demonstrating on" : "correcting",
+                      attended_, p.phase, error_mm, escalated_ ? ", absolute" : "");
   return action;
 }
 
 Eigen::Vector3d SimExpert::StillNeeded(const ArmPercept& p) const {
   const core::Offset seen_at = DisplacementAt(p.seen_t_s);
-  Eigen::Vector3d goal = p.heading_error_m;
+  Eigen::Vector3d needed =
+      p.heading_error_m - p.motion_scale * (displacement_.translation_m - seen_at.translation_m);
   // Under drc, near a hanging fruit, the depth is the policy's to close; a gripper the expert
   // has taken it drives all the way.
   if (press_method_ == v1::CORRECTION_METHOD_DRC && FruitHanging(p) && !has_gripper_) {
-    goal.y() = 0.0;
+    needed.y() = 0.0;
   }
-  Eigen::Vector3d done = p.motion_scale * (displacement_.translation_m - seen_at.translation_m);
-  if (press_method_ == v1::CORRECTION_METHOD_DRC && FruitHanging(p) && !has_gripper_) {
-    done.y() = 0.0;
-  }
-  return goal - done;
+  return needed;
 }
 
 void SimExpert::UpdateGripper(double t_s, const ArmPercept& p) {
@@ -409,8 +406,7 @@ void SimExpert::UpdateGripper(double t_s, const ArmPercept& p) {
   // whatever the method (a person does not let a grasp they can see will miss go on).
   const bool ready = p.error_m.norm() <= config_.tolerance_m && !p.failing;
   const bool closing_early = p.jaws_commanded_closed && !ready;
-  if (FruitHanging(p) && !has_gripper_ &&
-      (p.gripper_opening < kJawsClosedBelow || closing_early)) {
+  if (FruitHanging(p) && !has_gripper_ && (p.gripper_opening < kJawsClosedBelow || closing_early)) {
     has_gripper_ = true;
     gripper_opening_ = 1.0;
     gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;

@@ -46,8 +46,7 @@ v1::ArmState MakeArm(const FakeArm& f) {
   t->mutable_pose()->set_z_m(measured.z());
   t->mutable_pose()->set_qw(1.0);
   if (f.heading_ahead_m || f.executed_gripper >= 0.0) {
-    const Eigen::Vector3d executed =
-        measured + f.heading_ahead_m.value_or(Eigen::Vector3d::Zero());
+    const Eigen::Vector3d executed = measured + f.heading_ahead_m.value_or(Eigen::Vector3d::Zero());
     t->mutable_executed_action()->set_gripper_opening(std::max(f.executed_gripper, 0.0));
     v1::Pose* pose = t->mutable_executed_action()->mutable_pose();
     pose->set_x_m(executed.x());

@@ -148,9 +148,9 @@ void Hub::Tick() {
     }
   }
   for (auto& link : dead) {
-    link->Close(grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                             absl::StrFormat("no traffic from the arm for %.1f s",
-                                             options_.dead_after_ns * 1e-9)));
+    link->Close(grpc::Status(
+        grpc::StatusCode::UNAVAILABLE,
+        absl::StrFormat("no traffic from the arm for %.1f s", options_.dead_after_ns * 1e-9)));
   }
   for (auto& [link, ping] : pings) link->Send(std::move(ping), false);
   for (auto& [link, view] : views) link->SendView(std::move(view));

@@ -90,8 +90,8 @@ absl::Status SimWorld::Reset(const EpisodeSetup& setup) {
   std::mt19937_64 settle_rng(setup.seed ^ 0x5e771e5e771e5e77ULL);
   Eigen::Vector3d settle;
   for (int i = 0; i < 3; ++i) {
-    settle[i] = Uniform(settle_rng, -params_.arm.rail_settle_max_m[i],
-                        params_.arm.rail_settle_max_m[i]);
+    settle[i] =
+        Uniform(settle_rng, -params_.arm.rail_settle_max_m[i], params_.arm.rail_settle_max_m[i]);
   }
   std::mt19937_64 rng(setup.seed);
   arm_.Reset(PoseAt(params_.home_m), settle);
@@ -430,8 +430,8 @@ SimWorld::Guidance SimWorld::WipeGuidance() const {
   // Heading for a miss: pressing with the cloth's stroke (its x band where the arm is heading)
   // beside the remaining ink; or pressing without touching (a shallow press).
   const bool stroke_beside_ink = std::abs(Heading().x() - x) > 0.5 * w.patch_width_m;
-  guidance.failing = (in_contact_ && stroke_beside_ink) ||
-                     pressing_without_contact_s_ >= w.shallow_contact_s;
+  guidance.failing =
+      (in_contact_ && stroke_beside_ink) || pressing_without_contact_s_ >= w.shallow_contact_s;
   if (in_contact_) {
     guidance.phase = "erase";
     guidance.desired.translation_m =

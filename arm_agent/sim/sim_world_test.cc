@@ -298,10 +298,13 @@ TEST(SimWorldTest, RailSettleIsDrawnPerEpisodeWithinItsBoundsAndLeavesTheSceneAs
     hold.pose = world.measured_pose();
     world.Step(hold, 1.0);
     without.Step(hold, 1.0);
-    EXPECT_NEAR((world.actual_pose().translation_m - without.actual_pose().translation_m -
-                 settle).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(
+        (world.actual_pose().translation_m - without.actual_pose().translation_m - settle).norm(),
+        0.0, 1e-12);
     EXPECT_NEAR((world.GroundTruth().pose_error.translation_m -
-                 without.GroundTruth().pose_error.translation_m + settle).norm(), 0.0, 1e-12);
+                 without.GroundTruth().pose_error.translation_m + settle)
+                    .norm(),
+                0.0, 1e-12);
   }
   // Uniform in the bounds: over 40 episodes some come near them.
   for (int i = 0; i < 3; ++i) EXPECT_GT(largest[i], 0.7 * bound[i]);
@@ -441,8 +444,9 @@ TEST(SimWorldTest, WipePressingShortOfTheBoardIsAShallowContact) {
   ASSERT_TRUE(world.Reset(setup).ok());
   const WipeParams w;
   const Stain& stain = world.stain();
-  SteerActualTo(world, Eigen::Vector3d(stain.center_xz_m.x(), w.board_y_m - 0.02,
-                                       stain.center_xz_m.y()), 0.0);
+  SteerActualTo(world,
+                Eigen::Vector3d(stain.center_xz_m.x(), w.board_y_m - 0.02, stain.center_xz_m.y()),
+                0.0);
   // Commanded 1.9 mm in front of the face (meant to press), so the cloth stays short of it.
   core::GripperAction press;
   press.pose.translation_m = world.measured_pose().translation_m;

@@ -172,12 +172,23 @@ class ConsoleE2ETest : public ::testing::Test {
     return s.size() > 4000 ? s.substr(s.size() - 4000) : s;
   }
 
-  void StartArm(const std::string& arm_id, const std::string& task,
-                double time_scale = kTimeScale, const std::string& policy = "scripted") {
-    std::vector<std::string> argv = {DRC_ARM_BINARY, "--server", address_, "--arm-id", arm_id,
-                                     "--token", kArmToken, "--task", task, "--time-scale",
-                                     std::to_string(time_scale), "--spool",
-                                     (dir_ / (arm_id + ".spool")).string(), "--policy", policy};
+  void StartArm(const std::string& arm_id, const std::string& task, double time_scale = kTimeScale,
+                const std::string& policy = "scripted") {
+    std::vector<std::string> argv = {DRC_ARM_BINARY,
+                                     "--server",
+                                     address_,
+                                     "--arm-id",
+                                     arm_id,
+                                     "--token",
+                                     kArmToken,
+                                     "--task",
+                                     task,
+                                     "--time-scale",
+                                     std::to_string(time_scale),
+                                     "--spool",
+                                     (dir_ / (arm_id + ".spool")).string(),
+                                     "--policy",
+                                     policy};
     arms_.push_back(std::make_unique<Child>(argv, (dir_ / (arm_id + ".log")).string(),
                                             /*capture_stdout=*/false));
   }
@@ -185,9 +196,7 @@ class ConsoleE2ETest : public ::testing::Test {
   // An arm that needs correcting: without a policy it holds its start pose, the server scores
   // it stuck, and the expert steps in (the scripted policy solves these scenes alone, and the
   // expert does not press on an arm that is doing fine).
-  void StartIdleArm(const std::string& arm_id) {
-    StartArm(arm_id, "harvest", kTimeScale, "none");
-  }
+  void StartIdleArm(const std::string& arm_id) { StartArm(arm_id, "harvest", kTimeScale, "none"); }
 
   ConsoleResult Console(std::vector<std::string> args, double timeout_s = 60.0) {
     std::vector<std::string> argv = {DRC_CONSOLE_BINARY};
@@ -334,8 +343,8 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
   const std::string recording = (dir_ / "expert.jsonl").string();
   // (Engaging as soon as the server calls the idle arm stuck, 2 s in, keeps the first press
   // early in the episode, where wall-clock timing differs least between the two runs.)
-  const json original = RunExpert("drc", 1, 21,
-                                  {"--record-input", recording, "--expert-engage-attention", "0.5"});
+  const json original =
+      RunExpert("drc", 1, 21, {"--record-input", recording, "--expert-engage-attention", "0.5"});
   ASSERT_EQ(original["episodes"].size(), 1u);
   const json first = Steps(original["episodes"][0]["episode_id"].get<std::string>());
   ASSERT_GT(HeldSteps(first), 0) << "nothing to replay";
