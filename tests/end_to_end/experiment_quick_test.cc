@@ -179,7 +179,9 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
       const double rate = InterventionFromDatabase(db, row["label"].get<std::string>(), &episodes);
       EXPECT_EQ(episodes, row["episodes"].get<int>()) << row["label"];
       EXPECT_NEAR(rate, row["from_steps_mean"].get<double>(), 1e-9) << row["label"];
-      if (row.contains("server_mean")) {
+      // The server's statistics agree with the steps; a row of episodes without them is a bug.
+      if (episodes > 0) {
+        ASSERT_TRUE(row.contains("server_mean")) << row["label"];
         EXPECT_NEAR(rate, row["server_mean"].get<double>(), 1e-9) << row["label"];
       }
     }

@@ -175,6 +175,7 @@ class FakeArm {
   const std::vector<v1::PolicyChunk>& chunks_locked() const { return chunks_; }
   const std::vector<v1::EpisodeEventAck>& episode_acks_locked() const { return episode_acks_; }
   bool connected_locked() const { return connected_; }
+  int pings_locked() const { return pings_; }
 
  private:
   void ReadLoop() {

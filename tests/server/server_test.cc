@@ -230,8 +230,8 @@ TEST_F(ServerTest, ASecondConnectionForAConnectedArmIsRefused) {
   EXPECT_EQ(s.error_code(), grpc::StatusCode::ALREADY_EXISTS) << s.error_message();
   EXPECT_TRUE(first.connected());
   first.Disconnect();
-  // Once the first is gone the id is free again.
-  ASSERT_TRUE(second.WaitFor([] { return false; }, 0.2) || true);
+  // Once the first is gone the id is free again (the server notices the closed stream
+  // asynchronously, so the reconnect is retried for up to a second).
   bool ok = false;
   for (int i = 0; i < 50 && !ok; ++i) {
     ok = second.Connect().ok();
@@ -707,8 +707,8 @@ TEST_F(ServerTest, KeepalivesMeasureRoundTripAndSilentArmsAreDropped) {
   StartServer();
   FakeArm arm(channel_, kArm, "arm-1");
   ASSERT_TRUE(arm.Connect().ok());
-  ASSERT_TRUE(arm.WaitFor([&] { return false; }, 0.6) || true);
-  EXPECT_GE(arm.pings(), 2);
+  // Keepalives come every 250 ms: two within a few seconds, or the server sends none.
+  ASSERT_TRUE(arm.WaitFor([&] { return arm.pings_locked() >= 2; }, 5)) << arm.pings();
   auto ops = v1::Operator::NewStub(channel_);
   v1::ListArmsResponse arms;
   ASSERT_TRUE(ops->ListArms(AuthedContext(kViewer).get(), {}, &arms).ok());
