@@ -314,6 +314,11 @@ int main(int argc, char** argv) {
       ->add_option("--expert-escalate-after-s", ex.escalate_after_s,
                    "expert: time at the offset cap before a drc correction goes on as absolute")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-drc-patience-s", ex.drc_patience_s,
+                   "expert: pedal time without the correction delivered before a drc "
+                   "correction goes on as absolute")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   operate->callback([&] {

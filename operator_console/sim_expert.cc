@@ -64,6 +64,7 @@ absl::Status ExpertConfig::Validate() const {
            non_negative(clutch_s, "clutch_s"),
            non_negative(gripper_time_s, "gripper_time_s"),
            non_negative(escalate_after_s, "escalate_after_s"),
+           positive(drc_patience_s, "drc_patience_s"),
        }) {
     if (!status.ok()) return status;
   }
@@ -189,6 +190,7 @@ void SimExpert::Press(double t_s, const ArmPercept& percept) {
   pressed_ = true;
   press_method_ = escalated_ ? v1::CORRECTION_METHOD_ABSOLUTE : method_;
   capped_s_ = 0.0;
+  drc_pressed_s_ = 0.0;
   press_t_s_ = t_s;
   press_phase_ = percept.phase;
   displacement_ = core::Offset::Zero();
@@ -303,10 +305,15 @@ ExpertAction SimExpert::Act(double t_s) {
         clutching_ = false;
         const std::string phase = press_phase_;
         const double capped_s = capped_s_;
+        const double drc_pressed_s = drc_pressed_s_;
         Press(t_s, p);
-        // A re-grip continues the same correction (its phase, and its time at the cap).
+        // A re-grip continues the same correction (its phase, its time at the cap and its
+        // time pressed).
         press_phase_ = phase;
-        if (press_method_ == v1::CORRECTION_METHOD_DRC) capped_s_ = capped_s;
+        if (press_method_ == v1::CORRECTION_METHOD_DRC) {
+          capped_s_ = capped_s;
+          drc_pressed_s_ = drc_pressed_s;
+        }
         load_[attended_].presses -= 1;
       }
     } else if (NeedsHelp(p) && (method_ == v1::CORRECTION_METHOD_TELEOP ||
@@ -356,10 +363,16 @@ ExpertAction SimExpert::Act(double t_s) {
     action.activity = absl::StrFormat("let go of %s (%s, %.1f mm)", attended_, p.phase, error_mm);
     return action;
   }
-  // A drc offset stuck at the cap: let go and go on with this correction as absolute. The time
-  // at the cap adds up over the correction, across re-grips of the handle.
-  if (press_method_ == v1::CORRECTION_METHOD_DRC && p.offset_capped) capped_s_ += dt;
-  const bool escalate = capped_s_ >= config_.escalate_after_s;
+  // A drc offset stuck at the cap, or a drc correction that is not taking: let go and go on
+  // with this correction as absolute. Both times add up over the correction, across re-grips
+  // of the handle.
+  if (press_method_ == v1::CORRECTION_METHOD_DRC) {
+    drc_pressed_s_ += dt;
+    if (p.offset_capped) capped_s_ += dt;
+  }
+  const bool escalate = press_method_ == v1::CORRECTION_METHOD_DRC &&
+                        (capped_s_ >= config_.escalate_after_s ||
+                         drc_pressed_s_ >= config_.drc_patience_s);
   if (escalate || displacement_.translation_m.norm() * scale > config_.handle_range_m) {
     Release(t_s);
     escalated_ = escalated_ || escalate;

@@ -29,7 +29,8 @@
 //     trigger, keeps it open, aligns the gripper fully, closes it, and lets go once the grasp
 //     phase is over (the arm keeps an operator's gripper command latched after the
 //     release until the policy agrees, core/correction.h). When the offset has been at the
-//     arm's cap for escalate_after_s in all during one correction (re-grips included) it lets
+//     arm's cap for escalate_after_s in all during one correction (re-grips included), or the
+//     correction has kept the pedal down for drc_patience_s without being delivered, it lets
 //     go and continues that correction as absolute (the press carries the method), back to drc
 //     for the next one.
 //   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
@@ -92,6 +93,11 @@ struct ExpertConfig {
   // Under drc: how long the offset may sit at the arm's cap before the expert continues the
   // correction as absolute ("about a second": long enough to see that pushing does nothing).
   double escalate_after_s = 1.0;
+  // Under drc: how long one correction may keep the pedal down (re-grips included) without
+  // being delivered before the expert continues it as absolute. Three times the median drc
+  // press of the issue-13 results runs (1.1 s in harvest): a person who has pushed three times
+  // as long as a correction usually takes sees that the relative correction is not taking.
+  double drc_patience_s = 3.0;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.
@@ -211,8 +217,9 @@ class SimExpert {
   // The method of the current press: the session's, or absolute after an escalation.
   v1::CorrectionMethod press_method_ = v1::CORRECTION_METHOD_UNSPECIFIED;
   bool escalated_ = false;
-  // Time this correction has spent with the offset at the cap (drc).
+  // Time this correction has spent with the offset at the cap, and with the pedal down (drc).
   double capped_s_ = 0.0;
+  double drc_pressed_s_ = 0.0;
   core::Offset displacement_;
   // (time, displacement) of recent samples of the current press, for the efference copy.
   std::deque<std::pair<double, core::Offset>> history_;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <optional>
 
 namespace drc::console {
@@ -248,6 +249,43 @@ TEST(SimExpertTest, DrcStuckAtTheOffsetCapGoesOnAsAbsoluteThenBackToDrc) {
   EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
 }
 
+TEST(SimExpertTest, DrcCorrectionThatIsNotTakingGoesOnAsAbsolute) {
+  // The arm heads 20 mm beside the fruit whatever the offset does (a policy that follows the
+  // arm's pose, or a gripper the expert holds open while it aligns): never delivered, never
+  // at the cap, so only the patience rule ends the drc press.
+  ExpertConfig config = Noiseless();
+  config.handle_range_m = 1.0;  // no re-grip
+  SimExpert expert(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+  FakeArm chasing;
+  chasing.phase = "retreat";
+  chasing.heading_ahead_m = Eigen::Vector3d::Zero();
+  expert.See(0.0, View({chasing}));
+  double first_absolute_t = -1.0;
+  ExpertAction action;
+  for (double t = 0.0; t < 5.0 && first_absolute_t < 0.0; t += 0.01) {
+    // Every view shows the same heading error: the hand's motion never reaches the arm.
+    if (t > 0.0 && static_cast<int>(std::lround(t * 100)) % 5 == 0) {
+      expert.See(t, View({chasing}));
+    }
+    action = expert.Act(t);
+    if (action.handle.pedal) {
+      if (action.handle.method == v1::CORRECTION_METHOD_ABSOLUTE) first_absolute_t = t;
+    }
+  }
+  // Pressed as drc from the reaction delay (0.3 s) for drc_patience_s, then clutch_s.
+  EXPECT_NEAR(first_absolute_t, 0.3 + 3.0 + 0.2, 0.05);
+  EXPECT_EQ(expert.load().at("a1").presses, 1);
+  // With more patience it would still be drc.
+  config.drc_patience_s = 10.0;
+  SimExpert patient(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+  for (double t = 0.0; t < 4.0; t += 0.01) {
+    if (static_cast<int>(std::lround(t * 100)) % 5 == 0) patient.See(t, View({chasing}));
+    action = patient.Act(t);
+  }
+  ASSERT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
+}
+
 TEST(SimExpertTest, HoldsTheJawsOpenWhenThePolicyClosesThemBeforeTheFruit) {
   for (const v1::CorrectionMethod method :
        {v1::CORRECTION_METHOD_DRC, v1::CORRECTION_METHOD_ABSOLUTE}) {
@@ -296,18 +334,20 @@ TEST(SimExpertTest, DrcOpensJawsClosedOnNothingGraspsAndHoldsUntilThePhaseIsOver
   aligned.failing = false;
   aligned.needs_attention = 0.5;
   expert.See(1.0, View({aligned}));
-  action = RunUntil(expert, 0.51, 3.0);
+  action = RunUntil(expert, 0.51, 2.0);
   ASSERT_TRUE(action.handle.pedal);
+  EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
   EXPECT_EQ(action.handle.gripper_opening, 0.0);
-  // Grasped (phase lift): lets go after the settle time (seen at 3.3, + 0.5 s).
+  // Grasped (phase lift): lets go after the settle time (seen at 2.3, + 0.5 s), inside
+  // drc_patience_s (3 s of pedal from 0.3 s), so the whole correction stays drc.
   FakeArm lifted = aligned;
   lifted.phase = "lift";
   lifted.gripper_opening = 0.6;
-  expert.See(3.0, View({lifted}));
-  EXPECT_TRUE(RunUntil(expert, 3.01, 3.75).handle.pedal);
-  EXPECT_FALSE(RunUntil(expert, 3.76, 3.85).handle.pedal);
+  expert.See(2.0, View({lifted}));
+  EXPECT_TRUE(RunUntil(expert, 2.01, 2.75).handle.pedal);
+  EXPECT_FALSE(RunUntil(expert, 2.76, 2.85).handle.pedal);
   EXPECT_EQ(expert.load().at("a1").presses, 1);
-  EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("grasp"), 3.0 - 0.3, 0.05);
+  EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("grasp"), 2.0 - 0.3, 0.05);
   EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("lift"), 0.8, 0.06);
 }
 
@@ -485,6 +525,9 @@ TEST(SimExpertTest, ConfigValidation) {
   bad = ExpertConfig();
   bad.reaction_delay_s = -1.0;
   EXPECT_FALSE(bad.Validate().ok());
+  bad = ExpertConfig();
+  bad.drc_patience_s = 0.0;
+  EXPECT_NE(bad.Validate().message().find("drc_patience_s"), std::string::npos);
 }
 
 }  // namespace
