@@ -508,6 +508,9 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
   // Why a rate is what it is: held steps whose offset hit the arm's cap (a nudge cannot reach
   // further), and how the corrected episodes ended.
   int held_total = 0, held_at_cap = 0;
+  // Each press's length in steps (a run of pedal-held steps): a short touch against a long
+  // struggle (docs/console.md, drc_patience_s).
+  std::vector<int> press_steps;
   // Intervention steps per scene (the pairing key), and those the operator drove as takeover
   // inside the episode (under DRC: corrections escalated to absolute).
   json steps_by_scene = json::object();
@@ -516,12 +519,19 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
   for (const drc::v1::EpisodeSummary& e : *episodes) {
     absl::StatusOr<drc::v1::GetEpisodeResponse> full = client.GetEpisode(e.episode_id());
     if (!full.ok()) return full.status();
-    int held = 0;
+    int held = 0, run = 0;
     for (const drc::v1::StepRecord& step : full->steps()) {
       held += step.pedal_held();
+      if (step.pedal_held()) {
+        ++run;
+      } else if (run > 0) {
+        press_steps.push_back(run);
+        run = 0;
+      }
       held_at_cap += step.pedal_held() && (step.safety().offset_translation_clamped() ||
                                            step.safety().offset_rotation_clamped());
     }
+    if (run > 0) press_steps.push_back(run);
     held_total += held;
     takeover_total += static_cast<int>(e.takeover_steps());
     steps_by_scene[std::to_string(e.seed())] = held;
@@ -533,8 +543,20 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
   if (!rates.empty()) mean /= rates.size();
   for (double r : rates) var += (r - mean) * (r - mean);
   const double std_rate = rates.size() > 1 ? std::sqrt(var / (rates.size() - 1)) : 0.0;
+  std::sort(press_steps.begin(), press_steps.end());
+  const auto press_quantile = [&](double q) {
+    return press_steps.empty() ? 0 : press_steps[static_cast<size_t>(q * (press_steps.size() - 1))];
+  };
+  constexpr int kLongPressSteps = 30;  // 3 s at the arms' 10 Hz: the expert's drc patience
+  int held_in_long_presses = 0;
+  for (int steps : press_steps) held_in_long_presses += steps > kLongPressSteps ? steps : 0;
   json out = {{"label", label},
               {"episodes", rates.size()},
+              {"presses", press_steps.size()},
+              {"press_steps_median", press_quantile(0.5)},
+              {"press_steps_p90", press_quantile(0.9)},
+              {"held_in_presses_over_3s_fraction",
+               held_total > 0 ? static_cast<double>(held_in_long_presses) / held_total : 0.0},
               {"from_steps_mean", mean},
               {"from_steps_std", std_rate},
               {"rates", rates},

@@ -809,9 +809,12 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
            << " | " << Fixed(Get(row, "server_mean", -1), 3) << " | " << ratio << " |\n";
       }
       md << "\nWhy: where the expert held the pedal (simulated seconds per task phase, all "
-            "episodes), the share of held steps whose offset was at the arm's cap, and how the "
-            "corrected episodes scored.\n\n| round | method | pedal held by phase (s) | held at "
-            "offset cap | corrected episodes' mean score |\n|---|---|---|---|---|\n";
+            "episodes), the share of held steps whose offset was at the arm's cap, the presses "
+            "(runs of held steps: how many, their median and 90th-percentile length in steps, "
+            "the share of held steps in presses over 3 s) and how the corrected episodes "
+            "scored.\n\n| round | method | pedal held by phase (s) | held at offset cap | "
+            "presses, median / p90 steps | held in presses > 3 s | corrected episodes' mean "
+            "score |\n|---|---|---|---|---|---|---|\n";
       for (const json& row : out["intervention"]) {
         std::string phases;
         if (row.contains("pedal_held_sim_s_by_phase")) {
@@ -823,6 +826,10 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
         }
         md << "| " << row["round"].get<int>() << " | " << row["method"].get<std::string>() << " | "
            << phases << " | " << Fixed(Get(row, "held_at_offset_cap_fraction")) << " | "
+           << static_cast<int>(Get(row, "presses")) << ", "
+           << static_cast<int>(Get(row, "press_steps_median")) << " / "
+           << static_cast<int>(Get(row, "press_steps_p90")) << " | "
+           << Fixed(Get(row, "held_in_presses_over_3s_fraction")) << " | "
            << Fixed(Get(row, "mean_score")) << " |\n";
       }
       md << UncorrectedSection(out);
