@@ -692,6 +692,7 @@ struct ArmAgent::Impl {
     convert::ToProto(latest.state.measured_pose, telemetry.mutable_pose());
     telemetry.set_gripper_opening(latest.state.gripper_opening);
     convert::ToProto(latest.step.offset, telemetry.mutable_offset());
+    telemetry.set_offset_limit_m(config.controller.limits.max_offset_translation_m);
     telemetry.set_decay_factor(latest.step.decay_factor);
     if (latest.step.policy_action_valid) {
       convert::ToProto(latest.step.policy_action, telemetry.mutable_policy_action());

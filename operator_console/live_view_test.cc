@@ -56,6 +56,14 @@ TEST(LiveViewTest, OffsetAtTheCapSaysSo) {
   EXPECT_EQ(ArmRowCells(arm)[9], "5.0 CAP");
 }
 
+TEST(LiveViewTest, OffsetIsShownAgainstTheArmsCap) {
+  v1::ArmState arm = Arm();
+  arm.mutable_telemetry()->set_offset_limit_m(0.05);
+  EXPECT_EQ(ArmRowCells(arm)[9], "5.0/50");
+  arm.mutable_telemetry()->mutable_last_safety()->set_offset_translation_clamped(true);
+  EXPECT_EQ(ArmRowCells(arm)[9], "5.0/50 CAP");
+}
+
 TEST(LiveViewTest, OfflineArmSaysSo) {
   v1::ArmState arm = Arm();
   arm.set_connected(false);
