@@ -806,7 +806,7 @@ class Protocol {
     std::vector<std::pair<std::string, std::string>> modes = {
         {"demos-only", "no corrections: D_P alone, the same update epochs"},
         {"whole", "every step of the DRC episodes (autonomous ones too)"},
-        {"interventions", "the DRC episodes' held and decaying steps"},
+        {"interventions", "the DRC episodes' held, decaying and takeover (escalated) steps"},
         {"successful", "whole DRC episodes that succeeded"},
         {"absolute", "the absolute episodes' takeover steps"},
         {"drc+absolute", "held, decaying and takeover steps of both"}};

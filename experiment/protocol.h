@@ -52,10 +52,12 @@ struct ExperimentOptions {
   int multi_arm_episodes_per_arm = 4;
   bool transfer = true;
   bool multi_arm = true;
-  // "mlp" by default: with it the full protocol of both tasks fits the 45-minute budget on a
-  // 2-core machine (measured: README); "diffusion" is the paper's policy (one harvest run
-  // without transfer took 18 minutes there; both tasks with transfer were not measured).
-  std::string model = "mlp";
+  // "diffusion" (the paper's policy) by default since 2026-12-16: in the development runs of
+  // docs/results/issue11 the MLP, trained by mean squared error, averaged the conflicting
+  // labels that corrections add (gripper commands between open and closed, closing 9 mm beside
+  // the fruit) and every correction mode lowered its success, while the diffusion policy did
+  // not; its harvest protocol took about 10 minutes on the 2-core machine. "mlp" stays.
+  std::string model = "diffusion";
   // DRC decay rate per control step: the offset halves in about 1.4 s at 10 Hz, long enough to
   // carry a short touch through one task phase (fixed before any run, not tuned).
   double decay_rate = 0.05;
@@ -63,11 +65,12 @@ struct ExperimentOptions {
   // paper's law on the real observation) or "uncorrected" (the offset taken out).
   std::string policy_pose = "measured";
   // Which corrections the main protocol retrains on (drc.v1.CorrectionSelection through the
-  // server): "interventions" (the DRC episodes' held and decaying steps; the default, see
-  // docs/policy.md), "whole" (every step of every DRC episode: the paper's D_H as this project
-  // first read it), "successful" (whole DRC episodes that succeeded), "absolute" (the absolute
-  // episodes' takeover steps), "drc+absolute" (the intervention steps of both).
-  std::string corrections = "interventions";
+  // server): "absolute" (the absolute episodes' takeover steps: the operator's own commands;
+  // the default since 2026-12-16, see docs/policy.md "Which corrections teach"),
+  // "interventions" (the DRC episodes' held, decaying and takeover steps), "whole" (every step
+  // of every DRC episode: the paper's D_H as this project first read it), "successful" (whole
+  // DRC episodes that succeeded), "drc+absolute" (the intervention steps of both).
+  std::string corrections = "absolute";
   // After round 0's corrections, retrain the round-0 policy once per correction mode (and on the
   // demonstrations alone) and evaluate each on the same scenes: which data teaches.
   bool ablation = true;
