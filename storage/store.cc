@@ -447,11 +447,33 @@ absl::Status Store::InsertOneStep(const StepRow& step) {
   return absl::OkStatus();
 }
 
+absl::Status Store::InsertOneStepWhole(const StepRow& step) {
+  absl::StatusOr<sqlite3_stmt*> savepoint = Prepare("SAVEPOINT drc_step");
+  if (!savepoint.ok()) return savepoint.status();
+  if (sqlite3_step(*savepoint) != SQLITE_DONE) return SqlError("savepoint");
+  sqlite3_reset(*savepoint);
+  absl::Status s = InsertOneStep(step);
+  if (!s.ok() && !absl::IsAlreadyExists(s)) {
+    absl::StatusOr<sqlite3_stmt*> rollback = Prepare("ROLLBACK TO drc_step");
+    if (!rollback.ok() || sqlite3_step(*rollback) != SQLITE_DONE) {
+      // The row may be in without its frames: refuse the whole batch rather than say so.
+      return absl::InternalError(absl::StrCat("cannot roll back a half-written step (", s.message(),
+                                              "): ", SqlError("rollback").message()));
+    }
+    sqlite3_reset(*rollback);
+  }
+  absl::StatusOr<sqlite3_stmt*> release = Prepare("RELEASE drc_step");
+  if (!release.ok()) return release.status();
+  if (sqlite3_step(*release) != SQLITE_DONE) return SqlError("release savepoint");
+  sqlite3_reset(*release);
+  return s;
+}
+
 StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
   StepInsertResult result;
   result.durable.reserve(steps.size());
   for (const StepRow& step : steps) {
-    absl::Status s = InsertOneStep(step);
+    absl::Status s = InsertOneStepWhole(step);
     StepKey key{step.episode_id, step.step_index};
     if (s.ok()) {
       ++result.inserted;

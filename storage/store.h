@@ -66,8 +66,11 @@ class Store {
   absl::Status Commit();
   void Rollback();
 
-  // Steps: INSERT OR IGNORE on (episode_id, step_index). A step that fails to store is listed in
-  // `rejected` and the others are kept.
+  // Steps: INSERT OR IGNORE on (episode_id, step_index). A step is stored whole or not at all:
+  // its row and its camera frames go in under one savepoint, so a frame that fails to store
+  // takes the row with it (the arm's resend then inserts it, not a duplicate). A step that
+  // fails is listed in `rejected` and the others are kept. Image files written for a rolled
+  // back step stay on disk unreferenced (the next attempt overwrites them).
   StepInsertResult InsertSteps(const std::vector<StepRow>& steps);
 
   // Episodes: the first start for an id wins; later ones are ignored. Returns whether the row
@@ -143,6 +146,8 @@ class Store {
   absl::StatusOr<sqlite3_stmt*> Prepare(const std::string& sql);
   absl::Status SqlError(const std::string& what) const;
   absl::Status InsertOneStep(const StepRow& step);
+  // InsertOneStep under a savepoint, rolled back unless it stored the step (or found it there).
+  absl::Status InsertOneStepWhole(const StepRow& step);
   absl::StatusOr<std::string> WriteImageFile(const StepRow& step, const FrameValue& frame);
 
   sqlite3* db_;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "storage/schema.h"
 #include "storage/sha256.h"
@@ -128,6 +129,37 @@ TEST(StoreTest, ImagesCanLiveInFiles) {
   ASSERT_THAT(back[0].frames, SizeIs(1));
   EXPECT_EQ(back[0].frames[0].jpeg, "JPEGDATA");
   std::filesystem::remove_all(dir);
+}
+
+TEST(StoreTest, AStepWhoseFrameFailsIsNotStoredAndItsResendIsNoDuplicate) {
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / ("drc_store_fail_" + std::to_string(getpid()));
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root);
+  // The image directory is a regular file: every frame write fails.
+  const std::filesystem::path images = root / "images";
+  { std::ofstream(images) << "not a directory"; }
+  auto store = *Store::Open(
+      {.path = (root / "drc.db").string(), .images = ImageStorage::kFiles, .image_dir = images.string()});
+  StepRow good = MakeStep("ep-h", 0, false);
+  StepRow with_frame = MakeStep("ep-h", 1, false);
+  with_frame.frames.push_back({"wrist", 320, 240, "JPEGDATA"});
+  ASSERT_TRUE(store->Begin().ok());
+  StepInsertResult first = store->InsertSteps({good, with_frame});
+  ASSERT_TRUE(store->Commit().ok());
+  EXPECT_EQ(first.inserted, 1u);
+  ASSERT_THAT(first.rejected, SizeIs(1));
+  EXPECT_EQ(first.rejected[0].first.step_index, 1u);
+  // Neither the step's row nor any frame of it is stored.
+  EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM steps WHERE step_index = 1"), 0);
+  EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM step_frames"), 0);
+  // Once the disk is fixed the resend stores it whole, as a new step, not a duplicate.
+  std::filesystem::remove(images);
+  StepInsertResult again = store->InsertSteps({with_frame});
+  EXPECT_EQ(again.inserted, 1u);
+  EXPECT_EQ(again.duplicates, 0u);
+  EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM step_frames WHERE step_index = 1"), 1);
+  std::filesystem::remove_all(root);
 }
 
 TEST(StoreTest, StepsAreStoredOncePerEpisodeAndIndex) {
