@@ -273,8 +273,14 @@ class Fleet {
       std::ifstream in(outputs[i]);
       std::stringstream text;
       text << in.rdbuf();
+      // The console's summary carries the expert's load and the episodes it ran: a run whose
+      // summary cannot be read is a failed run, not one with an empty row.
       json summary = json::parse(text.str(), nullptr, false);
-      summaries.push_back(summary.is_discarded() ? json::object() : summary);
+      if (summary.is_discarded() || !summary.is_object()) {
+        return absl::DataLossError("drc-console's summary " + outputs[i] +
+                                   " is not a JSON object; see " + consoles[i]->log_path());
+      }
+      summaries.push_back(std::move(summary));
     }
     return summaries;
   }
