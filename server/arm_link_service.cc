@@ -270,6 +270,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
         continue;
       }
       rows.push_back(ToRow(step));
+      rows.back().sender_arm_id = arm_id_;  // checked against the episode's owner on insert
     }
     if (deps_.metrics && rejected > 0) deps_.metrics->AddSteps(0, 0, rejected);
     if (rows.empty()) return;
@@ -355,8 +356,8 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
         },
         [=](const absl::Status& commit) {
           if (!commit.ok() || !outcome->status.ok()) {
-            Log()->error("arm {}: episode {} event not stored: {} {}", arm_id, episode_id,
-                         commit.ToString(), outcome->status.ToString());
+            Log()->error("arm {}: episode {} event not stored: {}", arm_id, episode_id,
+                         (commit.ok() ? outcome->status : commit).ToString());
             return;
           }
           if (outcome->corrected_end && training != nullptr) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <tuple>
 #include <utility>
 #include <variant>
@@ -469,11 +470,42 @@ absl::Status Store::InsertOneStepWhole(const StepRow& step) {
   return s;
 }
 
+absl::StatusOr<std::string> Store::ClaimEpisode(const std::string& episode_id,
+                                                const std::string& arm_id) {
+  absl::StatusOr<sqlite3_stmt*> claim =
+      Prepare("INSERT OR IGNORE INTO episodes (episode_id, arm_id) VALUES (?, ?)");
+  if (!claim.ok()) return claim.status();
+  ResetOnExit reset_claim(*claim);
+  Binder(*claim).Text(episode_id).Text(arm_id);
+  if (sqlite3_step(*claim) != SQLITE_DONE) return SqlError("claim episode");
+  absl::StatusOr<sqlite3_stmt*> owner = Prepare("SELECT arm_id FROM episodes WHERE episode_id = ?");
+  if (!owner.ok()) return owner.status();
+  ResetOnExit reset_owner(*owner);
+  Binder(*owner).Text(episode_id);
+  if (sqlite3_step(*owner) != SQLITE_ROW) return SqlError("episode owner");
+  const unsigned char* text = sqlite3_column_text(*owner, 0);
+  return std::string(text ? reinterpret_cast<const char*>(text) : "");
+}
+
 StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
   StepInsertResult result;
   result.durable.reserve(steps.size());
+  // Owner per episode of this batch (a batch is usually one episode's steps).
+  std::map<std::string, absl::StatusOr<std::string>> owners;
   for (const StepRow& step : steps) {
-    absl::Status s = InsertOneStepWhole(step);
+    absl::Status s;
+    if (!step.sender_arm_id.empty()) {
+      auto [it, fresh] = owners.try_emplace(step.episode_id, std::string());
+      if (fresh) it->second = ClaimEpisode(step.episode_id, step.sender_arm_id);
+      if (!it->second.ok()) {
+        s = it->second.status();
+      } else if (!it->second->empty() && *it->second != step.sender_arm_id) {
+        s = absl::PermissionDeniedError(absl::StrCat("episode ", step.episode_id,
+                                                     " belongs to arm ", *it->second, ", not ",
+                                                     step.sender_arm_id));
+      }
+    }
+    if (s.ok()) s = InsertOneStepWhole(step);
     StepKey key{step.episode_id, step.step_index};
     if (s.ok()) {
       ++result.inserted;
@@ -489,6 +521,12 @@ StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
 }
 
 absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
+  absl::StatusOr<std::string> owner = ClaimEpisode(e.episode_id, e.arm_id);
+  if (!owner.ok()) return owner.status();
+  if (!e.arm_id.empty() && !owner->empty() && *owner != e.arm_id) {
+    return absl::PermissionDeniedError(absl::StrCat("episode ", e.episode_id, " belongs to arm ",
+                                                    *owner, ", not ", e.arm_id));
+  }
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "INSERT INTO episodes (episode_id, arm_id, task, object, policy_version, method, decay_rate, "
       "dataset_tag, round, seed, label, start_ns, has_start) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,1) "
@@ -497,7 +535,8 @@ absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
       "method = excluded.method, decay_rate = excluded.decay_rate, "
       "dataset_tag = excluded.dataset_tag, round = excluded.round, seed = excluded.seed, "
       "label = excluded.label, start_ns = excluded.start_ns, has_start = 1 "
-      "WHERE episodes.has_start = 0");
+      "WHERE episodes.has_start = 0 AND (episodes.arm_id = excluded.arm_id OR "
+      "episodes.arm_id = '')");
   if (!stmt.ok()) return stmt.status();
   ResetOnExit reset_stmt(*stmt);
   Binder(*stmt)
@@ -518,12 +557,12 @@ absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
 }
 
 absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string& arm_id) {
-  absl::StatusOr<sqlite3_stmt*> bare =
-      Prepare("INSERT OR IGNORE INTO episodes (episode_id, arm_id) VALUES (?, ?)");
-  if (!bare.ok()) return bare.status();
-  ResetOnExit reset_bare(*bare);
-  Binder(*bare).Text(e.episode_id).Text(arm_id);
-  if (sqlite3_step(*bare) != SQLITE_DONE) return SqlError("end episode");
+  absl::StatusOr<std::string> owner = ClaimEpisode(e.episode_id, arm_id);
+  if (!owner.ok()) return owner.status();
+  if (!arm_id.empty() && !owner->empty() && *owner != arm_id) {
+    return absl::PermissionDeniedError(absl::StrCat("episode ", e.episode_id, " belongs to arm ",
+                                                    *owner, ", not ", arm_id));
+  }
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "UPDATE episodes SET ended = 1, score = ?, outcome = ?, end_ns = ?, "
       "reported_step_count = ?, reported_intervention_steps = ?, failure = ? "

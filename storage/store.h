@@ -71,13 +71,17 @@ class Store {
   // takes the row with it (the arm's resend then inserts it, not a duplicate). A step that
   // fails is listed in `rejected` and the others are kept. Image files written for a rolled
   // back step stay on disk unreferenced (the next attempt overwrites them).
+  // Ownership: an episode belongs to the arm that first named it (its start, its first step or
+  // its end); a step whose sender_arm_id is another arm's is rejected, and a step for an
+  // episode the store has never seen makes a bare episode row owned by its sender.
   StepInsertResult InsertSteps(const std::vector<StepRow>& steps);
 
   // Episodes: the first start for an id wins; later ones are ignored. Returns whether the row
-  // was inserted now.
+  // was inserted now; PERMISSION_DENIED when the id belongs to another arm.
   absl::StatusOr<bool> StartEpisode(const EpisodeStartRow& start);
   // The first end for an id wins. When no start was stored (a lost event), a bare row is created
-  // so the end is kept. Returns whether the end was applied now (false for a repeat).
+  // so the end is kept. Returns whether the end was applied now (false for a repeat);
+  // PERMISSION_DENIED when the id belongs to another arm.
   absl::StatusOr<bool> EndEpisode(const EpisodeEndRow& end, const std::string& arm_id);
 
   // Newest first (by start time, then id). `offset` skips rows for paging.
@@ -148,6 +152,10 @@ class Store {
   absl::Status InsertOneStep(const StepRow& step);
   // InsertOneStep under a savepoint, rolled back unless it stored the step (or found it there).
   absl::Status InsertOneStepWhole(const StepRow& step);
+  // The arm that owns `episode_id`; "" when the episode has no owner yet. Records `arm_id` as
+  // the owner of an episode the store has not seen.
+  absl::StatusOr<std::string> ClaimEpisode(const std::string& episode_id,
+                                           const std::string& arm_id);
   absl::StatusOr<std::string> WriteImageFile(const StepRow& step, const FrameValue& frame);
 
   sqlite3* db_;

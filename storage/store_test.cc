@@ -162,6 +162,43 @@ TEST(StoreTest, AStepWhoseFrameFailsIsNotStoredAndItsResendIsNoDuplicate) {
   std::filesystem::remove_all(root);
 }
 
+TEST(StoreTest, AnArmCannotWriteIntoAnotherArmsEpisode) {
+  auto store = OpenMemory();
+  EpisodeStartRow start = MakeStart("ep-a", "harvest", 0, 1, 100);
+  start.arm_id = "arm-a";
+  ASSERT_TRUE(*store->StartEpisode(start));
+  StepRow mine = MakeStep("ep-a", 0, false);
+  mine.sender_arm_id = "arm-a";
+  StepRow theirs = MakeStep("ep-a", 1, false);
+  theirs.sender_arm_id = "arm-b";
+  StepInsertResult result = store->InsertSteps({mine, theirs});
+  EXPECT_EQ(result.inserted, 1u);
+  ASSERT_THAT(result.rejected, SizeIs(1));
+  EXPECT_THAT(result.rejected[0].second, ::testing::HasSubstr("belongs to arm arm-a"));
+  EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM steps WHERE episode_id = 'ep-a'"), 1);
+  // Nor end it, nor take it over with a start of its own.
+  EpisodeEndRow end;
+  end.episode_id = "ep-a";
+  end.score = 0.0;
+  EXPECT_EQ(store->EndEpisode(end, "arm-b").status().code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_FALSE(store->GetEpisode("ep-a")->ended);
+  EpisodeStartRow hijack = start;
+  hijack.arm_id = "arm-b";
+  EXPECT_EQ(store->StartEpisode(hijack).status().code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(store->GetEpisode("ep-a")->start.arm_id, "arm-a");
+  // An episode first named by a step belongs to that step's arm.
+  StepRow first = MakeStep("ep-new", 0, false);
+  first.sender_arm_id = "arm-b";
+  EXPECT_EQ(store->InsertSteps({first}).inserted, 1u);
+  EXPECT_EQ(store->GetEpisode("ep-new")->start.arm_id, "arm-b");
+  EpisodeStartRow late = MakeStart("ep-new", "harvest", 0, 1, 200);
+  late.arm_id = "arm-b";
+  EXPECT_TRUE(*store->StartEpisode(late));
+  late.arm_id = "arm-a";
+  EXPECT_FALSE(store->StartEpisode(late).ok());
+  EXPECT_TRUE(*store->EndEpisode(end, "arm-a"));
+}
+
 TEST(StoreTest, StepsAreStoredOncePerEpisodeAndIndex) {
   auto store = OpenMemory();
   std::vector<StepRow> first;
@@ -220,7 +257,8 @@ TEST(StoreTest, EpisodeStartAndEndAreIdempotent) {
 
 TEST(StoreTest, AnEndBeforeItsStartKeepsBoth) {
   auto store = OpenMemory();
-  EXPECT_TRUE(*store->EndEpisode({"ep-2", 1.0, 3, 1, 900, "success"}, "arm-2"));
+  // (The same arm: MakeStart's arm-1. Another arm's start is refused, see below.)
+  EXPECT_TRUE(*store->EndEpisode({"ep-2", 1.0, 3, 1, 900, "success"}, "arm-1"));
   EXPECT_TRUE(*store->StartEpisode(MakeStart("ep-2", "wipe", 2, 1, 100)));
   EpisodeRow e = *store->GetEpisode("ep-2");
   EXPECT_EQ(e.start.task, "wipe");

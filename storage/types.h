@@ -67,6 +67,9 @@ struct StepRow {
   // drc.v1.StepSegment (core::StepSegment). Computed by the store on insert from pedal_held,
   // method and decay_factor; what a caller sets here is ignored.
   int segment = 0;
+  // The arm that sent the step (the authenticated stream's), checked against the episode's
+  // owner on insert and not stored per step; empty = not checked (tools, tests).
+  std::string sender_arm_id;
 };
 
 // The identity of a step.

@@ -342,6 +342,44 @@ TEST_F(ServerTest, BadStepsAreRejectedAndTheRestStoredAndAcknowledged) {
   EXPECT_EQ(*db->IntegrityCheck(), "ok");
 }
 
+TEST_F(ServerTest, AnArmCannotWriteIntoAnotherArmsEpisode) {
+  StartServer();
+  FakeArm owner(channel_, kArm, "arm-1"), intruder(channel_, kArm, "arm-2");
+  ASSERT_TRUE(owner.Connect().ok());
+  ASSERT_TRUE(intruder.Connect().ok());
+  v1::ArmToServer start;
+  start.mutable_episode()->set_episode_id("ep-1");
+  start.mutable_episode()->mutable_start()->set_task("harvest");
+  start.mutable_episode()->mutable_start()->set_start_ns(testing::NowNs());
+  ASSERT_TRUE(owner.Send(start));
+  ASSERT_TRUE(owner.SendSteps(0, {MakeStep("ep-1", 0, false)}));
+  ASSERT_TRUE(owner.WaitFor([&] {
+    return owner.acked_locked().size() == 1 && owner.episode_acks_locked().size() == 1;
+  }));
+  // arm-2 sends steps and an end (failed) for arm-1's episode: neither is stored nor acked.
+  ASSERT_TRUE(intruder.SendSteps(0, {MakeStep("ep-1", 1, false), MakeStep("ep-1", 2, false)}));
+  v1::ArmToServer end;
+  end.mutable_episode()->set_episode_id("ep-1");
+  end.mutable_episode()->mutable_end()->set_score(0.0);
+  end.mutable_episode()->mutable_end()->set_outcome("failed");
+  ASSERT_TRUE(intruder.Send(end));
+  // Its own episode goes through on the same stream, after the refused messages.
+  ASSERT_TRUE(intruder.SendSteps(1, {MakeStep("ep-2", 0, false)}));
+  ASSERT_TRUE(intruder.WaitFor([&] { return intruder.acked_locked().size() == 1; }));
+  EXPECT_EQ(intruder.acked().count({"ep-2", 0}), 1u);
+  EXPECT_TRUE(intruder.episode_acks().empty());
+  auto episodes = v1::Episodes::NewStub(channel_);
+  v1::GetEpisodeRequest get;
+  get.set_episode_id("ep-1");
+  v1::GetEpisodeResponse one;
+  ASSERT_TRUE(episodes->GetEpisode(AuthedContext(kViewer).get(), get, &one).ok());
+  EXPECT_EQ(one.steps_size(), 1);
+  EXPECT_FALSE(one.episode().ended());
+  EXPECT_EQ(one.episode().arm_id(), "arm-1");
+  server_->Shutdown();
+  EXPECT_EQ(*OpenDb()->QueryInt("SELECT COUNT(*) FROM steps WHERE episode_id = 'ep-1'"), 1);
+}
+
 TEST_F(ServerTest, EpisodesAreQueryableAndCountsComeFromSteps) {
   StartServer();
   FakeArm arm(channel_, kArm, "arm-1");
