@@ -13,6 +13,7 @@
 #include "arm_agent/sim/sim_backend.h"
 #include "arm_agent/video/episode_recorder.h"
 #include "policy_service/learned_policy.h"
+#include "proto/address.h"
 
 namespace drc::arm {
 namespace {
@@ -116,6 +117,10 @@ absl::Status ValidateOptions(const ArmOptions& options) {
   }
   if (options.link.server_address.empty())
     return absl::InvalidArgumentError("--server is required");
+  if (absl::Status s = address::CheckHostPort(options.link.server_address, address::Use::kDial);
+      !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--server: ", s.message()));
+  }
   if (options.backend != "sim") {
     return absl::InvalidArgumentError("--backend '" + options.backend +
                                       "' is not built in; see docs/backends.md to add one");

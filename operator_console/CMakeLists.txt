@@ -31,7 +31,7 @@ target_link_libraries(drc_console
   PUBLIC drc_proto drc_proto_convert drc_core gRPC::grpc++ absl::status absl::statusor
          nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::LIBEVDEV ${CURSES_LIBRARIES} spdlog::spdlog absl::strings absl::str_format
-          drc_warnings)
+          drc_address drc_warnings)
 if(OpenCV_FOUND AND OpenCV_highgui_FOUND OR TARGET opencv_highgui)
   target_sources(drc_console PRIVATE camera_view.cc)
   target_compile_definitions(drc_console PRIVATE DRC_CONSOLE_HAVE_HIGHGUI=1)

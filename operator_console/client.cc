@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "operator_console/names.h"
+#include "proto/address.h"
 
 namespace drc::console {
 namespace {
@@ -33,6 +34,9 @@ std::string DescribeError(const absl::Status& status) {
 absl::StatusOr<std::unique_ptr<ConsoleClient>> ConsoleClient::Create(
     const ConnectionOptions& options) {
   if (options.server.empty()) return absl::InvalidArgumentError("--server is empty");
+  if (absl::Status s = address::CheckHostPort(options.server, address::Use::kDial); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--server: ", s.message()));
+  }
   if (!(options.deadline_s > 0.0)) return absl::InvalidArgumentError("the deadline must be > 0");
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!options.tls_ca_file.empty()) {

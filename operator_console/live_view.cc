@@ -48,11 +48,10 @@ std::vector<std::string> ArmRowCells(const v1::ArmState& arm) {
           Phase(arm),
           // The offset against the arm's cap (how much authority is left), and CAP when the
           // arm clamped the offset at that limit on its last step.
-          absl::StrCat(absl::StrFormat("%.1f", OffsetMm(t.offset())),
-                       t.offset_limit_m() > 0.0
-                           ? absl::StrFormat("/%.0f", t.offset_limit_m() * 1000.0)
-                           : "",
-                       t.last_safety().offset_translation_clamped() ? " CAP" : ""),
+          absl::StrCat(
+              absl::StrFormat("%.1f", OffsetMm(t.offset())),
+              t.offset_limit_m() > 0.0 ? absl::StrFormat("/%.0f", t.offset_limit_m() * 1000.0) : "",
+              t.last_safety().offset_translation_clamped() ? " CAP" : ""),
           absl::StrFormat("%.2f", t.decay_factor()), t.pedal_held() ? "held" : "",
           absl::StrFormat("%.1f", arm.round_trip_s() * 1000.0),
           absl::StrFormat("%.2f", arm.needs_attention()),

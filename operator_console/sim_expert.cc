@@ -370,9 +370,9 @@ ExpertAction SimExpert::Act(double t_s) {
     drc_pressed_s_ += dt;
     if (p.offset_capped) capped_s_ += dt;
   }
-  const bool escalate = press_method_ == v1::CORRECTION_METHOD_DRC &&
-                        (capped_s_ >= config_.escalate_after_s ||
-                         drc_pressed_s_ >= config_.drc_patience_s);
+  const bool escalate =
+      press_method_ == v1::CORRECTION_METHOD_DRC &&
+      (capped_s_ >= config_.escalate_after_s || drc_pressed_s_ >= config_.drc_patience_s);
   if (escalate || displacement_.translation_m.norm() * scale > config_.handle_range_m) {
     Release(t_s);
     escalated_ = escalated_ || escalate;

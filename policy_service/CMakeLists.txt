@@ -39,7 +39,7 @@ target_link_libraries(drc_policy_synthetic PUBLIC drc_policy_artifact PRIVATE dr
 add_library(drc_policy_trainer_service STATIC trainer_service.cc)
 target_link_libraries(drc_policy_trainer_service
   PUBLIC drc_policy drc_proto
-  PRIVATE drc_proto_convert spdlog::spdlog absl::strings drc_warnings)
+  PRIVATE drc_proto_convert drc_address spdlog::spdlog absl::strings drc_warnings)
 
 add_executable(drc-policy main.cc)
 target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service CLI11::CLI11 spdlog::spdlog

@@ -11,12 +11,14 @@
 #include <cstdio>
 #include <map>
 #include <thread>
+#include <tuple>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
 #include "policy_service/artifact.h"
+#include "proto/address.h"
 #include "proto/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -369,14 +371,24 @@ absl::Status RunTrainerServer(const TrainerServerOptions& options) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  for (const auto& [flag, value, use] :
+       {std::tuple{"--listen", options.listen_address, address::Use::kListen},
+        std::tuple{"--server", options.service.server_address, address::Use::kDial}}) {
+    if (absl::Status s = address::CheckHostPort(value, use); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(flag, ": ", s.message()));
+    }
+  }
   TrainerService service(options.service);
   grpc::ServerBuilder builder;
   int port = 0;
+  // A port another process holds is refused, not shared (see drc-server).
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen_address));
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen_address,
+                                               ": is another process using the port?"));
   }
   const std::string host = options.listen_address.substr(0, options.listen_address.rfind(':'));
   std::printf("drc-policy listening on %s:%d\n", host.c_str(), port);

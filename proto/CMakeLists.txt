@@ -33,3 +33,10 @@ target_include_directories(drc_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_proto_convert PUBLIC drc_proto drc_core PRIVATE drc_warnings)
 
 drc_add_unit_test(proto_convert_test SOURCES convert_test.cc LIBS drc_proto_convert)
+
+# HOST:PORT checks shared by every binary's --listen / --server / --trainer flags.
+add_library(drc_address STATIC address.cc)
+target_include_directories(drc_address PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_address PUBLIC absl::status PRIVATE absl::strings drc_warnings)
+
+drc_add_unit_test(address_test SOURCES address_test.cc LIBS drc_address)

@@ -20,7 +20,7 @@ target_include_directories(drc_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_server
   PUBLIC drc_proto drc_storage gRPC::grpc++ absl::status absl::statusor
   PRIVATE gRPC::grpc++_reflection spdlog::spdlog prometheus-cpp::pull absl::strings
-          absl::str_format drc_warnings)
+          absl::str_format drc_address drc_warnings)
 
 add_executable(drc-server main.cc)
 set_target_properties(drc-server PROPERTIES OUTPUT_NAME drc-server)

@@ -15,6 +15,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "grpcpp/grpcpp.h"
+#include "proto/address.h"
 #include "server/arm_link_service.h"
 #include "server/auth.h"
 #include "server/hub.h"
@@ -126,6 +127,15 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     return absl::InvalidArgumentError("--tokens is required (authentication is always on)");
   }
   if (options.retrain_every < 0) return absl::InvalidArgumentError("--retrain-every must be >= 0");
+  if (absl::Status s = address::CheckHostPort(options.listen, address::Use::kListen); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--listen: ", s.message()));
+  }
+  if (!options.trainer_address.empty()) {
+    if (absl::Status s = address::CheckHostPort(options.trainer_address, address::Use::kDial);
+        !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--trainer: ", s.message()));
+    }
+  }
   absl::StatusOr<TokenTable> tokens = TokenTable::Load(options.tokens_file);
   if (!tokens.ok()) return tokens.status();
   impl->tokens = std::make_unique<TokenTable>(std::move(*tokens));
@@ -201,6 +211,9 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  // A port another process holds is refused, not shared (gRPC's default SO_REUSEPORT would
+  // split the arms' connections between two servers without a word).
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen, *credentials, &impl->port);
   builder.SetMaxReceiveMessageSize(64 << 20);
   builder.RegisterService(impl->arm_link.get());
@@ -211,7 +224,8 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   impl->grpc_server = builder.BuildAndStart();
   if (!impl->grpc_server || impl->port == 0) {
     impl->training->Stop();
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen));
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on ", options.listen, ": is another process using the port?"));
   }
   impl->hub->Start();
   impl->housekeeping = std::thread([i = impl.get()] { i->Housekeeping(); });

@@ -524,8 +524,8 @@ absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
   absl::StatusOr<std::string> owner = ClaimEpisode(e.episode_id, e.arm_id);
   if (!owner.ok()) return owner.status();
   if (!e.arm_id.empty() && !owner->empty() && *owner != e.arm_id) {
-    return absl::PermissionDeniedError(absl::StrCat("episode ", e.episode_id, " belongs to arm ",
-                                                    *owner, ", not ", e.arm_id));
+    return absl::PermissionDeniedError(
+        absl::StrCat("episode ", e.episode_id, " belongs to arm ", *owner, ", not ", e.arm_id));
   }
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "INSERT INTO episodes (episode_id, arm_id, task, object, policy_version, method, decay_rate, "
@@ -560,8 +560,8 @@ absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string
   absl::StatusOr<std::string> owner = ClaimEpisode(e.episode_id, arm_id);
   if (!owner.ok()) return owner.status();
   if (!arm_id.empty() && !owner->empty() && *owner != arm_id) {
-    return absl::PermissionDeniedError(absl::StrCat("episode ", e.episode_id, " belongs to arm ",
-                                                    *owner, ", not ", arm_id));
+    return absl::PermissionDeniedError(
+        absl::StrCat("episode ", e.episode_id, " belongs to arm ", *owner, ", not ", arm_id));
   }
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "UPDATE episodes SET ended = 1, score = ?, outcome = ?, end_ns = ?, "

@@ -139,8 +139,9 @@ TEST(StoreTest, AStepWhoseFrameFailsIsNotStoredAndItsResendIsNoDuplicate) {
   // The image directory is a regular file: every frame write fails.
   const std::filesystem::path images = root / "images";
   { std::ofstream(images) << "not a directory"; }
-  auto store = *Store::Open(
-      {.path = (root / "drc.db").string(), .images = ImageStorage::kFiles, .image_dir = images.string()});
+  auto store = *Store::Open({.path = (root / "drc.db").string(),
+                             .images = ImageStorage::kFiles,
+                             .image_dir = images.string()});
   StepRow good = MakeStep("ep-h", 0, false);
   StepRow with_frame = MakeStep("ep-h", 1, false);
   with_frame.frames.push_back({"wrist", 320, 240, "JPEGDATA"});

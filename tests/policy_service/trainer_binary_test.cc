@@ -130,7 +130,8 @@ class FakeServer final : public v1::Episodes::Service, public v1::Policies::Serv
 // The drc-policy process, stopped with SIGTERM when destroyed.
 class TrainerProcess {
  public:
-  TrainerProcess(const std::string& server_address, const std::string& token) {
+  TrainerProcess(const std::string& server_address, const std::string& token,
+                 const std::string& listen = "127.0.0.1:0") {
     int out[2];
     if (pipe(out) != 0) return;
     pid_ = fork();
@@ -138,7 +139,7 @@ class TrainerProcess {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
       close(out[1]);
-      execl(DRC_POLICY_BINARY, DRC_POLICY_BINARY, "--listen", "127.0.0.1:0", "--server",
+      execl(DRC_POLICY_BINARY, DRC_POLICY_BINARY, "--listen", listen.c_str(), "--server",
             server_address.c_str(), "--token", token.c_str(), "--threads", "1",
             static_cast<char*>(nullptr));
       _exit(127);
@@ -178,6 +179,20 @@ class TrainerProcess {
 
   const std::string& address() const { return address_; }
   bool Alive() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+  // The exit code once the process has ended within `timeout_s`; -1 if it is still running.
+  int ExitCode(double timeout_s) {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return -1;
+  }
 
  private:
   pid_t pid_ = -1;
@@ -321,6 +336,18 @@ TEST_F(TrainerBinaryTest, TrainStreamsProgressThenALoadableArtifact) {
   ASSERT_TRUE(whole.status.ok()) << whole.status.error_message();
   EXPECT_EQ(DecodeArtifact(whole.artifact)->metadata.train_samples,
             demo_samples + ReachingTask{}.steps);
+}
+
+TEST_F(TrainerBinaryTest, ABusyPortOrAnAddressWithoutAPortIsRefused) {
+  const std::string server = "127.0.0.1:" + std::to_string(fake_port_);
+  // Another drc-policy on the suite's trainer's port exits at once instead of sharing it.
+  TrainerProcess second(server, kToken, trainer_->address());
+  EXPECT_TRUE(second.address().empty());
+  EXPECT_NE(second.ExitCode(10.0), 0);
+  TrainerProcess no_port(server, kToken, "127.0.0.1");
+  EXPECT_TRUE(no_port.address().empty());
+  EXPECT_NE(no_port.ExitCode(10.0), 0);
+  EXPECT_TRUE(trainer_->Alive());
 }
 
 TEST_F(TrainerBinaryTest, BadJobsFailWithTheRightCode) {

@@ -69,6 +69,25 @@ class ServerTest : public ::testing::Test {
   std::shared_ptr<grpc::Channel> channel_;
 };
 
+TEST_F(ServerTest, ABusyPortAndAnAddressWithoutAPortAreRefused) {
+  StartServer();
+  server::ServerOptions second = options_;
+  second.db_path = (dir_ / "second.db").string();
+  second.listen = "127.0.0.1:" + std::to_string(server_->port());
+  absl::StatusOr<std::unique_ptr<server::Server>> busy = server::Server::Start(second);
+  ASSERT_FALSE(busy.ok());
+  EXPECT_EQ(busy.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(std::string(busy.status().message()), ::testing::HasSubstr("another process"));
+  second.listen = "127.0.0.1";
+  absl::StatusOr<std::unique_ptr<server::Server>> no_port = server::Server::Start(second);
+  ASSERT_FALSE(no_port.ok());
+  EXPECT_EQ(no_port.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(no_port.status().message()), ::testing::HasSubstr("--listen"));
+  // The first server still serves.
+  FakeArm arm(channel_, kArm, "arm-1");
+  EXPECT_TRUE(arm.Connect().ok());
+}
+
 TEST_F(ServerTest, InputsReachOnlyTheTargetedArmAndSwitchingReleasesTheFirst) {
   StartServer();
   FakeArm a(channel_, kArm, "arm-a"), b(channel_, kArm, "arm-b");
@@ -353,9 +372,8 @@ TEST_F(ServerTest, AnArmCannotWriteIntoAnotherArmsEpisode) {
   start.mutable_episode()->mutable_start()->set_start_ns(testing::NowNs());
   ASSERT_TRUE(owner.Send(start));
   ASSERT_TRUE(owner.SendSteps(0, {MakeStep("ep-1", 0, false)}));
-  ASSERT_TRUE(owner.WaitFor([&] {
-    return owner.acked_locked().size() == 1 && owner.episode_acks_locked().size() == 1;
-  }));
+  ASSERT_TRUE(owner.WaitFor(
+      [&] { return owner.acked_locked().size() == 1 && owner.episode_acks_locked().size() == 1; }));
   // arm-2 sends steps and an end (failed) for arm-1's episode: neither is stored nor acked.
   ASSERT_TRUE(intruder.SendSteps(0, {MakeStep("ep-1", 1, false), MakeStep("ep-1", 2, false)}));
   v1::ArmToServer end;
