@@ -1,6 +1,7 @@
 // drc-arm: the agent on a robot's computer. Parses flags and runs the agent.
 #include <CLI/CLI.hpp>
 #include <fstream>
+#include <iostream>
 
 #include "arm_agent/arm_app.h"
 #include "core/correction.h"
@@ -128,7 +129,10 @@ int main(int argc, char** argv) {
 
   if (!token_file.empty()) {
     std::ifstream in(token_file);
-    std::getline(in, options.link.token);
+    if (!in || !std::getline(in, options.link.token) || options.link.token.empty()) {
+      std::cerr << "drc-arm: cannot read a token from --token-file " << token_file << "\n";
+      return 2;
+    }
   }
   controller.stale_input_timeout_ns = static_cast<int64_t>(stale_timeout_ms * 1e6);
   if (decay_half_life_s > 0.0) {

@@ -24,7 +24,7 @@ target_link_libraries(drc_server
 
 add_executable(drc-server main.cc)
 set_target_properties(drc-server PROPERTIES OUTPUT_NAME drc-server)
-target_link_libraries(drc-server PRIVATE drc_server CLI11::CLI11 drc_warnings)
+target_link_libraries(drc-server PRIVATE drc_server CLI11::CLI11 spdlog::spdlog drc_warnings)
 
 drc_add_unit_test(server_test
   SOURCES attention_test.cc auth_test.cc convert_test.cc

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "server/server.h"
+#include "spdlog/spdlog.h"
 
 int main(int argc, char** argv) {
   drc::server::ServerOptions o;
@@ -53,7 +54,12 @@ int main(int argc, char** argv) {
                  "time faster than the wall clock, so the operator sees them as often)")
       ->check(CLI::Range(int64_t{1}, int64_t{1000}))
       ->capture_default_str();
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
   o.images =
       images == "files" ? drc::storage::ImageStorage::kFiles : drc::storage::ImageStorage::kBlob;
   return drc::server::RunServer(o);
