@@ -448,30 +448,31 @@ absl::Status Store::InsertOneStep(const StepRow& step) {
   return absl::OkStatus();
 }
 
+absl::Status Store::StepCached(const std::string& sql) {
+  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
+  if (!stmt.ok()) return stmt.status();
+  ResetOnExit reset_stmt(*stmt);
+  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError(sql);
+  return absl::OkStatus();
+}
+
 absl::Status Store::InsertOneStepWhole(const StepRow& step) {
-  absl::StatusOr<sqlite3_stmt*> savepoint = Prepare("SAVEPOINT drc_step");
-  if (!savepoint.ok()) return savepoint.status();
-  if (sqlite3_step(*savepoint) != SQLITE_DONE) return SqlError("savepoint");
-  sqlite3_reset(*savepoint);
+  // A step without frames is one INSERT, whole or not at all by itself.
+  if (step.frames.empty()) return InsertOneStep(step);
+  if (absl::Status opened = StepCached("SAVEPOINT drc_step"); !opened.ok()) return opened;
   absl::Status s = InsertOneStep(step);
   if (!s.ok() && !absl::IsAlreadyExists(s)) {
-    absl::StatusOr<sqlite3_stmt*> rollback = Prepare("ROLLBACK TO drc_step");
-    if (!rollback.ok() || sqlite3_step(*rollback) != SQLITE_DONE) {
+    if (absl::Status undone = StepCached("ROLLBACK TO drc_step"); !undone.ok()) {
       // The row may be in without its frames: refuse the whole batch rather than say so.
       return absl::InternalError(absl::StrCat("cannot roll back a half-written step (", s.message(),
-                                              "): ", SqlError("rollback").message()));
+                                              "): ", undone.message()));
     }
-    sqlite3_reset(*rollback);
   }
-  absl::StatusOr<sqlite3_stmt*> release = Prepare("RELEASE drc_step");
-  if (!release.ok()) return release.status();
-  if (sqlite3_step(*release) != SQLITE_DONE) return SqlError("release savepoint");
-  sqlite3_reset(*release);
+  if (absl::Status released = StepCached("RELEASE drc_step"); !released.ok()) return released;
   return s;
 }
 
-absl::StatusOr<std::string> Store::ClaimEpisode(const std::string& episode_id,
-                                                const std::string& arm_id) {
+absl::Status Store::ClaimEpisode(const std::string& episode_id, const std::string& arm_id) {
   absl::StatusOr<sqlite3_stmt*> claim =
       Prepare("INSERT OR IGNORE INTO episodes (episode_id, arm_id) VALUES (?, ?)");
   if (!claim.ok()) return claim.status();
@@ -484,26 +485,23 @@ absl::StatusOr<std::string> Store::ClaimEpisode(const std::string& episode_id,
   Binder(*owner).Text(episode_id);
   if (sqlite3_step(*owner) != SQLITE_ROW) return SqlError("episode owner");
   const unsigned char* text = sqlite3_column_text(*owner, 0);
-  return std::string(text ? reinterpret_cast<const char*>(text) : "");
+  const std::string owner_id = text ? reinterpret_cast<const char*>(text) : "";
+  if (arm_id.empty() || owner_id.empty() || owner_id == arm_id) return absl::OkStatus();
+  return absl::PermissionDeniedError(
+      absl::StrCat("episode ", episode_id, " belongs to arm ", owner_id, ", not ", arm_id));
 }
 
 StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
   StepInsertResult result;
   result.durable.reserve(steps.size());
-  // Owner per episode of this batch (a batch is usually one episode's steps).
-  std::map<std::string, absl::StatusOr<std::string>> owners;
+  // The owner check per (episode, sender) of this batch (a batch is usually one episode's steps).
+  std::map<std::pair<std::string, std::string>, absl::Status> owners;
   for (const StepRow& step : steps) {
     absl::Status s;
     if (!step.sender_arm_id.empty()) {
-      auto [it, fresh] = owners.try_emplace(step.episode_id, std::string());
+      auto [it, fresh] = owners.try_emplace({step.episode_id, step.sender_arm_id});
       if (fresh) it->second = ClaimEpisode(step.episode_id, step.sender_arm_id);
-      if (!it->second.ok()) {
-        s = it->second.status();
-      } else if (!it->second->empty() && *it->second != step.sender_arm_id) {
-        s = absl::PermissionDeniedError(absl::StrCat("episode ", step.episode_id,
-                                                     " belongs to arm ", *it->second, ", not ",
-                                                     step.sender_arm_id));
-      }
+      s = it->second;
     }
     if (s.ok()) s = InsertOneStepWhole(step);
     StepKey key{step.episode_id, step.step_index};
@@ -521,12 +519,7 @@ StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
 }
 
 absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
-  absl::StatusOr<std::string> owner = ClaimEpisode(e.episode_id, e.arm_id);
-  if (!owner.ok()) return owner.status();
-  if (!e.arm_id.empty() && !owner->empty() && *owner != e.arm_id) {
-    return absl::PermissionDeniedError(
-        absl::StrCat("episode ", e.episode_id, " belongs to arm ", *owner, ", not ", e.arm_id));
-  }
+  if (absl::Status owned = ClaimEpisode(e.episode_id, e.arm_id); !owned.ok()) return owned;
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "INSERT INTO episodes (episode_id, arm_id, task, object, policy_version, method, decay_rate, "
       "dataset_tag, round, seed, label, start_ns, has_start) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,1) "
@@ -535,8 +528,7 @@ absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
       "method = excluded.method, decay_rate = excluded.decay_rate, "
       "dataset_tag = excluded.dataset_tag, round = excluded.round, seed = excluded.seed, "
       "label = excluded.label, start_ns = excluded.start_ns, has_start = 1 "
-      "WHERE episodes.has_start = 0 AND (episodes.arm_id = excluded.arm_id OR "
-      "episodes.arm_id = '')");
+      "WHERE episodes.has_start = 0");
   if (!stmt.ok()) return stmt.status();
   ResetOnExit reset_stmt(*stmt);
   Binder(*stmt)
@@ -557,12 +549,7 @@ absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
 }
 
 absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string& arm_id) {
-  absl::StatusOr<std::string> owner = ClaimEpisode(e.episode_id, arm_id);
-  if (!owner.ok()) return owner.status();
-  if (!arm_id.empty() && !owner->empty() && *owner != arm_id) {
-    return absl::PermissionDeniedError(
-        absl::StrCat("episode ", e.episode_id, " belongs to arm ", *owner, ", not ", arm_id));
-  }
+  if (absl::Status owned = ClaimEpisode(e.episode_id, arm_id); !owned.ok()) return owned;
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "UPDATE episodes SET ended = 1, score = ?, outcome = ?, end_ns = ?, "
       "reported_step_count = ?, reported_intervention_steps = ?, failure = ? "

@@ -152,10 +152,11 @@ class Store {
   absl::Status InsertOneStep(const StepRow& step);
   // InsertOneStep under a savepoint, rolled back unless it stored the step (or found it there).
   absl::Status InsertOneStepWhole(const StepRow& step);
-  // The arm that owns `episode_id`; "" when the episode has no owner yet. Records `arm_id` as
-  // the owner of an episode the store has not seen.
-  absl::StatusOr<std::string> ClaimEpisode(const std::string& episode_id,
-                                           const std::string& arm_id);
+  // Records `arm_id` as the owner of an episode the store has not seen; PERMISSION_DENIED when
+  // the episode belongs to another arm (an empty `arm_id` or owner is not checked).
+  absl::Status ClaimEpisode(const std::string& episode_id, const std::string& arm_id);
+  // Runs a cached statement that returns no rows.
+  absl::Status StepCached(const std::string& sql);
   absl::StatusOr<std::string> WriteImageFile(const StepRow& step, const FrameValue& frame);
 
   sqlite3* db_;
