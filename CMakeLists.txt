@@ -31,26 +31,34 @@ if(DRC_BUILD_BENCHMARKS)
   find_package(benchmark CONFIG REQUIRED)
 endif()
 
-# drc_add_unit_test(NAME SOURCES ... LIBS ...): one gtest binary registered with CTest.
-function(drc_add_unit_test name)
+# drc_add_test(NAME [LABEL unit|integration] SOURCES ... LIBS ...): one gtest binary whose tests
+# are registered with CTest under LABEL. `unit` (the default): in-process, deterministic, seconds
+# (`ctest -L unit`); `integration`: starts real servers or binaries on 127.0.0.1. The end-to-end
+# tests of tests/end_to_end are labelled `e2e` there.
+function(drc_add_test name)
   if(NOT DRC_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} drc_warnings GTest::gtest GTest::gtest_main
                                         GTest::gmock)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS ${ARG_LABEL})
 endfunction()
 
-# Components in dependency order. A folder joins the build once it has a CMakeLists.txt.
+# Components in dependency order.
 # DRC_COMPONENTS narrows the build to some of them (e.g. "proto;core") for quick work on a part.
 set(DRC_ALL_COMPONENTS proto core storage policy_service arm_agent server operator_console experiment
     tests)
 set(DRC_COMPONENTS "${DRC_ALL_COMPONENTS}" CACHE STRING "Component folders to build")
+# common/ (the logger every component uses) always builds.
+add_subdirectory(common)
 foreach(component ${DRC_ALL_COMPONENTS})
-  if(${component} IN_LIST DRC_COMPONENTS AND EXISTS ${PROJECT_SOURCE_DIR}/${component}/CMakeLists.txt)
+  if(${component} IN_LIST DRC_COMPONENTS)
     add_subdirectory(${component})
   endif()
 endforeach()

@@ -4,11 +4,9 @@ find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-foreach(part perception sim video)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
-endforeach()
+add_subdirectory(perception)
+add_subdirectory(sim)
+add_subdirectory(video)
 
 # The spool, the server link and the policy reassembly: the arm's I/O, no backend.
 add_library(drc_arm_link STATIC
@@ -19,7 +17,7 @@ add_library(drc_arm_link STATIC
 target_include_directories(drc_arm_link PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_arm_link
   PUBLIC drc_proto drc_core
-  PRIVATE drc_policy_artifact SQLite::SQLite3 spdlog::spdlog drc_warnings)
+  PRIVATE drc_policy_artifact SQLite::SQLite3 drc_log drc_warnings)
 
 # The agent: control loop, inference and recorder threads around any ArmBackend.
 add_library(drc_arm_agent STATIC agent.cc arm_clock.cc)
@@ -27,7 +25,7 @@ target_include_directories(drc_arm_agent PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(drc_arm_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(drc_arm_agent
   PUBLIC drc_arm_link drc_policy_api drc_proto_convert ${OpenCV_LIBS}
-  PRIVATE spdlog::spdlog drc_warnings)
+  PRIVATE drc_log drc_warnings)
 
 add_library(drc_arm_app STATIC arm_app.cc)
 target_link_libraries(drc_arm_app
@@ -37,8 +35,8 @@ target_link_libraries(drc_arm_app
 add_executable(drc-arm main.cc)
 target_link_libraries(drc-arm PRIVATE drc_arm_app CLI11::CLI11 drc_warnings)
 
-drc_add_unit_test(arm_link_test
+drc_add_test(arm_link_test
   SOURCES spool_test.cc policy_assembler_test.cc spsc_ring_test.cc
   LIBS drc_arm_link drc_policy_artifact)
 
-drc_add_unit_test(arm_clock_test SOURCES arm_clock_test.cc LIBS drc_arm_agent)
+drc_add_test(arm_clock_test SOURCES arm_clock_test.cc LIBS drc_arm_agent)

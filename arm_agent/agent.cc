@@ -16,6 +16,7 @@
 
 #include "arm_agent/policy_assembler.h"
 #include "arm_agent/spsc_ring.h"
+#include "common/log.h"
 #include "proto/convert.h"
 
 namespace drc::arm {
@@ -33,13 +34,7 @@ int64_t WallNs() {
       .count();
 }
 
-std::shared_ptr<spdlog::logger> Log() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    auto existing = spdlog::get("arm");
-    return existing ? existing : spdlog::default_logger()->clone("arm");
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("arm"); }
 
 // What the link's reader thread hands the control loop besides operator input.
 struct Command {

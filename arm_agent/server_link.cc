@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/log.h"
+
 namespace drc::arm {
 namespace {
 
@@ -26,13 +28,7 @@ std::string ReadFileOrEmpty(const std::string& path) {
   return buffer.str();
 }
 
-std::shared_ptr<spdlog::logger> Log() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    auto existing = spdlog::get("arm.link");
-    return existing ? existing : spdlog::default_logger()->clone("arm.link");
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("arm.link"); }
 
 std::shared_ptr<grpc::ChannelCredentials> Credentials(const LinkConfig& config) {
   if (config.tls_ca_file.empty()) return grpc::InsecureChannelCredentials();

@@ -1,7 +1,6 @@
-# Benchmarks, one folder per component; a folder joins once it has a CMakeLists.txt.
+# Benchmarks, one folder per component.
 foreach(component core storage server arm_agent policy_service operator_console experiment)
-  if(${component} IN_LIST DRC_COMPONENTS AND
-     EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+  if(${component} IN_LIST DRC_COMPONENTS)
     add_subdirectory(${component})
   endif()
 endforeach()

@@ -12,7 +12,7 @@ add_library(drc_core STATIC
 target_include_directories(drc_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_core PUBLIC Eigen3::Eigen absl::status absl::statusor PRIVATE drc_warnings)
 
-drc_add_unit_test(core_test
+drc_add_test(core_test
   SOURCES
     adaptive_decay_test.cc
     arm_controller_test.cc

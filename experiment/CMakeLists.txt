@@ -12,10 +12,10 @@ target_link_libraries(drc_experiment
 add_executable(drc-experiment main.cc)
 target_link_libraries(drc-experiment PRIVATE drc_experiment CLI11::CLI11 drc_warnings)
 
-drc_add_unit_test(experiment_report_test
+drc_add_test(experiment_report_test
   SOURCES report_test.cc
   LIBS drc_experiment)
 
-drc_add_unit_test(experiment_stats_test
+drc_add_test(experiment_stats_test
   SOURCES stats_test.cc
   LIBS drc_experiment)

@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
                  "what the rounds retrain on: interventions, whole, successful, absolute or "
                  "drc+absolute (see docs/policy.md)")
       ->capture_default_str();
+  app.add_option("--retrain-from", options.retrain_from,
+                 "the policy each round's update starts from: previous (updates chain) or "
+                 "pretrained (round 0's policy, on every round's corrections so far)")
+      ->capture_default_str();
   app.add_flag("!--no-ablation", options.ablation,
                "skip retraining the round-0 policy once per correction mode");
   app.add_flag("!--no-transfer", options.transfer, "skip the transfer to unseen fruits");

@@ -609,6 +609,7 @@ class Protocol {
     // 2. Pretraining.
     absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, "", out);
     if (!policy.ok()) return policy.status();
+    const std::string pretrained = *policy;
 
     // 3. Rounds: evaluate, compare DRC with absolute on the same policy and scenes, retrain.
     // Scene blocks 10000 apart: every round's evaluation runs on the same scenes (paired across
@@ -626,7 +627,8 @@ class Protocol {
       if (round == 0 && options_.ablation) {
         if (absl::Status s = Ablation(*policy, out); !s.ok()) return s;
       }
-      policy = Train(*policy, options_.update_epochs, round + 1, options_.corrections, out);
+      const std::string parent = options_.retrain_from == "pretrained" ? pretrained : *policy;
+      policy = Train(parent, options_.update_epochs, round + 1, options_.corrections, out);
       if (!policy.ok()) return policy.status();
     }
     seed += 20000 + 10000 * static_cast<uint64_t>(options_.rounds);
@@ -984,6 +986,10 @@ absl::Status ExperimentOptions::Validate() const {
   if (absl::Status s = convert::CorrectionSelectionNamed(corrections).status(); !s.ok()) {
     return absl::InvalidArgumentError("--" + std::string(s.message()));
   }
+  if (retrain_from != "previous" && retrain_from != "pretrained") {
+    return absl::InvalidArgumentError("--retrain-from must be previous or pretrained, not '" +
+                                      retrain_from + "'");
+  }
   if (demos < 1 || rounds < 0 || corrections_per_round < 1 || pretrain_epochs < 1 ||
       update_epochs < 1) {
     return absl::InvalidArgumentError("protocol sizes must be positive");
@@ -1018,6 +1024,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"decay_half_life_s", core::DecayHalfLife(options.decay_rate, kArmPeriodS)},
                         {"policy_pose", options.policy_pose},
                         {"corrections", options.corrections},
+                        {"retrain_from", options.retrain_from},
                         {"ablation", options.ablation},
                         {"transfer", options.transfer},
                         {"multi_arm", options.multi_arm},

@@ -71,6 +71,11 @@ struct ExperimentOptions {
   // of every DRC episode: the paper's D_H as this project first read it), "successful" (whole
   // DRC episodes that succeeded), "drc+absolute" (the intervention steps of both).
   std::string corrections = "absolute";
+  // Which policy each round's update starts from: "previous" (the policy the round evaluated
+  // and corrected: updates chain, the paper's reading) or "pretrained" (round 0's policy, on
+  // the demonstrations and every round's corrections so far: no update inherits another's
+  // drift). Round 1 is the same either way.
+  std::string retrain_from = "previous";
   // After round 0's corrections, retrain the round-0 policy once per correction mode (and on the
   // demonstrations alone) and evaluate each on the same scenes: which data teaches.
   bool ablation = true;

@@ -30,7 +30,7 @@ target_include_directories(drc_console SYSTEM PRIVATE ${CURSES_INCLUDE_DIRS})
 target_link_libraries(drc_console
   PUBLIC drc_proto drc_proto_convert drc_core gRPC::grpc++ absl::status absl::statusor
          nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::LIBEVDEV ${CURSES_LIBRARIES} spdlog::spdlog absl::strings absl::str_format
+  PRIVATE PkgConfig::LIBEVDEV ${CURSES_LIBRARIES} drc_log absl::strings absl::str_format
           drc_address drc_warnings)
 if(OpenCV_FOUND AND OpenCV_highgui_FOUND OR TARGET opencv_highgui)
   target_sources(drc_console PRIVATE camera_view.cc)
@@ -43,7 +43,7 @@ endif()
 add_executable(drc-console main.cc)
 target_link_libraries(drc-console PRIVATE drc_console CLI11::CLI11 drc_warnings)
 
-drc_add_unit_test(console_test
+drc_add_test(console_test
   SOURCES
     client_test.cc
     episode_runner_test.cc

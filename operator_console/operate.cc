@@ -1,7 +1,6 @@
 #include "operator_console/operate.h"
 
 #include <poll.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -24,6 +23,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/log.h"
 #include "operator_console/format.h"
 #include "operator_console/input_encoder.h"
 #include "operator_console/input_record.h"
@@ -38,13 +38,7 @@ namespace {
 
 using nlohmann::json;
 
-std::shared_ptr<spdlog::logger> Log() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    auto existing = spdlog::get("console");
-    return existing ? existing : spdlog::stderr_color_mt("console");
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("console"); }
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }

@@ -29,7 +29,7 @@ add_library(drc_policy STATIC
 )
 target_link_libraries(drc_policy
   PUBLIC drc_policy_artifact
-  PRIVATE torch spdlog::spdlog absl::strings drc_warnings)
+  PRIVATE torch drc_log absl::strings drc_warnings)
 
 # Synthetic demonstrations for tests and benchmarks of the learner.
 add_library(drc_policy_synthetic STATIC synthetic_demos.cc)
@@ -39,18 +39,18 @@ target_link_libraries(drc_policy_synthetic PUBLIC drc_policy_artifact PRIVATE dr
 add_library(drc_policy_trainer_service STATIC trainer_service.cc)
 target_link_libraries(drc_policy_trainer_service
   PUBLIC drc_policy drc_proto
-  PRIVATE drc_proto_convert drc_address spdlog::spdlog absl::strings drc_warnings)
+  PRIVATE drc_proto_convert drc_address drc_log absl::strings drc_warnings)
 
 add_executable(drc-policy main.cc)
 target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service CLI11::CLI11 spdlog::spdlog
                                          drc_warnings)
 
-drc_add_unit_test(policy_artifact_test
+drc_add_test(policy_artifact_test
   SOURCES artifact_test.cc batch_sampler_test.cc noise_schedule_test.cc dataset_test.cc
   LIBS drc_policy_artifact drc_policy_synthetic)
-drc_add_unit_test(policy_models_test
+drc_add_test(policy_models_test
   SOURCES models_test.cc
   LIBS drc_policy torch)
-drc_add_unit_test(policy_trainer_test
+drc_add_test(policy_trainer_test
   SOURCES trainer_test.cc
   LIBS drc_policy drc_policy_synthetic)

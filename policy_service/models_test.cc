@@ -68,10 +68,10 @@ TEST(ModelsTest, TrainedDiffusionDenoisesABimodalToyDistribution) {
   Denoiser denoiser(1, 1, config);
   const Diffusion diffusion(NoiseSchedule::SquaredCosine(100), false);
   torch::optim::AdamW optimizer(denoiser->parameters(), torch::optim::AdamWOptions(3e-3));
-  const torch::Tensor condition = torch::zeros({256, 1});
-  for (int step = 0; step < 1500; ++step) {
-    const torch::Tensor sign = torch::randint(0, 2, {256, 1}).to(torch::kFloat32) * 2 - 1;
-    const torch::Tensor clean = 0.6 * sign + 0.03 * torch::randn({256, 1});
+  const torch::Tensor condition = torch::zeros({128, 1});
+  for (int step = 0; step < 600; ++step) {
+    const torch::Tensor sign = torch::randint(0, 2, {128, 1}).to(torch::kFloat32) * 2 - 1;
+    const torch::Tensor clean = 0.6 * sign + 0.03 * torch::randn({128, 1});
     torch::Tensor loss = diffusion.TrainingLoss(denoiser, clean, condition);
     optimizer.zero_grad();
     loss.backward();

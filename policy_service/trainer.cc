@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "common/log.h"
 #include "policy_service/batch_sampler.h"
 #include "policy_service/models.h"
 #include "spdlog/spdlog.h"
@@ -18,15 +19,7 @@
 namespace drc::policy {
 namespace {
 
-std::shared_ptr<spdlog::logger> Logger() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    if (auto existing = spdlog::get("policy")) return existing;
-    auto created = spdlog::default_logger()->clone("policy");
-    spdlog::register_logger(created);
-    return created;
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Logger() { return common::ComponentLogger("policy"); }
 
 absl::Status ValidateOptions(const TrainingOptions& o) {
   if (o.model != "diffusion" && o.model != "mlp") {

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/log.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
 #include "policy_service/artifact.h"
@@ -25,15 +26,7 @@
 namespace drc::policy {
 namespace {
 
-std::shared_ptr<spdlog::logger> Logger() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    if (auto existing = spdlog::get("policy")) return existing;
-    auto created = spdlog::default_logger()->clone("policy");
-    spdlog::register_logger(created);
-    return created;
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Logger() { return common::ComponentLogger("policy"); }
 
 constexpr double kMaxQuaternionNormError = 1e-3;
 constexpr auto kCancelPollPeriod = std::chrono::milliseconds(10);

@@ -25,18 +25,18 @@ protobuf_generate(TARGET drc_proto LANGUAGE grpc
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${DRC_PROTO_OUT})
 
-drc_add_unit_test(proto_test SOURCES proto_test.cc LIBS drc_proto)
+drc_add_test(proto_test SOURCES proto_test.cc LIBS drc_proto)
 
 # Conversions between core's value types and the wire messages (used by every gRPC adapter).
 add_library(drc_proto_convert STATIC convert.cc)
 target_include_directories(drc_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_proto_convert PUBLIC drc_proto drc_core PRIVATE drc_warnings)
 
-drc_add_unit_test(proto_convert_test SOURCES convert_test.cc LIBS drc_proto_convert)
+drc_add_test(proto_convert_test SOURCES convert_test.cc LIBS drc_proto_convert)
 
 # HOST:PORT checks shared by every binary's --listen / --server / --trainer flags.
 add_library(drc_address STATIC address.cc)
 target_include_directories(drc_address PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_address PUBLIC absl::status PRIVATE absl::strings drc_warnings)
 
-drc_add_unit_test(address_test SOURCES address_test.cc LIBS drc_address)
+drc_add_test(address_test SOURCES address_test.cc LIBS drc_address)

@@ -19,13 +19,13 @@ add_library(drc_server STATIC
 target_include_directories(drc_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_server
   PUBLIC drc_proto drc_storage gRPC::grpc++ absl::status absl::statusor
-  PRIVATE gRPC::grpc++_reflection spdlog::spdlog prometheus-cpp::pull absl::strings
+  PRIVATE gRPC::grpc++_reflection drc_log prometheus-cpp::pull absl::strings
           absl::str_format drc_address drc_warnings)
 
 add_executable(drc-server main.cc)
 set_target_properties(drc-server PROPERTIES OUTPUT_NAME drc-server)
 target_link_libraries(drc-server PRIVATE drc_server CLI11::CLI11 spdlog::spdlog drc_warnings)
 
-drc_add_unit_test(server_test
+drc_add_test(server_test
   SOURCES attention_test.cc auth_test.cc convert_test.cc
   LIBS drc_server)

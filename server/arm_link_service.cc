@@ -9,19 +9,14 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
+#include "common/log.h"
 #include "server/convert.h"
 #include "server/training.h"
 
 namespace drc::server {
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    auto existing = spdlog::get("server");
-    return existing ? existing : spdlog::default_logger()->clone("server");
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("server"); }
 
 // Step batches of one stream waiting for their commit before the stream reads more: the arm's
 // own spool absorbs the backlog instead of the server's memory.

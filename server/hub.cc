@@ -7,18 +7,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/log.h"
 #include "server/convert.h"
 
 namespace drc::server {
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    auto existing = spdlog::get("server");
-    return existing ? existing : spdlog::default_logger()->clone("server");
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("server"); }
 
 }  // namespace
 

@@ -3,7 +3,6 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -14,6 +13,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "common/log.h"
 #include "grpcpp/grpcpp.h"
 #include "proto/address.h"
 #include "server/arm_link_service.h"
@@ -29,15 +29,7 @@
 namespace drc::server {
 namespace {
 
-std::shared_ptr<spdlog::logger> Log() {
-  static std::shared_ptr<spdlog::logger> logger = [] {
-    auto existing = spdlog::get("server");
-    if (existing) return existing;
-    auto created = spdlog::stderr_color_mt("server");
-    return created;
-  }();
-  return logger;
-}
+std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("server"); }
 
 int64_t WallClockNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(

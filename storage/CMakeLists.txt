@@ -14,7 +14,7 @@ target_link_libraries(drc_storage
   PUBLIC absl::status absl::statusor Threads::Threads
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::strings drc_warnings)
 
-drc_add_unit_test(storage_test SOURCES store_test.cc writer_test.cc LIBS drc_storage SQLite::SQLite3)
+drc_add_test(storage_test SOURCES store_test.cc writer_test.cc LIBS drc_storage SQLite::SQLite3)
 if(TARGET storage_test)
   # Designated initializers that leave members at their defaults are the point in these tests.
   target_compile_options(storage_test PRIVATE -Wno-missing-field-initializers)

@@ -8,4 +8,4 @@ target_link_libraries(drc_perception PUBLIC drc_core ${OpenCV_LIBS} absl::status
                       PRIVATE drc_warnings)
 target_include_directories(drc_perception SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
-drc_add_unit_test(perception_features_test SOURCES features_test.cc LIBS drc_perception drc_sim)
+drc_add_test(perception_features_test SOURCES features_test.cc LIBS drc_perception drc_sim)

@@ -14,8 +14,8 @@ target_include_directories(drc_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_sim PUBLIC drc_core drc_perception drc_policy_api ${OpenCV_LIBS}
                       absl::status absl::statusor PRIVATE drc_warnings)
 
-drc_add_unit_test(sim_arm_model_test SOURCES arm_model_test.cc LIBS drc_sim)
-drc_add_unit_test(sim_world_test SOURCES sim_world_test.cc LIBS drc_sim)
-drc_add_unit_test(sim_renderer_test SOURCES renderer_test.cc LIBS drc_sim)
-drc_add_unit_test(sim_backend_test SOURCES sim_backend_test.cc LIBS drc_sim)
-drc_add_unit_test(sim_scripted_policy_test SOURCES scripted_policy_test.cc LIBS drc_sim)
+drc_add_test(sim_arm_model_test SOURCES arm_model_test.cc LIBS drc_sim)
+drc_add_test(sim_world_test SOURCES sim_world_test.cc LIBS drc_sim)
+drc_add_test(sim_renderer_test SOURCES renderer_test.cc LIBS drc_sim)
+drc_add_test(sim_backend_test SOURCES sim_backend_test.cc LIBS drc_sim)
+drc_add_test(sim_scripted_policy_test SOURCES scripted_policy_test.cc LIBS drc_sim)

@@ -8,4 +8,4 @@ target_include_directories(drc_video PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_video PUBLIC drc_core ${OpenCV_LIBS} absl::status absl::statusor
                       PRIVATE fmt::fmt drc_warnings)
 
-drc_add_unit_test(video_episode_recorder_test SOURCES episode_recorder_test.cc LIBS drc_video drc_sim)
+drc_add_test(video_episode_recorder_test SOURCES episode_recorder_test.cc LIBS drc_video drc_sim)

@@ -14,7 +14,7 @@ foreach(binary drc-experiment drc-server drc-arm drc-policy drc-console)
   endif()
 endforeach()
 add_test(NAME experiment_quick COMMAND experiment_quick_test)
-set_tests_properties(experiment_quick PROPERTIES TIMEOUT 900)
+set_tests_properties(experiment_quick PROPERTIES TIMEOUT 900 LABELS e2e)
 
 # The real server killed under real arms: nothing lost, nothing doubled.
 add_executable(server_crash_real_arms_test server_crash_real_arms_test.cc)
@@ -24,7 +24,7 @@ target_compile_definitions(server_crash_real_arms_test PRIVATE
   DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>" DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>")
 add_dependencies(server_crash_real_arms_test drc-server drc-arm)
 add_test(NAME server_crash_real_arms COMMAND server_crash_real_arms_test)
-set_tests_properties(server_crash_real_arms PROPERTIES TIMEOUT 180)
+set_tests_properties(server_crash_real_arms PROPERTIES TIMEOUT 180 LABELS e2e)
 
 # The learning loop: demos, a first policy, corrections, automatic retraining, rollout.
 add_executable(learning_loop_test learning_loop_test.cc)
@@ -35,4 +35,4 @@ target_compile_definitions(learning_loop_test PRIVATE
   DRC_POLICY_BINARY="$<TARGET_FILE:drc-policy>" DRC_CONSOLE_BINARY="$<TARGET_FILE:drc-console>")
 add_dependencies(learning_loop_test drc-server drc-arm drc-policy drc-console)
 add_test(NAME learning_loop COMMAND learning_loop_test)
-set_tests_properties(learning_loop PROPERTIES TIMEOUT 400)
+set_tests_properties(learning_loop PROPERTIES TIMEOUT 400 LABELS e2e)

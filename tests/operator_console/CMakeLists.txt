@@ -13,5 +13,5 @@ if(TARGET drc-server AND TARGET drc-arm AND TARGET drc-console)
     DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>"
     DRC_CONSOLE_BINARY="$<TARGET_FILE:drc-console>")
   add_dependencies(console_e2e_test drc-server drc-arm drc-console)
-  gtest_discover_tests(console_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(console_e2e_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS integration)
 endif()

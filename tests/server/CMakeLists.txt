@@ -1,12 +1,12 @@
 # Cross-component tests of drc-server: in-process servers and the real binary on 127.0.0.1.
-drc_add_unit_test(server_integration_test
+drc_add_test(server_integration_test LABEL integration
   SOURCES server_test.cc
   LIBS drc_server drc_storage drc_proto)
 if(TARGET server_integration_test)
   target_compile_options(server_integration_test PRIVATE -Wno-missing-field-initializers)
 endif()
 
-drc_add_unit_test(server_crash_test
+drc_add_test(server_crash_test LABEL integration
   SOURCES crash_restart_test.cc
   LIBS drc_storage drc_proto gRPC::grpc++)
 if(TARGET server_crash_test)
