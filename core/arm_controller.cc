@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/status_macros.h"
+
 namespace drc::core {
 
 absl::Status ControllerConfig::Validate() const {
@@ -20,7 +22,7 @@ absl::Status ControllerConfig::Validate() const {
   if (!(initial_params.motion_scale > 0.0 && initial_params.motion_scale <= 10.0)) {
     return absl::InvalidArgumentError("motion scale must be in (0, 10]");
   }
-  if (absl::Status status = limits.Validate(); !status.ok()) return status;
+  DRC_RETURN_IF_ERROR(limits.Validate());
   return chunk.Validate();
 }
 

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "core/status_macros.h"
+
 namespace drc::core {
 
 const char* ArmModeName(ArmMode mode) {
@@ -96,7 +98,7 @@ absl::Status ModeMachine::Next(ArmMode from, ModeEvent event, ArmMode* to) {
 
 absl::Status ModeMachine::Apply(ModeEvent event) {
   ArmMode next = mode_;
-  if (absl::Status status = Next(mode_, event, &next); !status.ok()) return status;
+  DRC_RETURN_IF_ERROR(Next(mode_, event, &next));
   mode_ = next;
   return absl::OkStatus();
 }

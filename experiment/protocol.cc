@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "core/correction.h"
+#include "core/status_macros.h"
 #include "experiment/child_process.h"
 #include "experiment/report.h"
 #include "experiment/server_client.h"
@@ -600,7 +601,7 @@ class Protocol {
     uint64_t seed = options_.seed * 100000 + (harvest ? 0 : 50000);
 
     // 1. Demonstrations by teleop, spread over the arms.
-    if (absl::Status s = Demonstrate(task, object, seed); !s.ok()) return s;
+    DRC_RETURN_IF_ERROR(Demonstrate(task, object, seed));
     absl::StatusOr<json> demo_quality = Success(fleet_.client(), task, task + "-demo", "");
     if (!demo_quality.ok()) return demo_quality.status();
     out["demonstrations"] = *demo_quality;
@@ -623,9 +624,9 @@ class Protocol {
       out["success"].push_back(*success);
       if (round == options_.rounds) break;
       const uint64_t correction_seed = seed + 20000 + 10000 * static_cast<uint64_t>(round);
-      if (absl::Status s = CorrectionRound(round, *policy, correction_seed, out); !s.ok()) return s;
+      DRC_RETURN_IF_ERROR(CorrectionRound(round, *policy, correction_seed, out));
       if (round == 0 && options_.ablation) {
-        if (absl::Status s = Ablation(*policy, out); !s.ok()) return s;
+        DRC_RETURN_IF_ERROR(Ablation(*policy, out));
       }
       const std::string parent = options_.retrain_from == "pretrained" ? pretrained : *policy;
       policy = Train(parent, options_.update_epochs, round + 1, options_.corrections, out);
@@ -635,7 +636,7 @@ class Protocol {
 
     // 4. Transfer to the unseen fruits (harvest only).
     if (harvest && options_.transfer) {
-      if (absl::Status s = Transfer(*policy, eval_trials, seed, out); !s.ok()) return s;
+      DRC_RETURN_IF_ERROR(Transfer(*policy, eval_trials, seed, out));
       seed += 10000;
     }
 
@@ -649,7 +650,7 @@ class Protocol {
             options_.rounds, object, label, seed, true);
         if (!summary.ok()) return summary.status();
         // Both methods on the same scenes (the seed is not advanced between them).
-        if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
+        DRC_RETURN_IF_ERROR(fleet_.WaitForUploads(arms_));
         absl::StatusOr<json> success = Success(fleet_.client(), task, label, "");
         absl::StatusOr<json> rate = Intervention(fleet_.client(), task, label);
         if (!success.ok()) return success.status();
@@ -681,7 +682,7 @@ class Protocol {
       corrected_ids_.clear();
       const std::string prefix = task + "-sweep-x" + Number(scale);
       json entry = {{"settle_scale", scale}};
-      if (absl::Status s = Demonstrate(prefix, object, seed); !s.ok()) return s;
+      DRC_RETURN_IF_ERROR(Demonstrate(prefix, object, seed));
       absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, "", entry);
       if (!policy.ok()) return policy.status();
       const uint64_t scenes_seed = seed + 20000;
@@ -697,7 +698,7 @@ class Protocol {
         entry["rows"].push_back(*rate);
         return absl::OkStatus();
       };
-      if (absl::Status s = correct("absolute", prefix + "-absolute"); !s.ok()) return s;
+      DRC_RETURN_IF_ERROR(correct("absolute", prefix + "-absolute"));
       for (const double half_life_s : options_.sweep_half_lives_s) {
         fleet_.SetConsoleDecayRate(core::DecayRateForHalfLife(half_life_s, kArmPeriodS));
         const std::string label = prefix + "-drc-h" + Number(half_life_s);
@@ -710,8 +711,8 @@ class Protocol {
       // they are meant to run when they reconnect).
       arms = fleet_.StartArms(task, scale, /*adaptive_decay=*/true);
       if (!arms.ok()) return arms.status();
-      if (absl::Status s = fleet_.WaitForPolicyOnArms(arms_, *policy); !s.ok()) return s;
-      if (absl::Status s = correct("drc", prefix + "-drc-adaptive"); !s.ok()) return s;
+      DRC_RETURN_IF_ERROR(fleet_.WaitForPolicyOnArms(arms_, *policy));
+      DRC_RETURN_IF_ERROR(correct("drc", prefix + "-drc-adaptive"));
       entry["rows"].back()["half_life_s"] = core::DecayHalfLife(options_.decay_rate, kArmPeriodS);
       entry["rows"].back()["adaptive"] = true;
       out["sweep"].push_back(entry);
@@ -733,7 +734,7 @@ class Protocol {
     command.set_round(round);
     command.set_method(drc::v1::CORRECTION_METHOD_DRC);
     command.set_label(label);
-    if (absl::Status s = fleet_.RunUncorrected(arms_, scenes, command, task_); !s.ok()) return s;
+    DRC_RETURN_IF_ERROR(fleet_.RunUncorrected(arms_, scenes, command, task_));
     absl::StatusOr<json> success = Success(fleet_.client(), task_, label, object);
     if (!success.ok()) return success.status();
     (*success)["round"] = round;
@@ -774,7 +775,7 @@ class Protocol {
         arms_, method, options_.corrections_per_round, drc::v1::DATASET_TAG_CORRECTED, round,
         eval_object_, label, scenes_seed, false);
     if (!corrected.ok()) return corrected.status();
-    if (absl::Status s = fleet_.WaitForUploads(arms_); !s.ok()) return s;
+    DRC_RETURN_IF_ERROR(fleet_.WaitForUploads(arms_));
     absl::StatusOr<json> rate = Intervention(fleet_.client(), task_, label);
     if (!rate.ok()) return rate.status();
     (*rate)["method"] = method;
@@ -876,7 +877,7 @@ class Protocol {
       return absl::InternalError("training job " + done->job_id() + " failed: " + done->error());
     }
     const std::string version = done->result_policy_version();
-    if (absl::Status s = fleet_.WaitForPolicyOnArms(arms_, version); !s.ok()) return s;
+    DRC_RETURN_IF_ERROR(fleet_.WaitForPolicyOnArms(arms_, version));
     last_corrected_episodes_ = done->dataset().corrected_episode_ids_size();
     out["policies"].push_back(
         {{"round", round},
@@ -931,7 +932,7 @@ class Protocol {
       absl::StatusOr<std::string> adapted =
           Train(policy, options_.update_epochs, options_.rounds + 1, options_.corrections, out);
       if (!adapted.ok()) return adapted.status();
-      if (absl::Status s = evaluate_all(*adapted, "adapted-" + object); !s.ok()) return s;
+      DRC_RETURN_IF_ERROR(evaluate_all(*adapted, "adapted-" + object));
     }
     corrected_ids_ = base_corrections;
     return absl::OkStatus();
@@ -998,7 +999,7 @@ absl::Status ExperimentOptions::Validate() const {
 }
 
 absl::Status RunExperiment(const ExperimentOptions& options) {
-  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  DRC_RETURN_IF_ERROR(options.Validate());
   fs::create_directories(fs::path(options.out_dir) / "logs");
   const std::string build_dir = options.build_dir.empty() ? BuildDirOfSelf() : options.build_dir;
   Progress progress;
@@ -1035,7 +1036,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
   }
   results["paper"] = PaperFigures();
   Fleet fleet(options, build_dir, &progress);
-  if (absl::Status s = fleet.StartHub(); !s.ok()) return s;
+  DRC_RETURN_IF_ERROR(fleet.StartHub());
   Protocol protocol(options, fleet, progress);
   for (const std::string& task : options.tasks) {
     json& out = results["tasks"][task];
@@ -1045,7 +1046,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
     if (!status.ok()) return status;
   }
   progress.Phase("report", 1);
-  if (absl::Status s = WriteReport(results, options.out_dir); !s.ok()) return s;
+  DRC_RETURN_IF_ERROR(WriteReport(results, options.out_dir));
   progress.Step("wrote " + fleet.Path("report.md"));
   return absl::OkStatus();
 }

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/status_macros.h"
+
 namespace drc::experiment {
 namespace {
 
@@ -138,7 +140,7 @@ absl::StatusOr<drc::v1::TrainingJob> ServerClient::WaitForJob(
     last = job;
     if (on_update) on_update(job);
   }
-  if (absl::Status status = FromGrpc(reader->Finish(), "WatchJob"); !status.ok()) return status;
+  DRC_RETURN_IF_ERROR(FromGrpc(reader->Finish(), "WatchJob"));
   return last;
 }
 

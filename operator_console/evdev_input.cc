@@ -15,6 +15,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "core/status_macros.h"
 
 namespace drc::console {
 namespace {
@@ -175,7 +176,7 @@ EvdevSource::~EvdevSource() { CloseDevice(); }
 absl::StatusOr<std::unique_ptr<EvdevSource>> EvdevSource::Open(const std::string& path,
                                                                const EvdevConfig& config) {
   std::unique_ptr<EvdevSource> source(new EvdevSource(path, config));
-  if (absl::Status status = source->OpenDevice(); !status.ok()) return status;
+  DRC_RETURN_IF_ERROR(source->OpenDevice());
   return source;
 }
 

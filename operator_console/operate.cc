@@ -24,6 +24,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/log.h"
+#include "core/status_macros.h"
 #include "operator_console/format.h"
 #include "operator_console/input_encoder.h"
 #include "operator_console/input_record.h"
@@ -304,7 +305,7 @@ absl::Status Session::Setup() {
     replay_ = replay->get();
     source_ = *std::move(replay);
   } else if (input == "sim-expert") {
-    if (absl::Status valid = options_.expert.Validate(); !valid.ok()) return valid;
+    DRC_RETURN_IF_ERROR(options_.expert.Validate());
     expert_ =
         std::make_unique<SimExpert>(options_.expert, options_.method,
                                     options_.all_arms ? std::vector<std::string>() : options_.arms);

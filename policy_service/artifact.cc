@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
 #include "policy_service/dataset.h"
 
 namespace drc::policy {
@@ -210,7 +211,7 @@ absl::StatusOr<Artifact> DecodeArtifact(std::string_view bytes) {
   } catch (const nlohmann::json::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("policy artifact metadata: ", e.what()));
   }
-  if (absl::Status status = ValidateMetadata(artifact.metadata); !status.ok()) return status;
+  DRC_RETURN_IF_ERROR(ValidateMetadata(artifact.metadata));
   artifact.payload = std::string(body.substr(kHeaderBytes + metadata_length, payload_length));
   if (Sha256Hex(artifact.payload) != artifact.metadata.payload_sha256) {
     return absl::DataLossError("policy artifact payload sha256 does not match its metadata");

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
 #include "policy_service/dataset.h"
 #include "policy_service/learned_policy.h"
 
@@ -314,7 +315,7 @@ absl::StatusOr<std::unique_ptr<Policy>> LoadPolicy(std::string_view artifact_byt
                                                    const ExpectedSpec& expected) {
   absl::StatusOr<Artifact> artifact = DecodeArtifact(artifact_bytes);
   if (!artifact.ok()) return artifact.status();
-  if (absl::Status status = CheckSpec(artifact->metadata, expected); !status.ok()) return status;
+  DRC_RETURN_IF_ERROR(CheckSpec(artifact->metadata, expected));
   // The initial values drawn here are overwritten by the stored weights.
   internal::Networks networks =
       internal::MakeNetworks(artifact->metadata.spec, artifact->metadata.model_config);

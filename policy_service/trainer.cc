@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/log.h"
+#include "core/status_macros.h"
 #include "policy_service/batch_sampler.h"
 #include "policy_service/models.h"
 #include "spdlog/spdlog.h"
@@ -150,7 +151,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
   const auto started = std::chrono::steady_clock::now();
   absl::StatusOr<int> feature_count = CommonFeatureCount(dataset);
   if (!feature_count.ok()) return feature_count.status();
-  if (absl::Status status = ValidateOptions(options); !status.ok()) return status;
+  DRC_RETURN_IF_ERROR(ValidateOptions(options));
 
   ArtifactMetadata metadata;
   metadata.version = options.version;

@@ -22,6 +22,11 @@ class Registry;
 
 namespace drc::server {
 
+// civetweb's defaults (2 threads, 30 s request timeout) let two idle TCP connections stall
+// every scrape for 30 s (issue 14): these bound one connection's hold to a second.
+inline constexpr int kMetricsThreads = 8;
+inline constexpr int kMetricsRequestTimeoutMs = 1000;
+
 class Metrics {
  public:
   Metrics();
@@ -29,8 +34,12 @@ class Metrics {
   Metrics(const Metrics&) = delete;
   Metrics& operator=(const Metrics&) = delete;
 
-  // Serves /metrics on `address` (host:port). UNAVAILABLE when it cannot bind.
+  // Serves /metrics on `address` (host:port; port 0 picks one). UNAVAILABLE when it cannot bind.
+  // Idle or half-sent connections cannot stall a scrape for long: a connection that has not
+  // sent its request within kMetricsRequestTimeoutMs is closed, and kMetricsThreads serve.
   absl::Status StartExposer(const std::string& address);
+  // The port /metrics is served on; 0 when it is not.
+  int port() const;
 
   void SetArmsConnected(int n);
   void SetConsolesConnected(int n);

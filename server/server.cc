@@ -233,6 +233,7 @@ Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Server::~Server() { Shutdown(); }
 
 int Server::port() const { return impl_->port; }
+int Server::metrics_port() const { return impl_->metrics->port(); }
 
 void Server::Shutdown() {
   Impl& i = *impl_;

@@ -51,6 +51,8 @@ class Server {
 
   // The port actually bound.
   int port() const;
+  // The port of the Prometheus endpoint; 0 without --metrics.
+  int metrics_port() const;
   // Stops accepting calls, closes every stream, cancels training, commits what is queued and
   // closes the database. Idempotent.
   void Shutdown();

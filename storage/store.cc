@@ -16,6 +16,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/intervention.h"
+#include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 #include "storage/schema.h"
 #include "storage/sha256.h"
@@ -459,7 +460,7 @@ absl::Status Store::StepCached(const std::string& sql) {
 absl::Status Store::InsertOneStepWhole(const StepRow& step) {
   // A step without frames is one INSERT, whole or not at all by itself.
   if (step.frames.empty()) return InsertOneStep(step);
-  if (absl::Status opened = StepCached("SAVEPOINT drc_step"); !opened.ok()) return opened;
+  DRC_RETURN_IF_ERROR(StepCached("SAVEPOINT drc_step"));
   absl::Status s = InsertOneStep(step);
   if (!s.ok() && !absl::IsAlreadyExists(s)) {
     if (absl::Status undone = StepCached("ROLLBACK TO drc_step"); !undone.ok()) {
@@ -468,7 +469,7 @@ absl::Status Store::InsertOneStepWhole(const StepRow& step) {
                                               "): ", undone.message()));
     }
   }
-  if (absl::Status released = StepCached("RELEASE drc_step"); !released.ok()) return released;
+  DRC_RETURN_IF_ERROR(StepCached("RELEASE drc_step"));
   return s;
 }
 
@@ -519,7 +520,7 @@ StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
 }
 
 absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
-  if (absl::Status owned = ClaimEpisode(e.episode_id, e.arm_id); !owned.ok()) return owned;
+  DRC_RETURN_IF_ERROR(ClaimEpisode(e.episode_id, e.arm_id));
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "INSERT INTO episodes (episode_id, arm_id, task, object, policy_version, method, decay_rate, "
       "dataset_tag, round, seed, label, start_ns, has_start) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,1) "
@@ -549,7 +550,7 @@ absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
 }
 
 absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string& arm_id) {
-  if (absl::Status owned = ClaimEpisode(e.episode_id, arm_id); !owned.ok()) return owned;
+  DRC_RETURN_IF_ERROR(ClaimEpisode(e.episode_id, arm_id));
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
       "UPDATE episodes SET ended = 1, score = ?, outcome = ?, end_ns = ?, "
       "reported_step_count = ?, reported_intervention_steps = ?, failure = ? "

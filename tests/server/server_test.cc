@@ -1,10 +1,15 @@
 // The hub in-process on 127.0.0.1 with fake arms, consoles and a fake trainer.
 #include "server/server.h"
 
+#include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -68,6 +73,58 @@ class ServerTest : public ::testing::Test {
   std::unique_ptr<server::Server> server_;
   std::shared_ptr<grpc::Channel> channel_;
 };
+
+// A TCP connection to 127.0.0.1:port whose reads give up after timeout_s; -1 on failure.
+int ConnectLoopback(int port, int timeout_s) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  timeval timeout{.tv_sec = timeout_s, .tv_usec = 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Idle connections and requests sent in part must not stall a scrape: with civetweb's defaults
+// two of them held /metrics for about 30 s (issue 14). The bound below is a third of that, so
+// the test fails on the old behaviour and not on a slow machine.
+TEST_F(ServerTest, IdleAndHalfSentConnectionsDoNotStallMetrics) {
+  options_.metrics_address = "127.0.0.1:0";
+  StartServer();
+  const int port = server_->metrics_port();
+  ASSERT_GT(port, 0);
+  std::vector<int> held;
+  for (int i = 0; i < 12; ++i) {
+    const int fd = ConnectLoopback(port, 1);
+    ASSERT_GE(fd, 0);
+    if (i % 2 == 1) {
+      const std::string part = "GET /metrics HTTP/1.1\r\nHost: 127.0.0.1\r\n";
+      ASSERT_EQ(::send(fd, part.data(), part.size(), 0), static_cast<ssize_t>(part.size()));
+    }
+    held.push_back(fd);
+  }
+  const auto started = std::chrono::steady_clock::now();
+  const int fd = ConnectLoopback(port, 20);
+  ASSERT_GE(fd, 0);
+  const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+  ASSERT_EQ(::send(fd, request.data(), request.size(), 0), static_cast<ssize_t>(request.size()));
+  std::string response;
+  char buffer[4096];
+  for (ssize_t n; (n = ::recv(fd, buffer, sizeof(buffer), 0)) > 0;) response.append(buffer, n);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ::close(fd);
+  for (const int idle : held) ::close(idle);
+  EXPECT_THAT(response, ::testing::HasSubstr("200 OK"));
+  EXPECT_THAT(response, ::testing::HasSubstr("drc_arms_connected"));
+  EXPECT_LT(seconds, 10.0);
+}
 
 TEST_F(ServerTest, ABusyPortAndAnAddressWithoutAPortAreRefused) {
   StartServer();
