@@ -47,8 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", options.rounds, "online-learning rounds")->capture_default_str();
   app.add_option("--corrections", options.corrections,
                  "what the rounds retrain on: interventions, whole, successful, absolute or "
-                 "drc+absolute (see docs/policy.md)")
-      ->capture_default_str();
+                 "drc+absolute (see docs/policy.md); default: each task's own (harvest "
+                 "absolute, wipe whole)");
   app.add_option("--retrain-from", options.retrain_from,
                  "the policy each round's update starts from: previous (updates chain) or "
                  "pretrained (round 0's policy, on every round's corrections so far)")

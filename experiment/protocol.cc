@@ -605,6 +605,7 @@ class Protocol {
     absl::StatusOr<json> demo_quality = Success(fleet_.client(), task, task + "-demo", "");
     if (!demo_quality.ok()) return demo_quality.status();
     out["demonstrations"] = *demo_quality;
+    out["corrections"] = options_.CorrectionsFor(task);
     seed += 1000;
 
     // 2. Pretraining.
@@ -629,7 +630,7 @@ class Protocol {
         DRC_RETURN_IF_ERROR(Ablation(*policy, out));
       }
       const std::string parent = options_.retrain_from == "pretrained" ? pretrained : *policy;
-      policy = Train(parent, options_.update_epochs, round + 1, options_.corrections, out);
+      policy = Train(parent, options_.update_epochs, round + 1, options_.CorrectionsFor(task), out);
       if (!policy.ok()) return policy.status();
     }
     seed += 20000 + 10000 * static_cast<uint64_t>(options_.rounds);
@@ -929,8 +930,8 @@ class Protocol {
       if (!episodes.ok()) return episodes.status();
       corrected_ids_ = base_corrections;
       for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);
-      absl::StatusOr<std::string> adapted =
-          Train(policy, options_.update_epochs, options_.rounds + 1, options_.corrections, out);
+      absl::StatusOr<std::string> adapted = Train(
+          policy, options_.update_epochs, options_.rounds + 1, options_.CorrectionsFor(task_), out);
       if (!adapted.ok()) return adapted.status();
       DRC_RETURN_IF_ERROR(evaluate_all(*adapted, "adapted-" + object));
     }
@@ -952,6 +953,11 @@ class Protocol {
 };
 
 }  // namespace
+
+std::string ExperimentOptions::CorrectionsFor(const std::string& task) const {
+  if (!corrections.empty()) return corrections;
+  return task == "wipe" ? "whole" : "absolute";
+}
 
 void ExperimentOptions::ApplyQuick() {
   demos = 3;
@@ -984,8 +990,11 @@ absl::Status ExperimentOptions::Validate() const {
     return absl::InvalidArgumentError("--policy-pose must be measured or uncorrected, not '" +
                                       policy_pose + "'");
   }
-  if (absl::Status s = convert::CorrectionSelectionNamed(corrections).status(); !s.ok()) {
-    return absl::InvalidArgumentError("--" + std::string(s.message()));
+  for (const std::string& task : tasks) {
+    if (absl::Status s = convert::CorrectionSelectionNamed(CorrectionsFor(task)).status();
+        !s.ok()) {
+      return absl::InvalidArgumentError("--" + std::string(s.message()));
+    }
   }
   if (retrain_from != "previous" && retrain_from != "pretrained") {
     return absl::InvalidArgumentError("--retrain-from must be previous or pretrained, not '" +

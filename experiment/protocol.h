@@ -65,17 +65,20 @@ struct ExperimentOptions {
   // paper's law on the real observation) or "uncorrected" (the offset taken out).
   std::string policy_pose = "measured";
   // Which corrections the main protocol retrains on (drc.v1.CorrectionSelection through the
-  // server): "absolute" (the absolute episodes' takeover steps: the operator's own commands;
-  // the default since 2026-12-16, see docs/policy.md "Which corrections teach"),
+  // server): "absolute" (the absolute episodes' takeover steps: the operator's own commands),
   // "interventions" (the DRC episodes' held, decaying and takeover steps), "whole" (every step
   // of every DRC episode: the paper's D_H as this project first read it), "successful" (whole
-  // DRC episodes that succeeded), "drc+absolute" (the intervention steps of both).
-  std::string corrections = "absolute";
+  // DRC episodes that succeeded), "drc+absolute" (the intervention steps of both). Empty (the
+  // default): each task's own, CorrectionsFor().
+  std::string corrections;
   // Which policy each round's update starts from: "previous" (the policy the round evaluated
   // and corrected: updates chain, the paper's reading) or "pretrained" (round 0's policy, on
   // the demonstrations and every round's corrections so far: no update inherits another's
   // drift). Round 1 is the same either way.
-  std::string retrain_from = "previous";
+  // "pretrained" by default since 2026-12-16: chained updates lost harvest success in rounds 2
+  // and 3 (30/60 at round 3 against 38/60 from the pretrained policy, seeds 1-3, the same scenes;
+  // docs/results/issue11).
+  std::string retrain_from = "pretrained";
   // After round 0's corrections, retrain the round-0 policy once per correction mode (and on the
   // demonstrations alone) and evaluate each on the same scenes: which data teaches.
   bool ablation = true;
@@ -86,6 +89,11 @@ struct ExperimentOptions {
   std::vector<double> sweep_settle_scales = {0.0, 1.0, 2.0};
   std::vector<double> sweep_half_lives_s = {0.5, 1.4, 3.0, 6.0};
   int trainer_threads = 2;
+
+  // `corrections` when given, else the task's own: what its seed-1 ablation found teaching
+  // (docs/results/issue11): harvest "absolute" (16/20 after one update against 10/20 for the
+  // pretrained policy; whole DRC episodes 8/20), wipe "whole" (6/10 against 1/10; absolute 1/10).
+  std::string CorrectionsFor(const std::string& task) const;
 
   // Shrinks the protocol for --quick (same code path, fewer episodes and epochs).
   void ApplyQuick();

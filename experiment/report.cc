@@ -268,8 +268,11 @@ std::string AblationSection(const json& out, const json& options) {
         "once on round 0's corrections as the mode selects, evaluated on round 0's evaluation "
         "scenes; the last column pairs it with round 0 scene by scene (McNemar exact, "
         "two-sided).";
-  if (options.contains("corrections") && options["corrections"].is_string()) {
-    md << " The main protocol's rounds used `" << options["corrections"].get<std::string>() << "`.";
+  // The task's own choice (results.json since 2026-12-16), else the run's option.
+  const json& chosen =
+      out.contains("corrections") ? out["corrections"] : options.value("corrections", json());
+  if (chosen.is_string() && !chosen.get<std::string>().empty()) {
+    md << " The main protocol's rounds used `" << chosen.get<std::string>() << "`.";
   }
   md << "\n\n| mode | description | corrected episodes | full successes | 95 % interval | mean "
         "score | vs round 0: only round 0 / only mode, p |\n|---|---|---|---|---|---|---|\n";
