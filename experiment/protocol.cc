@@ -18,9 +18,9 @@
 #include <sstream>
 #include <thread>
 
+#include "common/child_process.h"
 #include "core/correction.h"
 #include "core/status_macros.h"
-#include "experiment/child_process.h"
 #include "experiment/report.h"
 #include "experiment/server_client.h"
 #include "experiment/stats.h"
@@ -29,6 +29,9 @@
 namespace drc::experiment {
 namespace {
 
+using common::ChildProcess;
+using common::PickFreePort;
+using common::WaitForPort;
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;

@@ -21,13 +21,13 @@
 #include <thread>
 #include <vector>
 
-#include "experiment/child_process.h"
+#include "common/child_process.h"
 #include "experiment/server_client.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-using drc::experiment::ChildProcess;
+using drc::common::ChildProcess;
 
 std::string Binary(const std::string& relative) {
   return std::string(DRC_BUILD_DIR) + "/" + relative;
@@ -60,14 +60,14 @@ int Run(int episodes) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "tokens") << "admin bench-admin\noperator bench-operator\narm bench-arm\n";
-  absl::StatusOr<int> port = drc::experiment::PickFreePort();
+  absl::StatusOr<int> port = drc::common::PickFreePort();
   if (!port.ok()) return 1;
   const std::string address = "127.0.0.1:" + std::to_string(*port);
   absl::StatusOr<ChildProcess> server =
       ChildProcess::Start({Binary("server/drc-server"), "--listen", address, "--db",
                            (dir / "drc.db").string(), "--tokens", (dir / "tokens").string()},
                           (dir / "server.log").string());
-  if (!server.ok() || !drc::experiment::WaitForPort(*port, 20.0)) {
+  if (!server.ok() || !drc::common::WaitForPort(*port, 20.0)) {
     std::fprintf(stderr, "drc-server did not start\n");
     return 1;
   }

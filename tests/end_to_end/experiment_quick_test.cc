@@ -14,11 +14,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "experiment/child_process.h"
+#include "common/child_process.h"
 
 namespace drc::experiment {
 namespace {
 
+using common::ChildProcess;
+using common::PickFreePort;
+using common::WaitForPort;
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 

@@ -10,12 +10,15 @@
 #include <fstream>
 #include <thread>
 
-#include "experiment/child_process.h"
+#include "common/child_process.h"
 #include "experiment/server_client.h"
 
 namespace drc::experiment {
 namespace {
 
+using common::ChildProcess;
+using common::PickFreePort;
+using common::WaitForPort;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 

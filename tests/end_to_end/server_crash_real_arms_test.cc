@@ -12,11 +12,14 @@
 #include <fstream>
 #include <thread>
 
-#include "experiment/child_process.h"
+#include "common/child_process.h"
 
 namespace drc::experiment {
 namespace {
 
+using common::ChildProcess;
+using common::PickFreePort;
+using common::WaitForPort;
 namespace fs = std::filesystem;
 
 int64_t QueryInt(sqlite3* db, const char* sql) {

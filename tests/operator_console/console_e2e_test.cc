@@ -23,6 +23,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/child_process.h"
+
 namespace {
 
 using nlohmann::json;
@@ -33,100 +35,15 @@ constexpr char kOperatorToken[] = "op-token";
 constexpr char kArmToken[] = "arm-token";
 constexpr double kTimeScale = 10.0;
 
-// A child process with its stdout in a pipe (optional) and stderr appended to a log file.
-class Child {
- public:
-  Child(std::vector<std::string> argv, const std::string& log_path, bool capture_stdout) {
-    int out_pipe[2] = {-1, -1};
-    if (capture_stdout && ::pipe(out_pipe) != 0) return;
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-      ::dup2(log, STDERR_FILENO);
-      if (capture_stdout) {
-        ::dup2(out_pipe[1], STDOUT_FILENO);
-        ::close(out_pipe[0]);
-      } else {
-        ::dup2(log, STDOUT_FILENO);
-      }
-      const int null = ::open("/dev/null", O_RDONLY);
-      ::dup2(null, STDIN_FILENO);
-      std::vector<char*> args;
-      for (std::string& arg : argv) args.push_back(arg.data());
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      std::_Exit(127);
-    }
-    if (capture_stdout) {
-      ::close(out_pipe[1]);
-      out_fd_ = out_pipe[0];
-    }
-  }
-  Child(const Child&) = delete;
-  ~Child() {
-    Stop();
-    if (out_fd_ >= 0) ::close(out_fd_);
-  }
-
-  // Reads stdout until `done` says stop or the time is up.
-  std::string ReadUntil(const std::function<bool(const std::string&)>& done, double timeout_s) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-    ::fcntl(out_fd_, F_SETFL, O_NONBLOCK);
-    while (Clock::now() < deadline && !done(out_)) {
-      char buffer[4096];
-      const ssize_t n = ::read(out_fd_, buffer, sizeof(buffer));
-      if (n > 0) {
-        out_.append(buffer, static_cast<size_t>(n));
-      } else if (n == 0) {
-        break;
-      } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      }
-    }
-    return out_;
-  }
-
-  // Waits for the exit (reading stdout meanwhile); -1 if killed after the timeout.
-  int Wait(double timeout_s) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-    while (Clock::now() < deadline) {
-      if (out_fd_ >= 0) ReadUntil([](const std::string&) { return false; }, 0.05);
-      int status = 0;
-      const pid_t done = ::waitpid(pid_, &status, WNOHANG);
-      if (done == pid_) {
-        pid_ = -1;
-        if (out_fd_ >= 0) ReadUntil([](const std::string&) { return false; }, 0.2);
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      if (out_fd_ < 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    Stop();
-    return -1;
-  }
-
-  void Stop() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGTERM);
-    for (int i = 0; i < 100; ++i) {
-      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) {
-        pid_ = -1;
-        return;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
-  const std::string& out() const { return out_; }
-  bool started() const { return pid_ > 0; }
-
- private:
-  pid_t pid_ = -1;
-  int out_fd_ = -1;
-  std::string out_;
-};
+// A child process with stderr appended to a log file and stdout in a pipe (capture_stdout) or
+// the same log.
+drc::common::ChildProcess Spawn(const std::vector<std::string>& argv, const std::string& log_path,
+                                bool capture_stdout) {
+  absl::StatusOr<drc::common::ChildProcess> child =
+      capture_stdout ? drc::common::ChildProcess::StartCapturingStdout(argv, log_path)
+                     : drc::common::ChildProcess::Start(argv, log_path);
+  return std::move(child).value();  // throws (failing the test) if it cannot start
+}
 
 struct ConsoleResult {
   int code = -1;
@@ -146,12 +63,12 @@ class ConsoleE2ETest : public ::testing::Test {
       tokens << "operator " << kOperatorToken << " test-operator\n"
              << "arm " << kArmToken << " test-arms\n";
     }
-    server_ = std::make_unique<Child>(
-        std::vector<std::string>{DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db",
-                                 (dir_ / "drc.sqlite").string(), "--tokens",
-                                 (dir_ / "tokens").string(), "--retrain-every", "0"},
-        (dir_ / "server.log").string(), /*capture_stdout=*/true);
-    const std::string out = server_->ReadUntil(
+    server_ = std::make_unique<drc::common::ChildProcess>(
+        Spawn(std::vector<std::string>{DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db",
+                                       (dir_ / "drc.sqlite").string(), "--tokens",
+                                       (dir_ / "tokens").string(), "--retrain-every", "0"},
+              (dir_ / "server.log").string(), /*capture_stdout=*/true));
+    const std::string out = server_->ReadStdoutUntil(
         [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
     const size_t colon = out.rfind(':');
     ASSERT_NE(colon, std::string::npos) << "server did not start: " << Log("server.log");
@@ -189,8 +106,8 @@ class ConsoleE2ETest : public ::testing::Test {
                                      (dir_ / (arm_id + ".spool")).string(),
                                      "--policy",
                                      policy};
-    arms_.push_back(std::make_unique<Child>(argv, (dir_ / (arm_id + ".log")).string(),
-                                            /*capture_stdout=*/false));
+    arms_.push_back(std::make_unique<drc::common::ChildProcess>(
+        Spawn(argv, (dir_ / (arm_id + ".log")).string(), /*capture_stdout=*/false)));
   }
 
   // An arm that needs correcting: without a policy it holds its start pose, the server scores
@@ -202,10 +119,11 @@ class ConsoleE2ETest : public ::testing::Test {
     std::vector<std::string> argv = {DRC_CONSOLE_BINARY};
     argv.insert(argv.end(), args.begin(), args.end());
     argv.insert(argv.end(), {"--server", address_, "--token", kOperatorToken});
-    Child child(argv, (dir_ / "console.log").string(), /*capture_stdout=*/true);
+    drc::common::ChildProcess child =
+        Spawn(argv, (dir_ / "console.log").string(), /*capture_stdout=*/true);
     ConsoleResult result;
-    result.code = child.Wait(timeout_s);
-    result.out = child.out();
+    result.code = child.WaitFor(timeout_s).value_or(-1);
+    result.out = child.captured_stdout();
     return result;
   }
 
@@ -264,8 +182,8 @@ class ConsoleE2ETest : public ::testing::Test {
 
   fs::path dir_;
   std::string address_;
-  std::unique_ptr<Child> server_;
-  std::vector<std::unique_ptr<Child>> arms_;
+  std::unique_ptr<drc::common::ChildProcess> server_;
+  std::vector<std::unique_ptr<drc::common::ChildProcess>> arms_;
 };
 
 int HeldSteps(const json& detail) {
@@ -532,7 +450,8 @@ TEST_F(ConsoleE2ETest, EvdevDeviceDrivesTheArmThroughUinput) {
                                    address_,
                                    "--token",
                                    kOperatorToken};
-  Child console(argv, (dir_ / "console.log").string(), /*capture_stdout=*/true);
+  drc::common::ChildProcess console =
+      Spawn(argv, (dir_ / "console.log").string(), /*capture_stdout=*/true);
   // Let the console open the device and the episode start, then hold the pedal and push the
   // puck towards the user (Y+, i.e. the arm's -x) for half a second.
   std::this_thread::sleep_for(std::chrono::seconds(1));
@@ -545,12 +464,12 @@ TEST_F(ConsoleE2ETest, EvdevDeviceDrivesTheArmThroughUinput) {
   }
   libevdev_uinput_write_event(virtual_device, EV_KEY, BTN_0, 0);
   libevdev_uinput_write_event(virtual_device, EV_SYN, SYN_REPORT, 0);
-  const int code = console.Wait(120.0);
+  const int code = console.WaitFor(120.0).value_or(-1);
   libevdev_uinput_destroy(virtual_device);
   libevdev_free(device);
   ::close(uinput);
   ASSERT_EQ(code, 0) << Log("console.log");
-  const json summary = json::parse(console.out(), nullptr, false);
+  const json summary = json::parse(console.captured_stdout(), nullptr, false);
   ASSERT_FALSE(summary.is_discarded());
   ASSERT_EQ(summary["episodes"].size(), 1u);
   EXPECT_GT(summary["episodes"][0]["intervention_steps"].get<int>(), 0);

@@ -3,18 +3,18 @@
 
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
+#include "common/child_process.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
 #include "drc/v1/trainer.grpc.pb.h"
@@ -132,70 +132,30 @@ class TrainerProcess {
  public:
   TrainerProcess(const std::string& server_address, const std::string& token,
                  const std::string& listen = "127.0.0.1:0") {
-    int out[2];
-    if (pipe(out) != 0) return;
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      close(out[0]);
-      close(out[1]);
-      execl(DRC_POLICY_BINARY, DRC_POLICY_BINARY, "--listen", listen.c_str(), "--server",
-            server_address.c_str(), "--token", token.c_str(), "--threads", "1",
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    close(out[1]);
-    // Read until the "listening on HOST:PORT" line, for at most 20 s.
-    std::string text;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (address_.empty() && std::chrono::steady_clock::now() < deadline) {
-      pollfd fd{out[0], POLLIN, 0};
-      if (poll(&fd, 1, 100) <= 0) continue;
-      char buffer[256];
-      const ssize_t n = read(out[0], buffer, sizeof(buffer));
-      if (n <= 0) break;
-      text.append(buffer, n);
-      const size_t at = text.find("listening on ");
-      const size_t end = text.find('\n', at);
-      if (at != std::string::npos && end != std::string::npos) {
-        address_ = text.substr(at + 13, end - at - 13);
-      }
-    }
-    close(out[0]);
-  }
-
-  ~TrainerProcess() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGTERM);
-    int status = 0;
-    for (int i = 0; i < 50 && waitpid(pid_, &status, WNOHANG) == 0; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    if (waitpid(pid_, &status, WNOHANG) == 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, &status, 0);
-    }
+    absl::StatusOr<common::ChildProcess> child = common::ChildProcess::StartCapturingStdout(
+        {DRC_POLICY_BINARY, "--listen", listen, "--server", server_address, "--token", token,
+         "--threads", "1"});
+    if (!child.ok()) return;
+    child_.emplace(std::move(*child));
+    // The "listening on HOST:PORT" line, for at most 20 s.
+    const std::string& out = child_->ReadStdoutUntil(
+        [](const std::string& text) {
+          const size_t at = text.find("listening on ");
+          return at != std::string::npos && text.find('\n', at) != std::string::npos;
+        },
+        20.0);
+    const size_t at = out.find("listening on ");
+    const size_t end = at == std::string::npos ? at : out.find('\n', at);
+    if (end != std::string::npos) address_ = out.substr(at + 13, end - at - 13);
   }
 
   const std::string& address() const { return address_; }
-  bool Alive() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+  bool Alive() { return child_ && child_->Running(); }
   // The exit code once the process has ended within `timeout_s`; -1 if it is still running.
-  int ExitCode(double timeout_s) {
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return -1;
-  }
+  int ExitCode(double timeout_s) { return child_ ? child_->WaitFor(timeout_s).value_or(-1) : -1; }
 
  private:
-  pid_t pid_ = -1;
+  std::optional<common::ChildProcess> child_;
   std::string address_;
 };
 

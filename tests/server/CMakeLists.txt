@@ -8,7 +8,7 @@ endif()
 
 drc_add_test(server_crash_test LABEL integration
   SOURCES crash_restart_test.cc
-  LIBS drc_storage drc_proto gRPC::grpc++)
+  LIBS drc_storage drc_proto drc_child_process gRPC::grpc++)
 if(TARGET server_crash_test)
   target_compile_options(server_crash_test PRIVATE -Wno-missing-field-initializers)
   target_compile_definitions(server_crash_test PRIVATE DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>")

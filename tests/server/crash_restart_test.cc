@@ -10,7 +10,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
+#include "common/child_process.h"
 #include "storage/store.h"
 #include "tests/server/fake_clients.h"
 
@@ -22,46 +24,28 @@ using testing::MakeStep;
 
 constexpr char kArmToken[] = "arm-token-crash";
 
-// A drc-server child process.
+// A drc-server child process; its first stdout line names the port.
 class ServerProcess {
  public:
   ServerProcess(const std::string& db, const std::string& tokens) {
-    int out[2];
-    if (pipe(out) != 0) return;
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      close(out[0]);
-      close(out[1]);
-      execl(DRC_SERVER_BINARY, DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db", db.c_str(),
-            "--tokens", tokens.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
+    absl::StatusOr<common::ChildProcess> child = common::ChildProcess::StartCapturingStdout(
+        {DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db", db, "--tokens", tokens});
+    if (!child.ok()) return;
+    child_.emplace(std::move(*child));
+    const std::string& out = child_->ReadStdoutUntil(
+        [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
+    const size_t end = out.find('\n');
+    const size_t colon = out.rfind(':', end);
+    if (end != std::string::npos && colon != std::string::npos) {
+      port_ = std::atoi(out.c_str() + colon + 1);
     }
-    close(out[1]);
-    // The first stdout line names the port.
-    std::string line;
-    char c;
-    while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
-    close(out[0]);
-    size_t colon = line.rfind(':');
-    if (colon != std::string::npos) port_ = std::atoi(line.c_str() + colon + 1);
-  }
-  ~ServerProcess() {
-    if (pid_ > 0) Kill(SIGKILL);
   }
   int port() const { return port_; }
   // Sends `signal` and returns the exit status (or the signal number + 128).
-  int Kill(int signal) {
-    if (pid_ <= 0) return -1;
-    kill(pid_, signal);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
+  int Kill(int signal) { return child_ ? child_->Signal(signal) : -1; }
 
  private:
-  pid_t pid_ = -1;
+  std::optional<common::ChildProcess> child_;
   int port_ = 0;
 };
 

@@ -1,4 +1,4 @@
-#include "experiment/child_process.h"
+#include "common/child_process.h"
 
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -10,10 +10,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <thread>
 
-namespace drc::experiment {
+namespace drc::common {
 namespace {
 
 int ExitCode(int wait_status) {
@@ -27,72 +28,110 @@ int ExitCode(int wait_status) {
 absl::StatusOr<ChildProcess> ChildProcess::Start(const std::vector<std::string>& argv,
                                                  const std::string& log_path,
                                                  const std::string& stdout_path) {
+  return Launch(argv, log_path, stdout_path, /*capture=*/false);
+}
+
+absl::StatusOr<ChildProcess> ChildProcess::StartCapturingStdout(
+    const std::vector<std::string>& argv, const std::string& log_path) {
+  return Launch(argv, log_path, "", /*capture=*/true);
+}
+
+absl::StatusOr<ChildProcess> ChildProcess::Launch(const std::vector<std::string>& argv,
+                                                  const std::string& log_path,
+                                                  const std::string& stdout_path, bool capture) {
   if (argv.empty()) return absl::InvalidArgumentError("no program to start");
   std::vector<char*> args;
   for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
-  const int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (log_fd < 0) {
-    return absl::InternalError("cannot open log '" + log_path + "': " + std::strerror(errno));
+  // The descriptors the child's stderr and stdout become (-1: keep this process's own).
+  int log_fd = -1;
+  if (!log_path.empty()) {
+    log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (log_fd < 0) {
+      return absl::InternalError("cannot open log '" + log_path + "': " + std::strerror(errno));
+    }
   }
-  const int out_fd = stdout_path.empty() ? ::dup(log_fd)
-                                         : ::open(stdout_path.c_str(),
-                                                  O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (out_fd < 0) {
-    ::close(log_fd);
+  int out_fd = -1;
+  int pipe_read_fd = -1;
+  if (capture) {
+    int fds[2];
+    if (::pipe2(fds, O_CLOEXEC) != 0) {
+      if (log_fd >= 0) ::close(log_fd);
+      return absl::InternalError(std::string("pipe failed: ") + std::strerror(errno));
+    }
+    pipe_read_fd = fds[0];
+    out_fd = fds[1];
+  } else if (!stdout_path.empty()) {
+    out_fd = ::open(stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  } else if (log_fd >= 0) {
+    out_fd = ::dup(log_fd);
+  }
+  if ((capture || !stdout_path.empty() || log_fd >= 0) && out_fd < 0) {
+    if (log_fd >= 0) ::close(log_fd);
     return absl::InternalError("cannot open '" + stdout_path + "': " + std::strerror(errno));
   }
+  auto close_parent_copies = [&] {
+    if (log_fd >= 0) ::close(log_fd);
+    if (out_fd >= 0) ::close(out_fd);
+  };
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
-    ::close(log_fd);
-    ::close(out_fd);
+    close_parent_copies();
+    if (pipe_read_fd >= 0) ::close(pipe_read_fd);
     return absl::InternalError(std::string("fork failed: ") + std::strerror(errno));
   }
   if (pid == 0) {
-    // Child: its own process group, so a Ctrl-C of the experiment reaches it only through us;
-    // and a SIGTERM when the experiment dies without stopping it (killed, crashed), so no
-    // server, arm or console outlives the run. (Children are started from the main thread,
-    // whose exit is what PR_SET_PDEATHSIG watches.)
+    // Child: its own process group, so a Ctrl-C of the parent reaches it only through us;
+    // and a SIGTERM when the parent dies without stopping it (killed, crashed). (Children are
+    // started from the main thread, whose exit is what PR_SET_PDEATHSIG watches.)
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(1);  // it died before the line above took effect
-    ::dup2(out_fd, STDOUT_FILENO);
-    ::dup2(log_fd, STDERR_FILENO);
+    if (out_fd >= 0) ::dup2(out_fd, STDOUT_FILENO);
+    if (log_fd >= 0) ::dup2(log_fd, STDERR_FILENO);
     const int null_fd = ::open("/dev/null", O_RDONLY);
     if (null_fd >= 0) ::dup2(null_fd, STDIN_FILENO);
     ::execv(args[0], args.data());
     std::fprintf(stderr, "exec %s failed: %s\n", args[0], std::strerror(errno));
     ::_exit(127);
   }
-  ::close(log_fd);
-  ::close(out_fd);
+  close_parent_copies();
+  if (pipe_read_fd >= 0) ::fcntl(pipe_read_fd, F_SETFL, O_NONBLOCK);
   const std::string name = argv[0].substr(argv[0].find_last_of('/') + 1);
-  return ChildProcess(pid, name, log_path);
+  return ChildProcess(pid, name, log_path, pipe_read_fd);
 }
 
 ChildProcess::ChildProcess(ChildProcess&& other) noexcept
     : pid_(other.pid_),
       name_(std::move(other.name_)),
       log_path_(std::move(other.log_path_)),
-      exit_code_(other.exit_code_) {
+      exit_code_(other.exit_code_),
+      stdout_fd_(other.stdout_fd_),
+      stdout_(std::move(other.stdout_)) {
   other.pid_ = -1;
+  other.stdout_fd_ = -1;
 }
 
 ChildProcess& ChildProcess::operator=(ChildProcess&& other) noexcept {
   if (this != &other) {
     if (pid_ > 0) Stop();
+    CloseStdout();
     pid_ = other.pid_;
     name_ = std::move(other.name_);
     log_path_ = std::move(other.log_path_);
     exit_code_ = other.exit_code_;
+    stdout_fd_ = other.stdout_fd_;
+    stdout_ = std::move(other.stdout_);
     other.pid_ = -1;
+    other.stdout_fd_ = -1;
   }
   return *this;
 }
 
 ChildProcess::~ChildProcess() {
   if (pid_ > 0) Stop();
+  CloseStdout();
 }
 
 int ChildProcess::Wait() {
@@ -129,6 +168,57 @@ int ChildProcess::Stop(double grace_s) {
   return Wait();
 }
 
+std::optional<int> ChildProcess::WaitFor(double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (true) {
+    DrainStdout();
+    if (!Running()) {
+      DrainStdout();  // what it wrote just before it exited
+      return exit_code_;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+int ChildProcess::Signal(int signal) {
+  if (!Running()) return exit_code_;
+  ::kill(pid_, signal);
+  return Wait();
+}
+
+const std::string& ChildProcess::ReadStdoutUntil(
+    const std::function<bool(const std::string&)>& done, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (stdout_fd_ >= 0 && !done(stdout_)) {
+    if (!DrainStdout() || done(stdout_)) break;
+    if (std::chrono::steady_clock::now() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return stdout_;
+}
+
+bool ChildProcess::DrainStdout() {
+  if (stdout_fd_ < 0) return false;
+  char buffer[4096];
+  while (true) {
+    const ssize_t n = ::read(stdout_fd_, buffer, sizeof(buffer));
+    if (n > 0) {
+      stdout_.append(buffer, static_cast<size_t>(n));
+    } else if (n == 0) {
+      CloseStdout();  // the child closed it (exited)
+      return false;
+    } else {
+      return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR;
+    }
+  }
+}
+
+void ChildProcess::CloseStdout() {
+  if (stdout_fd_ >= 0) ::close(stdout_fd_);
+  stdout_fd_ = -1;
+}
+
 absl::StatusOr<int> PickFreePort() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) return absl::InternalError("socket failed");
@@ -163,4 +253,4 @@ bool WaitForPort(int port, double timeout_s) {
   return false;
 }
 
-}  // namespace drc::experiment
+}  // namespace drc::common

@@ -1,0 +1,93 @@
+#include "common/child_process.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "gtest/gtest.h"
+
+namespace drc::common {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("drc_child_process_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+TEST(ChildProcessTest, CapturedStdoutIsReadAndTheExitCodeReturned) {
+  absl::StatusOr<ChildProcess> child =
+      ChildProcess::StartCapturingStdout({"/bin/sh", "-c", "echo listening on 1.2.3.4:5; exit 3"});
+  ASSERT_TRUE(child.ok()) << child.status();
+  const std::string& out = child->ReadStdoutUntil(
+      [](const std::string& text) { return text.find('\n') != std::string::npos; }, 10.0);
+  EXPECT_EQ(out, "listening on 1.2.3.4:5\n");
+  EXPECT_EQ(child->WaitFor(10.0), 3);
+  EXPECT_FALSE(child->Running());
+}
+
+TEST(ChildProcessTest, StderrAndStdoutGoToTheLogUnlessStdoutHasAFile) {
+  const std::string log = TempPath("log");
+  const std::string out = TempPath("out");
+  {
+    absl::StatusOr<ChildProcess> both =
+        ChildProcess::Start({"/bin/sh", "-c", "echo to-out; echo to-err >&2"}, log);
+    ASSERT_TRUE(both.ok()) << both.status();
+    EXPECT_EQ(both->Wait(), 0);
+    absl::StatusOr<ChildProcess> split =
+        ChildProcess::Start({"/bin/sh", "-c", "echo own-out; echo own-err >&2"}, log, out);
+    ASSERT_TRUE(split.ok()) << split.status();
+    EXPECT_EQ(split->Wait(), 0);
+  }
+  EXPECT_EQ(Slurp(log), "to-out\nto-err\nown-err\n");
+  EXPECT_EQ(Slurp(out), "own-out\n");
+  std::filesystem::remove(log);
+  std::filesystem::remove(out);
+}
+
+TEST(ChildProcessTest, WaitForTimesOutOnARunningChildAndSignalEndsIt) {
+  absl::StatusOr<ChildProcess> child = ChildProcess::StartCapturingStdout({"/bin/sleep", "30"});
+  ASSERT_TRUE(child.ok()) << child.status();
+  EXPECT_EQ(child->WaitFor(0.1), std::nullopt);
+  EXPECT_TRUE(child->Running());
+  EXPECT_EQ(child->Signal(SIGKILL), 128 + SIGKILL);
+  EXPECT_FALSE(child->Running());
+}
+
+TEST(ChildProcessTest, AProgramThatCannotRunExitsWith127AndSaysWhy) {
+  const std::string log = TempPath("missing");
+  {
+    absl::StatusOr<ChildProcess> child = ChildProcess::Start({"/nonexistent/program"}, log);
+    ASSERT_TRUE(child.ok()) << child.status();
+    EXPECT_EQ(child->Wait(), 127);
+  }
+  EXPECT_NE(Slurp(log).find("exec /nonexistent/program failed"), std::string::npos);
+  std::filesystem::remove(log);
+  EXPECT_FALSE(ChildProcess::Start({}, log).ok());
+  EXPECT_FALSE(ChildProcess::Start({"/bin/true"}, "/nonexistent/dir/log").ok());
+}
+
+TEST(ChildProcessTest, DestroyingItStopsTheChild) {
+  pid_t pid = -1;
+  {
+    absl::StatusOr<ChildProcess> child = ChildProcess::Start({"/bin/sleep", "30"}, "/dev/null");
+    ASSERT_TRUE(child.ok()) << child.status();
+    pid = child->pid();
+    ChildProcess moved = std::move(*child);  // the moved-from object must not stop it
+    EXPECT_EQ(::kill(pid, 0), 0);
+  }
+  EXPECT_NE(::kill(pid, 0), 0);  // reaped: no such process
+}
+
+}  // namespace
+}  // namespace drc::common
