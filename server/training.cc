@@ -8,6 +8,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "common/log.h"
 #include "server/convert.h"
 #include "storage/sha256.h"
@@ -223,12 +224,24 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
     dataset.mutable_corrected_episode_ids()->Swap(&kept);
   }
   if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {
+    // Name the tasks that do have episodes: a misspelt task is the usual cause.
+    absl::StatusOr<std::vector<std::string>> tasks = store.EndedTasks();
+    if (!tasks.ok()) return tasks.status();
+    const bool known = std::find(tasks->begin(), tasks->end(), request.task()) != tasks->end();
+    std::string hint;
+    if (tasks->empty()) {
+      hint = "; the store has no ended episodes yet";
+    } else if (!known) {
+      hint =
+          absl::StrCat("; unknown task: the stored episodes are of ", absl::StrJoin(*tasks, ", "));
+    }
     return absl::FailedPreconditionError(absl::StrCat(
         "the dataset is empty: no ended demo or corrected episodes of task '", request.task(), "'",
         request.object().empty() ? "" : absl::StrCat(" with object '", request.object(), "'"),
         left_out == 0 ? ""
                       : absl::StrCat(" (the correction selection left out ", left_out,
-                                     " corrected episodes)")));
+                                     " corrected episodes)"),
+        hint));
   }
   std::string base;
   if (request.base_policy_version() == "none") {

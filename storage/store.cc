@@ -752,6 +752,18 @@ absl::StatusOr<std::vector<std::string>> Store::EpisodeIds(int dataset_tag, cons
   return ids;
 }
 
+absl::StatusOr<std::vector<std::string>> Store::EndedTasks() {
+  absl::StatusOr<sqlite3_stmt*> stmt =
+      Prepare("SELECT DISTINCT task FROM episodes WHERE ended = 1 ORDER BY task");
+  if (!stmt.ok()) return stmt.status();
+  ResetOnExit reset_stmt(*stmt);
+  std::vector<std::string> tasks;
+  int rc;
+  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) tasks.push_back(Reader(*stmt).Text());
+  if (rc != SQLITE_DONE) return SqlError("ended tasks");
+  return tasks;
+}
+
 absl::Status Store::PutPolicy(const PolicyRow& p) {
   if (p.version.empty()) return absl::InvalidArgumentError("policy version is empty");
   std::string digest = Sha256Hex(p.artifact);

@@ -103,6 +103,8 @@ class Store {
   // Ended episodes of a dataset tag and task (object "" = any) in start order; for datasets.
   absl::StatusOr<std::vector<std::string>> EpisodeIds(int dataset_tag, const std::string& task,
                                                       const std::string& object, bool ended_only);
+  // The tasks of the ended episodes, sorted: what a training request can name.
+  absl::StatusOr<std::vector<std::string>> EndedTasks();
 
   // Policies. PutPolicy checks that sha256_hex matches the artifact (INVALID_ARGUMENT if not)
   // and refuses an existing version (ALREADY_EXISTS).

@@ -696,6 +696,15 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   EXPECT_EQ(jobs.jobs(0).state(), v1::JOB_STATE_SUCCEEDED);
   EXPECT_EQ(jobs.jobs(0).result_policy_version(), "v1");
   EXPECT_THAT(jobs.jobs(0).trigger(), ::testing::HasSubstr("auto"));
+  // A misspelt task is named as unknown, with the tasks the store does have.
+  v1::TriggerTrainingRequest misspelt;
+  misspelt.set_task("harvst");
+  v1::TrainingJob misspelt_job;
+  const grpc::Status misspelt_status =
+      training->TriggerTraining(AuthedContext(kOperator).get(), misspelt, &misspelt_job);
+  EXPECT_EQ(misspelt_status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(misspelt_status.error_message(),
+              ::testing::HasSubstr("unknown task: the stored episodes are of harvest"));
 
   auto policies = v1::Policies::NewStub(channel_);
   v1::ListPoliciesResponse list;
