@@ -172,15 +172,13 @@ absl::Status RunPoliciesList(const ConsoleClient& client, const std::string& tas
 
 namespace {
 
-void PrintDeploy(const std::string& what, const v1::DeployResponse& response, bool json,
-                 std::ostream& out) {
+void PrintDeploy(const std::string& what, const v1::DeployResponse& response,
+                 const std::vector<std::string>& requested, bool json, std::ostream& out) {
   if (json) {
-    out << DeployJson(response).dump(2) << "\n";
-    return;
+    out << DeployJson(response, requested).dump(2) << "\n";
+  } else {
+    out << DeployText(what, response, requested);
   }
-  out << what << " started on " << response.arm_ids_size() << " arm(s):";
-  for (const std::string& arm : response.arm_ids()) out << " " << arm;
-  out << "\n(each arm's acknowledgement shows in `drc-console policies list`)\n";
 }
 
 }  // namespace
@@ -192,7 +190,7 @@ absl::Status RunDeploy(const ConsoleClient& client, const std::string& version,
   request.set_version(version);
   for (const std::string& arm : arm_ids) request.add_arm_ids(arm);
   DRC_ASSIGN_OR_RETURN(v1::DeployResponse response, client.Deploy(request));
-  PrintDeploy("deploy of " + version, response, json, out);
+  PrintDeploy("deploy of " + version, response, arm_ids, json, out);
   return absl::OkStatus();
 }
 
@@ -203,7 +201,7 @@ absl::Status RunRollback(const ConsoleClient& client, const std::string& version
   for (const std::string& arm : arm_ids) request.add_arm_ids(arm);
   DRC_ASSIGN_OR_RETURN(v1::DeployResponse response, client.Rollback(request));
   PrintDeploy(version.empty() ? "rollback to the previous version" : "rollback to " + version,
-              response, json, out);
+              response, arm_ids, json, out);
   return absl::OkStatus();
 }
 

@@ -417,9 +417,41 @@ std::string PoliciesText(const v1::ListPoliciesResponse& policies) {
   return absl::StrCat(list.Render(), "\n", rollout.Render());
 }
 
-json DeployJson(const v1::DeployResponse& response) {
+namespace {
+
+// The requested arms the deploy did not reach now, in the order asked.
+std::vector<std::string> NotReached(const v1::DeployResponse& response,
+                                    const std::vector<std::string>& requested) {
+  std::vector<std::string> waiting;
+  for (const std::string& arm : requested) {
+    if (std::find(response.arm_ids().begin(), response.arm_ids().end(), arm) ==
+        response.arm_ids().end()) {
+      waiting.push_back(arm);
+    }
+  }
+  return waiting;
+}
+
+}  // namespace
+
+json DeployJson(const v1::DeployResponse& response, const std::vector<std::string>& requested) {
   return json{{"arm_ids", json(std::vector<std::string>(response.arm_ids().begin(),
-                                                        response.arm_ids().end()))}};
+                                                        response.arm_ids().end()))},
+              {"waiting_for_reconnect", json(NotReached(response, requested))}};
+}
+
+std::string DeployText(const std::string& what, const v1::DeployResponse& response,
+                       const std::vector<std::string>& requested) {
+  std::string text = absl::StrCat(what, " started on ", response.arm_ids_size(), " arm(s):");
+  for (const std::string& arm : response.arm_ids()) absl::StrAppend(&text, " ", arm);
+  absl::StrAppend(&text, "\n");
+  const std::vector<std::string> waiting = NotReached(response, requested);
+  if (!waiting.empty()) {
+    absl::StrAppend(&text, "not connected now: ", absl::StrJoin(waiting, " "),
+                    " (each gets it when it reconnects)\n");
+  }
+  absl::StrAppend(&text, "(each arm's acknowledgement shows in `drc-console policies list`)\n");
+  return text;
 }
 
 }  // namespace drc::console

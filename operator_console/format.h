@@ -61,7 +61,13 @@ std::string JobLine(const v1::TrainingJob& job);
 nlohmann::json PoliciesJson(const v1::ListPoliciesResponse& policies);
 std::string PoliciesText(const v1::ListPoliciesResponse& policies);
 
-nlohmann::json DeployJson(const v1::DeployResponse& response);
+// A deploy or rollback: the arms it was pushed to now (`response`), and of the arms asked for
+// (`requested`; empty = every arm of the policy's task) those not connected, which get the
+// version when they reconnect ("waiting_for_reconnect").
+nlohmann::json DeployJson(const v1::DeployResponse& response,
+                          const std::vector<std::string>& requested);
+std::string DeployText(const std::string& what, const v1::DeployResponse& response,
+                       const std::vector<std::string>& requested);
 
 }  // namespace drc::console
 

@@ -180,5 +180,19 @@ TEST(FormatTest, JobsAndPolicies) {
   EXPECT_EQ(json["rollout"][0]["pending_version"], "v3");
 }
 
+TEST(FormatTest, DeployNamesTheRequestedArmsItCouldNotReachNow) {
+  v1::DeployResponse response;
+  response.add_arm_ids("a1");
+  const std::string text = DeployText("deploy of v3", response, {"a1", "t1"});
+  EXPECT_NE(text.find("deploy of v3 started on 1 arm(s): a1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("not connected now: t1 (each gets it when it reconnects)"), std::string::npos)
+      << text;
+  EXPECT_EQ(DeployJson(response, {"a1", "t1"})["waiting_for_reconnect"],
+            nlohmann::json::array({"t1"}));
+  // Every arm of the task (none named): nothing to say about the others.
+  EXPECT_EQ(DeployText("deploy of v3", response, {}).find("not connected"), std::string::npos);
+  EXPECT_TRUE(DeployJson(response, {})["waiting_for_reconnect"].empty());
+}
+
 }  // namespace
 }  // namespace drc::console
