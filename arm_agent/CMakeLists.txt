@@ -20,7 +20,14 @@ target_link_libraries(drc_arm_link
   PRIVATE drc_policy_artifact SQLite::SQLite3 drc_log drc_warnings)
 
 # The agent: control loop, inference and recorder threads around any ArmBackend.
-add_library(drc_arm_agent STATIC agent.cc arm_clock.cc)
+add_library(drc_arm_agent STATIC
+  agent.cc
+  arm_clock.cc
+  inference_worker.cc
+  loop_inbox.cc
+  policy_updater.cc
+  recorder.cc
+)
 target_include_directories(drc_arm_agent PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(drc_arm_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(drc_arm_agent
@@ -40,3 +47,8 @@ drc_add_test(arm_link_test
   LIBS drc_arm_link drc_policy_artifact)
 
 drc_add_test(arm_clock_test SOURCES arm_clock_test.cc LIBS drc_arm_agent)
+
+# The agent's thread parts on their own (the whole agent: tests/arm_agent).
+drc_add_test(arm_agent_parts_test
+  SOURCES inference_worker_test.cc policy_updater_test.cc loop_inbox_test.cc recorder_test.cc
+  LIBS drc_arm_agent drc_policy_artifact)

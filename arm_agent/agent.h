@@ -2,24 +2,33 @@
 #define DRC_ARM_AGENT_AGENT_H_
 
 // drc-arm's engine: the fixed-period control loop around a backend, the policy's inference
-// thread, the recorder that spools every step, and the link to drc-server.
+// thread, the recorder that spools every step, the loader of pushed policies, and the link to
+// drc-server.
 //
-// Threads and what they own:
-//   control loop  the backend, the core ArmController, the episode; each cycle it drains its
-//                 mailboxes (operator input, commands, policy chunks), runs one core step, writes
-//                 the target, reads the state and builds the next observation (camera capture
-//                 and perception included, so a step's period must cover them). In wall mode it
-//                 takes no lock on the path of a step (the policy lock is taken only at an
-//                 episode's start) and hands data out only through SpscRing mailboxes. In
-//                 lockstep mode it also sends each step's telemetry, waits for the step's
-//                 answer and runs inference itself (determinism, not latency, is the goal).
-//   inference     runs the policy on the observations the loop sends and returns action chunks;
-//                 swaps in a newly verified policy before its next inference (so the new policy's
-//                 first chunk takes over at a chunk boundary).
-//   recorder      turns loop outputs into StepRecords and episode events, appends them to the
-//                 spool, feeds video, and sends telemetry at its own rate (wall mode only: in
-//                 lockstep mode every telemetry comes from the loop, in step order).
-//   link          ServerLink's threads (uploads the spool, relays the server's messages).
+// Threads, what each owns, and where to read it:
+//   control loop   (agent.cc) the backend, the core ArmController, the episode; each cycle it
+//                  drains its inbox (operator input and commands from the link, loop_inbox.h)
+//                  and inference's results (action chunks), runs one core step, writes the
+//                  target, reads the state and builds the next observation (camera capture and
+//                  perception included, so a step's period must cover them), and emits the step
+//                  to the recorder. In wall mode the agent's code takes no lock on the path of a
+//                  step: data enters and leaves the loop only through SpscRing mailboxes and
+//                  atomics, and the loop waits (yielding) only while the recorder's mailbox is
+//                  full. The locks it does take: the policy lock when an episode starts and once
+//                  per idle iteration between episodes, and spdlog's, since it logs at episode
+//                  boundaries, on link changes, and on refusals and errors. In lockstep mode it
+//                  also sends each step's telemetry, waits for the step's answer and runs
+//                  inference itself (determinism, not latency, is the goal).
+//   inference      (inference_worker.h) runs the policy on the observations the loop sends and
+//                  returns action chunks; swaps in a newly verified policy before its next
+//                  inference (so the new policy's first chunk takes over at a chunk boundary).
+//   recorder       (recorder.h) turns loop outputs into StepRecords and episode events, appends
+//                  them to the spool, feeds video, and sends telemetry at its own rate (wall mode
+//                  only: in lockstep mode every telemetry comes from the loop, in step order).
+//   policy loader  (policy_updater.h) loads a pushed policy once the link's reader thread has
+//                  reassembled it and checked its checksum, hands it to inference, and
+//                  acknowledges every push, taken or refused.
+//   link           ServerLink's threads (upload the spool, relay the server's messages).
 
 #include <atomic>
 #include <cstdint>
@@ -82,7 +91,13 @@ struct AgentConfig {
   // the operator input answering it has arrived (arm_link.proto, "Clocks"), and inference runs
   // on the loop's thread, so the same seed gives the same episode whatever the machine's load.
   ClockMode clock = ClockMode::kWall;
-  // The steady clock in ns (empty = the process's); tests inject one.
+  // The steady clock in ns (empty = the process's std::chrono::steady_clock); tests inject one,
+  // as they do server/hub.h's Clock. What the loop and the recorder time reads it: the wall-mode
+  // period and overruns, wall-mode arm time and stale-input watchdog, the telemetry and idle
+  // camera rates, lockstep resends, on_loop_iteration. It must be thread-safe (both threads read
+  // it). Sleeps and mailbox waits still pass in real time (the loop sleeps the difference it
+  // reads); the ServerLink's liveness and backoff keep the process's steady clock; stamps on
+  // records, events and telemetry are calendar time (the system clock).
   std::function<int64_t()> steady_ns;
   core::ControllerConfig controller;
   PolicyPose policy_pose = PolicyPose::kMeasured;

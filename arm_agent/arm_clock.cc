@@ -15,6 +15,12 @@ int64_t ProcessSteadyNs() {
 
 }  // namespace
 
+int64_t UnixTimeNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 ArmClock::ArmClock(ClockMode mode, double period_s, double time_scale,
                    std::function<int64_t()> steady_ns)
     : mode_(mode),

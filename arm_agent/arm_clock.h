@@ -13,8 +13,10 @@
 // and so does the stale-input watchdog in lockstep mode; on the wall clock the watchdog reads
 // SteadyNs(), since it guards against input that stopped arriving in real time.
 //
-// Thread-safety: NowNs() and the accessors may be called from any thread in wall mode; in
-// lockstep mode Advance() and NowNs() belong to the control loop's thread.
+// Thread-safety: SteadyNs() may be called from any thread (an injected `steady_ns` must be
+// thread-safe: the agent's control loop and recorder both read it); NowNs() and the
+// accessors too in wall mode; in lockstep mode Advance() and NowNs() belong to the control
+// loop's thread.
 
 #include <atomic>
 #include <cstdint>
@@ -57,6 +59,10 @@ class ArmClock {
   const int64_t origin_ns_;
   uint64_t steps_run_ = 0;
 };
+
+// Calendar time: nanoseconds since the Unix epoch on the system clock, for the stamps of step
+// records, episode events and telemetry. Never for pacing or rules (it may jump). Thread-safe.
+int64_t UnixTimeNs();
 
 }  // namespace drc::arm
 
