@@ -66,7 +66,8 @@ absl::StatusOr<ChildProcess> ChildProcess::Launch(const std::vector<std::string>
   } else if (log_fd >= 0) {
     out_fd = ::dup(log_fd);
   }
-  if ((capture || !stdout_path.empty() || log_fd >= 0) && out_fd < 0) {
+  // -1 is only right when stdout stays this process's own (no file, no log, no capture).
+  if (out_fd < 0 && (!stdout_path.empty() || log_fd >= 0)) {
     if (log_fd >= 0) ::close(log_fd);
     return absl::InternalError("cannot open '" + stdout_path + "': " + std::strerror(errno));
   }

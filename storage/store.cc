@@ -753,15 +753,20 @@ absl::StatusOr<std::vector<std::string>> Store::EpisodeIds(int dataset_tag, cons
 }
 
 absl::StatusOr<std::vector<std::string>> Store::EndedTasks() {
-  absl::StatusOr<sqlite3_stmt*> stmt =
-      Prepare("SELECT DISTINCT task FROM episodes WHERE ended = 1 ORDER BY task");
+  return TextColumn("SELECT DISTINCT task FROM episodes WHERE ended = 1 ORDER BY task",
+                    "ended tasks");
+}
+
+absl::StatusOr<std::vector<std::string>> Store::TextColumn(const std::string& sql,
+                                                           const std::string& what) {
+  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
   if (!stmt.ok()) return stmt.status();
   ResetOnExit reset_stmt(*stmt);
-  std::vector<std::string> tasks;
+  std::vector<std::string> values;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) tasks.push_back(Reader(*stmt).Text());
-  if (rc != SQLITE_DONE) return SqlError("ended tasks");
-  return tasks;
+  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) values.push_back(Reader(*stmt).Text());
+  if (rc != SQLITE_DONE) return SqlError(what);
+  return values;
 }
 
 absl::Status Store::PutPolicy(const PolicyRow& p) {
@@ -1099,14 +1104,10 @@ absl::StatusOr<std::string> Store::GetMeta(const std::string& key, const std::st
 }
 
 absl::StatusOr<std::string> Store::IntegrityCheck() {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare("PRAGMA integrity_check");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  std::vector<std::string> lines;
-  int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) lines.push_back(Reader(*stmt).Text());
-  if (rc != SQLITE_DONE) return SqlError("integrity_check");
-  return absl::StrJoin(lines, "\n");
+  absl::StatusOr<std::vector<std::string>> lines =
+      TextColumn("PRAGMA integrity_check", "integrity_check");
+  if (!lines.ok()) return lines.status();
+  return absl::StrJoin(*lines, "\n");
 }
 
 absl::StatusOr<int64_t> Store::SizeBytes() {

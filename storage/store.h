@@ -159,6 +159,10 @@ class Store {
   absl::Status ClaimEpisode(const std::string& episode_id, const std::string& arm_id);
   // Runs a cached statement that returns no rows.
   absl::Status StepCached(const std::string& sql);
+  // The first column of every row a cached statement returns, as text; `what` names it in an
+  // error.
+  absl::StatusOr<std::vector<std::string>> TextColumn(const std::string& sql,
+                                                      const std::string& what);
   absl::StatusOr<std::string> WriteImageFile(const StepRow& step, const FrameValue& frame);
 
   sqlite3* db_;
