@@ -19,3 +19,8 @@ drc_add_test(sim_world_test SOURCES sim_world_test.cc LIBS drc_sim)
 drc_add_test(sim_renderer_test SOURCES renderer_test.cc LIBS drc_sim)
 drc_add_test(sim_backend_test SOURCES sim_backend_test.cc LIBS drc_sim)
 drc_add_test(sim_scripted_policy_test SOURCES scripted_policy_test.cc LIBS drc_sim)
+
+# drc-sim-replay: stored simulated episodes replayed for their ground truth (a diagnostic).
+find_package(CLI11 CONFIG REQUIRED)
+add_executable(drc-sim-replay sim_replay_main.cc)
+target_link_libraries(drc-sim-replay PRIVATE drc_sim drc_storage CLI11::CLI11 drc_warnings)

@@ -213,6 +213,10 @@ Eigen::Vector3d SimWorld::FruitInGripper() const {
   return tcp.rotation.inverse() * (fruit_center_m_ - tcp.translation_m);
 }
 
+void SimWorld::NoteFailure(const char* cause) {
+  if (failure_.empty()) failure_ = cause;
+}
+
 void SimWorld::StepHarvest() {
   const HarvestParams& h = params_.harvest;
   const core::Pose tcp = arm_.actual_pose();
@@ -230,11 +234,11 @@ void SimWorld::StepHarvest() {
           aperture_m_ = held;
         } else if (result == GraspResult::kSlipped) {
           ++failed_grasps_;
-          failure_ = "misaligned_grasp";
+          NoteFailure("misaligned_grasp");
         } else {
           // Closed on air: short of the fruit (its depth not reached), or beside or above it.
           const double depth_reach = 0.5 * params_.gripper.finger_length_m + fruit_radius_m();
-          failure_ = std::abs(relative.y()) >= depth_reach ? "early_close" : "missed_fruit";
+          NoteFailure(std::abs(relative.y()) >= depth_reach ? "early_close" : "missed_fruit");
         }
       }
       break;
@@ -249,7 +253,7 @@ void SimWorld::StepHarvest() {
             Eigen::Vector3d(fruit_center_m_.x(), h.rope_y_m, HangingZ(fruit_center_m_.x()));
         const Eigen::Vector3d pull = fruit_center_m_ - hang_point_m_;
         if (released || std::abs(pull.y()) > h.tear_y_m || pull.z() < -h.tear_down_m) {
-          failure_ = released ? "released_hooked" : "stem_tear";
+          NoteFailure(released ? "released_hooked" : "stem_tear");
           fruit_state_ = FruitState::kHanging;
           fruit_center_m_ = hang_point_m_;
         } else if (pull.z() >= h.unhook_lift_m) {
@@ -270,7 +274,7 @@ void SimWorld::StepHarvest() {
           Finish(1.0, "success");
         } else {
           fruit_state_ = FruitState::kDropped;
-          failure_ = "dropped";
+          NoteFailure("dropped");
           fruit_center_m_.z() = fruit_radius_m();
           Finish(0.5, "partial");
         }
@@ -280,7 +284,7 @@ void SimWorld::StepHarvest() {
       const double rope_z = RopeZ(curl.x());
       const bool over_rope = std::abs(fruit_center_m_.y() - h.rope_y_m) <= h.hook_clear_y_m;
       if (over_rope && curl.z() <= rope_z && curl.z() >= rope_z - h.rehook_depth_m) {
-        failure_ = "rehooked";
+        NoteFailure("rehooked");
         fruit_state_ = FruitState::kGraspedHooked;
         hang_point_m_ = Eigen::Vector3d(curl.x(), h.rope_y_m, HangingZ(curl.x()));
       }

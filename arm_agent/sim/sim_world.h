@@ -111,6 +111,9 @@ class SimWorld {
   void SubStep(const core::GripperAction& target, double dt_s);
   void StepGripper(double commanded_opening, double dt_s);
   void StepHarvest();
+  // Keeps the episode's first harvest failure event: what follows it (a torn-off fruit grasped
+  // at again and missed) is its consequence, not its cause.
+  void NoteFailure(const char* cause);
   void StepWipe();
   void Finish(double score, const std::string& outcome);
   // Where the actual TCP would be with the motor at the commanded target (the static error

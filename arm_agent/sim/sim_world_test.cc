@@ -354,6 +354,24 @@ TEST(SimWorldTest, ClosingOnAirBesideTheFruitIsAMissNotAnEarlyClose) {
   EXPECT_EQ(world.Status().failure, "missed_fruit");
 }
 
+TEST(SimWorldTest, AnEpisodeEndsWithItsFirstFailureNotTheLast) {
+  // Torn off its hook, then grasped at again beside it: the tear is the cause.
+  SimWorld world(Task::kHarvest);
+  EpisodeSetup setup = MakeSetup(6);
+  setup.time_limit_s = 120.0;
+  ASSERT_TRUE(world.Reset(setup).ok());
+  GraspAt(world, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d tcp = world.actual_pose().translation_m;
+  SteerActualTo(world, tcp + Eigen::Vector3d(0.0, -0.05, 0.0), 0.0);
+  ASSERT_EQ(world.fruit_state(), FruitState::kHanging);
+  SteerActualTo(world, tcp + Eigen::Vector3d(0.0, -0.05, 0.0), 1.0);
+  GraspAt(world, Eigen::Vector3d(0.03, 0.0, 0.0));
+  ASSERT_FALSE(world.Status().done);
+  HoldFor(world, 0.0, 120.0);
+  ASSERT_TRUE(world.Status().done);
+  EXPECT_EQ(world.Status().failure, "stem_tear");
+}
+
 TEST(SimWorldTest, NoFailingTimerNearTheEnd) {
   SimWorld world(Task::kHarvest);
   ASSERT_TRUE(world.Reset(MakeSetup(1)).ok());

@@ -8,7 +8,7 @@ target_link_libraries(experiment_quick_test PRIVATE drc_experiment SQLite::SQLit
 target_compile_definitions(experiment_quick_test PRIVATE
   DRC_EXPERIMENT_BINARY="$<TARGET_FILE:drc-experiment>" DRC_BUILD_DIR="${PROJECT_BINARY_DIR}")
 # The binaries it starts must be built first (a missing one makes the test fail, saying which).
-foreach(binary drc-experiment drc-server drc-arm drc-policy drc-console)
+foreach(binary drc-experiment drc-server drc-arm drc-policy drc-console drc-sim-replay)
   if(TARGET ${binary})
     add_dependencies(experiment_quick_test ${binary})
   endif()

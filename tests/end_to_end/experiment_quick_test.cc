@@ -214,6 +214,21 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
       << summary_md;
   EXPECT_TRUE(IsPng(out / "summary" / "summary_intervention.png"));
 
+  // The simulator replays every stored episode from its scene seed and executed targets to the
+  // stored outcome (drc-sim-replay exits 3 when one diverges).
+  for (const char* task : {"harvest", "wipe"}) {
+    const fs::path log = out / (std::string("replay-") + task + ".log");
+    absl::StatusOr<ChildProcess> replay =
+        ChildProcess::Start({std::string(DRC_BUILD_DIR) + "/arm_agent/sim/drc-sim-replay", "--db",
+                             (out / "drc.db").string(), "--task", task},
+                            log.string());
+    ASSERT_TRUE(replay.ok()) << replay.status();
+    const int code = replay->Wait();
+    const std::string text = ReadAll(log);
+    EXPECT_EQ(code, 0) << text.substr(text.size() > 4000 ? text.size() - 4000 : 0);
+    EXPECT_NE(text.find(" 0 diverged"), std::string::npos) << task;
+  }
+
   // The same seed again, in lockstep: the same results, whatever the machine's load did.
   const fs::path again = out.string() + "_again";
   RunQuick(again);
