@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", options.out_dir, "output folder")->capture_default_str();
   app.add_flag("--quick", options.quick, "reduced protocol (same code path) for smoke tests");
   app.add_option("--seed", options.seed, "seed of the whole run")->capture_default_str();
+  app.add_option("--update-seed", options.update_seed,
+                 "training seed of the updates (default: --seed); the rest of the run repeats "
+                 "exactly, so runs that differ only in it measure an update's spread");
   app.add_option("--time-scale", options.time_scale,
                  "--clock wall: simulated time runs this many times faster than the wall clock")
       ->capture_default_str();

@@ -857,7 +857,9 @@ class Protocol {
     }
     request.mutable_config()->set_model(options_.model);
     request.mutable_config()->set_epochs(static_cast<uint32_t>(epochs));
-    request.mutable_config()->set_seed(options_.seed + static_cast<uint64_t>(round));
+    const uint64_t training_seed =
+        round == 0 ? options_.seed : options_.update_seed.value_or(options_.seed);
+    request.mutable_config()->set_seed(training_seed + static_cast<uint64_t>(round));
     request.set_deploy_on_success(true);
     progress_.Phase(
         task_ + ": train round " + std::to_string(round) + (mode.empty() ? "" : " (" + mode + ")"),
@@ -1019,6 +1021,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
   json results;
   results["options"] = {{"quick", options.quick},
                         {"seed", options.seed},
+                        {"update_seed", options.update_seed.value_or(options.seed)},
                         {"clock", options.clock},
                         {"time_scale", options.time_scale},
                         {"tasks", options.tasks},

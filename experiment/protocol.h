@@ -13,6 +13,7 @@
 // number comes from the server's database.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,11 @@ struct ExperimentOptions {
   std::string build_dir;
   bool quick = false;
   uint64_t seed = 1;
+  // Training seed of the updates (rounds >= 1 and the ablation; round r trains with
+  // update_seed + r); unset: `seed`. Changing only this repeats a run's demonstrations, round 0
+  // and the scenes exactly and varies only the updates' initial batch order and noise: the
+  // spread of one update over training seeds.
+  std::optional<uint64_t> update_seed;
   // Simulated time runs this many times faster than the wall clock. Every rate the simulated
   // expert depends on (telemetry, the server's view, handle input) is scaled with it; at 10 the
   // expert's input stays at 25 Hz of simulated time within the 1 kHz the console can send.
