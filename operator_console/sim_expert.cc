@@ -25,6 +25,11 @@ bool FruitHanging(const ArmPercept& p) {
   return p.task == "harvest" && (p.phase == "approach" || p.phase == "grasp");
 }
 
+// The fruit is in the jaws but still on its hook (harvest `lift`): the pick is half done, and a
+// wrong pull now tears the stem. A person who has taken the gripper to grasp finishes the pick
+// (lifts the fruit off its hook) before handing back.
+bool FruitInJawsOnHook(const ArmPercept& p) { return p.task == "harvest" && p.phase == "lift"; }
+
 // Jaws narrower than this (10 mm of the 20 mm stroke) hold no fruit: every object is wider.
 constexpr double kJawsClosedBelow = 0.5;
 
@@ -453,12 +458,14 @@ bool SimExpert::PressDone(const ArmPercept& p) const {
       return false;
     case v1::CORRECTION_METHOD_DRC:
       // Delivered: the hand has made the correction it saw. A gripper taken over while the
-      // fruit hangs is kept until the grasp has held (the arm latches the last command after
-      // the release, but a missed grasp must be seen and retried).
-      if (has_gripper_ && FruitHanging(p)) return false;
+      // fruit hangs is kept until the grasp has held and the fruit is off its hook (the arm
+      // latches the last command after the release, but a missed grasp must be seen and
+      // retried).
+      if (has_gripper_ && (FruitHanging(p) || FruitInJawsOnHook(p))) return false;
       return past_phase || StillNeeded(p).norm() <= config_.tolerance_m;
     default: {
-      // Absolute: the arm no longer needs the hand.
+      // Absolute: the arm no longer needs the hand (and a grasped fruit is off its hook).
+      if (FruitInJawsOnHook(p)) return false;
       const bool close_enough = p.task_error_m <= config_.tolerance_m || past_phase;
       const bool gripper_phase_pending = PhaseGripperGoal(p.task, press_phase_) && !past_phase;
       return close_enough && !p.failing && !gripper_phase_pending;

@@ -338,17 +338,23 @@ TEST(SimExpertTest, DrcOpensJawsClosedOnNothingGraspsAndHoldsUntilThePhaseIsOver
   ASSERT_TRUE(action.handle.pedal);
   EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
   EXPECT_EQ(action.handle.gripper_opening, 0.0);
-  // Grasped (phase lift): lets go after the settle time (seen at 2.3, + 0.5 s), inside
-  // drc_patience_s (3 s of pedal from 0.3 s), so the whole correction stays drc.
+  // Grasped but still hooked (phase lift): it finishes the pick before handing back.
   FakeArm lifted = aligned;
   lifted.phase = "lift";
   lifted.gripper_opening = 0.6;
   expert.See(2.0, View({lifted}));
-  EXPECT_TRUE(RunUntil(expert, 2.01, 2.75).handle.pedal);
-  EXPECT_FALSE(RunUntil(expert, 2.76, 2.85).handle.pedal);
+  EXPECT_TRUE(RunUntil(expert, 2.01, 2.39).handle.pedal);
+  // Off the hook (phase retreat): lets go after the settle time (seen at 2.7, + 0.5 s), inside
+  // drc_patience_s (3 s of pedal from 0.3 s), so the whole correction stays drc. (Had it let
+  // go in lift, seen at 2.3, the pedal would be up from 2.8.)
+  FakeArm unhooked = lifted;
+  unhooked.phase = "retreat";
+  expert.See(2.4, View({unhooked}));
+  EXPECT_TRUE(RunUntil(expert, 2.40, 3.15).handle.pedal);
+  EXPECT_FALSE(RunUntil(expert, 3.16, 3.25).handle.pedal);
   EXPECT_EQ(expert.load().at("a1").presses, 1);
   EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("grasp"), 2.0 - 0.3, 0.05);
-  EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("lift"), 0.8, 0.06);
+  EXPECT_NEAR(expert.load().at("a1").pressed_s_by_phase.at("lift"), 0.4, 0.06);
 }
 
 TEST(SimExpertTest, AbsoluteGraspsItselfAndHoldsUntilThePhaseIsOver) {
@@ -368,9 +374,14 @@ TEST(SimExpertTest, AbsoluteGraspsItselfAndHoldsUntilThePhaseIsOver) {
   lifted.phase = "lift";
   lifted.error_m = Eigen::Vector3d(0.0, 0.0, 0.02);
   expert.See(3.0, View({lifted}));
-  // Past the phase and not failing: lets go after the settle time (seen at 3.3, + 0.5 s).
-  EXPECT_TRUE(RunUntil(expert, 3.01, 3.75).handle.pedal);
-  EXPECT_FALSE(RunUntil(expert, 3.76, 3.85).handle.pedal);
+  // Grasped but still on its hook: it lifts it off before handing back.
+  EXPECT_TRUE(RunUntil(expert, 3.01, 5.0).handle.pedal);
+  FakeArm unhooked = lifted;
+  unhooked.phase = "retreat";
+  expert.See(5.0, View({unhooked}));
+  // Past the phase and not failing: lets go after the settle time (seen at 5.3, + 0.5 s).
+  EXPECT_TRUE(RunUntil(expert, 5.01, 5.75).handle.pedal);
+  EXPECT_FALSE(RunUntil(expert, 5.76, 5.85).handle.pedal);
 }
 
 TEST(SimExpertTest, AbsoluteDoesNotLetGoWhileFailing) {
