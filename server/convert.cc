@@ -75,6 +75,17 @@ absl::Status CheckEnum(const std::string& what, int value, int max) {
   return absl::OkStatus();
 }
 
+// A task names what an arm does and what its episodes are trained on (harvest, wipe, or a real
+// cell's own task); free text, but never empty.
+absl::Status CheckTask(const char* what, const std::string& task) {
+  if (absl::Status text = CheckText(what, task); !text.ok()) return text;
+  if (task.empty()) {
+    return Invalid(
+        absl::StrCat(what, " is empty: name the arm's task (drc-arm --task, e.g. harvest)"));
+  }
+  return absl::OkStatus();
+}
+
 storage::PoseValue ToValue(const v1::Pose& p) {
   if (p.qw() == 0 && p.qx() == 0 && p.qy() == 0 && p.qz() == 0) {
     storage::PoseValue identity;
@@ -122,7 +133,7 @@ absl::Status ValidateId(const std::string& what, const std::string& id) {
 absl::Status ValidateHello(const v1::ArmHello& hello) {
   DRC_CHECK_OK(ValidateArmId(hello.arm_id()));
   DRC_CHECK_OK(CheckText("backend", hello.backend()));
-  DRC_CHECK_OK(CheckText("task", hello.task()));
+  DRC_CHECK_OK(CheckTask("task", hello.task()));
   DRC_CHECK_OK(CheckText("object", hello.object()));
   if (hello.capabilities_size() > 64) return Invalid("more than 64 capabilities");
   for (const std::string& c : hello.capabilities()) DRC_CHECK_OK(CheckText("capability", c));
@@ -207,7 +218,7 @@ absl::Status ValidateEpisodeEvent(const v1::EpisodeEvent& e) {
   DRC_CHECK_OK(ValidateId("episode_id", e.episode_id()));
   if (e.has_start()) {
     const v1::EpisodeStart& s = e.start();
-    DRC_CHECK_OK(CheckText("task", s.task()));
+    DRC_CHECK_OK(CheckTask("episode start task", s.task()));
     DRC_CHECK_OK(CheckText("object", s.object()));
     DRC_CHECK_OK(CheckText("label", s.label()));
     if (!s.policy_version().empty()) DRC_CHECK_OK(ValidateId("policy_version", s.policy_version()));

@@ -77,6 +77,23 @@ TEST(ValidateTest, OperatorInputAndParameters) {
   EXPECT_TRUE(absl::IsInvalidArgument(ValidateArmParameters(p)));
 }
 
+TEST(ValidateTest, AnArmAndItsEpisodesNameATask) {
+  v1::ArmHello hello;
+  hello.set_arm_id("arm-1");
+  hello.set_task("harvest");
+  EXPECT_TRUE(ValidateHello(hello).ok());
+  hello.set_task("");
+  const absl::Status refused = ValidateHello(hello);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("drc-arm --task"), std::string::npos) << refused;
+  v1::EpisodeEvent event;
+  event.set_episode_id("ep-1");
+  event.mutable_start()->set_task("");
+  EXPECT_EQ(ValidateEpisodeEvent(event).code(), absl::StatusCode::kInvalidArgument);
+  event.mutable_start()->set_task("pick_place");  // a real cell's own task is free text
+  EXPECT_TRUE(ValidateEpisodeEvent(event).ok());
+}
+
 TEST(ConvertTest, StepsRoundTripThroughStorageRows) {
   v1::StepRecord s = GoodStep();
   v1::StepRecord back = ToProto(ToRow(s));
