@@ -250,6 +250,7 @@ std::vector<Hub::Push> Hub::PushDesiredLocked(ArmEntry& arm) {
   if (it == artifacts_.end()) return {};
   arm.rollout.pending_version = desired;
   arm.rollout.error.clear();
+  arm.pushed_versions.insert(desired);
   return {Push{arm.link, it->second}};
 }
 
@@ -301,6 +302,7 @@ absl::Status Hub::ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer>
     arm.rollout.arm_id = arm.arm_id;
     arm.rollout.acked_version = hello.policy_version();
     arm.rollout.pending_version.clear();
+    arm.pushed_versions.clear();
     v1::HelloAck* hello_ack = ack.mutable_hello_ack();
     hello_ack->set_server_time_ns(now);
     if (arm.parameters_set) {
@@ -406,6 +408,14 @@ void Hub::OnPolicyAck(const std::string& arm_id, const v1::PolicyAck& ack) {
     auto it = arms_.find(arm_id);
     if (it == arms_.end()) return;
     ArmEntry& arm = it->second;
+    if (arm.pushed_versions.count(ack.version()) == 0) {
+      // Only a push on this link can be acknowledged: an ack for another version would report
+      // a policy the arm was never sent. (An ack that crossed a reconnect is superseded by the
+      // hello's policy_version, and the desired version is pushed again if it differs.)
+      Log()->warn("arm {} acknowledged policy {}, which was never pushed to it: ignored", arm_id,
+                  ack.version());
+      return;
+    }
     if (ack.accepted()) {
       arm.rollout.acked_version = ack.version();
       arm.rollout.error.clear();

@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -158,6 +159,8 @@ class Hub {
     bool pedal = false;
     v1::OperatorInput last_input;
     storage::RolloutRow rollout;
+    // Versions pushed on the current link: an ack for any other is ignored.
+    std::set<std::string> pushed_versions;
     // Fed with the arm's own clock when its telemetry carries one (Telemetry.arm_time_s), so
     // "stuck" means stuck in the time the arm runs on (lockstep, or a time-scaled sim).
     AttentionTracker tracker;

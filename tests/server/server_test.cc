@@ -684,6 +684,21 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
     EXPECT_EQ(trainer.requests_[0].version(), "v1");
     EXPECT_EQ(trainer.auth_, "Bearer secret-for-trainer");
   }
+  // An ack for a version never pushed to the arm is ignored; the pushed one counts.
+  v1::ArmToServer bogus;
+  bogus.mutable_policy_ack()->set_version("v9");
+  bogus.mutable_policy_ack()->set_accepted(true);
+  ASSERT_TRUE(arm.Send(bogus));
+  auto ops = v1::Operator::NewStub(channel_);
+  v1::ListArmsResponse arms;
+  for (int i = 0; i < 25; ++i) {  // the old server took it as the arm's version within ms
+    arms.Clear();
+    ASSERT_TRUE(ops->ListArms(AuthedContext(kViewer).get(), {}, &arms).ok());
+    for (const v1::ArmState& state : arms.arms()) {
+      ASSERT_NE(state.policy_version(), "v9") << state.arm_id();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   v1::ArmToServer ack;
   ack.mutable_policy_ack()->set_version("v1");
   ack.mutable_policy_ack()->set_accepted(true);
