@@ -183,6 +183,10 @@ absl::Status ValidateTelemetry(const v1::Telemetry& t) {
 
 absl::Status ValidateStep(const v1::StepRecord& s) {
   DRC_CHECK_OK(ValidateId("episode_id", s.episode_id()));
+  if (s.step_index() > kMaxStepIndex) {
+    return Invalid(absl::StrCat("step_index ", s.step_index(), " is beyond any episode (at most ",
+                                kMaxStepIndex, "; a negative index sent as unsigned?)"));
+  }
   const v1::Observation& o = s.observation();
   if (o.image_features_size() > kMaxImageFeatures) {
     return Invalid(absl::StrCat("step ", s.step_index(), ": ", o.image_features_size(),

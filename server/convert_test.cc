@@ -54,6 +54,15 @@ TEST(ValidateTest, StepsNeedFiniteValuesAndUnitQuaternions) {
   v1::StepRecord mode = GoodStep();
   mode.set_mode(static_cast<v1::ArmMode>(42));
   EXPECT_TRUE(absl::IsInvalidArgument(ValidateStep(mode)));
+  v1::StepRecord negative = GoodStep();
+  negative.set_step_index(static_cast<uint32_t>(-1));  // what -1 becomes on the wire
+  const absl::Status refused = ValidateStep(negative);
+  EXPECT_TRUE(absl::IsInvalidArgument(refused));
+  EXPECT_NE(refused.message().find("4294967295 is beyond any episode"), std::string::npos)
+      << refused;
+  v1::StepRecord last = GoodStep();
+  last.set_step_index(kMaxStepIndex);
+  EXPECT_TRUE(ValidateStep(last).ok());
 }
 
 TEST(ValidateTest, OperatorInputAndParameters) {
