@@ -145,7 +145,9 @@ int main(int argc, char** argv) {
   std::string task;
   std::string failure;
   ReplayOptions options;
-  app.add_option("--db", db, "the run's drc.db (opened read-only in effect: nothing is written)")
+  app.add_option("--db", db,
+                 "the run's drc.db (opened as drc-server opens it: an older schema is migrated; "
+                 "copy it first to keep the original untouched)")
       ->required();
   app.add_option("--episode", episode_id, "one episode");
   app.add_option("--label", label, "every episode with this label");
