@@ -13,7 +13,6 @@
 //   drc-sim-replay --db RUN/drc.db --task wipe
 //   drc-sim-replay --db RUN/drc.db --episode ID --steps
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -56,12 +55,6 @@ const char* FruitStateName(drc::arm::sim::FruitState state) {
   return "?";
 }
 
-// The fruit's centre in the gripper frame (x across the jaws, y along the fingers, z up).
-Eigen::Vector3d FruitInGripper(const SimWorld& world) {
-  const drc::core::Pose tcp = world.actual_pose();
-  return tcp.rotation.inverse() * (world.fruit_center_m() - tcp.translation_m);
-}
-
 drc::core::GripperAction ExecutedTarget(const drc::storage::StepRow& step) {
   drc::core::GripperAction action;
   const drc::storage::ActionValue& a = step.executed_action;
@@ -93,10 +86,7 @@ Replay ReplayEpisode(const drc::storage::EpisodeRow& episode,
   if (absl::Status status = world.Reset(setup); !status.ok()) {
     return {"error", -1.0, status.ToString()};
   }
-  // A fruit wider than the jaws' stroke is held squeezed (SimWorld::HeldAperture): the jaws
-  // judge the grasp when they pass that opening.
-  const double held_aperture =
-      std::min(world.fruit().diameter_m, world.params().gripper.max_aperture_m - 0.002);
+  const double held_aperture = world.HeldAperture();
   double previous_aperture = world.aperture_m();
   drc::arm::sim::FruitState previous_state = world.fruit_state();
   for (const drc::storage::StepRow& step : steps) {
@@ -117,7 +107,7 @@ Replay ReplayEpisode(const drc::storage::EpisodeRow& episode,
     const double aperture = world.aperture_m();
     const bool grasp_attempt = aperture <= held_aperture && previous_aperture > held_aperture;
     if (harvest && (every_step || grasp_attempt)) {
-      const Eigen::Vector3d fruit = FruitInGripper(world);
+      const Eigen::Vector3d fruit = world.FruitInGripper();
       std::printf("  step %4u  %s jaws %5.1f mm  fruit in gripper x %6.1f y %6.1f z %6.1f mm  %s\n",
                   step.step_index, grasp_attempt ? "GRASP" : "     ", aperture * 1e3,
                   fruit.x() * 1e3, fruit.y() * 1e3, fruit.z() * 1e3, world.Status().phase.c_str());

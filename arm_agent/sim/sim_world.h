@@ -87,6 +87,11 @@ class SimWorld {
   // The bottom of the hook's curl (on the rope while hanging).
   Eigen::Vector3d hook_curl_m() const;
   FruitState fruit_state() const { return fruit_state_; }
+  // The fruit's centre in the actual gripper frame (x across the jaws, y along the fingers).
+  Eigen::Vector3d FruitInGripper() const;
+  // The jaw opening at which a grasp is judged and a fruit is held (a fruit wider than the
+  // jaws' stroke is foam, held squeezed 1 mm per side).
+  double HeldAperture() const;
   double RopeZ(double x_m) const;
   // Fruit centre height when hanging at x.
   double HangingZ(double x_m) const;
@@ -119,8 +124,6 @@ class SimWorld {
   // Where the actual TCP would be with the motor at the commanded target (the static error
   // taken as it is now): where the arm is heading.
   Eigen::Vector3d Heading() const;
-  double HeldAperture() const;
-  Eigen::Vector3d FruitInGripper() const;
   Guidance HarvestGuidance() const;
   Guidance WipeGuidance() const;
 
