@@ -112,6 +112,14 @@ struct WipeParams {
   // face (or beyond it); pressing for shallow_contact_s without contact is a shallow press.
   double press_intent_m = 0.002;
   double shallow_contact_s = 0.5;
+  // The ideal expert wipes one stroke at a time, each over a band of the cloth's width less
+  // stroke_margin_m on each side (the expert's 3 mm tolerance plus 1 mm), starting at the
+  // remaining ink's left edge; the cloth is on the stroke within stroke_margin_m of its x.
+  double stroke_margin_m = 0.004;
+  // No ink erased for stalled_s since the last erasure (or the start) while ink remains is
+  // failing: a person sees an arm that presses, hovers or idles and achieves nothing. Twice
+  // the expert's approach from home (about 4 s); a stroke and the move to the next take ~3 s.
+  double stalled_s = 8.0;
 };
 
 struct SimParams {

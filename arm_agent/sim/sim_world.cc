@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "arm_agent/sim/random.h"
 
@@ -17,6 +18,17 @@ core::Pose PoseAt(const Eigen::Vector3d& position) {
   core::Pose pose;
   pose.translation_m = position;
   return pose;
+}
+
+// Calls visit(cell_xz) with the board position of every cell where ink remains.
+template <typename Visit>
+void ForEachInkCell(const Stain& stain, Visit visit) {
+  for (int row = 0; row < stain.side_cells; ++row) {
+    for (int col = 0; col < stain.side_cells; ++col) {
+      if (stain.ink[static_cast<size_t>(row) * stain.side_cells + col] == 0) continue;
+      visit(Eigen::Vector2d(stain.origin_xz_m + stain.cell_m * Eigen::Vector2d(col, row)));
+    }
+  }
 }
 
 }  // namespace
@@ -85,6 +97,7 @@ absl::Status SimWorld::Reset(const EpisodeSetup& setup) {
 
   failure_.clear();
   pressing_without_contact_s_ = 0.0;
+  since_erased_s_ = 0.0;
   // The rail's settle comes from its own stream of the episode seed, so the scene (fruit, stain)
   // drawn from `rng` is the one the same seed gave before the settle existed.
   std::mt19937_64 settle_rng(setup.seed ^ 0x5e771e5e771e5e77ULL);
@@ -141,8 +154,10 @@ void SimWorld::Step(const core::GripperAction& target, double period_s) {
   const double dt = params_.arm.internal_step_s;
   const int substeps = std::max(1, static_cast<int>(std::llround(period_s / dt)));
   commanded_ = target;
+  const int ink_before = stain_.remaining_cells;
   for (int i = 0; i < substeps; ++i) SubStep(target, dt);
   if (!done_ && task_ == Task::kWipe) {
+    since_erased_s_ = stain_.remaining_cells < ink_before ? 0.0 : since_erased_s_ + period_s;
     const bool meant_to_press =
         target.pose.translation_m.y() >= params_.wipe.board_y_m - params_.wipe.press_intent_m;
     pressing_without_contact_s_ =
@@ -406,6 +421,38 @@ SimWorld::Guidance SimWorld::HarvestGuidance() const {
   return guidance;
 }
 
+bool SimWorld::InkWithin(double x_m, double half_width_m) const {
+  bool found = false;
+  ForEachInkCell(stain_, [&](const Eigen::Vector2d& cell) {
+    found = found || std::abs(cell.x() - x_m) <= half_width_m;
+  });
+  return found;
+}
+
+SimWorld::WipeStroke SimWorld::NextWipeStroke() const {
+  const WipeParams& w = params_.wipe;
+  const double band_half_width = 0.5 * w.patch_width_m - w.stroke_margin_m;
+  double min_x = std::numeric_limits<double>::infinity();
+  double max_x = -std::numeric_limits<double>::infinity();
+  ForEachInkCell(stain_, [&](const Eigen::Vector2d& cell) {
+    min_x = std::min(min_x, cell.x());
+    max_x = std::max(max_x, cell.x());
+  });
+  // Ink narrower than the band in one stroke through its middle; wider ink from its left edge,
+  // so each stroke clears the leftmost band and the next starts where it ended.
+  WipeStroke stroke;
+  stroke.x_m =
+      max_x - min_x <= 2.0 * band_half_width ? 0.5 * (min_x + max_x) : min_x + band_half_width;
+  stroke.bottom_z_m = std::numeric_limits<double>::infinity();
+  stroke.top_z_m = -std::numeric_limits<double>::infinity();
+  ForEachInkCell(stain_, [&](const Eigen::Vector2d& cell) {
+    if (std::abs(cell.x() - stroke.x_m) > band_half_width + 1e-9) return;
+    stroke.bottom_z_m = std::min(stroke.bottom_z_m, cell.y());
+    stroke.top_z_m = std::max(stroke.top_z_m, cell.y());
+  });
+  return stroke;
+}
+
 SimWorld::Guidance SimWorld::WipeGuidance() const {
   const WipeParams& w = params_.wipe;
   const core::Pose tcp = arm_.actual_pose();
@@ -416,36 +463,38 @@ SimWorld::Guidance SimWorld::WipeGuidance() const {
     guidance.phase = "done";
     return guidance;
   }
-  double sum_x = 0.0;
-  double min_z = std::numeric_limits<double>::infinity();
-  double max_z = -std::numeric_limits<double>::infinity();
-  for (int row = 0; row < stain_.side_cells; ++row) {
-    for (int col = 0; col < stain_.side_cells; ++col) {
-      if (stain_.ink[static_cast<size_t>(row) * stain_.side_cells + col] == 0) continue;
-      const Eigen::Vector2d cell = stain_.origin_xz_m + stain_.cell_m * Eigen::Vector2d(col, row);
-      sum_x += cell.x();
-      min_z = std::min(min_z, cell.y());
-      max_z = std::max(max_z, cell.y());
-    }
-  }
-  const double x = sum_x / stain_.remaining_cells;
-  const double start_z = min_z - 0.5 * w.patch_height_m;
+  // The expert's stroke: in front of the board below the band's ink, pressed, then up past its
+  // top. Until 2026-12-16 (issue 11) it aimed at the mean x of all the remaining ink, which
+  // after a stroke through the middle of a stain wider than the cloth lies on clean board
+  // between the two remnants: replayed, 40 of the 60 teleop demonstrations of seeds 1-3 pressed
+  // there until the time limit.
+  const WipeStroke stroke = NextWipeStroke();
+  const double start_z = stroke.bottom_z_m - 0.5 * w.patch_height_m;
+  const double end_z = stroke.top_z_m + 0.5 * w.patch_height_m;
   const Eigen::Vector2d tip_xz(tcp.translation_m.x(), tcp.translation_m.z());
-  // Heading for a miss: pressing with the cloth's stroke (its x band where the arm is heading)
-  // beside the remaining ink; or pressing without touching (a shallow press).
-  const bool stroke_beside_ink = std::abs(Heading().x() - x) > 0.5 * w.patch_width_m;
-  guidance.failing =
-      (in_contact_ && stroke_beside_ink) || pressing_without_contact_s_ >= w.shallow_contact_s;
+  const bool on_stroke = std::abs(tip_xz.x() - stroke.x_m) <= w.stroke_margin_m &&
+                         tip_xz.y() <= end_z + w.stroke_margin_m;
+  // Heading for a miss: pressing with no ink left in the cloth's x band where the arm is
+  // heading; pressing without touching (a shallow press); or nothing erased for stalled_s.
+  const bool stroke_beside_ink = !InkWithin(Heading().x(), 0.5 * w.patch_width_m);
+  guidance.failing = (in_contact_ && stroke_beside_ink) ||
+                     pressing_without_contact_s_ >= w.shallow_contact_s ||
+                     since_erased_s_ >= w.stalled_s;
   if (in_contact_) {
+    // On the stroke: wipe on up; off it (beside the band, or past its ink): lift off towards
+    // the next stroke's start.
     guidance.phase = "erase";
     guidance.desired.translation_m =
-        Eigen::Vector3d(x, w.board_y_m + w.expert_press_m, max_z + 0.5 * w.patch_height_m);
-  } else if ((tip_xz - Eigen::Vector2d(x, start_z)).norm() <= w.contact_zone_m) {
+        on_stroke ? Eigen::Vector3d(stroke.x_m, w.board_y_m + w.expert_press_m, end_z)
+                  : Eigen::Vector3d(stroke.x_m, w.board_y_m - w.align_standoff_m, start_z);
+  } else if ((tip_xz - Eigen::Vector2d(stroke.x_m, start_z)).norm() <= w.contact_zone_m) {
     guidance.phase = "contact";
-    guidance.desired.translation_m = Eigen::Vector3d(x, w.board_y_m + w.expert_press_m, start_z);
+    guidance.desired.translation_m =
+        Eigen::Vector3d(stroke.x_m, w.board_y_m + w.expert_press_m, start_z);
   } else {
     guidance.phase = stain_.remaining_cells < stain_.total_cells ? "check" : "align";
-    guidance.desired.translation_m = Eigen::Vector3d(x, w.board_y_m - w.align_standoff_m, start_z);
+    guidance.desired.translation_m =
+        Eigen::Vector3d(stroke.x_m, w.board_y_m - w.align_standoff_m, start_z);
   }
   guidance.task_error_m = (guidance.desired.translation_m - tcp.translation_m).norm();
   return guidance;

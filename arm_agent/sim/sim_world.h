@@ -126,6 +126,15 @@ class SimWorld {
   Eigen::Vector3d Heading() const;
   Guidance HarvestGuidance() const;
   Guidance WipeGuidance() const;
+  // The ideal expert's next wipe stroke over the remaining ink (there must be some).
+  struct WipeStroke {
+    double x_m = 0.0;         // the stroke's x (the cloth's centre)
+    double bottom_z_m = 0.0;  // the lowest and highest remaining ink cells within its band
+    double top_z_m = 0.0;
+  };
+  WipeStroke NextWipeStroke() const;
+  // Whether any ink remains within half_width_m of x_m (at any height).
+  bool InkWithin(double x_m, double half_width_m) const;
 
   Task task_;
   SimParams params_;
@@ -158,6 +167,8 @@ class SimWorld {
   // The last commanded target, and how long the cloth has been meant to press without contact.
   core::GripperAction commanded_;
   double pressing_without_contact_s_ = 0.0;
+  // Wipe: how long since a stain cell was last erased (or since the start).
+  double since_erased_s_ = 0.0;
 };
 
 }  // namespace drc::arm::sim

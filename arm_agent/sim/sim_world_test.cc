@@ -431,14 +431,14 @@ TEST(SimWorldTest, FailureTaxonomy) {
   }
 }
 
-TEST(SimWorldTest, WipeStrokeBesideTheStainIsFailingAndEndsAsAMiss) {
+TEST(SimWorldTest, WipePressingThatErasesNothingIsFailingAndEndsAsAMiss) {
   SimWorld world(Task::kWipe);
   EpisodeSetup setup = MakeSetup(4);
   setup.time_limit_s = 30.0;
   ASSERT_TRUE(world.Reset(setup).ok());
   const WipeParams w;
   const Stain& stain = world.stain();
-  // Pressed against the board 18 mm beside the stain's centre: a stroke there misses most.
+  // Pressed 18 mm beside the stain's centre: the cloth's edge wipes the stain's edge, then sits.
   const Eigen::Vector3d beside(stain.center_xz_m.x() + 0.018, w.board_y_m - 0.02,
                                stain.center_xz_m.y());
   SteerActualTo(world, beside, 0.0);
@@ -446,16 +446,74 @@ TEST(SimWorldTest, WipeStrokeBesideTheStainIsFailingAndEndsAsAMiss) {
   press.pose.translation_m = world.measured_pose().translation_m + Eigen::Vector3d(0, 0.024, 0);
   world.Step(press, 1.0);
   ASSERT_TRUE(world.in_contact());
-  EXPECT_TRUE(world.GroundTruth().failing);
+  ASSERT_GT(world.stain().ErasedFraction(), 0.0);
+  EXPECT_FALSE(world.GroundTruth().failing);  // ink under the cloth's band: it may move on
+  world.Step(press, w.stalled_s - 0.5);
+  EXPECT_FALSE(world.GroundTruth().failing);
+  world.Step(press, 0.5);
+  EXPECT_TRUE(world.GroundTruth().failing);  // nothing erased for stalled_s
   HoldFor(world, 0.0, 30.0);
   ASSERT_TRUE(world.Status().done);
   EXPECT_EQ(world.Status().failure, "miss");
 }
 
+// A stain wider than the cloth (the widest of the first seeds).
+uint64_t WideStainSeed() {
+  SimWorld probe(Task::kWipe);
+  for (uint64_t seed = 0;; ++seed) {
+    EXPECT_TRUE(probe.Reset(MakeSetup(seed)).ok());
+    if (probe.stain().diameter_m > 0.033) return seed;
+  }
+}
+
+TEST(SimWorldTest, WipePressingBetweenTwoRemnantsIsFailing) {
+  SimWorld world(Task::kWipe);
+  ASSERT_TRUE(world.Reset(MakeSetup(WideStainSeed())).ok());
+  const double x = world.stain().center_xz_m.x();
+  Stroke(world, x);  // leaves the two sides
+  ASSERT_FALSE(world.Status().done);
+  const WipeParams w;
+  SteerActualTo(world, Eigen::Vector3d(x, w.board_y_m - 0.02, world.stain().center_xz_m.y()), 0.0);
+  core::GripperAction press;
+  press.pose.translation_m = world.measured_pose().translation_m + Eigen::Vector3d(0, 0.024, 0);
+  world.Step(press, 0.3);
+  ASSERT_TRUE(world.in_contact());
+  EXPECT_TRUE(world.GroundTruth().failing);
+  // The expert's next stroke is over one of the remnants, not between them.
+  EXPECT_GT(std::abs(world.GroundTruth().desired_pose.translation_m.x() - x), 0.006);
+}
+
+// Follows the simulator's desired pose as an ideal expert with a perfect view would (commanding
+// it plus the arm's static error, at the control period) until the episode ends.
+void FollowGuidance(SimWorld& world) {
+  core::GripperAction command;
+  command.gripper_opening = 0.0;
+  for (int step = 0; step < 600 && !world.Status().done; ++step) {
+    const SimGroundTruth truth = world.GroundTruth();
+    command.pose.translation_m = truth.desired_pose.translation_m + truth.pose_error.translation_m;
+    world.Step(command, 0.1);
+  }
+}
+
+TEST(SimWorldTest, FollowingTheWipeGuidanceErasesEveryStain) {
+  // Every stain of the first 30 seeds, the widest included, is wiped clean by the guidance
+  // (until 2026-12-16 it pressed between the two remnants a central stroke leaves).
+  for (uint64_t seed = 0; seed < 30; ++seed) {
+    SimWorld world(Task::kWipe);
+    ASSERT_TRUE(world.Reset(MakeSetup(seed)).ok());
+    FollowGuidance(world);
+    EXPECT_EQ(world.Status().outcome, "success")
+        << "seed " << seed << " diameter " << world.stain().diameter_m << " left "
+        << world.stain().remaining_cells << " of " << world.stain().total_cells;
+  }
+}
+
 TEST(SimWorldTest, WipePressingShortOfTheBoardIsAShallowContact) {
-  // Without the rail's settle the arm's y error is the backlash's 1 mm at most.
+  // Without the rail's settle the arm's y error is the backlash's 1 mm at most; the stall rule
+  // (nothing erased for stalled_s) is another test's.
   SimParams params;
   params.arm.rail_settle_max_m.setZero();
+  params.wipe.stalled_s = 1e9;
   SimWorld world(Task::kWipe, params);
   EpisodeSetup setup = MakeSetup(5);
   setup.time_limit_s = 10.0;
