@@ -116,6 +116,10 @@ struct WipeParams {
   // stroke_margin_m on each side (the expert's 3 mm tolerance plus 1 mm), starting at the
   // remaining ink's left edge; the cloth is on the stroke within stroke_margin_m of its x.
   double stroke_margin_m = 0.004;
+  // Pressing with no ink left in the cloth's band for clean_press_s is failing: at the top of a
+  // stroke the cloth stays pressed a few steps before it lifts, which is no reason to step in
+  // (the same wait as for a shallow press).
+  double clean_press_s = 0.5;
   // No ink erased for stalled_s since the last erasure (or the start) while ink remains is
   // failing: a person sees an arm that presses, hovers or idles and achieves nothing. Twice
   // the expert's approach from home (about 4 s); a stroke and the move to the next take ~3 s.

@@ -98,6 +98,7 @@ absl::Status SimWorld::Reset(const EpisodeSetup& setup) {
   failure_.clear();
   pressing_without_contact_s_ = 0.0;
   since_erased_s_ = 0.0;
+  pressing_clean_s_ = 0.0;
   // The rail's settle comes from its own stream of the episode seed, so the scene (fruit, stain)
   // drawn from `rng` is the one the same seed gave before the settle existed.
   std::mt19937_64 settle_rng(setup.seed ^ 0x5e771e5e771e5e77ULL);
@@ -158,6 +159,9 @@ void SimWorld::Step(const core::GripperAction& target, double period_s) {
   for (int i = 0; i < substeps; ++i) SubStep(target, dt);
   if (!done_ && task_ == Task::kWipe) {
     since_erased_s_ = stain_.remaining_cells < ink_before ? 0.0 : since_erased_s_ + period_s;
+    const bool on_clean_board =
+        in_contact_ && !InkWithin(Heading().x(), 0.5 * params_.wipe.patch_width_m);
+    pressing_clean_s_ = on_clean_board ? pressing_clean_s_ + period_s : 0.0;
     const bool meant_to_press =
         target.pose.translation_m.y() >= params_.wipe.board_y_m - params_.wipe.press_intent_m;
     pressing_without_contact_s_ =
@@ -475,9 +479,9 @@ SimWorld::Guidance SimWorld::WipeGuidance() const {
   const bool on_stroke = std::abs(tip_xz.x() - stroke.x_m) <= w.stroke_margin_m &&
                          tip_xz.y() <= end_z + w.stroke_margin_m;
   // Heading for a miss: pressing with no ink left in the cloth's x band where the arm is
-  // heading; pressing without touching (a shallow press); or nothing erased for stalled_s.
-  const bool stroke_beside_ink = !InkWithin(Heading().x(), 0.5 * w.patch_width_m);
-  guidance.failing = (in_contact_ && stroke_beside_ink) ||
+  // heading (for clean_press_s); pressing without touching (a shallow press); or nothing erased
+  // for stalled_s.
+  guidance.failing = pressing_clean_s_ >= w.clean_press_s ||
                      pressing_without_contact_s_ >= w.shallow_contact_s ||
                      since_erased_s_ >= w.stalled_s;
   if (in_contact_) {

@@ -167,8 +167,10 @@ class SimWorld {
   // The last commanded target, and how long the cloth has been meant to press without contact.
   core::GripperAction commanded_;
   double pressing_without_contact_s_ = 0.0;
-  // Wipe: how long since a stain cell was last erased (or since the start).
+  // Wipe: how long since a stain cell was last erased (or since the start), and how long the
+  // cloth has pressed with no ink left in its band.
   double since_erased_s_ = 0.0;
+  double pressing_clean_s_ = 0.0;
 };
 
 }  // namespace drc::arm::sim

@@ -467,7 +467,9 @@ uint64_t WideStainSeed() {
 }
 
 TEST(SimWorldTest, WipePressingBetweenTwoRemnantsIsFailing) {
-  SimWorld world(Task::kWipe);
+  SimParams params;
+  params.wipe.stalled_s = 1e9;  // the steering below takes longer; the stall rule is not tested
+  SimWorld world(Task::kWipe, params);
   ASSERT_TRUE(world.Reset(MakeSetup(WideStainSeed())).ok());
   const double x = world.stain().center_xz_m.x();
   Stroke(world, x);  // leaves the two sides
@@ -478,6 +480,8 @@ TEST(SimWorldTest, WipePressingBetweenTwoRemnantsIsFailing) {
   press.pose.translation_m = world.measured_pose().translation_m + Eigen::Vector3d(0, 0.024, 0);
   world.Step(press, 0.3);
   ASSERT_TRUE(world.in_contact());
+  EXPECT_FALSE(world.GroundTruth().failing);  // not yet: a stroke's end may be lifting
+  world.Step(press, w.clean_press_s - 0.3);
   EXPECT_TRUE(world.GroundTruth().failing);
   // The expert's next stroke is over one of the remnants, not between them.
   EXPECT_GT(std::abs(world.GroundTruth().desired_pose.translation_m.x() - x), 0.006);
