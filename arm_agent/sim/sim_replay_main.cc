@@ -108,13 +108,16 @@ Replay ReplayEpisode(const drc::storage::EpisodeRow& episode,
     const bool grasp_attempt = aperture <= held_aperture && previous_aperture > held_aperture;
     if (harvest && (every_step || grasp_attempt)) {
       const Eigen::Vector3d fruit = world.FruitInGripper();
-      std::printf("  step %4u  %s jaws %5.1f mm  fruit in gripper x %6.1f y %6.1f z %6.1f mm  %s\n",
-                  step.step_index, grasp_attempt ? "GRASP" : "     ", aperture * 1e3,
-                  fruit.x() * 1e3, fruit.y() * 1e3, fruit.z() * 1e3, world.Status().phase.c_str());
+      std::printf(
+          "  step %4u  %s jaws %5.1f mm  fruit in gripper x %6.1f y %6.1f z %6.1f mm  %s%s\n",
+          step.step_index, grasp_attempt ? "GRASP" : "     ", aperture * 1e3, fruit.x() * 1e3,
+          fruit.y() * 1e3, fruit.z() * 1e3, world.Status().phase.c_str(),
+          world.GroundTruth().failing ? "  failing" : "");
     } else if (!harvest && every_step) {
-      std::printf("  step %4u  contact %d  stain left %d of %d  %s\n", step.step_index,
+      std::printf("  step %4u  contact %d  stain left %d of %d  %s%s\n", step.step_index,
                   world.in_contact() ? 1 : 0, world.stain().remaining_cells,
-                  world.stain().total_cells, world.Status().phase.c_str());
+                  world.stain().total_cells, world.Status().phase.c_str(),
+                  world.GroundTruth().failing ? "  failing" : "");
     }
     previous_aperture = aperture;
     if (world.Status().done) break;
