@@ -63,11 +63,24 @@ class ConsoleE2ETest : public ::testing::Test {
       tokens << "operator " << kOperatorToken << " test-operator\n"
              << "arm " << kArmToken << " test-arms\n";
     }
+    StartServer();
+  }
+
+  // (Re)starts drc-server on a fresh port with the test's store and tokens.
+  void StartServer(std::vector<std::string> extra = {}) {
+    server_.reset();
+    std::vector<std::string> argv = {DRC_SERVER_BINARY,
+                                     "--listen",
+                                     "127.0.0.1:0",
+                                     "--db",
+                                     (dir_ / "drc.sqlite").string(),
+                                     "--tokens",
+                                     (dir_ / "tokens").string(),
+                                     "--retrain-every",
+                                     "0"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
     server_ = std::make_unique<drc::common::ChildProcess>(
-        Spawn(std::vector<std::string>{DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db",
-                                       (dir_ / "drc.sqlite").string(), "--tokens",
-                                       (dir_ / "tokens").string(), "--retrain-every", "0"},
-              (dir_ / "server.log").string(), /*capture_stdout=*/true));
+        Spawn(argv, (dir_ / "server.log").string(), /*capture_stdout=*/true));
     const std::string out = server_->ReadStdoutUntil(
         [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
     const size_t colon = out.rfind(':');
@@ -90,7 +103,7 @@ class ConsoleE2ETest : public ::testing::Test {
   }
 
   void StartArm(const std::string& arm_id, const std::string& task, double time_scale = kTimeScale,
-                const std::string& policy = "scripted") {
+                const std::string& policy = "scripted", std::vector<std::string> extra = {}) {
     std::vector<std::string> argv = {DRC_ARM_BINARY,
                                      "--server",
                                      address_,
@@ -106,6 +119,7 @@ class ConsoleE2ETest : public ::testing::Test {
                                      (dir_ / (arm_id + ".spool")).string(),
                                      "--policy",
                                      policy};
+    argv.insert(argv.end(), extra.begin(), extra.end());
     arms_.push_back(std::make_unique<drc::common::ChildProcess>(
         Spawn(argv, (dir_ / (arm_id + ".log")).string(), /*capture_stdout=*/false)));
   }
@@ -156,7 +170,7 @@ class ConsoleE2ETest : public ::testing::Test {
 
   // `operate --input sim-expert ...` with the episodes; returns its JSON summary.
   json RunExpert(const std::string& method, int episodes, uint64_t seed,
-                 std::vector<std::string> extra = {}) {
+                 std::vector<std::string> extra = {}, double time_scale = kTimeScale) {
     std::vector<std::string> args = {"operate",
                                      "--input",
                                      "sim-expert",
@@ -167,7 +181,7 @@ class ConsoleE2ETest : public ::testing::Test {
                                      "--seed",
                                      std::to_string(seed),
                                      "--time-scale",
-                                     std::to_string(kTimeScale),
+                                     std::to_string(time_scale),
                                      "--plain"};
     args.insert(args.end(), extra.begin(), extra.end());
     if (std::find(args.begin(), args.end(), "--arm") == args.end()) {
@@ -255,6 +269,15 @@ TEST_F(ConsoleE2ETest, TeleopDemonstrationIsADemoEpisodeDrivenByTheExpert) {
   EXPECT_GE(detail["score"].get<double>(), 0.5) << "the demonstration picked the fruit";
 }
 
+// The step of each pedal-held step of an episode.
+std::vector<int> HeldStepIndices(const json& detail) {
+  std::vector<int> steps;
+  for (const json& step : detail["steps"]) {
+    if (step.value("pedal_held", false)) steps.push_back(step.value("step_index", 0));
+  }
+  return steps;
+}
+
 TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
   StartIdleArm("a1");
   WaitForArms({"a1"});
@@ -276,15 +299,8 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
 
   // The same scene (seed) and the same input at the same times: the same corrections, up to a
   // few control steps of timing jitter between the processes.
-  auto held_steps = [](const json& detail) {
-    std::vector<int> steps;
-    for (const json& step : detail["steps"]) {
-      if (step.value("pedal_held", false)) steps.push_back(step.value("step_index", 0));
-    }
-    return steps;
-  };
-  const std::vector<int> a = held_steps(first);
-  const std::vector<int> b = held_steps(second);
+  const std::vector<int> a = HeldStepIndices(first);
+  const std::vector<int> b = HeldStepIndices(second);
   ASSERT_FALSE(b.empty());
   // At --time-scale 10 a control step is 10 ms of wall clock: a scheduling hiccup of the
   // machine is a few steps.
@@ -294,6 +310,47 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
   for (const json& step : first["steps"]) largest_a = std::max(largest_a, OffsetNorm(step));
   for (const json& step : second["steps"]) largest_b = std::max(largest_b, OffsetNorm(step));
   EXPECT_NEAR(largest_a, largest_b, 0.002);
+}
+
+// Issue 12: what runs on simulated time behaves the same under either clock. An idle arm holds
+// its start pose: the server's attention calls it stuck from 2 s of arm time, the expert engages
+// once that score reaches engage_attention (0.85: about 9 s stuck) and presses its reaction
+// delay (0.3 s) later, so the first press lands near step 93 of the episode. Lockstep gives one
+// step every run (94). The wall-clock run is at time scale 2 (a step every 50 ms of wall time)
+// and comes later by its telemetry, view and console periods: steps 96-105 in five runs with two
+// experiments loading the 2-core machine (at time scale 10 stalls moved it by up to 180 steps).
+// The two must agree within 10 steps: 1 s of arm time, a tenth of the 9.4 s being timed.
+TEST_F(ConsoleE2ETest, StuckAttentionAndTheExpertsDelayAgreeInLockstepAndWallClock) {
+  // A stall must not cut the wall-clock arm's link either (a new link restarts the server's
+  // stuck timer): the server waits 10 s, as drc-experiment's does in lockstep.
+  StartServer({"--arm-dead-after-ms", "10000"});
+  constexpr double kWallTimeScale = 2.0;
+  auto first_press = [&](const std::string& arm_id, const std::string& clock) {
+    const bool lockstep = clock == "lockstep";
+    // Telemetry once per arm step in both, as drc-experiment runs them.
+    StartArm(
+        arm_id, "harvest", kWallTimeScale, "none",
+        {"--clock", clock, "--telemetry-hz", lockstep ? "10" : "20", "--telemetry-frames-hz", "0"});
+    WaitForArms({arm_id});
+    // 15 s of simulated time: past the first press, and 7.5 s of wall time at time scale 2.
+    const json summary =
+        RunExpert("absolute", 1, 21, {"--arm", arm_id, "--clock", clock, "--time-limit-s", "15"},
+                  kWallTimeScale);
+    EXPECT_EQ(summary["episodes"].size(), 1u) << summary.dump(2);
+    if (summary["episodes"].empty()) return -1;
+    const std::vector<int> held =
+        HeldStepIndices(Steps(summary["episodes"][0]["episode_id"].get<std::string>()));
+    EXPECT_FALSE(held.empty()) << "the expert never pressed on the idle arm " << arm_id;
+    arms_.clear();  // one arm at a time
+    return held.empty() ? -1 : held.front();
+  };
+  const int lockstep = first_press("lock", "lockstep");
+  const int wall = first_press("wall", "wall");
+  std::printf("first press of the expert on the idle arm: lockstep step %d, wall clock step %d\n",
+              lockstep, wall);
+  EXPECT_GT(lockstep, 80);
+  EXPECT_LT(lockstep, 110);
+  EXPECT_NEAR(wall, lockstep, 10) << "lockstep " << lockstep << ", wall " << wall;
 }
 
 TEST_F(ConsoleE2ETest, QueryCommandsReturnTheRightRowsAndStatistics) {
