@@ -113,8 +113,9 @@ struct WipeParams {
   double press_intent_m = 0.002;
   double shallow_contact_s = 0.5;
   // The ideal expert wipes one stroke at a time, each over a band of the cloth's width less
-  // stroke_margin_m on each side (the expert's 3 mm tolerance plus 1 mm), starting at the
-  // remaining ink's left edge; the cloth is on the stroke within stroke_margin_m of its x.
+  // stroke_margin_m on each side (the expert's 3 mm tolerance plus 1 mm): through the
+  // remaining ink's middle when it is narrower than that band, else from its left edge; the
+  // cloth is on the stroke within stroke_margin_m of its x.
   double stroke_margin_m = 0.004;
   // Pressing with no ink left in the cloth's band for clean_press_s is failing: at the top of a
   // stroke the cloth stays pressed a few steps before it lifts, which is no reason to step in
