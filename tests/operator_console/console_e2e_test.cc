@@ -269,6 +269,15 @@ TEST_F(ConsoleE2ETest, TeleopDemonstrationIsADemoEpisodeDrivenByTheExpert) {
   EXPECT_GE(detail["score"].get<double>(), 0.5) << "the demonstration picked the fruit";
 }
 
+// Calls done() every period_ms until it returns true or timeout_s have passed.
+template <typename Done>
+void PollUntil(Done done, double timeout_s, int period_ms) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!done() && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(period_ms));
+  }
+}
+
 // The step of each pedal-held step of an episode.
 std::vector<int> HeldStepIndices(const json& detail) {
   std::vector<int> steps;
@@ -351,6 +360,89 @@ TEST_F(ConsoleE2ETest, StuckAttentionAndTheExpertsDelayAgreeInLockstepAndWallClo
   EXPECT_GT(lockstep, 80);
   EXPECT_LT(lockstep, 110);
   EXPECT_NEAR(wall, lockstep, 10) << "lockstep " << lockstep << ", wall " << wall;
+}
+
+// Issue 12: input that stops is not applied for long, under either clock. The console is killed
+// (SIGKILL) while its expert holds the pedal: a teleop demonstration with a hand too slow to
+// finish (2 mm/s), so the pedal is down from the start to the kill. A lockstep arm's next step
+// is then answered by the server ("nothing": pedal up) as soon as the console's stream is gone;
+// a wall-clock arm keeps the last sample until its stale-input watchdog (100 ms of wall time,
+// two steps at time scale 2) lets go. Either way the hold lasts to the kill and ends at most 4
+// steps after the step the arm showed just after it (that query takes up to ~100 ms: two steps
+// on the wall clock), and the episode goes on with the pedal up.
+TEST_F(ConsoleE2ETest, InputThatStopsIsLetGoUnderEitherClock) {
+  StartServer({"--arm-dead-after-ms", "10000"});
+  constexpr double kWallTimeScale = 2.0;
+  auto arm_state = [&](const std::string& arm_id) {
+    const json arms = json::parse(Console({"arms", "--json"}, 10.0).out, nullptr, false);
+    if (arms.is_array()) {
+      for (const json& arm : arms) {
+        if (arm.value("arm_id", "") == arm_id) return arm;
+      }
+    }
+    return json::object();
+  };
+  for (const std::string clock : {"lockstep", "wall"}) {
+    SCOPED_TRACE(clock);
+    const std::string arm_id = clock == "lockstep" ? "lock" : "wall";
+    StartArm(arm_id, "harvest", kWallTimeScale, "none",
+             {"--clock", clock, "--telemetry-hz", clock == "lockstep" ? "10" : "20",
+              "--telemetry-frames-hz", "0"});
+    WaitForArms({arm_id});
+    drc::common::ChildProcess console =
+        Spawn({DRC_CONSOLE_BINARY,
+               "operate",
+               "--input",
+               "sim-expert",
+               "--method",
+               "teleop",
+               "--episodes",
+               "1",
+               "--seed",
+               "21",
+               "--time-scale",
+               std::to_string(kWallTimeScale),
+               "--plain",
+               "--arm",
+               arm_id,
+               "--clock",
+               clock,
+               "--time-limit-s",
+               "30",
+               "--expert-hand-speed-mps",
+               "0.002",
+               "--server",
+               address_,
+               "--token",
+               kOperatorToken},
+              (dir_ / "console.log").string(), /*capture_stdout=*/true);
+    json state;
+    PollUntil([&] { return (state = arm_state(arm_id)).value("pedal_held", false); }, 40.0, 20);
+    ASSERT_TRUE(state.value("pedal_held", false))
+        << "the expert never pressed: " << Log("console.log");
+    const std::string episode = state.value("episode_id", "");
+    const int seen_held = state.value("episode_step", -1);
+    console.Signal(SIGKILL);
+    const int shown_after_kill = arm_state(arm_id).value("episode_step", -1);
+    console.WaitFor(10.0);
+
+    // The episode runs on without the console to its 30 s limit.
+    json detail;
+    PollUntil([&] { return (detail = Steps(episode)).value("ended", false); }, 60.0, 250);
+    ASSERT_TRUE(detail.value("ended", false)) << Log(arm_id + ".log");
+    const std::vector<int> held = HeldStepIndices(detail);
+    ASSERT_FALSE(held.empty());
+    const int last_held = held.back();
+    std::printf(
+        "%s: pedal seen held at step %d, held until step %d, arm at step %d just after the "
+        "kill, %zu steps\n",
+        clock.c_str(), seen_held, last_held, shown_after_kill, detail["steps"].size());
+    EXPECT_GE(last_held, seen_held);
+    EXPECT_LE(last_held, shown_after_kill + 4);
+    EXPECT_GT(static_cast<int>(detail["steps"].size()), last_held + 20)
+        << "the arm did not go on after the console died";
+    arms_.clear();
+  }
 }
 
 TEST_F(ConsoleE2ETest, QueryCommandsReturnTheRightRowsAndStatistics) {
