@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
                  "(see drc-arm --help)")
       ->capture_default_str();
   app.add_option("--rounds", options.rounds, "online-learning rounds")->capture_default_str();
+  app.add_option("--episode-time-limit-s", options.episode_time_limit_s,
+                 "simulated seconds per episode (0: the task's own, 60 s; --quick: 30 s)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--corrections", options.corrections,
                  "what the rounds retrain on: interventions, whole, successful, absolute or "
                  "drc+absolute (see docs/policy.md); default: each task's own (harvest "

@@ -258,6 +258,9 @@ class Fleet {
           // without end: far above an episode's wall time.
           "--timeout-s", Number(300.0 + 120.0 * counts[index]), "--clock", options_.clock};
       if (!object.empty()) argv.insert(argv.end(), {"--object", object});
+      if (options_.episode_time_limit_s > 0.0) {
+        argv.insert(argv.end(), {"--time-limit-s", Number(options_.episode_time_limit_s)});
+      }
       for (const std::string& id : group) argv.insert(argv.end(), {"--arm", id});
       const std::string stem = "logs/console-" + label + "-" + std::to_string(index);
       outputs.push_back(Path(stem + ".json"));
@@ -738,6 +741,7 @@ class Protocol {
     command.set_round(round);
     command.set_method(drc::v1::CORRECTION_METHOD_DRC);
     command.set_label(label);
+    command.set_time_limit_s(options_.episode_time_limit_s);  // 0: the task's own
     DRC_RETURN_IF_ERROR(fleet_.RunUncorrected(arms_, scenes, command, task_));
     absl::StatusOr<json> success = Success(fleet_.client(), task_, label, object);
     if (!success.ok()) return success.status();
@@ -974,6 +978,9 @@ void ExperimentOptions::ApplyQuick() {
   update_epochs = 10;
   transfer_corrections = 3;
   multi_arm_episodes_per_arm = 1;
+  // Its barely trained policies run to the time limit: 600 steps per episode made --quick take
+  // 166 s; 300 still leave a demonstration (about 110 steps) the time to finish.
+  episode_time_limit_s = 30.0;
 }
 
 absl::Status ExperimentOptions::Validate() const {
@@ -1035,6 +1042,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"update_epochs", options.update_epochs},
                         {"transfer_corrections", options.transfer_corrections},
                         {"multi_arm_episodes_per_arm", options.multi_arm_episodes_per_arm},
+                        {"episode_time_limit_s", options.episode_time_limit_s},
                         {"model", options.model},
                         {"decay_rate", options.decay_rate},
                         {"decay_half_life_s", core::DecayHalfLife(options.decay_rate, kArmPeriodS)},

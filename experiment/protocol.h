@@ -56,6 +56,8 @@ struct ExperimentOptions {
   int update_epochs = 500;
   int transfer_corrections = 10;
   int multi_arm_episodes_per_arm = 4;
+  // Simulated seconds per episode; 0 is the task's own (60 s, the paper's minute).
+  double episode_time_limit_s = 0.0;
   bool transfer = true;
   bool multi_arm = true;
   // "diffusion" (the paper's policy) by default since 2026-12-16: in the development runs of

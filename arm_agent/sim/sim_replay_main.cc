@@ -69,6 +69,8 @@ struct ReplayOptions {
   double period_s = 0.1;
   // drc-arm --sim-settle-scale of the run.
   double settle_scale = 1.0;
+  // The episodes' time limit (drc-experiment --episode-time-limit-s; 30 s under --quick).
+  double time_limit_s = 60.0;
   bool every_step = false;
 };
 
@@ -83,6 +85,7 @@ Replay ReplayEpisode(const drc::storage::EpisodeRow& episode,
   drc::arm::EpisodeSetup setup;
   setup.object = episode.start.object;
   setup.seed = episode.start.seed;
+  setup.time_limit_s = options.time_limit_s;
   if (absl::Status status = world.Reset(setup); !status.ok()) {
     return {"error", -1.0, status.ToString()};
   }
@@ -152,6 +155,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--sim-settle-scale", options.settle_scale, "the run's drc-arm --sim-settle-scale")
       ->check(CLI::Range(0.0, 5.0))
+      ->capture_default_str();
+  app.add_option("--time-limit-s", options.time_limit_s,
+                 "the episodes' time limit in simulated seconds (drc-experiment "
+                 "--episode-time-limit-s; 30 for a --quick run)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (episode_id.empty() && label.empty() && task.empty()) {

@@ -215,12 +215,13 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
   EXPECT_TRUE(IsPng(out / "summary" / "summary_intervention.png"));
 
   // The simulator replays every stored episode from its scene seed and executed targets to the
-  // stored outcome (drc-sim-replay exits 3 when one diverges).
+  // stored outcome (drc-sim-replay exits 3 when one diverges), with --quick's 30 s episodes.
+  ASSERT_EQ(results["options"]["episode_time_limit_s"], 30.0);
   for (const char* task : {"harvest", "wipe"}) {
     const fs::path log = out / (std::string("replay-") + task + ".log");
     absl::StatusOr<ChildProcess> replay =
         ChildProcess::Start({std::string(DRC_BUILD_DIR) + "/arm_agent/sim/drc-sim-replay", "--db",
-                             (out / "drc.db").string(), "--task", task},
+                             (out / "drc.db").string(), "--task", task, "--time-limit-s", "30"},
                             log.string());
     ASSERT_TRUE(replay.ok()) << replay.status();
     const int code = replay->Wait();
