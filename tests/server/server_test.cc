@@ -217,6 +217,14 @@ TEST_F(ServerTest, InputsReachOnlyTheTargetedArmAndSwitchingReleasesTheFirst) {
   EXPECT_TRUE(saw_pedal);
 }
 
+// The arm's answer to a policy push: the version loaded (accepted) or refused.
+v1::ArmToServer PolicyAck(const std::string& version, bool accepted = true) {
+  v1::ArmToServer message;
+  message.mutable_policy_ack()->set_version(version);
+  message.mutable_policy_ack()->set_accepted(accepted);
+  return message;
+}
+
 // A lockstep arm's awaiting telemetry, as drc-arm --clock lockstep sends it.
 v1::ArmToServer Awaiting(uint64_t clock_step, double arm_time_s, const std::string& episode) {
   v1::ArmToServer m;
@@ -685,10 +693,7 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
     EXPECT_EQ(trainer.auth_, "Bearer secret-for-trainer");
   }
   // An ack for a version never pushed to the arm is ignored; the pushed one counts.
-  v1::ArmToServer bogus;
-  bogus.mutable_policy_ack()->set_version("v9");
-  bogus.mutable_policy_ack()->set_accepted(true);
-  ASSERT_TRUE(arm.Send(bogus));
+  ASSERT_TRUE(arm.Send(PolicyAck("v9")));
   auto ops = v1::Operator::NewStub(channel_);
   v1::ListArmsResponse arms;
   for (int i = 0; i < 25; ++i) {  // the old server took it as the arm's version within ms
@@ -699,10 +704,7 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  v1::ArmToServer ack;
-  ack.mutable_policy_ack()->set_version("v1");
-  ack.mutable_policy_ack()->set_accepted(true);
-  ASSERT_TRUE(arm.Send(ack));
+  ASSERT_TRUE(arm.Send(PolicyAck("v1")));
 
   auto training = v1::Training::NewStub(channel_);
   v1::ListJobsResponse jobs;
@@ -774,8 +776,7 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
     return c.back().version() == "v2" &&
            c.back().offset() + c.back().data().size() == c.back().total_bytes();
   }));
-  ack.mutable_policy_ack()->set_version("v2");
-  ASSERT_TRUE(arm.Send(ack));
+  ASSERT_TRUE(arm.Send(PolicyAck("v2")));
   deploy.set_version("v9");
   EXPECT_EQ(policies->Deploy(AuthedContext(kOperator).get(), deploy, &deployed).error_code(),
             grpc::StatusCode::NOT_FOUND);
