@@ -37,7 +37,8 @@ target_link_libraries(drc_arm_agent
 add_library(drc_arm_app STATIC arm_app.cc)
 target_link_libraries(drc_arm_app
   PUBLIC drc_arm_agent
-  PRIVATE drc_sim drc_perception drc_video drc_policy drc_address spdlog::spdlog drc_warnings)
+  PRIVATE drc_sim drc_perception drc_video drc_policy drc_address drc_file spdlog::spdlog
+          drc_warnings)
 
 add_executable(drc-arm main.cc)
 target_link_libraries(drc-arm PRIVATE drc_arm_app CLI11::CLI11 drc_warnings)

@@ -3,15 +3,14 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
-#include <fstream>
 #include <regex>
-#include <sstream>
 
 #include "arm_agent/perception/features.h"
 #include "arm_agent/sim/camera_model.h"
 #include "arm_agent/sim/scripted_policy.h"
 #include "arm_agent/sim/sim_backend.h"
 #include "arm_agent/video/episode_recorder.h"
+#include "common/file.h"
 #include "policy_service/learned_policy.h"
 #include "proto/address.h"
 
@@ -22,14 +21,6 @@ ArmAgent* g_agent = nullptr;
 
 void OnSignal(int) {
   if (g_agent != nullptr) g_agent->RequestStop();
-}
-
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError("cannot read '" + path + "'");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
 }
 
 absl::StatusOr<drc::v1::DatasetTag> ParseDatasetTag(const std::string& name) {
@@ -180,7 +171,8 @@ int RunArm(const ArmOptions& options_in) {
     initial = std::make_shared<sim::ScriptedPolicy>(scripted);
     spdlog::warn("running the sim-only scripted controller: a baseline, not a learned policy");
   } else if (options.policy != "none") {
-    absl::StatusOr<std::string> bytes = ReadFile(options.policy);
+    absl::StatusOr<std::string> bytes =
+        common::ReadFileContents(options.policy, "the policy artifact");
     absl::StatusOr<std::unique_ptr<policy::Policy>> loaded =
         bytes.ok() ? policy::LoadPolicy(*bytes, ArmSpec(options.agent.controller))
                    : absl::StatusOr<std::unique_ptr<policy::Policy>>(bytes.status());

@@ -6,9 +6,15 @@ target_link_libraries(drc_log PUBLIC spdlog::spdlog PRIVATE drc_warnings)
 
 drc_add_test(log_test SOURCES log_test.cc LIBS drc_log)
 
+# drc_file: whole-file reads (common/file.h).
+add_library(drc_file STATIC file.cc)
+target_include_directories(drc_file PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_file PUBLIC absl::statusor PRIVATE absl::strings drc_warnings)
+
 # drc_child_process: start, watch and stop another program (common/child_process.h).
 add_library(drc_child_process STATIC child_process.cc)
 target_include_directories(drc_child_process PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(drc_child_process PUBLIC absl::status absl::statusor PRIVATE drc_warnings)
+target_link_libraries(drc_child_process PUBLIC absl::status absl::statusor
+                                        PRIVATE absl::strings drc_warnings)
 
 drc_add_test(child_process_test SOURCES child_process_test.cc LIBS drc_child_process)

@@ -9,10 +9,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <thread>
+
+#include "absl/strings/str_cat.h"
 
 namespace drc::common {
 namespace {
@@ -218,6 +223,33 @@ bool ChildProcess::DrainStdout() {
 void ChildProcess::CloseStdout() {
   if (stdout_fd_ >= 0) ::close(stdout_fd_);
   stdout_fd_ = -1;
+}
+
+absl::StatusOr<std::string> FindDrcProgram(const std::string& name,
+                                           const std::string& build_subdir) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    candidates.push_back(self.parent_path() / name);
+    candidates.push_back(self.parent_path().parent_path() / build_subdir / name);
+  }
+  if (const char* path = std::getenv("PATH")) {
+    std::string dirs = path;
+    for (size_t start = 0; start <= dirs.size();) {
+      const size_t end = std::min(dirs.find(':', start), dirs.size());
+      if (end > start) candidates.push_back(fs::path(dirs.substr(start, end - start)) / name);
+      start = end + 1;
+    }
+  }
+  std::string looked;
+  for (const fs::path& candidate : candidates) {
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate.string();
+    if (looked.size() < 400) looked += (looked.empty() ? "" : ", ") + candidate.string();
+  }
+  return absl::NotFoundError(
+      absl::StrCat(name, " not found (looked in ", looked, "); build it or put it on PATH"));
 }
 
 absl::StatusOr<int> PickFreePort() {

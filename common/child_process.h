@@ -75,6 +75,12 @@ class ChildProcess {
   std::string stdout_;
 };
 
+// Where another drc program is: beside this program's own executable (an installed layout),
+// else in the build tree (<build>/<build_subdir>/<name> for a program in <build>/<dir>/), else
+// on PATH. NOT_FOUND naming the places looked in.
+absl::StatusOr<std::string> FindDrcProgram(const std::string& name,
+                                           const std::string& build_subdir);
+
 // A TCP port on 127.0.0.1 that was free a moment ago (bound to port 0 and released).
 absl::StatusOr<int> PickFreePort();
 

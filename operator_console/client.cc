@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "common/file.h"
 #include "operator_console/names.h"
 #include "proto/address.h"
 
@@ -40,12 +39,11 @@ absl::StatusOr<std::unique_ptr<ConsoleClient>> ConsoleClient::Create(
   if (!(options.deadline_s > 0.0)) return absl::InvalidArgumentError("the deadline must be > 0");
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!options.tls_ca_file.empty()) {
-    std::ifstream in(options.tls_ca_file);
-    if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", options.tls_ca_file));
-    std::stringstream pem;
-    pem << in.rdbuf();
+    absl::StatusOr<std::string> pem =
+        common::ReadFileContents(options.tls_ca_file, "the server's CA certificate");
+    if (!pem.ok()) return pem.status();
     grpc::SslCredentialsOptions ssl;
-    ssl.pem_root_certs = pem.str();
+    ssl.pem_root_certs = *std::move(pem);
     credentials = grpc::SslCredentials(ssl);
   }
   grpc::ChannelArguments args;
@@ -237,6 +235,32 @@ absl::StatusOr<v1::DeployResponse> ConsoleClient::Rollback(
   grpc::Status status = policies_->Rollback(context.get(), request, &response);
   if (!status.ok()) return FromGrpc(status);
   return response;
+}
+
+absl::StatusOr<v1::PolicyInfo> ConsoleClient::ImportPolicy(
+    const v1::ImportPolicyRequest& request) const {
+  v1::PolicyInfo response;
+  auto context = UnaryContext();
+  grpc::Status status = policies_->ImportPolicy(context.get(), request, &response);
+  if (!status.ok()) return FromGrpc(status);
+  return response;
+}
+
+absl::Status ConsoleClient::ReadSteps(
+    const v1::ReadStepsRequest& request,
+    const std::function<absl::Status(const v1::StepBatch&)>& on_batch) const {
+  auto context = StreamContext();
+  std::unique_ptr<grpc::ClientReader<v1::StepBatch>> reader =
+      episodes_->ReadSteps(context.get(), request);
+  v1::StepBatch batch;
+  absl::Status handled = absl::OkStatus();
+  while (handled.ok() && reader->Read(&batch)) handled = on_batch(batch);
+  if (!handled.ok()) {
+    context->TryCancel();
+    reader->Finish().IgnoreError();
+    return handled;
+  }
+  return FromGrpc(reader->Finish());
 }
 
 }  // namespace drc::console

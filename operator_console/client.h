@@ -80,6 +80,11 @@ class ConsoleClient {
   absl::StatusOr<v1::ListPoliciesResponse> ListPolicies(const std::string& task) const;
   absl::StatusOr<v1::DeployResponse> Deploy(const v1::DeployRequest& request) const;
   absl::StatusOr<v1::DeployResponse> Rollback(const v1::RollbackRequest& request) const;
+  absl::StatusOr<v1::PolicyInfo> ImportPolicy(const v1::ImportPolicyRequest& request) const;
+  // Streams the steps of `request`'s episodes to `on_batch` in (episode, step) order; stops at
+  // the first error `on_batch` returns (and returns it) or the stream's own error.
+  absl::Status ReadSteps(const v1::ReadStepsRequest& request,
+                         const std::function<absl::Status(const v1::StepBatch&)>& on_batch) const;
 
   v1::Operator::Stub& operator_stub() const { return *operator_; }
   const ConnectionOptions& options() const { return options_; }

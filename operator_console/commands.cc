@@ -1,6 +1,12 @@
 #include "operator_console/commands.h"
 
+#include <stdlib.h>
+
+#include <filesystem>
+
 #include "absl/strings/str_cat.h"
+#include "common/child_process.h"
+#include "common/file.h"
 #include "core/status_macros.h"
 #include "operator_console/format.h"
 #include "operator_console/names.h"
@@ -202,6 +208,63 @@ absl::Status RunRollback(const ConsoleClient& client, const std::string& version
   DRC_ASSIGN_OR_RETURN(v1::DeployResponse response, client.Rollback(request));
   PrintDeploy(version.empty() ? "rollback to the previous version" : "rollback to " + version,
               response, arm_ids, json, out);
+  return absl::OkStatus();
+}
+
+namespace {
+
+// drc-policy-wrap's exit status for a refusal: this plus the absl status code.
+constexpr int kWrapStatusExitBase = 64;
+
+absl::StatusOr<std::string> WrapWithHelper(const std::string& module_path,
+                                           const std::string& spec_path, const std::string& task) {
+  DRC_ASSIGN_OR_RETURN(std::string wrapper,
+                       common::FindDrcProgram("drc-policy-wrap", "policy_service"));
+  char directory[] = "/tmp/drc-import-XXXXXX";
+  if (::mkdtemp(directory) == nullptr) return absl::InternalError("cannot make a temporary dir");
+  const std::filesystem::path dir = directory;
+  std::vector<std::string> argv = {wrapper,   module_path, "--spec",
+                                   spec_path, "--out",     (dir / "artifact").string()};
+  if (!task.empty()) argv.insert(argv.end(), {"--task", task});
+  absl::StatusOr<std::string> artifact;
+  absl::StatusOr<common::ChildProcess> child =
+      common::ChildProcess::Start(argv, (dir / "wrap.log").string());
+  if (!child.ok()) {
+    artifact = child.status();
+  } else if (const int code = child->Wait(); code != 0) {
+    std::string reason = common::ReadFileContents((dir / "wrap.log").string(), "log").value_or("");
+    while (!reason.empty() && reason.back() == '\n') reason.pop_back();
+    reason = reason.substr(reason.rfind('\n') + 1);
+    const int status = code - kWrapStatusExitBase;
+    artifact = absl::Status(status > 0 && status <= 16 ? static_cast<absl::StatusCode>(status)
+                                                       : absl::StatusCode::kInternal,
+                            absl::StrCat(module_path, " refused: ", reason));
+  } else {
+    artifact = common::ReadFileContents((dir / "artifact").string(), "the wrapped artifact");
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(dir, ignored);
+  return artifact;
+}
+
+}  // namespace
+
+absl::Status RunPoliciesImport(const ConsoleClient& client, const std::string& module_path,
+                               const std::string& spec_path, const std::string& task, bool json,
+                               std::ostream& out) {
+  DRC_ASSIGN_OR_RETURN(std::string artifact, WrapWithHelper(module_path, spec_path, task));
+  v1::ImportPolicyRequest request;
+  request.set_artifact(std::move(artifact));
+  request.set_source(module_path);
+  DRC_ASSIGN_OR_RETURN(v1::PolicyInfo info, client.ImportPolicy(request));
+  v1::ListPoliciesResponse one;
+  *one.add_policies() = info;
+  if (json) {
+    out << PoliciesJson(one).dump(2) << "\n";
+  } else {
+    out << "imported " << module_path << " as " << info.version() << " (" << info.task()
+        << "); deploy it with: drc-console policies deploy " << info.version() << "\n";
+  }
   return absl::OkStatus();
 }
 

@@ -2,8 +2,9 @@
 #define DRC_OPERATOR_CONSOLE_COMMANDS_H_
 
 // The commands that drive the learning loop: arms, episodes list|show|stats, train, jobs,
-// policies list|deploy|rollback. Each writes a table (or, with json, one JSON document) to `out`
-// and returns the call's error, if any; RunCommand turns that into the exit code.
+// policies list|deploy|rollback|import (episodes export is in export.h). Each writes a table (or,
+// with json, one JSON document) to `out` and returns the call's error, if any; RunCommand turns
+// that into the exit code.
 //
 // Thread-safety: each function is safe to call from any thread (it only reads the client).
 
@@ -42,7 +43,7 @@ absl::StatusOr<v1::EpisodeFilter> BuildFilter(const EpisodeFilterFlags& flags);
 struct TrainFlags {
   std::string task;
   std::string object;
-  // "" = the newest stored policy; "none" = from scratch.
+  // "" = the newest stored policy drc trained (not an imported one); "none" = from scratch.
   std::string base_policy_version;
   std::string model;
   uint32_t epochs = 0;
@@ -84,6 +85,12 @@ absl::Status RunDeploy(const ConsoleClient& client, const std::string& version,
                        const std::vector<std::string>& arm_ids, bool json, std::ostream& out);
 absl::Status RunRollback(const ConsoleClient& client, const std::string& version,
                          const std::vector<std::string>& arm_ids, bool json, std::ostream& out);
+// Wraps the TorchScript module at `module_path` with the import spec at `spec_path`
+// (policy_service/torchscript_import.h; `task` "" = the spec's), checks it as an arm will, and
+// registers it on the server as a new version. Nothing reaches the server when the check fails.
+absl::Status RunPoliciesImport(const ConsoleClient& client, const std::string& module_path,
+                               const std::string& spec_path, const std::string& task, bool json,
+                               std::ostream& out);
 
 // Makes a client for `connection`, runs `command` with it, prints an error as
 // "error: CODE_NAME: message" to `err`. Returns 0 on success, 1 on any error.

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "operator_console/commands.h"
+#include "operator_console/export.h"
 #include "operator_console/names.h"
 #include "operator_console/operate.h"
 
@@ -117,12 +118,33 @@ int main(int argc, char** argv) {
     });
   });
 
+  drc::console::ExportFlags export_flags;
+  CLI::App* export_cmd = episodes->add_subcommand(
+      "export",
+      "write ended episodes to an HDF5 file robomimic reads (docs/export.md); the file appears "
+      "whole or not at all");
+  AddFilterFlags(export_cmd, export_flags.filter);
+  export_cmd->add_option("--out", export_flags.out_path, "the .hdf5 file to write")->required();
+  export_cmd->add_option("--format", export_flags.format, "robomimic")->capture_default_str();
+  export_cmd->add_flag("--images", export_flags.images,
+                       "also the camera frames the episodes were recorded with, as uint8 RGB");
+  export_cmd->add_option("--outcome-at-least", export_flags.outcome_at_least,
+                         "success, partial or failure (the operator's mark, else the score)");
+  export_cmd->add_option("--started-after", export_flags.started_after,
+                         "RFC 3339 time, e.g. 2026-12-16T20:00:00Z");
+  export_cmd->add_option("--started-before", export_flags.started_before, "RFC 3339 time");
+  export_cmd->callback([&] {
+    with_client([&](const ConsoleClient& c) {
+      return drc::console::RunEpisodesExport(c, export_flags, json, std::cout);
+    });
+  });
+
   drc::console::TrainFlags train_flags;
   CLI::App* train = app.add_subcommand("train", "queue a training job now");
   train->add_option("--task", train_flags.task, "task to train for");
   train->add_option("--object", train_flags.object, "only episodes with this object");
   train->add_option("--base", train_flags.base_policy_version,
-                    "parent to warm-start from ('' newest, 'none' from scratch)");
+                    "parent to warm-start from ('' the newest drc trained, 'none' from scratch)");
   train->add_option("--model", train_flags.model, "diffusion (default) or mlp");
   train->add_option("--epochs", train_flags.epochs, "0 = the trainer's default");
   train->add_option("--batch-size", train_flags.batch_size, "0 = default");
@@ -177,6 +199,25 @@ int main(int argc, char** argv) {
       return drc::console::RunDeploy(c, version, deploy_arms, json, std::cout);
     });
   });
+  std::string import_module, import_spec, import_task;
+  CLI::App* import_cmd = policies->add_subcommand(
+      "import",
+      "register a TorchScript module trained elsewhere as a new version (examples/python/, "
+      "docs/export.md); it is checked as an arm will check it before anything is sent");
+  import_cmd->add_option("module", import_module, "the .pt file torch.jit.save wrote")->required();
+  import_cmd
+      ->add_option("--spec", import_spec,
+                   "its import spec (JSON: feature count, horizon, history, "
+                   "normalisation)")
+      ->required();
+  import_cmd->add_option("--task", import_task, "the task it is for (default: the spec's)");
+  import_cmd->callback([&] {
+    with_client([&](const ConsoleClient& c) {
+      return drc::console::RunPoliciesImport(c, import_module, import_spec, import_task, json,
+                                             std::cout);
+    });
+  });
+
   CLI::App* rollback = policies->add_subcommand(
       "rollback", "deploy an earlier version again (the previous one without VERSION)");
   rollback->add_option("version", version, "policy version");

@@ -25,11 +25,12 @@ target_link_libraries(drc_policy_artifact
 # models.cc and trainer.cc.
 add_library(drc_policy STATIC
   models.cc
+  torchscript_import.cc
   trainer.cc
 )
 target_link_libraries(drc_policy
   PUBLIC drc_policy_artifact
-  PRIVATE torch drc_log absl::strings drc_warnings)
+  PRIVATE torch drc_log absl::strings nlohmann_json::nlohmann_json drc_warnings)
 
 # Synthetic demonstrations for tests and benchmarks of the learner.
 add_library(drc_policy_synthetic STATIC synthetic_demos.cc)
@@ -41,6 +42,11 @@ target_link_libraries(drc_policy_trainer_service
   PUBLIC drc_policy drc_proto
   PRIVATE drc_proto_convert drc_address drc_log absl::strings drc_warnings)
 
+# drc-policy-wrap: a TorchScript module as a checked artifact (drc-console policies import).
+add_executable(drc-policy-wrap wrap_main.cc)
+target_link_libraries(drc-policy-wrap PRIVATE drc_policy drc_file CLI11::CLI11 absl::strings
+                                              drc_warnings)
+
 add_executable(drc-policy main.cc)
 target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service CLI11::CLI11 spdlog::spdlog
                                          drc_warnings)
@@ -49,8 +55,8 @@ drc_add_test(policy_artifact_test
   SOURCES artifact_test.cc batch_sampler_test.cc noise_schedule_test.cc dataset_test.cc
   LIBS drc_policy_artifact drc_policy_synthetic)
 drc_add_test(policy_models_test
-  SOURCES models_test.cc
-  LIBS drc_policy torch)
+  SOURCES models_test.cc torchscript_test.cc
+  LIBS drc_policy torch nlohmann_json::nlohmann_json)
 drc_add_test(policy_trainer_test
   SOURCES trainer_test.cc
   LIBS drc_policy drc_policy_synthetic)

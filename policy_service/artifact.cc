@@ -126,7 +126,7 @@ absl::Status ValidateMetadata(const ArtifactMetadata& m) {
     return absl::InvalidArgumentError(absl::StrCat("artifact metadata revision ", m.format_version,
                                                    " is not supported (", kFormatVersion, " is)"));
   }
-  if (m.spec.model != "diffusion" && m.spec.model != "mlp") {
+  if (m.spec.model != "diffusion" && m.spec.model != "mlp" && m.spec.model != "torchscript") {
     return absl::InvalidArgumentError(
         absl::StrCat("artifact holds an unknown model \"", m.spec.model, "\""));
   }

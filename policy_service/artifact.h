@@ -9,7 +9,8 @@
 //   metadata_length                    uint64
 //   payload_length                     uint64
 //   metadata                           UTF-8 JSON (ArtifactMetadata, see docs/policy.md)
-//   payload                            the model weights (torch::save of the network)
+//   payload                            the model weights (torch::save of the network), or for
+//                                      model "torchscript" the module as torch.jit.save wrote it
 //   sha256                             32 bytes over everything before it
 // The metadata also carries the sha256 of the payload alone ("payload_sha256"), so a weights
 // blob can be checked apart from its container. Any changed byte makes the artifact fail with
@@ -108,7 +109,7 @@ struct ExpectedSpec {
   int image_feature_count = 0;
   int prediction_horizon = 16;
   int action_dim = 7;
-  // "diffusion" or "mlp"; "" accepts either.
+  // "diffusion", "mlp" or "torchscript"; "" accepts any.
   std::string model;
   // The version the arm was told to expect; "" accepts any.
   std::string version;

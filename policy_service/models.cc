@@ -130,7 +130,54 @@ torch::Tensor Diffusion::Sample(Denoiser& denoiser, const torch::Tensor& observa
 
 std::shared_ptr<torch::nn::Module> Networks::module() const {
   if (denoiser) return denoiser.ptr();
-  return mlp.ptr();
+  if (mlp) return mlp.ptr();
+  return nullptr;
+}
+
+absl::StatusOr<std::shared_ptr<torch::jit::Module>> LoadScriptModule(std::string_view payload,
+                                                                     const PolicySpec& spec,
+                                                                     const ModelConfig& config) {
+  auto module = std::make_shared<torch::jit::Module>();
+  try {
+    std::istringstream stream{std::string(payload)};
+    *module = torch::jit::load(stream, torch::kCPU);
+  } catch (const c10::Error& e) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "not a TorchScript module (save it with torch.jit.save of a traced or scripted module): ",
+        e.what_without_backtrace()));
+  }
+  module->eval();
+  const int64_t observation_dim = config.history * FrameDim(spec.image_feature_count);
+  const int64_t chunk_values = static_cast<int64_t>(spec.prediction_horizon) * spec.action_dim;
+  const std::string wanted =
+      absl::StrCat("it must map a [1, ", observation_dim, "] float tensor (", config.history,
+                   " frames of ", FrameDim(spec.image_feature_count), ") to [1, ",
+                   spec.prediction_horizon, ", ", spec.action_dim, "] or [1, ", chunk_values, "]");
+  try {
+    c10::InferenceMode guard;
+    const torch::IValue output = module->forward({torch::zeros({1, observation_dim})});
+    if (!output.isTensor()) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "the TorchScript module returns a ", output.tagKind(), ", not a tensor; ", wanted));
+    }
+    const torch::Tensor tensor = output.toTensor();
+    if (tensor.numel() != chunk_values || tensor.dim() < 2 || tensor.size(0) != 1 ||
+        !tensor.is_floating_point()) {
+      std::string shape;
+      for (int64_t size : tensor.sizes()) absl::StrAppend(&shape, shape.empty() ? "" : ", ", size);
+      return absl::FailedPreconditionError(
+          absl::StrCat("the TorchScript module returns a [", shape, "] tensor; ", wanted));
+    }
+  } catch (const c10::Error& e) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("the TorchScript module fails on a zero "
+                     "observation; ",
+                     wanted, ": ", e.what_without_backtrace()));
+  } catch (const std::exception& e) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "the TorchScript module fails on a zero observation; ", wanted, ": ", e.what()));
+  }
+  return module;
 }
 
 Networks MakeNetworks(const PolicySpec& spec, const ModelConfig& config) {
@@ -230,7 +277,7 @@ class LearnedPolicy final : public Policy {
                                           metadata_.normalization.action_max)),
         diffusion_(NoiseSchedule::SquaredCosine(metadata_.model_config.train_timesteps),
                    metadata_.model_config.prediction == "sample") {
-    networks_.module()->eval();
+    if (networks_.module()) networks_.module()->eval();
   }
 
   const PolicySpec& spec() const override { return metadata_.spec; }
@@ -283,14 +330,25 @@ class LearnedPolicy final : public Policy {
         internal::Denoiser denoiser = networks_.denoiser;
         result = diffusion_.Sample(denoiser, observation_tensor, noise_tensor,
                                    metadata_.model_config.inference_steps);
-      } else {
+      } else if (networks_.mlp) {
         internal::MlpActor mlp = networks_.mlp;
         result = mlp->forward(observation_tensor);
+      } else {
+        // Checked at load to return chunk_values floats; a module may still fail or change
+        // its answer's shape on other inputs.
+        result = networks_.script->forward({observation_tensor}).toTensor();
+        if (result.numel() != sample_dim) {
+          return absl::InternalError(absl::StrCat("the TorchScript module returned ",
+                                                  result.numel(), " values, expected ",
+                                                  sample_dim));
+        }
       }
-      result = result.contiguous();
+      result = result.to(torch::kFloat32).reshape({1, sample_dim}).contiguous();
       std::copy(result.data_ptr<float>(), result.data_ptr<float>() + sample_dim, chunk.begin());
     } catch (const c10::Error& e) {
       return absl::InternalError(absl::StrCat("inference failed: ", e.what_without_backtrace()));
+    } catch (const std::exception& e) {
+      return absl::InternalError(absl::StrCat("inference failed: ", e.what()));
     }
     episode->previous_frame = std::move(frame);
     action_map_.Denormalize(chunk.data(), sample_dim);
@@ -316,11 +374,15 @@ absl::StatusOr<std::unique_ptr<Policy>> LoadPolicy(std::string_view artifact_byt
   absl::StatusOr<Artifact> artifact = DecodeArtifact(artifact_bytes);
   if (!artifact.ok()) return artifact.status();
   DRC_RETURN_IF_ERROR(CheckSpec(artifact->metadata, expected));
-  // The initial values drawn here are overwritten by the stored weights.
-  internal::Networks networks =
-      internal::MakeNetworks(artifact->metadata.spec, artifact->metadata.model_config);
-  if (absl::Status status = internal::LoadWeights(networks, artifact->payload); !status.ok()) {
-    return status;
+  internal::Networks networks;
+  if (artifact->metadata.spec.model == "torchscript") {
+    DRC_ASSIGN_OR_RETURN(networks.script,
+                         internal::LoadScriptModule(artifact->payload, artifact->metadata.spec,
+                                                    artifact->metadata.model_config));
+  } else {
+    // The initial values drawn here are overwritten by the stored weights.
+    networks = internal::MakeNetworks(artifact->metadata.spec, artifact->metadata.model_config);
+    DRC_RETURN_IF_ERROR(internal::LoadWeights(networks, artifact->payload));
   }
   return std::make_unique<LearnedPolicy>(std::move(artifact->metadata), std::move(networks));
 }

@@ -4,13 +4,16 @@
 // Internal to drc_policy: the torch networks, normalisation and the diffusion process. Only the
 // library's torch translation units (models.cc, trainer.cc) and their tests include this.
 
+#include <torch/script.h>
 #include <torch/torch.h>
 
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "policy_service/artifact.h"
 #include "policy_service/noise_schedule.h"
 
@@ -77,13 +80,25 @@ class Diffusion {
   torch::Tensor alphas_cumprod_;
 };
 
-// Either network, as the spec's model names it.
+// The network the spec's model names: one of drc's own, or a TorchScript module trained
+// elsewhere (normalised observation [1, ObservationDim] in, normalised chunk of
+// prediction_horizon x action_dim values out, docs/export.md).
 struct Networks {
   Denoiser denoiser{nullptr};
   MlpActor mlp{nullptr};
+  std::shared_ptr<torch::jit::Module> script;
 
+  // drc's own network (nullptr for a TorchScript module).
   std::shared_ptr<torch::nn::Module> module() const;
 };
+
+// Loads a TorchScript module from `payload` and runs it once on a zero observation to check
+// that it fits `spec` and `config` (the observation it reads and the chunk it returns).
+// INVALID_ARGUMENT when the bytes are not a TorchScript module, FAILED_PRECONDITION (naming
+// the shapes) when it does not fit.
+absl::StatusOr<std::shared_ptr<torch::jit::Module>> LoadScriptModule(std::string_view payload,
+                                                                     const PolicySpec& spec,
+                                                                     const ModelConfig& config);
 
 // Builds freshly initialised networks (torch's global generator decides the weights).
 Networks MakeNetworks(const PolicySpec& spec, const ModelConfig& config);

@@ -20,7 +20,8 @@ namespace drc::policy {
 // The shapes a policy was built for. The arm refuses a policy whose spec does not match what it
 // can provide (feature count) or execute (horizon).
 struct PolicySpec {
-  // "diffusion", "mlp" or "scripted".
+  // "diffusion", "mlp", "torchscript" (a module trained outside drc, docs/export.md) or
+  // "scripted".
   std::string model;
   // Number of image features the policy reads from Observation::image_features.
   int image_feature_count = 0;

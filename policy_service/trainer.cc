@@ -177,6 +177,12 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
                                                      options.parent_version, "\""));
     }
     const PolicySpec& parent_spec = decoded->metadata.spec;
+    if (parent_spec.model != "diffusion" && parent_spec.model != "mlp") {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "parent ", decoded->metadata.version, " is a ", parent_spec.model,
+          " policy, which drc's trainer cannot warm-start from; train from scratch (base "
+          "'none') or from a version drc trained"));
+    }
     if (parent_spec.image_feature_count != *feature_count ||
         parent_spec.prediction_horizon != options.prediction_horizon) {
       return absl::InvalidArgumentError(absl::StrCat(

@@ -436,6 +436,33 @@ grpc::ServerWriteReactor<v1::ArtifactChunk>* PoliciesService::GetPolicyArtifact(
   return writer;
 }
 
+grpc::ServerUnaryReactor* PoliciesService::ImportPolicy(grpc::CallbackServerContext* context,
+                                                        const v1::ImportPolicyRequest* request,
+                                                        v1::PolicyInfo* response) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
+  if (!caller) return reactor;
+  if (request->artifact().empty()) {
+    reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                 "no artifact bytes (drc-console policies import builds them)"));
+    return reactor;
+  }
+  if (request->source().size() > kMaxTextLength) {
+    reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "source too long"));
+    return reactor;
+  }
+  auto artifact = std::make_shared<std::string>(request->artifact());
+  std::string source = absl::StrCat(request->source(), " (", caller->name, ")");
+  TrainingManager* training = deps_.training;
+  OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
+    absl::StatusOr<storage::PolicyRow> row = training->StoreImported(*artifact, source, store);
+    if (!row.ok()) return row.status();
+    *response = ToProto(*row);
+    return absl::OkStatus();
+  });
+  return reactor;
+}
+
 // --- Training -------------------------------------------------------------------------------
 
 grpc::ServerUnaryReactor* TrainingService::TriggerTraining(

@@ -47,6 +47,9 @@ class PoliciesService final : public v1::Policies::CallbackService {
                                      v1::DeployResponse* response) override;
   grpc::ServerWriteReactor<v1::ArtifactChunk>* GetPolicyArtifact(
       grpc::CallbackServerContext* context, const v1::GetPolicyArtifactRequest* request) override;
+  grpc::ServerUnaryReactor* ImportPolicy(grpc::CallbackServerContext* context,
+                                         const v1::ImportPolicyRequest* request,
+                                         v1::PolicyInfo* response) override;
 
  private:
   ServiceDeps deps_;

@@ -8,11 +8,10 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "common/file.h"
 #include "common/log.h"
 #include "grpcpp/grpcpp.h"
 #include "proto/address.h"
@@ -37,14 +36,6 @@ int64_t WallClockNs() {
       .count();
 }
 
-absl::StatusOr<std::string> ReadFile(const std::string& what, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", what, " ", path));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const ServerOptions& o) {
   if (o.tls_cert.empty() && o.tls_key.empty()) {
     if (!o.tls_client_ca.empty()) {
@@ -55,13 +46,13 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const
   if (o.tls_cert.empty() || o.tls_key.empty()) {
     return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
   }
-  absl::StatusOr<std::string> cert = ReadFile("TLS certificate", o.tls_cert);
+  absl::StatusOr<std::string> cert = common::ReadFileContents(o.tls_cert, "TLS certificate");
   if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadFile("TLS key", o.tls_key);
+  absl::StatusOr<std::string> key = common::ReadFileContents(o.tls_key, "TLS key");
   if (!key.ok()) return key.status();
   grpc::SslServerCredentialsOptions ssl(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
   if (!o.tls_client_ca.empty()) {
-    absl::StatusOr<std::string> ca = ReadFile("client CA", o.tls_client_ca);
+    absl::StatusOr<std::string> ca = common::ReadFileContents(o.tls_client_ca, "client CA");
     if (!ca.ok()) return ca.status();
     ssl.pem_root_certs = *ca;
     ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
@@ -170,7 +161,7 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   training_options.trainer_token = options.trainer_token;
   training_options.retrain_every = options.retrain_every;
   if (!options.trainer_ca.empty()) {
-    absl::StatusOr<std::string> ca = ReadFile("trainer CA", options.trainer_ca);
+    absl::StatusOr<std::string> ca = common::ReadFileContents(options.trainer_ca, "trainer CA");
     if (!ca.ok()) return ca.status();
     grpc::SslCredentialsOptions ssl;
     ssl.pem_root_certs = *ca;

@@ -10,6 +10,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/log.h"
+#include "core/status_macros.h"
+#include "policy_service/artifact.h"
 #include "server/convert.h"
 #include "storage/sha256.h"
 
@@ -249,13 +251,23 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
   } else if (request.base_policy_version().empty()) {
     absl::StatusOr<std::vector<storage::PolicyRow>> policies = store.ListPolicies(request.task());
     if (!policies.ok()) return policies.status();
-    if (!policies->empty()) base = policies->back().version;
+    // The newest version drc trained: an imported policy (a TorchScript module) has no
+    // weights drc's trainer can continue from.
+    for (const storage::PolicyRow& row : *policies) {
+      if (row.model != "torchscript") base = row.version;
+    }
   } else {
     absl::Status s = ValidateId("base_policy_version", request.base_policy_version());
     if (!s.ok()) return s;
     absl::StatusOr<storage::PolicyRow> policy =
         store.GetPolicy(request.base_policy_version(), false);
     if (!policy.ok()) return policy.status();
+    if (policy->model == "torchscript") {
+      return absl::FailedPreconditionError(
+          absl::StrCat(policy->version,
+                       " was imported (TorchScript); drc's trainer cannot warm-start from "
+                       "it: name a version drc trained, or 'none' to train from scratch"));
+    }
     base = policy->version;
   }
   v1::TrainingJob job;
@@ -445,9 +457,13 @@ void TrainingManager::RunJob(const std::string& job_id) {
     }
   };
 
-  absl::StatusOr<int> max_number = store_->MaxPolicyNumber();
-  if (!max_number.ok()) return finish(v1::JOB_STATE_FAILED, max_number.status().ToString());
-  std::string version = absl::StrCat("v", *max_number + 1);
+  absl::StatusOr<std::string> reserved;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    reserved = ReserveVersionLocked(*store_);
+  }
+  if (!reserved.ok()) return finish(v1::JOB_STATE_FAILED, reserved.status().ToString());
+  const std::string version = *reserved;
 
   v1::TrainRequest request;
   request.set_job_id(job_id);
@@ -542,6 +558,57 @@ void TrainingManager::RunJob(const std::string& job_id) {
     if (!arms.ok())
       Log()->warn("{}: deploy of {} failed: {}", job_id, version, arms.status().ToString());
   }
+}
+
+absl::StatusOr<std::string> TrainingManager::ReserveVersionLocked(storage::Store& store) {
+  absl::StatusOr<int> stored = store.MaxPolicyNumber();
+  if (!stored.ok()) return stored.status();
+  reserved_version_number_ = std::max(reserved_version_number_, *stored) + 1;
+  return absl::StrCat("v", reserved_version_number_);
+}
+
+absl::StatusOr<storage::PolicyRow> TrainingManager::StoreImported(std::string_view artifact,
+                                                                  const std::string& source,
+                                                                  storage::Store& store) {
+  absl::StatusOr<policy::Artifact> decoded = policy::DecodeArtifact(artifact);
+  if (!decoded.ok()) return decoded.status();
+  policy::ArtifactMetadata& metadata = decoded->metadata;
+  if (!metadata.version.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the artifact already names version \"", metadata.version,
+                     "\"; an imported policy gets its version from this server (leave it empty)"));
+  }
+  if (metadata.task.empty()) {
+    return absl::InvalidArgumentError(
+        "the artifact names no task (drc-console policies import "
+        "--task TASK)");
+  }
+  absl::StatusOr<std::string> version;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    version = ReserveVersionLocked(store);
+  }
+  if (!version.ok()) return version.status();
+  metadata.version = *version;
+  auto stored = std::make_shared<storage::PolicyRow>();
+  stored->artifact = policy::EncodeArtifact(metadata, decoded->payload);
+  stored->version = *version;
+  stored->parent_version = metadata.parent_version;
+  stored->sha256_hex = storage::Sha256Hex(stored->artifact);
+  stored->size_bytes = stored->artifact.size();
+  stored->model = metadata.spec.model;
+  stored->task = metadata.task;
+  stored->created_ns = clock_();
+  stored->metrics["imported"] = 1.0;
+  if (metadata.epochs > 0) stored->metrics["epochs"] = metadata.epochs;
+  if (!metadata.loss_curve.empty()) stored->metrics["final_loss"] = metadata.loss_curve.back();
+  DRC_RETURN_IF_ERROR(
+      WriteAndWait(writer_, [stored](storage::Store& s) { return s.PutPolicy(*stored); }));
+  Log()->info("imported {} ({} model for {}, {} bytes) from {}", stored->version, stored->model,
+              stored->task, stored->size_bytes, source.empty() ? "an unnamed source" : source);
+  storage::PolicyRow row = *stored;
+  row.artifact.clear();
+  return row;
 }
 
 }  // namespace drc::server

@@ -20,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -78,6 +79,14 @@ class TrainingManager {
   // Called (from the store writer's thread) when a corrected episode of `task` has ended.
   void OnCorrectedEpisodeEnded(const std::string& task);
 
+  // Stores a policy trained elsewhere (Policies.ImportPolicy) under the next free version, one
+  // no training job has taken, with the artifact re-encoded to carry that version. `store` is a
+  // reader connection; blocks until the write commits. DATA_LOSS or INVALID_ARGUMENT when the
+  // artifact does not decode, INVALID_ARGUMENT when it already names a version or no task.
+  absl::StatusOr<storage::PolicyRow> StoreImported(std::string_view artifact,
+                                                   const std::string& source,
+                                                   storage::Store& store);
+
  private:
   struct Event {
     std::string run_job_id;    // run this job
@@ -88,6 +97,8 @@ class TrainingManager {
   void AutoTrigger(const std::string& task);
   // Records the job (memory, watchers, store). Caller holds mu_.
   void UpdateLocked(const v1::TrainingJob& job, bool persist);
+  // "v<n>" above every stored version and every one handed out before. Caller holds mu_.
+  absl::StatusOr<std::string> ReserveVersionLocked(storage::Store& store);
   void PublishJobCountsLocked();
 
   const TrainingOptions options_;
@@ -104,6 +115,8 @@ class TrainingManager {
   bool stopping_ = false;
   std::map<std::string, v1::TrainingJob> jobs_;
   uint64_t next_job_number_ = 1;
+  // The highest version number ReserveVersionLocked has handed out.
+  int reserved_version_number_ = 0;
   struct Watcher {
     std::string job_id;
     std::function<void(const v1::TrainingJob&)> on_change;

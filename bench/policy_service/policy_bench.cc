@@ -1,5 +1,6 @@
-// Prints the learned policies' figures: 16-step chunk inference latency at batch 1 (diffusion
-// and mlp), training time per epoch on 20 harvest-like demonstrations of 400 steps with 20
+// Prints the learned policies' figures: 16-step chunk inference latency at batch 1 (diffusion,
+// mlp, and the same mlp imported as TorchScript, with how far its chunks are from the native
+// ones), training time per epoch on 20 harvest-like demonstrations of 400 steps with 20
 // features, the extrapolated (and optionally measured) time for 1500 epochs, and peak RSS.
 //
 //   policy_bench [--threads 2] [--timing-epochs 5] [--full-epochs 1500] [--hidden 128] ...
@@ -10,11 +11,15 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <vector>
 
 #include "CLI/CLI.hpp"
 #include "policy_service/learned_policy.h"
+#include "policy_service/models.h"
 #include "policy_service/synthetic_demos.h"
+#include "policy_service/torchscript_import.h"
 #include "policy_service/trainer.h"
 
 namespace drc::policy {
@@ -95,6 +100,69 @@ void TimeInference(const std::string& name, const std::string& artifact, const D
       name.c_str(), at(0.5), at(0.99), latencies_ms.back(), calls);
 }
 
+// The trained mlp rewritten as a TorchScript module with the same weights (what a lab that
+// trained the same network in PyTorch would import), wrapped by the import path.
+std::string TorchScriptTwin(const std::string& mlp_artifact) {
+  absl::StatusOr<Artifact> artifact = DecodeArtifact(mlp_artifact);
+  if (!artifact.ok()) std::exit(1);
+  const ArtifactMetadata& m = artifact->metadata;
+  internal::Networks networks = internal::MakeNetworks(m.spec, m.model_config);
+  if (!internal::LoadWeights(networks, artifact->payload).ok()) std::exit(1);
+  torch::jit::Module twin("MlpTwin");
+  std::string forward = "def forward(self, x):\n  h = x\n";
+  const auto parameters = networks.mlp->named_parameters();
+  const int layers = static_cast<int>(parameters.size()) / 2;
+  for (int k = 0; k < layers; ++k) {
+    twin.register_parameter("w" + std::to_string(k), parameters[2 * k].value().detach(), false);
+    twin.register_parameter("b" + std::to_string(k), parameters[2 * k + 1].value().detach(), false);
+    const std::string n = std::to_string(k);
+    forward += "  h = torch.matmul(h, self.w" + n + ".t()) + self.b" + n + "\n";
+    if (k + 1 < layers) forward += "  h = h * torch.sigmoid(h)\n";
+  }
+  forward += "  return h\n";
+  twin.define(forward);
+  std::ostringstream bytes;
+  twin.save(bytes);
+  const nlohmann::json spec = {{"task", m.task.empty() ? "harvest" : m.task},
+                               {"image_feature_count", m.spec.image_feature_count},
+                               {"prediction_horizon", m.spec.prediction_horizon},
+                               {"history", m.model_config.history},
+                               {"history_lag", m.model_config.history_lag},
+                               {"normalization",
+                                {{"observation_min", m.normalization.observation_min},
+                                 {"observation_max", m.normalization.observation_max},
+                                 {"action_min", m.normalization.action_min},
+                                 {"action_max", m.normalization.action_max}}}};
+  absl::StatusOr<std::string> wrapped = WrapTorchScript(bytes.str(), spec.dump(), "");
+  if (!wrapped.ok()) {
+    std::fprintf(stderr, "torchscript import failed: %s\n", wrapped.status().ToString().c_str());
+    std::exit(1);
+  }
+  return *wrapped;
+}
+
+// Largest difference between the chunks of two policies over the same observations, metres.
+double MaxChunkDifference(const std::string& a, const std::string& b, const Dataset& dataset) {
+  ExpectedSpec spec;
+  spec.image_feature_count = dataset.demos[0].steps[0].observation.feature_count;
+  auto first = LoadPolicy(a, spec), second = LoadPolicy(b, spec);
+  if (!first.ok() || !second.ok()) std::exit(1);
+  auto first_state = (*first)->NewEpisode(1), second_state = (*second)->NewEpisode(1);
+  double worst = 0.0;
+  const auto& steps = dataset.demos[0].steps;
+  for (size_t i = 0; i < steps.size(); i += 8) {
+    auto x = (*first)->Infer(steps[i].observation, *first_state);
+    auto y = (*second)->Infer(steps[i].observation, *second_state);
+    if (!x.ok() || !y.ok()) std::exit(1);
+    for (int k = 0; k < x->length; ++k) {
+      worst = std::max(worst, (x->actions[k].pose.translation_m - y->actions[k].pose.translation_m)
+                                  .cwiseAbs()
+                                  .maxCoeff());
+    }
+  }
+  return worst;
+}
+
 int Run(const Flags& flags) {
   SetTorchThreads(flags.threads);
   HarvestLikeTask task;
@@ -124,6 +192,12 @@ int Run(const Flags& flags) {
         1500.0 * timing.per_epoch_s);
     std::printf("artifact  %-9s %zu bytes\n", model.c_str(), timing.result.artifact.size());
     TimeInference(model, timing.result.artifact, dataset, flags.inference_calls);
+    if (model == "mlp") {
+      const std::string twin = TorchScriptTwin(timing.result.artifact);
+      TimeInference("torchscript", twin, dataset, flags.inference_calls);
+      std::printf("torchscript twin of the mlp: largest chunk difference %.2e m\n",
+                  MaxChunkDifference(timing.result.artifact, twin, dataset));
+    }
     if (model == "diffusion" && flags.full_epochs > 0) {
       const EpochTiming full = TimeTraining(dataset, options, flags.full_epochs);
       std::printf("train %-9s %d epochs measured: %.1f s, loss %.5f -> %.5f\n", model.c_str(),

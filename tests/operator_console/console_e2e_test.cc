@@ -48,6 +48,8 @@ drc::common::ChildProcess Spawn(const std::vector<std::string>& argv, const std:
 struct ConsoleResult {
   int code = -1;
   std::string out;
+  // What the call wrote to stderr (its part of console.log).
+  std::string err;
 };
 
 class ConsoleE2ETest : public ::testing::Test {
@@ -133,12 +135,28 @@ class ConsoleE2ETest : public ::testing::Test {
     std::vector<std::string> argv = {DRC_CONSOLE_BINARY};
     argv.insert(argv.end(), args.begin(), args.end());
     argv.insert(argv.end(), {"--server", address_, "--token", kOperatorToken});
-    drc::common::ChildProcess child =
-        Spawn(argv, (dir_ / "console.log").string(), /*capture_stdout=*/true);
+    const fs::path log = dir_ / "console.log";
+    std::error_code no_log;
+    const uintmax_t log_before = fs::exists(log) ? fs::file_size(log, no_log) : 0;
+    drc::common::ChildProcess child = Spawn(argv, log.string(), /*capture_stdout=*/true);
     ConsoleResult result;
     result.code = child.WaitFor(timeout_s).value_or(-1);
     result.out = child.captured_stdout();
+    std::ifstream in(log);
+    in.seekg(static_cast<std::streamoff>(log_before));
+    std::stringstream err;
+    err << in.rdbuf();
+    result.err = err.str();
     return result;
+  }
+
+  // Debian's python3 (with h5py, numpy and torch) running one of the given scripts; its output
+  // goes to python.log. Returns the exit code.
+  int Python(std::vector<std::string> args, double timeout_s = 120.0) {
+    args.insert(args.begin(), DRC_PYTHON);
+    drc::common::ChildProcess child =
+        Spawn(args, (dir_ / "python.log").string(), /*capture_stdout=*/false);
+    return child.WaitFor(timeout_s).value_or(-1);
   }
 
   json ConsoleJson(std::vector<std::string> args, double timeout_s = 60.0) {
@@ -631,6 +649,109 @@ TEST_F(ConsoleE2ETest, EvdevDeviceDrivesTheArmThroughUinput) {
       most_negative_x = std::min(most_negative_x, sample["d"][0].get<double>());
   }
   EXPECT_LT(most_negative_x, -0.005) << "the puck moved the handle";
+}
+
+// The loop a lab runs with its own learner: episodes out as robomimic HDF5 (checked against
+// the store with h5py and sqlite3), a policy trained in PyTorch from that file
+// (examples/python/train_bc.py), imported as TorchScript, deployed, and run by the arm; and the
+// files an import must refuse.
+TEST_F(ConsoleE2ETest, EpisodesExportedTrainAPythonPolicyThatTheArmRuns) {
+  StartArm("a1", "harvest", kTimeScale, "scripted", {"--record-images"});
+  WaitForArms({"a1"});
+  RunExpert("drc", 2, 31);
+  RunExpert("absolute", 1, 41);
+  const std::string scripts = DRC_SOURCE_DIR "/tests/operator_console/";
+  const std::string db = (dir_ / "drc.sqlite").string();
+
+  const std::string exported = (dir_ / "episodes.hdf5").string();
+  ConsoleResult out = Console({"episodes", "export", "--out", exported});
+  ASSERT_EQ(out.code, 0) << out.err;
+  EXPECT_NE(out.out.find("exported 3 episodes"), std::string::npos) << out.out;
+  EXPECT_EQ(Python({scripts + "check_export.py", exported, db}), 0) << Log("python.log");
+  const std::string with_images = (dir_ / "images.hdf5").string();
+  ASSERT_EQ(
+      Console({"episodes", "export", "--images", "--method", "drc", "--out", with_images}).code, 0);
+  EXPECT_NE(Python({scripts + "check_export.py", with_images, db, "--images"}), 0)
+      << "an export of the drc episodes only must not match the whole store";
+  ASSERT_EQ(Console({"episodes", "export", "--images", "--out", with_images}).code, 0);
+  EXPECT_EQ(Python({scripts + "check_export.py", with_images, db, "--images"}), 0)
+      << Log("python.log");
+
+  // Nothing selected, or nowhere to write: a clear error and no file at all.
+  const ConsoleResult empty =
+      Console({"episodes", "export", "--arm", "nobody", "--out", (dir_ / "empty.hdf5").string()});
+  EXPECT_EQ(empty.code, 1);
+  EXPECT_NE(empty.err.find("NOT_FOUND"), std::string::npos) << empty.err;
+  const ConsoleResult no_dir =
+      Console({"episodes", "export", "--out", (dir_ / "missing" / "x.hdf5").string()});
+  EXPECT_EQ(no_dir.code, 1);
+  EXPECT_NE(no_dir.err.find("does its directory exist"), std::string::npos) << no_dir.err;
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_TRUE(name.find("empty.hdf5") == std::string::npos &&
+                name.find(".partial-") == std::string::npos)
+        << "left behind: " << name;
+  }
+
+  // Train in PyTorch on the export and import the TorchScript module.
+  const std::string module = (dir_ / "policy.pt").string();
+  ASSERT_EQ(Python({DRC_SOURCE_DIR "/examples/python/train_bc.py", exported, "--out", module,
+                    "--epochs", "20"}),
+            0)
+      << Log("python.log");
+  const json imported = ConsoleJson({"policies", "import", module, "--spec", module + ".json"});
+  ASSERT_EQ(imported["policies"].size(), 1u) << imported.dump(2);
+  const std::string version = imported["policies"][0]["version"];
+  EXPECT_EQ(imported["policies"][0]["model"], "torchscript");
+  EXPECT_EQ(imported["policies"][0]["task"], "harvest");
+
+  // Deployed, the arm verifies it, runs it from the next episode on and records its version.
+  ConsoleJson({"policies", "deploy", version});
+  auto rollout = [&] {
+    const json list = ConsoleJson({"policies", "list"});
+    for (const json& r : list["rollout"]) {
+      if (r["arm_id"] == "a1") return r;
+    }
+    return list;
+  };
+  auto run_episode = [&](uint64_t seed) {
+    const json summary = RunExpert("drc", 1, seed);
+    EXPECT_EQ(summary["episodes"].size(), 1u) << summary.dump(2);
+    return ConsoleJson(
+        {"episodes", "show", summary["episodes"][0]["episode_id"].get<std::string>()});
+  };
+  EXPECT_EQ(run_episode(51)["policy_version"], version);
+  json after = rollout();
+  EXPECT_EQ(after.value("acked_version", ""), version) << after.dump(2) << Log("a1.log");
+  EXPECT_EQ(after.value("error", ""), "") << after.dump(2);
+
+  // What does not fit is refused before it reaches the server.
+  ASSERT_EQ(Python({scripts + "make_bad_modules.py", module, dir_.string()}), 0)
+      << Log("python.log");
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"wrong_shape.pt", "FAILED_PRECONDITION"},
+      {"truncated.pt", "not a TorchScript module"},
+      {"not_torchscript.pt", "not a TorchScript module"}};
+  for (const auto& [file, why] : refused) {
+    const ConsoleResult bad =
+        Console({"policies", "import", (dir_ / file).string(), "--spec", module + ".json"});
+    EXPECT_EQ(bad.code, 1) << file;
+    EXPECT_NE(bad.err.find(why), std::string::npos) << file << ": " << bad.err;
+  }
+  EXPECT_EQ(ConsoleJson({"policies", "list"})["policies"].size(), 1u);
+
+  // A module that fits its own spec but not this arm (3 image features, the arm has 20) is
+  // stored, and the arm refuses it and keeps running the version it had.
+  const std::string other = (dir_ / "other_arm.pt").string();
+  const json other_import = ConsoleJson({"policies", "import", other, "--spec", other + ".json"});
+  ASSERT_EQ(other_import["policies"].size(), 1u);
+  const std::string other_version = other_import["policies"][0]["version"];
+  ConsoleJson({"policies", "deploy", other_version});
+  PollUntil([&] { return !rollout().value("error", "").empty(); }, 30.0, 200);
+  after = rollout();
+  EXPECT_NE(after.value("error", "").find("image features"), std::string::npos) << after.dump(2);
+  EXPECT_EQ(after.value("acked_version", ""), version) << after.dump(2);
+  EXPECT_EQ(run_episode(52)["policy_version"], version);
 }
 
 }  // namespace

@@ -18,6 +18,8 @@
 #include "drc/v1/policies.grpc.pb.h"
 #include "drc/v1/trainer.grpc.pb.h"
 #include "drc/v1/training.grpc.pb.h"
+#include "policy_service/artifact.h"
+#include "policy_service/dataset.h"
 #include "storage/sha256.h"
 #include "storage/store.h"
 #include "tests/server/fake_clients.h"
@@ -369,6 +371,75 @@ TEST_F(ServerTest, TokensAndRolesAreEnforced) {
   v1::ListEpisodesResponse list;
   EXPECT_EQ(episodes->ListEpisodes(AuthedContext("bogus-token-123").get(), {}, &list).error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
+}
+
+// A policy trained elsewhere (drc-console policies import): checked and named by the server,
+// and refused when it already claims a version.
+// What drc-console policies import sends (the server does not look inside the module).
+policy::ArtifactMetadata ImportedMetadata() {
+  policy::ArtifactMetadata metadata;
+  metadata.task = "harvest";
+  metadata.job_id = "import";
+  metadata.spec.model = "torchscript";
+  metadata.normalization.observation_min.assign(policy::FrameDim(0), -1.0f);
+  metadata.normalization.observation_max.assign(policy::FrameDim(0), 1.0f);
+  metadata.normalization.action_min.assign(7, -1.0f);
+  metadata.normalization.action_max.assign(7, 1.0f);
+  return metadata;
+}
+
+grpc::Status ImportPolicy(v1::Policies::Stub& policies, const std::string& token,
+                          const std::string& bytes, v1::PolicyInfo* info) {
+  v1::ImportPolicyRequest request;
+  request.set_artifact(bytes);
+  request.set_source("test.pt");
+  return policies.ImportPolicy(AuthedContext(token).get(), request, info);
+}
+
+TEST_F(ServerTest, ImportedPoliciesAreCheckedAndNamedByTheServer) {
+  StartServer();
+  auto policies = v1::Policies::NewStub(channel_);
+  const policy::ArtifactMetadata metadata = ImportedMetadata();
+  const std::string artifact = policy::EncodeArtifact(metadata, "module bytes");
+  auto import = [&](const std::string& token, const std::string& bytes, v1::PolicyInfo* info) {
+    return ImportPolicy(*policies, token, bytes, info);
+  };
+  v1::PolicyInfo info;
+  EXPECT_EQ(import(kViewer, artifact, &info).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(import(kOperator, "", &info).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(import(kOperator, artifact.substr(0, artifact.size() - 1), &info).error_code(),
+            grpc::StatusCode::DATA_LOSS);
+  policy::ArtifactMetadata named = metadata;
+  named.version = "v9";
+  EXPECT_EQ(import(kOperator, policy::EncodeArtifact(named, "x"), &info).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  policy::ArtifactMetadata no_task = metadata;
+  no_task.task.clear();
+  EXPECT_EQ(import(kOperator, policy::EncodeArtifact(no_task, "x"), &info).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+
+  ASSERT_TRUE(import(kOperator, artifact, &info).ok());
+  EXPECT_EQ(info.version(), "v1");
+  EXPECT_EQ(info.model(), "torchscript");
+  EXPECT_EQ(info.task(), "harvest");
+  ASSERT_TRUE(import(kOperator, artifact, &info).ok());
+  EXPECT_EQ(info.version(), "v2");
+
+  // The stored artifact carries the version the server gave it, and the module unchanged.
+  v1::GetPolicyArtifactRequest get;
+  get.set_version("v1");
+  auto context = AuthedContext(kViewer);
+  auto reader = policies->GetPolicyArtifact(context.get(), get);
+  std::string bytes;
+  for (v1::ArtifactChunk chunk; reader->Read(&chunk);) bytes += chunk.data();
+  ASSERT_TRUE(reader->Finish().ok());
+  absl::StatusOr<policy::Artifact> stored = policy::DecodeArtifact(bytes);
+  ASSERT_TRUE(stored.ok()) << stored.status();
+  EXPECT_EQ(stored->metadata.version, "v1");
+  EXPECT_EQ(stored->payload, "module bytes");
+  v1::ListPoliciesResponse list;
+  ASSERT_TRUE(policies->ListPolicies(AuthedContext(kViewer).get(), {}, &list).ok());
+  EXPECT_EQ(list.policies_size(), 2);
 }
 
 // Issue 14: an undefined enum value in a command is refused before it reaches any arm.
@@ -838,6 +909,22 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   v1::TrainingJob selected;
   ASSERT_TRUE(training->TriggerTraining(AuthedContext(kOperator).get(), selective, &selected).ok());
   EXPECT_THAT(selected.dataset().corrected_episode_ids(), ::testing::ElementsAre("c-0"));
+
+  // An imported TorchScript policy takes the next version (none a job has taken) and is never
+  // the default parent: drc's trainer cannot continue from it.
+  v1::PolicyInfo imported;
+  ASSERT_TRUE(ImportPolicy(*policies, kOperator,
+                           policy::EncodeArtifact(ImportedMetadata(), "module"), &imported)
+                  .ok());
+  EXPECT_EQ(imported.model(), "torchscript");
+  v1::TrainingJob after_import;
+  ASSERT_TRUE(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &after_import).ok());
+  EXPECT_EQ(after_import.base_policy_version(), selected.base_policy_version());
+  selective.set_base_policy_version(imported.version());
+  EXPECT_EQ(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
+      grpc::StatusCode::FAILED_PRECONDITION);
   trainer_server->Shutdown();
 }
 

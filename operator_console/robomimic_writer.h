@@ -1,0 +1,83 @@
+#ifndef DRC_OPERATOR_CONSOLE_ROBOMIMIC_WRITER_H_
+#define DRC_OPERATOR_CONSOLE_ROBOMIMIC_WRITER_H_
+
+// Writes recorded episodes to an HDF5 file in the layout robomimic reads (docs/export.md):
+//
+//   data                      attrs: total (steps), env_args (JSON), drc_format (1)
+//   data/demo_N               attrs: num_samples, episode_id, task, method, outcome, ...
+//     actions      [n, 7]     float64  executed action a'_t: position m, rotation vector rad,
+//                                      gripper opening 0..1 (what drc's trainer learns)
+//     rewards      [n]        float64  0, the episode's outcome score on the last step
+//     dones        [n]        uint8    1 on the last step
+//     obs/drc_frame       [n, F + 7] float32  the policy's input frame, in drc's order
+//     obs/image_features  [n, F]     float32
+//     obs/eef_pos         [n, 3]     float64  measured gripper position, m
+//     obs/eef_quat        [n, 4]     float64  measured orientation, x y z w
+//     obs/eef_rotvec      [n, 3]     float64  the same as a rotation vector, rad
+//     obs/gripper_opening [n, 1]     float64
+//     obs/<camera>_image  [n, H, W, 3] uint8 RGB, when written with images (a chunk per
+//                                   frame, gzip level 1)
+//     drc/policy_action   [n, 7]     float64  the policy's a_t (same layout as actions)
+//     drc/offset          [n, 6]     float64  the offset v applied: translation m, rotation rad
+//     drc/decay_factor    [n]        float64
+//     drc/segment         [n]        int8     drc.v1.StepSegment (1 autonomous ... 4 takeover)
+//     drc/pedal_held      [n]        uint8
+//     drc/method          [n]        int8     drc.v1.CorrectionMethod
+//     drc/step_index      [n]        uint32
+//     drc/stamp_ns        [n]        int64
+//     drc/policy_version  [n]        UTF-8 strings
+//
+// Memory: one episode's arrays at a time, and one decoded camera frame.
+// Thread-safety: none; one writer per file, one thread.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "drc/v1/arm_link.pb.h"
+#include "drc/v1/episodes.pb.h"
+
+namespace drc::console {
+
+class RobomimicWriter {
+ public:
+  // Creates (truncates) `path`. `env_args_json` is stored as data.attrs["env_args"].
+  // INVALID_ARGUMENT naming the path when it cannot be created (e.g. a missing directory).
+  static absl::StatusOr<std::unique_ptr<RobomimicWriter>> Create(const std::string& path,
+                                                                 const std::string& env_args_json,
+                                                                 bool images);
+  ~RobomimicWriter();
+  RobomimicWriter(const RobomimicWriter&) = delete;
+  RobomimicWriter& operator=(const RobomimicWriter&) = delete;
+
+  // Appends one episode as the next demo_N. `steps` in step order, all of `episode`; with
+  // images, each step's JPEG frames are decoded (every step must carry the same cameras, or
+  // none at all). INVALID_ARGUMENT for an empty or inconsistent episode; INTERNAL on an HDF5
+  // failure.
+  absl::Status AddEpisode(const v1::EpisodeSummary& episode,
+                          const std::vector<v1::StepRecord>& steps);
+
+  // Writes the totals and closes the file. The writer is unusable afterwards.
+  absl::Status Finish();
+
+  int64_t episodes() const { return episodes_; }
+  int64_t steps() const { return steps_; }
+
+ private:
+  RobomimicWriter(int64_t file, int64_t data_group, bool images);
+
+  // HDF5 identifiers (hid_t), kept as int64_t so this header needs no HDF5.
+  int64_t file_ = -1;
+  int64_t data_ = -1;
+  bool images_ = false;
+  int64_t episodes_ = 0;
+  int64_t steps_ = 0;
+  int feature_count_ = -1;
+};
+
+}  // namespace drc::console
+
+#endif  // DRC_OPERATOR_CONSOLE_ROBOMIMIC_WRITER_H_
