@@ -17,7 +17,7 @@ add_library(drc_arm_link STATIC
 target_include_directories(drc_arm_link PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_arm_link
   PUBLIC drc_proto drc_core
-  PRIVATE drc_policy_artifact SQLite::SQLite3 drc_log drc_warnings)
+  PRIVATE drc_policy_artifact drc_tls SQLite::SQLite3 drc_log drc_warnings)
 
 # The agent: control loop, inference and recorder threads around any ArmBackend.
 add_library(drc_arm_agent STATIC
@@ -37,7 +37,7 @@ target_link_libraries(drc_arm_agent
 add_library(drc_arm_app STATIC arm_app.cc)
 target_link_libraries(drc_arm_app
   PUBLIC drc_arm_agent
-  PRIVATE drc_sim drc_perception drc_video drc_policy drc_address drc_file spdlog::spdlog
+  PRIVATE drc_sim drc_perception drc_video drc_policy drc_address drc_file drc_tls spdlog::spdlog
           drc_warnings)
 
 add_executable(drc-arm main.cc)

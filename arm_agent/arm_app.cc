@@ -13,6 +13,7 @@
 #include "common/file.h"
 #include "policy_service/learned_policy.h"
 #include "proto/address.h"
+#include "proto/tls.h"
 
 namespace drc::arm {
 namespace {
@@ -111,6 +112,13 @@ absl::Status ValidateOptions(const ArmOptions& options) {
   if (absl::Status s = address::CheckHostPort(options.link.server_address, address::Use::kDial);
       !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("--server: ", s.message()));
+  }
+  if (absl::Status s = tls::ClientCredentials({.ca = options.link.tls_ca_file,
+                                               .cert = options.link.tls_cert_file,
+                                               .key = options.link.tls_key_file})
+                           .status();
+      !s.ok()) {
+    return s;
   }
   if (options.backend != "sim") {
     return absl::InvalidArgumentError("--backend '" + options.backend +

@@ -5,10 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include "common/log.h"
+#include "proto/tls.h"
 
 namespace drc::arm {
 namespace {
@@ -20,23 +19,16 @@ int64_t NowNs() {
       .count();
 }
 
-std::string ReadFileOrEmpty(const std::string& path) {
-  if (path.empty()) return {};
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
 std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("arm.link"); }
 
 std::shared_ptr<grpc::ChannelCredentials> Credentials(const LinkConfig& config) {
-  if (config.tls_ca_file.empty()) return grpc::InsecureChannelCredentials();
-  grpc::SslCredentialsOptions options;
-  options.pem_root_certs = ReadFileOrEmpty(config.tls_ca_file);
-  options.pem_cert_chain = ReadFileOrEmpty(config.tls_cert_file);
-  options.pem_private_key = ReadFileOrEmpty(config.tls_key_file);
-  return grpc::SslCredentials(options);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials = tls::ClientCredentials(
+      {.ca = config.tls_ca_file, .cert = config.tls_cert_file, .key = config.tls_key_file});
+  if (credentials.ok()) return *credentials;
+  // drc-arm checks the files before it starts (arm_app.cc); should one go missing since, the
+  // link fails its TLS handshake rather than fall back to plaintext.
+  Log()->error("TLS: {}", std::string(credentials.status().message()));
+  return grpc::SslCredentials(grpc::SslCredentialsOptions{});
 }
 
 }  // namespace

@@ -38,7 +38,8 @@ issue() {  # issue NAME CN EXTENDED_KEY_USAGE [SAN]
   chmod 600 "$name.key"
 }
 
-issue server "${names[0]}" serverAuth "$san"
+# The server's certificate is also its client identity when it calls a trainer under mutual TLS.
+issue server "${names[0]}" "serverAuth,clientAuth" "$san"
 issue arm "drc-arm" clientAuth
 issue console "drc-console" clientAuth
 issue trainer "drc-policy" "serverAuth,clientAuth" "$san"

@@ -18,9 +18,11 @@ absl::Status FromGrpc(const grpc::Status& status, const std::string& call) {
 
 }  // namespace
 
-ServerClient::ServerClient(const std::string& address, std::string token)
+ServerClient::ServerClient(const std::string& address, std::string token,
+                           std::shared_ptr<grpc::ChannelCredentials> credentials)
     : token_(std::move(token)),
-      channel_(grpc::CreateChannel(address, grpc::InsecureChannelCredentials())),
+      channel_(grpc::CreateChannel(address,
+                                   credentials ? credentials : grpc::InsecureChannelCredentials())),
       operator_(drc::v1::Operator::NewStub(channel_)),
       episodes_(drc::v1::Episodes::NewStub(channel_)),
       training_(drc::v1::Training::NewStub(channel_)),

@@ -4,6 +4,8 @@
 // The experiment's gRPC client of drc-server: the handful of calls the protocol makes, each with
 // a deadline and its errors as absl::Status.
 
+#include <grpcpp/security/credentials.h>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,7 +21,9 @@ namespace drc::experiment {
 // Thread-safety: safe to use from several threads at once (gRPC stubs are).
 class ServerClient {
  public:
-  ServerClient(const std::string& address, std::string token);
+  // `credentials` null = plaintext.
+  ServerClient(const std::string& address, std::string token,
+               std::shared_ptr<grpc::ChannelCredentials> credentials = nullptr);
 
   absl::StatusOr<std::vector<drc::v1::ArmState>> ListArms();
   absl::Status CommandArm(const std::string& arm_id, const drc::v1::EpisodeCommand& command);

@@ -4,9 +4,9 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
-#include "common/file.h"
 #include "operator_console/names.h"
 #include "proto/address.h"
+#include "proto/tls.h"
 
 namespace drc::console {
 namespace {
@@ -37,22 +37,16 @@ absl::StatusOr<std::unique_ptr<ConsoleClient>> ConsoleClient::Create(
     return absl::InvalidArgumentError(absl::StrCat("--server: ", s.message()));
   }
   if (!(options.deadline_s > 0.0)) return absl::InvalidArgumentError("the deadline must be > 0");
-  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
-  if (!options.tls_ca_file.empty()) {
-    absl::StatusOr<std::string> pem =
-        common::ReadFileContents(options.tls_ca_file, "the server's CA certificate");
-    if (!pem.ok()) return pem.status();
-    grpc::SslCredentialsOptions ssl;
-    ssl.pem_root_certs = *std::move(pem);
-    credentials = grpc::SslCredentials(ssl);
-  }
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials = tls::ClientCredentials(
+      {.ca = options.tls_ca_file, .cert = options.tls_cert_file, .key = options.tls_key_file});
+  if (!credentials.ok()) return credentials.status();
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(kMaxMessageBytes);
   // Reconnect quickly after a server restart: the operator is waiting.
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 200);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
   std::shared_ptr<grpc::Channel> channel =
-      grpc::CreateCustomChannel(options.server, credentials, args);
+      grpc::CreateCustomChannel(options.server, *credentials, args);
   return std::unique_ptr<ConsoleClient>(new ConsoleClient(options, std::move(channel)));
 }
 

@@ -31,6 +31,10 @@ struct ConnectionOptions {
   std::string token;
   // PEM CA certificate of the server; empty = plaintext.
   std::string tls_ca_file;
+  // This console's certificate and key, for a server that requires client certificates
+  // (drc-server --tls-client-ca).
+  std::string tls_cert_file;
+  std::string tls_key_file;
   // Deadline of every unary call.
   double deadline_s = 10.0;
 };

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
       ->envname("DRC_TOKEN");
   app.add_option("--token-file", token_file, "file holding the token (instead of --token)");
   app.add_option("--tls-ca", connection.tls_ca_file, "CA certificate of the server (enables TLS)");
+  app.add_option("--tls-cert", connection.tls_cert_file,
+                 "this console's certificate (mutual TLS, with --tls-key)");
+  app.add_option("--tls-key", connection.tls_key_file, "this console's private key");
   app.add_option("--deadline-s", connection.deadline_s, "deadline of every unary call")
       ->capture_default_str();
   app.add_flag("--json", json, "machine-readable JSON instead of tables");

@@ -2,6 +2,8 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -165,8 +167,9 @@ absl::Status WriteCameraImages(hid_t obs, const std::vector<v1::StepRecord>& ste
 
 }  // namespace
 
-RobomimicWriter::RobomimicWriter(int64_t file, int64_t data_group, bool images)
-    : file_(file), data_(data_group), images_(images) {}
+RobomimicWriter::RobomimicWriter(int64_t file, int64_t data_group, std::string env_args_json,
+                                 bool images)
+    : file_(file), data_(data_group), env_args_json_(std::move(env_args_json)), images_(images) {}
 
 RobomimicWriter::~RobomimicWriter() {
   if (data_ >= 0) H5Gclose(data_);
@@ -177,7 +180,11 @@ absl::StatusOr<std::unique_ptr<RobomimicWriter>> RobomimicWriter::Create(
     const std::string& path, const std::string& env_args_json, bool images) {
   // HDF5 prints its own error stack to stderr; the caller gets a status instead.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  // Each dataset is written once, whole: HDF5's 64 KiB sieve buffer (allocated and zeroed per
+  // dataset) buys nothing here.
+  H5Pset_sieve_buf_size(access.get(), 0);
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get());
   if (file < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("cannot create ", path, " (does its directory exist and is it writable?)"));
@@ -187,9 +194,12 @@ absl::StatusOr<std::unique_ptr<RobomimicWriter>> RobomimicWriter::Create(
     H5Fclose(file);
     return Hdf5Error("create group data");
   }
-  auto writer = std::unique_ptr<RobomimicWriter>(new RobomimicWriter(file, data, images));
-  if (absl::Status s = WriteStringAttribute(data, "env_args", env_args_json); !s.ok()) return s;
-  return writer;
+  if (!nlohmann::json::accept(env_args_json)) {
+    H5Gclose(data);
+    H5Fclose(file);
+    return absl::InvalidArgumentError("env_args is not JSON");
+  }
+  return std::unique_ptr<RobomimicWriter>(new RobomimicWriter(file, data, env_args_json, images));
 }
 
 absl::Status RobomimicWriter::AddEpisode(const v1::EpisodeSummary& episode,
@@ -261,6 +271,14 @@ absl::Status RobomimicWriter::AddEpisode(const v1::EpisodeSummary& episode,
                                                      " has another set of camera frames"));
     }
   }
+  double period_s = 0.0;
+  if (n >= 2) {
+    std::vector<int64_t> intervals;
+    for (size_t i = 1; i < n; ++i) intervals.push_back(stamps[i] - stamps[i - 1]);
+    std::nth_element(intervals.begin(), intervals.begin() + intervals.size() / 2, intervals.end());
+    period_s = intervals[intervals.size() / 2] * 1e-9;
+    periods_s_.push_back(period_s);
+  }
   rewards.back() = episode.ended() ? episode.outcome_score() : 0.0;
   dones.back() = 1;
 
@@ -300,6 +318,7 @@ absl::Status RobomimicWriter::AddEpisode(const v1::EpisodeSummary& episode,
   written.insert(
       written.end(),
       {WriteScalarAttribute<int64_t>(d, "num_samples", H5T_NATIVE_INT64, static_cast<int64_t>(n)),
+       WriteScalarAttribute<double>(d, "control_period_s", f64, period_s),
        WriteStringAttribute(d, "episode_id", episode.episode_id()),
        WriteStringAttribute(d, "arm_id", episode.arm_id()),
        WriteStringAttribute(d, "task", episode.task()),
@@ -331,6 +350,20 @@ absl::Status RobomimicWriter::Finish() {
   absl::Status status = WriteScalarAttribute<int64_t>(data_, "total", H5T_NATIVE_INT64, steps_);
   if (status.ok()) {
     status = WriteScalarAttribute<int32_t>(data_, "drc_format", H5T_NATIVE_INT32, 1);
+  }
+  double period_s = 0.0;
+  if (!periods_s_.empty()) {
+    std::nth_element(periods_s_.begin(), periods_s_.begin() + periods_s_.size() / 2,
+                     periods_s_.end());
+    period_s = periods_s_[periods_s_.size() / 2];
+  }
+  if (status.ok()) {
+    status = WriteScalarAttribute<double>(data_, "control_period_s", H5T_NATIVE_DOUBLE, period_s);
+  }
+  if (status.ok()) {
+    nlohmann::json env = nlohmann::json::parse(env_args_json_);
+    env["env_kwargs"]["control_period_s"] = period_s;
+    status = WriteStringAttribute(data_, "env_args", env.dump());
   }
   if (status.ok()) {
     status = WriteScalarAttribute<int32_t>(data_, "image_feature_count", H5T_NATIVE_INT32,

@@ -3,8 +3,10 @@
 
 // Writes recorded episodes to an HDF5 file in the layout robomimic reads (docs/export.md):
 //
-//   data                      attrs: total (steps), env_args (JSON), drc_format (1)
-//   data/demo_N               attrs: num_samples, episode_id, task, method, outcome, ...
+//   data                      attrs: total (steps), env_args (JSON, with the control period),
+//                             control_period_s, image_feature_count, drc_format (1)
+//   data/demo_N               attrs: num_samples, control_period_s, episode_id, task, method,
+//                             outcome, ...
 //     actions      [n, 7]     float64  executed action a'_t: position m, rotation vector rad,
 //                                      gripper opening 0..1 (what drc's trainer learns)
 //     rewards      [n]        float64  0, the episode's outcome score on the last step
@@ -44,7 +46,9 @@ namespace drc::console {
 
 class RobomimicWriter {
  public:
-  // Creates (truncates) `path`. `env_args_json` is stored as data.attrs["env_args"].
+  // Creates (truncates) `path`. `env_args_json` (a JSON object) is stored as
+  // data.attrs["env_args"] at Finish, with env_kwargs.control_period_s added: the median over
+  // the episodes of each one's median step interval.
   // INVALID_ARGUMENT naming the path when it cannot be created (e.g. a missing directory).
   static absl::StatusOr<std::unique_ptr<RobomimicWriter>> Create(const std::string& path,
                                                                  const std::string& env_args_json,
@@ -67,12 +71,15 @@ class RobomimicWriter {
   int64_t steps() const { return steps_; }
 
  private:
-  RobomimicWriter(int64_t file, int64_t data_group, bool images);
+  RobomimicWriter(int64_t file, int64_t data_group, std::string env_args_json, bool images);
 
   // HDF5 identifiers (hid_t), kept as int64_t so this header needs no HDF5.
   int64_t file_ = -1;
   int64_t data_ = -1;
+  std::string env_args_json_;
   bool images_ = false;
+  // Median step interval of each episode written, seconds.
+  std::vector<double> periods_s_;
   int64_t episodes_ = 0;
   int64_t steps_ = 0;
   int feature_count_ = -1;

@@ -290,10 +290,26 @@ absl::StatusOr<TrainingStep> StepFromRecord(const v1::StepRecord& record) {
 
 TrainerService::TrainerService(TrainerServiceOptions options)
     : options_(std::move(options)),
-      channel_(grpc::CreateChannel(options_.server_address, grpc::InsecureChannelCredentials())) {}
+      channel_(
+          grpc::CreateChannel(options_.server_address, options_.server_credentials
+                                                           ? options_.server_credentials
+                                                           : grpc::InsecureChannelCredentials())) {}
 
 grpc::Status TrainerService::Train(grpc::ServerContext* context, const v1::TrainRequest* request,
                                    grpc::ServerWriter<v1::TrainUpdate>* writer) {
+  if (!options_.accept_token.empty()) {
+    const auto it = context->client_metadata().find("authorization");
+    const std::string presented = it == context->client_metadata().end()
+                                      ? ""
+                                      : std::string(it->second.data(), it->second.size());
+    if (presented != "Bearer " + options_.accept_token) {
+      Logger()->warn("refused a Train call from {}: {}", context->peer(),
+                     presented.empty() ? "no token" : "a token that is not --accept-token");
+      return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
+                          "drc-policy: the caller's token is not this trainer's --accept-token "
+                          "(drc-server --trainer-token must match it)");
+    }
+  }
   std::unique_lock job(job_mutex_, std::try_to_lock);
   if (!job.owns_lock()) {
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -376,7 +392,10 @@ absl::Status RunTrainerServer(const TrainerServerOptions& options) {
   int port = 0;
   // A port another process holds is refused, not shared (see drc-server).
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-  builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(
+      options.listen_address,
+      options.listen_credentials ? options.listen_credentials : grpc::InsecureServerCredentials(),
+      &port);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (server == nullptr || port == 0) {

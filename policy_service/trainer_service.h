@@ -5,6 +5,9 @@
 // a job's episodes and parent artifact from drc-server, runs TrainPolicy and streams progress and
 // the artifact back.
 
+#include <grpcpp/security/credentials.h>
+#include <grpcpp/security/server_credentials.h>
+
 #include <memory>
 #include <mutex>
 #include <string>
@@ -22,6 +25,12 @@ struct TrainerServiceOptions {
   // "authorization: Bearer TOKEN" on every call to it.
   std::string server_address;
   std::string token;
+  // Credentials for that channel (TLS, with this trainer's client certificate under mutual
+  // TLS); null = plaintext.
+  std::shared_ptr<grpc::ChannelCredentials> server_credentials;
+  // The token a caller of Train must present ("authorization: Bearer TOKEN", drc-server's
+  // --trainer-token); empty = any caller (loopback tests only: drc-policy's main requires it).
+  std::string accept_token;
   // torch intra-op threads per job.
   int threads = 2;
   // Deadline for pulling one job's steps or parent artifact.
@@ -53,7 +62,10 @@ class TrainerService final : public v1::Trainer::Service {
 
 struct TrainerServerOptions {
   // host:port to serve on; port 0 picks a free one (see RunTrainerServer).
-  std::string listen_address = "127.0.0.1:50070";
+  std::string listen_address = "127.0.0.1:7701";
+  // Credentials the Trainer port serves with (TLS, mutual TLS with a client CA); null =
+  // plaintext.
+  std::shared_ptr<grpc::ServerCredentials> listen_credentials;
   TrainerServiceOptions service;
 };
 

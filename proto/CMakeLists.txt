@@ -40,3 +40,13 @@ target_include_directories(drc_address PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_address PUBLIC absl::status PRIVATE absl::strings drc_warnings)
 
 drc_add_test(address_test SOURCES address_test.cc LIBS drc_address)
+
+# drc_tls: gRPC TLS credentials from PEM files, one set of rules for every program.
+add_library(drc_tls STATIC tls.cc)
+target_include_directories(drc_tls PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_tls PUBLIC gRPC::grpc++ absl::statusor
+                              PRIVATE drc_file absl::strings drc_warnings)
+drc_add_test(tls_test SOURCES tls_test.cc LIBS drc_tls)
+if(TARGET tls_test)
+  target_compile_options(tls_test PRIVATE -Wno-missing-field-initializers)
+endif()

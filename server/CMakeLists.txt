@@ -19,7 +19,7 @@ add_library(drc_server STATIC
 target_include_directories(drc_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_server
   PUBLIC drc_proto drc_storage gRPC::grpc++ absl::status absl::statusor
-  PRIVATE drc_policy_artifact drc_file gRPC::grpc++_reflection drc_log prometheus-cpp::pull absl::strings
+  PRIVATE drc_policy_artifact drc_file drc_tls gRPC::grpc++_reflection drc_log prometheus-cpp::pull absl::strings
           absl::str_format drc_address drc_warnings)
 
 add_executable(drc-server main.cc)

@@ -15,6 +15,7 @@
 #include "common/log.h"
 #include "grpcpp/grpcpp.h"
 #include "proto/address.h"
+#include "proto/tls.h"
 #include "server/arm_link_service.h"
 #include "server/auth.h"
 #include "server/hub.h"
@@ -37,28 +38,8 @@ int64_t WallClockNs() {
 }
 
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const ServerOptions& o) {
-  if (o.tls_cert.empty() && o.tls_key.empty()) {
-    if (!o.tls_client_ca.empty()) {
-      return absl::InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key");
-    }
-    return grpc::InsecureServerCredentials();
-  }
-  if (o.tls_cert.empty() || o.tls_key.empty()) {
-    return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
-  }
-  absl::StatusOr<std::string> cert = common::ReadFileContents(o.tls_cert, "TLS certificate");
-  if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = common::ReadFileContents(o.tls_key, "TLS key");
-  if (!key.ok()) return key.status();
-  grpc::SslServerCredentialsOptions ssl(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
-  if (!o.tls_client_ca.empty()) {
-    absl::StatusOr<std::string> ca = common::ReadFileContents(o.tls_client_ca, "client CA");
-    if (!ca.ok()) return ca.status();
-    ssl.pem_root_certs = *ca;
-    ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
-  }
-  ssl.pem_key_cert_pairs.push_back({*key, *cert});
-  return grpc::SslServerCredentials(ssl);
+  return tls::ServerCredentials(
+      {.cert = o.tls_cert, .key = o.tls_key, .client_ca = o.tls_client_ca});
 }
 
 }  // namespace
@@ -161,11 +142,12 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   training_options.trainer_token = options.trainer_token;
   training_options.retrain_every = options.retrain_every;
   if (!options.trainer_ca.empty()) {
-    absl::StatusOr<std::string> ca = common::ReadFileContents(options.trainer_ca, "trainer CA");
-    if (!ca.ok()) return ca.status();
-    grpc::SslCredentialsOptions ssl;
-    ssl.pem_root_certs = *ca;
-    training_options.trainer_credentials = grpc::SslCredentials(ssl);
+    // The server's own certificate is its client identity to a trainer that asks for one
+    // (drc-policy --tls-ca: mutual TLS).
+    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials = tls::ClientCredentials(
+        {.ca = options.trainer_ca, .cert = options.tls_cert, .key = options.tls_key});
+    if (!credentials.ok()) return credentials.status();
+    training_options.trainer_credentials = *std::move(credentials);
   }
   {
     absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(store_options);

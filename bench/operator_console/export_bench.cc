@@ -6,15 +6,19 @@
 // episodes shows as a difference between the two.
 //
 //   export_bench [--steps 100000] [--small-steps 20000] [--image-steps 3000]
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -111,10 +115,26 @@ double VmHwmMiB(pid_t pid) {
   return 0.0;
 }
 
+// User + system CPU seconds a process has used so far (/proc/PID/stat).
+double CpuSeconds(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const size_t close = text.rfind(')');
+  if (close == std::string::npos) return 0.0;
+  std::istringstream fields(text.substr(close + 2));
+  std::string field;
+  double ticks = 0.0;
+  for (int i = 3; i <= 15 && fields >> field; ++i) {
+    if (i == 14 || i == 15) ticks += std::stod(field);  // utime, stime
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
 struct Result {
   bool ok = false;
   nlohmann::json summary;
   double peak_rss_mib = 0.0;
+  double console_cpu_s = 0.0;
 };
 
 Result Export(const std::string& console, const std::string& address, const std::string& out,
@@ -129,6 +149,7 @@ Result Export(const std::string& console, const std::string& address, const std:
   std::optional<int> code;
   while (!(code = child->WaitFor(0.01))) {
     result.peak_rss_mib = std::max(result.peak_rss_mib, VmHwmMiB(child->pid()));
+    result.console_cpu_s = std::max(result.console_cpu_s, CpuSeconds(child->pid()));
   }
   result.ok = *code == 0;
   if (result.ok) result.summary = nlohmann::json::parse(child->captured_stdout(), nullptr, false);
@@ -167,18 +188,20 @@ int main(int argc, char** argv) {
         [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
     const std::string address = "127.0.0.1:" + line.substr(line.rfind(':') + 1, 5);
     const std::string out = (dir / "export.hdf5").string();
+    const double server_cpu_before = CpuSeconds(hub->pid());
     const Result r = Export(console, address, out, c.images, dir);
+    const double server_cpu_s = CpuSeconds(hub->pid()) - server_cpu_before;
     if (!r.ok || r.summary.is_discarded()) {
       std::fprintf(stderr, "export failed; see %s\n", (dir / "console.log").c_str());
       return 1;
     }
     std::printf(
         "export %7d steps (%4lld episodes)%s: %.2f s, %8.0f steps/s, %7.1f MB written, console "
-        "peak RSS %.1f MiB\n",
+        "peak RSS %.1f MiB; CPU console %.2f s, server %.2f s\n",
         c.steps, static_cast<long long>(r.summary["episodes"].get<int64_t>()),
         c.images ? " with 2 x 320x240 images" : "                        ",
         r.summary["seconds"].get<double>(), r.summary["steps_per_s"].get<double>(),
-        r.summary["bytes"].get<int64_t>() / 1e6, r.peak_rss_mib);
+        r.summary["bytes"].get<int64_t>() / 1e6, r.peak_rss_mib, r.console_cpu_s, server_cpu_s);
     fs::remove(out);
   }
   fs::remove_all(dir);

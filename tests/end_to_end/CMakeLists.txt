@@ -28,11 +28,13 @@ set_tests_properties(server_crash_real_arms PROPERTIES TIMEOUT 180 LABELS e2e)
 
 # The learning loop: demos, a first policy, corrections, automatic retraining, rollout.
 add_executable(learning_loop_test learning_loop_test.cc)
-target_link_libraries(learning_loop_test PRIVATE drc_experiment drc_warnings GTest::gtest
+target_link_libraries(learning_loop_test PRIVATE drc_experiment drc_tls drc_warnings GTest::gtest
   GTest::gtest_main)
 target_compile_definitions(learning_loop_test PRIVATE
   DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>" DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>"
-  DRC_POLICY_BINARY="$<TARGET_FILE:drc-policy>" DRC_CONSOLE_BINARY="$<TARGET_FILE:drc-console>")
+  DRC_POLICY_BINARY="$<TARGET_FILE:drc-policy>" DRC_CONSOLE_BINARY="$<TARGET_FILE:drc-console>"
+  DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(learning_loop_test drc-server drc-arm drc-policy drc-console)
+# Plaintext, then mutual TLS (deploy/make-certs.sh's certificates; needs openssl).
 add_test(NAME learning_loop COMMAND learning_loop_test)
-set_tests_properties(learning_loop PROPERTIES TIMEOUT 400 LABELS e2e)
+set_tests_properties(learning_loop PROPERTIES TIMEOUT 600 LABELS e2e)

@@ -1,7 +1,9 @@
 // The online-learning loop with every real process: teleop demonstrations by the simulated
 // expert, a first policy trained by drc-policy and deployed, then DRC-corrected episodes until
 // the server's automatic trigger (--retrain-every 2) trains a new version from demos and
-// corrections, pushes it to the arm, and the arm's next episode runs it.
+// corrections, pushes it to the arm, and the arm's next episode runs it. Once in plaintext and
+// once under mutual TLS with the certificates deploy/make-certs.sh writes, every process on its
+// own certificate and token.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -12,6 +14,7 @@
 
 #include "common/child_process.h"
 #include "experiment/server_client.h"
+#include "proto/tls.h"
 
 namespace drc::experiment {
 namespace {
@@ -24,14 +27,36 @@ using Clock = std::chrono::steady_clock;
 
 constexpr char kTimeScale[] = "10";
 
-class LearningLoopTest : public ::testing::Test {
+constexpr char kServerToTrainer[] = "server-to-trainer-token";
+
+// The parameter: mutual TLS.
+class LearningLoopTest : public ::testing::TestWithParam<bool> {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("drc_learning_loop_" + std::to_string(::getpid()));
+    dir_ = fs::temp_directory_path() /
+           ("drc_learning_loop_" + std::to_string(::getpid()) + (GetParam() ? "_tls" : ""));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     std::ofstream(dir_ / "tokens") << "admin admin-token-1\narm arm-token-12\n"
                                    << "operator operator-token\ntrainer trainer-token\n";
+    if (GetParam()) {
+      const std::string make = std::string(DRC_SOURCE_DIR "/deploy/make-certs.sh ") +
+                               (dir_ / "certs").string() + " localhost 127.0.0.1 > " +
+                               (dir_ / "certs.log").string() + " 2>&1";
+      ASSERT_EQ(std::system(make.c_str()), 0) << "make-certs.sh failed";
+    }
+  }
+
+  // The flags that put a client on its certificate (`name`.pem) under mutual TLS; none in
+  // plaintext.
+  std::vector<std::string> ClientTls(const std::string& name) const {
+    if (!GetParam()) return {};
+    return {"--tls-ca",          Cert("ca.pem"), "--tls-cert",
+            Cert(name + ".pem"), "--tls-key",    Cert(name + ".key")};
+  }
+  std::string Cert(const std::string& file) const { return (dir_ / "certs" / file).string(); }
+  static void Append(std::vector<std::string>& to, const std::vector<std::string>& more) {
+    to.insert(to.end(), more.begin(), more.end());
   }
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir_);
@@ -49,6 +74,7 @@ class LearningLoopTest : public ::testing::Test {
   int Console(std::vector<std::string> args, const std::string& log) {
     args.insert(args.begin(), DRC_CONSOLE_BINARY);
     args.insert(args.end(), {"--server", address_, "--token", "operator-token"});
+    Append(args, ClientTls("console"));
     ChildProcess console = Start(args, log);
     return console.Wait();
   }
@@ -79,28 +105,76 @@ class LearningLoopTest : public ::testing::Test {
   std::string address_;
 };
 
-TEST_F(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
+TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
   absl::StatusOr<int> port = PickFreePort();
   absl::StatusOr<int> trainer_port = PickFreePort();
   ASSERT_TRUE(port.ok() && trainer_port.ok());
   address_ = "127.0.0.1:" + std::to_string(*port);
   const std::string trainer = "127.0.0.1:" + std::to_string(*trainer_port);
-  ChildProcess server =
-      Start({DRC_SERVER_BINARY, "--listen", address_, "--db", (dir_ / "drc.db").string(),
-             "--tokens", (dir_ / "tokens").string(), "--trainer", trainer, "--trainer-token",
-             "trainer-token", "--retrain-every", "2", "--view-period-ms", "5"},
-            "server.log");
-  ChildProcess policy = Start(
-      {DRC_POLICY_BINARY, "--listen", trainer, "--server", address_, "--token", "trainer-token"},
-      "policy.log");
+  std::vector<std::string> server_argv = {DRC_SERVER_BINARY,
+                                          "--listen",
+                                          address_,
+                                          "--db",
+                                          (dir_ / "drc.db").string(),
+                                          "--tokens",
+                                          (dir_ / "tokens").string(),
+                                          "--trainer",
+                                          trainer,
+                                          "--trainer-token",
+                                          kServerToTrainer,
+                                          "--retrain-every",
+                                          "2",
+                                          "--view-period-ms",
+                                          "5"};
+  if (GetParam()) {
+    Append(server_argv, {"--tls-cert", Cert("server.pem"), "--tls-key", Cert("server.key"),
+                         "--tls-client-ca", Cert("ca.pem"), "--trainer-ca", Cert("ca.pem")});
+  }
+  ChildProcess server = Start(server_argv, "server.log");
+  std::vector<std::string> policy_argv = {DRC_POLICY_BINARY, "--listen",       trainer,
+                                          "--server",        address_,         "--token",
+                                          "trainer-token",   "--accept-token", kServerToTrainer};
+  Append(policy_argv, ClientTls("trainer"));
+  ChildProcess policy = Start(policy_argv, "policy.log");
   ASSERT_TRUE(WaitForPort(*port, 20.0));
   ASSERT_TRUE(WaitForPort(*trainer_port, 20.0));
-  ChildProcess arm =
-      Start({DRC_ARM_BINARY, "--server", address_, "--arm-id", "h1", "--token", "arm-token-12",
-             "--task", "harvest", "--time-scale", kTimeScale, "--telemetry-hz", "200", "--policy",
-             "none", "--spool", (dir_ / "h1.spool").string()},
-            "arm.log");
-  ServerClient client(address_, "admin-token-1");
+  std::vector<std::string> arm_argv = {DRC_ARM_BINARY,
+                                       "--server",
+                                       address_,
+                                       "--arm-id",
+                                       "h1",
+                                       "--token",
+                                       "arm-token-12",
+                                       "--task",
+                                       "harvest",
+                                       "--time-scale",
+                                       kTimeScale,
+                                       "--telemetry-hz",
+                                       "200",
+                                       "--policy",
+                                       "none",
+                                       "--spool",
+                                       (dir_ / "h1.spool").string()};
+  Append(arm_argv, ClientTls("arm"));
+  ChildProcess arm = Start(arm_argv, "arm.log");
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  if (GetParam()) {
+    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> tls = drc::tls::ClientCredentials(
+        {.ca = Cert("ca.pem"), .cert = Cert("console.pem"), .key = Cert("console.key")});
+    ASSERT_TRUE(tls.ok()) << tls.status();
+    credentials = *tls;
+    // Without a client certificate, or in plaintext, nothing gets through.
+    for (const std::vector<std::string>& flags :
+         {std::vector<std::string>{"--tls-ca", Cert("ca.pem")}, std::vector<std::string>{}}) {
+      std::vector<std::string> argv = {DRC_CONSOLE_BINARY, "arms",    "--server",
+                                       address_,           "--token", "operator-token",
+                                       "--deadline-s",     "3"};
+      Append(argv, flags);
+      ChildProcess refused = Start(argv, "refused.log");
+      EXPECT_EQ(refused.Wait(), 1);
+    }
+  }
+  ServerClient client(address_, "admin-token-1", credentials);
 
   ASSERT_EQ(Console(Expert("teleop", "demo"), "demos.log"), 0);
   ASSERT_EQ(Console({"train", "--task", "harvest", "--base", "none", "--epochs", "20", "--deploy",
@@ -146,6 +220,11 @@ TEST_F(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
   ASSERT_GT(full->steps_size(), 0);
   EXPECT_EQ(full->steps(full->steps_size() - 1).policy_version(), second);
 }
+
+INSTANTIATE_TEST_SUITE_P(Transport, LearningLoopTest, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return info.param ? "MutualTls" : "Plaintext";
+                         });
 
 }  // namespace
 }  // namespace drc::experiment

@@ -39,6 +39,8 @@ def main():
         env = json.loads(data.attrs["env_args"])
         if "action_layout" not in env["env_kwargs"]:
             failures.append("env_args has no action_layout")
+        if not env["env_kwargs"].get("control_period_s", 0) > 0:
+            failures.append(f"env_args has no control period: {env['env_kwargs']}")
         exported = {}
         total = 0
         for name, demo in data.items():
@@ -71,6 +73,11 @@ def main():
             for key, want in checks:
                 if not np.array_equal(demo[key][()].astype(np.float64), want):
                     failures.append(f"{where} {key} differ from the store")
+            stamps = demo["drc/stamp_ns"][()]
+            if n >= 2 and not np.isclose(demo.attrs["control_period_s"],
+                                         np.median(np.diff(stamps)) * 1e-9, rtol=0.5):
+                failures.append(f"{where} control_period_s {demo.attrs['control_period_s']} is "
+                                f"not the stamps' step interval")
             dones = demo["dones"][()]
             if dones[-1] != 1 or dones[:-1].any():
                 failures.append(f"{where} dones is not 1 on the last step only")

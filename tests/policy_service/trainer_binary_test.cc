@@ -1,6 +1,7 @@
 // Starts the real drc-policy binary against a fake drc-server (Episodes.ReadSteps and
 // Policies.GetPolicyArtifact on 127.0.0.1) and drives it through Trainer.Train.
 
+#include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -13,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "common/child_process.h"
 #include "drc/v1/episodes.grpc.pb.h"
@@ -131,10 +133,12 @@ class FakeServer final : public v1::Episodes::Service, public v1::Policies::Serv
 class TrainerProcess {
  public:
   TrainerProcess(const std::string& server_address, const std::string& token,
-                 const std::string& listen = "127.0.0.1:0") {
-    absl::StatusOr<common::ChildProcess> child = common::ChildProcess::StartCapturingStdout(
-        {DRC_POLICY_BINARY, "--listen", listen, "--server", server_address, "--token", token,
-         "--threads", "1"});
+                 const std::string& listen = "127.0.0.1:0", std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv = {
+        DRC_POLICY_BINARY, "--listen", listen,      "--server", server_address,
+        "--token",         token,      "--threads", "1"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    absl::StatusOr<common::ChildProcess> child = common::ChildProcess::StartCapturingStdout(argv);
     if (!child.ok()) return;
     child_.emplace(std::move(*child));
     // The "listening on HOST:PORT" line, for at most 20 s.
@@ -340,6 +344,33 @@ TEST_F(TrainerBinaryTest, ATrainerWithTheWrongTokenIsRefusedByTheServer) {
   while (reader->Read(&update)) {
   }
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED);
+}
+
+// drc-server presents its --trainer-token; a trainer with --accept-token takes no job without it.
+TEST_F(TrainerBinaryTest, ACallerWithoutTheAcceptTokenIsRefused) {
+  TrainerProcess guarded("127.0.0.1:" + std::to_string(fake_port_), kToken, "127.0.0.1:0",
+                         {"--accept-token", "hub-to-trainer"});
+  ASSERT_FALSE(guarded.address().empty());
+  auto stub = v1::Trainer::NewStub(
+      grpc::CreateChannel(guarded.address(), grpc::InsecureChannelCredentials()));
+  auto call = [&](const std::string& token) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    if (!token.empty()) context.AddMetadata("authorization", "Bearer " + token);
+    v1::TrainRequest empty = Request("v8", 2);
+    empty.mutable_dataset()->clear_demo_episode_ids();
+    auto reader = stub->Train(&context, empty);
+    v1::TrainUpdate update;
+    while (reader->Read(&update)) {
+    }
+    return reader->Finish();
+  };
+  const grpc::Status anonymous = call("");
+  EXPECT_EQ(anonymous.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_THAT(anonymous.error_message(), ::testing::HasSubstr("--accept-token"));
+  EXPECT_EQ(call("guess").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  // The right token gets past the check to the job's own error (its dataset is empty).
+  EXPECT_EQ(call("hub-to-trainer").error_code(), grpc::StatusCode::FAILED_PRECONDITION);
 }
 
 TEST_F(TrainerBinaryTest, CancellingTheCallStopsTrainingWithinASecond) {

@@ -1,0 +1,65 @@
+#include "proto/tls.h"
+
+#include "absl/strings/str_cat.h"
+#include "common/file.h"
+
+namespace drc::tls {
+
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ClientCredentials(
+    const ClientFiles& files) {
+  if (files.cert.empty() != files.key.empty()) {
+    return absl::InvalidArgumentError(
+        "a TLS client certificate needs its key, and a key its "
+        "certificate (--tls-cert and --tls-key)");
+  }
+  if (files.ca.empty()) {
+    if (!files.cert.empty()) {
+      return absl::InvalidArgumentError(
+          "a TLS client certificate needs the server's CA as well (--tls-ca)");
+    }
+    return grpc::InsecureChannelCredentials();
+  }
+  grpc::SslCredentialsOptions ssl;
+  absl::StatusOr<std::string> ca = common::ReadFileContents(files.ca, "the CA certificate");
+  if (!ca.ok()) return ca.status();
+  ssl.pem_root_certs = *std::move(ca);
+  if (!files.cert.empty()) {
+    absl::StatusOr<std::string> cert = common::ReadFileContents(files.cert, "the certificate");
+    if (!cert.ok()) return cert.status();
+    absl::StatusOr<std::string> key = common::ReadFileContents(files.key, "the private key");
+    if (!key.ok()) return key.status();
+    ssl.pem_cert_chain = *std::move(cert);
+    ssl.pem_private_key = *std::move(key);
+  }
+  return grpc::SslCredentials(ssl);
+}
+
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(
+    const ServerFiles& files) {
+  if (files.cert.empty() && files.key.empty()) {
+    if (!files.client_ca.empty()) {
+      return absl::InvalidArgumentError(
+          "a client CA (mutual TLS) needs the server's own "
+          "certificate and key (--tls-cert and --tls-key)");
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  if (files.cert.empty() || files.key.empty()) {
+    return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
+  }
+  absl::StatusOr<std::string> cert = common::ReadFileContents(files.cert, "the TLS certificate");
+  if (!cert.ok()) return cert.status();
+  absl::StatusOr<std::string> key = common::ReadFileContents(files.key, "the TLS key");
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions ssl(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+  if (!files.client_ca.empty()) {
+    absl::StatusOr<std::string> ca = common::ReadFileContents(files.client_ca, "the client CA");
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *std::move(ca);
+    ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  ssl.pem_key_cert_pairs.push_back({*std::move(key), *std::move(cert)});
+  return grpc::SslServerCredentials(ssl);
+}
+
+}  // namespace drc::tls
