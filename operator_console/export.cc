@@ -120,20 +120,13 @@ absl::StatusOr<ExportSummary> ExportEpisodes(const ConsoleClient& client,
   std::map<std::string, const v1::EpisodeSummary*> by_id;
   for (const v1::EpisodeSummary& e : episodes) by_id[e.episode_id()] = &e;
 
-  // One episode's steps at a time: an episode is written as soon as the next one begins.
+  // Steps go into the writer as they arrive; an episode is written as soon as the next begins.
   std::string current_id;
-  std::vector<v1::StepRecord> current;
-  auto flush = [&]() -> absl::Status {
-    if (current.empty()) return absl::OkStatus();
-    const auto it = by_id.find(current_id);
-    if (it == by_id.end()) {
-      return absl::InternalError(
-          absl::StrCat("the server sent steps of ", current_id, ", which was not asked for"));
-    }
-    DRC_RETURN_IF_ERROR((*writer)->AddEpisode(*it->second, current));
-    by_id.erase(it);
-    current.clear();
-    return absl::OkStatus();
+  auto end_current = [&]() -> absl::Status {
+    if (current_id.empty()) return absl::OkStatus();
+    by_id.erase(current_id);
+    current_id.clear();
+    return (*writer)->EndEpisode();
   };
   absl::Status status = absl::OkStatus();
   for (size_t first = 0; status.ok() && first < episodes.size(); first += flags.episodes_per_read) {
@@ -144,14 +137,20 @@ absl::StatusOr<ExportSummary> ExportEpisodes(const ConsoleClient& client,
     status = client.ReadSteps(request, [&](const v1::StepBatch& batch) -> absl::Status {
       for (const v1::StepRecord& step : batch.steps()) {
         if (step.episode_id() != current_id) {
-          DRC_RETURN_IF_ERROR(flush());
+          DRC_RETURN_IF_ERROR(end_current());
+          const auto it = by_id.find(step.episode_id());
+          if (it == by_id.end()) {
+            return absl::InternalError(absl::StrCat("the server sent steps of ", step.episode_id(),
+                                                    ", which was not asked for"));
+          }
+          DRC_RETURN_IF_ERROR((*writer)->BeginEpisode(*it->second));
           current_id = step.episode_id();
         }
-        current.push_back(step);
+        DRC_RETURN_IF_ERROR((*writer)->AddStep(step));
       }
       return absl::OkStatus();
     });
-    if (status.ok()) status = flush();
+    if (status.ok()) status = end_current();
   }
   if (status.ok() && !by_id.empty()) {
     status = absl::DataLossError(absl::StrCat("the server sent no steps for ", by_id.size(),

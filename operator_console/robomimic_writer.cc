@@ -75,7 +75,11 @@ absl::Status WriteDataset(hid_t group, const std::string& name, hid_t type,
   Handle dataset(
       H5Dcreate2(group, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
       H5Dclose);
-  if (!dataset.ok() || H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+  // HDF5 callocs its type-conversion buffer (1 MiB by default) on every write that converts,
+  // such as the variable-length strings; 64 KiB is plenty for an episode's rows.
+  Handle transfer(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  H5Pset_buffer(transfer.get(), 64 * 1024, nullptr, nullptr);
+  if (!dataset.ok() || H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, transfer.get(), data) < 0) {
     return Hdf5Error(absl::StrCat("write dataset ", name));
   }
   return absl::OkStatus();
@@ -109,34 +113,25 @@ core::Observation ToObservation(const v1::Observation& o) {
   return obs;
 }
 
-// The frame of `camera` at position `index` of a step, decoded to RGB in `rgb`.
-absl::Status DecodeFrame(const v1::StepRecord& step, int index, const std::string& camera,
-                         cv::Mat& rgb) {
-  const v1::CameraFrame& frame = step.observation().frames(index);
-  if (frame.camera() != camera) {
-    return absl::InvalidArgumentError(absl::StrCat("episode ", step.episode_id(), ": step ",
-                                                   step.step_index(), " has camera ",
-                                                   frame.camera(), " where ", camera, " was"));
-  }
-  const cv::Mat bytes(1, static_cast<int>(frame.jpeg().size()), CV_8UC1,
-                      const_cast<char*>(frame.jpeg().data()));
+// A JPEG frame decoded to RGB in `rgb`; INVALID_ARGUMENT naming the step when unreadable.
+absl::Status DecodeFrame(const std::string& jpeg, const std::string& where, cv::Mat& rgb) {
+  const cv::Mat bytes(1, static_cast<int>(jpeg.size()), CV_8UC1, const_cast<char*>(jpeg.data()));
   const cv::Mat bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  if (bgr.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("episode ", step.episode_id(), ": step ",
-                                                   step.step_index(), " has an unreadable ", camera,
-                                                   " frame"));
-  }
+  if (bgr.empty()) return absl::InvalidArgumentError(absl::StrCat(where, " is unreadable"));
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   return absl::OkStatus();
 }
 
 // obs/<camera>_image [n, H, W, 3] written one frame at a time (one chunk per frame, deflate),
-// so an episode's frames are never all in memory.
-absl::Status WriteCameraImages(hid_t obs, const std::vector<v1::StepRecord>& steps, int index) {
-  const std::string camera = steps.front().observation().frames(index).camera();
+// so at most one decoded frame is in memory.
+absl::Status WriteCameraImages(hid_t obs, const std::string& episode_id, const std::string& camera,
+                               const std::vector<std::string>& jpegs) {
+  auto where = [&](size_t i) {
+    return absl::StrCat("episode ", episode_id, ": the ", camera, " frame of step ", i);
+  };
   cv::Mat rgb;
-  DRC_RETURN_IF_ERROR(DecodeFrame(steps.front(), index, camera, rgb));
-  const hsize_t n = steps.size(), h = rgb.rows, w = rgb.cols;
+  DRC_RETURN_IF_ERROR(DecodeFrame(jpegs.front(), where(0), rgb));
+  const hsize_t n = jpegs.size(), h = rgb.rows, w = rgb.cols;
   const hsize_t dims[4] = {n, h, w, 3};
   const hsize_t one[4] = {1, h, w, 3};
   Handle space(H5Screate_simple(4, dims, nullptr), H5Sclose);
@@ -150,10 +145,9 @@ absl::Status WriteCameraImages(hid_t obs, const std::vector<v1::StepRecord>& ste
                  H5Dclose);
   if (!dataset.ok()) return Hdf5Error("create dataset " + name);
   for (hsize_t i = 0; i < n; ++i) {
-    if (i > 0) DRC_RETURN_IF_ERROR(DecodeFrame(steps[i], index, camera, rgb));
+    if (i > 0) DRC_RETURN_IF_ERROR(DecodeFrame(jpegs[i], where(i), rgb));
     if (static_cast<hsize_t>(rgb.rows) != h || static_cast<hsize_t>(rgb.cols) != w) {
-      return absl::InvalidArgumentError(absl::StrCat("episode ", steps[i].episode_id(), ": the ",
-                                                     camera, " frame size changes at step ", i));
+      return absl::InvalidArgumentError(absl::StrCat(where(i), " has another size"));
     }
     const hsize_t start[4] = {i, 0, 0, 0};
     H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, one, nullptr);
@@ -184,6 +178,9 @@ absl::StatusOr<std::unique_ptr<RobomimicWriter>> RobomimicWriter::Create(
   // Each dataset is written once, whole: HDF5's 64 KiB sieve buffer (allocated and zeroed per
   // dataset) buys nothing here.
   H5Pset_sieve_buf_size(access.get(), 0);
+  // The HDF5 1.8 file format (any h5py since 2.0 reads it): its groups index their links, so
+  // adding the thousandth demo costs what the first did.
+  H5Pset_libver_bounds(access.get(), H5F_LIBVER_V18, H5F_LIBVER_V18);
   const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get());
   if (file < 0) {
     return absl::InvalidArgumentError(
@@ -202,83 +199,122 @@ absl::StatusOr<std::unique_ptr<RobomimicWriter>> RobomimicWriter::Create(
   return std::unique_ptr<RobomimicWriter>(new RobomimicWriter(file, data, env_args_json, images));
 }
 
-absl::Status RobomimicWriter::AddEpisode(const v1::EpisodeSummary& episode,
-                                         const std::vector<v1::StepRecord>& steps) {
+// One episode's arrays, filled step by step.
+struct RobomimicWriter::Columns {
+  v1::EpisodeSummary episode;
+  int features = -1;
+  int frame_dim = 0;
+  std::vector<double> actions, policy_actions, offsets, decay;
+  std::vector<double> positions, quaternions, rotvecs, openings;
+  std::vector<float> frames, image_features;
+  std::vector<uint8_t> pedal;
+  std::vector<int8_t> segments, methods;
+  std::vector<uint32_t> step_indices;
+  std::vector<int64_t> stamps;
+  std::vector<std::string> versions;
+  // With images: each camera's name and JPEG frames, in the order of the first step.
+  std::vector<std::string> cameras;
+  std::vector<std::vector<std::string>> jpegs;
+
+  size_t size() const { return stamps.size(); }
+};
+
+absl::Status RobomimicWriter::BeginEpisode(const v1::EpisodeSummary& episode) {
   if (data_ < 0) return absl::FailedPreconditionError("the export file is already closed");
-  if (steps.empty()) {
+  if (episode_) return absl::FailedPreconditionError("the previous episode was not ended");
+  episode_ = std::make_unique<Columns>();
+  episode_->episode = episode;
+  return absl::OkStatus();
+}
+
+absl::Status RobomimicWriter::AddStep(const v1::StepRecord& step) {
+  if (!episode_) return absl::FailedPreconditionError("no episode was begun");
+  Columns& c = *episode_;
+  const size_t i = c.size();
+  const v1::Observation& o = step.observation();
+  if (i == 0) {
+    if (o.image_features_size() > core::kMaxImageFeatures) {
+      return absl::InvalidArgumentError(absl::StrCat("episode ", c.episode.episode_id(), " has ",
+                                                     o.image_features_size(),
+                                                     " image features per step"));
+    }
+    c.features = o.image_features_size();
+    c.frame_dim = policy::FrameDim(c.features);
+    if (images_) {
+      for (const v1::CameraFrame& frame : o.frames()) c.cameras.push_back(frame.camera());
+      c.jpegs.resize(c.cameras.size());
+    }
+  }
+  if (step.episode_id() != c.episode.episode_id() || step.step_index() != i ||
+      o.image_features_size() != c.features) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("episode ", c.episode.episode_id(), ": step ", i,
+                     " is missing, out of order or has another feature count (", step.episode_id(),
+                     " #", step.step_index(), ")"));
+  }
+  AppendAction(step.executed_action(), c.actions);
+  AppendAction(step.policy_action(), c.policy_actions);
+  const v1::Offset6& v = step.offset();
+  c.offsets.insert(c.offsets.end(),
+                   {v.dx_m(), v.dy_m(), v.dz_m(), v.rx_rad(), v.ry_rad(), v.rz_rad()});
+  c.decay.push_back(step.decay_factor());
+  const core::Observation obs = ToObservation(o);
+  c.frames.resize(c.frames.size() + c.frame_dim);
+  policy::ObservationToVector(obs, c.features, &c.frames[i * c.frame_dim]);
+  c.image_features.insert(c.image_features.end(), o.image_features().begin(),
+                          o.image_features().end());
+  const Eigen::Vector3d& p = obs.gripper_pose.translation_m;
+  const Eigen::Quaterniond& q = obs.gripper_pose.rotation;
+  const Eigen::Vector3d r = core::LogSO3(q);
+  c.positions.insert(c.positions.end(), {p.x(), p.y(), p.z()});
+  c.quaternions.insert(c.quaternions.end(), {q.x(), q.y(), q.z(), q.w()});
+  c.rotvecs.insert(c.rotvecs.end(), {r.x(), r.y(), r.z()});
+  c.openings.push_back(obs.gripper_opening);
+  c.pedal.push_back(step.pedal_held() ? 1 : 0);
+  c.methods.push_back(static_cast<int8_t>(step.method()));
+  c.segments.push_back(static_cast<int8_t>(core::ClassifyStep(
+      step.pedal_held(), step.method() == v1::CORRECTION_METHOD_DRC, step.decay_factor())));
+  c.step_indices.push_back(step.step_index());
+  c.stamps.push_back(step.stamp_ns());
+  c.versions.push_back(step.policy_version());
+  if (images_) {
+    if (static_cast<size_t>(o.frames_size()) != c.cameras.size()) {
+      return absl::InvalidArgumentError(absl::StrCat("episode ", c.episode.episode_id(), ": step ",
+                                                     i, " has another set of camera frames"));
+    }
+    for (int k = 0; k < o.frames_size(); ++k) {
+      if (o.frames(k).camera() != c.cameras[k]) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("episode ", c.episode.episode_id(), ": step ", i, " has camera ",
+                         o.frames(k).camera(), " where ", c.cameras[k], " was"));
+      }
+      c.jpegs[k].push_back(o.frames(k).jpeg());
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RobomimicWriter::EndEpisode() {
+  if (!episode_) return absl::FailedPreconditionError("no episode was begun");
+  const std::unique_ptr<Columns> columns = std::move(episode_);
+  Columns& c = *columns;
+  const v1::EpisodeSummary& episode = c.episode;
+  const size_t n = c.size();
+  if (n == 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("episode ", episode.episode_id(), " has no stored steps"));
   }
-  const size_t n = steps.size();
-  const int features = steps.front().observation().image_features_size();
-  if (features > core::kMaxImageFeatures) {
-    return absl::InvalidArgumentError(absl::StrCat("episode ", episode.episode_id(), " has ",
-                                                   features, " image features per step"));
-  }
-  if (feature_count_ < 0) feature_count_ = features;
-  const int frame_dim = policy::FrameDim(features);
-
-  std::vector<double> actions, policy_actions, offsets, decay, rewards(n, 0.0);
-  std::vector<double> positions, quaternions, rotvecs, openings;
-  std::vector<float> frames, image_features;
-  std::vector<uint8_t> dones(n, 0), pedal(n);
-  std::vector<int8_t> segments(n), methods(n);
-  std::vector<uint32_t> step_indices(n);
-  std::vector<int64_t> stamps(n);
-  std::vector<std::string> versions(n);
-  actions.reserve(7 * n);
-  policy_actions.reserve(7 * n);
-  offsets.reserve(6 * n);
-  frames.resize(n * frame_dim);
-  image_features.reserve(n * features);
-
-  for (size_t i = 0; i < n; ++i) {
-    const v1::StepRecord& step = steps[i];
-    if (step.episode_id() != episode.episode_id() || step.step_index() != i ||
-        step.observation().image_features_size() != features) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("episode ", episode.episode_id(), ": step ", i,
-                       " is missing, out of order or has another feature count (",
-                       step.episode_id(), " #", step.step_index(), ")"));
-    }
-    AppendAction(step.executed_action(), actions);
-    AppendAction(step.policy_action(), policy_actions);
-    const v1::Offset6& v = step.offset();
-    offsets.insert(offsets.end(),
-                   {v.dx_m(), v.dy_m(), v.dz_m(), v.rx_rad(), v.ry_rad(), v.rz_rad()});
-    decay.push_back(step.decay_factor());
-    const core::Observation obs = ToObservation(step.observation());
-    policy::ObservationToVector(obs, features, &frames[i * frame_dim]);
-    for (int f = 0; f < features; ++f)
-      image_features.push_back(step.observation().image_features(f));
-    const Eigen::Vector3d& p = obs.gripper_pose.translation_m;
-    const Eigen::Quaterniond& q = obs.gripper_pose.rotation;
-    const Eigen::Vector3d r = core::LogSO3(q);
-    positions.insert(positions.end(), {p.x(), p.y(), p.z()});
-    quaternions.insert(quaternions.end(), {q.x(), q.y(), q.z(), q.w()});
-    rotvecs.insert(rotvecs.end(), {r.x(), r.y(), r.z()});
-    openings.push_back(obs.gripper_opening);
-    pedal[i] = step.pedal_held() ? 1 : 0;
-    methods[i] = static_cast<int8_t>(step.method());
-    segments[i] = static_cast<int8_t>(core::ClassifyStep(
-        step.pedal_held(), step.method() == v1::CORRECTION_METHOD_DRC, step.decay_factor()));
-    step_indices[i] = step.step_index();
-    stamps[i] = step.stamp_ns();
-    versions[i] = step.policy_version();
-
-    if (images_ && step.observation().frames_size() != steps.front().observation().frames_size()) {
-      return absl::InvalidArgumentError(absl::StrCat("episode ", episode.episode_id(), ": step ", i,
-                                                     " has another set of camera frames"));
-    }
-  }
+  if (feature_count_ < 0) feature_count_ = c.features;
   double period_s = 0.0;
   if (n >= 2) {
     std::vector<int64_t> intervals;
-    for (size_t i = 1; i < n; ++i) intervals.push_back(stamps[i] - stamps[i - 1]);
+    for (size_t i = 1; i < n; ++i) intervals.push_back(c.stamps[i] - c.stamps[i - 1]);
     std::nth_element(intervals.begin(), intervals.begin() + intervals.size() / 2, intervals.end());
     period_s = intervals[intervals.size() / 2] * 1e-9;
     periods_s_.push_back(period_s);
   }
+  std::vector<double> rewards(n, 0.0);
+  std::vector<uint8_t> dones(n, 0);
   rewards.back() = episode.ended() ? episode.outcome_score() : 0.0;
   dones.back() = 1;
 
@@ -291,29 +327,30 @@ absl::Status RobomimicWriter::AddEpisode(const v1::EpisodeSummary& episode,
   const hsize_t rows = n;
   const hid_t f64 = H5T_NATIVE_DOUBLE;
   std::vector<absl::Status> written = {
-      WriteDataset(demo.get(), "actions", f64, {rows, 7}, actions.data()),
+      WriteDataset(demo.get(), "actions", f64, {rows, 7}, c.actions.data()),
       WriteDataset(demo.get(), "rewards", f64, {rows}, rewards.data()),
       WriteDataset(demo.get(), "dones", H5T_NATIVE_UINT8, {rows}, dones.data()),
       WriteDataset(obs.get(), "drc_frame", H5T_NATIVE_FLOAT,
-                   {rows, static_cast<hsize_t>(frame_dim)}, frames.data()),
+                   {rows, static_cast<hsize_t>(c.frame_dim)}, c.frames.data()),
       WriteDataset(obs.get(), "image_features", H5T_NATIVE_FLOAT,
-                   {rows, static_cast<hsize_t>(features)}, image_features.data()),
-      WriteDataset(obs.get(), "eef_pos", f64, {rows, 3}, positions.data()),
-      WriteDataset(obs.get(), "eef_quat", f64, {rows, 4}, quaternions.data()),
-      WriteDataset(obs.get(), "eef_rotvec", f64, {rows, 3}, rotvecs.data()),
-      WriteDataset(obs.get(), "gripper_opening", f64, {rows, 1}, openings.data()),
-      WriteDataset(drc.get(), "policy_action", f64, {rows, 7}, policy_actions.data()),
-      WriteDataset(drc.get(), "offset", f64, {rows, 6}, offsets.data()),
-      WriteDataset(drc.get(), "decay_factor", f64, {rows}, decay.data()),
-      WriteDataset(drc.get(), "segment", H5T_NATIVE_INT8, {rows}, segments.data()),
-      WriteDataset(drc.get(), "pedal_held", H5T_NATIVE_UINT8, {rows}, pedal.data()),
-      WriteDataset(drc.get(), "method", H5T_NATIVE_INT8, {rows}, methods.data()),
-      WriteDataset(drc.get(), "step_index", H5T_NATIVE_UINT32, {rows}, step_indices.data()),
-      WriteDataset(drc.get(), "stamp_ns", H5T_NATIVE_INT64, {rows}, stamps.data()),
-      WriteStrings(drc.get(), "policy_version", versions),
+                   {rows, static_cast<hsize_t>(c.features)}, c.image_features.data()),
+      WriteDataset(obs.get(), "eef_pos", f64, {rows, 3}, c.positions.data()),
+      WriteDataset(obs.get(), "eef_quat", f64, {rows, 4}, c.quaternions.data()),
+      WriteDataset(obs.get(), "eef_rotvec", f64, {rows, 3}, c.rotvecs.data()),
+      WriteDataset(obs.get(), "gripper_opening", f64, {rows, 1}, c.openings.data()),
+      WriteDataset(drc.get(), "policy_action", f64, {rows, 7}, c.policy_actions.data()),
+      WriteDataset(drc.get(), "offset", f64, {rows, 6}, c.offsets.data()),
+      WriteDataset(drc.get(), "decay_factor", f64, {rows}, c.decay.data()),
+      WriteDataset(drc.get(), "segment", H5T_NATIVE_INT8, {rows}, c.segments.data()),
+      WriteDataset(drc.get(), "pedal_held", H5T_NATIVE_UINT8, {rows}, c.pedal.data()),
+      WriteDataset(drc.get(), "method", H5T_NATIVE_INT8, {rows}, c.methods.data()),
+      WriteDataset(drc.get(), "step_index", H5T_NATIVE_UINT32, {rows}, c.step_indices.data()),
+      WriteDataset(drc.get(), "stamp_ns", H5T_NATIVE_INT64, {rows}, c.stamps.data()),
+      WriteStrings(drc.get(), "policy_version", c.versions),
   };
-  const int cameras = images_ ? steps.front().observation().frames_size() : 0;
-  for (int c = 0; c < cameras; ++c) written.push_back(WriteCameraImages(obs.get(), steps, c));
+  for (size_t k = 0; k < c.cameras.size(); ++k) {
+    written.push_back(WriteCameraImages(obs.get(), episode.episode_id(), c.cameras[k], c.jpegs[k]));
+  }
   const hid_t d = demo.get();
   written.insert(
       written.end(),

@@ -29,7 +29,7 @@
 //     drc/stamp_ns        [n]        int64
 //     drc/policy_version  [n]        UTF-8 strings
 //
-// Memory: one episode's arrays at a time, and one decoded camera frame.
+// Memory: one episode's arrays (and JPEG frames) at a time, and one decoded camera frame.
 // Thread-safety: none; one writer per file, one thread.
 
 #include <cstdint>
@@ -57,12 +57,14 @@ class RobomimicWriter {
   RobomimicWriter(const RobomimicWriter&) = delete;
   RobomimicWriter& operator=(const RobomimicWriter&) = delete;
 
-  // Appends one episode as the next demo_N. `steps` in step order, all of `episode`; with
-  // images, each step's JPEG frames are decoded (every step must carry the same cameras, or
-  // none at all). INVALID_ARGUMENT for an empty or inconsistent episode; INTERNAL on an HDF5
-  // failure.
-  absl::Status AddEpisode(const v1::EpisodeSummary& episode,
-                          const std::vector<v1::StepRecord>& steps);
+  // One episode at a time, its steps in order: BeginEpisode, AddStep for each, then EndEpisode
+  // writes it as the next demo_N. Only the episode's arrays (and, with images, its JPEG
+  // frames) are kept until then. INVALID_ARGUMENT for a step of another episode, out of order,
+  // with another feature count or set of cameras, an unreadable frame, or an episode without
+  // steps; FAILED_PRECONDITION out of this order; INTERNAL on an HDF5 failure.
+  absl::Status BeginEpisode(const v1::EpisodeSummary& episode);
+  absl::Status AddStep(const v1::StepRecord& step);
+  absl::Status EndEpisode();
 
   // Writes the totals and closes the file. The writer is unusable afterwards.
   absl::Status Finish();
@@ -83,6 +85,8 @@ class RobomimicWriter {
   int64_t episodes_ = 0;
   int64_t steps_ = 0;
   int feature_count_ = -1;
+  struct Columns;
+  std::unique_ptr<Columns> episode_;
 };
 
 }  // namespace drc::console
