@@ -362,6 +362,7 @@ struct ArmAgent::Impl {
     LoopOutput output;
     output.kind = LoopOutput::Kind::kStep;
     output.step = controller.Step(ControllerNowNs());
+    output.params = controller.params();
     clock.Advance();
     last_step = output.step;
     applied_offset = output.step.offset;
@@ -401,6 +402,7 @@ struct ArmAgent::Impl {
     snapshot.step.step = controller.step_index();
     snapshot.step.mode = controller.mode();
     snapshot.step.method = controller.params().method;
+    snapshot.params = controller.params();
     snapshot.state = state;
     snapshot.truth = backend->GroundTruth();
     snapshot.task = backend->Task();
@@ -457,6 +459,7 @@ struct ArmAgent::Impl {
     output.truth = backend->GroundTruth();
     output.step.mode = controller.mode();
     output.step.method = controller.params().method;
+    output.params = controller.params();
     output.step.executed = controller.last_executed();
     output.policy = policies.Newest();
     // Lockstep: the loop is the only sender, so telemetry keeps the order of the steps.

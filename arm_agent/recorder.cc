@@ -50,6 +50,9 @@ void TelemetrySender::Send(const LoopOutput& latest, bool with_frames, const std
   telemetry.set_gripper_opening(latest.state.gripper_opening);
   convert::ToProto(latest.step.offset, telemetry.mutable_offset());
   telemetry.set_offset_limit_m(offset_limit_m_);
+  telemetry.mutable_parameters()->set_method(convert::ToProto(latest.params.method));
+  telemetry.mutable_parameters()->set_decay_rate(latest.params.decay_rate);
+  telemetry.mutable_parameters()->set_motion_scale(latest.params.motion_scale);
   telemetry.set_decay_factor(latest.step.decay_factor);
   if (latest.step.policy_action_valid) {
     convert::ToProto(latest.step.policy_action, telemetry.mutable_policy_action());

@@ -43,6 +43,8 @@ struct LoopOutput {
   enum class Kind { kStep, kEpisodeStart, kEpisodeEnd, kIdle };
   Kind kind = Kind::kIdle;
   core::ControlStep step;
+  // The controller's correction parameters at the step (reported in telemetry).
+  core::CorrectionParams params;
   // The observation the step acted on and the frames it was built from.
   core::Observation observation;
   CameraImages images;

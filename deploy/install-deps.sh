@@ -15,7 +15,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   prometheus-cpp-dev libncurses-dev libevdev-dev
   gnuplot-nox openssl libssl-dev clang-format
-  libhdf5-dev python3-h5py python3-torch python3-numpy
+  libhdf5-dev python3-h5py python3-torch python3-numpy tmux
 )
 
 missing=()

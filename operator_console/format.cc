@@ -102,17 +102,22 @@ std::string MeanStd(double mean, double std) { return absl::StrFormat("%.3f ± %
 
 std::string ScoreText(double score) { return score < 0.0 ? "-" : Fixed(score, 2); }
 
+const v1::ArmParameters& ReportedParameters(const v1::ArmState& arm) {
+  return arm.telemetry().has_parameters() ? arm.telemetry().parameters() : arm.parameters();
+}
+
 json ArmJson(const v1::ArmState& arm) {
   const v1::Telemetry& t = arm.telemetry();
+  const v1::ArmParameters& parameters = ReportedParameters(arm);
   json out{
       {"arm_id", arm.arm_id()},
       {"backend", arm.backend()},
       {"task", arm.task()},
       {"object", arm.object()},
       {"connected", arm.connected()},
-      {"method", MethodName(arm.parameters().method())},
-      {"decay_rate", arm.parameters().decay_rate()},
-      {"motion_scale", arm.parameters().motion_scale()},
+      {"method", MethodName(parameters.method())},
+      {"decay_rate", parameters.decay_rate()},
+      {"motion_scale", parameters.motion_scale()},
       {"mode", ModeName(t.mode())},
       {"policy_version", arm.policy_version()},
       {"pending_policy_version", arm.pending_policy_version()},
@@ -156,9 +161,10 @@ std::string ArmsTable(const std::vector<v1::ArmState>& arms) {
       policy += " (→" + arm.pending_policy_version() + ")";
     }
     table.AddRow({arm.arm_id(), arm.connected() ? "connected" : "offline", OrDash(arm.task()),
-                  OrDash(arm.object()), ModeName(t.mode()), MethodName(arm.parameters().method()),
-                  Fixed(arm.parameters().decay_rate(), 3),
-                  Fixed(arm.parameters().motion_scale(), 2), policy, OrDash(t.episode_id()),
+                  OrDash(arm.object()), ModeName(t.mode()),
+                  MethodName(ReportedParameters(arm).method()),
+                  Fixed(ReportedParameters(arm).decay_rate(), 3),
+                  Fixed(ReportedParameters(arm).motion_scale(), 2), policy, OrDash(t.episode_id()),
                   t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()),
                   ScoreText(t.last_score()), Fixed(arm.needs_attention(), 2),
                   OrDash(arm.controlled_by()), Fixed(arm.round_trip_s() * 1000.0, 1)});

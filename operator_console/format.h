@@ -36,6 +36,10 @@ std::string MeanStd(double mean, double std);
 // A score, "-" while running (negative).
 std::string ScoreText(double score);
 
+// The correction parameters an arm runs with: what its telemetry reports, else (an arm that
+// does not report them) the server's record of what was last set, which may be all zero.
+const v1::ArmParameters& ReportedParameters(const v1::ArmState& arm);
+
 nlohmann::json ArmJson(const v1::ArmState& arm);
 nlohmann::json ArmsJson(const std::vector<v1::ArmState>& arms);
 std::string ArmsTable(const std::vector<v1::ArmState>& arms);

@@ -69,6 +69,21 @@ std::string PlainArmLine(const v1::ArmState& arm, bool selected) {
   return line;
 }
 
+std::string DecayHalfLifeText(double decay_rate, double period_s) {
+  if (!(decay_rate > 0.0)) return "never fades";
+  const double steps = std::log(0.5) / std::log1p(-std::min(decay_rate, 0.999999));
+  const double rounded = std::round(steps);
+  return absl::StrFormat("halves in %.0f step%s (%.1f s)", rounded, rounded == 1.0 ? "" : "s",
+                         steps * period_s);
+}
+
+// "drc r=0.050 (halves in 14 steps (1.4 s)) scale 1.00", or "parameters -" before an arm is known.
+std::string ParametersText(const SessionStatus& s) {
+  if (!s.parameters_known) return "parameters -";
+  return absl::StrFormat("%s r=%.3f (%s) scale %.2f", MethodName(s.method), s.decay_rate,
+                         DecayHalfLifeText(s.decay_rate, s.period_s), s.motion_scale);
+}
+
 std::string PlainStatusLine(const SessionStatus& s) {
   std::string line = s.link_up ? "link up" : absl::StrCat("LINK DOWN (", s.link_message, ")");
   absl::StrAppend(&line, " | arm ", OrDash(s.selected_arm));
@@ -81,8 +96,7 @@ std::string PlainStatusLine(const SessionStatus& s) {
   } else {
     absl::StrAppend(&line, " | pedal up");
   }
-  absl::StrAppendFormat(&line, " | %s r=%.3f scale %.2f", MethodName(s.method), s.decay_rate,
-                        s.motion_scale);
+  absl::StrAppend(&line, " | ", ParametersText(s));
   absl::StrAppend(&line, " | ", s.input);
   if (!s.activity.empty()) absl::StrAppend(&line, " | ", s.activity);
   if (!s.notice.empty()) absl::StrAppend(&line, " | ", s.notice);
@@ -123,9 +137,15 @@ class CursesScreen final : public Screen {
                  ? absl::StrFormat("gripper %.2f", s.handle.gripper_opening).c_str()
                  : "");
     if (s.handle.pedal) attroff(A_BOLD | COLOR_PAIR(2));
-    mvprintw(row++, 0, "arm %s   method %s [m]   decay rate %.3f [ / ]   motion scale %.2f [- / =]",
-             s.selected_arm.empty() ? "-" : s.selected_arm.c_str(), MethodName(s.method).c_str(),
-             s.decay_rate, s.motion_scale);
+    if (s.parameters_known) {
+      mvprintw(row++, 0,
+               "arm %s   method %s [m]   decay rate %.3f, %s [ / ]   motion scale %.2f [- / =]",
+               s.selected_arm.c_str(), MethodName(s.method).c_str(), s.decay_rate,
+               DecayHalfLifeText(s.decay_rate, s.period_s).c_str(), s.motion_scale);
+    } else {
+      mvprintw(row++, 0, "arm %s   (parameters not known yet)",
+               s.selected_arm.empty() ? "-" : s.selected_arm.c_str());
+    }
     ++row;
 
     Table table(ArmColumns());

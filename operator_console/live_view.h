@@ -30,9 +30,14 @@ struct SessionStatus {
   std::string link_message;
   std::string selected_arm;
   HandleState handle;
+  // The selected arm's parameters as the server reports them (never the console's own guess);
+  // parameters_known is false until an arm is selected and in the view.
+  bool parameters_known = false;
   v1::CorrectionMethod method = v1::CORRECTION_METHOD_DRC;
   double decay_rate = 0.05;
   double motion_scale = 1.0;
+  // The arms' control period, for the decay rate's half-life.
+  double period_s = 0.1;
   // The server's notice or the console's own (e.g. "device gone: pedal released").
   std::string notice;
   // What the simulated expert is doing, or the episode runner's progress.
@@ -40,6 +45,10 @@ struct SessionStatus {
   std::string key_help;
   uint64_t inputs_sent = 0;
 };
+
+// What a DRC decay rate r per control step of period_s means: "halves in 14 steps (1.4 s)";
+// "never fades" for r = 0.
+std::string DecayHalfLifeText(double decay_rate, double period_s);
 
 std::vector<std::string> ArmColumns();
 std::vector<std::string> ArmRowCells(const v1::ArmState& arm);

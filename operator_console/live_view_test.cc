@@ -79,10 +79,21 @@ TEST(LiveViewTest, PlainLines) {
   status.handle.pedal = true;
   status.handle.displacement.translation_m.x() = 0.012;
   status.input = "keyboard";
+  EXPECT_THAT(PlainStatusLine(status), HasSubstr("parameters -"));
+  status.parameters_known = true;
+  status.method = v1::CORRECTION_METHOD_ABSOLUTE;
+  status.decay_rate = 0.05;
+  status.motion_scale = 1.25;
   const std::string line = PlainStatusLine(status);
   EXPECT_THAT(line, HasSubstr("LINK DOWN (UNAVAILABLE: connection refused)"));
   EXPECT_THAT(line, HasSubstr("pedal DOWN 12.0 mm"));
-  EXPECT_THAT(line, HasSubstr("drc r=0.050 scale 1.00"));
+  EXPECT_THAT(line, HasSubstr("absolute r=0.050 (halves in 14 steps (1.4 s)) scale 1.25"));
+}
+
+TEST(LiveViewTest, DecayHalfLifeInStepsAndSeconds) {
+  EXPECT_EQ(DecayHalfLifeText(0.05, 0.1), "halves in 14 steps (1.4 s)");
+  EXPECT_EQ(DecayHalfLifeText(0.5, 0.1), "halves in 1 step (0.1 s)");
+  EXPECT_EQ(DecayHalfLifeText(0.0, 0.1), "never fades");
 }
 
 TEST(LiveViewTest, PlainScreenPrintsStatusAndArms) {

@@ -41,6 +41,12 @@ using nlohmann::json;
 
 std::shared_ptr<spdlog::logger> Log() { return common::ComponentLogger("console"); }
 
+// The decay-rate keys' range: from the default a press changes the rate by 25 %, and the lowest
+// (a half-life of about 69 s at 10 Hz) is still a decay.
+constexpr double kDefaultDecayRate = 0.05;
+constexpr double kMinDecayRate = 0.001;
+constexpr double kMaxDecayRate = 0.5;
+
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 
@@ -253,6 +259,9 @@ class Session {
   }
   double SimTime(int64_t now_ns) const { return (now_ns - start_ns_) * 1e-9 * options_.time_scale; }
   const v1::ArmState* SelectedArm() const;
+  // The selected arm's method, decay rate and motion scale as its telemetry reports them
+  // (through the server), for the screen.
+  void ShowSelectedParameters();
   int Finish(int code);
   // The runner is done: the exit code, with its error printed when it gave up on an arm.
   int FinishEpisodes();
@@ -368,6 +377,19 @@ const v1::ArmState* Session::SelectedArm() const {
   return nullptr;
 }
 
+void Session::ShowSelectedParameters() {
+  const v1::ArmState* arm = SelectedArm();
+  status_.parameters_known = arm != nullptr;
+  if (arm == nullptr) return;
+  status_.period_s = options_.period_s;
+  // What the arm reports it runs with; the server's record only for an arm that does not say.
+  const v1::ArmParameters& reported = ReportedParameters(*arm);
+  status_.parameters_known = reported.method() != v1::CORRECTION_METHOD_UNSPECIFIED;
+  status_.method = reported.method();
+  status_.decay_rate = reported.decay_rate();
+  status_.motion_scale = reported.motion_scale();
+}
+
 void Session::SelectArm(const std::string& arm_id, const std::string& why) {
   if (arm_id == status_.selected_arm) return;
   const std::string previous = status_.selected_arm;
@@ -391,8 +413,20 @@ void Session::ChangeParameters(const std::function<void(v1::ArmParameters&)>& ch
     Notice("no arm selected");
     return;
   }
-  v1::ArmParameters parameters = arm->parameters();
+  // A change starts from what the arm runs with (its telemetry), so the fields a key does not
+  // touch keep the arm's values; the server's record may never have been set (all zero), and
+  // sending it back would, say, set the decay rate to 0 when only the scale was meant.
+  const bool reported = arm->telemetry().has_parameters();
+  v1::ArmParameters parameters = ReportedParameters(*arm);
   parameters.set_arm_id(arm->arm_id());
+  if (!reported) {
+    // An arm that does not report its parameters: the arm's defaults for what was never set.
+    if (parameters.method() == v1::CORRECTION_METHOD_UNSPECIFIED) {
+      parameters.set_method(v1::CORRECTION_METHOD_DRC);
+    }
+    if (!(parameters.decay_rate() > 0.0)) parameters.set_decay_rate(kDefaultDecayRate);
+    if (!(parameters.motion_scale() > 0.0)) parameters.set_motion_scale(1.0);
+  }
   change(parameters);
   calls_->Post([this, parameters] {
     absl::StatusOr<v1::ArmParameters> set = client_->SetArmParameters(parameters);
@@ -442,10 +476,15 @@ void Session::HandleKey(int key) {
       return;
     case '[':
     case ']':
-      ChangeParameters([key](v1::ArmParameters& p) {
-        const double step = key == ']' ? 0.01 : -0.01;
+      // Steps of 25 %, like the motion scale: from any positive rate the keys never reach 0
+      // (an offset that never fades); the notice says what the new rate means.
+      ChangeParameters([this, key](v1::ArmParameters& p) {
+        const double rate = p.decay_rate() > 0.0 ? p.decay_rate() : kDefaultDecayRate;
         p.set_decay_rate(
-            std::clamp(std::round((p.decay_rate() + step) * 1000.0) / 1000.0, 0.0, 0.99));
+            std::clamp(key == ']' ? rate * 1.25 : rate / 1.25, kMinDecayRate, kMaxDecayRate));
+        Notice(absl::StrCat("decay rate ", absl::StrFormat("%.4f", p.decay_rate()), ": ",
+                            DecayHalfLifeText(p.decay_rate(), options_.period_s),
+                            p.decay_rate() <= kMinDecayRate ? " (the lowest the keys set)" : ""));
       });
       return;
     case '-':
@@ -857,6 +896,7 @@ int Session::Run() {
 
     if (!status_.notice.empty() && now_ns > notice_until_ns_) status_.notice.clear();
     if (now_ns >= next_draw_ns) {
+      ShowSelectedParameters();
       screen_->Draw(view_, status_);
       next_draw_ns = now_ns + 100'000'000;
     }
@@ -929,6 +969,7 @@ int Session::RunLockstep() {
     }
     if (!status_.notice.empty() && now_ns > notice_until_ns_) status_.notice.clear();
     if (now_ns >= next_draw_ns) {
+      ShowSelectedParameters();
       screen_->Draw(view_, status_);
       next_draw_ns = now_ns + 100'000'000;
     }

@@ -241,6 +241,10 @@ TEST_P(ExpertMethodTest, SimExpertCorrectsAScriptedArmAndHeldStepsAreInterventio
   const json summary = RunExpert(method, 3, 21);
   ASSERT_EQ(summary["episodes"].size(), 3u) << summary.dump(2);
   EXPECT_EQ(summary["method"], method);
+  // The status lines show the method the arm reports, not the console's default (drc).
+  EXPECT_NE(Log("console.log").find("| " + method + " r=0.050 (halves in 14 steps"),
+            std::string::npos)
+      << Log("console.log");
   int total_held = 0;
   for (const json& episode : summary["episodes"]) {
     ASSERT_FALSE(episode.contains("stored")) << episode.dump();
@@ -649,6 +653,63 @@ TEST_F(ConsoleE2ETest, EvdevDeviceDrivesTheArmThroughUinput) {
       most_negative_x = std::min(most_negative_x, sample["d"][0].get<double>());
   }
   EXPECT_LT(most_negative_x, -0.005) << "the puck moved the handle";
+}
+
+// The live view in a real terminal (tmux): keys change the arm's parameters, and the screen
+// shows what the arm then reports through the server. The console used to draw its own
+// defaults whatever the arm ran, and to send the server's never-set record back with every key,
+// so `=` alone set the arm's decay rate to 0.
+TEST_F(ConsoleE2ETest, LiveViewKeysChangeTheArmAndTheScreenShowsWhatItReports) {
+  StartArm("a1", "harvest");
+  WaitForArms({"a1"});
+  const std::string socket = (dir_ / "tmux.sock").string();
+  auto tmux = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {"/usr/bin/tmux", "-S", socket});
+    drc::common::ChildProcess child =
+        Spawn(args, (dir_ / "tmux.log").string(), /*capture_stdout=*/true);
+    child.WaitFor(10.0);
+    return child.captured_stdout();
+  };
+  const std::string command =
+      std::string(DRC_CONSOLE_BINARY) + " operate --input keyboard --arm a1 --server " + address_ +
+      " --token " + kOperatorToken + " 2>>" + (dir_ / "console.log").string();
+  tmux({"new-session", "-d", "-s", "view", "-x", "200", "-y", "40", command});
+  auto screen = [&] { return tmux({"capture-pane", "-p", "-t", "view"}); };
+  auto arm = [&] {
+    const json arms = ConsoleJson({"arms"});
+    for (const json& a : arms) {
+      if (a["arm_id"] == "a1") return a;
+    }
+    return json::object();
+  };
+  auto shows = [&](const std::string& text) {
+    std::string last;
+    PollUntil([&] { return (last = screen()).find(text) != std::string::npos; }, 20.0, 100);
+    EXPECT_NE(last.find(text), std::string::npos) << "screen:\n" << last;
+  };
+  shows("method drc [m]   decay rate 0.050, halves in 14 steps (1.4 s)");
+  shows("motion scale 1.00");
+
+  tmux({"send-keys", "-t", "view", "="});
+  json state;
+  PollUntil([&] { return (state = arm()).value("motion_scale", 0.0) > 1.2; }, 20.0, 100);
+  EXPECT_DOUBLE_EQ(state.value("motion_scale", 0.0), 1.25) << state.dump(2);
+  EXPECT_DOUBLE_EQ(state.value("decay_rate", 0.0), 0.05) << state.dump(2);
+  shows("motion scale 1.25");
+
+  tmux({"send-keys", "-t", "view", "m"});
+  PollUntil([&] { return (state = arm()).value("method", "") == "absolute"; }, 20.0, 100);
+  EXPECT_EQ(state.value("method", ""), "absolute") << state.dump(2);
+  shows("method absolute [m]");
+
+  tmux({"send-keys", "-t", "view", "["});
+  PollUntil([&] { return (state = arm()).value("decay_rate", 1.0) < 0.045; }, 20.0, 100);
+  EXPECT_NEAR(state.value("decay_rate", 0.0), 0.04, 1e-9) << state.dump(2);
+  shows("decay rate 0.040, halves in 17 steps (1.7 s)");
+  EXPECT_DOUBLE_EQ(state.value("motion_scale", 0.0), 1.25);
+
+  tmux({"send-keys", "-t", "view", "q"});
+  tmux({"kill-server"});
 }
 
 // The loop a lab runs with its own learner: episodes out as robomimic HDF5 (checked against
