@@ -110,6 +110,11 @@ class OperatorLink {
     std::lock_guard<std::mutex> lock(mu_);
     return reason_;
   }
+  // The status code the last stream ended with.
+  absl::StatusCode code() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return code_;
+  }
 
   // Whether the stream has ended since the last call (and the thread is done).
   bool TakeEnded() {
@@ -157,10 +162,12 @@ class OperatorLink {
       writing.unlock();
       std::lock_guard<std::mutex> lock(mu_);
       reason_ = status.ok() ? "the server closed the stream" : DescribeError(FromGrpc(status));
+      code_ = FromGrpc(status).code();
     } else {
       grpc::Status status = stream->Finish();
       std::lock_guard<std::mutex> lock(mu_);
       reason_ = DescribeError(FromGrpc(status));
+      code_ = FromGrpc(status).code();
     }
     connecting_ = false;
     {
@@ -183,7 +190,29 @@ class OperatorLink {
   std::optional<v1::ArmsView> view_;
   std::condition_variable view_arrived_;
   std::string reason_;
+  absl::StatusCode code_ = absl::StatusCode::kOk;
 };
+
+// The refusals that retrying cannot change, with what to do about them; OK for the others.
+absl::Status PermanentRefusal(absl::StatusCode code, const std::string& reason) {
+  if (code == absl::StatusCode::kUnauthenticated) {
+    return absl::UnauthenticatedError(
+        absl::StrCat(reason,
+                     " (the server does not know this token: pass one from its tokens file with "
+                     "--token or --token-file)"));
+  }
+  if (code == absl::StatusCode::kPermissionDenied) {
+    return absl::PermissionDeniedError(
+        absl::StrCat(reason,
+                     " (operate drives arms with an operator or admin token; a viewer token may "
+                     "only watch: --watch-only)"));
+  }
+  return absl::OkStatus();
+}
+
+// How long a session waits for an arm it was told to use (--arm) to appear on the server
+// before it gives up: long enough for an arm started at the same time to say hello.
+constexpr int64_t kUnknownArmGraceNs = 10'000'000'000;
 
 // Unary calls made off the input loop (a slow server must not delay the handle), in order.
 class CallQueue {
@@ -262,6 +291,9 @@ class Session {
   // The selected arm's method, decay rate and motion scale as its telemetry reports them
   // (through the server), for the screen.
   void ShowSelectedParameters();
+  // After a view: fails the session (fatal_) when an arm named with --arm is still unknown to
+  // the server kUnknownArmGraceNs after the first view, and says which named arms are offline.
+  void CheckNamedArms(int64_t now_ns);
   int Finish(int code);
   // The runner is done: the exit code, with its error printed when it gave up on an arm.
   int FinishEpisodes();
@@ -287,6 +319,11 @@ class Session {
   SessionStatus status_;
   v1::ArmsView view_;
   bool have_view_ = false;
+  // The named arms (--arm) were all seen on the server; when the first view came; and an
+  // error that ends the session (a named arm the server does not know).
+  bool named_arms_seen_ = false;
+  int64_t first_view_ns_ = 0;
+  absl::Status fatal_ = absl::OkStatus();
   int64_t start_ns_ = 0;
   int64_t notice_until_ns_ = 0;
   std::optional<int64_t> origin_ns_;
@@ -375,6 +412,37 @@ const v1::ArmState* Session::SelectedArm() const {
     if (arm.arm_id() == status_.selected_arm) return &arm;
   }
   return nullptr;
+}
+
+void Session::CheckNamedArms(int64_t now_ns) {
+  if (named_arms_seen_ || options_.all_arms || options_.arms.empty()) return;
+  if (first_view_ns_ == 0) first_view_ns_ = now_ns;
+  std::vector<std::string> unknown, offline, known;
+  for (const v1::ArmState& arm : view_.arms()) known.push_back(arm.arm_id());
+  for (const std::string& name : options_.arms) {
+    const auto it = std::find_if(view_.arms().begin(), view_.arms().end(),
+                                 [&](const v1::ArmState& a) { return a.arm_id() == name; });
+    if (it == view_.arms().end()) {
+      unknown.push_back(name);
+    } else if (!it->connected()) {
+      offline.push_back(name);
+    }
+  }
+  if (unknown.empty()) {
+    named_arms_seen_ = true;
+    if (!offline.empty()) {
+      Notice(absl::StrCat(absl::StrJoin(offline, ", "),
+                          offline.size() == 1 ? " is known but not connected: waiting for it"
+                                              : " are known but not connected: waiting for them"));
+    }
+    return;
+  }
+  if (now_ns - first_view_ns_ < kUnknownArmGraceNs) return;
+  fatal_ = absl::NotFoundError(
+      absl::StrCat("no arm ", absl::StrJoin(unknown, ", "), " on the server after ",
+                   kUnknownArmGraceNs / 1'000'000'000,
+                   " s (it knows: ", known.empty() ? "no arms" : absl::StrJoin(known, ", "),
+                   "); start drc-arm --arm-id with that id, or name a known arm with --arm"));
 }
 
 void Session::ShowSelectedParameters() {
@@ -557,6 +625,7 @@ void Session::HandleKey(int key) {
 void Session::OnView(const v1::ArmsView& view, int64_t now_ns) {
   view_ = view;
   have_view_ = true;
+  CheckNamedArms(now_ns);
   for (const v1::ArmState& arm : view.arms()) {
     if (!arm.telemetry().episode_id().empty()) {
       last_episode_[arm.arm_id()] = arm.telemetry().episode_id();
@@ -786,6 +855,11 @@ int Session::Run() {
 
     // The link.
     if (link_->TakeEnded() || (was_up && !link_->up() && !link_->connecting())) {
+      if (absl::Status refused = PermanentRefusal(link_->code(), link_->reason()); !refused.ok()) {
+        Finish(1);
+        std::cerr << "error: " << refused.message() << "\n";
+        return 1;
+      }
       if (was_up) {
         Notice(
             absl::StrCat("server link lost (", link_->reason(), "): pedal released, reconnecting"));
@@ -811,6 +885,11 @@ int Session::Run() {
     status_.link_message = link_->up() ? "" : link_->reason();
 
     if (std::optional<v1::ArmsView> view = link_->TakeView()) OnView(*view, now_ns);
+    if (!fatal_.ok()) {
+      Finish(1);
+      std::cerr << "error: " << DescribeError(fatal_) << "\n";
+      return 1;
+    }
     {
       std::lock_guard<std::mutex> lock(results_mu_);
       for (const auto& [what, result] : command_results_) {
@@ -951,6 +1030,11 @@ int Session::RunLockstep() {
     const int64_t now_ns = WallNs();
     if (link_->TakeEnded() || (was_up && !link_->up() && !link_->connecting())) {
       const std::string why = link_->reason();
+      if (absl::Status refused = PermanentRefusal(link_->code(), why); !refused.ok()) {
+        Finish(1);
+        std::cerr << "error: " << refused.message() << "\n";
+        return 1;
+      }
       Finish(1);
       std::cerr << "error: UNAVAILABLE: lost the server link in a lockstep session (" << why
                 << "); the arms were released and answered by the server, so the run cannot "
@@ -962,10 +1046,16 @@ int Session::RunLockstep() {
     if (view) {
       view_ = *view;
       have_view_ = true;
+      CheckNamedArms(now_ns);
       if (!view->notice().empty() && view->notice() != last_server_notice_) {
         Notice(view->notice());
       }
       last_server_notice_ = view->notice();
+    }
+    if (!fatal_.ok()) {
+      Finish(1);
+      std::cerr << "error: " << DescribeError(fatal_) << "\n";
+      return 1;
     }
     if (!status_.notice.empty() && now_ns > notice_until_ns_) status_.notice.clear();
     if (now_ns >= next_draw_ns) {

@@ -33,6 +33,7 @@ namespace fs = std::filesystem;
 
 constexpr char kOperatorToken[] = "op-token";
 constexpr char kArmToken[] = "arm-token";
+constexpr char kViewerToken[] = "viewer-token";
 constexpr double kTimeScale = 10.0;
 
 // A child process with stderr appended to a log file and stdout in a pipe (capture_stdout) or
@@ -63,7 +64,8 @@ class ConsoleE2ETest : public ::testing::Test {
     {
       std::ofstream tokens(dir_ / "tokens");
       tokens << "operator " << kOperatorToken << " test-operator\n"
-             << "arm " << kArmToken << " test-arms\n";
+             << "arm " << kArmToken << " test-arms\n"
+             << "viewer " << kViewerToken << " test-viewer\n";
     }
     StartServer();
   }
@@ -96,12 +98,13 @@ class ConsoleE2ETest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
-  std::string Log(const std::string& name) const {
+  // The log's last 4000 characters (all of it with whole = true).
+  std::string Log(const std::string& name, bool whole = false) const {
     std::ifstream in(dir_ / name);
     std::stringstream text;
     text << in.rdbuf();
     std::string s = text.str();
-    return s.size() > 4000 ? s.substr(s.size() - 4000) : s;
+    return s.size() > 4000 && !whole ? s.substr(s.size() - 4000) : s;
   }
 
   void StartArm(const std::string& arm_id, const std::string& task, double time_scale = kTimeScale,
@@ -131,10 +134,11 @@ class ConsoleE2ETest : public ::testing::Test {
   // expert does not press on an arm that is doing fine).
   void StartIdleArm(const std::string& arm_id) { StartArm(arm_id, "harvest", kTimeScale, "none"); }
 
-  ConsoleResult Console(std::vector<std::string> args, double timeout_s = 60.0) {
+  ConsoleResult Console(std::vector<std::string> args, double timeout_s = 60.0,
+                        const std::string& token = kOperatorToken) {
     std::vector<std::string> argv = {DRC_CONSOLE_BINARY};
     argv.insert(argv.end(), args.begin(), args.end());
-    argv.insert(argv.end(), {"--server", address_, "--token", kOperatorToken});
+    argv.insert(argv.end(), {"--server", address_, "--token", token});
     const fs::path log = dir_ / "console.log";
     std::error_code no_log;
     const uintmax_t log_before = fs::exists(log) ? fs::file_size(log, no_log) : 0;
@@ -241,8 +245,9 @@ TEST_P(ExpertMethodTest, SimExpertCorrectsAScriptedArmAndHeldStepsAreInterventio
   const json summary = RunExpert(method, 3, 21);
   ASSERT_EQ(summary["episodes"].size(), 3u) << summary.dump(2);
   EXPECT_EQ(summary["method"], method);
-  // The status lines show the method the arm reports, not the console's default (drc).
-  EXPECT_NE(Log("console.log").find("| " + method + " r=0.050 (halves in 14 steps"),
+  // The status lines show the method the arm reports (a drc press escalated to absolute
+  // switches the arm to absolute), not the console's default.
+  EXPECT_NE(Log("console.log", true).find("| " + method + " r=0.050 (halves in 14 steps"),
             std::string::npos)
       << Log("console.log");
   int total_held = 0;
@@ -653,6 +658,34 @@ TEST_F(ConsoleE2ETest, EvdevDeviceDrivesTheArmThroughUinput) {
       most_negative_x = std::min(most_negative_x, sample["d"][0].get<double>());
   }
   EXPECT_LT(most_negative_x, -0.005) << "the puck moved the handle";
+}
+
+// operate ends with the reason, and what to do, where waiting cannot help: an arm the server
+// has never seen (it used to wait 105 s for a DEADLINE_EXCEEDED, or forever without
+// --episodes), an unknown token, or a viewer's token (retried every 0.3 s forever).
+TEST_F(ConsoleE2ETest, OperateEndsWithTheReasonWhenWaitingCannotHelp) {
+  StartArm("a1", "harvest");
+  WaitForArms({"a1"});
+  const auto started = Clock::now();
+  const ConsoleResult unknown =
+      Console({"operate", "--input", "sim-expert", "--arm", "nosuch", "--plain"}, 60.0);
+  const double waited = std::chrono::duration<double>(Clock::now() - started).count();
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_NE(unknown.err.find("NOT_FOUND: no arm nosuch on the server after 10 s (it knows: a1)"),
+            std::string::npos)
+      << unknown.err;
+  EXPECT_LT(waited, 30.0);
+
+  const ConsoleResult viewer =
+      Console({"operate", "--input", "sim-expert", "--arm", "a1", "--plain"}, 30.0, kViewerToken);
+  EXPECT_EQ(viewer.code, 1);
+  EXPECT_NE(viewer.err.find("PERMISSION_DENIED"), std::string::npos) << viewer.err;
+  EXPECT_NE(viewer.err.find("--watch-only"), std::string::npos) << viewer.err;
+  const ConsoleResult stranger =
+      Console({"operate", "--input", "sim-expert", "--arm", "a1", "--plain"}, 30.0, "not-a-token");
+  EXPECT_EQ(stranger.code, 1);
+  EXPECT_NE(stranger.err.find("UNAUTHENTICATED"), std::string::npos) << stranger.err;
+  EXPECT_NE(stranger.err.find("--token-file"), std::string::npos) << stranger.err;
 }
 
 // The live view in a real terminal (tmux): keys change the arm's parameters, and the screen
