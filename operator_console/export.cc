@@ -114,6 +114,8 @@ absl::StatusOr<ExportSummary> ExportEpisodes(const ConsoleClient& client,
   absl::StatusOr<std::unique_ptr<RobomimicWriter>> writer =
       RobomimicWriter::Create(partial, EnvArgs(episodes, flags), flags.images);
   if (!writer.ok()) {
+    std::error_code ignored;
+    std::filesystem::remove(partial, ignored);
     return absl::InvalidArgumentError(absl::StrCat(
         "cannot write ", flags.out_path, " (does its directory exist and is it writable?)"));
   }
