@@ -9,6 +9,7 @@
 #include "arm_agent/sim/camera_model.h"
 #include "arm_agent/sim/scripted_policy.h"
 #include "arm_agent/sim/sim_backend.h"
+#include "arm_agent/sim/sim_params.h"
 #include "arm_agent/video/episode_recorder.h"
 #include "common/file.h"
 #include "policy_service/learned_policy.h"
@@ -129,6 +130,18 @@ absl::Status ValidateOptions(const ArmOptions& options) {
   }
   if (!sim::ParseTask(options.agent.task).ok()) {
     return absl::InvalidArgumentError("--task must be harvest or wipe");
+  }
+  // The object is checked here, before the arm connects, not at its first episode.
+  const std::string& object = options.agent.object;
+  if (*sim::ParseTask(options.agent.task) == sim::Task::kHarvest) {
+    if (!object.empty() && !sim::FindFruit(object).ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--object '", object,
+                       "' is not a harvest object (raspberry, orange_tomato, green_tomato)"));
+    }
+  } else if (!object.empty() && object != "stain") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--object '", object, "' is not a wipe object (stain)"));
   }
   if (!(options.agent.time_scale > 0.0 && options.agent.time_scale <= 1000.0)) {
     return absl::InvalidArgumentError("--time-scale must be in (0, 1000]");

@@ -51,10 +51,10 @@ int main(int argc, char** argv) {
          "--policy", options.policy,
          "scripted (sim-only baseline), none (wait for a pushed policy) or an artifact file")
       ->capture_default_str();
-  app.add_option("--on-link-loss", agent.hold_on_link_loss,
+  std::string on_link_loss = agent.hold_on_link_loss ? "hold" : "continue";
+  app.add_option("--on-link-loss", on_link_loss,
                  "hold: finish the executing chunk and hold; continue: keep running")
-      ->transform(
-          CLI::CheckedTransformer(std::map<std::string, bool>{{"hold", true}, {"continue", false}}))
+      ->check(CLI::IsMember({"hold", "continue"}))
       ->capture_default_str();
   app.add_option("--episodes", agent.episodes,
                  "run N episodes on its own, upload them and exit (0: wait for the server)")
@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  agent.hold_on_link_loss = on_link_loss == "hold";
 
   if (!token_file.empty()) {
     std::ifstream in(token_file);

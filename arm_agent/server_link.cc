@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "absl/strings/str_cat.h"
 #include "common/log.h"
 #include "proto/tls.h"
 
@@ -283,7 +284,9 @@ std::string ServerLink::RunConnection() {
     context_ = nullptr;
   }
   if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {
-    why = "server said " + std::to_string(status.error_code()) + ": " + status.error_message();
+    why = absl::StrCat("server said ",
+                       absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code())),
+                       ": ", status.error_message());
     Log()->warn("{}", why);
   }
   return why.empty() ? "stream ended" : why;

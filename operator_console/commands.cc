@@ -274,7 +274,11 @@ int RunCommand(const ConnectionOptions& connection,
   absl::StatusOr<std::unique_ptr<ConsoleClient>> client = ConsoleClient::Create(connection);
   absl::Status status = client.ok() ? command(**client) : client.status();
   if (status.ok()) return 0;
-  err << "error: " << DescribeError(status) << "\n";
+  err << "error: " << DescribeError(status);
+  if (absl::IsUnauthenticated(status)) {
+    err << " (the server does not know this token: check --token, --token-file or DRC_TOKEN)";
+  }
+  err << "\n";
   return 1;
 }
 

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -87,6 +88,13 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   if (options.db_path.empty()) return absl::InvalidArgumentError("--db is required");
+  if (const std::filesystem::path directory = std::filesystem::path(options.db_path).parent_path();
+      options.db_path != ":memory:" && !directory.empty() &&
+      !std::filesystem::is_directory(directory)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--db ", options.db_path, ": the directory ", directory.string(),
+                     " does not exist (create it, or give another path)"));
+  }
   if (options.tokens_file.empty()) {
     return absl::InvalidArgumentError("--tokens is required (authentication is always on)");
   }

@@ -686,6 +686,32 @@ TEST_F(ConsoleE2ETest, OperateEndsWithTheReasonWhenWaitingCannotHelp) {
   EXPECT_EQ(stranger.code, 1);
   EXPECT_NE(stranger.err.find("UNAUTHENTICATED"), std::string::npos) << stranger.err;
   EXPECT_NE(stranger.err.find("--token-file"), std::string::npos) << stranger.err;
+  const ConsoleResult query = Console({"arms"}, 30.0, "not-a-token");
+  EXPECT_EQ(query.code, 1);
+  EXPECT_NE(query.err.find("UNAUTHENTICATED"), std::string::npos) << query.err;
+  EXPECT_NE(query.err.find("check --token, --token-file or DRC_TOKEN"), std::string::npos)
+      << query.err;
+}
+
+// drc-arm refuses a flag it cannot honour before it connects, naming the choices.
+TEST_F(ConsoleE2ETest, ArmFlagsThatCannotWorkAreRefusedAtStart) {
+  auto arm_error = [&](std::vector<std::string> extra) {
+    std::vector<std::string> argv = {DRC_ARM_BINARY, "--server", address_, "--arm-id", "x1",
+                                     "--token",      kArmToken,  "--task", "harvest"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    drc::common::ChildProcess arm = Spawn(argv, (dir_ / "x1.log").string(), false);
+    const int code = arm.WaitFor(20.0).value_or(-1);
+    return std::make_pair(code, Log("x1.log"));
+  };
+  const auto [object_code, object_log] = arm_error({"--object", "banana"});
+  EXPECT_EQ(object_code, 2);
+  EXPECT_NE(object_log.find("--object 'banana' is not a harvest object (raspberry"),
+            std::string::npos)
+      << object_log;
+  const auto [loss_code, loss_log] = arm_error({"--on-link-loss", "stop"});
+  EXPECT_NE(loss_code, 0);
+  EXPECT_NE(loss_log.find("--on-link-loss: stop not in {hold,continue}"), std::string::npos)
+      << loss_log;
 }
 
 // The live view in a real terminal (tmux): keys change the arm's parameters, and the screen

@@ -128,6 +128,15 @@ TEST_F(ServerTest, IdleAndHalfSentConnectionsDoNotStallMetrics) {
   EXPECT_LT(seconds, 10.0);
 }
 
+TEST_F(ServerTest, ADatabaseInAMissingDirectoryIsNamed) {
+  options_.db_path = (dir_ / "missing" / "drc.db").string();
+  absl::StatusOr<std::unique_ptr<server::Server>> server = server::Server::Start(options_);
+  ASSERT_FALSE(server.ok());
+  EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(server.status().message()),
+              ::testing::HasSubstr((dir_ / "missing").string() + " does not exist"));
+}
+
 TEST_F(ServerTest, ABusyPortAndAnAddressWithoutAPortAreRefused) {
   StartServer();
   server::ServerOptions second = options_;
