@@ -170,9 +170,8 @@ absl::StatusOr<std::shared_ptr<torch::jit::Module>> LoadScriptModule(std::string
     }
   } catch (const c10::Error& e) {
     return absl::FailedPreconditionError(
-        absl::StrCat("the TorchScript module fails on a zero "
-                     "observation; ",
-                     wanted, ": ", e.what_without_backtrace()));
+        absl::StrCat("the TorchScript module fails on a zero observation; ", wanted, ": ",
+                     e.what_without_backtrace()));
   } catch (const std::exception& e) {
     return absl::FailedPreconditionError(absl::StrCat(
         "the TorchScript module fails on a zero observation; ", wanted, ": ", e.what()));
