@@ -120,6 +120,12 @@ absl::Status RunTrain(const ConsoleClient& client, const TrainFlags& flags, bool
   }
   config->mutable_corrections()->set_context_steps(flags.context_steps);
   DRC_ASSIGN_OR_RETURN(v1::TrainingJob job, client.TriggerTraining(request));
+  if (job.dataset().demo_episode_ids_size() == 0) {
+    progress << "warning: " << job.job_id() << " has no demonstrations (only "
+             << job.dataset().corrected_episode_ids_size()
+             << " corrected episodes): record some with `drc-console operate --method teleop "
+                "--dataset-tag demo`\n";
+  }
   if (flags.wait) {
     progress << JobLine(job) << "\n";
     DRC_ASSIGN_OR_RETURN(job, client.WatchJob(job.job_id(), flags.wait_timeout_s,

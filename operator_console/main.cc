@@ -392,6 +392,18 @@ int main(int argc, char** argv) {
     };
   });
 
+  // Every subcommand's --help names the global flags, which CLI11 lists only at the top.
+  const std::string globals =
+      "Global flags (before or after the subcommand): --server HOST:PORT, --token TOKEN or "
+      "--token-file FILE, --tls-ca/--tls-cert/--tls-key, --deadline-s, --json; see "
+      "drc-console --help.";
+  std::function<void(CLI::App*)> add_footer = [&](CLI::App* command) {
+    for (CLI::App* sub : command->get_subcommands({})) {
+      sub->footer(globals);
+      add_footer(sub);
+    }
+  };
+  add_footer(&app);
   CLI11_PARSE(app, argc, argv);
   if (!token_file.empty()) {
     std::ifstream in(token_file);

@@ -693,6 +693,20 @@ TEST_F(ConsoleE2ETest, OperateEndsWithTheReasonWhenWaitingCannotHelp) {
       << query.err;
 }
 
+// Every subcommand's help names the global flags (CLI11 lists them only at the top).
+TEST_F(ConsoleE2ETest, SubcommandHelpNamesTheGlobalFlags) {
+  for (const std::vector<std::string>& command :
+       {std::vector<std::string>{"episodes", "list", "--help"},
+        std::vector<std::string>{"policies", "import", "--help"},
+        std::vector<std::string>{"operate", "--help"}}) {
+    const ConsoleResult help = Console(command, 10.0);
+    EXPECT_EQ(help.code, 0);
+    EXPECT_NE(help.out.find("--server HOST:PORT, --token TOKEN or --token-file FILE"),
+              std::string::npos)
+        << help.out;
+  }
+}
+
 // drc-arm refuses a flag it cannot honour before it connects, naming the choices.
 TEST_F(ConsoleE2ETest, ArmFlagsThatCannotWorkAreRefusedAtStart) {
   auto arm_error = [&](std::vector<std::string> extra) {
