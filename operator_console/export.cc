@@ -69,7 +69,7 @@ absl::StatusOr<std::vector<v1::EpisodeSummary>> SelectEpisodes(const ConsoleClie
 }
 
 // data.attrs["env_args"]: what a reader needs to interpret the arrays.
-std::string EnvArgs(const std::vector<v1::EpisodeSummary>& episodes, const ExportFlags& flags) {
+nlohmann::json EnvArgs(const std::vector<v1::EpisodeSummary>& episodes, const ExportFlags& flags) {
   std::vector<std::string> tasks;
   for (const v1::EpisodeSummary& e : episodes) {
     if (std::find(tasks.begin(), tasks.end(), e.task()) == tasks.end()) tasks.push_back(e.task());
@@ -88,7 +88,7 @@ std::string EnvArgs(const std::vector<v1::EpisodeSummary>& episodes, const Expor
         {"step_stamps", "drc/stamp_ns (the arm's clock, ns)"}}},
       {"drc_format", 1},
   };
-  return env.dump();
+  return env;
 }
 
 }  // namespace

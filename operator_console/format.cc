@@ -156,15 +156,15 @@ std::string ArmsTable(const std::vector<v1::ArmState>& arms) {
                "EPISODE", "STEP", "LAST SCORE", "ATTENTION", "CONTROLLED BY", "RTT ms"});
   for (const v1::ArmState& arm : arms) {
     const v1::Telemetry& t = arm.telemetry();
+    const v1::ArmParameters& parameters = ReportedParameters(arm);
     std::string policy = OrDash(arm.policy_version());
     if (!arm.pending_policy_version().empty()) {
       policy += " (→" + arm.pending_policy_version() + ")";
     }
     table.AddRow({arm.arm_id(), arm.connected() ? "connected" : "offline", OrDash(arm.task()),
-                  OrDash(arm.object()), ModeName(t.mode()),
-                  MethodName(ReportedParameters(arm).method()),
-                  Fixed(ReportedParameters(arm).decay_rate(), 3),
-                  Fixed(ReportedParameters(arm).motion_scale(), 2), policy, OrDash(t.episode_id()),
+                  OrDash(arm.object()), ModeName(t.mode()), MethodName(parameters.method()),
+                  Fixed(parameters.decay_rate(), 3), Fixed(parameters.motion_scale(), 2), policy,
+                  OrDash(t.episode_id()),
                   t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()),
                   ScoreText(t.last_score()), Fixed(arm.needs_attention(), 2),
                   OrDash(arm.controlled_by()), Fixed(arm.round_trip_s() * 1000.0, 1)});

@@ -77,12 +77,16 @@ std::string DecayHalfLifeText(double decay_rate, double period_s) {
                          steps * period_s);
 }
 
+namespace {
+
 // "drc r=0.050 (halves in 14 steps (1.4 s)) scale 1.00", or "parameters -" before an arm is known.
 std::string ParametersText(const SessionStatus& s) {
   if (!s.parameters_known) return "parameters -";
   return absl::StrFormat("%s r=%.3f (%s) scale %.2f", MethodName(s.method), s.decay_rate,
                          DecayHalfLifeText(s.decay_rate, s.period_s), s.motion_scale);
 }
+
+}  // namespace
 
 std::string PlainStatusLine(const SessionStatus& s) {
   std::string line = s.link_up ? "link up" : absl::StrCat("LINK DOWN (", s.link_message, ")");

@@ -447,8 +447,10 @@ void Session::CheckNamedArms(int64_t now_ns) {
 
 void Session::ShowSelectedParameters() {
   const v1::ArmState* arm = SelectedArm();
-  status_.parameters_known = arm != nullptr;
-  if (arm == nullptr) return;
+  if (arm == nullptr) {
+    status_.parameters_known = false;
+    return;
+  }
   status_.period_s = options_.period_s;
   // What the arm reports it runs with; the server's record only for an arm that does not say.
   const v1::ArmParameters& reported = ReportedParameters(*arm);

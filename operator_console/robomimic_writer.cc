@@ -3,7 +3,6 @@
 #include <hdf5.h>
 
 #include <algorithm>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -161,17 +160,18 @@ absl::Status WriteCameraImages(hid_t obs, const std::string& episode_id, const s
 
 }  // namespace
 
-RobomimicWriter::RobomimicWriter(int64_t file, int64_t data_group, std::string env_args_json,
+RobomimicWriter::RobomimicWriter(int64_t file, int64_t data_group, nlohmann::json env_args,
                                  bool images)
-    : file_(file), data_(data_group), env_args_json_(std::move(env_args_json)), images_(images) {}
+    : file_(file), data_(data_group), env_args_(std::move(env_args)), images_(images) {}
 
 RobomimicWriter::~RobomimicWriter() {
   if (data_ >= 0) H5Gclose(data_);
   if (file_ >= 0) H5Fclose(file_);
 }
 
-absl::StatusOr<std::unique_ptr<RobomimicWriter>> RobomimicWriter::Create(
-    const std::string& path, const std::string& env_args_json, bool images) {
+absl::StatusOr<std::unique_ptr<RobomimicWriter>> RobomimicWriter::Create(const std::string& path,
+                                                                         nlohmann::json env_args,
+                                                                         bool images) {
   // HDF5 prints its own error stack to stderr; the caller gets a status instead.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
@@ -191,12 +191,13 @@ absl::StatusOr<std::unique_ptr<RobomimicWriter>> RobomimicWriter::Create(
     H5Fclose(file);
     return Hdf5Error("create group data");
   }
-  if (!nlohmann::json::accept(env_args_json)) {
+  if (!env_args.is_object()) {
     H5Gclose(data);
     H5Fclose(file);
-    return absl::InvalidArgumentError("env_args is not JSON");
+    return absl::InvalidArgumentError("env_args must be a JSON object");
   }
-  return std::unique_ptr<RobomimicWriter>(new RobomimicWriter(file, data, env_args_json, images));
+  return std::unique_ptr<RobomimicWriter>(
+      new RobomimicWriter(file, data, std::move(env_args), images));
 }
 
 // One episode's arrays, filled step by step.
@@ -398,9 +399,8 @@ absl::Status RobomimicWriter::Finish() {
     status = WriteScalarAttribute<double>(data_, "control_period_s", H5T_NATIVE_DOUBLE, period_s);
   }
   if (status.ok()) {
-    nlohmann::json env = nlohmann::json::parse(env_args_json_);
-    env["env_kwargs"]["control_period_s"] = period_s;
-    status = WriteStringAttribute(data_, "env_args", env.dump());
+    env_args_["env_kwargs"]["control_period_s"] = period_s;
+    status = WriteStringAttribute(data_, "env_args", env_args_.dump());
   }
   if (status.ok()) {
     status = WriteScalarAttribute<int32_t>(data_, "image_feature_count", H5T_NATIVE_INT32,

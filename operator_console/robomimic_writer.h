@@ -34,6 +34,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -46,12 +47,12 @@ namespace drc::console {
 
 class RobomimicWriter {
  public:
-  // Creates (truncates) `path`. `env_args_json` (a JSON object) is stored as
+  // Creates (truncates) `path`. `env_args` (a JSON object) is stored as
   // data.attrs["env_args"] at Finish, with env_kwargs.control_period_s added: the median over
   // the episodes of each one's median step interval.
   // INVALID_ARGUMENT naming the path when it cannot be created (e.g. a missing directory).
   static absl::StatusOr<std::unique_ptr<RobomimicWriter>> Create(const std::string& path,
-                                                                 const std::string& env_args_json,
+                                                                 nlohmann::json env_args,
                                                                  bool images);
   ~RobomimicWriter();
   RobomimicWriter(const RobomimicWriter&) = delete;
@@ -73,12 +74,12 @@ class RobomimicWriter {
   int64_t steps() const { return steps_; }
 
  private:
-  RobomimicWriter(int64_t file, int64_t data_group, std::string env_args_json, bool images);
+  RobomimicWriter(int64_t file, int64_t data_group, nlohmann::json env_args, bool images);
 
   // HDF5 identifiers (hid_t), kept as int64_t so this header needs no HDF5.
   int64_t file_ = -1;
   int64_t data_ = -1;
-  std::string env_args_json_;
+  nlohmann::json env_args_;
   bool images_ = false;
   // Median step interval of each episode written, seconds.
   std::vector<double> periods_s_;
