@@ -1,0 +1,485 @@
+// fleet_bench: drc-server as a fleet deploys it, every party in its own process on 127.0.0.1.
+// The driver starts the real drc-server, N arm processes and one console process (this program
+// again, with --role), and measures:
+//  1. console -> server -> arm one-way latency of pedal inputs sent at --input-hz to one arm at a
+//     time (the operator attends one arm; it turns to the next every 2 s), while every arm
+//     streams telemetry at 20 Hz and a step at 10 Hz, as drc-arm does;
+//  2. in the same run the floor: a gRPC ping-pong between two processes over the same API
+//     (ArmLink's bidirectional stream, callback server, the fake arm's synchronous client with a
+//     reader thread),
+//     whose round trip crosses the same two one-way hops an input does; the ratio is printed;
+//  3. durable step ingest through ArmLink, every arm sending 50-step batches as fast as the
+//     server's acks allow (at most 800 steps unacknowledged per arm);
+//  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3) and after an
+//     hour-equivalent of the fleet's traffic (per arm 36,000 steps and 72,000 telemetry
+//     messages; one operator's 360,000 inputs, pressing a fifth of the hour at 500 Hz), sent as
+//     fast as the server takes them.
+//
+//   fleet_bench [--arms 8] [--input-hz 500] [--seconds 10] [--ingest-seconds 5] [--no-hour]
+//
+// The arms and the console share the machine with the server (2 cores here): the figures are a
+// deployment on one host, not the server alone.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "common/child_process.h"
+#include "tests/server/fake_clients.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using drc::common::ChildProcess;
+using drc::testing::FakeArm;
+using drc::testing::FakeConsole;
+using drc::testing::MakeStep;
+using drc::testing::NowNs;
+
+constexpr char kArmToken[] = "fleet-arm-token";
+constexpr char kOperatorToken[] = "fleet-operator";
+
+std::shared_ptr<grpc::Channel> Dial(int port) {
+  grpc::ChannelArguments args;
+  args.SetInt("grpc.use_local_subchannel_pool", 1);
+  return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port),
+                                   grpc::InsecureChannelCredentials(), args);
+}
+
+double Percentile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0.0;
+  return sorted[std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()))];
+}
+
+// VmRSS of a process, MiB (0 when unreadable).
+double RssMiB(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  }
+  return 0.0;
+}
+
+// ---- Child roles ---------------------------------------------------------------------------
+
+// An arm: streams as drc-arm does, records the one-way latency of every pedal input.
+int RunArm(int port, const std::string& arm_id, const std::string& mode, double seconds,
+           const std::string& out_path) {
+  FakeArm arm(Dial(port), kArmToken, arm_id);
+  std::vector<double> latency_us;
+  latency_us.reserve(static_cast<size_t>(seconds * 1000) + 1024);
+  std::mutex latency_mu;
+  arm.set_on_input([&](const drc::v1::OperatorInput& in) {
+    if (in.stamp_ns() == 0 || !in.pedal()) return;
+    const double us = (NowNs() - in.stamp_ns()) * 1e-3;
+    std::lock_guard<std::mutex> lock(latency_mu);
+    latency_us.push_back(us);
+  });
+  if (!arm.Connect().ok()) {
+    std::fprintf(stderr, "%s: no connection\n", arm_id.c_str());
+    return 1;
+  }
+  std::printf("ready\n");
+  std::fflush(stdout);
+  const auto start = std::chrono::steady_clock::now();
+  const auto end = start + std::chrono::duration<double>(seconds);
+  uint64_t sent = 0;
+  if (mode == "stream") {
+    uint32_t step = 0;
+    for (int tick = 0; std::chrono::steady_clock::now() < end; ++tick) {
+      arm.SendTelemetry(NowNs());
+      if (tick % 2 == 0) {
+        arm.SendSteps(step, {MakeStep(arm_id + "-stream", step, false)});
+        ++step;
+      }
+      std::this_thread::sleep_until(start + std::chrono::milliseconds(50) * (tick + 1));
+    }
+  } else {
+    // ingest: as fast as acks allow; hour: a fixed amount, telemetry interleaved.
+    // Telemetry goes on at 20 Hz while the arm waits for acks, as drc-arm's does: the server
+    // closes a stream that is silent for a second.
+    const bool hour = mode == "hour";
+    uint32_t episode = 0, step = 0;
+    auto last_telemetry = start;
+    const auto keep_alive = [&] {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_telemetry < std::chrono::milliseconds(50)) return;
+      arm.SendTelemetry(NowNs());
+      last_telemetry = now;
+    };
+    while (hour ? sent < 36000 : std::chrono::steady_clock::now() < end) {
+      if (!arm.connected()) {
+        std::fprintf(stderr, "%s: the server closed the stream\n", arm_id.c_str());
+        return 1;
+      }
+      keep_alive();
+      if (!arm.WaitFor([&] { return arm.acked_locked().size() + 800 >= sent; }, 0.05)) continue;
+      std::vector<drc::v1::StepRecord> batch;
+      for (int k = 0; k < 50; ++k) {
+        batch.push_back(MakeStep(absl::StrCat(arm_id, "-", mode, "-", episode), step, k % 5 == 0));
+        if (++step == 600) {
+          step = 0;
+          ++episode;
+        }
+      }
+      arm.SendSteps(sent, batch);
+      sent += 50;
+      if (hour) {
+        for (int t = 0; t < 100; ++t) arm.SendTelemetry(NowNs());
+      }
+    }
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (arm.connected() && std::chrono::steady_clock::now() < give_up &&
+           !arm.WaitFor([&] { return arm.acked_locked().size() >= sent; }, 0.05)) {
+      keep_alive();
+    }
+  }
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::ofstream out(out_path);
+  {
+    std::lock_guard<std::mutex> lock(latency_mu);
+    for (double us : latency_us) out << us << "\n";
+  }
+  std::printf("done acked %zu elapsed %.3f\n", arm.acked().size(), elapsed);
+  std::fflush(stdout);
+  return 0;
+}
+
+// The operator: pedal inputs to one arm at a time at `hz` for `seconds`, or `flood` inputs as
+// fast as the stream takes them.
+int RunConsole(int port, int arms, double hz, double seconds, int flood) {
+  FakeConsole console(Dial(port), kOperatorToken);
+  if (!console.Open("fleet-bench")) {
+    std::fprintf(stderr, "console: no view\n");
+    return 1;
+  }
+  std::printf("ready\n");
+  std::fflush(stdout);
+  uint64_t seq = 0;
+  if (flood > 0) {
+    for (int k = 0; k < flood; ++k) {
+      ++seq;
+      console.SendInput("arm-" + std::to_string(k % arms), k % 3 == 0, 0.001, seq);
+    }
+  } else {
+    const auto start = std::chrono::steady_clock::now();
+    const auto period = std::chrono::duration<double>(1.0 / hz);
+    const auto per_arm = static_cast<uint64_t>(2.0 * hz);
+    for (; std::chrono::steady_clock::now() < start + std::chrono::duration<double>(seconds);) {
+      const int target = static_cast<int>((seq / per_arm) % arms);
+      ++seq;
+      console.SendInput("arm-" + std::to_string(target), true, 0.001 * (seq % 10), seq);
+      std::this_thread::sleep_until(
+          start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * seq));
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::printf("done sent %llu\n", static_cast<unsigned long long>(seq));
+  std::fflush(stdout);
+  return 0;
+}
+
+// The floor's server: echoes every ArmToServer as a ServerToArm input with the same stamp.
+class EchoLink final : public drc::v1::ArmLink::CallbackService {
+  grpc::ServerBidiReactor<drc::v1::ArmToServer, drc::v1::ServerToArm>* Connect(
+      grpc::CallbackServerContext*) override {
+    class Reactor : public grpc::ServerBidiReactor<drc::v1::ArmToServer, drc::v1::ServerToArm> {
+     public:
+      Reactor() { StartRead(&in_); }
+      void OnReadDone(bool ok) override {
+        if (!ok) {
+          Finish(grpc::Status::OK);
+          return;
+        }
+        out_.Clear();
+        out_.mutable_input()->set_pedal(true);
+        out_.mutable_input()->set_stamp_ns(in_.telemetry().stamp_ns());
+        StartWrite(&out_);
+      }
+      void OnWriteDone(bool ok) override {
+        if (ok) {
+          StartRead(&in_);
+        } else {
+          Finish(grpc::Status::OK);
+        }
+      }
+      void OnDone() override { delete this; }
+
+     private:
+      drc::v1::ArmToServer in_;
+      drc::v1::ServerToArm out_;
+    };
+    return new Reactor;
+  }
+};
+
+int RunEcho() {
+  EchoLink service;
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server) return 1;
+  std::printf("listening on 127.0.0.1:%d\n", port);
+  std::fflush(stdout);
+  server->Wait();
+  return 0;
+}
+
+// ---- Driver --------------------------------------------------------------------------------
+
+int PortFromFirstLine(ChildProcess& child) {
+  const std::string& out = child.ReadStdoutUntil(
+      [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
+  const size_t end = out.find('\n');
+  const size_t colon = out.rfind(':', end);
+  return end == std::string::npos || colon == std::string::npos
+             ? 0
+             : std::atoi(out.c_str() + colon + 1);
+}
+
+bool WaitForLine(ChildProcess& child, const std::string& word, double timeout_s) {
+  return child
+             .ReadStdoutUntil(
+                 [&](const std::string& text) { return text.find(word) != std::string::npos; },
+                 timeout_s)
+             .find(word) != std::string::npos;
+}
+
+// The ping-pong floor: round trips through EchoLink, at the input rate, for `seconds`.
+std::vector<double> MeasureFloor(const std::string& self, const fs::path& dir, double hz,
+                                 double seconds) {
+  absl::StatusOr<ChildProcess> echo =
+      ChildProcess::StartCapturingStdout({self, "--role", "echo"}, (dir / "echo.log").string());
+  if (!echo.ok()) return {};
+  const int port = PortFromFirstLine(*echo);
+  auto stub = drc::v1::ArmLink::NewStub(Dial(port));
+  grpc::ClientContext context;
+  auto stream = stub->Connect(&context);
+  // A reader thread blocked in Read, as the arms read their inputs.
+  std::vector<double> rtt_us;
+  std::thread reader([&] {
+    drc::v1::ServerToArm pong;
+    for (int k = 0; stream->Read(&pong); ++k) {
+      if (k >= 100) rtt_us.push_back((NowNs() - pong.input().stamp_ns()) * 1e-3);  // warm-up
+    }
+  });
+  drc::v1::ArmToServer ping;
+  const auto start = std::chrono::steady_clock::now();
+  const auto period = std::chrono::duration<double>(1.0 / hz);
+  for (int k = 0; std::chrono::steady_clock::now() < start + std::chrono::duration<double>(seconds);
+       ++k) {
+    ping.mutable_telemetry()->set_stamp_ns(NowNs());
+    if (!stream->Write(ping)) break;
+    std::this_thread::sleep_until(
+        start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * (k + 1)));
+  }
+  stream->WritesDone();
+  reader.join();
+  stream->Finish();
+  echo->Stop();
+  std::sort(rtt_us.begin(), rtt_us.end());
+  return rtt_us;
+}
+
+struct ArmResult {
+  size_t acked = 0;
+  double elapsed_s = 0.0;
+};
+
+// Starts one arm process per arm in `mode`, waits until each has connected, runs `during` (the
+// console, if any), then collects what each arm reports.
+std::vector<ArmResult> RunArms(const std::string& self, const fs::path& dir, int port, int arms,
+                               const std::string& mode, double seconds,
+                               const std::function<void()>& during) {
+  std::vector<ChildProcess> children;
+  for (int i = 0; i < arms; ++i) {
+    const std::string id = "arm-" + std::to_string(i);
+    absl::StatusOr<ChildProcess> child = ChildProcess::StartCapturingStdout(
+        {self, "--role", "arm", "--port", std::to_string(port), "--arm-id", id, "--mode", mode,
+         "--seconds", std::to_string(seconds), "--out", (dir / (id + "-" + mode + ".us")).string()},
+        (dir / (id + ".log")).string());
+    if (!child.ok()) {
+      std::fprintf(stderr, "%s\n", child.status().ToString().c_str());
+      return {};
+    }
+    children.push_back(std::move(*child));
+  }
+  for (ChildProcess& child : children) {
+    if (!WaitForLine(child, "ready", 30.0)) std::fprintf(stderr, "an arm did not connect\n");
+  }
+  if (during) during();
+  std::vector<ArmResult> results;
+  for (ChildProcess& child : children) {
+    WaitForLine(child, "done", seconds + 600.0);
+    child.WaitFor(10.0);
+    ArmResult r;
+    const std::string& out = child.captured_stdout();
+    const size_t at = out.find("done acked ");
+    if (at != std::string::npos) {
+      std::sscanf(out.c_str() + at, "done acked %zu elapsed %lf", &r.acked, &r.elapsed_s);
+    }
+    results.push_back(r);
+  }
+  return results;
+}
+
+std::vector<double> ReadLatencies(const fs::path& dir, int arms, const std::string& mode) {
+  std::vector<double> all;
+  for (int i = 0; i < arms; ++i) {
+    std::ifstream in(dir / ("arm-" + std::to_string(i) + "-" + mode + ".us"));
+    for (double us; in >> us;) all.push_back(us);
+  }
+  std::sort(all.begin(), all.end());
+  return all;
+}
+
+std::optional<ChildProcess> StartConsole(const std::string& self, const fs::path& dir, int port,
+                                         int arms, double hz, double seconds, int flood) {
+  absl::StatusOr<ChildProcess> child = ChildProcess::StartCapturingStdout(
+      {self, "--role", "console", "--port", std::to_string(port), "--arms", std::to_string(arms),
+       "--input-hz", std::to_string(hz), "--seconds", std::to_string(seconds), "--flood",
+       std::to_string(flood)},
+      (dir / "console.log").string());
+  if (!child.ok() || !WaitForLine(*child, "ready", 30.0)) {
+    std::fprintf(stderr, "the console did not start\n");
+    return std::nullopt;
+  }
+  return std::move(*child);
+}
+
+int RunDriver(const std::string& self, int arms, double hz, double seconds, double ingest_s,
+              bool hour) {
+  const fs::path dir = fs::temp_directory_path() / ("drc_fleet_bench_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "tokens") << "operator " << kOperatorToken << "\narm " << kArmToken << "\n";
+  absl::StatusOr<ChildProcess> server = ChildProcess::StartCapturingStdout(
+      {DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db", (dir / "fleet.db").string(),
+       "--tokens", (dir / "tokens").string()},
+      (dir / "server.log").string());
+  if (!server.ok()) {
+    std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  const int port = PortFromFirstLine(*server);
+  if (port == 0) {
+    std::fprintf(stderr, "drc-server did not say its port (log: %s)\n",
+                 (dir / "server.log").c_str());
+    return 1;
+  }
+  const double rss_start = RssMiB(server->pid());
+  std::printf("fleet_bench: %d arm processes, 1 console process, drc-server pid %d (logs in %s)\n",
+              arms, server->pid(), dir.c_str());
+
+  // 1. Latency under the fleet's streams.
+  std::vector<ArmResult> stream = RunArms(self, dir, port, arms, "stream", seconds + 2.0, [&] {
+    std::optional<ChildProcess> console = StartConsole(self, dir, port, arms, hz, seconds, 0);
+    if (console) WaitForLine(*console, "done", seconds + 30.0);
+  });
+  const std::vector<double> latency = ReadLatencies(dir, arms, "stream");
+  // 2. The floor, on the same machine, right after.
+  const std::vector<double> floor = MeasureFloor(self, dir, hz, seconds);
+  std::printf(
+      "one-way console -> drc-server -> arm, %d arms (20 Hz telemetry, 10 Hz steps each), "
+      "%zu inputs at %.0f Hz:\n",
+      arms, latency.size(), hz);
+  std::printf("  p50 %.0f us  p99 %.0f us  p99.9 %.0f us  max %.0f us\n", Percentile(latency, 0.5),
+              Percentile(latency, 0.99), Percentile(latency, 0.999),
+              latency.empty() ? 0.0 : latency.back());
+  std::printf(
+      "floor: gRPC ping-pong round trip between two processes (two one-way hops), %zu at "
+      "%.0f Hz:\n",
+      floor.size(), hz);
+  std::printf("  p50 %.0f us  p99 %.0f us  p99.9 %.0f us\n", Percentile(floor, 0.5),
+              Percentile(floor, 0.99), Percentile(floor, 0.999));
+  if (!floor.empty() && !latency.empty()) {
+    std::printf("  ratio drc / floor: p50 %.2f  p99 %.2f  p99.9 %.2f\n",
+                Percentile(latency, 0.5) / Percentile(floor, 0.5),
+                Percentile(latency, 0.99) / Percentile(floor, 0.99),
+                Percentile(latency, 0.999) / Percentile(floor, 0.999));
+  }
+
+  // 3. Ingest.
+  const std::vector<ArmResult> ingest = RunArms(self, dir, port, arms, "ingest", ingest_s, {});
+  size_t acked = 0;
+  double longest = 0.0;
+  for (const ArmResult& r : ingest) {
+    acked += r.acked;
+    longest = std::max(longest, r.elapsed_s);
+  }
+  std::printf(
+      "durable step ingest through ArmLink, %d arms (50-step batches, <= 800 unacked): "
+      "%.0f steps/s (%zu in %.1f s)\n",
+      arms, longest > 0 ? acked / longest : 0.0, acked, longest);
+  const double rss_warm = RssMiB(server->pid());
+
+  // 4. The hour-equivalent.
+  double rss_hour = 0.0;
+  if (hour) {
+    const auto start = std::chrono::steady_clock::now();
+    const int inputs = 360000;
+    std::optional<ChildProcess> console;
+    RunArms(self, dir, port, arms, "hour", 0.0,
+            [&] { console = StartConsole(self, dir, port, arms, hz, 0.0, inputs); });
+    if (console) WaitForLine(*console, "done", 300.0);
+    std::printf("hour-equivalent (%d x 36,000 steps, %d x 72,000 telemetry, %d inputs) in %.1f s\n",
+                arms, arms, inputs,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    rss_hour = RssMiB(server->pid());
+  }
+  std::printf("drc-server RSS: start %.1f MiB, after warm-up %.1f MiB", rss_start, rss_warm);
+  if (hour) {
+    std::printf(", after the hour-equivalent %.1f MiB (%+.1f %%)", rss_hour,
+                100.0 * (rss_hour - rss_warm) / rss_warm);
+  }
+  std::printf("\n");
+  server->Stop();
+  fs::remove_all(dir);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"drc-server under a fleet of arm processes, with a gRPC ping-pong floor"};
+  std::string role = "driver", arm_id, mode = "stream", out;
+  int arms = 8, port = 0, flood = 0;
+  double hz = 500.0, seconds = 10.0, ingest_s = 5.0;
+  bool no_hour = false;
+  app.add_option("--role", role, "driver (default), or a child: arm, console, echo");
+  app.add_option("--arms", arms, "arm processes")->check(CLI::Range(1, 256));
+  app.add_option("--input-hz", hz, "operator input rate")->check(CLI::Range(1.0, 5000.0));
+  app.add_option("--seconds", seconds, "latency measurement time")->check(CLI::NonNegativeNumber);
+  app.add_option("--ingest-seconds", ingest_s, "ingest measurement time")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--no-hour", no_hour, "skip the hour-equivalent");
+  app.add_option("--port", port, "(child) the server's port");
+  app.add_option("--arm-id", arm_id, "(arm) its id");
+  app.add_option("--mode", mode, "(arm) stream, ingest or hour");
+  app.add_option("--out", out, "(arm) where its latencies go");
+  app.add_option("--flood", flood, "(console) inputs to send as fast as possible");
+  CLI11_PARSE(app, argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  const std::string self = fs::canonical("/proc/self/exe").string();
+  if (role == "arm") return RunArm(port, arm_id, mode, seconds, out);
+  if (role == "console") return RunConsole(port, arms, hz, seconds, flood);
+  if (role == "echo") return RunEcho();
+  return RunDriver(self, arms, hz, seconds, ingest_s, !no_hour);
+}
