@@ -225,7 +225,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
       case v1::ArmToServer::kTelemetry: {
         absl::Status valid = ValidateTelemetry(in_.telemetry());
         if (!valid.ok()) return Reject(valid);
-        deps_.hub->OnTelemetry(arm_id_, in_.telemetry());
+        deps_.hub->OnTelemetry(arm_id_, std::move(*in_.mutable_telemetry()));
         return;
       }
       case v1::ArmToServer::kSteps:

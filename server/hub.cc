@@ -99,6 +99,15 @@ void Hub::Tick() {
   std::vector<std::pair<std::shared_ptr<ArmPeer>, v1::ServerToArm>> pings;
   std::vector<std::shared_ptr<ArmPeer>> dead;
   std::vector<std::pair<std::shared_ptr<ConsolePeer>, v1::ArmsView>> views;
+  // What each console's view needs beyond the shared part, gathered under the lock.
+  struct PendingView {
+    std::shared_ptr<ConsolePeer> link;
+    uint64_t sequence = 0;
+    std::string controlled_arm;
+    google::protobuf::RepeatedPtrField<v1::CameraFrame> frames;
+  };
+  std::vector<PendingView> pending_views;
+  v1::ArmsView base;
   int connected = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -126,21 +135,33 @@ void Hub::Tick() {
     }
     if (now - last_view_ns_ >= options_.view_period_ns) {
       last_view_ns_ = now;
-      v1::ArmsView base;
       base.set_stamp_ns(now);
       for (const auto& [id, arm] : arms_) *base.add_arms() = StateLocked(arm, now);
       for (auto& [console_id, console] : consoles_) {
-        v1::ArmsView view = base;
-        view.set_sequence(next_view_sequence_++);
-        view.set_controlled_arm_id(console.controlled_arm);
-        for (v1::ArmState& state : *view.mutable_arms()) {
-          if (!console.want_frames || state.arm_id() != console.controlled_arm) {
-            state.mutable_telemetry()->clear_frames();
-          }
+        PendingView& pending = pending_views.emplace_back();
+        pending.link = console.link;
+        pending.sequence = next_view_sequence_++;
+        pending.controlled_arm = console.controlled_arm;
+        auto controlled = arms_.find(console.controlled_arm);
+        if (console.want_frames && controlled != arms_.end()) {
+          pending.frames = controlled->second.frames;
         }
-        views.emplace_back(console.link, std::move(view));
       }
     }
+  }
+  // Each console's copy of the view is made outside the lock, so inputs never wait for it.
+  for (PendingView& pending : pending_views) {
+    v1::ArmsView view = base;
+    view.set_sequence(pending.sequence);
+    view.set_controlled_arm_id(pending.controlled_arm);
+    if (!pending.frames.empty()) {
+      for (v1::ArmState& state : *view.mutable_arms()) {
+        if (state.arm_id() == pending.controlled_arm) {
+          state.mutable_telemetry()->mutable_frames()->Swap(&pending.frames);
+        }
+      }
+    }
+    views.emplace_back(std::move(pending.link), std::move(view));
   }
   for (auto& link : dead) {
     link->Close(grpc::Status(
@@ -336,7 +357,7 @@ void Hub::DisconnectArm(const std::string& arm_id, const ArmPeer* link) {
   }
 }
 
-void Hub::OnTelemetry(const std::string& arm_id, const v1::Telemetry& telemetry) {
+void Hub::OnTelemetry(const std::string& arm_id, v1::Telemetry telemetry) {
   int64_t now = clock_();
   std::shared_ptr<ConsolePeer> console_link;
   v1::ArmsView view;
@@ -351,23 +372,26 @@ void Hub::OnTelemetry(const std::string& arm_id, const v1::Telemetry& telemetry)
     const bool lockstep_news = telemetry.clock_step() != arm.telemetry.clock_step() ||
                                telemetry.awaiting_input() != arm.telemetry.awaiting_input() ||
                                telemetry.episode_id() != arm.telemetry.episode_id();
-    arm.telemetry = telemetry;
-    if (telemetry.arm_time_s() > 0.0 || telemetry.clock_step() > 0) {
+    arm.frames.Swap(telemetry.mutable_frames());
+    telemetry.clear_frames();
+    arm.telemetry = std::move(telemetry);
+    const v1::Telemetry& stored = arm.telemetry;
+    if (stored.arm_time_s() > 0.0 || stored.clock_step() > 0) {
       arm.has_arm_clock = true;
-      arm.arm_clock_ns = static_cast<int64_t>(telemetry.arm_time_s() * 1e9);
+      arm.arm_clock_ns = static_cast<int64_t>(stored.arm_time_s() * 1e9);
     }
-    const v1::Pose& p = telemetry.pose();
+    const v1::Pose& p = stored.pose();
     arm.tracker.Observe(arm.has_arm_clock ? arm.arm_clock_ns : now, p.x_m(), p.y_m(), p.z_m(),
-                        telemetry.has_ground_truth() ? telemetry.ground_truth().progress() : -1,
-                        telemetry.episode_id());
-    const uint64_t console_id = telemetry.clock_step() > 0 ? LockstepConsoleLocked(arm_id) : 0;
-    if (console_id != 0 && (telemetry.awaiting_input() || lockstep_news)) {
+                        stored.has_ground_truth() ? stored.ground_truth().progress() : -1,
+                        stored.episode_id());
+    const uint64_t console_id = stored.clock_step() > 0 ? LockstepConsoleLocked(arm_id) : 0;
+    if (console_id != 0 && (stored.awaiting_input() || lockstep_news)) {
       ConsoleEntry& console = consoles_.at(console_id);
       console_link = console.link;
       view = ViewLocked(console, now, "");
-    } else if (console_id == 0 && telemetry.awaiting_input() && arm.link) {
+    } else if (console_id == 0 && stored.awaiting_input() && arm.link) {
       answer_link = arm.link;
-      answer = NothingFor(arm_id, telemetry.clock_step());
+      answer = NothingFor(arm_id, stored.clock_step());
     }
   }
   if (console_link) console_link->SendView(std::move(view));
@@ -605,9 +629,7 @@ v1::ArmsView Hub::ViewLocked(const ConsoleEntry& console, int64_t now_ns,
   view.set_sequence(next_view_sequence_++);
   view.set_notice(notice);
   for (const auto& [id, arm] : arms_) {
-    v1::ArmState* s = view.add_arms();
-    *s = StateLocked(arm, now_ns);
-    s->mutable_telemetry()->clear_frames();
+    *view.add_arms() = StateLocked(arm, now_ns);
   }
   view.set_controlled_arm_id(console.controlled_arm);
   return view;
@@ -619,7 +641,6 @@ std::vector<v1::ArmState> Hub::ListArms() {
   std::vector<v1::ArmState> out;
   for (const auto& [id, arm] : arms_) {
     out.push_back(StateLocked(arm, now));
-    out.back().mutable_telemetry()->clear_frames();
   }
   return out;
 }

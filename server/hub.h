@@ -90,7 +90,7 @@ class Hub {
   // Stores the arm's state. A lockstep arm awaiting input gets its answer here: a view at once
   // to the lockstep console supervising it, or, when none does, a released-pedal input
   // answering the awaited step (so an unsupervised lockstep arm runs as fast as it can).
-  void OnTelemetry(const std::string& arm_id, const v1::Telemetry& telemetry);
+  void OnTelemetry(const std::string& arm_id, v1::Telemetry telemetry);
   void OnPong(const std::string& arm_id, uint64_t nonce);
   void OnPolicyAck(const std::string& arm_id, const v1::PolicyAck& ack);
   // The task of a known arm ("" when unknown).
@@ -148,7 +148,10 @@ class Hub {
     bool parameters_set = false;
     v1::ArmParameters parameters;
     std::shared_ptr<ArmPeer> link;
+    // The latest telemetry without its camera frames, and the frames apart: states are copied
+    // under the registry lock for every view and listing, and images must not be.
     v1::Telemetry telemetry;
+    google::protobuf::RepeatedPtrField<v1::CameraFrame> frames;
     int64_t first_seen_ns = 0;
     int64_t last_seen_ns = 0;
     double round_trip_s = 0;

@@ -1,10 +1,18 @@
 // drc-server: the hub between the operator console, the arms and the trainer.
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 
 #include "server/server.h"
 #include "spdlog/spdlog.h"
 
 int main(int argc, char** argv) {
+  // A fixed mmap threshold: glibc otherwise raises it to the size of every large block freed
+  // (gRPC's read buffers), after which such blocks come from the heap, fragment it and are
+  // never returned. Measured with bench/server/fleet_bench --hours 6 (8 arms): RSS after each
+  // hour-equivalent 39.0, 46.1, 50.1, 49.8, 50.3, 54.0 MiB without, 38.7, 40.3, 39.9, 39.9,
+  // 41.1, 40.3 MiB with (issue 17); heaptrack's peak heap is flat (22-24 MiB) either way.
+  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   drc::server::ServerOptions o;
   CLI::App app{
       "drc-server: routes operator corrections to arms, stores every step in SQLite, triggers "

@@ -2,12 +2,13 @@
 // The driver starts the real drc-server, N arm processes and one console process (this program
 // again, with --role), and measures:
 //  1. console -> server -> arm one-way latency of pedal inputs sent at --input-hz to one arm at a
-//     time (the operator attends one arm; it turns to the next every 2 s), while every arm
-//     streams telemetry at 20 Hz and a step at 10 Hz, as drc-arm does;
+//     time (the operator attends one arm; it turns to the next every 2 s; its view carries that
+//     arm's camera frames), while every arm streams telemetry at 20 Hz with two 14 KiB camera
+//     frames at 2 Hz, and a step at 10 Hz, as drc-arm does by default;
 //  2. in the same run the floor: a gRPC ping-pong between two processes over the same API
 //     (ArmLink's bidirectional stream, callback server, the fake arm's synchronous client with a
-//     reader thread),
-//     whose round trip crosses the same two one-way hops an input does; the ratio is printed;
+//     reader thread), whose round trip crosses the same two one-way hops an input does, once
+//     while the fleet streams (the same host load) and once on the idle host; ratios printed;
 //  3. durable step ingest through ArmLink, every arm sending 50-step batches as fast as the
 //     server's acks allow (at most 800 steps unacknowledged per arm);
 //  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3) and after an
@@ -15,7 +16,7 @@
 //     messages; one operator's 360,000 inputs, pressing a fifth of the hour at 500 Hz), sent as
 //     fast as the server takes them.
 //
-//   fleet_bench [--arms 8] [--input-hz 500] [--seconds 10] [--ingest-seconds 5] [--no-hour]
+//   fleet_bench [--arms 8] [--input-hz 500] [--seconds 10] [--ingest-seconds 5] [--hours 1]
 //
 // The arms and the console share the machine with the server (2 cores here): the figures are a
 // deployment on one host, not the server alone.
@@ -51,6 +52,8 @@ using drc::testing::NowNs;
 
 constexpr char kArmToken[] = "fleet-arm-token";
 constexpr char kOperatorToken[] = "fleet-operator";
+// About the size of the simulated cameras' 320 x 240 JPEG frames.
+constexpr size_t kJpegBytes = 14 * 1024;
 
 std::shared_ptr<grpc::Channel> Dial(int port) {
   grpc::ChannelArguments args;
@@ -64,20 +67,27 @@ double Percentile(const std::vector<double>& sorted, double q) {
   return sorted[std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()))];
 }
 
-// VmRSS of a process, MiB (0 when unreadable).
-double RssMiB(pid_t pid) {
+// A process's resident memory, MiB: all of it (VmRSS) and its anonymous part (heap, stacks;
+// the rest is mapped files: the binary, libraries, SQLite's shared WAL index).
+struct Rss {
+  double total_mib = 0.0;
+  double anon_mib = 0.0;
+};
+
+Rss ReadRss(pid_t pid) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  Rss rss;
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) rss.total_mib = std::atof(line.c_str() + 6) / 1024.0;
+    if (line.rfind("RssAnon:", 0) == 0) rss.anon_mib = std::atof(line.c_str() + 8) / 1024.0;
   }
-  return 0.0;
+  return rss;
 }
 
 // ---- Child roles ---------------------------------------------------------------------------
 
 // An arm: streams as drc-arm does, records the one-way latency of every pedal input.
-int RunArm(int port, const std::string& arm_id, const std::string& mode, double seconds,
+int RunArm(int port, const std::string& arm_id, const std::string& mode, int round, double seconds,
            const std::string& out_path) {
   FakeArm arm(Dial(port), kArmToken, arm_id);
   std::vector<double> latency_us;
@@ -99,9 +109,17 @@ int RunArm(int port, const std::string& arm_id, const std::string& mode, double 
   const auto end = start + std::chrono::duration<double>(seconds);
   uint64_t sent = 0;
   if (mode == "stream") {
+    // drc-arm's defaults: telemetry at 20 Hz, its two 320 x 240 camera frames in it at 2 Hz.
+    std::vector<drc::v1::CameraFrame> frames(2);
+    for (size_t c = 0; c < frames.size(); ++c) {
+      frames[c].set_camera(c == 0 ? "wrist" : "top");
+      frames[c].set_width_px(320);
+      frames[c].set_height_px(240);
+      frames[c].set_jpeg(std::string(kJpegBytes, static_cast<char>(0x55 + c)));
+    }
     uint32_t step = 0;
     for (int tick = 0; std::chrono::steady_clock::now() < end; ++tick) {
-      arm.SendTelemetry(NowNs());
+      arm.SendTelemetry(NowNs(), tick % 10 == 0 ? frames : std::vector<drc::v1::CameraFrame>{});
       if (tick % 2 == 0) {
         arm.SendSteps(step, {MakeStep(arm_id + "-stream", step, false)});
         ++step;
@@ -130,7 +148,8 @@ int RunArm(int port, const std::string& arm_id, const std::string& mode, double 
       if (!arm.WaitFor([&] { return arm.acked_locked().size() + 800 >= sent; }, 0.05)) continue;
       std::vector<drc::v1::StepRecord> batch;
       for (int k = 0; k < 50; ++k) {
-        batch.push_back(MakeStep(absl::StrCat(arm_id, "-", mode, "-", episode), step, k % 5 == 0));
+        batch.push_back(
+            MakeStep(absl::StrCat(arm_id, "-", mode, round, "-", episode), step, k % 5 == 0));
         if (++step == 600) {
           step = 0;
           ++episode;
@@ -164,7 +183,8 @@ int RunArm(int port, const std::string& arm_id, const std::string& mode, double 
 // fast as the stream takes them.
 int RunConsole(int port, int arms, double hz, double seconds, int flood) {
   FakeConsole console(Dial(port), kOperatorToken);
-  if (!console.Open("fleet-bench")) {
+  // As the live view: frames of the arm it drives.
+  if (!console.Open("fleet-bench", false, {}, true)) {
     std::fprintf(stderr, "console: no view\n");
     return 1;
   }
@@ -244,12 +264,20 @@ int RunEcho() {
 
 // ---- Driver --------------------------------------------------------------------------------
 
-int PortFromFirstLine(ChildProcess& child) {
+// The port in the child's "... listening on HOST:PORT" line (0 if none within 20 s).
+int PortFromListeningLine(ChildProcess& child) {
+  constexpr char kListening[] = "listening on ";
   const std::string& out = child.ReadStdoutUntil(
-      [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
-  const size_t end = out.find('\n');
+      [&](const std::string& text) {
+        const size_t at = text.find(kListening);
+        return at != std::string::npos && text.find('\n', at) != std::string::npos;
+      },
+      20.0);
+  const size_t at = out.find(kListening);
+  if (at == std::string::npos) return 0;
+  const size_t end = out.find('\n', at);
   const size_t colon = out.rfind(':', end);
-  return end == std::string::npos || colon == std::string::npos
+  return end == std::string::npos || colon == std::string::npos || colon < at
              ? 0
              : std::atoi(out.c_str() + colon + 1);
 }
@@ -268,7 +296,7 @@ std::vector<double> MeasureFloor(const std::string& self, const fs::path& dir, d
   absl::StatusOr<ChildProcess> echo =
       ChildProcess::StartCapturingStdout({self, "--role", "echo"}, (dir / "echo.log").string());
   if (!echo.ok()) return {};
-  const int port = PortFromFirstLine(*echo);
+  const int port = PortFromListeningLine(*echo);
   auto stub = drc::v1::ArmLink::NewStub(Dial(port));
   grpc::ClientContext context;
   auto stream = stub->Connect(&context);
@@ -307,13 +335,14 @@ struct ArmResult {
 // console, if any), then collects what each arm reports.
 std::vector<ArmResult> RunArms(const std::string& self, const fs::path& dir, int port, int arms,
                                const std::string& mode, double seconds,
-                               const std::function<void()>& during) {
+                               const std::function<void()>& during, int round = 0) {
   std::vector<ChildProcess> children;
   for (int i = 0; i < arms; ++i) {
     const std::string id = "arm-" + std::to_string(i);
     absl::StatusOr<ChildProcess> child = ChildProcess::StartCapturingStdout(
         {self, "--role", "arm", "--port", std::to_string(port), "--arm-id", id, "--mode", mode,
-         "--seconds", std::to_string(seconds), "--out", (dir / (id + "-" + mode + ".us")).string()},
+         "--round", std::to_string(round), "--seconds", std::to_string(seconds), "--out",
+         (dir / (id + "-" + mode + ".us")).string()},
         (dir / (id + ".log")).string());
     if (!child.ok()) {
       std::fprintf(stderr, "%s\n", child.status().ToString().c_str());
@@ -365,55 +394,65 @@ std::optional<ChildProcess> StartConsole(const std::string& self, const fs::path
 }
 
 int RunDriver(const std::string& self, int arms, double hz, double seconds, double ingest_s,
-              bool hour) {
+              int hours, const std::string& server_wrapper) {
   const fs::path dir = fs::temp_directory_path() / ("drc_fleet_bench_" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "tokens") << "operator " << kOperatorToken << "\narm " << kArmToken << "\n";
-  absl::StatusOr<ChildProcess> server = ChildProcess::StartCapturingStdout(
-      {DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db", (dir / "fleet.db").string(),
-       "--tokens", (dir / "tokens").string()},
-      (dir / "server.log").string());
+  std::vector<std::string> server_argv = {DRC_SERVER_BINARY,
+                                          "--listen",
+                                          "127.0.0.1:0",
+                                          "--db",
+                                          (dir / "fleet.db").string(),
+                                          "--tokens",
+                                          (dir / "tokens").string()};
+  if (!server_wrapper.empty()) server_argv.insert(server_argv.begin(), server_wrapper);
+  absl::StatusOr<ChildProcess> server =
+      ChildProcess::StartCapturingStdout(server_argv, (dir / "server.log").string());
   if (!server.ok()) {
     std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
     return 1;
   }
-  const int port = PortFromFirstLine(*server);
+  const int port = PortFromListeningLine(*server);
   if (port == 0) {
     std::fprintf(stderr, "drc-server did not say its port (log: %s)\n",
                  (dir / "server.log").c_str());
     return 1;
   }
-  const double rss_start = RssMiB(server->pid());
+  const Rss rss_start = ReadRss(server->pid());
   std::printf("fleet_bench: %d arm processes, 1 console process, drc-server pid %d (logs in %s)\n",
               arms, server->pid(), dir.c_str());
 
   // 1. Latency under the fleet's streams.
-  std::vector<ArmResult> stream = RunArms(self, dir, port, arms, "stream", seconds + 2.0, [&] {
+  // The arms stream through the console's inputs and then through the floor's ping-pong, so the
+  // floor is also measured with the same host load (the fleet's processes and the server busy
+  // with their streams); then once more on an idle host.
+  std::vector<double> loaded_floor;
+  RunArms(self, dir, port, arms, "stream", 2.0 * seconds + 4.0, [&] {
     std::optional<ChildProcess> console = StartConsole(self, dir, port, arms, hz, seconds, 0);
     if (console) WaitForLine(*console, "done", seconds + 30.0);
+    loaded_floor = MeasureFloor(self, dir, hz, seconds);
   });
   const std::vector<double> latency = ReadLatencies(dir, arms, "stream");
-  // 2. The floor, on the same machine, right after.
-  const std::vector<double> floor = MeasureFloor(self, dir, hz, seconds);
-  std::printf(
-      "one-way console -> drc-server -> arm, %d arms (20 Hz telemetry, 10 Hz steps each), "
-      "%zu inputs at %.0f Hz:\n",
-      arms, latency.size(), hz);
-  std::printf("  p50 %.0f us  p99 %.0f us  p99.9 %.0f us  max %.0f us\n", Percentile(latency, 0.5),
-              Percentile(latency, 0.99), Percentile(latency, 0.999),
-              latency.empty() ? 0.0 : latency.back());
-  std::printf(
-      "floor: gRPC ping-pong round trip between two processes (two one-way hops), %zu at "
-      "%.0f Hz:\n",
-      floor.size(), hz);
-  std::printf("  p50 %.0f us  p99 %.0f us  p99.9 %.0f us\n", Percentile(floor, 0.5),
-              Percentile(floor, 0.99), Percentile(floor, 0.999));
-  if (!floor.empty() && !latency.empty()) {
-    std::printf("  ratio drc / floor: p50 %.2f  p99 %.2f  p99.9 %.2f\n",
+  const std::vector<double> idle_floor = MeasureFloor(self, dir, hz, seconds);
+  const auto print = [](const char* what, const std::vector<double>& us) {
+    std::printf("  %-44s n %6zu  p50 %5.0f us  p99 %5.0f us  p99.9 %6.0f us  max %6.0f us\n", what,
+                us.size(), Percentile(us, 0.5), Percentile(us, 0.99), Percentile(us, 0.999),
+                us.empty() ? 0.0 : us.back());
+  };
+  const auto ratio = [&](const char* what, const std::vector<double>& floor) {
+    if (floor.empty() || latency.empty()) return;
+    std::printf("  ratio drc / %-31s p50 %5.2f     p99 %5.2f     p99.9 %6.2f\n", what,
                 Percentile(latency, 0.5) / Percentile(floor, 0.5),
                 Percentile(latency, 0.99) / Percentile(floor, 0.99),
                 Percentile(latency, 0.999) / Percentile(floor, 0.999));
-  }
+  };
+  std::printf("%d arms (20 Hz telemetry and 10 Hz steps each), operator input at %.0f Hz:\n", arms,
+              hz);
+  print("drc: console -> drc-server -> arm, one way", latency);
+  print("floor: ping-pong round trip, fleet streaming", loaded_floor);
+  print("floor: ping-pong round trip, idle host", idle_floor);
+  ratio("floor with the fleet streaming", loaded_floor);
+  ratio("floor on the idle host", idle_floor);
 
   // 3. Ingest.
   const std::vector<ArmResult> ingest = RunArms(self, dir, port, arms, "ingest", ingest_s, {});
@@ -427,29 +466,29 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
       "durable step ingest through ArmLink, %d arms (50-step batches, <= 800 unacked): "
       "%.0f steps/s (%zu in %.1f s)\n",
       arms, longest > 0 ? acked / longest : 0.0, acked, longest);
-  const double rss_warm = RssMiB(server->pid());
+  const Rss rss_warm = ReadRss(server->pid());
+  std::printf("drc-server RSS: start %.1f MiB (anonymous %.1f), after warm-up %.1f MiB (%.1f)\n",
+              rss_start.total_mib, rss_start.anon_mib, rss_warm.total_mib, rss_warm.anon_mib);
 
-  // 4. The hour-equivalent.
-  double rss_hour = 0.0;
-  if (hour) {
+  // 4. Hour-equivalents, each with episodes of its own.
+  for (int round = 1; round <= hours; ++round) {
     const auto start = std::chrono::steady_clock::now();
     const int inputs = 360000;
     std::optional<ChildProcess> console;
-    RunArms(self, dir, port, arms, "hour", 0.0,
-            [&] { console = StartConsole(self, dir, port, arms, hz, 0.0, inputs); });
+    RunArms(
+        self, dir, port, arms, "hour", 0.0,
+        [&] { console = StartConsole(self, dir, port, arms, hz, 0.0, inputs); }, round);
     if (console) WaitForLine(*console, "done", 300.0);
-    std::printf("hour-equivalent (%d x 36,000 steps, %d x 72,000 telemetry, %d inputs) in %.1f s\n",
-                arms, arms, inputs,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::this_thread::sleep_for(std::chrono::seconds(2));
-    rss_hour = RssMiB(server->pid());
+    const Rss rss = ReadRss(server->pid());
+    std::printf(
+        "hour-equivalent %d (%d x 36,000 steps, %d x 72,000 telemetry, %d inputs) in "
+        "%.1f s: drc-server RSS %.1f MiB (%+.1f %% against warm-up), anonymous %.1f MiB\n",
+        round, arms, arms, inputs, took, rss.total_mib,
+        100.0 * (rss.total_mib - rss_warm.total_mib) / rss_warm.total_mib, rss.anon_mib);
   }
-  std::printf("drc-server RSS: start %.1f MiB, after warm-up %.1f MiB", rss_start, rss_warm);
-  if (hour) {
-    std::printf(", after the hour-equivalent %.1f MiB (%+.1f %%)", rss_hour,
-                100.0 * (rss_hour - rss_warm) / rss_warm);
-  }
-  std::printf("\n");
   server->Stop();
   fs::remove_all(dir);
   return 0;
@@ -459,27 +498,31 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
 
 int main(int argc, char** argv) {
   CLI::App app{"drc-server under a fleet of arm processes, with a gRPC ping-pong floor"};
-  std::string role = "driver", arm_id, mode = "stream", out;
-  int arms = 8, port = 0, flood = 0;
+  std::string role = "driver", arm_id, mode = "stream", out, server_wrapper;
+  int arms = 8, port = 0, flood = 0, round = 0, hours = 1;
   double hz = 500.0, seconds = 10.0, ingest_s = 5.0;
-  bool no_hour = false;
   app.add_option("--role", role, "driver (default), or a child: arm, console, echo");
   app.add_option("--arms", arms, "arm processes")->check(CLI::Range(1, 256));
   app.add_option("--input-hz", hz, "operator input rate")->check(CLI::Range(1.0, 5000.0));
   app.add_option("--seconds", seconds, "latency measurement time")->check(CLI::NonNegativeNumber);
   app.add_option("--ingest-seconds", ingest_s, "ingest measurement time")
       ->check(CLI::PositiveNumber);
-  app.add_flag("--no-hour", no_hour, "skip the hour-equivalent");
+  app.add_option("--hours", hours, "hour-equivalents of traffic after the warm-up (0: none)")
+      ->check(CLI::Range(0, 24));
+  app.add_option("--server-wrapper", server_wrapper,
+                 "a program to run drc-server under, e.g. heaptrack (its RSS is then the "
+                 "wrapper's)");
   app.add_option("--port", port, "(child) the server's port");
   app.add_option("--arm-id", arm_id, "(arm) its id");
   app.add_option("--mode", mode, "(arm) stream, ingest or hour");
+  app.add_option("--round", round, "(arm) which hour-equivalent");
   app.add_option("--out", out, "(arm) where its latencies go");
   app.add_option("--flood", flood, "(console) inputs to send as fast as possible");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const std::string self = fs::canonical("/proc/self/exe").string();
-  if (role == "arm") return RunArm(port, arm_id, mode, seconds, out);
+  if (role == "arm") return RunArm(port, arm_id, mode, round, seconds, out);
   if (role == "console") return RunConsole(port, arms, hz, seconds, flood);
   if (role == "echo") return RunEcho();
-  return RunDriver(self, arms, hz, seconds, ingest_s, !no_hour);
+  return RunDriver(self, arms, hz, seconds, ingest_s, hours, server_wrapper);
 }

@@ -119,11 +119,12 @@ class FakeArm {
     for (const auto& s : steps) *m.mutable_steps()->add_steps() = s;
     return Send(m);
   }
-  bool SendTelemetry(int64_t stamp_ns) {
+  bool SendTelemetry(int64_t stamp_ns, const std::vector<v1::CameraFrame>& frames = {}) {
     v1::ArmToServer m;
     m.mutable_telemetry()->set_stamp_ns(stamp_ns);
     m.mutable_telemetry()->set_mode(v1::ARM_MODE_AUTONOMOUS);
     m.mutable_telemetry()->mutable_pose()->set_qw(1);
+    for (const v1::CameraFrame& f : frames) *m.mutable_telemetry()->add_frames() = f;
     return Send(m);
   }
 
@@ -244,12 +245,13 @@ class FakeConsole {
 
   // Sends the hello; true once the first view arrived.
   bool Open(const std::string& name, bool watch_only = false,
-            const std::vector<std::string>& lockstep_arms = {}) {
+            const std::vector<std::string>& lockstep_arms = {}, bool want_frames = false) {
     context_ = AuthedContext(token_);
     stream_ = stub_->Operate(context_.get());
     v1::ConsoleToServer hello;
     hello.mutable_hello()->set_console_name(name);
     hello.mutable_hello()->set_watch_only(watch_only);
+    hello.mutable_hello()->set_want_frames(want_frames);
     for (const std::string& arm : lockstep_arms) hello.mutable_hello()->add_lockstep_arms(arm);
     stream_->Write(hello);
     reader_ = std::thread([this] { ReadLoop(); });

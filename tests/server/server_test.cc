@@ -249,6 +249,57 @@ v1::ArmToServer Awaiting(uint64_t clock_step, double arm_time_s, const std::stri
   return m;
 }
 
+// Camera frames go only to a console that asked for them, and only for the arm it drives; the
+// registry keeps them apart from the telemetry every view and listing copies (issue 17).
+TEST_F(ServerTest, ViewsCarryFramesOnlyOfTheDrivenArmToAConsoleThatWantsThem) {
+  StartServer();
+  FakeArm a(channel_, kArm, "arm-a"), b(channel_, kArm, "arm-b");
+  ASSERT_TRUE(a.Connect().ok());
+  ASSERT_TRUE(b.Connect().ok());
+  v1::CameraFrame frame;
+  frame.set_camera("wrist");
+  frame.set_width_px(320);
+  frame.set_height_px(240);
+  frame.set_jpeg(std::string(1000, 'j'));
+  ASSERT_TRUE(a.SendTelemetry(1, {frame}));
+  ASSERT_TRUE(b.SendTelemetry(1, {frame}));
+  FakeConsole watching(channel_, kOperator), driving(channel_, kOperator2);
+  ASSERT_TRUE(watching.Open("no-frames"));
+  ASSERT_TRUE(driving.Open("with-frames", false, {}, true));
+  ASSERT_TRUE(driving.SendInput("arm-a", false, 0.0, 1));
+  const auto frames_of = [](const v1::ArmsView& view, const std::string& arm) {
+    for (const v1::ArmState& state : view.arms()) {
+      if (state.arm_id() == arm) return state.telemetry().frames_size();
+    }
+    return -1;
+  };
+  ASSERT_TRUE(driving.WaitFor([&] {
+    return !driving.views_locked().empty() &&
+           driving.views_locked().back().controlled_arm_id() == "arm-a" &&
+           frames_of(driving.views_locked().back(), "arm-a") == 1;
+  }));
+  const v1::ArmsView with_frames = driving.views().back();
+  EXPECT_EQ(with_frames.arms(0).telemetry().frames(0).jpeg(), frame.jpeg());
+  EXPECT_EQ(frames_of(with_frames, "arm-b"), 0);
+  for (const v1::ArmsView& view : watching.views()) {
+    EXPECT_LE(frames_of(view, "arm-a"), 0);  // -1: not in that view yet
+    EXPECT_LE(frames_of(view, "arm-b"), 0);
+  }
+  v1::ListArmsRequest request;
+  v1::ListArmsResponse listed;
+  auto context = AuthedContext(kOperator);
+  ASSERT_TRUE(v1::Operator::NewStub(channel_)->ListArms(context.get(), request, &listed).ok());
+  ASSERT_EQ(listed.arms_size(), 2);
+  for (const v1::ArmState& state : listed.arms()) EXPECT_EQ(state.telemetry().frames_size(), 0);
+  // Telemetry without frames replaces the frames too: a view never shows an old picture.
+  ASSERT_TRUE(a.SendTelemetry(2));
+  const size_t seen = driving.views().size();
+  ASSERT_TRUE(driving.WaitFor([&] {
+    return driving.views_locked().size() > seen + 1 &&
+           frames_of(driving.views_locked().back(), "arm-a") == 0;
+  }));
+}
+
 TEST_F(ServerTest, LockstepStepsAreAnsweredByTheirConsoleOrElseByTheServer) {
   StartServer();
   FakeArm arm(channel_, kArm, "arm-l");
