@@ -73,7 +73,9 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-multi-arm", options.multi_arm, "skip one expert on several arms");
   app.add_option("--pretrain-epochs", options.pretrain_epochs)->capture_default_str();
   app.add_option("--update-epochs", options.update_epochs)->capture_default_str();
-  app.add_option("--trainer-threads", options.trainer_threads)->capture_default_str();
+  app.add_option("--trainer-threads", options.trainer_threads,
+                 "drc-policy --threads (torch threads per job; runs before 2026-12-17 used 2)")
+      ->capture_default_str();
   std::vector<std::string> summarize;
   app.add_option("--summarize", summarize,
                  "run nothing: read these runs' results.json (one folder per seed) and write "

@@ -96,7 +96,9 @@ struct ExperimentOptions {
   bool sweep = false;
   std::vector<double> sweep_settle_scales = {0.0, 1.0, 2.0};
   std::vector<double> sweep_half_lives_s = {0.5, 1.4, 3.0, 6.0};
-  int trainer_threads = 2;
+  // drc-policy --threads. 1 since 2026-12-17 (issue 17: faster on 2 cores); the results runs
+  // before that date used 2, which repeats them exactly.
+  int trainer_threads = 1;
 
   // `corrections` when given, else the task's own: what its seed-1 ablation found teaching
   // (docs/results/issue11): harvest "absolute" (16/20 after one update against 10/20 for the

@@ -31,8 +31,10 @@ struct TrainerServiceOptions {
   // The token a caller of Train must present ("authorization: Bearer TOKEN", drc-server's
   // --trainer-token); empty = any caller (loopback tests only: drc-policy's main requires it).
   std::string accept_token;
-  // torch intra-op threads per job.
-  int threads = 2;
+  // torch intra-op threads per job. One: on a 2-core machine the networks (diffusion 151k
+  // parameters, batch 256) are too small for intra-op parallelism to pay; policy_bench measured
+  // 4.6-6.0 ms per diffusion batch with one thread against 7.0-9.1 ms with two (issue 17).
+  int threads = 1;
   // Deadline for pulling one job's steps or parent artifact.
   int fetch_timeout_s = 600;
   // Largest artifact chunk streamed back.

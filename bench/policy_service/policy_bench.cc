@@ -3,7 +3,7 @@
 // ones), training time per epoch on 20 harvest-like demonstrations of 400 steps with 20
 // features, the extrapolated (and optionally measured) time for 1500 epochs, and peak RSS.
 //
-//   policy_bench [--threads 2] [--timing-epochs 5] [--full-epochs 1500] [--hidden 128] ...
+//   policy_bench [--threads 1] [--timing-epochs 5] [--full-epochs 1500] [--hidden 128] ...
 
 #include <sys/resource.h>
 
@@ -34,7 +34,7 @@ double PeakRssMiB() {
 }
 
 struct Flags {
-  int threads = 2;
+  int threads = 1;
   int timing_epochs = 5;
   int full_epochs = 0;
   int inference_calls = 1000;

@@ -11,8 +11,8 @@
 //     while the fleet streams (the same host load) and once on the idle host; ratios printed;
 //  3. durable step ingest through ArmLink, every arm sending 50-step batches as fast as the
 //     server's acks allow (at most 800 steps unacknowledged per arm);
-//  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3) and after an
-//     hour-equivalent of the fleet's traffic (per arm 36,000 steps and 72,000 telemetry
+//  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3) and after each
+//     of --hours hour-equivalents of the fleet's traffic (per arm 36,000 steps and 72,000 telemetry
 //     messages; one operator's 360,000 inputs, pressing a fifth of the hour at 500 Hz), sent as
 //     fast as the server takes them.
 //
@@ -470,7 +470,9 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   std::printf("drc-server RSS: start %.1f MiB (anonymous %.1f), after warm-up %.1f MiB (%.1f)\n",
               rss_start.total_mib, rss_start.anon_mib, rss_warm.total_mib, rss_warm.anon_mib);
 
-  // 4. Hour-equivalents, each with episodes of its own.
+  // 4. Hour-equivalents, each with episodes of its own. The first one is the real warm-up: it
+  // is the first to drive the gRPC buffers and the store's caches as hard as a fleet does.
+  Rss rss_first_hour;
   for (int round = 1; round <= hours; ++round) {
     const auto start = std::chrono::steady_clock::now();
     const int inputs = 360000;
@@ -483,11 +485,15 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::this_thread::sleep_for(std::chrono::seconds(2));
     const Rss rss = ReadRss(server->pid());
+    if (round == 1) rss_first_hour = rss;
     std::printf(
         "hour-equivalent %d (%d x 36,000 steps, %d x 72,000 telemetry, %d inputs) in "
-        "%.1f s: drc-server RSS %.1f MiB (%+.1f %% against warm-up), anonymous %.1f MiB\n",
+        "%.1f s: drc-server RSS %.1f MiB (%+.1f %% against warm-up, %+.1f %% against "
+        "hour 1), anonymous %.1f MiB\n",
         round, arms, arms, inputs, took, rss.total_mib,
-        100.0 * (rss.total_mib - rss_warm.total_mib) / rss_warm.total_mib, rss.anon_mib);
+        100.0 * (rss.total_mib - rss_warm.total_mib) / rss_warm.total_mib,
+        100.0 * (rss.total_mib - rss_first_hour.total_mib) / rss_first_hour.total_mib,
+        rss.anon_mib);
   }
   server->Stop();
   fs::remove_all(dir);
