@@ -164,13 +164,16 @@ bool ChildProcess::Running() {
 
 int ChildProcess::Stop(double grace_s) {
   if (!Running()) return exit_code_;
-  ::kill(pid_, SIGTERM);
+  // The whole process group (the child made its own): a program run under a wrapper such as
+  // heaptrack or a shell script is stopped with the wrapper.
+  const pid_t group = pid_;
+  ::kill(-group, SIGTERM);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
   while (std::chrono::steady_clock::now() < deadline) {
     if (!Running()) return exit_code_;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  ::kill(pid_, SIGKILL);
+  ::kill(-group, SIGKILL);
   return Wait();
 }
 

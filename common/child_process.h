@@ -42,7 +42,7 @@ class ChildProcess {
   std::optional<int> WaitFor(double timeout_s);
   // True while it runs.
   bool Running();
-  // SIGTERM, then SIGKILL after grace_s; returns the exit code.
+  // SIGTERM to its process group, then SIGKILL after grace_s; returns the exit code.
   int Stop(double grace_s = 5.0);
   // Sends `signal` (e.g. SIGKILL for a crash) and waits for the exit; returns the exit code.
   int Signal(int signal);

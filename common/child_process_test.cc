@@ -89,5 +89,34 @@ TEST(ChildProcessTest, DestroyingItStopsTheChild) {
   EXPECT_NE(::kill(pid, 0), 0);  // reaped: no such process
 }
 
+// A program run under a wrapper (heaptrack, a shell script) is stopped with it: Stop signals
+// the child's whole process group, not only the wrapper.
+TEST(ChildProcessTest, StopEndsWhatTheChildStarted) {
+  const std::string pid_file = TempPath("grandchild.pid");
+  std::filesystem::remove(pid_file);
+  absl::StatusOr<ChildProcess> child = ChildProcess::StartCapturingStdout(
+      {"/bin/sh", "-c",
+       "trap 'exit 0' TERM; /bin/sleep 30 & echo $! > " + pid_file + "; echo started; wait"});
+  ASSERT_TRUE(child.ok()) << child.status();
+  child->ReadStdoutUntil(
+      [](const std::string& out) { return out.find("started") != std::string::npos; }, 10.0);
+  const pid_t grandchild = std::atoi(Slurp(pid_file).c_str());
+  ASSERT_GT(grandchild, 0);
+  EXPECT_EQ(::kill(grandchild, 0), 0);
+  child->Stop();
+  bool gone = false;
+  for (int i = 0; i < 250 && !gone; ++i) {
+    // Dead: no such process, or a zombie not yet reaped by whoever adopted it.
+    const std::string stat = Slurp("/proc/" + std::to_string(grandchild) + "/stat");
+    const size_t paren = stat.rfind(')');
+    gone = ::kill(grandchild, 0) != 0 ||
+           (paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] == 'Z');
+    if (!gone) ::usleep(20'000);
+  }
+  EXPECT_TRUE(gone) << "the wrapper's child " << grandchild << " outlived Stop()";
+  if (!gone) ::kill(grandchild, SIGKILL);
+  std::filesystem::remove(pid_file);
+}
+
 }  // namespace
 }  // namespace drc::common

@@ -134,8 +134,16 @@ class CursesScreen final : public Screen {
     mvprintw(row++, 0, "drc-console  server %s  %s", s.server.c_str(),
              s.link_up ? "link up" : ("LINK DOWN: " + s.link_message).c_str());
     mvprintw(row++, 0, "input: %s", s.input.c_str());
+    // The arm corrects only inside an episode; between episodes it ignores the pedal.
+    bool episode_running = false;
+    for (const v1::ArmState& arm : view.arms()) {
+      if (arm.arm_id() == s.selected_arm) episode_running = !arm.telemetry().episode_id().empty();
+    }
     if (s.handle.pedal) attron(A_BOLD | COLOR_PAIR(2));
-    mvprintw(row++, 0, "PEDAL %s  handle %.1f mm  %s", s.handle.pedal ? "DOWN (correcting)" : "up",
+    mvprintw(row++, 0, "PEDAL %s  handle %.1f mm  %s",
+             !s.handle.pedal   ? "up"
+             : episode_running ? "DOWN (correcting)"
+                               : "DOWN (no episode running: S starts one)",
              1000.0 * s.handle.displacement.translation_m.norm(),
              s.handle.has_gripper
                  ? absl::StrFormat("gripper %.2f", s.handle.gripper_opening).c_str()
@@ -185,7 +193,11 @@ class CursesScreen final : public Screen {
       mvaddnstr(row++, 0, ("notice: " + s.notice).c_str(), COLS - 1);
       attroff(COLOR_PAIR(3));
     }
-    mvaddnstr(row++, 0, "select arm: 1-9, n/TAB next, p previous   quit: q", COLS - 1);
+    mvaddnstr(row++, 0,
+              "arm: 1-9, n/TAB next, p previous   episode: S start, Z end, Y/P/F mark the last "
+              "success/partial/failure   next press: A drc<->absolute",
+              COLS - 1);
+    mvaddnstr(row++, 0, "mode: H hold, G go, E e-stop, X reset e-stop   quit: q", COLS - 1);
     if (!s.key_help.empty()) mvaddnstr(row++, 0, s.key_help.c_str(), COLS - 1);
     refresh();
   }

@@ -330,6 +330,10 @@ class Session {
   std::string last_server_notice_;
   // The newest episode seen on each arm (the one an outcome key marks).
   std::map<std::string, std::string> last_episode_;
+  // Episodes started from the view with `S` (scene seeds --seed, --seed + 1, ...).
+  uint64_t view_starts_ = 0;
+  // The pedal went down on an arm with no episode running: said once per press.
+  bool idle_press_noticed_ = false;
   std::mutex results_mu_;
   std::vector<std::pair<std::string, absl::Status>> command_results_;
   std::vector<EndedEpisode> ended_;
@@ -602,6 +606,46 @@ void Session::HandleKey(int key) {
       });
       return;
     }
+    case 'S':
+    case 'Z': {
+      // Start an episode on the selected arm, or end the one it runs (outcome "aborted"). The
+      // arm keeps the method, decay rate and scale it runs with (what the keys set).
+      const v1::ArmState* arm = SelectedArm();
+      if (arm == nullptr) {
+        Notice("no arm selected");
+        return;
+      }
+      const std::string& running = arm->telemetry().episode_id();
+      if (key == 'S' && !running.empty()) {
+        Notice(absl::StrCat(arm->arm_id(), " is running episode ", running, "; Z ends it"));
+        return;
+      }
+      if (key == 'Z' && running.empty()) {
+        Notice(absl::StrCat("no episode is running on ", arm->arm_id(), "; S starts one"));
+        return;
+      }
+      v1::CommandArmRequest request;
+      request.set_arm_id(arm->arm_id());
+      v1::EpisodeCommand* episode = request.mutable_episode();
+      std::string what;
+      if (key == 'S') {
+        const EpisodePlan& plan = options_.plan;
+        episode->set_command(v1::EpisodeCommand::COMMAND_START);
+        episode->set_seed(plan.seed + view_starts_++);
+        episode->set_dataset_tag(plan.dataset_tag);
+        episode->set_round(plan.round);
+        episode->set_object(plan.object);
+        episode->set_label(plan.label.empty() ? "operate" : plan.label);
+        episode->set_time_limit_s(plan.time_limit_s);
+        what =
+            absl::StrCat(arm->arm_id(), ": starting an episode (scene seed ", episode->seed(), ")");
+      } else {
+        episode->set_command(v1::EpisodeCommand::COMMAND_ABORT);
+        what = absl::StrCat(arm->arm_id(), ": ending episode ", running, " (aborted)");
+      }
+      Command(request, what);
+      return;
+    }
     case 'H':
     case 'G':
     case 'E':
@@ -615,7 +659,11 @@ void Session::HandleKey(int key) {
                                                       : v1::ModeCommand::COMMAND_RESET_ESTOP;
       request.mutable_mode()->set_command(command);
       request.mutable_mode()->set_reason("operator key in drc-console");
-      Command(request, absl::StrCat(status_.selected_arm, ": mode command"));
+      Command(request, absl::StrCat(status_.selected_arm, ": ",
+                                    key == 'H'   ? "hold"
+                                    : key == 'G' ? "resume"
+                                    : key == 'E' ? "e-stop"
+                                                 : "e-stop reset"));
       return;
     }
     default:
@@ -954,6 +1002,16 @@ int Session::Run() {
     if (options_.watch_only) handle = HandleState();
     if (press_method_ != v1::CORRECTION_METHOD_UNSPECIFIED) handle.method = press_method_;
     status_.handle = handle;
+    // An arm between episodes ignores the pedal (no policy target to correct): say so.
+    const v1::ArmState* selected = SelectedArm();
+    if (!handle.pedal) {
+      idle_press_noticed_ = false;
+    } else if (!idle_press_noticed_ && selected != nullptr &&
+               selected->telemetry().episode_id().empty()) {
+      idle_press_noticed_ = true;
+      Notice(absl::StrCat("no episode is running on ", selected->arm_id(),
+                          ": the pedal does nothing until one starts (S starts one)"));
+    }
 
     SendParams params;
     if (expert_ || runner_) {

@@ -733,7 +733,8 @@ TEST_F(ConsoleE2ETest, ArmFlagsThatCannotWorkAreRefusedAtStart) {
 // defaults whatever the arm ran, and to send the server's never-set record back with every key,
 // so `=` alone set the arm's decay rate to 0.
 TEST_F(ConsoleE2ETest, LiveViewKeysChangeTheArmAndTheScreenShowsWhatItReports) {
-  StartArm("a1", "harvest");
+  // No policy and real time: an episode started from the view runs until it is ended.
+  StartArm("a1", "harvest", 1.0, "none");
   WaitForArms({"a1"});
   const std::string socket = (dir_ / "tmux.sock").string();
   auto tmux = [&](std::vector<std::string> args) {
@@ -780,6 +781,35 @@ TEST_F(ConsoleE2ETest, LiveViewKeysChangeTheArmAndTheScreenShowsWhatItReports) {
   EXPECT_NEAR(state.value("decay_rate", 0.0), 0.04, 1e-9) << state.dump(2);
   shows("decay rate 0.040, halves in 17 steps (1.7 s)");
   EXPECT_DOUBLE_EQ(state.value("motion_scale", 0.0), 1.25);
+
+  // Episodes from the view (issue 18, item 5): between episodes the pedal does nothing and the
+  // view says so; S starts an episode on the selected arm, Z ends it as aborted.
+  EXPECT_EQ(arm().value("episode_id", "x"), "");
+  tmux({"send-keys", "-t", "view", "Space"});
+  shows("DOWN (no episode running: S starts one)");
+  shows("no episode is running on a1: the pedal does nothing until one starts");
+  tmux({"send-keys", "-t", "view", "Space"});
+  shows("PEDAL up");
+  tmux({"send-keys", "-t", "view", "S"});
+  std::string episode;
+  PollUntil([&] { return !(episode = arm().value("episode_id", "")).empty(); }, 20.0, 100);
+  ASSERT_FALSE(episode.empty()) << Log("console.log");
+  shows("notice: a1: starting an episode (scene seed 1)");
+  tmux({"send-keys", "-t", "view", "Z"});
+  shows(absl::StrCat("notice: a1: ending episode ", episode, " (aborted)"));
+  json ended;
+  PollUntil(
+      [&] {
+        ended = ConsoleJson({"episodes", "show", episode});
+        return ended.value("outcome", "") == "aborted";
+      },
+      20.0, 200);
+  EXPECT_EQ(ended.value("outcome", ""), "aborted") << ended.dump(2);
+  EXPECT_EQ(ended.value("dataset_tag", ""), "corrected") << ended.dump(2);
+  PollUntil([&] { return arm().value("episode_id", "x").empty(); }, 20.0, 100);
+  EXPECT_EQ(arm().value("episode_id", "x"), "");
+  tmux({"send-keys", "-t", "view", "Z"});
+  shows("no episode is running on a1; S starts one");
 
   tmux({"send-keys", "-t", "view", "q"});
   tmux({"kill-server"});
