@@ -363,6 +363,8 @@ struct ArmAgent::Impl {
     output.kind = LoopOutput::Kind::kStep;
     output.step = controller.Step(ControllerNowNs());
     output.params = controller.params();
+    output.episode_steps = controller.interventions().steps();
+    output.episode_intervention_steps = controller.interventions().intervention_steps();
     clock.Advance();
     last_step = output.step;
     applied_offset = output.step.offset;

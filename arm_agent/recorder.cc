@@ -61,6 +61,9 @@ void TelemetrySender::Send(const LoopOutput& latest, bool with_frames, const std
   if (latest.kind == LoopOutput::Kind::kStep) {
     telemetry.set_episode_id(episode);
     telemetry.set_episode_step(static_cast<uint32_t>(latest.step.step));
+    telemetry.set_episode_steps(static_cast<uint32_t>(latest.episode_steps));
+    telemetry.set_episode_intervention_steps(
+        static_cast<uint32_t>(latest.episode_intervention_steps));
   }
   telemetry.set_pedal_held(latest.step.pedal_held);
   telemetry.set_policy_version(latest.policy ? latest.policy->version() : "");

@@ -56,6 +56,9 @@ struct LoopOutput {
   std::optional<SimGroundTruth> truth;
   std::optional<TaskStatus> task;
   uint64_t episode_serial = 0;
+  // kStep: the episode's steps so far (this one included) and those with the pedal held.
+  int64_t episode_steps = 0;
+  int64_t episode_intervention_steps = 0;
   // kEpisodeStart and kEpisodeEnd: the event to spool.
   drc::v1::EpisodeEvent event;
 };

@@ -22,6 +22,18 @@ namespace drc::common {
 // Thread-safe. The logger starts at spdlog's global level at the time it is created.
 std::shared_ptr<spdlog::logger> ComponentLogger(const std::string& name);
 
+// While one is alive, every component logger writes to `sink` instead of stderr (the live view
+// keeps log lines in rows of its own instead of letting them run over its curses screen);
+// stderr again once it is destroyed. Thread-safe against logging from any thread; one at a
+// time (a second replaces the first until either ends).
+class ScopedLogSink {
+ public:
+  explicit ScopedLogSink(spdlog::sink_ptr sink);
+  ~ScopedLogSink();
+  ScopedLogSink(const ScopedLogSink&) = delete;
+  ScopedLogSink& operator=(const ScopedLogSink&) = delete;
+};
+
 }  // namespace drc::common
 
 #endif  // DRC_COMMON_LOG_H_

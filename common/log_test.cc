@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "spdlog/sinks/ringbuffer_sink.h"
 #include "spdlog/sinks/stdout_color_sinks.h"
 
 namespace drc::common {
@@ -35,7 +36,22 @@ TEST(ComponentLoggerTest, ComponentsShareOneStderrSink) {
   ASSERT_EQ(a->sinks().size(), 1u);
   ASSERT_EQ(b->sinks().size(), 1u);
   EXPECT_EQ(a->sinks()[0], b->sinks()[0]);
-  EXPECT_NE(std::dynamic_pointer_cast<spdlog::sinks::stderr_color_sink_mt>(a->sinks()[0]), nullptr);
+}
+
+TEST(ComponentLoggerTest, AScopedSinkTakesEveryComponentsLinesWhileItLives) {
+  std::shared_ptr<spdlog::logger> early = ComponentLogger("test.scoped.early");
+  auto ring = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(10);
+  {
+    ScopedLogSink scoped(ring);
+    early->warn("first {}", 1);
+    ComponentLogger("test.scoped.late")->warn("second");
+  }
+  early->warn("after the scope: to stderr");
+  const std::vector<std::string> lines = ring->last_formatted();
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[0].find("first 1"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("test.scoped.early"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find("second"), std::string::npos) << lines[1];
 }
 
 }  // namespace

@@ -123,6 +123,12 @@ json ArmJson(const v1::ArmState& arm) {
       {"pending_policy_version", arm.pending_policy_version()},
       {"episode_id", t.episode_id()},
       {"episode_step", t.episode_step()},
+      {"episode_steps", t.episode_steps()},
+      {"episode_intervention_steps", t.episode_intervention_steps()},
+      {"intervention_rate",
+       t.episode_steps() > 0
+           ? static_cast<double>(t.episode_intervention_steps()) / t.episode_steps()
+           : 0.0},
       {"last_score", t.last_score()},
       {"pedal_held", t.pedal_held()},
       {"offset", OffsetJson(t.offset())},

@@ -1,16 +1,21 @@
 #include "operator_console/live_view.h"
 
 #include <curses.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iostream>
+#include <memory>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/log.h"
 #include "operator_console/format.h"
 #include "operator_console/names.h"
+#include "spdlog/sinks/ringbuffer_sink.h"
 
 namespace drc::console {
 namespace {
@@ -27,6 +32,14 @@ std::string Phase(const v1::ArmState& arm) {
   return absl::StrFormat("%s %.0f%%", OrDash(truth.phase()), truth.progress() * 100.0);
 }
 
+// The running episode's intervention rate as the arm counts it: "12% (34)" (34 steps with the
+// pedal held), "-" between episodes.
+std::string InterventionText(const v1::Telemetry& t) {
+  if (t.episode_id().empty() || t.episode_steps() == 0) return "-";
+  return absl::StrFormat("%.0f%% (%u)", 100.0 * t.episode_intervention_steps() / t.episode_steps(),
+                         t.episode_intervention_steps());
+}
+
 int64_t SteadyMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
@@ -36,15 +49,17 @@ int64_t SteadyMs() {
 }  // namespace
 
 std::vector<std::string> ArmColumns() {
-  return {"#",     "ARM",       "TASK",    "MODE",  "POLICY", "EPISODE", "STEP", "SCORE",
-          "PHASE", "OFFSET mm", "DECAY s", "PEDAL", "RTT ms", "ATTN",    "WHY"};
+  // INTV: the running episode's intervention rate; DECAY: the DRC decay factor s (1 at release,
+  // fading to 0); LAST SCORE: the previous episode's.
+  return {"#",     "ARM",       "TASK",  "MODE",  "POLICY", "EPISODE", "STEP",       "INTV",
+          "PHASE", "OFFSET mm", "DECAY", "PEDAL", "RTT ms", "ATTN",    "LAST SCORE", "WHY"};
 }
 
 std::vector<std::string> ArmRowCells(const v1::ArmState& arm) {
   const v1::Telemetry& t = arm.telemetry();
   return {"", arm.arm_id(), OrDash(arm.task()), arm.connected() ? ModeName(t.mode()) : "offline",
           OrDash(arm.policy_version()), OrDash(t.episode_id()),
-          t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()), ScoreText(t.last_score()),
+          t.episode_id().empty() ? "-" : absl::StrCat(t.episode_step()), InterventionText(t),
           Phase(arm),
           // The offset against the arm's cap (how much authority is left), and CAP when the
           // arm clamped the offset at that limit on its last step.
@@ -54,7 +69,7 @@ std::vector<std::string> ArmRowCells(const v1::ArmState& arm) {
               t.last_safety().offset_translation_clamped() ? " CAP" : ""),
           absl::StrFormat("%.2f", t.decay_factor()), t.pedal_held() ? "held" : "",
           absl::StrFormat("%.1f", arm.round_trip_s() * 1000.0),
-          absl::StrFormat("%.2f", arm.needs_attention()),
+          absl::StrFormat("%.2f", arm.needs_attention()), ScoreText(t.last_score()),
           absl::StrJoin(arm.attention_reasons(), "; ")};
 }
 
@@ -112,6 +127,13 @@ namespace {
 class CursesScreen final : public Screen {
  public:
   CursesScreen() {
+    // Log lines written to the terminal would run over the screen and stay there: while it is
+    // up they go to rows of its own (and are printed after it closes). Logs redirected to a
+    // file stay in the file.
+    if (::isatty(STDERR_FILENO)) {
+      log_lines_ = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(kKeptLogLines);
+      log_route_ = std::make_unique<common::ScopedLogSink>(log_lines_);
+    }
     initscr();
     cbreak();
     noecho();
@@ -126,7 +148,13 @@ class CursesScreen final : public Screen {
       init_pair(3, COLOR_YELLOW, -1);
     }
   }
-  ~CursesScreen() override { endwin(); }
+  ~CursesScreen() override {
+    endwin();
+    log_route_.reset();
+    if (log_lines_) {
+      for (const std::string& line : log_lines_->last_formatted()) std::cerr << line;
+    }
+  }
 
   void Draw(const v1::ArmsView& view, const SessionStatus& s) override {
     erase();
@@ -199,6 +227,14 @@ class CursesScreen final : public Screen {
               COLS - 1);
     mvaddnstr(row++, 0, "mode: H hold, G go, E e-stop, X reset e-stop   quit: q", COLS - 1);
     if (!s.key_help.empty()) mvaddnstr(row++, 0, s.key_help.c_str(), COLS - 1);
+    if (log_lines_) {
+      const std::vector<std::string> lines = log_lines_->last_formatted(kShownLogLines);
+      if (!lines.empty()) ++row;
+      for (std::string line : lines) {
+        while (!line.empty() && line.back() == '\n') line.pop_back();
+        mvaddnstr(row++, 0, ("log: " + line).c_str(), COLS - 1);
+      }
+    }
     refresh();
   }
 
@@ -208,6 +244,12 @@ class CursesScreen final : public Screen {
     if (key == '\t') return 'n';
     return key;
   }
+
+ private:
+  static constexpr size_t kKeptLogLines = 50;
+  static constexpr size_t kShownLogLines = 3;
+  std::shared_ptr<spdlog::sinks::ringbuffer_sink_mt> log_lines_;
+  std::unique_ptr<common::ScopedLogSink> log_route_;
 };
 
 class PlainScreen final : public Screen {

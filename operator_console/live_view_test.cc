@@ -23,6 +23,8 @@ v1::ArmState Arm() {
   t->set_mode(v1::ARM_MODE_CORRECTING);
   t->set_episode_id("a2-1-5");
   t->set_episode_step(120);
+  t->set_episode_steps(121);
+  t->set_episode_intervention_steps(30);
   t->set_last_score(1.0);
   t->set_pedal_held(true);
   t->mutable_offset()->set_dx_m(0.003);
@@ -40,14 +42,21 @@ TEST(LiveViewTest, RowHasEveryColumn) {
   EXPECT_EQ(cells[3], "correcting");
   EXPECT_EQ(cells[4], "v4");
   EXPECT_EQ(cells[6], "120");
-  EXPECT_EQ(cells[7], "1.00");
+  EXPECT_EQ(cells[7], "25% (30)");  // the running episode's intervention rate
   EXPECT_EQ(cells[8], "grasp 20%");
   EXPECT_EQ(cells[9], "5.0");
   EXPECT_EQ(cells[10], "0.61");
   EXPECT_EQ(cells[11], "held");
   EXPECT_EQ(cells[12], "2.1");
   EXPECT_EQ(cells[13], "0.90");
-  EXPECT_EQ(cells[14], "sim: failing in grasp");
+  EXPECT_EQ(cells[14], "1.00");  // the previous episode's score
+  EXPECT_EQ(cells[15], "sim: failing in grasp");
+}
+
+TEST(LiveViewTest, NoInterventionRateBetweenEpisodes) {
+  v1::ArmState arm = Arm();
+  arm.mutable_telemetry()->clear_episode_id();
+  EXPECT_EQ(ArmRowCells(arm)[7], "-");
 }
 
 TEST(LiveViewTest, OffsetAtTheCapSaysSo) {

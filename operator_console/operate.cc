@@ -468,9 +468,12 @@ void Session::SelectArm(const std::string& arm_id, const std::string& why) {
   if (arm_id == status_.selected_arm) return;
   const std::string previous = status_.selected_arm;
   status_.selected_arm = arm_id;
+  // Only a pedal that was down is released on the previous arm; say so only then.
+  const bool was_down = status_.handle.pedal;
   if (source_) source_->ForceRelease();
-  Notice(absl::StrCat(why, "selected ", arm_id,
-                      previous.empty() ? "" : absl::StrCat(" (pedal released on ", previous, ")")));
+  Notice(absl::StrCat(
+      why, "selected ", arm_id,
+      previous.empty() || !was_down ? "" : absl::StrCat(" (pedal released on ", previous, ")")));
 }
 
 void Session::Command(const v1::CommandArmRequest& request, const std::string& what) {

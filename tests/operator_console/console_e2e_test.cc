@@ -795,6 +795,23 @@ TEST_F(ConsoleE2ETest, LiveViewKeysChangeTheArmAndTheScreenShowsWhatItReports) {
   PollUntil([&] { return !(episode = arm().value("episode_id", "")).empty(); }, 20.0, 100);
   ASSERT_FALSE(episode.empty()) << Log("console.log");
   shows("notice: a1: starting an episode (scene seed 1)");
+  // The live intervention rate is the arm's own count: pedal down for a while, up, and the
+  // screen shows the number of held steps the arm reports.
+  tmux({"send-keys", "-t", "view", "Space"});
+  shows("DOWN (correcting)");
+  PollUntil([&] { return arm().value("episode_intervention_steps", 0) >= 5; }, 20.0, 100);
+  tmux({"send-keys", "-t", "view", "Space"});
+  int held = -1;
+  PollUntil(
+      [&] {
+        const int before = held;
+        held = arm().value("episode_intervention_steps", 0);
+        return held == before && !arm().value("pedal_held", true);
+      },
+      20.0, 300);
+  EXPECT_GE(held, 5);
+  shows(absl::StrCat("% (", held, ")"));
+  EXPECT_GT(arm().value("intervention_rate", 0.0), 0.0);
   tmux({"send-keys", "-t", "view", "Z"});
   shows(absl::StrCat("notice: a1: ending episode ", episode, " (aborted)"));
   json ended;
