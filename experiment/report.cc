@@ -39,51 +39,192 @@ bool RunGnuplot(const fs::path& dir, const std::string& name, const std::string&
   return std::system(command.c_str()) == 0;
 }
 
-// The per-round plots of a report and of a summary: <prefix>intervention.png (DRC and absolute
-// per task, with error bars) and <prefix>success.png, from <prefix>intervention.dat (task round
-// drc std absolute std) and <prefix>success.dat (task round mean [std]). Only `tasks` are
-// plotted: gnuplot stops at a plot without any valid point.
-std::string RoundPlots(const std::string& prefix, const std::string& tasks,
-                       const std::string& intervention_title, const std::string& success_title,
-                       bool success_has_std) {
-  const std::string each_task = "for [t in \"" + tasks + "\"]";
-  return "set terminal pngcairo size 900,500 font \",11\"\n"
-         "set grid ytics\n"
-         "set key top right\n"
-         "set output '" +
-         prefix +
-         "intervention.png'\n"
-         "set title '" +
-         intervention_title +
-         "'\n"
-         "set ylabel 'intervention steps / steps'\n"
-         "set xlabel 'policy round (0 = pretrained)'\n"
-         "set style data histograms\n"
-         "set style histogram errorbars gap 2 lw 1\n"
-         "set style fill solid 0.6 border -1\n"
-         "set yrange [0:*]\n"
-         "plot " +
-         each_task + " '" + prefix +
-         "intervention.dat' using (strcol(1) eq t ? $3 : NaN):4:xtic(2) title t.' DRC', \\\n"
-         "     " +
-         each_task +
-         " '' using (strcol(1) eq t ? $5 : NaN):6 title t.' absolute'\n"
-         "set output '" +
-         prefix +
-         "success.png'\n"
-         "set title '" +
-         success_title +
-         "'\n"
-         "set style data " +
-         (success_has_std ? "yerrorlines" : "linespoints") +
-         "\n"
-         "set xtics 1\n"
-         "set offsets 0.3, 0.3, 0, 0\n"
-         "set ylabel 'mean score'\n"
-         "set yrange [0:1.05]\n"
-         "plot " +
-         each_task + " '" + prefix + "success.dat' using 2:(strcol(1) eq t ? $3 : NaN)" +
-         (success_has_std ? ":4" : "") + " title t lw 2 pt 7\n";
+// The paper's success rates of `task` ({"pretrained", "round3"} from PaperFigures()); null for a
+// task the paper gives none for.
+json PaperSuccessOf(const json& paper, const std::string& task) {
+  const std::string key = task + "_success";
+  return paper.is_object() && paper.contains(key) && paper[key].is_object() ? paper[key] : json();
+}
+
+// The paper's success rate at `round` as a table cell: "0.15" at round 0, "~0.90" at round 3,
+// empty elsewhere.
+std::string PaperSuccessCell(const json& paper_success, int round) {
+  if (!paper_success.is_object()) return "";
+  if (round == 0 && paper_success.contains("pretrained")) {
+    return Fixed(Get(paper_success, "pretrained"));
+  }
+  if (round == 3 && paper_success.contains("round3")) {
+    return "~" + Fixed(Get(paper_success, "round3"));
+  }
+  return "";
+}
+
+// The paper's DRC / absolute intervention ratio: one less its reported reduction (0.30 -> 0.70).
+double PaperRatio(const json& paper) {
+  return 1.0 - Get(paper, "intervention_reduction_drc_vs_absolute", 0.30);
+}
+
+// What the success tables say about their columns.
+constexpr char kSuccessColumns[] =
+    "\"Full successes\" count the trials that scored 1; the full-success rate is full successes / "
+    "trials with its Wilson 95 % interval. The paper's column is its success rate (full "
+    "successes / trials): compare it with the full-success rate, not with the mean score (1 / "
+    "0.5 / 0 per trial).";
+
+// The colour of each correction method, the same in every plot.
+constexpr char kDrcColour[] = "#0072B2";
+constexpr char kAbsoluteColour[] = "#E69F00";
+
+// One task's per-round numbers for the plots.
+struct TaskPlot {
+  struct Rates {
+    int round = 0;
+    double drc = 0, drc_std = 0, absolute = 0, absolute_std = 0;
+    double ratio = -1;  // DRC / absolute as the tables give it; negative when there is none.
+  };
+  struct Success {
+    int round = 0;
+    int successes = 0, trials = 0;
+  };
+  std::string task;
+  std::vector<Rates> rates;       // DRC and absolute intervention rate, mean ± std.
+  std::vector<Success> success;   // Rounds whose full successes were counted.
+  bool has_success_rows = false;  // The task has rounds, counted or not.
+};
+
+// The scripts of the per-round plots of a report and of a summary, and their data files written
+// into `dir`:
+// - <prefix>intervention.png, one panel per task with intervention rows: DRC and absolute bars
+//   per round (mean ± std: `rate_spread`), the DRC / absolute ratio above each pair and the
+//   paper's ratio drawn over the DRC bar as a dashed line at that fraction of absolute's;
+//   <prefix>intervention.dat holds "task round drc std absolute std ratio" (ratio -1: none).
+// - <prefix>success.png: per task the full-success rate (full successes / trials) with its
+//   Wilson 95 % interval (`success_spread` says over what), the tasks offset sideways, and the
+//   paper's round-0 and round-3 rates; <prefix>success.dat holds "task round successes trials
+//   rate low high".
+// Either script is empty when no task has its data. Every range is fixed so that a panel without
+// points does not stop gnuplot.
+struct PlotScripts {
+  std::string intervention, success;
+};
+
+PlotScripts RoundPlots(const fs::path& dir, const std::string& prefix,
+                       const std::vector<TaskPlot>& tasks, const json& paper,
+                       const std::string& rate_spread, const std::string& success_spread) {
+  std::ostringstream intervention_dat, success_dat;
+  std::vector<const TaskPlot*> rate_tasks, success_tasks;
+  double rate_max = 0.0;
+  int last_rate_round = 0, last_success_round = 3;  // The paper's rounds 0..3 at least.
+  for (const TaskPlot& t : tasks) {
+    for (const TaskPlot::Rates& r : t.rates) {
+      intervention_dat << t.task << " " << r.round << " " << r.drc << " " << r.drc_std << " "
+                       << r.absolute << " " << r.absolute_std << " " << r.ratio << "\n";
+      rate_max = std::max({rate_max, r.drc + r.drc_std, r.absolute + r.absolute_std});
+      last_rate_round = std::max(last_rate_round, r.round);
+    }
+    for (const TaskPlot::Success& s : t.success) {
+      const Interval interval = WilsonInterval(s.successes, s.trials);
+      success_dat << t.task << " " << s.round << " " << s.successes << " " << s.trials << " "
+                  << static_cast<double>(s.successes) / s.trials << " " << interval.low << " "
+                  << interval.high << "\n";
+      last_success_round = std::max(last_success_round, s.round);
+    }
+    if (!t.rates.empty()) rate_tasks.push_back(&t);
+    if (t.has_success_rows) success_tasks.push_back(&t);
+  }
+  std::ofstream(dir / (prefix + "intervention.dat")) << intervention_dat.str();
+  std::ofstream(dir / (prefix + "success.dat")) << success_dat.str();
+  PlotScripts out;
+  const std::string ratio = Fixed(PaperRatio(paper));
+  if (!rate_tasks.empty()) {
+    const std::string dat = "'" + prefix + "intervention.dat'";
+    const std::string x_range = "[-0.5:" + std::to_string(last_rate_round) + ".5]";
+    const std::string y_max = Fixed(rate_max > 0 ? rate_max * 1.45 : 0.1, 3);
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size " << std::max(800, 480 * static_cast<int>(rate_tasks.size()))
+       << ",560 font \",11\"\nset output '" << prefix << "intervention.png'\n"
+       << "set multiplot layout 1," << rate_tasks.size()
+       << " title \"Intervention rate per round: DRC against absolute, same policy and scenes\\n"
+          "boxes: mean, whiskers: ± std "
+       << rate_spread << "; numbers: DRC / absolute\\ndashed: the paper's DRC = " << ratio
+       << " × absolute\"\n"
+       << "set grid ytics\nset style fill solid 0.85 border -1\n"
+          "set xlabel 'policy round (0 = pretrained)'\nset ylabel 'intervention steps / steps'\n"
+          "set xrange "
+       << x_range << "\nset xtics 0,1," << last_rate_round << " scale 0"
+       << "\nset yrange [0:" << y_max << "]\nset key top right\n";
+    // The ± std bars: vectors with flat heads (gnuplot's error bars leave a hole at the point).
+    static constexpr char kBar[] =
+        "with vectors heads size screen 0.006,90 lw 1.2 lc rgb 'black' notitle";
+    bool first = true;
+    for (const TaskPlot* t : rate_tasks) {
+      const std::string is = "strcol(1) eq '" + t->task + "'";
+      gp << "set title '" << t->task << "'\n";
+      if (!first) gp << "unset key\n";
+      first = false;
+      gp << "plot " << dat << " using ($2-0.18):(" << is
+         << " ? $3 : NaN):(0.34) with boxes lc rgb '" << kDrcColour << "' title 'DRC', \\\n"
+         << "     '' using ($2-0.18):(" << is << " && $4 > 0 ? $3-$4 : NaN):(0):(2*$4) " << kBar
+         << ", \\\n"
+         << "     '' using ($2+0.18):(" << is << " ? $5 : NaN):(0.34) with boxes lc rgb '"
+         << kAbsoluteColour << "' title 'absolute', \\\n"
+         << "     '' using ($2+0.18):(" << is << " && $6 > 0 ? $5-$6 : NaN):(0):(2*$6) " << kBar
+         << ", \\\n"
+         << "     '' using ($2-0.35):(" << is << " && $5 > 0 ? " << ratio
+         << "*$5 : NaN):(0.34):(0) with vectors nohead dt (6,3) lw 3 lc rgb 'black' title "
+         << "'paper: DRC = " << ratio << " × absolute', \\\n"
+         << "     '' using 2:(" << is << " && $7 >= 0 ? ($3+$4 > $5+$6 ? $3+$4 : $5+$6) + " << y_max
+         << "*0.03 : NaN):(sprintf('%.2f', $7)) with labels font ',10' notitle\n";
+    }
+    gp << "unset multiplot\n";
+    out.intervention = gp.str();
+  }
+  if (!success_tasks.empty()) {
+    // Filled (ours) and hollow (paper) point types per task: circle, square, triangle, diamond.
+    static constexpr int kFilled[] = {7, 5, 9, 13}, kHollow[] = {6, 4, 8, 12};
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,560 font \",11\"\nset output '" << prefix
+       << "success.png'\n"
+          "set title \"Full-success rate per round: full successes (score 1) / trials, "
+       << success_spread
+       << "\\nbars: Wilson 95 % interval; hollow grey: the paper's success rate at rounds 0 and "
+          "3\"\n"
+          "set grid ytics\nset xlabel 'policy round (0 = pretrained)'\n"
+          "set ylabel 'full successes / trials'\nset xrange [-0.5:"
+       << last_success_round << ".5]\nset xtics 0,1," << last_success_round
+       << "\nset yrange [0:1.05]\nset key outside right top\n$paper << EOD\n";
+    for (const TaskPlot* t : success_tasks) {
+      const json paper_success = PaperSuccessOf(paper, t->task);
+      if (!paper_success.is_object()) continue;
+      if (paper_success.contains("pretrained")) {
+        gp << t->task << " 0 " << Get(paper_success, "pretrained") << "\n";
+      }
+      if (paper_success.contains("round3")) {
+        gp << t->task << " 3 " << Get(paper_success, "round3") << "\n";
+      }
+    }
+    gp << "EOD\nplot ";
+    const int n = static_cast<int>(success_tasks.size());
+    for (int i = 0; i < n; ++i) {
+      const std::string& task = success_tasks[i]->task;
+      const std::string is = "strcol(1) eq '" + task + "'";
+      char offset[16];
+      std::snprintf(offset, sizeof(offset), "%+.2f", (i - (n - 1) / 2.0) * 0.14);
+      const std::string dat = "'" + prefix + "success.dat'";
+      const std::string x = "($2" + std::string(offset) + ")";
+      // The interval bars solid, the line through the rates dashed per task.
+      gp << (i == 0 ? "" : ", \\\n     ") << dat << " using " << x << ":(" << is
+         << " ? $5 : NaN):6:7 with yerrorbars lc rgb 'black' lw 1.5 pt " << kFilled[i % 4]
+         << " ps 1.3 notitle, \\\n     " << dat << " using " << x << ":(" << is
+         << " ? $5 : NaN) with linespoints lc rgb 'black' lw 2 dt " << 1 + i << " pt "
+         << kFilled[i % 4] << " ps 1.3 title '" << task << "', \\\n     $paper using " << x << ":("
+         << is << " ? $3 : NaN) with points lc rgb '#808080' lw 2 pt " << kHollow[i % 4]
+         << " ps 2.2 title '" << task << ", paper'";
+    }
+    gp << "\n";
+    out.success = gp.str();
+  }
+  return out;
 }
 
 // Mean, sample standard deviation and the values themselves.
@@ -144,6 +285,11 @@ struct Tally {
     return counted ? std::to_string(successes) + "/" + std::to_string(trials) : "—";
   }
   std::string WilsonText() const { return counted ? FormatInterval(Wilson()) : "—"; }
+  // "0.85 [0.64, 0.95]": the full-success rate and its Wilson interval; "—" without counts.
+  std::string RateText() const {
+    if (!counted || trials == 0) return "—";
+    return Fixed(static_cast<double>(successes) / trials) + " " + FormatInterval(Wilson());
+  }
   json ToJson() const {
     json out = {{"trials", trials}, {"mean_score", MeanScore()}};
     if (counted) {
@@ -230,21 +376,19 @@ int LastRound(const json& task) {
 // The per-round success table, then the paired test of the last round against round 0.
 std::string SuccessSection(const std::string& task, const json& out, const json& paper) {
   std::ostringstream md;
-  md << "### Success per round\n\nFull successes (score 1) out of trials with their Wilson 95 % "
-        "interval, and the mean score (1 / 0.5 / 0 per trial, the paper's metric).\n\n"
-        "| round | policy | full successes | 95 % interval | mean score | paper |\n"
-        "|---|---|---|---|---|---|\n";
-  const json paper_success = task == "harvest" ? paper["harvest_success"] : paper["wipe_success"];
+  md << "### Success per round\n\n"
+     << kSuccessColumns
+     << "\n\n| round | policy | full successes (score 1) | full-success rate [Wilson 95 %] | "
+        "paper's success rate | mean score |\n|---|---|---|---|---|---|\n";
+  const json paper_success = PaperSuccessOf(paper, task);
   if (!out.contains("success")) return md.str();
   for (const json& row : out["success"]) {
     const int round = row["round"].get<int>();
-    std::string paper_value = "";
-    if (round == 0) paper_value = Fixed(paper_success["pretrained"].get<double>());
-    if (round == 3) paper_value = "~" + Fixed(paper_success["round3"].get<double>());
     const Tally tally = TallyOf(row);
     md << "| " << round << " | " << row["policy_version"].get<std::string>() << " | "
-       << tally.Fraction() << " | " << tally.WilsonText() << " | " << Fixed(Get(row, "mean_score"))
-       << " | " << paper_value << " |\n";
+       << tally.Fraction() << " | " << tally.RateText() << " | "
+       << PaperSuccessCell(paper_success, round) << " | " << Fixed(Get(row, "mean_score"))
+       << " |\n";
   }
   const int last = LastRound(out);
   const json* first = SuccessOfRound(out, 0);
@@ -304,8 +448,8 @@ std::string UncorrectedSection(const json& out) {
   md << "\nCorrected episodes against the same policy without an operator on the same scenes: "
         "mean scores over the scenes both ran, how many scenes the correction scored better / "
         "the same / worse on, and McNemar's exact p on full successes.\n\n"
-        "| round | method | scenes | corrected score | uncorrected score | corrected better / "
-        "same / worse | McNemar p |\n|---|---|---|---|---|---|---|\n";
+        "| round | method | scenes | corrected mean score | uncorrected mean score | corrected "
+        "better / same / worse | McNemar p |\n|---|---|---|---|---|---|---|\n";
   for (const json& row : out["intervention"]) {
     if (!row.contains("uncorrected") || !row["uncorrected"].is_object()) continue;
     const json& alone = row["uncorrected"];
@@ -631,7 +775,8 @@ std::string ComparisonTables(const json& compared, const std::string& key_title)
   std::ostringstream md;
   md << "\n| " << key_title
      << " | scenes | DRC steps | absolute steps | DRC / absolute [95 %] | fewer: DRC / absolute, "
-        "p | DRC-corrected success | absolute-corrected success | McNemar p |\n"
+        "p | DRC-corrected full successes [95 %] | absolute-corrected full successes [95 %] | "
+        "McNemar p |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   auto interval = [](const json& pair) {
     return FormatInterval({pair[0].get<double>(), pair[1].get<double>()});
@@ -735,6 +880,33 @@ std::string PooledSection(const json& pooled) {
   return md.str();
 }
 
+// The expert's load in a multi-arm table row, from its summary (drc-console's, one entry per arm
+// under "arms" and the expert's own under "expert"): "pedal held s | presses | arms waiting s |
+// expert switching s", each summed over the arms; "—" where the summary lacks it.
+std::string ExpertLoadCells(const json& summary) {
+  const json& arms = summary.is_object() && summary.contains("arms") && summary["arms"].is_object()
+                         ? summary["arms"]
+                         : json::object();
+  auto sum = [&](const char* key, int digits) {
+    bool any = false;
+    double total = 0.0;
+    for (const auto& [arm, entry] : arms.items()) {
+      if (entry.is_object() && entry.contains(key) && entry[key].is_number()) {
+        any = true;
+        total += entry[key].get<double>();
+      }
+    }
+    return any ? Fixed(total, digits) : std::string("—");
+  };
+  std::string switching = "—";
+  if (summary.is_object() && summary.contains("expert") && summary["expert"].is_object() &&
+      summary["expert"].contains("switching_sim_s")) {
+    switching = Fixed(Get(summary["expert"], "switching_sim_s"), 1);
+  }
+  return sum("pedal_held_sim_s", 1) + " | " + sum("presses", 0) + " | " + sum("waiting_sim_s", 1) +
+         " | " + switching;
+}
+
 }  // namespace
 
 json PaperFigures() {
@@ -767,7 +939,8 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
   md << "Protocol as run: `" << results["options"].dump() << "`\n\n";
   md << "Duration: " << Fixed(Get(results, "duration_s"), 0) << " s.\n\n";
 
-  std::ostringstream intervention_dat, success_dat, transfer_dat;
+  std::ostringstream transfer_dat;
+  std::vector<TaskPlot> plot_data;
   for (const auto& [task, out] : results["tasks"].items()) {
     md << "## " << task << "\n\n";
     if (out.contains("sweep") && !out.contains("success")) {
@@ -780,10 +953,15 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
          << Fixed(Get(out["demonstrations"], "mean_score")) << ".\n\n";
     }
     md << SuccessSection(task, out, paper);
+    TaskPlot& plot = plot_data.emplace_back();
+    plot.task = task;
     if (out.contains("success")) {
       for (const json& row : out["success"]) {
-        success_dat << task << " " << row["round"].get<int>() << " " << Get(row, "mean_score")
-                    << "\n";
+        plot.has_success_rows = true;
+        const Tally tally = TallyOf(row);
+        if (tally.counted && tally.trials > 0) {
+          plot.success.push_back({row["round"].get<int>(), tally.successes, tally.trials});
+        }
       }
     }
     md << "\n### Intervention rate, DRC against absolute (same policy each round)\n\n";
@@ -805,7 +983,8 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
         std::string ratio = "";
         if (method == "absolute" && by_round[round].count("drc") &&
             by_round[round]["absolute"] > 0) {
-          ratio = Fixed(by_round[round]["drc"] / by_round[round]["absolute"]) + " (paper ~0.70)";
+          ratio = Fixed(by_round[round]["drc"] / by_round[round]["absolute"]) + " (paper ~" +
+                  Fixed(PaperRatio(paper)) + ")";
         }
         md << "| " << round << " | " << method << " | " << row["episodes"].get<int>() << " | "
            << Fixed(Get(row, "from_steps_mean"), 3) << " ± " << Fixed(Get(row, "from_steps_std"), 3)
@@ -837,16 +1016,21 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
       }
       md << UncorrectedSection(out);
       for (const auto& [round, methods] : by_round) {
-        intervention_dat << task << " " << round << " " << methods.at("drc") << " "
-                         << std_by_round[round]["drc"] << " "
-                         << (methods.count("absolute") ? methods.at("absolute") : 0.0) << " "
-                         << std_by_round[round]["absolute"] << "\n";
+        TaskPlot::Rates& rates = plot.rates.emplace_back();
+        rates.round = round;
+        rates.drc = methods.count("drc") ? methods.at("drc") : 0.0;
+        rates.drc_std = std_by_round[round]["drc"];
+        rates.absolute = methods.count("absolute") ? methods.at("absolute") : 0.0;
+        rates.absolute_std = std_by_round[round]["absolute"];
+        if (methods.count("drc") && rates.absolute > 0) rates.ratio = rates.drc / rates.absolute;
       }
     }
     md << AblationSection(out, results["options"]);
     if (out.contains("transfer")) {
-      md << "\n### Transfer to unseen fruits\n\n| policy | raspberry | orange tomato | green "
-            "tomato |\n|---|---|---|---|\n";
+      md << "\n### Transfer to unseen fruits\n\nEach cell: full successes (score 1) / trials "
+            "and, in brackets, the mean score (1 / 0.5 / 0 per trial). The paper's row is its "
+            "success rate: compare it with the full successes.\n\n| policy | raspberry | orange "
+            "tomato | green tomato |\n|---|---|---|---|\n";
       int index = 0;
       for (const auto& [name, per_object] : out["transfer"].items()) {
         md << "| " << name;
@@ -854,7 +1038,13 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
         for (const char* object : {"raspberry", "orange_tomato", "green_tomato"}) {
           const double v =
               per_object.contains(object) ? Get(per_object[object], "mean_score") : 0.0;
-          md << " | " << Fixed(v);
+          Tally tally;
+          if (per_object.contains(object)) {
+            tally.Add(per_object[object]);
+          } else {
+            tally.counted = false;
+          }
+          md << " | " << tally.Fraction() << " (" << Fixed(v) << ")";
           transfer_dat << " " << v;
         }
         md << " |\n";
@@ -868,13 +1058,21 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
     }
     if (out.contains("multi_arm")) {
       md << "\n### One expert, " << results["options"]["arms"].get<int>()
-         << " arms\n\n| method | episodes | success | intervention rate | expert summary "
-            "|\n|---|---|---|---|---|\n";
+         << " arms\n\nThe same scenes for both methods. Full successes count the episodes that "
+            "scored 1; the expert's load (simulated seconds) is summed over the arms: pedal held, "
+            "presses, the time arms needing help waited for it, and its own time switching "
+            "between arms. The expert's whole summary is in results.json (tasks."
+         << task << ".multi_arm.METHOD.expert).\n\n"
+         << "| method | episodes | full successes (score 1) | mean score | intervention rate | "
+            "pedal held s | presses | arms waiting s | expert switching s |\n"
+            "|---|---|---|---|---|---|---|---|---|\n";
       for (const auto& [method, row] : out["multi_arm"].items()) {
-        md << "| " << method << " | " << row["success"]["trials"].get<int>() << " | "
-           << Fixed(Get(row["success"], "mean_score")) << " | "
-           << Fixed(Get(row["intervention"], "from_steps_mean"), 3) << " | `"
-           << row["expert"].dump() << "` |\n";
+        const json success = row.value("success", json::object());
+        const Tally tally = TallyOf(success);
+        md << "| " << method << " | " << tally.trials << " | " << tally.Fraction() << " | "
+           << Fixed(Get(success, "mean_score")) << " | "
+           << Fixed(Get(row.value("intervention", json::object()), "from_steps_mean"), 3) << " | "
+           << ExpertLoadCells(row.value("expert", json::object())) << " |\n";
       }
     }
     if (out.contains("policies")) {
@@ -892,22 +1090,24 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
   }
 
   const fs::path dir(out_dir);
-  std::ofstream(dir / "intervention.dat") << intervention_dat.str();
-  std::ofstream(dir / "success.dat") << success_dat.str();
   std::ofstream(dir / "transfer.dat") << transfer_dat.str();
-  std::string tasks;
-  for (const auto& [task, out] : results["tasks"].items())
-    tasks += (tasks.empty() ? "" : " ") + task;
-  std::string plots =
-      RoundPlots("", tasks, "Intervention rate per round (mean ± std over corrected episodes)",
-                 "Success rate per round", /*success_has_std=*/false);
+  const PlotScripts round_plots =
+      RoundPlots(dir, "", plot_data, paper, "over the corrected episodes", "one run");
+  std::string plots = round_plots.intervention + round_plots.success;
   if (!transfer_dat.str().empty()) {
-    plots += R"(set output 'transfer.png'
-unset offsets
+    plots += R"(set terminal pngcairo size 900,500 font ",11"
+set output 'transfer.png'
+set grid ytics
+set key inside top right
+set termoption noenhanced
+set autoscale x
 set xtics autofreq
+unset xlabel
+set yrange [0:1.05]
 set title 'Transfer to unseen fruits (harvest)'
 set style data histograms
 set style histogram clustered gap 1
+set style fill solid 0.6 border -1
 set ylabel 'mean score'
 plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange tomato', '' using 4 title 'green tomato'
 )";
@@ -915,10 +1115,9 @@ plot 'transfer.dat' using 2:xtic(1) title 'raspberry', '' using 3 title 'orange 
   const bool plotted = RunGnuplot(dir, "plots", plots);
   md << "## Plots\n\n";
   if (plotted) {
-    md << "![intervention](intervention.png)\n\n![success](success.png)\n\n";
-    if (fs::exists(dir / "transfer.dat") && fs::file_size(dir / "transfer.dat") > 0) {
-      md << "![transfer](transfer.png)\n";
-    }
+    if (!round_plots.intervention.empty()) md << "![intervention](intervention.png)\n\n";
+    if (!round_plots.success.empty()) md << "![success](success.png)\n\n";
+    if (!transfer_dat.str().empty()) md << "![transfer](transfer.png)\n";
   } else {
     md << "gnuplot failed or is missing (see plots.log); the data are in the .dat files.\n";
   }
@@ -1004,7 +1203,8 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
   WriteJson(summary, (dir / "summary.json").string());
 
   const json& paper = runs.front()["paper"];
-  std::ostringstream md, intervention_dat, success_dat;
+  std::ostringstream md;
+  std::vector<TaskPlot> plot_data;
   md << "# drc experiment: spread over " << runs.size()
      << " runs\n\n| seed | tasks | model | duration s |\n|---|---|---|---|\n";
   for (const json& r : summary["runs"]) {
@@ -1015,36 +1215,49 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
     md << "| " << r["seed"] << " | " << tasks << " | " << r["model"].get<std::string>() << " | "
        << Fixed(Get(r, "duration_s"), 0) << " |\n";
   }
-  md << "\nEvery cell is mean ± sample standard deviation over the runs.\n";
+  md << "\nA cell with ± is the mean ± sample standard deviation over the runs; full successes "
+        "are summed over the runs. "
+     << kSuccessColumns << "\n";
   for (const auto& [task, t] : summary["tasks"].items()) {
     auto stat = [&](const std::string& key) { return t.contains(key) ? t[key] : json(); };
-    const json paper_success = task == "harvest" ? paper["harvest_success"] : paper["wipe_success"];
+    const json paper_success = PaperSuccessOf(paper, task);
+    const json pooled_success =
+        t.contains("pooled") && t["pooled"].contains("success") ? t["pooled"]["success"] : json();
+    TaskPlot& plot = plot_data.emplace_back();
+    plot.task = task;
     md << "\n## " << task
-       << "\n\n| round | success | paper | DRC intervention rate | absolute "
-          "intervention rate | DRC / absolute (paper ~0.70) | DRC-corrected score | "
-          "absolute-corrected score | DRC held at offset cap |\n"
-          "|---|---|---|---|---|---|---|---|---|\n";
+       << "\n\n| round | full successes (score 1), pooled | full-success rate [Wilson 95 %] | "
+          "paper's success rate | mean score | DRC intervention rate | absolute intervention "
+          "rate | DRC / absolute (paper ~"
+       << Fixed(PaperRatio(paper))
+       << ") | DRC-corrected mean score | absolute-corrected mean score | DRC held at offset cap "
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (int round = 0; round < 16; ++round) {
       const std::string r = std::to_string(round);
       const json success = stat("success/" + r), drc = stat("rate/" + r + "/drc");
       if (success.is_null() && drc.is_null()) break;
-      std::string paper_value;
-      if (round == 0) paper_value = Fixed(paper_success["pretrained"].get<double>());
-      if (round == 3) paper_value = "~" + Fixed(paper_success["round3"].get<double>());
-      md << "| " << round << " | " << MeanStd(success) << " | " << paper_value << " | "
-         << MeanStd(drc, 3) << " | " << MeanStd(stat("rate/" + r + "/absolute"), 3) << " | "
-         << MeanStd(stat("ratio/" + r)) << " | " << MeanStd(stat("corrected_score/" + r + "/drc"))
-         << " | " << MeanStd(stat("corrected_score/" + r + "/absolute")) << " | "
-         << MeanStd(stat("held_at_cap/" + r + "/drc")) << " |\n";
-      if (!success.is_null()) {
-        success_dat << task << " " << round << " " << Get(success, "mean") << " "
-                    << Get(success, "std") << "\n";
+      const json counts = pooled_success.is_object() && pooled_success.contains(r)
+                              ? pooled_success[r]
+                              : json::object();
+      std::string rate = "—";
+      if (counts.contains("successes") && counts["trials"].get<int>() > 0) {
+        const int successes = counts["successes"].get<int>(), trials = counts["trials"].get<int>();
+        rate = Fixed(static_cast<double>(successes) / trials) + " " + PooledInterval(counts);
+        plot.success.push_back({round, successes, trials});
       }
+      if (!success.is_null()) plot.has_success_rows = true;
+      md << "| " << round << " | " << (success.is_null() ? "" : PooledFraction(counts)) << " | "
+         << (success.is_null() ? "" : rate) << " | " << PaperSuccessCell(paper_success, round)
+         << " | " << MeanStd(success) << " | " << MeanStd(drc, 3) << " | "
+         << MeanStd(stat("rate/" + r + "/absolute"), 3) << " | " << MeanStd(stat("ratio/" + r))
+         << " | " << MeanStd(stat("corrected_score/" + r + "/drc")) << " | "
+         << MeanStd(stat("corrected_score/" + r + "/absolute")) << " | "
+         << MeanStd(stat("held_at_cap/" + r + "/drc")) << " |\n";
       if (!drc.is_null()) {
         const json absolute = stat("rate/" + r + "/absolute");
-        intervention_dat << task << " " << round << " " << Get(drc, "mean") << " "
-                         << Get(drc, "std") << " " << Get(absolute, "mean") << " "
-                         << Get(absolute, "std") << "\n";
+        const json ratio = stat("ratio/" + r);
+        plot.rates.push_back({round, Get(drc, "mean"), Get(drc, "std"), Get(absolute, "mean"),
+                              Get(absolute, "std"), ratio.is_null() ? -1.0 : Get(ratio, "mean")});
       }
     }
     std::string transfer_rows;
@@ -1059,30 +1272,29 @@ absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::s
     }
     if (t.contains("pooled")) md << PooledSection(t["pooled"]);
     if (t.contains("multi_success/drc")) {
-      md << "\nOne expert, several arms\n\n| method | success | intervention rate "
-            "|\n|---|---|---|\n";
+      md << "\nOne expert, several arms (the expert's load per run is in each run's "
+            "report.md)\n\n| method | mean score | intervention rate |\n|---|---|---|\n";
       for (const char* method : {"drc", "absolute"}) {
         md << "| " << method << " | " << MeanStd(stat(std::string("multi_success/") + method))
            << " | " << MeanStd(stat(std::string("multi_rate/") + method), 3) << " |\n";
       }
     }
   }
-  std::ofstream(dir / "summary_intervention.dat") << intervention_dat.str();
-  std::ofstream(dir / "summary_success.dat") << success_dat.str();
-  std::string tasks;
-  for (const auto& [task, t] : summary["tasks"].items()) tasks += (tasks.empty() ? "" : " ") + task;
   std::set<uint64_t> seeds;
   for (const json& r : summary["runs"]) seeds.insert(r["seed"].get<uint64_t>());
   const std::string n = std::to_string(seeds.size());
-  const std::string spread = "mean ± std over " + n + " seeds";
-  const std::string script =
-      RoundPlots("summary_", tasks, "Intervention rate per round, " + spread,
-                 "Success rate per round, " + spread, /*success_has_std=*/true);
-  md << "\n## Plots\n\n";
-  if (RunGnuplot(dir, "summary_plots", script)) {
-    md << "![intervention](summary_intervention.png)\n\n![success](summary_success.png)\n";
-  } else {
-    md << "gnuplot failed or is missing (see summary_plots.log); the data are in the .dat files.\n";
+  const PlotScripts plots = RoundPlots(dir, "summary_", plot_data, paper, "over " + n + " seeds",
+                                       "pooled over " + n + " seeds");
+  // A --sweep summary has no rounds: only the sweep's plot below.
+  if (!plots.intervention.empty() || !plots.success.empty()) {
+    md << "\n## Plots\n\n";
+    if (RunGnuplot(dir, "summary_plots", plots.intervention + plots.success)) {
+      if (!plots.intervention.empty()) md << "![intervention](summary_intervention.png)\n\n";
+      if (!plots.success.empty()) md << "![success](summary_success.png)\n";
+    } else {
+      md << "gnuplot failed or is missing (see summary_plots.log); the data are in the .dat "
+            "files.\n";
+    }
   }
   // The sweep: DRC / absolute against the half-life, one line per task and settle scale.
   std::ostringstream sweep_dat;

@@ -18,7 +18,10 @@ nlohmann::json PaperFigures();
 void WriteJson(const nlohmann::json& value, const std::string& path);
 
 // Writes report.md and intervention.png, success.png, transfer.png into out_dir. Plots need
-// gnuplot; without it the report says so and the tables are still written.
+// gnuplot; without it the report says so and the tables are still written. intervention.png has
+// one panel per task, DRC and absolute in the same colours in every plot, the paper's DRC /
+// absolute ratio drawn; success.png is the full-success rate (full successes / trials) with its
+// Wilson 95 % interval per round beside the paper's success rates.
 absl::Status WriteReport(const nlohmann::json& results, const std::string& out_dir);
 
 // The spread over runs (seeds) of the headline numbers: for each task and round, success,
@@ -28,7 +31,8 @@ absl::Status WriteReport(const nlohmann::json& results, const std::string& out_d
 nlohmann::json SummarizeRuns(const std::vector<nlohmann::json>& runs);
 
 // Reads <dir>/results.json of every run directory and writes summary.json, summary.md and
-// summary_intervention.png / summary_success.png (gnuplot) into out_dir. NOT_FOUND or
+// summary_intervention.png / summary_success.png (gnuplot, as WriteReport's, the success rate
+// pooled over the runs) into out_dir. NOT_FOUND or
 // INVALID_ARGUMENT naming the file when a run's results are missing or unreadable.
 absl::Status WriteSummary(const std::vector<std::string>& run_dirs, const std::string& out_dir);
 

@@ -6,7 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include "experiment/stats.h"
 
 namespace drc::experiment {
 namespace {
@@ -99,6 +103,26 @@ json NewResultsOf(int run) {
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// How often `needle` occurs in `text`.
+int Count(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// The whitespace-separated fields of the first line of `text` that starts with `prefix`.
+std::vector<std::string> FieldsOf(const std::string& text, const std::string& prefix) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(prefix, 0) != 0) continue;
+    std::istringstream words(line);
+    std::vector<std::string> fields;
+    for (std::string word; words >> word;) fields.push_back(word);
+    return fields;
+  }
+  return {};
 }
 
 TEST(SummarizeRunsTest, MeanAndSampleStdOverRunsAndTheRatioPerRun) {
@@ -243,7 +267,9 @@ TEST(WriteSummaryTest, WritesTheTablesAndRefusesAMissingRun) {
       WriteSummary({(root / "s1").string(), (root / "s2").string()}, (root / "out").string()).ok());
   std::ifstream in(root / "out" / "summary.md");
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(md.find("| 0 | 0.30 ± 0.14 | 0.15 |"), std::string::npos) << md;
+  // Without counted full successes the pooled columns are blank; the paper's column sits next to
+  // them, the mean score after.
+  EXPECT_NE(md.find("| 0 | — | — | 0.15 | 0.30 ± 0.14 |"), std::string::npos) << md;
   EXPECT_NE(md.find("0.75 ± 0.35"), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(root / "out" / "summary.json"));
 
@@ -271,6 +297,17 @@ TEST(WriteSummaryTest, WritesThePooledTables) {
   ASSERT_TRUE(
       WriteSummary({(root / "s1").string(), (root / "s2").string()}, (root / "out").string()).ok());
   const std::string md = ReadFile(root / "out" / "summary.md");
+  // The per-round table: pooled full successes and their rate beside the paper's success rate,
+  // the mean score after it, each column saying which it is.
+  EXPECT_NE(md.find("| round | full successes (score 1), pooled | full-success rate [Wilson 95 %] "
+                    "| paper's success rate | mean score |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0 | 15/40 | 0.38 [0.24, 0.53] | 0.15 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 | 31/40 | 0.78 [0.62, 0.88] |  |"), std::string::npos) << md;
+  EXPECT_NE(md.find("The paper's column is its success rate (full successes / trials)"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("| 0 | 2 | 15/40 | [0.24, 0.53] | 0.47 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 1 | 2 | 31/40 | [0.62, 0.88] |"), std::string::npos) << md;
   EXPECT_NE(md.find("on 40 scenes of 2 runs"), std::string::npos) << md;
@@ -310,8 +347,16 @@ TEST(WriteReportTest, CountsIntervalsAndPairedTests) {
   ASSERT_TRUE(WriteReport(NewResultsOf(1), dir.string()).ok());
   const std::string md = ReadFile(dir / "report.md");
   // 5/20: Wilson [0.112, 0.469]; 13/20: [0.433, 0.819].
-  EXPECT_NE(md.find("| 0 | v1 | 5/20 | [0.11, 0.47] | 0.45 | 0.15 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 1 | v2 | 13/20 | [0.43, 0.82] | 0.65 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| round | policy | full successes (score 1) | full-success rate [Wilson 95 "
+                    "%] | paper's success rate | mean score |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0 | v1 | 5/20 | 0.25 [0.11, 0.47] | 0.15 | 0.45 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 1 | v2 | 13/20 | 0.65 [0.43, 0.82] |  | 0.65 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("compare it with the full-success rate, not with the mean score"),
+            std::string::npos)
+      << md;
   // 16 discordant pairs, 4 against round 1: p = 2 * P(X <= 4 | n = 16, 0.5) = 0.0768.
   EXPECT_NE(md.find("round 1 against round 0 on the 20 scenes both evaluated (success = score 1): "
                     "both 1, only round 0 4, only round 1 12, neither 3; McNemar exact two-sided "
@@ -339,13 +384,163 @@ TEST(WriteReportTest, OldFilesStillGiveEveryTable) {
   const std::string md = ReadFile(dir / "report.md");
   // Without successes or full_success_fraction the count is unknown; with the fraction it is
   // derived.
-  EXPECT_NE(md.find("| 0 | v1 | — | — | 0.20 | 0.15 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 1 | v2 | 11/20 | [0.34, 0.74] | 0.60 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0 | v1 | — | — | 0.15 | 0.20 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1 | v2 | 11/20 | 0.55 [0.34, 0.74] |  | 0.60 |"), std::string::npos) << md;
   EXPECT_EQ(md.find("Paired exact test"), std::string::npos) << md;
   EXPECT_EQ(md.find("Ablation"), std::string::npos) << md;
   EXPECT_EQ(md.find("without an operator"), std::string::npos) << md;
   EXPECT_NE(md.find("0.50 (paper ~0.70)"), std::string::npos) << md;
   fs::remove_all(dir);
+}
+
+// A drc-console expert summary as operate.cc writes it: per-arm load, every episode and the
+// expert's configuration (several kB in a real run).
+json ExpertSummaryOf(const std::string& method) {
+  json summary = {{"method", method}, {"input", "sim-expert"}, {"time_scale", 10.0}};
+  for (int i = 0; i < 12; ++i) {
+    summary["episodes"].push_back(
+        {{"arm_id", "harvest-" + std::to_string(i % 3 + 1)},
+         {"episode_id", "harvest-1-b729113486e56865-" + std::to_string(i)},
+         {"score", 0.5},
+         {"step_count", 161}});
+  }
+  summary["arms"]["harvest-1"] = {
+      {"episodes", 4},
+      {"mean_score", 0.125},
+      {"pedal_held_sim_s", 60.1},
+      {"presses", 10},
+      {"waiting_sim_s", 46.2},
+      {"pedal_held_sim_s_by_phase", {{"approach", 44.4}, {"grasp", 15.7}}}};
+  summary["arms"]["harvest-2"] = {
+      {"episodes", 4}, {"pedal_held_sim_s", 90.2}, {"presses", 8}, {"waiting_sim_s", 47.8}};
+  summary["expert"] = {{"idle_sim_s", 18.0},
+                       {"switching_sim_s", 27.75},
+                       {"config", {{"reaction_delay_s", 0.3}, {"tolerance_m", 0.003}}}};
+  return summary;
+}
+
+TEST(WriteReportTest, MultiArmTableShowsTheExpertsNumbersNotItsJson) {
+  const fs::path dir = fs::temp_directory_path() / ("drc-report-multi-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  json results = NewResultsOf(1);
+  json& multi = results["tasks"]["harvest"]["multi_arm"];
+  multi["drc"] = {{"success", {{"trials", 12}, {"successes", 3}, {"mean_score", 0.4}}},
+                  {"intervention", {{"from_steps_mean", 0.2056}}},
+                  {"expert", ExpertSummaryOf("drc")}};
+  // An older file: full successes as a fraction, and an expert summary without its load.
+  multi["absolute"] = {
+      {"success", {{"trials", 12}, {"full_success_fraction", 0.5}, {"mean_score", 0.6}}},
+      {"intervention", {{"from_steps_mean", 0.184}}},
+      {"expert", json::object()}};
+  ASSERT_TRUE(WriteReport(results, dir.string()).ok());
+  const std::string md = ReadFile(dir / "report.md");
+  EXPECT_NE(md.find("### One expert, 3 arms"), std::string::npos) << md;
+  EXPECT_NE(md.find("| method | episodes | full successes (score 1) | mean score | intervention "
+                    "rate | pedal held s | presses | arms waiting s | expert switching s |"),
+            std::string::npos)
+      << md;
+  // Pedal 60.1 + 90.2 s, presses 10 + 8, waiting 46.2 + 47.8 s, switching 27.75 s.
+  EXPECT_NE(md.find("| drc | 12 | 3/12 | 0.40 | 0.206 | 150.3 | 18 | 94.0 | 27.8 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| absolute | 12 | 6/12 | 0.60 | 0.184 | — | — | — | — |"), std::string::npos)
+      << md;
+  // Nothing of the summary's JSON reaches the section (the protocol line above it is JSON).
+  const size_t start = md.find("### One expert");
+  ASSERT_NE(start, std::string::npos);
+  const std::string section = md.substr(start, md.find("## Plots") - start);
+  for (const char* blob : {"episode_id", "reaction_delay_s", "sim-expert", "`{", "\"arms\""}) {
+    EXPECT_EQ(section.find(blob), std::string::npos) << blob << "\n" << section;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(WriteReportTest, SuccessPlotIsTheFullSuccessRateWithWilsonBarsAndThePapersRates) {
+  const fs::path dir = fs::temp_directory_path() / ("drc-report-plot-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  ASSERT_TRUE(WriteReport(NewResultsOf(1), dir.string()).ok());
+  const std::string script = ReadFile(dir / "plots.gp");
+  // Round 0: 5/20 full successes, its Wilson interval in the data file.
+  const std::vector<std::string> row = FieldsOf(ReadFile(dir / "success.dat"), "harvest 0 ");
+  ASSERT_EQ(row.size(), 7u) << ReadFile(dir / "success.dat");
+  EXPECT_EQ(row[2], "5");
+  EXPECT_EQ(row[3], "20");
+  EXPECT_NEAR(std::stod(row[4]), 0.25, 1e-9);
+  const Interval wilson = WilsonInterval(5, 20);
+  EXPECT_NEAR(std::stod(row[5]), wilson.low, 1e-5);
+  EXPECT_NEAR(std::stod(row[6]), wilson.high, 1e-5);
+  EXPECT_NE(script.find("set ylabel 'full successes / trials'"), std::string::npos) << script;
+  EXPECT_NE(script.find("Wilson 95 % interval"), std::string::npos) << script;
+  EXPECT_NE(script.find("using ($2+0.00):(strcol(1) eq 'harvest' ? $5 : NaN):6:7 with yerrorbars"),
+            std::string::npos)
+      << script;
+  EXPECT_NE(script.find("$paper << EOD\nharvest 0 0.15\nharvest 3 0.9\nEOD\n"), std::string::npos)
+      << script;
+  EXPECT_NE(script.find("title 'harvest, paper'"), std::string::npos) << script;
+  EXPECT_EQ(script.find("'mean score'"), std::string::npos) << script;
+  // The intervention plot: DRC and absolute in their colours, the paper's ratio drawn.
+  EXPECT_NE(script.find("with boxes lc rgb '#0072B2' title 'DRC'"), std::string::npos) << script;
+  EXPECT_NE(script.find("with boxes lc rgb '#E69F00' title 'absolute'"), std::string::npos)
+      << script;
+  EXPECT_NE(script.find("0.70*$5"), std::string::npos) << script;
+  EXPECT_GT(fs::file_size(dir / "success.png"), 1000u);
+  EXPECT_GT(fs::file_size(dir / "intervention.png"), 1000u);
+  fs::remove_all(dir);
+}
+
+TEST(WriteSummaryTest, PlotsOnePanelPerTaskColouredByMethodWithThePapersFigures) {
+  const fs::path root =
+      fs::temp_directory_path() / ("drc-summary-plots-" + std::to_string(getpid()));
+  std::vector<std::string> dirs;
+  for (int run : {1, 2}) {
+    json results = NewResultsOf(run);
+    results["tasks"]["wipe"] = results["tasks"]["harvest"];
+    const fs::path dir = root / ("s" + std::to_string(run));
+    fs::create_directories(dir);
+    std::ofstream(dir / "results.json") << results.dump();
+    dirs.push_back(dir.string());
+  }
+  ASSERT_TRUE(WriteSummary(dirs, (root / "out").string()).ok());
+  const std::string script = ReadFile(root / "out" / "summary_plots.gp");
+  // Intervention: a panel per task named by it, DRC and absolute the same colour in each, the
+  // paper's DRC = 0.70 x absolute drawn in each and named in the key.
+  EXPECT_NE(script.find("set multiplot layout 1,2"), std::string::npos) << script;
+  EXPECT_NE(script.find("set title 'harvest'"), std::string::npos) << script;
+  EXPECT_NE(script.find("set title 'wipe'"), std::string::npos) << script;
+  EXPECT_EQ(Count(script, "with boxes lc rgb '#0072B2' title 'DRC'"), 2) << script;
+  EXPECT_EQ(Count(script, "with boxes lc rgb '#E69F00' title 'absolute'"), 2) << script;
+  EXPECT_EQ(Count(script, "? 0.70*$5 : NaN"), 2) << script;
+  EXPECT_NE(script.find("title 'paper: DRC = 0.70 × absolute'"), std::string::npos) << script;
+  // DRC 0.1, absolute 0.2 in both runs: the ratio 0.5 is written for the label above the bars.
+  EXPECT_EQ(FieldsOf(ReadFile(root / "out" / "summary_intervention.dat"), "wipe 0 "),
+            (std::vector<std::string>{"wipe", "0", "0.1", "0", "0.2", "0", "0.5"}));
+  // Success: the pooled full-success rate with Wilson bars, the tasks offset either side of the
+  // round, rounds 0..3 on the axis, the paper's rates of both tasks as reference points.
+  EXPECT_NE(script.find("set ylabel 'full successes / trials'"), std::string::npos) << script;
+  EXPECT_NE(script.find("set xrange [-0.5:3.5]\nset xtics 0,1,3\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("using ($2-0.07):(strcol(1) eq 'harvest' ? $5 : NaN):6:7 with yerrorbars"),
+            std::string::npos)
+      << script;
+  EXPECT_NE(script.find("using ($2+0.07):(strcol(1) eq 'wipe' ? $5 : NaN):6:7 with yerrorbars"),
+            std::string::npos)
+      << script;
+  EXPECT_NE(
+      script.find("$paper << EOD\nharvest 0 0.15\nharvest 3 0.9\nwipe 0 0.3\nwipe 3 0.8\nEOD"),
+      std::string::npos)
+      << script;
+  EXPECT_NE(script.find("pooled over 2 seeds"), std::string::npos) << script;
+  const std::vector<std::string> row =
+      FieldsOf(ReadFile(root / "out" / "summary_success.dat"), "harvest 1 ");
+  ASSERT_EQ(row.size(), 7u);
+  EXPECT_EQ(row[2], "31");
+  EXPECT_EQ(row[3], "40");
+  const Interval wilson = WilsonInterval(31, 40);
+  EXPECT_NEAR(std::stod(row[5]), wilson.low, 1e-5);
+  EXPECT_NEAR(std::stod(row[6]), wilson.high, 1e-5);
+  for (const char* png : {"summary_intervention.png", "summary_success.png"}) {
+    EXPECT_GT(fs::file_size(root / "out" / png), 1000u) << png;
+  }
+  fs::remove_all(root);
 }
 
 }  // namespace
