@@ -38,3 +38,13 @@ add_dependencies(learning_loop_test drc-server drc-arm drc-policy drc-console)
 # Plaintext, then mutual TLS (deploy/make-certs.sh's certificates; needs openssl).
 add_test(NAME learning_loop COMMAND learning_loop_test)
 set_tests_properties(learning_loop PROPERTIES TIMEOUT 600 LABELS e2e)
+
+# The systemd units and example configs of deploy/ run as written (temporary paths and ports).
+add_executable(deploy_units_test deploy_units_test.cc)
+target_link_libraries(deploy_units_test PRIVATE drc_child_process nlohmann_json::nlohmann_json
+  drc_warnings GTest::gtest GTest::gtest_main)
+target_compile_definitions(deploy_units_test PRIVATE
+  DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRC_BUILD_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(deploy_units_test drc-server drc-arm drc-policy drc-console)
+add_test(NAME deploy_units COMMAND deploy_units_test)
+set_tests_properties(deploy_units PROPERTIES TIMEOUT 120 LABELS integration)
