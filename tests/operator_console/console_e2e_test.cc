@@ -790,6 +790,11 @@ TEST_F(ConsoleE2ETest, LiveViewKeysChangeTheArmAndTheScreenShowsWhatItReports) {
   shows("no episode is running on a1: the pedal does nothing until one starts");
   tmux({"send-keys", "-t", "view", "Space"});
   shows("PEDAL up");
+  // Back to drc (m: absolute -> teleop -> drc) for the offset check below.
+  tmux({"send-keys", "-t", "view", "m"});
+  shows("method teleop [m]");
+  tmux({"send-keys", "-t", "view", "m"});
+  shows("method drc [m]");
   tmux({"send-keys", "-t", "view", "S"});
   std::string episode;
   PollUntil([&] { return !(episode = arm().value("episode_id", "")).empty(); }, 20.0, 100);
@@ -799,6 +804,22 @@ TEST_F(ConsoleE2ETest, LiveViewKeysChangeTheArmAndTheScreenShowsWhatItReports) {
   // screen shows the number of held steps the arm reports.
   tmux({"send-keys", "-t", "view", "Space"});
   shows("DOWN (correcting)");
+  // One 5 mm step of the handle in x at motion scale 1.25: the arm's offset, read from the
+  // server, and the OFFSET column agree while the pedal stays down.
+  tmux({"send-keys", "-t", "view", "w"});
+  double offset_mm = 0.0;
+  PollUntil(
+      [&] {
+        const json o = arm().value("offset", json::object());
+        offset_mm =
+            1000.0 * std::hypot(o.value("dx_m", 0.0), o.value("dy_m", 0.0), o.value("dz_m", 0.0));
+        return offset_mm > 1.0;
+      },
+      20.0, 100);
+  EXPECT_NEAR(offset_mm, 6.25, 0.05);
+  char offset_cell[32];
+  std::snprintf(offset_cell, sizeof(offset_cell), "%.1f/50", offset_mm);
+  shows(offset_cell);
   PollUntil([&] { return arm().value("episode_intervention_steps", 0) >= 5; }, 20.0, 100);
   tmux({"send-keys", "-t", "view", "Space"});
   int held = -1;
