@@ -128,8 +128,8 @@ class CursesScreen final : public Screen {
  public:
   CursesScreen() {
     // Log lines written to the terminal would run over the screen and stay there: while it is
-    // up they go to rows of its own (and are printed after it closes). Logs redirected to a
-    // file stay in the file.
+    // up they go to rows of its own (the last kKeptLogLines are printed after it closes). Logs
+    // redirected to a file stay in the file.
     if (::isatty(STDERR_FILENO)) {
       log_lines_ = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(kKeptLogLines);
       log_route_ = std::make_unique<common::ScopedLogSink>(log_lines_);
