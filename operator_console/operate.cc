@@ -613,6 +613,12 @@ void Session::HandleKey(int key) {
     case 'Z': {
       // Start an episode on the selected arm, or end the one it runs (outcome "aborted"). The
       // arm keeps the method, decay rate and scale it runs with (what the keys set).
+      if (runner_) {
+        Notice(
+            "this session's --episodes starts and ends the episodes; S and Z are for a session "
+            "without it");
+        return;
+      }
       const v1::ArmState* arm = SelectedArm();
       if (arm == nullptr) {
         Notice("no arm selected");
