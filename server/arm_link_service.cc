@@ -96,6 +96,11 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     Pump();
   }
 
+  size_t QueuedMessages() override {
+    std::lock_guard<std::mutex> lock(mu_);
+    return urgent_.size() + bulk_.size();
+  }
+
   int64_t last_receive_ns() const override {
     // While reads are paused for the writer the arm cannot be heard; that is not a dead link.
     if (paused_.load()) return deps_.clock();

@@ -108,6 +108,7 @@ void Hub::Tick() {
   };
   std::vector<PendingView> pending_views;
   v1::ArmsView base;
+  std::vector<std::shared_ptr<ArmPeer>> live;
   int connected = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -123,6 +124,7 @@ void Hub::Tick() {
         continue;
       }
       ++connected;
+      if (metrics_ != nullptr) live.push_back(arm.link);
       if (now - arm.last_ping_ns >= options_.ping_period_ns) {
         v1::ServerToArm ping;
         arm.ping_nonce = next_nonce_++;
@@ -172,6 +174,12 @@ void Hub::Tick() {
   for (auto& [link, view] : views) link->SendView(std::move(view));
   if (metrics_ != nullptr) {
     metrics_->SetArmsConnected(connected);
+    // Asked outside the registry lock: a stream takes its own lock to answer.
+    size_t queue_max = 0;
+    for (const std::shared_ptr<ArmPeer>& link : live) {
+      queue_max = std::max(queue_max, link->QueuedMessages());
+    }
+    metrics_->SetArmLinkQueueMax(queue_max);
     if (now - last_rate_ns_ >= 1'000'000'000) {
       if (last_rate_ns_ != 0) metrics_->UpdateRates((now - last_rate_ns_) * 1e-9);
       last_rate_ns_ = now;

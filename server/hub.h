@@ -44,6 +44,8 @@ class ArmPeer {
   virtual void Close(const grpc::Status& status) = 0;
   // When the last message arrived from the arm (for dead-link detection).
   virtual int64_t last_receive_ns() const = 0;
+  // Messages queued and not yet written to the arm (for the metrics).
+  virtual size_t QueuedMessages() = 0;
 };
 
 // One console's stream (implemented by the Operator reactor).

@@ -68,6 +68,16 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
                   .Help("Size of the SQLite main file")
                   .Register(r)
                   .Add({});
+  arm_link_queue_max_ = &BuildGauge()
+                             .Name("drc_arm_link_queued_messages_max")
+                             .Help("Messages waiting to be written to the arm with the most")
+                             .Register(r)
+                             .Add({});
+  writer_queued_ = &BuildGauge()
+                        .Name("drc_writer_queued_weight")
+                        .Help("Steps and events queued for the store writer, not yet committing")
+                        .Register(r)
+                        .Add({});
   auto& jobs = BuildGauge().Name("drc_training_jobs").Help("Training jobs by state").Register(r);
   const char* states[5] = {"queued", "running", "succeeded", "failed", "cancelled"};
   for (int i = 0; i < 5; ++i) jobs_[i] = &jobs.Add({{"state", states[i]}});
@@ -123,6 +133,10 @@ void Metrics::AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t rejected)
 void Metrics::CountBadMessage() { bad_messages_->Increment(); }
 void Metrics::CountStaleInput() { stale_inputs_->Increment(); }
 void Metrics::SetDbSize(int64_t bytes) { db_size_->Set(static_cast<double>(bytes)); }
+void Metrics::SetArmLinkQueueMax(size_t messages) {
+  arm_link_queue_max_->Set(static_cast<double>(messages));
+}
+void Metrics::SetWriterQueued(size_t weight) { writer_queued_->Set(static_cast<double>(weight)); }
 void Metrics::SetJobs(int queued, int running, int succeeded, int failed, int cancelled) {
   int values[5] = {queued, running, succeeded, failed, cancelled};
   for (int i = 0; i < 5; ++i) jobs_[i]->Set(values[i]);

@@ -55,6 +55,10 @@ class Metrics {
   // An operator input dropped because its input_seq was not newer than its console's last.
   void CountStaleInput();
   void SetDbSize(int64_t bytes);
+  // Queues that must not grow under a steady load: messages waiting to be written to the arm
+  // with the longest queue, and the store writer's queued weight (steps and events).
+  void SetArmLinkQueueMax(size_t messages);
+  void SetWriterQueued(size_t weight);
   void SetJobs(int queued, int running, int succeeded, int failed, int cancelled);
   // Called about once a second: turns the message counts into drc_messages_per_second.
   void UpdateRates(double elapsed_s);
@@ -79,6 +83,8 @@ class Metrics {
   prometheus::Counter* bad_messages_;
   prometheus::Counter* stale_inputs_;
   prometheus::Gauge* db_size_;
+  prometheus::Gauge* arm_link_queue_max_;
+  prometheus::Gauge* writer_queued_;
   prometheus::Gauge* jobs_[5];
   std::atomic<uint64_t> messages_{0};
   std::atomic<uint64_t> routed_{0};

@@ -68,17 +68,20 @@ struct Server::Impl {
   bool housekeeping_stop = false;
   std::thread housekeeping;
 
-  // Every few seconds: the database size for the metrics.
+  // Every second the writer's queue, every five the database size, for the metrics.
   void Housekeeping() {
     std::unique_lock<std::mutex> lock(housekeeping_mu);
-    while (!housekeeping_stop) {
+    for (int tick = 0; !housekeeping_stop; ++tick) {
       lock.unlock();
-      readers->Post([m = metrics.get()](storage::Store& store) {
-        absl::StatusOr<int64_t> size = store.SizeBytes();
-        if (size.ok()) m->SetDbSize(*size);
-      });
+      metrics->SetWriterQueued(writer->queued_weight());
+      if (tick % 5 == 0) {
+        readers->Post([m = metrics.get()](storage::Store& store) {
+          absl::StatusOr<int64_t> size = store.SizeBytes();
+          if (size.ok()) m->SetDbSize(*size);
+        });
+      }
       lock.lock();
-      housekeeping_wake.wait_for(lock, std::chrono::seconds(5),
+      housekeeping_wake.wait_for(lock, std::chrono::seconds(1),
                                  [this] { return housekeeping_stop; });
     }
   }

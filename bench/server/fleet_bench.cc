@@ -11,6 +11,8 @@
 //     while the fleet streams (the same host load) and once on the idle host; ratios printed;
 //  3. durable step ingest through ArmLink, every arm sending 50-step batches as fast as the
 //     server's acks allow (at most 800 steps unacknowledged per arm);
+//  Throughout, /metrics is scraped every 200 ms for the largest arm-link queue and store-writer
+//  queue seen in each phase (queues that must not grow under a steady load).
 //  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3) and after each
 //     of --hours hour-equivalents of the fleet's traffic (per arm 36,000 steps and 72,000 telemetry
 //     messages; one operator's 360,000 inputs, pressing a fifth of the hour at 500 Hz), sent as
@@ -20,6 +22,9 @@
 //
 // The arms and the console share the machine with the server (2 cores here): the figures are a
 // deployment on one host, not the server alone.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -83,6 +88,71 @@ Rss ReadRss(pid_t pid) {
   }
   return rss;
 }
+
+// One scrape of drc-server's /metrics on 127.0.0.1:port (HTTP/1.0; empty on any failure).
+std::string Scrape(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "";
+  timeval timeout{.tv_sec = 1, .tv_usec = 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string response;
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0) {
+    const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+    if (::send(fd, request.data(), request.size(), 0) == static_cast<ssize_t>(request.size())) {
+      char buffer[8192];
+      for (ssize_t n; (n = ::recv(fd, buffer, sizeof(buffer), 0)) > 0;) response.append(buffer, n);
+    }
+  }
+  ::close(fd);
+  return response;
+}
+
+// The value of an unlabelled gauge in a Prometheus text exposition (-1 when absent).
+double GaugeValue(const std::string& exposition, const std::string& name) {
+  const size_t at = exposition.find("\n" + name + " ");
+  return at == std::string::npos ? -1.0 : std::atof(exposition.c_str() + at + name.size() + 2);
+}
+
+// Scrapes the server's queue gauges every 200 ms while alive and keeps the largest values: a
+// queue that grows under a steady load shows as a maximum that rises with the phase's length.
+class QueueWatch {
+ public:
+  explicit QueueWatch(int metrics_port)
+      : thread_([this, metrics_port] {
+          while (!stop_) {
+            const std::string text = Scrape(metrics_port);
+            {
+              std::lock_guard<std::mutex> lock(mu_);
+              arm_link_max_ =
+                  std::max(arm_link_max_, GaugeValue(text, "drc_arm_link_queued_messages_max"));
+              writer_max_ = std::max(writer_max_, GaugeValue(text, "drc_writer_queued_weight"));
+              ++scrapes_;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(200));
+          }
+        }) {}
+  ~QueueWatch() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::string Report() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return absl::StrCat("largest queues (", scrapes_, " scrapes of /metrics): arm link ",
+                        arm_link_max_, " messages, store writer ", writer_max_, " steps/events");
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::mutex mu_;
+  double arm_link_max_ = -1.0;
+  double writer_max_ = -1.0;
+  int scrapes_ = 0;
+  std::thread thread_;  // last: it starts once the members above exist
+};
 
 // ---- Child roles ---------------------------------------------------------------------------
 
@@ -398,13 +468,17 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   const fs::path dir = fs::temp_directory_path() / ("drc_fleet_bench_" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "tokens") << "operator " << kOperatorToken << "\narm " << kArmToken << "\n";
+  absl::StatusOr<int> metrics_port = drc::common::PickFreePort();
+  if (!metrics_port.ok()) return 1;
   std::vector<std::string> server_argv = {DRC_SERVER_BINARY,
                                           "--listen",
                                           "127.0.0.1:0",
                                           "--db",
                                           (dir / "fleet.db").string(),
                                           "--tokens",
-                                          (dir / "tokens").string()};
+                                          (dir / "tokens").string(),
+                                          "--metrics",
+                                          "127.0.0.1:" + std::to_string(*metrics_port)};
   if (!server_wrapper.empty()) server_argv.insert(server_argv.begin(), server_wrapper);
   absl::StatusOr<ChildProcess> server =
       ChildProcess::StartCapturingStdout(server_argv, (dir / "server.log").string());
@@ -427,9 +501,14 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   // floor is also measured with the same host load (the fleet's processes and the server busy
   // with their streams); then once more on an idle host.
   std::vector<double> loaded_floor;
+  std::string latency_queues;
   RunArms(self, dir, port, arms, "stream", 2.0 * seconds + 4.0, [&] {
-    std::optional<ChildProcess> console = StartConsole(self, dir, port, arms, hz, seconds, 0);
-    if (console) WaitForLine(*console, "done", seconds + 30.0);
+    {
+      QueueWatch queues(*metrics_port);
+      std::optional<ChildProcess> console = StartConsole(self, dir, port, arms, hz, seconds, 0);
+      if (console) WaitForLine(*console, "done", seconds + 30.0);
+      latency_queues = queues.Report();
+    }
     loaded_floor = MeasureFloor(self, dir, hz, seconds);
   });
   const std::vector<double> latency = ReadLatencies(dir, arms, "stream");
@@ -453,9 +532,16 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   print("floor: ping-pong round trip, idle host", idle_floor);
   ratio("floor with the fleet streaming", loaded_floor);
   ratio("floor on the idle host", idle_floor);
+  std::printf("  during the drc measurement, %s\n", latency_queues.c_str());
 
   // 3. Ingest.
-  const std::vector<ArmResult> ingest = RunArms(self, dir, port, arms, "ingest", ingest_s, {});
+  std::string ingest_queues;
+  std::vector<ArmResult> ingest;
+  {
+    QueueWatch queues(*metrics_port);
+    ingest = RunArms(self, dir, port, arms, "ingest", ingest_s, {});
+    ingest_queues = queues.Report();
+  }
   size_t acked = 0;
   double longest = 0.0;
   for (const ArmResult& r : ingest) {
@@ -466,6 +552,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
       "durable step ingest through ArmLink, %d arms (50-step batches, <= 800 unacked): "
       "%.0f steps/s (%zu in %.1f s)\n",
       arms, longest > 0 ? acked / longest : 0.0, acked, longest);
+  std::printf("  during ingest, %s\n", ingest_queues.c_str());
   const Rss rss_warm = ReadRss(server->pid());
   std::printf("drc-server RSS: start %.1f MiB (anonymous %.1f), after warm-up %.1f MiB (%.1f)\n",
               rss_start.total_mib, rss_start.anon_mib, rss_warm.total_mib, rss_warm.anon_mib);
@@ -477,10 +564,15 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
     const auto start = std::chrono::steady_clock::now();
     const int inputs = 360000;
     std::optional<ChildProcess> console;
-    RunArms(
-        self, dir, port, arms, "hour", 0.0,
-        [&] { console = StartConsole(self, dir, port, arms, hz, 0.0, inputs); }, round);
-    if (console) WaitForLine(*console, "done", 300.0);
+    std::string hour_queues;
+    {
+      QueueWatch queues(*metrics_port);
+      RunArms(
+          self, dir, port, arms, "hour", 0.0,
+          [&] { console = StartConsole(self, dir, port, arms, hz, 0.0, inputs); }, round);
+      if (console) WaitForLine(*console, "done", 300.0);
+      hour_queues = queues.Report();
+    }
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::this_thread::sleep_for(std::chrono::seconds(2));
@@ -494,6 +586,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
         100.0 * (rss.total_mib - rss_warm.total_mib) / rss_warm.total_mib,
         100.0 * (rss.total_mib - rss_first_hour.total_mib) / rss_first_hour.total_mib,
         rss.anon_mib);
+    std::printf("  during hour-equivalent %d, %s\n", round, hour_queues.c_str());
   }
   server->Stop();
   fs::remove_all(dir);

@@ -125,6 +125,9 @@ TEST_F(ServerTest, IdleAndHalfSentConnectionsDoNotStallMetrics) {
   for (const int idle : held) ::close(idle);
   EXPECT_THAT(response, ::testing::HasSubstr("200 OK"));
   EXPECT_THAT(response, ::testing::HasSubstr("drc_arms_connected"));
+  // The queues fleet_bench watches (issue 17).
+  EXPECT_THAT(response, ::testing::HasSubstr("\ndrc_arm_link_queued_messages_max 0"));
+  EXPECT_THAT(response, ::testing::HasSubstr("\ndrc_writer_queued_weight 0"));
   EXPECT_LT(seconds, 10.0);
 }
 
