@@ -196,6 +196,27 @@ int ChildProcess::Signal(int signal) {
   return Wait();
 }
 
+std::string ChildProcess::ReadListeningAddress(double timeout_s) {
+  constexpr char kListening[] = "listening on ";
+  const std::string& out = ReadStdoutUntil(
+      [&](const std::string& text) {
+        const size_t at = text.find(kListening);
+        return at != std::string::npos && text.find('\n', at) != std::string::npos;
+      },
+      timeout_s);
+  const size_t at = out.find(kListening);
+  const size_t end = at == std::string::npos ? at : out.find('\n', at);
+  if (end == std::string::npos) return "";
+  const size_t start = at + sizeof(kListening) - 1;
+  return out.substr(start, end - start);
+}
+
+int ChildProcess::ReadListeningPort(double timeout_s) {
+  const std::string address = ReadListeningAddress(timeout_s);
+  const size_t colon = address.rfind(':');
+  return colon == std::string::npos ? 0 : std::atoi(address.c_str() + colon + 1);
+}
+
 const std::string& ChildProcess::ReadStdoutUntil(
     const std::function<bool(const std::string&)>& done, double timeout_s) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);

@@ -52,6 +52,11 @@ class ChildProcess {
   const std::string& ReadStdoutUntil(const std::function<bool(const std::string&)>& done,
                                      double timeout_s);
   const std::string& captured_stdout() const { return stdout_; }
+  // Captured stdout: the HOST:PORT of the first "... listening on HOST:PORT" line (every drc
+  // server prints one once bound), waiting up to timeout_s; "" if none came.
+  std::string ReadListeningAddress(double timeout_s = 20.0);
+  // The PORT of that address; 0 if none came.
+  int ReadListeningPort(double timeout_s = 20.0);
 
   pid_t pid() const { return pid_; }
   const std::string& log_path() const { return log_path_; }

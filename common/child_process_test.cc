@@ -32,6 +32,8 @@ TEST(ChildProcessTest, CapturedStdoutIsReadAndTheExitCodeReturned) {
   const std::string& out = child->ReadStdoutUntil(
       [](const std::string& text) { return text.find('\n') != std::string::npos; }, 10.0);
   EXPECT_EQ(out, "listening on 1.2.3.4:5\n");
+  EXPECT_EQ(child->ReadListeningAddress(1.0), "1.2.3.4:5");
+  EXPECT_EQ(child->ReadListeningPort(1.0), 5);
   EXPECT_EQ(child->WaitFor(10.0), 3);
   EXPECT_FALSE(child->Running());
 }

@@ -106,6 +106,13 @@ const v1::ArmParameters& ReportedParameters(const v1::ArmState& arm) {
   return arm.telemetry().has_parameters() ? arm.telemetry().parameters() : arm.parameters();
 }
 
+double EpisodeInterventionRate(const v1::Telemetry& telemetry) {
+  return telemetry.episode_steps() > 0
+             ? static_cast<double>(telemetry.episode_intervention_steps()) /
+                   telemetry.episode_steps()
+             : 0.0;
+}
+
 json ArmJson(const v1::ArmState& arm) {
   const v1::Telemetry& t = arm.telemetry();
   const v1::ArmParameters& parameters = ReportedParameters(arm);
@@ -125,10 +132,7 @@ json ArmJson(const v1::ArmState& arm) {
       {"episode_step", t.episode_step()},
       {"episode_steps", t.episode_steps()},
       {"episode_intervention_steps", t.episode_intervention_steps()},
-      {"intervention_rate",
-       t.episode_steps() > 0
-           ? static_cast<double>(t.episode_intervention_steps()) / t.episode_steps()
-           : 0.0},
+      {"intervention_rate", EpisodeInterventionRate(t)},
       {"last_score", t.last_score()},
       {"pedal_held", t.pedal_held()},
       {"offset", OffsetJson(t.offset())},

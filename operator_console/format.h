@@ -39,6 +39,9 @@ std::string ScoreText(double score);
 // The correction parameters an arm runs with: what its telemetry reports, else (an arm that
 // does not report them) the server's record of what was last set, which may be all zero.
 const v1::ArmParameters& ReportedParameters(const v1::ArmState& arm);
+// The running episode's intervention rate as the arm counts it (held steps / steps; 0 before its
+// first step or between episodes).
+double EpisodeInterventionRate(const v1::Telemetry& telemetry);
 
 nlohmann::json ArmJson(const v1::ArmState& arm);
 nlohmann::json ArmsJson(const std::vector<v1::ArmState>& arms);

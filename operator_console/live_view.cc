@@ -36,7 +36,7 @@ std::string Phase(const v1::ArmState& arm) {
 // pedal held), "-" between episodes.
 std::string InterventionText(const v1::Telemetry& t) {
   if (t.episode_id().empty() || t.episode_steps() == 0) return "-";
-  return absl::StrFormat("%.0f%% (%u)", 100.0 * t.episode_intervention_steps() / t.episode_steps(),
+  return absl::StrFormat("%.0f%% (%u)", 100.0 * EpisodeInterventionRate(t),
                          t.episode_intervention_steps());
 }
 

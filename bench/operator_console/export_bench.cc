@@ -184,9 +184,7 @@ int main(int argc, char** argv) {
          "--retrain-every", "0"},
         (dir / "server.log").string());
     if (!hub.ok()) return 1;
-    const std::string line = hub->ReadStdoutUntil(
-        [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
-    const std::string address = "127.0.0.1:" + line.substr(line.rfind(':') + 1, 5);
+    const std::string address = "127.0.0.1:" + std::to_string(hub->ReadListeningPort(20.0));
     const std::string out = (dir / "export.hdf5").string();
     const double server_cpu_before = CpuSeconds(hub->pid());
     const Result r = Export(console, address, out, c.images, dir);

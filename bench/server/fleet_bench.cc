@@ -334,24 +334,6 @@ int RunEcho() {
 
 // ---- Driver --------------------------------------------------------------------------------
 
-// The port in the child's "... listening on HOST:PORT" line (0 if none within 20 s).
-int PortFromListeningLine(ChildProcess& child) {
-  constexpr char kListening[] = "listening on ";
-  const std::string& out = child.ReadStdoutUntil(
-      [&](const std::string& text) {
-        const size_t at = text.find(kListening);
-        return at != std::string::npos && text.find('\n', at) != std::string::npos;
-      },
-      20.0);
-  const size_t at = out.find(kListening);
-  if (at == std::string::npos) return 0;
-  const size_t end = out.find('\n', at);
-  const size_t colon = out.rfind(':', end);
-  return end == std::string::npos || colon == std::string::npos || colon < at
-             ? 0
-             : std::atoi(out.c_str() + colon + 1);
-}
-
 bool WaitForLine(ChildProcess& child, const std::string& word, double timeout_s) {
   return child
              .ReadStdoutUntil(
@@ -366,7 +348,7 @@ std::vector<double> MeasureFloor(const std::string& self, const fs::path& dir, d
   absl::StatusOr<ChildProcess> echo =
       ChildProcess::StartCapturingStdout({self, "--role", "echo"}, (dir / "echo.log").string());
   if (!echo.ok()) return {};
-  const int port = PortFromListeningLine(*echo);
+  const int port = echo->ReadListeningPort();
   auto stub = drc::v1::ArmLink::NewStub(Dial(port));
   grpc::ClientContext context;
   auto stream = stub->Connect(&context);
@@ -486,7 +468,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
     std::fprintf(stderr, "%s\n", server.status().ToString().c_str());
     return 1;
   }
-  const int port = PortFromListeningLine(*server);
+  const int port = server->ReadListeningPort();
   if (port == 0) {
     std::fprintf(stderr, "drc-server did not say its port (log: %s)\n",
                  (dir / "server.log").c_str());

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/child_process.h"
+#include "common/file.h"
 #include "gtest/gtest.h"
 
 namespace {
@@ -27,11 +28,9 @@ namespace {
 namespace fs = std::filesystem;
 using drc::common::ChildProcess;
 
+// A file's text; "" when it cannot be read (a log not written yet).
 std::string Slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  return drc::common::ReadFileContents(path.string(), "file").value_or("");
 }
 
 // KEY=VALUE lines of an EnvironmentFile (comments and blank lines skipped).

@@ -85,11 +85,9 @@ class ConsoleE2ETest : public ::testing::Test {
     argv.insert(argv.end(), extra.begin(), extra.end());
     server_ = std::make_unique<drc::common::ChildProcess>(
         Spawn(argv, (dir_ / "server.log").string(), /*capture_stdout=*/true));
-    const std::string out = server_->ReadStdoutUntil(
-        [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
-    const size_t colon = out.rfind(':');
-    ASSERT_NE(colon, std::string::npos) << "server did not start: " << Log("server.log");
-    address_ = "127.0.0.1:" + std::to_string(std::stoi(out.substr(colon + 1)));
+    const int port = server_->ReadListeningPort(20.0);
+    ASSERT_NE(port, 0) << "server did not start: " << Log("server.log");
+    address_ = "127.0.0.1:" + std::to_string(port);
   }
 
   void TearDown() override {

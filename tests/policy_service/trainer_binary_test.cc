@@ -141,16 +141,7 @@ class TrainerProcess {
     absl::StatusOr<common::ChildProcess> child = common::ChildProcess::StartCapturingStdout(argv);
     if (!child.ok()) return;
     child_.emplace(std::move(*child));
-    // The "listening on HOST:PORT" line, for at most 20 s.
-    const std::string& out = child_->ReadStdoutUntil(
-        [](const std::string& text) {
-          const size_t at = text.find("listening on ");
-          return at != std::string::npos && text.find('\n', at) != std::string::npos;
-        },
-        20.0);
-    const size_t at = out.find("listening on ");
-    const size_t end = at == std::string::npos ? at : out.find('\n', at);
-    if (end != std::string::npos) address_ = out.substr(at + 13, end - at - 13);
+    address_ = child_->ReadListeningAddress(20.0);
   }
 
   const std::string& address() const { return address_; }

@@ -32,13 +32,7 @@ class ServerProcess {
         {DRC_SERVER_BINARY, "--listen", "127.0.0.1:0", "--db", db, "--tokens", tokens});
     if (!child.ok()) return;
     child_.emplace(std::move(*child));
-    const std::string& out = child_->ReadStdoutUntil(
-        [](const std::string& text) { return text.find('\n') != std::string::npos; }, 20.0);
-    const size_t end = out.find('\n');
-    const size_t colon = out.rfind(':', end);
-    if (end != std::string::npos && colon != std::string::npos) {
-      port_ = std::atoi(out.c_str() + colon + 1);
-    }
+    port_ = child_->ReadListeningPort(20.0);
   }
   int port() const { return port_; }
   // Sends `signal` and returns the exit status (or the signal number + 128).
