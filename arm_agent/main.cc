@@ -83,6 +83,10 @@ int main(int argc, char** argv) {
               {"uncorrected", drc::arm::PolicyPose::kUncorrected}},
           CLI::ignore_case))
       ->capture_default_str();
+  app.add_option("--chunk-blend-steps", controller.chunk.blend_steps,
+                 "cross-fade the first N actions of each new action chunk from the chunk it "
+                 "replaces (0: switch at once; core/chunk_executor.h)")
+      ->capture_default_str();
   app.add_option("--motion-scale", controller.initial_params.motion_scale,
                  "arm displacement per unit of handle displacement")
       ->capture_default_str();

@@ -18,6 +18,9 @@ absl::Status ChunkConfig::Validate() const {
     return absl::InvalidArgumentError(
         "chunk config needs 0 <= request_lead_steps < action_horizon");
   }
+  if (blend_steps < 0 || blend_steps > prediction_horizon) {
+    return absl::InvalidArgumentError("chunk config needs 0 <= blend_steps <= prediction_horizon");
+  }
   return absl::OkStatus();
 }
 
@@ -31,6 +34,7 @@ ChunkExecutor::ChunkExecutor(const ChunkConfig& config) : config_(config) {
 void ChunkExecutor::Reset() {
   has_current_ = false;
   has_pending_ = false;
+  has_replaced_ = false;
   request_outstanding_ = false;
   index_ = 0;
   executed_ = 0;
@@ -55,6 +59,8 @@ absl::Status ChunkExecutor::Offer(const ActionChunk& chunk) {
 }
 
 void ChunkExecutor::TakePending(int64_t step) {
+  has_replaced_ = has_current_;
+  if (has_replaced_) replaced_ = current_;
   current_ = pending_;
   has_current_ = true;
   has_pending_ = false;
@@ -79,8 +85,25 @@ ChunkStep ChunkExecutor::Next(int64_t step) {
     out.action = current_.actions[current_.length - 1];
     out.starved = true;
   }
+  GripperAction replaced;
+  if (executed_ < config_.blend_steps && !out.starved && ReplacedPrediction(step, &replaced)) {
+    const double w = static_cast<double>(executed_ + 1) / (config_.blend_steps + 1);
+    out.action.pose.translation_m =
+        (1.0 - w) * replaced.pose.translation_m + w * out.action.pose.translation_m;
+    out.action.pose.rotation = replaced.pose.rotation.slerp(w, out.action.pose.rotation);
+    out.action.gripper_opening =
+        (1.0 - w) * replaced.gripper_opening + w * out.action.gripper_opening;
+  }
   ++executed_;
   return out;
+}
+
+bool ChunkExecutor::ReplacedPrediction(int64_t step, GripperAction* action) const {
+  if (!has_replaced_) return false;
+  const int64_t index = step - replaced_.first_step;
+  if (index < 0 || index >= replaced_.length) return false;
+  *action = replaced_.actions[index];
+  return true;
 }
 
 }  // namespace drc::core

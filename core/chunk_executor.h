@@ -8,6 +8,15 @@
 // chunk is there at the boundary, the current one runs on into its remaining predicted steps and
 // then holds its last action (reported as starved).
 //
+// Cross-fade (blend_steps > 0): a new chunk is re-planned from a newer observation, and its first
+// actions can lie centimetres from what the chunk it replaces predicted for the same steps (the
+// policy re-plans every action_horizon steps). With blending, the first blend_steps actions of a
+// chunk that takes over are interpolated from the replaced chunk's predictions for those steps,
+// the new chunk's weight rising linearly, (k + 1) / (blend_steps + 1) at its k-th executed action
+// (translation and opening linearly, rotation by slerp). Only steps the replaced chunk predicted
+// are blended: with the defaults H - E - request_lead_steps = 6 of them. 0 (the default) switches
+// at once, as the paper's policy does.
+//
 // The correction offset lives outside this class, so it persists across re-plans.
 
 #include <cstdint>
@@ -21,9 +30,11 @@ struct ChunkConfig {
   int prediction_horizon = 16;
   int action_horizon = 8;
   int request_lead_steps = 2;
+  // Actions of a new chunk cross-faded from the replaced chunk's predictions (see above).
+  int blend_steps = 0;
 
-  // INVALID_ARGUMENT unless 1 <= action_horizon <= prediction_horizon <= kMaxPredictionHorizon
-  // and 0 <= request_lead_steps < action_horizon.
+  // INVALID_ARGUMENT unless 1 <= action_horizon <= prediction_horizon <= kMaxPredictionHorizon,
+  // 0 <= request_lead_steps < action_horizon and 0 <= blend_steps <= prediction_horizon.
   absl::Status Validate() const;
 };
 
@@ -67,8 +78,14 @@ class ChunkExecutor {
   void TakePending(int64_t step);
 
   ChunkConfig config_;
+  // The action the chunk replaced by current_ predicted for `step`, if it predicted that far.
+  bool ReplacedPrediction(int64_t step, GripperAction* action) const;
+
   ActionChunk current_;
   ActionChunk pending_;
+  // The chunk current_ took over from (for blending); valid when has_replaced_.
+  ActionChunk replaced_;
+  bool has_replaced_ = false;
   bool has_current_ = false;
   bool has_pending_ = false;
   bool request_outstanding_ = false;

@@ -47,6 +47,11 @@ int main(int argc, char** argv) {
                  "pose the arms' policy observes under a correction: measured or uncorrected "
                  "(see drc-arm --help)")
       ->capture_default_str();
+  app.add_option("--chunk-blend-steps", options.chunk_blend_steps,
+                 "the arms cross-fade the first N actions of each new action chunk (see "
+                 "drc-arm --help)")
+      ->check(CLI::Range(0, 16))
+      ->capture_default_str();
   app.add_option("--rounds", options.rounds, "online-learning rounds")->capture_default_str();
   app.add_option("--episode-time-limit-s", options.episode_time_limit_s,
                  "simulated seconds per episode (0: the task's own, 60 s; --quick: 30 s)")

@@ -194,7 +194,8 @@ class Fleet {
           Binary("arm_agent/drc-arm"), "--server", server_address_, "--arm-id", id, "--token",
           tokens_.arm, "--task", task, "--time-scale", Number(options_.time_scale), "--spool",
           Path(id + ".spool"), "--policy", "none", "--decay-rate", Number(options_.decay_rate),
-          "--policy-pose", options_.policy_pose, "--telemetry-hz",
+          "--policy-pose", options_.policy_pose, "--chunk-blend-steps",
+          std::to_string(options_.chunk_blend_steps), "--telemetry-hz",
           Number(kSimTelemetryHz * (lockstep() ? 1.0 : options_.time_scale)),
           "--telemetry-frames-hz", "0", "--sim-settle-scale", Number(settle_scale),
           // Lockstep needs no real-time liveness: a loaded 2-core machine
@@ -1047,6 +1048,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"decay_rate", options.decay_rate},
                         {"decay_half_life_s", core::DecayHalfLife(options.decay_rate, kArmPeriodS)},
                         {"policy_pose", options.policy_pose},
+                        {"chunk_blend_steps", options.chunk_blend_steps},
                         {"corrections", options.corrections},
                         {"retrain_from", options.retrain_from},
                         {"ablation", options.ablation},

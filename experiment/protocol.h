@@ -72,6 +72,8 @@ struct ExperimentOptions {
   // The pose the policy observes under a correction (drc-arm --policy-pose): "measured" (the
   // paper's law on the real observation) or "uncorrected" (the offset taken out).
   std::string policy_pose = "measured";
+  // drc-arm --chunk-blend-steps: actions of each new chunk cross-faded from the one it replaces.
+  int chunk_blend_steps = 0;
   // Which corrections the main protocol retrains on (drc.v1.CorrectionSelection through the
   // server): "absolute" (the absolute episodes' takeover steps: the operator's own commands),
   // "interventions" (the DRC episodes' held, decaying and takeover steps), "whole" (every step
