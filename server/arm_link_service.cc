@@ -57,6 +57,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
       Close(ToGrpc(caller.status()));
       return;
     }
+    caller_ = *std::move(caller);
     StartReading();
   }
 
@@ -213,6 +214,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
         return;
       }
       absl::Status valid = ValidateHello(in_.hello());
+      if (valid.ok()) valid = CheckArmIdentity(caller_, in_.hello().arm_id());
       if (!valid.ok()) {
         Close(ToGrpc(valid));
         return;
@@ -379,6 +381,8 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   grpc::CallbackServerContext* context_;
   std::shared_ptr<ArmStream> self_;
   v1::ArmToServer in_;
+  // Who authenticated this stream (the hello's arm id is checked against it).
+  Caller caller_;
   std::string arm_id_;
   bool registered_ = false;
   uint64_t rejected_ = 0;

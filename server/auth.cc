@@ -60,8 +60,11 @@ absl::StatusOr<TokenTable> TokenTable::Parse(const std::string& text) {
       return absl::InvalidArgumentError(
           absl::StrCat("tokens line ", line_number, ": a token must have at least 8 characters"));
     }
-    Caller caller{role, fields.size() == 3 ? std::string(fields[2])
-                                           : absl::StrCat(RoleName(role), "#", line_number)};
+    Caller caller;
+    caller.role = role;
+    caller.name = fields.size() == 3 ? std::string(fields[2])
+                                     : absl::StrCat(RoleName(role), "#", line_number);
+    if (role == Role::kArm && fields.size() == 3) caller.bound_arm_id = caller.name;
     if (!table.callers_.emplace(std::string(fields[1]), caller).second) {
       return absl::InvalidArgumentError(
           absl::StrCat("tokens line ", line_number, ": this token is already listed"));
@@ -96,17 +99,28 @@ absl::StatusOr<Caller> TokenTable::Check(const grpc::CallbackServerContext& cont
   if (!absl::ConsumePrefix(&value, "Bearer ")) {
     return absl::UnauthenticatedError("authorization metadata must be `Bearer TOKEN`");
   }
-  auto caller = callers_.find(std::string(value));
-  if (caller == callers_.end()) return absl::UnauthenticatedError("unknown token");
-  if (caller->second.role == Role::kAdmin) return caller->second;
+  const Caller* caller = Find(std::string(value));
+  if (caller == nullptr) return absl::UnauthenticatedError("unknown token");
+  if (caller->role == Role::kAdmin) return *caller;
   for (Role role : allowed) {
-    if (caller->second.role == role) return caller->second;
+    if (caller->role == role) return *caller;
   }
   std::string roles;
   for (Role role : allowed) absl::StrAppend(&roles, roles.empty() ? "" : ", ", RoleName(role));
-  return absl::PermissionDeniedError(absl::StrCat("a ", RoleName(caller->second.role),
-                                                  " token may not make this call (needs ", roles,
-                                                  " or admin)"));
+  return absl::PermissionDeniedError(absl::StrCat(
+      "a ", RoleName(caller->role), " token may not make this call (needs ", roles, " or admin)"));
+}
+
+const Caller* TokenTable::Find(const std::string& token) const {
+  auto it = callers_.find(token);
+  return it == callers_.end() ? nullptr : &it->second;
+}
+
+absl::Status CheckArmIdentity(const Caller& caller, const std::string& arm_id) {
+  if (caller.bound_arm_id.empty() || caller.bound_arm_id == arm_id) return absl::OkStatus();
+  return absl::PermissionDeniedError(absl::StrCat("this arm token belongs to arm '",
+                                                  caller.bound_arm_id,
+                                                  "'; it may not connect as arm '", arm_id, "'"));
 }
 
 grpc::Status ToGrpc(const absl::Status& status) {

@@ -5,7 +5,10 @@
 //
 // The tokens file holds one `ROLE TOKEN [NAME]` entry per line (roles: operator, arm, trainer,
 // viewer, admin); `#` starts a comment. NAME, when given, is who the token belongs to and is
-// written to the audit log. Calls carry "authorization: Bearer TOKEN" metadata.
+// written to the audit log. An arm token's NAME is the one arm id it may connect as (the server
+// refuses a hello for any other id); an arm token without a NAME may connect as any arm, which
+// suits a lab where every arm shares one token. Calls carry "authorization: Bearer TOKEN"
+// metadata.
 //
 // Thread-safety: a TokenTable is immutable after construction and safe to share.
 
@@ -26,7 +29,12 @@ struct Caller {
   Role role = Role::kViewer;
   // The token's NAME, or "<role>#<line>" when the file gives none.
   std::string name;
+  // For an arm token with a NAME: the only arm id it may connect as. Empty: any.
+  std::string bound_arm_id;
 };
+
+// OK when `caller` may connect as arm `arm_id`; PERMISSION_DENIED naming both ids otherwise.
+absl::Status CheckArmIdentity(const Caller& caller, const std::string& arm_id);
 
 class TokenTable {
  public:
@@ -38,6 +46,9 @@ class TokenTable {
   // its role is not among `allowed` (admin is always allowed).
   absl::StatusOr<Caller> Check(const grpc::CallbackServerContext& context,
                                std::initializer_list<Role> allowed) const;
+
+  // The caller a token names, or nullptr for an unknown token.
+  const Caller* Find(const std::string& token) const;
 
   size_t size() const { return callers_.size(); }
 

@@ -29,6 +29,27 @@ TEST(TokenTableTest, RejectsMalformedFiles) {
   EXPECT_TRUE(absl::IsNotFound(TokenTable::Load("/nonexistent/tokens").status()));
 }
 
+TEST(TokenTableTest, AnArmTokenWithANameIsBoundToThatArm) {
+  absl::StatusOr<TokenTable> t = TokenTable::Parse(
+      "arm arm-secret-1 arm-1\n"
+      "arm arm-secret-shared\n");
+  ASSERT_TRUE(t.ok()) << t.status();
+  const Caller* bound = t->Find("arm-secret-1");
+  ASSERT_NE(bound, nullptr);
+  EXPECT_EQ(bound->bound_arm_id, "arm-1");
+  EXPECT_TRUE(CheckArmIdentity(*bound, "arm-1").ok());
+  absl::Status other = CheckArmIdentity(*bound, "arm-2");
+  EXPECT_TRUE(absl::IsPermissionDenied(other)) << other;
+  EXPECT_NE(other.message().find("'arm-1'"), std::string::npos) << other;
+  EXPECT_NE(other.message().find("'arm-2'"), std::string::npos) << other;
+  // Without a NAME the token may be any arm.
+  const Caller* shared = t->Find("arm-secret-shared");
+  ASSERT_NE(shared, nullptr);
+  EXPECT_TRUE(shared->bound_arm_id.empty());
+  EXPECT_TRUE(CheckArmIdentity(*shared, "arm-7").ok());
+  EXPECT_EQ(t->Find("no-such-token"), nullptr);
+}
+
 TEST(ToGrpcTest, KeepsCodeAndMessage) {
   grpc::Status s = ToGrpc(absl::PermissionDeniedError("no"));
   EXPECT_EQ(s.error_code(), grpc::StatusCode::PERMISSION_DENIED);

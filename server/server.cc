@@ -192,6 +192,11 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen, *credentials, &impl->port);
   builder.SetMaxReceiveMessageSize(64 << 20);
+  // No drc client compresses, and a compressed body is inflated before any handler can check its
+  // token: a 254 kB gzip request of zeros made the server allocate 270 MB (issue 14). With the
+  // algorithms disabled, gRPC refuses such a call from its grpc-encoding header, before the body.
+  builder.SetCompressionAlgorithmSupportStatus(GRPC_COMPRESS_DEFLATE, false);
+  builder.SetCompressionAlgorithmSupportStatus(GRPC_COMPRESS_GZIP, false);
   builder.RegisterService(impl->arm_link.get());
   builder.RegisterService(impl->operator_service.get());
   builder.RegisterService(impl->episodes.get());

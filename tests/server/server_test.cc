@@ -35,6 +35,7 @@ using testing::MakeStep;
 constexpr char kOperator[] = "operator-token-1";
 constexpr char kOperator2[] = "operator-token-2";
 constexpr char kArm[] = "arm-token-0001";
+constexpr char kBoundArm[] = "arm-token-bound-7";  // named: it may be arm-7 only
 constexpr char kViewer[] = "viewer-token-1";
 constexpr char kTrainer[] = "trainer-token-1";
 
@@ -49,6 +50,7 @@ class ServerTest : public ::testing::Test {
     std::ofstream(dir_ / "tokens") << "operator " << kOperator << " alice\n"
                                    << "operator " << kOperator2 << " bob\n"
                                    << "arm " << kArm << "\n"
+                                   << "arm " << kBoundArm << " arm-7\n"
                                    << "viewer " << kViewer << "\n"
                                    << "trainer " << kTrainer << "\n";
     options_.listen = "127.0.0.1:0";
@@ -387,6 +389,40 @@ TEST_F(ServerTest, ASecondConnectionForAConnectedArmIsRefused) {
     if (!ok) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_TRUE(ok);
+}
+
+// Issue 14: any arm token could claim any arm id. A named arm token is that arm only.
+TEST_F(ServerTest, ANamedArmTokenConnectsOnlyAsItsArm) {
+  StartServer();
+  FakeArm impostor(channel_, kBoundArm, "arm-8");
+  const grpc::Status refused = impostor.Connect();
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::PERMISSION_DENIED) << refused.error_message();
+  EXPECT_NE(refused.error_message().find("arm-7"), std::string::npos) << refused.error_message();
+  FakeArm own(channel_, kBoundArm, "arm-7");
+  EXPECT_TRUE(own.Connect().ok());
+  // A token without a name stays a fleet token: any id.
+  FakeArm shared(channel_, kArm, "arm-8");
+  EXPECT_TRUE(shared.Connect().ok());
+}
+
+// Issue 14: a small compressed request was inflated in full before its missing token was seen.
+TEST_F(ServerTest, CompressedRequestsAreRefusedBeforeTheyAreInflated) {
+  StartServer();
+  auto policies = v1::Policies::NewStub(channel_);
+  v1::ImportPolicyRequest request;
+  request.set_artifact(std::string(8 << 20, '\0'));  // gzip makes this about 8 kB on the wire
+  for (const std::string& token : {std::string(), std::string(kOperator)}) {
+    auto context = AuthedContext(token);
+    context->set_compression_algorithm(GRPC_COMPRESS_GZIP);
+    v1::PolicyInfo info;
+    const grpc::Status status = policies->ImportPolicy(context.get(), request, &info);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED) << status.error_message();
+  }
+  // Uncompressed calls are unaffected.
+  auto context = AuthedContext(kViewer);
+  v1::ListArmsResponse arms;
+  EXPECT_TRUE(
+      v1::Operator::NewStub(channel_)->ListArms(context.get(), v1::ListArmsRequest(), &arms).ok());
 }
 
 TEST_F(ServerTest, TokensAndRolesAreEnforced) {
