@@ -49,10 +49,11 @@ def quantile(values, q):
     return values[int(q * (len(values) - 1))] if values else float("nan")
 
 
-def corrections(con):
+def corrections(con, label_like="%-drc"):
     """(kind, held steps, capped steps, x spread mm, z spread mm, largest boundary move mm)."""
     out = []
-    for (episode,) in con.execute("SELECT episode_id FROM episodes WHERE label LIKE '%-drc'"):
+    for (episode,) in con.execute("SELECT episode_id FROM episodes WHERE label LIKE ?",
+                                  (label_like,)):
         rows = con.execute(
             "SELECT step_index, pedal, method, pa_x, pa_z, off_dx, off_dy, off_dz FROM steps "
             "WHERE episode_id = ? ORDER BY step_index", (episode,)).fetchall()
