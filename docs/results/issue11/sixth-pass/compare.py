@@ -4,7 +4,8 @@
 For each task and round, pooled over the seeds given: full successes / trials of each set with
 a Wilson 95 % interval, the scenes one set succeeded on and the other did not, and McNemar's
 exact two-sided p (the binomial test on those discordant scenes). Within each set, round R
-against round 0 the same way. Then the intervention steps of the corrected episodes, DRC and
+against round 0 the same way. Then how many of the scenes the baseline's last round gained over its round 0 the candidate's
+round 0 also gained (do the two fix the same failures?). Then the intervention steps of the corrected episodes, DRC and
 absolute, per round, with their ratio.
 
 Usage: compare.py TASK BASELINE_RUN [...] -- CANDIDATE_RUN [...]
@@ -106,6 +107,13 @@ def main():
                 continue
             gained, lost, p = paired(rounds[0], rounds[r])
             print(f"  round {r}: gained {gained}, lost {lost}, McNemar p = {p:.3f}")
+    last = max(set(base) & set(cand))
+    updates = {k for k, ok in base[last].items() if ok and not base[0][k]}
+    execution = {k for k, ok in cand[0].items() if ok and not base[0][k]}
+    print(f"\nscenes the baseline's round {last} gained over its round 0: {len(updates)}; "
+          f"the candidate's round 0 gained over the baseline's: {len(execution)}; "
+          f"in both: {len(updates & execution)} (of {sum(not ok for ok in base[0].values())} "
+          f"baseline round-0 failures)")
     print(f"\n## {task}: intervention steps of the corrected episodes (pooled)\n")
     print("| round | baseline DRC / absolute | ratio | candidate DRC / absolute | ratio |")
     print("|---|---|---|---|---|")
