@@ -3,6 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
 #include <regex>
 
 #include "arm_agent/perception/features.h"
@@ -157,9 +160,52 @@ absl::Status ValidateOptions(const ArmOptions& options) {
   return options.agent.controller.Validate();
 }
 
+namespace {
+
+std::string SpoolPath(const ArmOptions& options) {
+  return options.spool_path.empty() ? "drc-arm-" + options.agent.arm_id + ".spool"
+                                    : options.spool_path;
+}
+
+}  // namespace
+
+int ListQuarantine(const std::string& spool_path, std::ostream& out, std::ostream& err) {
+  // Listing must not leave an empty spool behind where there was none.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(spool_path, ec)) {
+    err << "drc-arm: no spool at '" << spool_path << "'\n";
+    return 1;
+  }
+  absl::StatusOr<std::unique_ptr<Spool>> spool = Spool::Open(spool_path);
+  absl::StatusOr<std::vector<QuarantinedStep>> steps =
+      spool.ok() ? (*spool)->Quarantined() : spool.status();
+  if (!steps.ok()) {
+    err << "drc-arm: " << steps.status().message() << "\n";
+    return 1;
+  }
+  for (const QuarantinedStep& step : *steps) {
+    const std::time_t seconds = static_cast<std::time_t>(step.quarantined_unix_ns / 1000000000);
+    std::tm utc{};
+    gmtime_r(&seconds, &utc);
+    char when[32];
+    std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", &utc);
+    out << step.episode_id << '\t' << step.step_index << '\t' << when << '\t' << step.reason
+        << '\n';
+  }
+  err << "drc-arm: " << steps->size() << " quarantined step(s) in " << spool_path << "\n";
+  return 0;
+}
+
 int RunArm(const ArmOptions& options_in) {
   ArmOptions options = options_in;
   spdlog::set_level(spdlog::level::from_str(options.log_level));
+  if (options.list_quarantine) {
+    if (options.spool_path.empty() && options.agent.arm_id.empty()) {
+      spdlog::error("--list-quarantine needs --spool PATH (or --arm-id, for the default spool)");
+      return 2;
+    }
+    return ListQuarantine(SpoolPath(options), std::cout, std::cerr);
+  }
   if (absl::Status status = ValidateOptions(options); !status.ok()) {
     spdlog::error("{}", std::string(status.message()));
     return 2;
@@ -204,13 +250,18 @@ int RunArm(const ArmOptions& options_in) {
     initial = std::move(*loaded);
   }
 
-  const std::string spool_path = options.spool_path.empty()
-                                     ? "drc-arm-" + options.agent.arm_id + ".spool"
-                                     : options.spool_path;
+  const std::string spool_path = SpoolPath(options);
   absl::StatusOr<std::unique_ptr<Spool>> spool = Spool::Open(spool_path);
   if (!spool.ok()) {
     spdlog::error("{}", std::string(spool.status().message()));
     return 1;
+  }
+  if (absl::StatusOr<int64_t> quarantined = (*spool)->QuarantinedSteps();
+      quarantined.ok() && *quarantined > 0) {
+    spdlog::warn(
+        "the spool holds {} step(s) the server rejected for good; drc-arm --list-quarantine "
+        "--spool {} lists them",
+        *quarantined, spool_path);
   }
 
   perception::PerceptionConfig perception_config;

@@ -4,6 +4,7 @@
 // drc-arm as a program: its options (one struct, defaults and validation in one place) and the
 // function main() calls.
 
+#include <ostream>
 #include <string>
 
 #include "absl/status/status.h"
@@ -28,14 +29,24 @@ struct ArmOptions {
   // Sim only: the rail's per-episode settle as a multiple of the documented one
   // (docs/simulation.md; 0 = none, 1 = the paper's ~10 mm, 2 = twice that).
   double sim_settle_scale = 1.0;
+  // Print the spool's quarantined steps (the ones the server rejected for good) and exit,
+  // instead of running the arm; needs only the spool's path (or the arm id, for the default).
+  bool list_quarantine = false;
 };
 
 // Checks everything a person can get wrong on the command line; INVALID_ARGUMENT says what.
 absl::Status ValidateOptions(const ArmOptions& options);
 
 // Builds the backend, policy, spool and link from the options and runs the agent until SIGINT /
-// SIGTERM (or until --episodes are done). Returns the process exit code.
+// SIGTERM (or until --episodes are done); with list_quarantine, lists the quarantine instead.
+// Returns the process exit code.
 int RunArm(const ArmOptions& options);
+
+// Writes one line per quarantined step of the spool at `spool_path` to `out`: episode id, step
+// index, when it was quarantined (UTC) and the server's reason, tab-separated, oldest first.
+// Returns the exit code: 0 (also for an empty quarantine), 1 when there is no spool there or it
+// cannot be read (said on `err`).
+int ListQuarantine(const std::string& spool_path, std::ostream& out, std::ostream& err);
 
 }  // namespace drc::arm
 

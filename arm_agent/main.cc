@@ -17,13 +17,15 @@ int main(int argc, char** argv) {
   CLI::App app{
       "drc-arm: runs a robot arm's policy, applies the operator's corrections, keeps the "
       "arm inside its safety limits and uploads every step to drc-server."};
-  app.add_option("--server", options.link.server_address, "drc-server address, host:port")
-      ->required();
-  app.add_option("--arm-id", agent.arm_id, "this arm's id, unique in the fleet")->required();
+  CLI::Option* server =
+      app.add_option("--server", options.link.server_address, "drc-server address, host:port")
+          ->required();
+  CLI::Option* arm_id =
+      app.add_option("--arm-id", agent.arm_id, "this arm's id, unique in the fleet")->required();
   app.add_option("--token", options.link.token, "bearer token with the 'arm' role");
   app.add_option("--token-file", token_file, "file holding the token (instead of --token)");
   app.add_option("--backend", options.backend, "robot backend: sim")->capture_default_str();
-  app.add_option("--task", agent.task, "harvest or wipe")->required();
+  CLI::Option* task = app.add_option("--task", agent.task, "harvest or wipe")->required();
   app.add_option("--object", agent.object,
                  "harvest: raspberry, orange_tomato, green_tomato; wipe: stain");
   app.add_option("--seed", agent.seed, "seed of the first episode the arm starts on its own")
@@ -47,6 +49,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--spool", options.spool_path,
                  "SQLite spool of unacknowledged steps (default drc-arm-<id>.spool)");
+  // Option callbacks run before CLI11 checks required options: listing needs none of them.
+  app.add_flag_callback(
+      "--list-quarantine",
+      [&] {
+        options.list_quarantine = true;
+        for (CLI::Option* option : {server, arm_id, task}) option->required(false);
+      },
+      "print the steps the server rejected for good (kept in the spool's quarantine; one line "
+      "each: episode, step, when, reason) and exit; needs only --spool (or --arm-id)");
   app.add_option(
          "--policy", options.policy,
          "scripted (sim-only baseline), none (wait for a pushed policy) or an artifact file")

@@ -153,9 +153,20 @@ void ServerLink::Reader(
         if (callbacks_.on_policy_chunk) callbacks_.on_policy_chunk(message.policy_chunk());
         break;
       case drc::v1::ServerToArm::kStepAck: {
-        std::lock_guard<std::mutex> lock(*spool_mutex_);
-        if (absl::Status status = spool_->Acknowledge(message.step_ack()); !status.ok()) {
+        const drc::v1::StepAck& ack = message.step_ack();
+        absl::Status status;
+        {
+          std::lock_guard<std::mutex> lock(*spool_mutex_);
+          status = spool_->Acknowledge(ack);
+        }
+        if (!status.ok()) {
           Log()->error("spool: {}", status.ToString());
+        } else if (ack.rejected_size() > 0) {
+          const drc::v1::RejectedStep& first = ack.rejected(0);
+          Log()->warn(
+              "the server rejected {} step(s) for good (first {}/{}: {}); moved to the spool's "
+              "quarantine, not sent again (drc-arm --list-quarantine --spool PATH lists them)",
+              ack.rejected_size(), first.episode_id(), first.step_index(), first.reason());
         }
         break;
       }

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <utility>
 
 #include "core/status_macros.h"
@@ -14,7 +15,16 @@ constexpr int kKindStep = 0;
 constexpr int kKindEpisodeStart = 1;
 constexpr int kKindEpisodeEnd = 2;
 
+// The quarantine table came later without a new version: it is only added (CREATE TABLE IF NOT
+// EXISTS upgrades a version-1 file in place) and an older drc-arm ignores it, so a rolled-back
+// arm still opens its spool.
 constexpr int kSchemaVersion = 1;
+
+int64_t SystemNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
 
 absl::Status SqliteError(sqlite3* db, const std::string& what) {
   return absl::UnavailableError("spool: " + what + ": " + sqlite3_errmsg(db));
@@ -60,7 +70,14 @@ absl::StatusOr<std::unique_ptr<Spool>> Spool::Open(const std::string& path) {
       "  episode_id TEXT NOT NULL,"
       "  step_index INTEGER NOT NULL,"
       "  payload BLOB NOT NULL,"
-      "  UNIQUE (episode_id, kind, step_index));"));
+      "  UNIQUE (episode_id, kind, step_index));"
+      "CREATE TABLE IF NOT EXISTS quarantine ("
+      "  episode_id TEXT NOT NULL,"
+      "  step_index INTEGER NOT NULL,"
+      "  reason TEXT NOT NULL,"
+      "  payload BLOB NOT NULL,"
+      "  quarantined_unix_ns INTEGER NOT NULL,"
+      "  PRIMARY KEY (episode_id, step_index));"));
   DRC_RETURN_IF_ERROR(spool->Exec(("INSERT OR IGNORE INTO spool_meta VALUES ('schema_version', " +
                                    std::to_string(kSchemaVersion) + ")")
                                       .c_str()));
@@ -78,8 +95,9 @@ absl::StatusOr<std::unique_ptr<Spool>> Spool::Open(const std::string& path) {
 }
 
 Spool::~Spool() {
-  for (sqlite3_stmt* s : {insert_, delete_range_, delete_event_, read_after_, count_steps_,
-                          count_all_, get_open_, set_open_}) {
+  for (sqlite3_stmt* s :
+       {insert_, delete_range_, delete_event_, read_after_, count_steps_, count_all_, get_open_,
+        set_open_, quarantine_, list_quarantine_, count_quarantine_}) {
     sqlite3_finalize(s);
   }
   sqlite3_close(db_);
@@ -108,6 +126,14 @@ absl::Status Spool::Prepare() {
       {&count_all_, "SELECT COUNT(*) FROM pending"},
       {&get_open_, "SELECT episode_id FROM open_episode WHERE slot=0"},
       {&set_open_, "INSERT OR REPLACE INTO open_episode (slot, episode_id) VALUES (0, ?)"},
+      {&quarantine_,
+       "INSERT OR REPLACE INTO quarantine (episode_id, step_index, reason, payload, "
+       "quarantined_unix_ns) SELECT episode_id, step_index, ?, payload, ? FROM pending "
+       "WHERE kind=0 AND episode_id=? AND step_index=?"},
+      {&list_quarantine_,
+       "SELECT episode_id, step_index, reason, quarantined_unix_ns, payload FROM quarantine "
+       "ORDER BY quarantined_unix_ns, episode_id, step_index"},
+      {&count_quarantine_, "SELECT COUNT(*) FROM quarantine"},
   };
   for (const auto& [statement, sql] : statements) {
     if (sqlite3_prepare_v2(db_, sql, -1, statement, nullptr) != SQLITE_OK) {
@@ -150,6 +176,10 @@ absl::Status Spool::AppendEpisodeEvent(const drc::v1::EpisodeEvent& event) {
 }
 
 absl::Status Spool::Acknowledge(const drc::v1::StepAck& ack) {
+  return Acknowledge(ack, SystemNowNs());
+}
+
+absl::Status Spool::Acknowledge(const drc::v1::StepAck& ack, int64_t now_unix_ns) {
   DRC_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
   auto fail = [this](absl::Status status) {
     (void)Exec("ROLLBACK");
@@ -175,6 +205,27 @@ absl::Status Spool::Acknowledge(const drc::v1::StepAck& ack) {
         return fail(SqliteError(db_, "acknowledging"));
       }
     }
+  }
+  // After the ranges: a step the server has stored is gone before a refusal could move it.
+  for (const drc::v1::RejectedStep& rejected : ack.rejected()) {
+    {
+      StatementReset reset(quarantine_);
+      sqlite3_bind_text(quarantine_, 1, rejected.reason().data(),
+                        static_cast<int>(rejected.reason().size()), SQLITE_STATIC);
+      sqlite3_bind_int64(quarantine_, 2, now_unix_ns);
+      sqlite3_bind_text(quarantine_, 3, rejected.episode_id().data(),
+                        static_cast<int>(rejected.episode_id().size()), SQLITE_STATIC);
+      sqlite3_bind_int64(quarantine_, 4, rejected.step_index());
+      if (sqlite3_step(quarantine_) != SQLITE_DONE) return fail(SqliteError(db_, "quarantining"));
+      // Nothing was pending under that key (already moved, or acknowledged): nothing to delete.
+      if (sqlite3_changes(db_) == 0) continue;
+    }
+    StatementReset reset(delete_range_);
+    sqlite3_bind_text(delete_range_, 1, rejected.episode_id().data(),
+                      static_cast<int>(rejected.episode_id().size()), SQLITE_STATIC);
+    sqlite3_bind_int64(delete_range_, 2, rejected.step_index());
+    sqlite3_bind_int64(delete_range_, 3, rejected.step_index());
+    if (sqlite3_step(delete_range_) != SQLITE_DONE) return fail(SqliteError(db_, "quarantining"));
   }
   return Exec("COMMIT");
 }
@@ -227,5 +278,32 @@ absl::Status Spool::SetOpenEpisode(const std::string& episode_id) {
 
 absl::StatusOr<int64_t> Spool::PendingSteps() { return Count(count_steps_); }
 absl::StatusOr<int64_t> Spool::PendingItems() { return Count(count_all_); }
+absl::StatusOr<int64_t> Spool::QuarantinedSteps() { return Count(count_quarantine_); }
+
+absl::StatusOr<std::vector<QuarantinedStep>> Spool::Quarantined() {
+  StatementReset reset(list_quarantine_);
+  std::vector<QuarantinedStep> steps;
+  auto text = [this](int column) {
+    const unsigned char* value = sqlite3_column_text(list_quarantine_, column);
+    return value ? std::string(reinterpret_cast<const char*>(value),
+                               sqlite3_column_bytes(list_quarantine_, column))
+                 : std::string();
+  };
+  int rc;
+  while ((rc = sqlite3_step(list_quarantine_)) == SQLITE_ROW) {
+    QuarantinedStep step;
+    step.episode_id = text(0);
+    step.step_index = static_cast<uint32_t>(sqlite3_column_int64(list_quarantine_, 1));
+    step.reason = text(2);
+    step.quarantined_unix_ns = sqlite3_column_int64(list_quarantine_, 3);
+    if (const void* blob = sqlite3_column_blob(list_quarantine_, 4); blob != nullptr) {
+      step.payload.assign(static_cast<const char*>(blob),
+                          sqlite3_column_bytes(list_quarantine_, 4));
+    }
+    steps.push_back(std::move(step));
+  }
+  if (rc != SQLITE_DONE) return SqliteError(db_, "listing the quarantine");
+  return steps;
+}
 
 }  // namespace drc::arm

@@ -5,6 +5,8 @@
 // transaction per append, synchronous=FULL) before it is sent, and deleted only when the server
 // acknowledges it as durably stored. After a crash or a reconnect, whatever is still here is sent
 // again; the server stores each (episode id, step index) once, so nothing is lost or doubled.
+// A step the server rejects for good (StepAck.rejected) moves to the quarantine: kept with the
+// server's reason for a person to look at, never sent again.
 
 #include <cstdint>
 #include <memory>
@@ -29,6 +31,18 @@ struct SpooledItem {
   drc::v1::EpisodeEvent event;
 };
 
+// A step the server refused for good, as it was spooled.
+struct QuarantinedStep {
+  std::string episode_id;
+  uint32_t step_index = 0;
+  // The server's reason, in words.
+  std::string reason;
+  // When the arm moved it here (system clock).
+  int64_t quarantined_unix_ns = 0;
+  // The serialized drc.v1.StepRecord, byte for byte what was sent.
+  std::string payload;
+};
+
 // Thread-safety: not thread-safe; the arm agent serialises access with its own mutex.
 class Spool {
  public:
@@ -44,8 +58,11 @@ class Spool {
   absl::Status AppendSteps(const std::vector<drc::v1::StepRecord>& steps);
   absl::Status AppendEpisodeEvent(const drc::v1::EpisodeEvent& event);
 
-  // Deletes what the server acknowledged.
+  // Deletes what the server acknowledged and, in the same transaction, moves the steps it
+  // rejected from the pending steps to the quarantine (stamped `now_unix_ns`; the first overload
+  // reads the system clock). A rejected step that is no longer pending is ignored.
   absl::Status Acknowledge(const drc::v1::StepAck& ack);
+  absl::Status Acknowledge(const drc::v1::StepAck& ack, int64_t now_unix_ns);
 
   // Up to `limit` items with sequence > after_sequence, oldest first.
   absl::StatusOr<std::vector<SpooledItem>> ReadAfter(int64_t after_sequence, int limit);
@@ -58,6 +75,10 @@ class Spool {
   // Items still waiting for an acknowledgement.
   absl::StatusOr<int64_t> PendingSteps();
   absl::StatusOr<int64_t> PendingItems();
+
+  // The quarantined steps, oldest first, and how many there are.
+  absl::StatusOr<std::vector<QuarantinedStep>> Quarantined();
+  absl::StatusOr<int64_t> QuarantinedSteps();
 
  private:
   explicit Spool(sqlite3* db) : db_(db) {}
@@ -76,6 +97,9 @@ class Spool {
   sqlite3_stmt* count_all_ = nullptr;
   sqlite3_stmt* get_open_ = nullptr;
   sqlite3_stmt* set_open_ = nullptr;
+  sqlite3_stmt* quarantine_ = nullptr;
+  sqlite3_stmt* list_quarantine_ = nullptr;
+  sqlite3_stmt* count_quarantine_ = nullptr;
 };
 
 }  // namespace drc::arm

@@ -1,6 +1,7 @@
 #include "arm_agent/spool.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -124,6 +125,79 @@ TEST_F(SpoolFileTest, KillBetweenWriteAndAckThenResend) {
   EXPECT_EQ(*indices.rbegin(), 49u);
   ASSERT_TRUE(spool->Acknowledge(Ack("e1", 20, 49)).ok());
   EXPECT_EQ(*spool->PendingItems(), 0);
+}
+
+drc::v1::StepAck Rejected(const std::string& episode, uint32_t index, const std::string& reason) {
+  drc::v1::StepAck ack;
+  drc::v1::RejectedStep* rejected = ack.add_rejected();
+  rejected->set_episode_id(episode);
+  rejected->set_step_index(index);
+  rejected->set_reason(reason);
+  return ack;
+}
+
+// A step the server rejects leaves the pending steps (so it is not sent again and the spool
+// drains) for the quarantine, with the reason and the step as it was, and stays there.
+TEST_F(SpoolFileTest, RejectedStepsMoveToTheQuarantineAndStayThere) {
+  {
+    auto spool = *Spool::Open(path_);
+    std::vector<drc::v1::StepRecord> steps;
+    for (uint32_t i = 0; i < 5; ++i) steps.push_back(Step("e1", i));
+    ASSERT_TRUE(spool->AppendSteps(steps).ok());
+    drc::v1::StepAck ack = Ack("e1", 0, 1);
+    *ack.add_rejected() = Rejected("e1", 3, "offset.dx_m is not finite").rejected(0);
+    ASSERT_TRUE(spool->Acknowledge(ack, 1234).ok());
+    std::set<uint32_t> left;
+    const std::vector<SpooledItem> items = *spool->ReadAfter(0, 100);
+    for (const SpooledItem& item : items) left.insert(item.step.step_index());
+    EXPECT_EQ(left, (std::set<uint32_t>{2, 4}));
+    EXPECT_EQ(*spool->PendingSteps(), 2);
+    EXPECT_EQ(*spool->QuarantinedSteps(), 1);
+    // A refusal of a step that is not pending (acknowledged, or never spooled) moves nothing.
+    ASSERT_TRUE(spool->Acknowledge(Rejected("e1", 0, "late"), 1300).ok());
+    ASSERT_TRUE(spool->Acknowledge(Rejected("e9", 0, "unknown"), 1300).ok());
+    EXPECT_EQ(*spool->QuarantinedSteps(), 1);
+  }
+  auto spool = *Spool::Open(path_);
+  const std::vector<QuarantinedStep> quarantined = *spool->Quarantined();
+  ASSERT_EQ(quarantined.size(), 1u);
+  EXPECT_EQ(quarantined[0].episode_id, "e1");
+  EXPECT_EQ(quarantined[0].step_index, 3u);
+  EXPECT_EQ(quarantined[0].reason, "offset.dx_m is not finite");
+  EXPECT_EQ(quarantined[0].quarantined_unix_ns, 1234);
+  drc::v1::StepRecord kept;
+  ASSERT_TRUE(kept.ParseFromString(quarantined[0].payload));
+  EXPECT_DOUBLE_EQ(kept.offset().dx_m(), 0.003);
+  EXPECT_EQ((*spool->ReadAfter(0, 100)).size(), 2u);
+  ASSERT_TRUE(spool->Acknowledge(Ack("e1", 2, 4)).ok());
+  EXPECT_EQ(*spool->PendingItems(), 0);
+  EXPECT_EQ(*spool->QuarantinedSteps(), 1);
+}
+
+// A spool written before the quarantine existed (schema version 1 without the table) opens,
+// keeps its pending steps and quarantines.
+TEST_F(SpoolFileTest, ASpoolFromBeforeTheQuarantineOpensAndQuarantines) {
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "CREATE TABLE spool_meta (key TEXT PRIMARY KEY, value INTEGER NOT NULL);"
+                           "INSERT INTO spool_meta VALUES ('schema_version', 1);"
+                           "CREATE TABLE open_episode (slot INTEGER PRIMARY KEY CHECK (slot = 0),"
+                           "  episode_id TEXT NOT NULL);"
+                           "CREATE TABLE pending (sequence INTEGER PRIMARY KEY AUTOINCREMENT,"
+                           "  kind INTEGER NOT NULL, episode_id TEXT NOT NULL,"
+                           "  step_index INTEGER NOT NULL, payload BLOB NOT NULL,"
+                           "  UNIQUE (episode_id, kind, step_index));",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    ASSERT_EQ(sqlite3_close(db), SQLITE_OK);
+  }
+  auto spool = *Spool::Open(path_);
+  ASSERT_TRUE(spool->AppendSteps({Step("e1", 0), Step("e1", 1)}).ok());
+  ASSERT_TRUE(spool->Acknowledge(Rejected("e1", 1, "episode e1 belongs to arm a"), 7).ok());
+  EXPECT_EQ(*spool->PendingSteps(), 1);
+  ASSERT_EQ((*spool->Quarantined()).size(), 1u);
 }
 
 TEST_F(SpoolFileTest, RefusesAFileThatIsNotASpool) {

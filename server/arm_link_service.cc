@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "common/log.h"
 #include "server/convert.h"
 #include "server/training.h"
@@ -41,6 +42,27 @@ v1::StepAck MakeAck(std::vector<storage::StepKey> keys) {
     range->set_last_step(k.step_index);
   }
   return ack;
+}
+
+// Names a step refused for good, so that the arm stops sending it (arm_link.proto, StepAck).
+// A step without an episode id names nothing the arm could match, and is not answered.
+void AddRejected(v1::StepAck& ack, const std::string& episode_id, uint32_t step_index,
+                 absl::string_view reason) {
+  if (episode_id.empty()) return;
+  v1::RejectedStep* rejected = ack.add_rejected();
+  rejected->set_episode_id(episode_id);
+  rejected->set_step_index(step_index);
+  rejected->set_reason(std::string(reason));
+}
+
+// One line per power of two of a stream's refusals keeps a misbehaving arm from flooding the
+// log. `count` is the stream's; it is shared with the writer's callbacks, which may outlive it.
+void LogRefusal(const std::string& arm_id, std::atomic<uint64_t>& count, absl::string_view what) {
+  const uint64_t n = ++count;
+  if ((n & (n - 1)) == 0) {
+    Log()->warn("arm {}: rejected message #{}: {}", arm_id.empty() ? "?" : arm_id, n,
+                std::string(what));
+  }
 }
 
 class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::ServerToArm>,
@@ -197,13 +219,8 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   }
 
   void Reject(const absl::Status& status) {
-    ++rejected_;
     if (deps_.metrics) deps_.metrics->CountBadMessage();
-    // One line per power of two keeps a misbehaving arm from flooding the log.
-    if ((rejected_ & (rejected_ - 1)) == 0) {
-      Log()->warn("arm {}: rejected message #{}: {}", arm_id_.empty() ? "?" : arm_id_, rejected_,
-                  std::string(status.message()));
-    }
+    LogRefusal(arm_id_, *rejected_, status.message());
   }
 
   void Handle() {
@@ -255,6 +272,9 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     }
   }
 
+  // Valid steps go to the writer and are acknowledged once committed; a step that fails
+  // validation, or that the store refuses for good, is answered in a StepAck's `rejected` so
+  // the arm stops re-sending it.
   void HandleSteps() {
     const v1::StepBatch& batch = in_.steps();
     if (batch.steps_size() > kMaxStepsPerBatch) {
@@ -263,18 +283,25 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     }
     std::vector<storage::StepRow> rows;
     rows.reserve(batch.steps_size());
-    uint64_t rejected = 0;
+    v1::StepAck invalid_ack;
+    uint64_t invalid = 0;
     for (const v1::StepRecord& step : batch.steps()) {
       absl::Status valid = ValidateStep(step);
       if (!valid.ok()) {
-        ++rejected;
+        ++invalid;
         Reject(valid);
+        AddRejected(invalid_ack, step.episode_id(), step.step_index(), valid.message());
         continue;
       }
       rows.push_back(ToRow(step));
       rows.back().sender_arm_id = arm_id_;  // checked against the episode's owner on insert
     }
-    if (deps_.metrics && rejected > 0) deps_.metrics->AddSteps(0, 0, rejected);
+    if (deps_.metrics && invalid > 0) deps_.metrics->AddInvalidSteps(invalid);
+    if (invalid_ack.rejected_size() > 0) {
+      v1::ServerToArm message;
+      *message.mutable_step_ack() = std::move(invalid_ack);
+      Send(std::move(message), false);
+    }
     if (rows.empty()) return;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -283,25 +310,40 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     std::weak_ptr<ArmStream> weak = weak_from_this();
     Metrics* metrics = deps_.metrics;
     std::string arm_id = arm_id_;
+    std::shared_ptr<std::atomic<uint64_t>> refusals = rejected_;
     absl::Status submitted = deps_.writer->SubmitSteps(
-        std::move(rows),
-        [weak, metrics, arm_id](const absl::Status& commit, storage::StepInsertResult result) {
+        std::move(rows), [weak, metrics, arm_id, refusals](const absl::Status& commit,
+                                                           storage::StepInsertResult result) {
           if (commit.ok() && metrics) {
-            metrics->AddSteps(result.inserted, result.duplicates, result.rejected.size());
+            metrics->AddSteps(result.inserted, result.duplicates, result.rejected.size(),
+                              result.failed.size());
           }
           if (!commit.ok()) {
             Log()->error("arm {}: steps not committed ({}); they stay unacknowledged", arm_id,
                          commit.ToString());
+          } else if (!result.failed.empty()) {
+            const auto& [key, why] = result.failed.front();
+            Log()->error(
+                "arm {}: {} steps not stored for now (first {}/{}: {}); they stay "
+                "unacknowledged",
+                arm_id, result.failed.size(), key.episode_id, key.step_index, why);
           }
-          for (const auto& [key, why] : result.rejected) {
-            Log()->warn("arm {}: step {}/{} not stored: {}", arm_id, key.episode_id, key.step_index,
-                        why);
+          // Without a commit nothing of the transaction holds, its refusals included.
+          v1::StepAck ack;
+          if (commit.ok()) {
+            ack = MakeAck(std::move(result.durable));
+            for (const auto& [key, why] : result.rejected) {
+              LogRefusal(
+                  arm_id, *refusals,
+                  absl::StrCat("step ", key.episode_id, "/", key.step_index, " not stored: ", why));
+              AddRejected(ack, key.episode_id, key.step_index, why);
+            }
           }
           std::shared_ptr<ArmStream> self = weak.lock();
           if (!self) return;
-          if (commit.ok() && !result.durable.empty()) {
+          if (ack.ranges_size() > 0 || ack.rejected_size() > 0) {
             v1::ServerToArm message;
-            *message.mutable_step_ack() = MakeAck(std::move(result.durable));
+            *message.mutable_step_ack() = std::move(ack);
             self->Send(std::move(message), false);
           }
           {
@@ -385,7 +427,8 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   Caller caller_;
   std::string arm_id_;
   bool registered_ = false;
-  uint64_t rejected_ = 0;
+  // Messages and steps refused on this stream, for the log's rate limit.
+  std::shared_ptr<std::atomic<uint64_t>> rejected_ = std::make_shared<std::atomic<uint64_t>>(0);
   std::atomic<int64_t> last_receive_ns_;
   std::atomic<bool> paused_{false};
 

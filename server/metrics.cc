@@ -48,14 +48,22 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
                   .Register(r)
                   .Add({}, prometheus::Histogram::BucketBoundaries{
                                1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 5e-3});
-  auto& steps =
-      BuildCounter().Name("drc_steps_ingested_total").Help("Step records by outcome").Register(r);
+  auto& steps = BuildCounter()
+                    .Name("drc_steps_ingested_total")
+                    .Help(
+                        "Step records by outcome (rejected: refused for good, by validation or "
+                        "by the store, and answered as such; failed: not stored for a passing "
+                        "reason, resent by the arm)")
+                    .Register(r);
   steps_inserted_ = &steps.Add({{"outcome", "stored"}});
   steps_duplicate_ = &steps.Add({{"outcome", "duplicate"}});
   steps_rejected_ = &steps.Add({{"outcome", "rejected"}});
+  steps_failed_ = &steps.Add({{"outcome", "failed"}});
   bad_messages_ = &BuildCounter()
                        .Name("drc_bad_messages_total")
-                       .Help("Messages refused by validation")
+                       .Help(
+                           "Messages refused by validation (each invalid step of a batch counts "
+                           "once)")
                        .Register(r)
                        .Add({});
   stale_inputs_ = &BuildCounter()
@@ -125,10 +133,27 @@ void Metrics::ObserveRouting(double seconds) {
   routing_->Observe(seconds);
   ++routed_;
 }
-void Metrics::AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t rejected) {
+void Metrics::AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t refused_by_store,
+                       uint64_t failed) {
   steps_inserted_->Increment(static_cast<double>(inserted));
   steps_duplicate_->Increment(static_cast<double>(duplicate));
-  steps_rejected_->Increment(static_cast<double>(rejected));
+  steps_rejected_->Increment(static_cast<double>(refused_by_store));
+  steps_failed_->Increment(static_cast<double>(failed));
+  total_stored_ += inserted;
+  total_duplicate_ += duplicate;
+  total_refused_ += refused_by_store;
+  total_failed_ += failed;
+}
+void Metrics::AddInvalidSteps(uint64_t n) {
+  steps_rejected_->Increment(static_cast<double>(n));
+  total_invalid_ += n;
+}
+Metrics::StepTotals Metrics::step_totals() const {
+  return {.stored = total_stored_.load(),
+          .duplicate = total_duplicate_.load(),
+          .invalid = total_invalid_.load(),
+          .refused_by_store = total_refused_.load(),
+          .failed = total_failed_.load()};
 }
 void Metrics::CountBadMessage() { bad_messages_->Increment(); }
 void Metrics::CountStaleInput() { stale_inputs_->Increment(); }

@@ -50,7 +50,25 @@ class Metrics {
   void CountConsoleOut();
   // Seconds from an operator input's arrival to its hand-off to the arm's stream.
   void ObserveRouting(double seconds);
-  void AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t rejected);
+  // Steps by what became of them; drc_steps_ingested_total{outcome} and the server's shutdown
+  // line both come from these counts. `rejected` is every step refused for good: the ones that
+  // failed validation (also counted, one each, in drc_bad_messages_total) and the ones the
+  // store refused. `failed` steps were not stored for a passing reason and are not answered,
+  // so the arm sends them again.
+  struct StepTotals {
+    uint64_t stored = 0;
+    uint64_t duplicate = 0;
+    uint64_t invalid = 0;
+    uint64_t refused_by_store = 0;
+    uint64_t failed = 0;
+    uint64_t rejected() const { return invalid + refused_by_store; }
+  };
+  // What one commit did with a batch's valid steps.
+  void AddSteps(uint64_t inserted, uint64_t duplicate, uint64_t refused_by_store, uint64_t failed);
+  // Steps that failed validation and never reached the store.
+  void AddInvalidSteps(uint64_t n);
+  StepTotals step_totals() const;
+  // A message (or one step of a batch) refused by validation.
   void CountBadMessage();
   // An operator input dropped because its input_seq was not newer than its console's last.
   void CountStaleInput();
@@ -80,6 +98,7 @@ class Metrics {
   prometheus::Counter* steps_inserted_;
   prometheus::Counter* steps_duplicate_;
   prometheus::Counter* steps_rejected_;
+  prometheus::Counter* steps_failed_;
   prometheus::Counter* bad_messages_;
   prometheus::Counter* stale_inputs_;
   prometheus::Gauge* db_size_;
@@ -88,6 +107,11 @@ class Metrics {
   prometheus::Gauge* jobs_[5];
   std::atomic<uint64_t> messages_{0};
   std::atomic<uint64_t> routed_{0};
+  std::atomic<uint64_t> total_stored_{0};
+  std::atomic<uint64_t> total_duplicate_{0};
+  std::atomic<uint64_t> total_invalid_{0};
+  std::atomic<uint64_t> total_refused_{0};
+  std::atomic<uint64_t> total_failed_{0};
   uint64_t messages_at_last_rate_ = 0;
 };
 

@@ -242,10 +242,17 @@ void Server::Shutdown() {
   i.readers->Shutdown();
   i.writer->Flush();
   i.writer->Stop();
-  storage::Writer::Counters c = i.writer->counters();
-  Log()->info("stopped: {} transactions, {} steps stored, {} duplicates, {} rejected",
-              c.transactions, c.steps_inserted, c.steps_duplicate, c.steps_rejected);
+  // The step counts are the ones /metrics shows (drc_steps_ingested_total), so that the line
+  // and the metrics cannot disagree about what "rejected" means.
+  const Metrics::StepTotals steps = i.metrics->step_totals();
+  Log()->info(
+      "stopped: {} transactions, {} steps stored, {} duplicates, {} rejected ({} invalid, {} "
+      "refused by the store), {} not stored for now (their arms send them again)",
+      i.writer->counters().transactions, steps.stored, steps.duplicate, steps.rejected(),
+      steps.invalid, steps.refused_by_store, steps.failed);
 }
+
+Metrics::StepTotals Server::step_totals() const { return impl_->metrics->step_totals(); }
 
 int RunServer(const ServerOptions& options) {
   // Block the stop signals in every thread (gRPC's and ours inherit the mask) and take them

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "server/metrics.h"
 #include "storage/store.h"
 
 namespace drc::server {
@@ -53,6 +54,9 @@ class Server {
   int port() const;
   // The port of the Prometheus endpoint; 0 without --metrics.
   int metrics_port() const;
+  // What became of the steps arms sent since the start (the counts of /metrics and of the
+  // shutdown line). Any thread.
+  Metrics::StepTotals step_totals() const;
   // Stops accepting calls, closes every stream, cancels training, commits what is queued and
   // closes the database. Idempotent.
   void Shutdown();

@@ -512,8 +512,10 @@ StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
     } else if (absl::IsAlreadyExists(s)) {
       ++result.duplicates;
       result.durable.push_back(std::move(key));
-    } else {
+    } else if (absl::IsPermissionDenied(s) || absl::IsInvalidArgument(s)) {
       result.rejected.emplace_back(std::move(key), std::string(s.message()));
+    } else {
+      result.failed.emplace_back(std::move(key), std::string(s.message()));
     }
   }
   return result;

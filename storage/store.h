@@ -69,8 +69,10 @@ class Store {
   // Steps: INSERT OR IGNORE on (episode_id, step_index). A step is stored whole or not at all:
   // its row and its camera frames go in under one savepoint, so a frame that fails to store
   // takes the row with it (the arm's resend then inserts it, not a duplicate). A step that
-  // fails is listed in `rejected` and the others are kept. Image files written for a rolled
-  // back step stay on disk unreferenced (the next attempt overwrites them).
+  // fails is listed in `failed` when a resend may succeed (I/O, a full disk) and in `rejected`
+  // when it never will (PERMISSION_DENIED or INVALID_ARGUMENT); the others are kept. Image
+  // files written for a rolled back step stay on disk unreferenced (the next attempt
+  // overwrites them).
   // Ownership: an episode belongs to the arm that first named it (its start, its first step or
   // its end); a step whose sender_arm_id is another arm's is rejected, and a step for an
   // episode the store has never seen makes a bare episode row owned by its sender.

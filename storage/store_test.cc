@@ -149,8 +149,10 @@ TEST(StoreTest, AStepWhoseFrameFailsIsNotStoredAndItsResendIsNoDuplicate) {
   StepInsertResult first = store->InsertSteps({good, with_frame});
   ASSERT_TRUE(store->Commit().ok());
   EXPECT_EQ(first.inserted, 1u);
-  ASSERT_THAT(first.rejected, SizeIs(1));
-  EXPECT_EQ(first.rejected[0].first.step_index, 1u);
+  // A passing failure, not a refusal: the arm must keep the step and send it again.
+  EXPECT_THAT(first.rejected, SizeIs(0));
+  ASSERT_THAT(first.failed, SizeIs(1));
+  EXPECT_EQ(first.failed[0].first.step_index, 1u);
   // Neither the step's row nor any frame of it is stored.
   EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM steps WHERE step_index = 1"), 0);
   EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM step_frames"), 0);
@@ -176,6 +178,7 @@ TEST(StoreTest, AnArmCannotWriteIntoAnotherArmsEpisode) {
   EXPECT_EQ(result.inserted, 1u);
   ASSERT_THAT(result.rejected, SizeIs(1));
   EXPECT_THAT(result.rejected[0].second, ::testing::HasSubstr("belongs to arm arm-a"));
+  EXPECT_THAT(result.failed, SizeIs(0));
   EXPECT_EQ(*store->QueryInt("SELECT COUNT(*) FROM steps WHERE episode_id = 'ep-a'"), 1);
   // Nor end it, nor take it over with a start of its own.
   EpisodeEndRow end;

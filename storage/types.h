@@ -85,8 +85,12 @@ struct StepInsertResult {
   std::vector<StepKey> durable;
   uint64_t inserted = 0;
   uint64_t duplicates = 0;
-  // Steps refused (with why); the others of the batch are stored.
+  // Steps refused for good (with why): the store will never take them as they are (a step for
+  // another arm's episode). The others of the batch are stored.
   std::vector<std::pair<StepKey, std::string>> rejected;
+  // Steps not stored for a passing reason (an I/O error, a full disk; with why): a resend of
+  // the same step may succeed, so they are neither acknowledged nor rejected.
+  std::vector<std::pair<StepKey, std::string>> failed;
 };
 
 // The operator's marks an episode can carry ("" clears one).

@@ -40,6 +40,7 @@ absl::Status Writer::SubmitSteps(std::vector<StepRow> steps, StepsDone done) {
           counters_.steps_inserted += result->inserted;
           counters_.steps_duplicate += result->duplicates;
           counters_.steps_rejected += result->rejected.size();
+          counters_.steps_failed += result->failed.size();
         }
         done(commit, std::move(*result));
       },

@@ -43,7 +43,9 @@ class Writer {
     uint64_t failed_transactions = 0;
     uint64_t steps_inserted = 0;
     uint64_t steps_duplicate = 0;
+    // Refused for good (StepInsertResult::rejected) and not stored for now (::failed).
     uint64_t steps_rejected = 0;
+    uint64_t steps_failed = 0;
   };
 
   static absl::StatusOr<std::unique_ptr<Writer>> Open(const StoreOptions& store_options,

@@ -644,5 +644,50 @@ TEST_F(AgentLinkTest, PolicyPushWithAWrongChecksumIsRefusedAndTheArmKeepsItsPoli
       << "a verified policy never took over";
 }
 
+// Issue 14: a step the server rejects for good moves to the spool's quarantine, so the link is
+// not left re-sending it forever and a wait for the uploads ends.
+TEST(ServerLinkTest, RejectedStepsAreQuarantinedAndTheSpoolDrains) {
+  FakeArmLinkServer server;
+  ASSERT_TRUE(server.Start().ok());
+  server.SetAcking(false);
+  std::unique_ptr<Spool> spool = *Spool::Open(":memory:");
+  std::mutex spool_mutex;
+  std::vector<drc::v1::StepRecord> steps(3);
+  for (uint32_t i = 0; i < steps.size(); ++i) {
+    steps[i].set_episode_id("ep-q");
+    steps[i].set_step_index(i);
+  }
+  ASSERT_TRUE(spool->AppendSteps(steps).ok());
+  LinkConfig config;
+  config.server_address = server.address();
+  config.token = "arm-token";
+  drc::v1::ArmHello hello;
+  hello.set_arm_id(kArmId);
+  ServerLink link(config, hello, spool.get(), &spool_mutex, {});
+  link.Start();
+  ASSERT_TRUE(server.WaitFor([](const ArmLinkRecord& r) { return r.steps.size() == 3; }, 10.0));
+  EXPECT_FALSE(link.WaitUntilDrained(0.2));
+  drc::v1::ServerToArm message;
+  drc::v1::StepAck* ack = message.mutable_step_ack();
+  for (uint32_t i : {0u, 2u}) {
+    drc::v1::StepRange* range = ack->add_ranges();
+    range->set_episode_id("ep-q");
+    range->set_first_step(i);
+    range->set_last_step(i);
+  }
+  drc::v1::RejectedStep* rejected = ack->add_rejected();
+  rejected->set_episode_id("ep-q");
+  rejected->set_step_index(1);
+  rejected->set_reason("episode ep-q belongs to arm arm-other, not arm-under-test");
+  ASSERT_TRUE(server.Send(std::move(message)));
+  EXPECT_TRUE(link.WaitUntilDrained(10.0));
+  link.Stop();
+  std::lock_guard<std::mutex> lock(spool_mutex);
+  const std::vector<QuarantinedStep> quarantined = *spool->Quarantined();
+  ASSERT_EQ(quarantined.size(), 1u);
+  EXPECT_EQ(quarantined[0].step_index, 1u);
+  EXPECT_EQ(quarantined[0].reason, "episode ep-q belongs to arm arm-other, not arm-under-test");
+}
+
 }  // namespace
 }  // namespace drc::arm

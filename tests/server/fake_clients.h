@@ -154,6 +154,11 @@ class FakeArm {
     std::lock_guard<std::mutex> lock(mu_);
     return episode_acks_;
   }
+  // Steps the server answered as rejected for good, in arrival order.
+  std::vector<v1::RejectedStep> rejected() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return rejected_;
+  }
   std::vector<v1::PolicyChunk> policy_chunks() {
     std::lock_guard<std::mutex> lock(mu_);
     return chunks_;
@@ -175,6 +180,7 @@ class FakeArm {
   const std::set<std::pair<std::string, uint32_t>>& acked_locked() const { return acked_; }
   const std::vector<v1::PolicyChunk>& chunks_locked() const { return chunks_; }
   const std::vector<v1::EpisodeEventAck>& episode_acks_locked() const { return episode_acks_; }
+  const std::vector<v1::RejectedStep>& rejected_locked() const { return rejected_; }
   bool connected_locked() const { return connected_; }
   int pings_locked() const { return pings_; }
 
@@ -200,6 +206,7 @@ class FakeArm {
             }
           }
           for (const auto& e : m.step_ack().episode_events()) episode_acks_.push_back(e);
+          for (const auto& r : m.step_ack().rejected()) rejected_.push_back(r);
           break;
         case v1::ServerToArm::kPolicyChunk:
           chunks_.push_back(m.policy_chunk());
@@ -232,6 +239,7 @@ class FakeArm {
   std::vector<v1::OperatorInput> inputs_;
   std::set<std::pair<std::string, uint32_t>> acked_;
   std::vector<v1::EpisodeEventAck> episode_acks_;
+  std::vector<v1::RejectedStep> rejected_;
   std::vector<v1::PolicyChunk> chunks_;
   int pings_ = 0;
   std::function<void(const v1::OperatorInput&)> on_input_;

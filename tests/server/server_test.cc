@@ -95,6 +95,20 @@ int ConnectLoopback(int port, int timeout_s) {
   return fd;
 }
 
+// The body of GET /metrics on 127.0.0.1:port, with the status line ("" on failure).
+std::string ScrapeMetrics(int port) {
+  const int fd = ConnectLoopback(port, 10);
+  if (fd < 0) return "";
+  const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+  std::string response;
+  if (::send(fd, request.data(), request.size(), 0) == static_cast<ssize_t>(request.size())) {
+    char buffer[4096];
+    for (ssize_t n; (n = ::recv(fd, buffer, sizeof(buffer), 0)) > 0;) response.append(buffer, n);
+  }
+  ::close(fd);
+  return response;
+}
+
 // Idle connections and requests sent in part must not stall a scrape: with civetweb's defaults
 // two of them held /metrics for about 30 s (issue 14). The bound below is a third of that, so
 // the test fails on the old behaviour and not on a slow machine.
@@ -631,6 +645,53 @@ TEST_F(ServerTest, AnArmCannotWriteIntoAnotherArmsEpisode) {
   EXPECT_EQ(one.episode().arm_id(), "arm-1");
   server_->Shutdown();
   EXPECT_EQ(*OpenDb()->QueryInt("SELECT COUNT(*) FROM steps WHERE episode_id = 'ep-1'"), 1);
+}
+
+// Issue 14: a step the server will never store is answered as rejected, with its reason, so
+// the arm can stop re-sending it; one that is merely new (an episode never started) is stored.
+// The metrics and the shutdown line count the same rejected steps.
+TEST_F(ServerTest, RejectedStepsAreAnsweredWithTheirReasonAndCountedAlike) {
+  options_.metrics_address = "127.0.0.1:0";
+  StartServer();
+  FakeArm owner(channel_, kArm, "arm-1"), intruder(channel_, kArm, "arm-2");
+  ASSERT_TRUE(owner.Connect().ok());
+  ASSERT_TRUE(intruder.Connect().ok());
+  ASSERT_TRUE(owner.SendSteps(0, {MakeStep("ep-1", 0, false)}));
+  ASSERT_TRUE(owner.WaitFor([&] { return owner.acked_locked().size() == 1; }));
+  // arm-2: two steps into arm-1's episode (refused by the store), one invalid step and one
+  // step of an episode it never started (stored: the episode becomes arm-2's).
+  std::vector<v1::StepRecord> steps = {MakeStep("ep-1", 1, false), MakeStep("ep-1", 2, false),
+                                       MakeStep("ep-2", 5, false), MakeStep("ep-2", 0, false)};
+  steps[2].mutable_offset()->set_dx_m(std::nan(""));
+  ASSERT_TRUE(intruder.SendSteps(0, steps));
+  ASSERT_TRUE(intruder.WaitFor([&] {
+    return intruder.rejected_locked().size() == 3 && intruder.acked_locked().size() == 1;
+  }));
+  EXPECT_EQ(intruder.acked().count({"ep-2", 0}), 1u);
+  std::map<std::pair<std::string, uint32_t>, std::string> reasons;
+  for (const v1::RejectedStep& r : intruder.rejected()) {
+    reasons[{r.episode_id(), r.step_index()}] = r.reason();
+  }
+  ASSERT_EQ(reasons.size(), 3u);
+  auto reason = [&](const std::string& episode, uint32_t step) { return reasons[{episode, step}]; };
+  EXPECT_THAT(reason("ep-1", 1), ::testing::HasSubstr("belongs to arm arm-1"));
+  EXPECT_THAT(reason("ep-1", 2), ::testing::HasSubstr("belongs to arm arm-1"));
+  EXPECT_THAT(reason("ep-2", 5), ::testing::HasSubstr("offset has a non-finite value"));
+  EXPECT_TRUE(owner.rejected().empty());
+
+  const std::string metrics = ScrapeMetrics(server_->metrics_port());
+  EXPECT_THAT(metrics, ::testing::HasSubstr("\ndrc_steps_ingested_total{outcome=\"rejected\"} 3"));
+  EXPECT_THAT(metrics, ::testing::HasSubstr("\ndrc_steps_ingested_total{outcome=\"stored\"} 2"));
+  EXPECT_THAT(metrics, ::testing::HasSubstr("\ndrc_bad_messages_total 1"));
+  server_->Shutdown();
+  // What the shutdown line printed.
+  const server::Metrics::StepTotals totals = server_->step_totals();
+  EXPECT_EQ(totals.stored, 2u);
+  EXPECT_EQ(totals.rejected(), 3u);
+  EXPECT_EQ(totals.invalid, 1u);
+  EXPECT_EQ(totals.refused_by_store, 2u);
+  EXPECT_EQ(totals.failed, 0u);
+  EXPECT_EQ(*OpenDb()->QueryInt("SELECT COUNT(*) FROM steps"), 2);
 }
 
 TEST_F(ServerTest, EpisodesAreQueryableAndCountsComeFromSteps) {
