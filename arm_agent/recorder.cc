@@ -201,6 +201,11 @@ void Recorder::Loop() {
   std::vector<drc::v1::StepRecord> batch;
   std::vector<drc::v1::EpisodeEvent> events;
   while (true) {
+    // Read before draining: whatever the control loop emitted before it called Finish() is in
+    // the ring by the time finishing_ reads true, so the drain below gets it. (Read after the
+    // drain, an output emitted between the last Pop and Finish() was lost: the fault suite
+    // found the last step and the end event of an episode missing, 2 trials in 18.)
+    const bool finishing = finishing_.load();
     bool any = false;
     while (std::optional<LoopOutput> output = outputs_.Pop()) {
       any = true;
@@ -243,7 +248,7 @@ void Recorder::Loop() {
       if (frames) next_frames_ns = now_ns + frames_period_ns;
     }
     if (!any) {
-      if (finishing_) break;
+      if (finishing) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   }

@@ -112,13 +112,20 @@ bool ServerLink::WaitUntilDrained(double timeout_s) {
 
 void ServerLink::Run() {
   double backoff_s = config_.initial_backoff_s;
+  std::string last_failure;
   while (!stopping_) {
     const auto started = Clock::now();
     const std::string why = RunConnection();
     const bool was_connected = connected_.exchange(false);
     if (callbacks_.on_disconnected) callbacks_.on_disconnected(why);
     if (stopping_) break;
-    if (was_connected) Log()->warn("link to {} lost: {}", config_.server_address, why);
+    if (was_connected) {
+      Log()->warn("link to {} lost: {}", config_.server_address, why);
+    } else if (why != last_failure) {
+      // Once per reason, not at every retry: a wrong token would otherwise log every backoff.
+      Log()->warn("cannot connect to {}: {} (retrying)", config_.server_address, why);
+    }
+    last_failure = was_connected ? "" : why;
     // A connection that lasted a while starts the backoff afresh.
     if (Clock::now() - started > std::chrono::seconds(5)) backoff_s = config_.initial_backoff_s;
     std::unique_lock<std::mutex> lock(mutex_);
@@ -188,7 +195,7 @@ void ServerLink::Reader(
 
 std::string ServerLink::RunConnection() {
   grpc::ClientContext context;
-  context.AddMetadata("authorization", "Bearer " + config_.token);
+  if (!config_.token.empty()) context.AddMetadata("authorization", "Bearer " + config_.token);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) return "stopping";
@@ -287,7 +294,10 @@ std::string ServerLink::RunConnection() {
   } else {
     why = "the stream closed before the hello";
   }
-  context.TryCancel();
+  // End the call ourselves only while the server has not: cancelling a call the server already
+  // closed turned its status (e.g. UNAUTHENTICATED: unknown token) into CANCELLED, and the arm
+  // said nothing about why it could not log in (issue 18).
+  if (reader.joinable() && !reader_done) context.TryCancel();
   if (reader.joinable()) reader.join();
   const grpc::Status status = stream->Finish();
   {
@@ -298,7 +308,11 @@ std::string ServerLink::RunConnection() {
     why = absl::StrCat("server said ",
                        absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code())),
                        ": ", status.error_message());
-    Log()->warn("{}", why);
+    if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED) {
+      absl::StrAppend(&why,
+                      " (drc-arm --token or --token-file: a token the server's tokens file "
+                      "lists with the arm role)");
+    }
   }
   return why.empty() ? "stream ended" : why;
 }

@@ -64,7 +64,7 @@ class ConsoleE2ETest : public ::testing::Test {
     {
       std::ofstream tokens(dir_ / "tokens");
       tokens << "operator " << kOperatorToken << " test-operator\n"
-             << "arm " << kArmToken << " test-arms\n"
+             << "arm " << kArmToken << "\n"  // unnamed: one fleet token for every test arm
              << "viewer " << kViewerToken << " test-viewer\n";
     }
     StartServer();
