@@ -76,11 +76,10 @@ class ChunkExecutor {
 
  private:
   void TakePending(int64_t step);
-
-  ChunkConfig config_;
   // The action the chunk replaced by current_ predicted for `step`, if it predicted that far.
   bool ReplacedPrediction(int64_t step, GripperAction* action) const;
 
+  ChunkConfig config_;
   ActionChunk current_;
   ActionChunk pending_;
   // The chunk current_ took over from (for blending); valid when has_replaced_.
