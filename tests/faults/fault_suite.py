@@ -20,6 +20,9 @@ directory of its own (removed afterwards unless --keep):
   link_delay      every byte between the arms and the server delayed (a TCP proxy of this test)
   link_blackhole  for 5 s the proxy accepts bytes both ways and forwards none (dropped)
   link_reset      the proxy resets (RST) every arm connection, at random times
+  arm_exit_under_load
+                  no fault: 16 drc-arm --episodes 1 exits while the disk is busy with fsyncs
+                  (the regression check for the recorder's exit race fixed in 8202a51)
 
 Each process that is killed is restarted on the same files, and the run goes on until the arms'
 episodes are uploaded (every drc-arm --episodes N exits 0: all its steps acknowledged). Then
@@ -41,11 +44,6 @@ build. The checks themselves are tested on each run: a copy of the first trial's
 damaged four ways (a step deleted mid-episode, an episode's last step deleted, an episode
 un-ended, a step stored twice) and each damage must be reported. --corrupt deletes a step from
 every trial's real database before its check (the suite must then fail).
-
-Known bugs (KNOWN_BUGS): an episode showing exactly a known bug's signature is reported as that
-bug, not as a violation (--strict makes it one); the opt-in trial arm_exit_race (seed 27, run
-only with --kind arm_exit_race or --seed 27) tries to reproduce it. docs/faults.md has the
-details.
 """
 
 import argparse
@@ -77,24 +75,10 @@ TRIALS = [
     ("link_delay", range(21, 23)),
     ("link_blackhole", range(23, 25)),
     ("link_reset", range(25, 27)),
-    ("arm_exit_race", range(27, 28)),
+    ("arm_exit_under_load", range(27, 28)),
 ]
 KINDS = [kind for kind, _ in TRIALS]
 BLACKHOLE_S = 5.0
-
-# Bugs this suite found, with the signature it recognises: a trial showing exactly that
-# signature reports it as a known bug instead of failing (--strict fails it). The trials of kind
-# OPT_IN run only when asked for by --kind or --seed: they exist to reproduce a known bug.
-KNOWN_BUGS = {
-    "arm_exit_race": (
-        "drc-arm --episodes N can exit 0 ('all uploaded', spool empty) without ever spooling its "
-        "last step(s) and the end of its last episode: Recorder::Loop breaks on finishing_ "
-        "without draining what the control loop emitted after its last Pop (arm_agent/"
-        "recorder.cc); the server keeps steps 0..N-2 of an episode that never ends (a later "
-        "start of the arm closes it as aborted; the step is gone). Intermittent: 2 in 18 "
-        "trainer_kill trials, 1 in 16 arm exits under fsync load (arm_exit_race, seed 27)"),
-}
-OPT_IN = {"arm_exit_race"}
 
 TOKENS = {
     "admin": "fault-admin-token",
@@ -396,7 +380,6 @@ class ArmRun:
         self.arm_id, self.task, self.spool, self.child = arm_id, task, spool, child
         self.episodes = episodes
         self.snapshot = None  # spool copy taken right after a kill -9: {episode: set(index)}
-        self.rc = None
 
     @property
     def killed(self):
@@ -431,7 +414,6 @@ class Trial:
         self.faults = collections.Counter()
         self.notes = []
         self.violations = []
-        self.known_bugs = []
         self.figures = collections.Counter()
         self.children = []
         self.proxy = None
@@ -504,10 +486,10 @@ class Trial:
         """Each arm exits 0 only when it ran its episodes and every step was acknowledged."""
         for run in runs:
             limit = max(5.0, self.deadline_left()) if timeout_s is None else timeout_s
-            run.rc = run.child.wait(limit)
-            if run.rc != 0:
+            rc = run.child.wait(limit)
+            if rc != 0:
                 self.violations.append("%s exited %d (3: not all uploaded):\n%s" %
-                                       (run.arm_id, run.rc, tail(run.child.log, 12)))
+                                       (run.arm_id, rc, tail(run.child.log, 12)))
 
     def wait_started(self, run, timeout_s=30):
         def started():
@@ -691,9 +673,9 @@ def run_console_kill(trial):
                                 (rc, tail(second.log, 10)))
     for run in arms:
         trial.wait_drained(run)
-        run.rc = run.child.stop()
-        if run.rc != 0:
-            trial.violations.append("%s exited %d on SIGTERM" % (run.arm_id, run.rc))
+        rc = run.child.stop()
+        if rc != 0:
+            trial.violations.append("%s exited %d on SIGTERM" % (run.arm_id, rc))
     trial.notes.append("console killed %.2f s into its episodes%s, down %.2f s; %d episodes" %
                        (after, "" if was_running else " (it had already finished)", down,
                         sum(len(run.ended()) for run in arms)))
@@ -729,9 +711,13 @@ def run_link(trial):
     trial.notes.append("%d proxy connections" % trial.proxy.connections)
 
 
-def run_arm_exit_race(trial):
-    """Expected failure (KNOWN_BUGS["arm_exit_race"]): many drc-arm --episodes 1 exits while two
-    threads write and fsync (slow fsyncs widen the recorder's window); no fault is injected."""
+def run_arm_exit_under_load(trial):
+    """The regression check for drc-arm's exit race, fixed in 8202a51: its recorder thread could
+    leave its loop at Finish() without spooling what the control loop emitted after its last Pop,
+    so an arm exited 0 ("all uploaded") having lost its last step and the end of its last episode
+    (arm_agent/recorder.cc). No fault is injected: 16 drc-arm --episodes 1 exits while two threads
+    write and fsync (slow spool transactions widen the window). Before the fix this trial
+    reproduced the race in 1 of 5 runs."""
     address = "127.0.0.1:%d" % trial.start_server()
     stop = threading.Event()
 
@@ -760,7 +746,6 @@ def run_arm_exit_race(trial):
 
 
 RUNNERS = {
-    "arm_exit_race": run_arm_exit_race,
     "server_kill": run_server_kill,
     "arm_kill": run_arm_kill,
     "trainer_kill": run_trainer_kill,
@@ -768,52 +753,16 @@ RUNNERS = {
     "link_delay": run_link,
     "link_blackhole": run_link,
     "link_reset": run_link,
+    "arm_exit_under_load": run_arm_exit_under_load,
 }
 
 
 # ------------------------------------------------------------------------------------------------
 # The checks.
 
-def open_episode(spool):
-    """The episode a spool says its arm is recording ('' when none)."""
-    db = connect(spool)
-    try:
-        row = db.execute("SELECT episode_id FROM open_episode").fetchone()
-        return row[0] if row else ""
-    finally:
-        db.close()
-
-
-def exit_race_episodes(arm_runs, episodes, shape):
-    """Episodes showing the known drc-arm exit race (KNOWN_BUGS["arm_exit_race"]): the last run
-    on a spool exited 0 ("all uploaded", spool empty) after logging its last episode as ended
-    with N steps, yet the server holds only steps 0..k-1 (k < N) of it, not ended, and the spool
-    still names it as the open episode: the recorder thread never spooled its last step(s) and
-    its end."""
-    last_run = {}
-    for run in arm_runs:
-        last_run[run.spool] = run
-    found = {}
-    for spool, run in last_run.items():
-        started = run.started()
-        if run.killed or run.rc != 0 or not started or spool_pending(spool) != 0:
-            continue
-        episode = started[-1]
-        logged = run.ended().get(episode)
-        row = episodes.get(episode)
-        count, _, low, high = shape.get(episode, (0, 0, None, None))
-        if (logged and row and not row[1] and count < logged[1] and
-                (count == 0 or (low == 0 and high == count - 1)) and
-                open_episode(spool) == episode):
-            found[episode] = logged[1] - count
-    return found
-
-
-def check_database(db_path, arm_runs, strict=False):
-    """(violations, known-bug findings, figures) of one trial's stored steps against what its
-    arms recorded. Findings about an episode that shows a known bug's signature go to the second
-    list (to the first with strict)."""
-    violations, known_bugs = [], []
+def check_database(db_path, arm_runs):
+    """(violations, figures) of one trial's stored steps against what its arms recorded."""
+    violations = []
     figures = collections.Counter()
     db = connect(db_path)
     try:
@@ -832,18 +781,11 @@ def check_database(db_path, arm_runs, strict=False):
     if integrity != ["ok"]:
         violations.append("PRAGMA integrity_check: %s" % "; ".join(integrity[:5]))
         figures["integrity_failures"] += 1
-    raced = {} if strict else exit_race_episodes(
-        arm_runs, {e: (r[0], r[1]) for e, r in episodes.items()}, shape)
 
     def flag(episode, message, figure=None, amount=0):
-        if episode in raced:
-            known_bugs.append("%s: %s [known bug arm_exit_race]" % (episode, message))
-            if figure == "lost":
-                figures["lost_known_bug"] += amount
-        else:
-            violations.append("%s: %s" % (episode, message))
-            if figure:
-                figures[figure] += amount
+        violations.append("%s: %s" % (episode, message))
+        if figure:
+            figures[figure] += amount
 
     expected = {}  # episode -> steps the arms recorded (0..n-1)
     known = set()
@@ -909,8 +851,7 @@ def check_database(db_path, arm_runs, strict=False):
         if episode not in known and arm_id not in killed_arms:
             flag(episode, "stored (arm %s, %d steps) but no arm reported it" % (arm_id, count))
     figures["episodes"] = len(episodes)
-    figures["arm_exit_race"] += len(raced)
-    return violations, known_bugs, figures
+    return violations, figures
 
 
 def check_spools(arm_runs):
@@ -992,7 +933,7 @@ def self_test(trial, scratch):
         db.execute(sql)
         db.commit()
         db.close()
-        violations, _, _ = check_database(copy, trial.arm_runs)
+        violations, _ = check_database(copy, trial.arm_runs)
         if violations:
             caught += 1
         else:
@@ -1023,26 +964,20 @@ def run_trial(kind, seed, build, root, env, args):
     if trial.server_starts and os.path.exists(trial.db):
         if args.corrupt:
             trial.notes.append("--corrupt: " + corrupt(trial.db))
-        violations, known_bugs, figures = check_database(trial.db, trial.arm_runs, args.strict)
+        violations, figures = check_database(trial.db, trial.arm_runs)
         trial.violations += violations
-        trial.known_bugs += known_bugs
         trial.figures.update(figures)
         trial.violations += check_spools(trial.arm_runs)
         if kind == "trainer_kill":
             trial.violations += check_policies(trial.db)
     seconds = time.monotonic() - started
-    status = "FAIL" if trial.violations else "KNOWN BUG" if trial.known_bugs else "ok"
-    if kind in OPT_IN and not trial.violations:
-        status = ("XFAIL (reproduced)" if trial.known_bugs else
-                  "not reproduced this time (intermittent)")
-    print("seed %2d %-14s %s  %5.1f s  %d episodes, %d steps stored, lost %d, duplicated %d; %s"
+    status = "FAIL" if trial.violations else "ok"
+    print("seed %2d %-19s %s  %5.1f s  %d episodes, %d steps stored, lost %d, duplicated %d; %s"
           % (seed, kind, status, seconds, trial.figures["episodes"], trial.figures["stored"],
              trial.figures["lost"], trial.figures["duplicated"], "; ".join(trial.notes)),
           flush=True)
     for violation in trial.violations:
         print("    VIOLATION: " + violation.replace("\n", "\n      | "))
-    for finding in trial.known_bugs:
-        print("    known bug: " + finding)
     if trial.violations:
         print("    repeat: python3 %s %s --seed %d --keep" % (sys.argv[0], build, seed))
     return trial
@@ -1058,8 +993,6 @@ def main():
     parser.add_argument("--keep-failed", action="store_true",
                         help="keep the directories of trials with violations")
     parser.add_argument("--list", action="store_true", help="list the trials and exit")
-    parser.add_argument("--strict", action="store_true",
-                        help="a known bug's signature is a violation too")
     parser.add_argument("--corrupt", action="store_true",
                         help="delete a step from each trial's database before its check "
                         "(the suite must fail)")
@@ -1069,15 +1002,10 @@ def main():
     build = os.path.abspath(args.build)
 
     trials = [(kind, seed) for kind, seeds in TRIALS for seed in seeds
-              if (not args.seed or seed in args.seed) and (not args.kind or kind in args.kind)
-              and (kind not in OPT_IN or args.seed or args.kind)]
-    skipped = [(kind, seed) for kind, seeds in TRIALS for seed in seeds
-               if kind in OPT_IN and (kind, seed) not in trials and not args.seed and
-               not args.kind]
+              if (not args.seed or seed in args.seed) and (not args.kind or kind in args.kind)]
     if args.list:
-        for kind, seed in trials + skipped:
-            print("seed %2d %s%s" % (seed, kind, " (opt-in: --kind %s)" % kind
-                                     if (kind, seed) in skipped else ""))
+        for kind, seed in trials:
+            print("seed %2d %s" % (seed, kind))
         return 0
     if not trials:
         print("no trial matches --seed/--kind (see --list)")
@@ -1125,7 +1053,6 @@ def main():
         faults.update(trial.faults)
         figures.update(trial.figures)
     failed = [t for t in done if t.violations]
-    buggy = [t for t in done if t.known_bugs]
     print()
     print("fault suite: %d trial(s), seeds %s" %
           (len(done), ",".join(str(t.seed) for t in done)))
@@ -1140,14 +1067,6 @@ def main():
           (figures["lost"], figures["duplicated"], figures["not_ended"]))
     print("  integrity: %s" % ("ok" if not figures["integrity_failures"] and not any(
         "integrity_check" in v for t in done for v in t.violations) else "FAILED"))
-    if buggy:
-        print("  known bug arm_exit_race: %d episode(s), %d step(s) and their ends lost, seeds %s "
-              "(not counted above; --strict fails them): %s" %
-              (figures["arm_exit_race"], figures["lost_known_bug"],
-               ",".join(str(t.seed) for t in buggy), KNOWN_BUGS["arm_exit_race"]))
-    for kind, seed in skipped:
-        print("  skipped: %s (seed %d), which reproduces a known bug: --kind %s runs it" %
-              (kind, seed, kind))
     if selftest:
         print("  checker self-test: %d/%d damaged databases caught" % selftest)
     print("  time: %.1f s" % seconds)
