@@ -28,6 +28,15 @@ EpisodeRunner::EpisodeRunner(EpisodePlan plan, std::vector<std::string> arm_ids,
   }
 }
 
+namespace {
+// Whether the arm's mode has something driving it (the policy, a correction, teleop): an
+// episode in one of these modes is still running.
+bool Drives(const v1::Telemetry& t) {
+  return t.mode() == v1::ARM_MODE_AUTONOMOUS || t.mode() == v1::ARM_MODE_CORRECTING ||
+         t.mode() == v1::ARM_MODE_TELEOP;
+}
+}  // namespace
+
 std::vector<v1::CommandArmRequest> EpisodeRunner::OnView(const v1::ArmsView& view,
                                                          int64_t wall_ns) {
   std::vector<v1::CommandArmRequest> commands;
@@ -41,6 +50,10 @@ std::vector<v1::CommandArmRequest> EpisodeRunner::OnView(const v1::ArmsView& vie
         break;
       case Phase::kIdle: {
         if (!arm.connected() || run.command_in_flight || wall_ns < run.retry_after_ns) break;
+        // An episode someone else started (e.g. a console that died) runs to its end first: in
+        // lockstep the arm takes no command mid-episode, and a START sent then was never acted
+        // on while the session waited for it (the fault suite's console-kill trial hung).
+        if (!t.episode_id().empty() && Drives(t)) break;
         v1::CommandArmRequest request;
         request.set_arm_id(arm.arm_id());
         v1::EpisodeCommand* e = request.mutable_episode();
@@ -84,10 +97,7 @@ std::vector<v1::CommandArmRequest> EpisodeRunner::OnView(const v1::ArmsView& vie
         // A telemetry sample between steps can carry no episode id: the episode has ended only
         // when another one runs, or when the id stays away and the arm holds (it does at the end).
         if (t.episode_id().empty() && !lockstep_) {
-          const bool holding = t.mode() != v1::ARM_MODE_AUTONOMOUS &&
-                               t.mode() != v1::ARM_MODE_CORRECTING &&
-                               t.mode() != v1::ARM_MODE_TELEOP;
-          if (++run.empty_views < kEndViews || !holding) break;
+          if (++run.empty_views < kEndViews || Drives(t)) break;
         }
         EndedEpisode ended;
         ended.arm_id = arm.arm_id();

@@ -80,6 +80,24 @@ TEST(EpisodeRunnerTest, StartsEpisodesOneAfterAnotherWithIncreasingSeeds) {
   EXPECT_TRUE(runner.error().ok());
 }
 
+// A console that takes over an arm in the middle of another console's episode waits for it to
+// end before starting its own (in lockstep the arm takes no command mid-episode).
+TEST(EpisodeRunnerTest, AnEpisodeSomeoneElseStartedRunsToItsEndFirst) {
+  EpisodePlan plan;
+  plan.episodes = 1;
+  EpisodeRunner runner(plan, {"a1"}, 0.1, 10.0);
+  v1::ArmsView foreign = View("a1", "theirs", 50, 0);
+  foreign.mutable_arms(0)->mutable_telemetry()->set_mode(v1::ARM_MODE_AUTONOMOUS);
+  EXPECT_TRUE(runner.OnView(foreign, 0).empty());
+  foreign.mutable_arms(0)->mutable_telemetry()->set_mode(v1::ARM_MODE_CORRECTING);
+  EXPECT_TRUE(runner.OnView(foreign, kSecond).empty());
+  // It ended: the arm holds (its last episode's id may still show).
+  foreign.mutable_arms(0)->mutable_telemetry()->set_mode(v1::ARM_MODE_HOLD);
+  const auto commands = runner.OnView(foreign, 2 * kSecond);
+  ASSERT_EQ(commands.size(), 1u);
+  EXPECT_EQ(commands[0].episode().command(), v1::EpisodeCommand::COMMAND_START);
+}
+
 TEST(EpisodeRunnerTest, RetriesAFailedStartThenGivesUp) {
   EpisodePlan plan;
   plan.episodes = 1;

@@ -27,13 +27,14 @@ add_test(NAME server_crash_real_arms COMMAND server_crash_real_arms_test)
 set_tests_properties(server_crash_real_arms PROPERTIES TIMEOUT 180 LABELS e2e)
 
 # A refused arm says why: unknown, missing or wrong-role token, another arm's named token, an id
-# in use.
+# in use; the arm and the console refuse an address without a port.
 add_executable(arm_login_test arm_login_test.cc)
 target_link_libraries(arm_login_test PRIVATE drc_child_process drc_file drc_warnings GTest::gtest
   GTest::gtest_main)
 target_compile_definitions(arm_login_test PRIVATE
-  DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>" DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>")
-add_dependencies(arm_login_test drc-server drc-arm)
+  DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>" DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>"
+  DRC_CONSOLE_BINARY="$<TARGET_FILE:drc-console>")
+add_dependencies(arm_login_test drc-server drc-arm drc-console)
 add_test(NAME arm_login COMMAND arm_login_test)
 set_tests_properties(arm_login PROPERTIES TIMEOUT 120 LABELS integration)
 

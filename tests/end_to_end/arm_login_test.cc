@@ -1,7 +1,8 @@
 // A real drc-arm that the server refuses says why (issue 18, item 2: it used to print nothing
 // more than "running the sim-only scripted controller", even at --log-level debug), for each
 // way a login fails: an unknown token, no token, a token of another role, a named arm token
-// used for another arm id (issue 14), and an arm id another connection holds.
+// used for another arm id (issue 14), and an arm id another connection holds. And an address
+// without a port, refused by the arm and the console at start.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -116,6 +117,27 @@ TEST_F(ArmLoginTest, ASecondArmWithAnIdInUseIsToldWhoHoldsIt) {
   EXPECT_NE(log.find("arm arm-1 is already connected"), std::string::npos) << log;
   second.Stop();
   first.Stop();
+}
+
+// Issue 18, item 3: `--server 127.0.0.1` used to dial port 0 (the console) or retry for ever.
+TEST_F(ArmLoginTest, AServerAddressWithoutAPortIsRefusedAtStart) {
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{DRC_ARM_BINARY, "--server", "127.0.0.1", "--arm-id", "arm-1",
+                                 "--token", "fleet-arm-token-1", "--task", "harvest", "--spool",
+                                 (dir_ / "noport.spool").string()},
+        std::vector<std::string>{DRC_CONSOLE_BINARY, "arms", "--server", "127.0.0.1", "--token",
+                                 "operator-token-1"}}) {
+    absl::StatusOr<ChildProcess> child = ChildProcess::Start(argv, Log("noport"));
+    ASSERT_TRUE(child.ok()) << child.status();
+    const std::optional<int> code = child->WaitFor(20.0);
+    ASSERT_TRUE(code.has_value()) << argv[0] << " did not exit";
+    EXPECT_NE(*code, 0) << argv[0];
+    const std::string log = WaitForLog("noport", {"has no port"});
+    EXPECT_NE(log.find("address '127.0.0.1' has no port: give HOST:PORT"), std::string::npos)
+        << argv[0] << "\n"
+        << log;
+    std::filesystem::remove(Log("noport"));
+  }
 }
 
 }  // namespace
