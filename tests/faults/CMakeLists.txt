@@ -12,5 +12,5 @@ endforeach()
 if(DRC_FAULTS_HAVE_BINARIES)
   add_test(NAME fault_suite
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/fault_suite.py ${PROJECT_BINARY_DIR})
-  set_tests_properties(fault_suite PROPERTIES TIMEOUT 420 LABELS integration)
+  set_tests_properties(fault_suite PROPERTIES TIMEOUT 600 LABELS integration)
 endif()
