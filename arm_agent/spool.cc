@@ -26,6 +26,11 @@ int64_t SystemNowNs() {
       .count();
 }
 
+// Binds a string the statement reads before `text` goes away (every caller steps at once).
+void BindText(sqlite3_stmt* statement, int index, const std::string& text) {
+  sqlite3_bind_text(statement, index, text.data(), static_cast<int>(text.size()), SQLITE_STATIC);
+}
+
 absl::Status SqliteError(sqlite3* db, const std::string& what) {
   return absl::UnavailableError("spool: " + what + ": " + sqlite3_errmsg(db));
 }
@@ -147,11 +152,20 @@ absl::Status Spool::InsertRow(int kind, const std::string& episode_id, int64_t s
                               const std::string& payload) {
   StatementReset reset(insert_);
   sqlite3_bind_int(insert_, 1, kind);
-  sqlite3_bind_text(insert_, 2, episode_id.data(), static_cast<int>(episode_id.size()),
-                    SQLITE_STATIC);
+  BindText(insert_, 2, episode_id);
   sqlite3_bind_int64(insert_, 3, step_index);
   sqlite3_bind_blob(insert_, 4, payload.data(), static_cast<int>(payload.size()), SQLITE_STATIC);
   if (sqlite3_step(insert_) != SQLITE_DONE) return SqliteError(db_, "appending");
+  return absl::OkStatus();
+}
+
+absl::Status Spool::DeleteSteps(const std::string& episode_id, int64_t first_step,
+                                int64_t last_step, const char* what) {
+  StatementReset reset(delete_range_);
+  BindText(delete_range_, 1, episode_id);
+  sqlite3_bind_int64(delete_range_, 2, first_step);
+  sqlite3_bind_int64(delete_range_, 3, last_step);
+  if (sqlite3_step(delete_range_) != SQLITE_DONE) return SqliteError(db_, what);
   return absl::OkStatus();
 }
 
@@ -186,12 +200,11 @@ absl::Status Spool::Acknowledge(const drc::v1::StepAck& ack, int64_t now_unix_ns
     return status;
   };
   for (const drc::v1::StepRange& range : ack.ranges()) {
-    StatementReset reset(delete_range_);
-    sqlite3_bind_text(delete_range_, 1, range.episode_id().data(),
-                      static_cast<int>(range.episode_id().size()), SQLITE_STATIC);
-    sqlite3_bind_int64(delete_range_, 2, range.first_step());
-    sqlite3_bind_int64(delete_range_, 3, range.last_step());
-    if (sqlite3_step(delete_range_) != SQLITE_DONE) return fail(SqliteError(db_, "acknowledging"));
+    if (absl::Status deleted =
+            DeleteSteps(range.episode_id(), range.first_step(), range.last_step(), "acknowledging");
+        !deleted.ok()) {
+      return fail(deleted);
+    }
   }
   for (const drc::v1::EpisodeEventAck& event : ack.episode_events()) {
     for (const auto& [acked, kind] :
@@ -199,8 +212,7 @@ absl::Status Spool::Acknowledge(const drc::v1::StepAck& ack, int64_t now_unix_ns
       if (!acked) continue;
       StatementReset reset(delete_event_);
       sqlite3_bind_int(delete_event_, 1, kind);
-      sqlite3_bind_text(delete_event_, 2, event.episode_id().data(),
-                        static_cast<int>(event.episode_id().size()), SQLITE_STATIC);
+      BindText(delete_event_, 2, event.episode_id());
       if (sqlite3_step(delete_event_) != SQLITE_DONE) {
         return fail(SqliteError(db_, "acknowledging"));
       }
@@ -210,22 +222,19 @@ absl::Status Spool::Acknowledge(const drc::v1::StepAck& ack, int64_t now_unix_ns
   for (const drc::v1::RejectedStep& rejected : ack.rejected()) {
     {
       StatementReset reset(quarantine_);
-      sqlite3_bind_text(quarantine_, 1, rejected.reason().data(),
-                        static_cast<int>(rejected.reason().size()), SQLITE_STATIC);
+      BindText(quarantine_, 1, rejected.reason());
       sqlite3_bind_int64(quarantine_, 2, now_unix_ns);
-      sqlite3_bind_text(quarantine_, 3, rejected.episode_id().data(),
-                        static_cast<int>(rejected.episode_id().size()), SQLITE_STATIC);
+      BindText(quarantine_, 3, rejected.episode_id());
       sqlite3_bind_int64(quarantine_, 4, rejected.step_index());
       if (sqlite3_step(quarantine_) != SQLITE_DONE) return fail(SqliteError(db_, "quarantining"));
       // Nothing was pending under that key (already moved, or acknowledged): nothing to delete.
       if (sqlite3_changes(db_) == 0) continue;
     }
-    StatementReset reset(delete_range_);
-    sqlite3_bind_text(delete_range_, 1, rejected.episode_id().data(),
-                      static_cast<int>(rejected.episode_id().size()), SQLITE_STATIC);
-    sqlite3_bind_int64(delete_range_, 2, rejected.step_index());
-    sqlite3_bind_int64(delete_range_, 3, rejected.step_index());
-    if (sqlite3_step(delete_range_) != SQLITE_DONE) return fail(SqliteError(db_, "quarantining"));
+    if (absl::Status deleted = DeleteSteps(rejected.episode_id(), rejected.step_index(),
+                                           rejected.step_index(), "quarantining");
+        !deleted.ok()) {
+      return fail(deleted);
+    }
   }
   return Exec("COMMIT");
 }
@@ -270,8 +279,7 @@ absl::StatusOr<std::string> Spool::OpenEpisode() {
 
 absl::Status Spool::SetOpenEpisode(const std::string& episode_id) {
   StatementReset reset(set_open_);
-  sqlite3_bind_text(set_open_, 1, episode_id.data(), static_cast<int>(episode_id.size()),
-                    SQLITE_STATIC);
+  BindText(set_open_, 1, episode_id);
   if (sqlite3_step(set_open_) != SQLITE_DONE) return SqliteError(db_, "noting the open episode");
   return absl::OkStatus();
 }

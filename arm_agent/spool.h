@@ -87,6 +87,10 @@ class Spool {
   absl::Status InsertRow(int kind, const std::string& episode_id, int64_t step_index,
                          const std::string& payload);
   absl::StatusOr<int64_t> Count(sqlite3_stmt* statement);
+  // Deletes the pending steps [first_step, last_step] of an episode; `what` names the work in
+  // an error.
+  absl::Status DeleteSteps(const std::string& episode_id, int64_t first_step, int64_t last_step,
+                           const char* what);
 
   sqlite3* db_;
   sqlite3_stmt* insert_ = nullptr;
