@@ -11,6 +11,8 @@ endif()
 
 option(DRC_BUILD_TESTS "Build unit and cross-component tests" ON)
 option(DRC_BUILD_BENCHMARKS "Build the benchmarks in bench/" ON)
+# The libFuzzer targets of tests/fuzz, in a clang build of their own (deploy/fuzz.sh).
+option(DRC_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(absl CONFIG REQUIRED)
@@ -26,6 +28,9 @@ if(DRC_BUILD_TESTS)
   enable_testing()
   find_package(GTest CONFIG REQUIRED)
   include(GoogleTest)
+endif()
+if(DRC_BUILD_FUZZERS)
+  enable_testing()
 endif()
 if(DRC_BUILD_BENCHMARKS)
   find_package(benchmark CONFIG REQUIRED)

@@ -231,7 +231,11 @@ struct ArmAgent::Impl {
     core::GripperAction start;
     start.pose = state.measured_pose;
     start.gripper_opening = state.gripper_opening;
-    controller.StartEpisode(start, ControllerNowNs());
+    if (absl::Status status = controller.StartEpisode(start, ControllerNowNs()); !status.ok()) {
+      Log()->error("cannot start an episode from the backend's measured pose: {}",
+                   status.ToString());
+      return;
+    }
     applied_offset = core::Offset::Zero();
     last_step = core::ControlStep();
     // After the reset: a pedal still held at the end of the last episode would otherwise make

@@ -149,8 +149,11 @@ void Recorder::FillStepRecord(const LoopOutput& output, drc::v1::StepRecord* rec
     AppendJpeg(output.images.top, "top", observation->mutable_frames());
     AppendJpeg(output.images.wrist, "wrist", observation->mutable_frames());
   }
+  // Without a policy the record still carries a policy action (readers of older stores expect
+  // one): the executed action, flagged as such.
   convert::ToProto(step.policy_action_valid ? step.policy_action : step.executed,
                    record->mutable_policy_action());
+  record->set_policy_action_missing(!step.policy_action_valid);
   convert::ToProto(step.offset, record->mutable_offset());
   record->set_decay_factor(step.decay_factor);
   convert::ToProto(step.executed, record->mutable_executed_action());

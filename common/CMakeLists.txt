@@ -18,3 +18,11 @@ target_link_libraries(drc_child_process PUBLIC absl::status absl::statusor
                                         PRIVATE absl::strings drc_warnings)
 
 drc_add_test(child_process_test SOURCES child_process_test.cc LIBS drc_child_process)
+
+# drc_stats: means, standard deviations, intervals and exact tests (common/stats.h), used by the
+# store's statistics, the experiment's reports and drc-console.
+add_library(drc_stats STATIC stats.cc)
+target_include_directories(drc_stats PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_stats PRIVATE drc_warnings)
+
+drc_add_test(stats_test SOURCES stats_test.cc LIBS drc_stats)

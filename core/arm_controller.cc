@@ -1,5 +1,6 @@
 #include "core/arm_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,8 +46,14 @@ ArmController::ArmController(const ControllerConfig& config)
       input_filter_(config_.input),
       params_(config_.initial_params) {}
 
-void ArmController::StartEpisode(const GripperAction& start, int64_t now_ns) {
+absl::Status ArmController::StartEpisode(const GripperAction& start, int64_t now_ns) {
   (void)now_ns;
+  const double quaternion_norm = start.pose.rotation.norm();
+  if (!IsFinite(start.pose) || !std::isfinite(start.gripper_opening) ||
+      !std::isfinite(quaternion_norm) || quaternion_norm < 1e-6) {
+    return absl::InvalidArgumentError(
+        "the episode's start pose is not a pose (a non-finite value or a zero quaternion)");
+  }
   step_ = 0;
   interventions_.Reset();
   law_.Reset();
@@ -54,11 +61,15 @@ void ArmController::StartEpisode(const GripperAction& start, int64_t now_ns) {
   pedal_needs_release_ = latest_input_.pedal;
   latest_input_ = HandleSample{};
   last_executed_ = start;
-  last_executed_.pose = limiter_.ClampToWorkspace(start.pose, nullptr);
+  // A rotation already unit to rounding is kept bit for bit, so that a run repeats exactly.
+  if (std::abs(quaternion_norm - 1.0) > 1e-12) last_executed_.pose.rotation.normalize();
+  last_executed_.pose = limiter_.ClampToWorkspace(last_executed_.pose, nullptr);
+  last_executed_.gripper_opening = std::clamp(start.gripper_opening, 0.0, 1.0);
   policy_base_ = last_executed_;
-  if (modes_.mode() == ArmMode::kEStop) return;
+  if (modes_.mode() == ArmMode::kEStop) return absl::OkStatus();
   modes_ = ModeMachine(params_.method == CorrectionMethod::kTeleop ? ArmMode::kTeleop
                                                                    : ArmMode::kAutonomous);
+  return absl::OkStatus();
 }
 
 void ArmController::ApplyMethod(CorrectionMethod method) {

@@ -67,7 +67,11 @@ class ArmController {
   // a reset leaves). A pedal held down across the start moves nothing until the operator has
   // released it and pressed again: its handle displacement belongs to the last episode (carried
   // over, it would jump the new episode's first target by up to the offset cap).
-  void StartEpisode(const GripperAction& start, int64_t now_ns);
+  // The start's rotation is normalized, its position clamped into the workspace box and its
+  // opening into [0, 1]. INVALID_ARGUMENT, and nothing changes, when `start` names no pose (a
+  // non-finite value or a quaternion of norm about 0: a backend's bad reading), since every
+  // later target is limited relative to it.
+  absl::Status StartEpisode(const GripperAction& start, int64_t now_ns);
 
   // An operator sample that arrived at now_ns. Rejected samples change nothing.
   InputVerdict OnOperatorSample(OperatorSample sample, int64_t now_ns);

@@ -28,7 +28,7 @@ class ArmControllerTest : public ::testing::Test {
   ArmControllerTest() : controller_(Config()) {
     GripperAction start;
     start.pose.translation_m = Eigen::Vector3d(0.0, 0.0, 0.2);
-    controller_.StartEpisode(start, 0);
+    EXPECT_TRUE(controller_.StartEpisode(start, 0).ok());
   }
 
   static ControllerConfig Config() {
@@ -98,6 +98,31 @@ TEST_F(ArmControllerTest, DrcShiftsExecutedTargetsAndDecaysAfterRelease) {
   EXPECT_EQ(controller_.interventions().steps(), 39);
 }
 
+// The start pose is the reference every later target is limited against: one that names no
+// pose (a backend's bad reading) is refused and changes nothing; a slightly off-unit rotation
+// and an opening past 1 are brought into range.
+TEST_F(ArmControllerTest, AnEpisodeStartsOnlyFromAPose) {
+  const GripperAction before = controller_.last_executed();
+  GripperAction nan;
+  nan.pose.translation_m.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(controller_.StartEpisode(nan, now_ns_).code(), absl::StatusCode::kInvalidArgument);
+  GripperAction zero;
+  zero.pose.rotation = Eigen::Quaterniond(0, 0, 0, 0);
+  EXPECT_EQ(controller_.StartEpisode(zero, now_ns_).code(), absl::StatusCode::kInvalidArgument);
+  GripperAction huge;
+  huge.pose.rotation = Eigen::Quaterniond(1e300, 1e300, 0, 0);  // its norm overflows
+  EXPECT_EQ(controller_.StartEpisode(huge, now_ns_).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(controller_.last_executed().pose.translation_m, before.pose.translation_m);
+
+  GripperAction rough;
+  rough.pose.translation_m = Eigen::Vector3d(0.0, 0.0, 0.2);
+  rough.pose.rotation = Eigen::Quaterniond(2, 0, 0, 0);
+  rough.gripper_opening = 1.5;
+  ASSERT_TRUE(controller_.StartEpisode(rough, now_ns_).ok());
+  EXPECT_DOUBLE_EQ(controller_.last_executed().pose.rotation.norm(), 1.0);
+  EXPECT_DOUBLE_EQ(controller_.last_executed().gripper_opening, 1.0);
+}
+
 // A pedal held through the end of one episode and the start of the next carries the old
 // handle displacement: it must not move the new episode until released and pressed again.
 TEST_F(ArmControllerTest, APedalHeldAcrossAnEpisodeStartWaitsForARelease) {
@@ -105,7 +130,7 @@ TEST_F(ArmControllerTest, APedalHeldAcrossAnEpisodeStartWaitsForARelease) {
   EXPECT_EQ(Run().mode, ArmMode::kCorrecting);
   GripperAction start;
   start.pose.translation_m = Eigen::Vector3d(0.0, 0.0, 0.2);
-  controller_.StartEpisode(start, now_ns_);
+  ASSERT_TRUE(controller_.StartEpisode(start, now_ns_).ok());
   for (int i = 0; i < 5; ++i) {
     Send(true, 0.03);
     const ControlStep step = Run();
@@ -207,7 +232,7 @@ TEST_F(ArmControllerTest, HoldIgnoresPolicyAndPedalUntilResume) {
 
 TEST_F(ArmControllerTest, EStopLatchesAcrossEpisodes) {
   ASSERT_TRUE(controller_.ApplyModeEvent(ModeEvent::kEStop).ok());
-  controller_.StartEpisode(GripperAction{}, 0);
+  ASSERT_TRUE(controller_.StartEpisode(GripperAction{}, 0).ok());
   EXPECT_EQ(controller_.mode(), ArmMode::kEStop);
   EXPECT_FALSE(controller_.ApplyModeEvent(ModeEvent::kResume).ok());
 }
@@ -261,7 +286,7 @@ TEST(ArmControllerNoChunkTest, DrcWithoutAnyChunkShiftsOnceAndDecaysBack) {
   ArmController controller(config);
   GripperAction start;
   start.pose.translation_m = Eigen::Vector3d(0.0, 0.0, 0.2);
-  controller.StartEpisode(start, 0);
+  ASSERT_TRUE(controller.StartEpisode(start, 0).ok());
   uint64_t seq = 0;
   auto send = [&](bool pedal, double dy) {
     OperatorSample sample;

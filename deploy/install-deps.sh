@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   prometheus-cpp-dev libncurses-dev libevdev-dev
   gnuplot-nox openssl libssl-dev clang-format
+  clang libclang-rt-14-dev llvm
   libhdf5-dev python3-h5py python3-torch python3-numpy tmux
 )
 

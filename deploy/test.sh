@@ -17,3 +17,7 @@ build_dir=${DRC_BUILD_DIR:-build}
 # Tests run one at a time by default: cross-component tests start several processes and the
 # machine has two cores.
 ctest --test-dir "$build_dir" --output-on-failure --timeout 600 -j "${DRC_TEST_JOBS:-1}"
+
+# The libFuzzer targets in a clang build of their own (build-fuzz/): the server's decoders and
+# validation layer, and the arm's safety limits under any input (tests/fuzz).
+DRC_FUZZ_SECONDS=${DRC_FUZZ_SECONDS:-30} deploy/fuzz.sh

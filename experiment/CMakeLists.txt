@@ -2,11 +2,10 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
-add_library(drc_experiment STATIC protocol.cc report.cc server_client.cc
-  stats.cc)
+add_library(drc_experiment STATIC protocol.cc report.cc server_client.cc)
 target_include_directories(drc_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_experiment
-  PUBLIC drc_core drc_proto drc_proto_convert drc_child_process nlohmann_json::nlohmann_json
+  PUBLIC drc_core drc_proto drc_proto_convert drc_child_process drc_stats nlohmann_json::nlohmann_json
          absl::status absl::statusor
   PRIVATE drc_warnings)
 
@@ -17,6 +16,3 @@ drc_add_test(experiment_report_test
   SOURCES report_test.cc
   LIBS drc_experiment)
 
-drc_add_test(experiment_stats_test
-  SOURCES stats_test.cc
-  LIBS drc_experiment)

@@ -19,11 +19,11 @@
 #include <thread>
 
 #include "common/child_process.h"
+#include "common/stats.h"
 #include "core/correction.h"
 #include "core/status_macros.h"
 #include "experiment/report.h"
 #include "experiment/server_client.h"
-#include "experiment/stats.h"
 #include "proto/convert.h"
 
 namespace drc::experiment {
@@ -498,7 +498,7 @@ absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
   }
   const int trials = static_cast<int>(episodes->size());
   const double n = static_cast<double>(trials);
-  const Interval interval = WilsonInterval(full, trials);
+  const stats::Interval interval = stats::WilsonInterval(full, trials);
   return json{{"trials", trials},
               {"successes", full},
               {"interval95", {interval.low, interval.high}},
@@ -552,11 +552,7 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
     score_sum += e.score();
     rates.push_back(full->steps_size() > 0 ? static_cast<double>(held) / full->steps_size() : 0.0);
   }
-  double mean = 0.0, var = 0.0;
-  for (double r : rates) mean += r;
-  if (!rates.empty()) mean /= rates.size();
-  for (double r : rates) var += (r - mean) * (r - mean);
-  const double std_rate = rates.size() > 1 ? std::sqrt(var / (rates.size() - 1)) : 0.0;
+  const stats::MeanStd rate = stats::MeanAndSampleStd(rates);
   std::sort(press_steps.begin(), press_steps.end());
   const auto press_quantile = [&](double q) {
     return press_steps.empty() ? 0 : press_steps[static_cast<size_t>(q * (press_steps.size() - 1))];
@@ -571,8 +567,8 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
               {"press_steps_p90", press_quantile(0.9)},
               {"held_in_presses_over_3s_fraction",
                held_total > 0 ? static_cast<double>(held_in_long_presses) / held_total : 0.0},
-              {"from_steps_mean", mean},
-              {"from_steps_std", std_rate},
+              {"from_steps_mean", rate.mean},
+              {"from_steps_std", rate.std},
               {"rates", rates},
               {"held_at_offset_cap_fraction",
                held_total > 0 ? static_cast<double>(held_at_cap) / held_total : 0.0},

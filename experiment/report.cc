@@ -12,9 +12,16 @@
 #include <set>
 #include <sstream>
 
-#include "experiment/stats.h"
+#include "common/stats.h"
 
 namespace drc::experiment {
+
+using stats::BinomialTwoSidedP;
+using stats::FisherExactTwoSidedP;
+using stats::Interval;
+using stats::McNemarExactP;
+using stats::PairedCounts;
+using stats::WilsonInterval;
 namespace {
 
 namespace fs = std::filesystem;

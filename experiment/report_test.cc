@@ -10,9 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "experiment/stats.h"
+#include "common/stats.h"
 
 namespace drc::experiment {
+
+using stats::Interval;
+using stats::WilsonInterval;
 namespace {
 
 namespace fs = std::filesystem;

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/stats.h"
 #include "operator_console/names.h"
 
 namespace drc::console {
@@ -64,6 +65,12 @@ json MessageJson(const google::protobuf::Message& message) {
   options.always_print_primitive_fields = true;
   if (!google::protobuf::util::MessageToJsonString(message, &text, options).ok()) return json();
   return json::parse(text, nullptr, /*allow_exceptions=*/false);
+}
+
+// The full successes behind a SuccessStat's fraction (the server sends the fraction of trials).
+int FullSuccesses(const v1::SuccessStat& s) {
+  const double full = std::round(s.full_success_fraction() * s.trials());
+  return static_cast<int>(std::clamp(full, 0.0, static_cast<double>(s.trials())));
 }
 
 }  // namespace
@@ -310,12 +317,16 @@ json StatsJson(const v1::GetStatsResponse& stats) {
   }
   json success = json::array();
   for (const v1::SuccessStat& s : stats.success()) {
+    const int full = FullSuccesses(s);
+    const stats::Interval interval = stats::WilsonInterval(full, static_cast<int>(s.trials()));
     success.push_back(json{{"task", s.task()},
                            {"policy_version", s.policy_version()},
                            {"object", s.object()},
                            {"trials", s.trials()},
                            {"mean_score", s.mean_score()},
-                           {"full_success_fraction", s.full_success_fraction()}});
+                           {"full_success_fraction", s.full_success_fraction()},
+                           {"full_successes", full},
+                           {"full_success_ci95", {interval.low, interval.high}}});
   }
   return json{{"intervention", std::move(intervention)}, {"success", std::move(success)}};
 }
@@ -326,11 +337,15 @@ std::string StatsText(const v1::GetStatsResponse& stats) {
     intervention.AddRow({s.task(), absl::StrCat(s.round()), MethodName(s.method()),
                          absl::StrCat(s.episodes()), MeanStd(s.mean_rate(), s.std_rate())});
   }
-  Table success({"TASK", "POLICY", "OBJECT", "TRIALS", "SUCCESS (mean score)", "FULL SUCCESS"});
+  Table success(
+      {"TASK", "POLICY", "OBJECT", "TRIALS", "SUCCESS (mean score)", "FULL SUCCESS [95 % Wilson]"});
   for (const v1::SuccessStat& s : stats.success()) {
+    const int full = FullSuccesses(s);
+    const stats::Interval interval = stats::WilsonInterval(full, static_cast<int>(s.trials()));
     success.AddRow({s.task(), OrDash(s.policy_version()), OrDash(s.object()),
                     absl::StrCat(s.trials()), Fixed(s.mean_score(), 3),
-                    Fixed(s.full_success_fraction(), 3)});
+                    absl::StrCat(full, "/", s.trials(), " [", Fixed(interval.low, 2), ", ",
+                                 Fixed(interval.high, 2), "]")});
   }
   return absl::StrCat("Intervention rate per round and method\n", intervention.Render(),
                       "\nSuccess per policy version and object\n", success.Render());

@@ -96,12 +96,15 @@ TEST(FormatTest, StatsTextAndJson) {
   EXPECT_THAT(text, HasSubstr("0.123 ± 0.045"));
   EXPECT_THAT(text, HasSubstr("green_tomato"));
   EXPECT_THAT(text, HasSubstr("0.775"));
+  EXPECT_THAT(text, HasSubstr("14/20 [0.48, 0.85]"));  // 70 % of 20, its Wilson interval
   const nlohmann::json json = StatsJson(stats);
   EXPECT_EQ(json["intervention"][0]["method"], "drc");
   EXPECT_EQ(json["intervention"][0]["episodes"], 10u);
   EXPECT_DOUBLE_EQ(json["intervention"][0]["std_rate"].get<double>(), 0.045);
   EXPECT_EQ(json["success"][0]["policy_version"], "v3");
   EXPECT_DOUBLE_EQ(json["success"][0]["mean_score"].get<double>(), 0.775);
+  EXPECT_EQ(json["success"][0]["full_successes"], 14);
+  EXPECT_NEAR(json["success"][0]["full_success_ci95"][0].get<double>(), 0.4810, 1e-4);
 }
 
 TEST(FormatTest, ArmsTableAndJson) {

@@ -208,7 +208,7 @@ struct RobomimicWriter::Columns {
   std::vector<double> actions, policy_actions, offsets, decay;
   std::vector<double> positions, quaternions, rotvecs, openings;
   std::vector<float> frames, image_features;
-  std::vector<uint8_t> pedal;
+  std::vector<uint8_t> pedal, policy_action_missing;
   std::vector<int8_t> segments, methods;
   std::vector<uint32_t> step_indices;
   std::vector<int64_t> stamps;
@@ -272,6 +272,7 @@ absl::Status RobomimicWriter::AddStep(const v1::StepRecord& step) {
   c.rotvecs.insert(c.rotvecs.end(), {r.x(), r.y(), r.z()});
   c.openings.push_back(obs.gripper_opening);
   c.pedal.push_back(step.pedal_held() ? 1 : 0);
+  c.policy_action_missing.push_back(step.policy_action_missing() ? 1 : 0);
   c.methods.push_back(static_cast<int8_t>(step.method()));
   c.segments.push_back(static_cast<int8_t>(core::ClassifyStep(
       step.pedal_held(), step.method() == v1::CORRECTION_METHOD_DRC, step.decay_factor())));
@@ -344,6 +345,8 @@ absl::Status RobomimicWriter::EndEpisode() {
       WriteDataset(drc.get(), "decay_factor", f64, {rows}, c.decay.data()),
       WriteDataset(drc.get(), "segment", H5T_NATIVE_INT8, {rows}, c.segments.data()),
       WriteDataset(drc.get(), "pedal_held", H5T_NATIVE_UINT8, {rows}, c.pedal.data()),
+      WriteDataset(drc.get(), "policy_action_missing", H5T_NATIVE_UINT8, {rows},
+                   c.policy_action_missing.data()),
       WriteDataset(drc.get(), "method", H5T_NATIVE_INT8, {rows}, c.methods.data()),
       WriteDataset(drc.get(), "step_index", H5T_NATIVE_UINT32, {rows}, c.step_indices.data()),
       WriteDataset(drc.get(), "stamp_ns", H5T_NATIVE_INT64, {rows}, c.stamps.data()),

@@ -24,6 +24,8 @@
 //     drc/decay_factor    [n]        float64
 //     drc/segment         [n]        int8     drc.v1.StepSegment (1 autonomous ... 4 takeover)
 //     drc/pedal_held      [n]        uint8
+//     drc/policy_action_missing [n]  uint8    1: no policy drove the step (policy_action
+//                                   then repeats the executed action)
 //     drc/method          [n]        int8     drc.v1.CorrectionMethod
 //     drc/step_index      [n]        uint32
 //     drc/stamp_ns        [n]        int64

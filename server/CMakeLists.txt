@@ -3,11 +3,17 @@ find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 
+# drc_server_convert: the validation layer and the wire <-> row conversions, pure functions
+# (linked by the libFuzzer targets of tests/fuzz without the rest of the server).
+add_library(drc_server_convert STATIC convert.cc)
+target_include_directories(drc_server_convert PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_server_convert
+  PUBLIC drc_proto absl::status PRIVATE absl::strings drc_warnings)
+
 add_library(drc_server STATIC
   arm_link_service.cc
   attention.cc
   auth.cc
-  convert.cc
   hub.cc
   metrics.cc
   operator_service.cc
@@ -18,7 +24,7 @@ add_library(drc_server STATIC
 )
 target_include_directories(drc_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_server
-  PUBLIC drc_proto drc_storage gRPC::grpc++ absl::status absl::statusor
+  PUBLIC drc_proto drc_server_convert drc_storage gRPC::grpc++ absl::status absl::statusor
   PRIVATE drc_policy_artifact drc_file drc_tls gRPC::grpc++_reflection drc_log prometheus-cpp::pull absl::strings
           absl::str_format drc_address drc_warnings)
 

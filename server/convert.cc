@@ -3,6 +3,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <cmath>
+#include <type_traits>
 
 #include "absl/strings/str_cat.h"
 
@@ -114,6 +115,35 @@ void ToProto(const storage::PoseValue& p, v1::Pose* out) {
 void ToProto(const storage::ActionValue& a, v1::GripperAction* out) {
   ToProto(a.pose, out->mutable_pose());
   out->set_gripper_opening(a.gripper_opening);
+}
+
+storage::OffsetValue ToValue(const v1::Offset6& o) {
+  return {o.dx_m(), o.dy_m(), o.dz_m(), o.rx_rad(), o.ry_rad(), o.rz_rad()};
+}
+
+void ToProto(const storage::OffsetValue& o, v1::Offset6* out) {
+  out->set_dx_m(o.dx_m);
+  out->set_dy_m(o.dy_m);
+  out->set_dz_m(o.dz_m);
+  out->set_rx_rad(o.rx_rad);
+  out->set_ry_rad(o.ry_rad);
+  out->set_rz_rad(o.rz_rad);
+}
+
+uint32_t SafetyFlagsOf(const v1::SafetyReport& r) {
+  return (r.input_rejected_non_finite() ? storage::kSafetyInputRejectedNonFinite : 0) |
+         (r.offset_translation_clamped() ? storage::kSafetyOffsetTranslationClamped : 0) |
+         (r.offset_rotation_clamped() ? storage::kSafetyOffsetRotationClamped : 0) |
+         (r.speed_clamped() ? storage::kSafetySpeedClamped : 0) |
+         (r.workspace_clamped() ? storage::kSafetyWorkspaceClamped : 0);
+}
+
+void SafetyFlagsToProto(uint32_t flags, v1::SafetyReport* out) {
+  out->set_input_rejected_non_finite(flags & storage::kSafetyInputRejectedNonFinite);
+  out->set_offset_translation_clamped(flags & storage::kSafetyOffsetTranslationClamped);
+  out->set_offset_rotation_clamped(flags & storage::kSafetyOffsetRotationClamped);
+  out->set_speed_clamped(flags & storage::kSafetySpeedClamped);
+  out->set_workspace_clamped(flags & storage::kSafetyWorkspaceClamped);
 }
 
 #define DRC_CHECK_OK(expr)                   \
@@ -267,6 +297,48 @@ absl::Status ValidateOperatorInput(const v1::OperatorInput& in) {
   return absl::OkStatus();
 }
 
+absl::Status ValidateCommandArm(const v1::CommandArmRequest& request) {
+  DRC_CHECK_OK(ValidateArmId(request.arm_id()));
+  if (request.has_mode()) {
+    const v1::ModeCommand& m = request.mode();
+    if (m.command() == v1::ModeCommand::COMMAND_UNSPECIFIED) {
+      return Invalid("mode command is UNSPECIFIED");
+    }
+    if (!v1::ModeCommand::Command_IsValid(m.command())) {
+      return Invalid(absl::StrCat("mode command ", m.command(),
+                                  " is not defined (HOLD, RESUME, ESTOP or RESET_ESTOP)"));
+    }
+    return CheckText("mode reason", m.reason());
+  }
+  if (request.has_episode()) {
+    const v1::EpisodeCommand& e = request.episode();
+    if (e.command() == v1::EpisodeCommand::COMMAND_UNSPECIFIED) {
+      return Invalid("episode command is UNSPECIFIED");
+    }
+    if (!v1::EpisodeCommand::Command_IsValid(e.command())) {
+      return Invalid(
+          absl::StrCat("episode command ", e.command(), " is not defined (START or ABORT)"));
+    }
+    if (!v1::CorrectionMethod_IsValid(e.method())) {
+      return Invalid(
+          absl::StrCat("episode method ", e.method(), " is not a defined CorrectionMethod"));
+    }
+    if (!v1::DatasetTag_IsValid(e.dataset_tag())) {
+      return Invalid(
+          absl::StrCat("episode dataset_tag ", e.dataset_tag(), " is not a defined DatasetTag"));
+    }
+    if (!std::isfinite(e.decay_rate()) || e.decay_rate() < 0 || e.decay_rate() >= 1) {
+      return Invalid("decay_rate must be in [0, 1)");
+    }
+    if (!std::isfinite(e.time_limit_s()) || e.time_limit_s() < 0 || e.time_limit_s() > 3600) {
+      return Invalid("time_limit_s must be in [0, 3600]");
+    }
+    DRC_CHECK_OK(CheckText("episode object", e.object()));
+    return CheckText("episode label", e.label());
+  }
+  return Invalid("CommandArmRequest needs a mode or an episode command");
+}
+
 absl::Status ValidateArmParameters(const v1::ArmParameters& p) {
   DRC_CHECK_OK(ValidateArmId(p.arm_id()));
   if (p.method() < v1::CORRECTION_METHOD_DRC || p.method() > v1::CORRECTION_METHOD_TELEOP) {
@@ -281,73 +353,55 @@ absl::Status ValidateArmParameters(const v1::ArmParameters& p) {
   return absl::OkStatus();
 }
 
+// One conversion per kind of storage/step_fields.def, each way. `wire` is the StepRecord
+// accessor (getter) or its setter / mutable accessor; `value` the StepRow member.
+#define DRC_STEP_FROM_WIRE_Text(wire, value) value = wire;
+#define DRC_STEP_FROM_WIRE_Int(wire, value) value = wire;
+#define DRC_STEP_FROM_WIRE_Real(wire, value) value = wire;
+#define DRC_STEP_FROM_WIRE_Bool(wire, value) value = wire;
+#define DRC_STEP_FROM_WIRE_Enum(wire, value) value = wire;
+#define DRC_STEP_FROM_WIRE_Floats(wire, value) value.assign(wire.begin(), wire.end());
+#define DRC_STEP_FROM_WIRE_Pose(wire, value) value = ToValue(wire);
+#define DRC_STEP_FROM_WIRE_Action(wire, value) value = ToValue(wire);
+#define DRC_STEP_FROM_WIRE_Offset(wire, value) value = ToValue(wire);
+#define DRC_STEP_FROM_WIRE_SafetyFlags(wire, value) value = SafetyFlagsOf(wire);
+#define DRC_STEP_FROM_WIRE_Segment(wire, value)
+
+#define DRC_STEP_TO_WIRE_Text(get, set, value) set(value);
+#define DRC_STEP_TO_WIRE_Int(get, set, value) set(value);
+#define DRC_STEP_TO_WIRE_Real(get, set, value) set(value);
+#define DRC_STEP_TO_WIRE_Bool(get, set, value) set(value);
+#define DRC_STEP_TO_WIRE_Enum(get, set, value) set(static_cast<std::decay_t<decltype(get)>>(value));
+#define DRC_STEP_TO_WIRE_Floats(get, set, value) set->Add(value.begin(), value.end());
+#define DRC_STEP_TO_WIRE_Pose(get, set, value) ToProto(value, set);
+#define DRC_STEP_TO_WIRE_Action(get, set, value) ToProto(value, set);
+#define DRC_STEP_TO_WIRE_Offset(get, set, value) ToProto(value, set);
+#define DRC_STEP_TO_WIRE_SafetyFlags(get, set, value) SafetyFlagsToProto(value, set);
+#define DRC_STEP_TO_WIRE_Segment(get, set, value)
+
 storage::StepRow ToRow(const v1::StepRecord& s) {
   storage::StepRow row;
-  row.episode_id = s.episode_id();
-  row.step_index = s.step_index();
-  row.stamp_ns = s.stamp_ns();
-  const v1::Observation& o = s.observation();
-  row.image_features.assign(o.image_features().begin(), o.image_features().end());
-  row.gripper_pose = ToValue(o.gripper_pose());
-  row.gripper_opening = o.gripper_opening();
-  for (const v1::CameraFrame& f : o.frames()) {
+#define DRC_STEP_FIELD(member, column, kind, unit, wire_get, wire_set) \
+  DRC_STEP_FROM_WIRE_##kind(s.wire_get, row.member)
+#include "storage/step_fields.def"
+  for (const v1::CameraFrame& f : s.observation().frames()) {
     row.frames.push_back({f.camera(), f.width_px(), f.height_px(), f.jpeg()});
   }
-  row.policy_action = ToValue(s.policy_action());
-  const v1::Offset6& off = s.offset();
-  row.offset = {off.dx_m(), off.dy_m(), off.dz_m(), off.rx_rad(), off.ry_rad(), off.rz_rad()};
-  row.decay_factor = s.decay_factor();
-  row.executed_action = ToValue(s.executed_action());
-  row.pedal_held = s.pedal_held();
-  row.mode = s.mode();
-  row.method = s.method();
-  row.policy_version = s.policy_version();
-  const v1::SafetyReport& sr = s.safety();
-  row.safety_flags =
-      (sr.input_rejected_non_finite() ? storage::kSafetyInputRejectedNonFinite : 0) |
-      (sr.offset_translation_clamped() ? storage::kSafetyOffsetTranslationClamped : 0) |
-      (sr.offset_rotation_clamped() ? storage::kSafetyOffsetRotationClamped : 0) |
-      (sr.speed_clamped() ? storage::kSafetySpeedClamped : 0) |
-      (sr.workspace_clamped() ? storage::kSafetyWorkspaceClamped : 0);
   return row;
 }
 
 v1::StepRecord ToProto(const storage::StepRow& row) {
   v1::StepRecord s;
-  s.set_episode_id(row.episode_id);
-  s.set_step_index(row.step_index);
-  s.set_stamp_ns(row.stamp_ns);
-  v1::Observation* o = s.mutable_observation();
-  o->mutable_image_features()->Add(row.image_features.begin(), row.image_features.end());
-  ToProto(row.gripper_pose, o->mutable_gripper_pose());
-  o->set_gripper_opening(row.gripper_opening);
+#define DRC_STEP_FIELD(member, column, kind, unit, wire_get, wire_set) \
+  DRC_STEP_TO_WIRE_##kind(s.wire_get, s.wire_set, row.member)
+#include "storage/step_fields.def"
   for (const storage::FrameValue& f : row.frames) {
-    v1::CameraFrame* frame = o->add_frames();
+    v1::CameraFrame* frame = s.mutable_observation()->add_frames();
     frame->set_camera(f.camera);
     frame->set_width_px(f.width_px);
     frame->set_height_px(f.height_px);
     frame->set_jpeg(f.jpeg);
   }
-  ToProto(row.policy_action, s.mutable_policy_action());
-  v1::Offset6* off = s.mutable_offset();
-  off->set_dx_m(row.offset.dx_m);
-  off->set_dy_m(row.offset.dy_m);
-  off->set_dz_m(row.offset.dz_m);
-  off->set_rx_rad(row.offset.rx_rad);
-  off->set_ry_rad(row.offset.ry_rad);
-  off->set_rz_rad(row.offset.rz_rad);
-  s.set_decay_factor(row.decay_factor);
-  ToProto(row.executed_action, s.mutable_executed_action());
-  s.set_pedal_held(row.pedal_held);
-  s.set_mode(static_cast<v1::ArmMode>(row.mode));
-  s.set_method(static_cast<v1::CorrectionMethod>(row.method));
-  s.set_policy_version(row.policy_version);
-  v1::SafetyReport* sr = s.mutable_safety();
-  sr->set_input_rejected_non_finite(row.safety_flags & storage::kSafetyInputRejectedNonFinite);
-  sr->set_offset_translation_clamped(row.safety_flags & storage::kSafetyOffsetTranslationClamped);
-  sr->set_offset_rotation_clamped(row.safety_flags & storage::kSafetyOffsetRotationClamped);
-  sr->set_speed_clamped(row.safety_flags & storage::kSafetySpeedClamped);
-  sr->set_workspace_clamped(row.safety_flags & storage::kSafetyWorkspaceClamped);
   return s;
 }
 

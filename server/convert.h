@@ -39,6 +39,8 @@ absl::Status ValidateTelemetry(const v1::Telemetry& telemetry);
 absl::Status ValidateStep(const v1::StepRecord& step);
 absl::Status ValidateEpisodeEvent(const v1::EpisodeEvent& event);
 absl::Status ValidateOperatorInput(const v1::OperatorInput& input);
+// An arm id and exactly one defined mode or episode command with its fields in range.
+absl::Status ValidateCommandArm(const v1::CommandArmRequest& request);
 // method in DRC/ABSOLUTE/TELEOP, decay_rate in [0, 1), motion_scale in (0, 10].
 absl::Status ValidateArmParameters(const v1::ArmParameters& parameters);
 

@@ -1,5 +1,6 @@
 #include "server/convert.h"
 
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -86,6 +87,28 @@ TEST(ValidateTest, OperatorInputAndParameters) {
   EXPECT_TRUE(absl::IsInvalidArgument(ValidateArmParameters(p)));
 }
 
+TEST(ValidateTest, ArmCommandsAreDefinedAndInRange) {
+  v1::CommandArmRequest command;
+  command.set_arm_id("arm-1");
+  EXPECT_EQ(ValidateCommandArm(command).code(), absl::StatusCode::kInvalidArgument);  // neither
+  command.mutable_mode()->set_command(v1::ModeCommand::COMMAND_HOLD);
+  EXPECT_TRUE(ValidateCommandArm(command).ok());
+  command.mutable_mode()->set_command(static_cast<v1::ModeCommand::Command>(99));
+  const absl::Status undefined = ValidateCommandArm(command);
+  EXPECT_EQ(undefined.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(undefined.message().find("not defined"), absl::string_view::npos) << undefined;
+  command.mutable_episode()->set_command(v1::EpisodeCommand::COMMAND_START);
+  EXPECT_TRUE(ValidateCommandArm(command).ok());
+  command.mutable_episode()->set_decay_rate(1.0);
+  EXPECT_EQ(ValidateCommandArm(command).code(), absl::StatusCode::kInvalidArgument);
+  command.mutable_episode()->set_decay_rate(0.1);
+  command.mutable_episode()->set_label(std::string(kMaxTextLength + 1, 'x'));
+  EXPECT_EQ(ValidateCommandArm(command).code(), absl::StatusCode::kInvalidArgument);
+  command.mutable_episode()->clear_label();
+  command.set_arm_id("arm 1");
+  EXPECT_EQ(ValidateCommandArm(command).code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(ValidateTest, AnArmAndItsEpisodesNameATask) {
   v1::ArmHello hello;
   hello.set_arm_id("arm-1");
@@ -120,6 +143,68 @@ TEST(ConvertTest, StepsRoundTripThroughStorageRows) {
   EXPECT_EQ(back.policy_version(), "v2");
   EXPECT_TRUE(back.safety().speed_clamped());
   EXPECT_FALSE(back.safety().workspace_clamped());
+}
+
+// Sets every field of `message`, recursively, to a value no other field has (enums to their
+// last value), so that a field the conversion drops or swaps shows in the round trip.
+void FillEveryField(google::protobuf::Message* message, int* next) {
+  using google::protobuf::FieldDescriptor;
+  const google::protobuf::Reflection* r = message->GetReflection();
+  const google::protobuf::Descriptor* d = message->GetDescriptor();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const FieldDescriptor* f = d->field(i);
+    const int n = (*next)++;
+    switch (f->cpp_type()) {
+      case FieldDescriptor::CPPTYPE_MESSAGE:
+        if (f->is_repeated()) {
+          FillEveryField(r->AddMessage(message, f), next);
+        } else {
+          FillEveryField(r->MutableMessage(message, f), next);
+        }
+        break;
+      case FieldDescriptor::CPPTYPE_DOUBLE:
+        r->SetDouble(message, f, n + 0.5);
+        break;
+      case FieldDescriptor::CPPTYPE_FLOAT:
+        ASSERT_TRUE(f->is_repeated()) << f->full_name();
+        r->AddFloat(message, f, n + 0.25f);
+        r->AddFloat(message, f, n + 0.75f);
+        break;
+      case FieldDescriptor::CPPTYPE_UINT32:
+        r->SetUInt32(message, f, static_cast<uint32_t>(n));
+        break;
+      case FieldDescriptor::CPPTYPE_INT64:
+        r->SetInt64(message, f, n);
+        break;
+      case FieldDescriptor::CPPTYPE_BOOL:
+        r->SetBool(message, f, true);
+        break;
+      case FieldDescriptor::CPPTYPE_STRING:
+        r->SetString(message, f, "s" + std::to_string(n));
+        break;
+      case FieldDescriptor::CPPTYPE_ENUM:
+        r->SetEnum(message, f, f->enum_type()->value(f->enum_type()->value_count() - 1));
+        break;
+      default:
+        FAIL() << f->full_name() << " has a type this test does not fill; extend it";
+    }
+  }
+}
+
+// The step record table (storage/step_fields.def) covers the wire message: a StepRecord with
+// every field set survives StepRecord -> StepRow -> StepRecord unchanged. A field added to the
+// proto without its line in the table is dropped here, and this fails naming it.
+// storage/step_fields_test.cc checks the same table against the schema and the store.
+TEST(ConvertTest, EveryStepRecordFieldHasALineInTheStepTable) {
+  v1::StepRecord sent;
+  int next = 1;
+  FillEveryField(&sent, &next);
+  ASSERT_GT(sent.observation().frames_size(), 0);
+  const v1::StepRecord back = ToProto(ToRow(sent));
+  google::protobuf::util::MessageDifferencer differ;
+  std::string differences;
+  differ.ReportDifferencesToString(&differences);
+  EXPECT_TRUE(differ.Compare(sent, back)) << differences;
 }
 
 TEST(ConvertTest, JobsRoundTripIncludingDatasetAndConfig) {

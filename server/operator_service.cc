@@ -237,43 +237,7 @@ grpc::ServerUnaryReactor* OperatorService::CommandArm(grpc::CallbackServerContex
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   absl::StatusOr<Caller> caller = deps_.tokens->Check(*context, {Role::kOperator});
   absl::Status status = caller.status();
-  if (status.ok()) status = ValidateArmId(request->arm_id());
-  if (status.ok()) {
-    if (request->has_mode()) {
-      if (request->mode().command() == v1::ModeCommand::COMMAND_UNSPECIFIED) {
-        status = absl::InvalidArgumentError("mode command is UNSPECIFIED");
-      } else if (!v1::ModeCommand::Command_IsValid(request->mode().command())) {
-        status = absl::InvalidArgumentError(
-            absl::StrCat("mode command ", request->mode().command(),
-                         " is not defined (HOLD, RESUME, ESTOP or RESET_ESTOP)"));
-      } else if (request->mode().reason().size() > kMaxTextLength) {
-        status = absl::InvalidArgumentError("reason too long");
-      }
-    } else if (request->has_episode()) {
-      const v1::EpisodeCommand& e = request->episode();
-      if (e.command() == v1::EpisodeCommand::COMMAND_UNSPECIFIED) {
-        status = absl::InvalidArgumentError("episode command is UNSPECIFIED");
-      } else if (!v1::EpisodeCommand::Command_IsValid(e.command())) {
-        status = absl::InvalidArgumentError(
-            absl::StrCat("episode command ", e.command(), " is not defined (START or ABORT)"));
-      } else if (!v1::CorrectionMethod_IsValid(e.method())) {
-        status = absl::InvalidArgumentError(
-            absl::StrCat("episode method ", e.method(), " is not a defined CorrectionMethod"));
-      } else if (!v1::DatasetTag_IsValid(e.dataset_tag())) {
-        status = absl::InvalidArgumentError(
-            absl::StrCat("episode dataset_tag ", e.dataset_tag(), " is not a defined DatasetTag"));
-      } else if (!std::isfinite(e.decay_rate()) || e.decay_rate() < 0 || e.decay_rate() >= 1) {
-        status = absl::InvalidArgumentError("decay_rate must be in [0, 1)");
-      } else if (!std::isfinite(e.time_limit_s()) || e.time_limit_s() < 0 ||
-                 e.time_limit_s() > 3600) {
-        status = absl::InvalidArgumentError("time_limit_s must be in [0, 3600]");
-      } else if (e.object().size() > kMaxTextLength || e.label().size() > kMaxTextLength) {
-        status = absl::InvalidArgumentError("object or label too long");
-      }
-    } else {
-      status = absl::InvalidArgumentError("CommandArmRequest needs a mode or an episode command");
-    }
-  }
+  if (status.ok()) status = ValidateCommandArm(*request);
   if (status.ok()) status = deps_.hub->Command(*request, caller->name);
   reactor->Finish(ToGrpc(status));
   return reactor;

@@ -144,6 +144,11 @@ ALTER TABLE episodes ADD COLUMN operator_outcome TEXT NOT NULL DEFAULT '';
       R"sql(
 ALTER TABLE episodes ADD COLUMN failure TEXT NOT NULL DEFAULT '';
 )sql",
+      // 4 -> 5: whether a policy drove the step (StepRecord.policy_action_missing). Older rows
+      // read 0: their arms did not say, and stored the executed action as the policy's then.
+      R"sql(
+ALTER TABLE steps ADD COLUMN pa_missing INTEGER NOT NULL DEFAULT 0;
+)sql",
   };
   return kMigrations;
 }

@@ -15,11 +15,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "common/stats.h"
 #include "core/intervention.h"
 #include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 #include "storage/schema.h"
 #include "storage/sha256.h"
+#include "storage/step_fields.h"
 
 namespace drc::storage {
 namespace {
@@ -54,10 +56,34 @@ class Binder {
     return Real(p.x_m).Real(p.y_m).Real(p.z_m).Real(p.qw).Real(p.qx).Real(p.qy).Real(p.qz);
   }
   Binder& Action(const ActionValue& a) { return Pose(a.pose).Real(a.gripper_opening); }
+  // The remaining kinds of storage/step_fields.def.
+  Binder& Bool(bool v) { return Int(v ? 1 : 0); }
+  Binder& Enum(int v) { return Int(v); }
+  Binder& Floats(const std::vector<float>& v) { return Blob(v.data(), v.size() * sizeof(float)); }
+  Binder& Offset(const OffsetValue& o) {
+    return Real(o.dx_m).Real(o.dy_m).Real(o.dz_m).Real(o.rx_rad).Real(o.ry_rad).Real(o.rz_rad);
+  }
+  Binder& SafetyFlags(uint32_t v) { return Int(v); }
 
  private:
   sqlite3_stmt* stmt_;
   int index_ = 0;
+};
+
+constexpr int kMethodDrc = 1;  // drc.v1.CORRECTION_METHOD_DRC
+
+// Binds one step's columns, one call per line of storage/step_fields.def.
+class StepBinder : public Binder {
+ public:
+  StepBinder(sqlite3_stmt* stmt, const StepRow& step) : Binder(stmt), step_(step) {}
+  // The segment is the store's: computed from the step, whatever the caller set.
+  Binder& Segment(int /*caller's*/) {
+    return Int(static_cast<int>(
+        core::ClassifyStep(step_.pedal_held, step_.method == kMethodDrc, step_.decay_factor)));
+  }
+
+ private:
+  const StepRow& step_;
 };
 
 // Reads columns left to right.
@@ -93,6 +119,33 @@ class Reader {
     a.gripper_opening = Real();
     return a;
   }
+  // One reader per kind of storage/step_fields.def, into the StepRow member.
+  template <typename T>
+  void Int(T* out) {
+    *out = static_cast<T>(Int());
+  }
+  void Real(double* out) { *out = Real(); }
+  void Text(std::string* out) { *out = Text(); }
+  void Bool(bool* out) { *out = Int() != 0; }
+  void Enum(int* out) { Int(out); }
+  void Floats(std::vector<float>* out) {
+    const void* data = sqlite3_column_blob(stmt_, index_);
+    size_t size = static_cast<size_t>(sqlite3_column_bytes(stmt_, index_++));
+    out->resize(size / sizeof(float));
+    if (!out->empty()) std::memcpy(out->data(), data, out->size() * sizeof(float));
+  }
+  void Pose(PoseValue* out) { *out = Pose(); }
+  void Action(ActionValue* out) { *out = Action(); }
+  void Offset(OffsetValue* out) {
+    out->dx_m = Real();
+    out->dy_m = Real();
+    out->dz_m = Real();
+    out->rx_rad = Real();
+    out->ry_rad = Real();
+    out->rz_rad = Real();
+  }
+  void SafetyFlags(uint32_t* out) { Int(out); }
+  void Segment(int* out) { Int(out); }
 
  private:
   sqlite3_stmt* stmt_;
@@ -126,8 +179,6 @@ void BindAll(sqlite3_stmt* stmt, const std::vector<Param>& params) {
     }
   }
 }
-
-constexpr int kMethodDrc = 1;  // drc.v1.CORRECTION_METHOD_DRC
 
 // EpisodeRow::outcome_score: an operator's mark wins over the backend's score.
 constexpr char kOutcomeScoreSql[] =
@@ -228,14 +279,6 @@ EpisodeRow ReadEpisode(sqlite3_stmt* stmt) {
   row.failure = r.Text();
   return row;
 }
-
-constexpr char kStepColumns[] =
-    "episode_id, step_index, stamp_ns, features, "
-    "gp_x, gp_y, gp_z, gp_qw, gp_qx, gp_qy, gp_qz, gp_open, "
-    "pa_x, pa_y, pa_z, pa_qw, pa_qx, pa_qy, pa_qz, pa_open, "
-    "off_dx, off_dy, off_dz, off_rx, off_ry, off_rz, decay, "
-    "ea_x, ea_y, ea_z, ea_qw, ea_qx, ea_qy, ea_qz, ea_open, "
-    "pedal, mode, method, policy_version, safety_flags, segment";
 
 // A file write that reaches the disk before we return (fsync), so a committed row never names
 // a file that a power cut lost.
@@ -391,37 +434,17 @@ absl::StatusOr<std::string> Store::WriteImageFile(const StepRow& step, const Fra
 }
 
 absl::Status Store::InsertOneStep(const StepRow& step) {
-  static const std::string kSql =
-      absl::StrCat("INSERT OR IGNORE INTO steps (", kStepColumns,
-                   ") VALUES (?,?,?,?, ?,?,?,?,?,?,?,?, ?,?,?,?,?,?,?,?, ?,?,?,?,?,?,?, "
-                   "?,?,?,?,?,?,?,?, ?,?,?,?,?,?)");
+  static const std::string kSql = [] {
+    std::vector<std::string> marks(StepColumns().size(), "?");
+    return absl::StrCat("INSERT OR IGNORE INTO steps (", StepColumnList(), ") VALUES (",
+                        absl::StrJoin(marks, ","), ")");
+  }();
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(kSql);
   if (!stmt.ok()) return stmt.status();
   ResetOnExit reset_stmt(*stmt);
-  const OffsetValue& o = step.offset;
-  Binder(*stmt)
-      .Text(step.episode_id)
-      .Int(step.step_index)
-      .Int(step.stamp_ns)
-      .Blob(step.image_features.data(), step.image_features.size() * sizeof(float))
-      .Pose(step.gripper_pose)
-      .Real(step.gripper_opening)
-      .Action(step.policy_action)
-      .Real(o.dx_m)
-      .Real(o.dy_m)
-      .Real(o.dz_m)
-      .Real(o.rx_rad)
-      .Real(o.ry_rad)
-      .Real(o.rz_rad)
-      .Real(step.decay_factor)
-      .Action(step.executed_action)
-      .Int(step.pedal_held ? 1 : 0)
-      .Int(step.mode)
-      .Int(step.method)
-      .Text(step.policy_version)
-      .Int(step.safety_flags)
-      .Int(static_cast<int>(
-          core::ClassifyStep(step.pedal_held, step.method == kMethodDrc, step.decay_factor)));
+  StepBinder b(*stmt, step);
+#define DRC_STEP_FIELD(member, column, kind, unit, wire_get, wire_set) b.kind(step.member);
+#include "storage/step_fields.def"
   if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("insert step");
   if (sqlite3_changes(db_) == 0) return absl::AlreadyExistsError("duplicate");
   for (const FrameValue& frame : step.frames) {
@@ -624,7 +647,7 @@ absl::StatusOr<std::vector<StepRow>> Store::ReadSteps(const std::string& episode
                                                       int64_t after_step, int limit,
                                                       bool include_images) {
   static const std::string kSql = absl::StrCat(
-      "SELECT ", kStepColumns,
+      "SELECT ", StepColumnList(),
       " FROM steps WHERE episode_id = ? AND step_index > ? ORDER BY step_index LIMIT ?");
   absl::StatusOr<sqlite3_stmt*> stmt = Prepare(kSql);
   if (!stmt.ok()) return stmt.status();
@@ -635,29 +658,8 @@ absl::StatusOr<std::vector<StepRow>> Store::ReadSteps(const std::string& episode
   while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) {
     Reader r(*stmt);
     StepRow s;
-    s.episode_id = r.Text();
-    s.step_index = static_cast<uint32_t>(r.Int());
-    s.stamp_ns = r.Int();
-    std::string features = r.Blob();
-    s.image_features.resize(features.size() / sizeof(float));
-    std::memcpy(s.image_features.data(), features.data(), s.image_features.size() * sizeof(float));
-    s.gripper_pose = r.Pose();
-    s.gripper_opening = r.Real();
-    s.policy_action = r.Action();
-    s.offset.dx_m = r.Real();
-    s.offset.dy_m = r.Real();
-    s.offset.dz_m = r.Real();
-    s.offset.rx_rad = r.Real();
-    s.offset.ry_rad = r.Real();
-    s.offset.rz_rad = r.Real();
-    s.decay_factor = r.Real();
-    s.executed_action = r.Action();
-    s.pedal_held = r.Int() != 0;
-    s.mode = static_cast<int>(r.Int());
-    s.method = static_cast<int>(r.Int());
-    s.policy_version = r.Text();
-    s.safety_flags = static_cast<uint32_t>(r.Int());
-    s.segment = static_cast<int>(r.Int());
+#define DRC_STEP_FIELD(member, column, kind, unit, wire_get, wire_set) r.kind(&s.member);
+#include "storage/step_fields.def"
     rows.push_back(std::move(s));
   }
   if (rc != SQLITE_DONE) return SqlError("read steps");
@@ -712,14 +714,9 @@ absl::StatusOr<Stats> Store::GetStats(const EpisodeFilter& filter) {
     InterventionStat s;
     std::tie(s.task, s.round, s.method) = key;
     s.episodes = static_cast<uint32_t>(values.size());
-    double sum = 0;
-    for (double v : values) sum += v;
-    s.mean_rate = sum / values.size();
-    if (values.size() > 1) {
-      double squares = 0;
-      for (double v : values) squares += (v - s.mean_rate) * (v - s.mean_rate);
-      s.std_rate = std::sqrt(squares / (values.size() - 1));
-    }
+    const stats::MeanStd rate = stats::MeanAndSampleStd(values);
+    s.mean_rate = rate.mean;
+    s.std_rate = rate.std;
     stats.intervention.push_back(std::move(s));
   }
   for (const auto& [key, values] : scores) {

@@ -46,7 +46,7 @@ struct StoreOptions {
 };
 
 // The schema version this build writes; Open migrates older files up to it.
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 
 class Store {
  public:

@@ -44,7 +44,8 @@ inline constexpr uint32_t kSafetyOffsetRotationClamped = 1u << 2;
 inline constexpr uint32_t kSafetySpeedClamped = 1u << 3;
 inline constexpr uint32_t kSafetyWorkspaceClamped = 1u << 4;
 
-// Everything recorded for one control step (drc.v1.StepRecord).
+// Everything recorded for one control step (drc.v1.StepRecord). The stored fields, their
+// columns and their wire fields are listed once, in storage/step_fields.def.
 struct StepRow {
   std::string episode_id;
   uint32_t step_index = 0;
@@ -67,6 +68,8 @@ struct StepRow {
   // drc.v1.StepSegment (core::StepSegment). Computed by the store on insert from pedal_held,
   // method and decay_factor; what a caller sets here is ignored.
   int segment = 0;
+  // No policy drove the step (teleop, hold, no chunk yet): policy_action repeats executed_action.
+  bool policy_action_missing = false;
   // The arm that sent the step (the authenticated stream's), checked against the episode's
   // owner on insert and not stored per step; empty = not checked (tools, tests).
   std::string sender_arm_id;

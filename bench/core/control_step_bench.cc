@@ -6,6 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+
 #include "core/arm_controller.h"
 
 namespace drc::core {
@@ -28,7 +30,7 @@ void BM_ControlStep(benchmark::State& state) {
   config.period_s = 0.001;  // a 1 kHz loop
   config.stale_input_timeout_ns = int64_t{1} << 62;
   ArmController controller(config);
-  controller.StartEpisode(GripperAction{}, 0);
+  if (!controller.StartEpisode(GripperAction{}, 0).ok()) std::abort();
   const int scenario = static_cast<int>(state.range(0));
   uint64_t seq = 0;
   auto send = [&](bool pedal, double dy) {

@@ -904,6 +904,20 @@ def corrupt(db_path):
     return "nothing to delete"
 
 
+def step_copy_sql(db_path):
+    """INSERT ... SELECT that stores the last step of the longest episode again under the next
+    index, every column copied (read from the schema, so a new step column needs no edit here)."""
+    db = sqlite3.connect(db_path)
+    try:
+        columns = [row[1] for row in db.execute("PRAGMA table_info(steps)")]
+    finally:
+        db.close()
+    values = ["step_index + 1" if c == "step_index" else c for c in columns]
+    return ("INSERT INTO steps (%s) SELECT %s FROM steps WHERE (episode_id, step_index) = "
+            "(SELECT episode_id, MAX(step_index) FROM steps GROUP BY episode_id ORDER BY 2 DESC "
+            "LIMIT 1)" % (", ".join(columns), ", ".join(values)))
+
+
 def self_test(trial, scratch):
     """The checks catch damage: a copy of a passing trial's database, damaged three ways."""
     damages = [
@@ -917,13 +931,7 @@ def self_test(trial, scratch):
          "ORDER BY reported_step_count DESC LIMIT 1))"),
         ("an episode un-ended", "UPDATE episodes SET ended = 0 WHERE rowid = (SELECT MIN(rowid) "
          "FROM episodes)"),
-        ("a step stored twice (under the next index)",
-         "INSERT INTO steps SELECT episode_id, step_index + 1, stamp_ns, features, gp_x, gp_y, "
-         "gp_z, gp_qw, gp_qx, gp_qy, gp_qz, gp_open, pa_x, pa_y, pa_z, pa_qw, pa_qx, pa_qy, pa_qz, "
-         "pa_open, off_dx, off_dy, off_dz, off_rx, off_ry, off_rz, decay, ea_x, ea_y, ea_z, ea_qw, "
-         "ea_qx, ea_qy, ea_qz, ea_open, pedal, mode, method, policy_version, safety_flags, segment "
-         "FROM steps WHERE (episode_id, step_index) = (SELECT episode_id, MAX(step_index) FROM "
-         "steps GROUP BY episode_id ORDER BY 2 DESC LIMIT 1)"),
+        ("a step stored twice (under the next index)", step_copy_sql(trial.db)),
     ]
     caught = 0
     for i, (what, sql) in enumerate(damages):

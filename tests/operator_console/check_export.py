@@ -54,7 +54,7 @@ def main():
             rows = np.array(db.execute(
                 "SELECT step_index, ea_x, ea_y, ea_z, ea_qw, ea_qx, ea_qy, ea_qz, ea_open, "
                 "pa_x, pa_y, pa_z, pa_qw, pa_qx, pa_qy, pa_qz, pa_open, "
-                "off_dx, off_dy, off_dz, off_rx, off_ry, off_rz, decay, pedal, segment "
+                "off_dx, off_dy, off_dz, off_rx, off_ry, off_rz, decay, pedal, segment, pa_missing "
                 "FROM steps WHERE episode_id = ? ORDER BY step_index", (episode_id,)).fetchall(),
                 dtype=np.float64)
             n = len(rows)
@@ -69,7 +69,7 @@ def main():
                     failures.append(f"{where} {key} differ from the store")
             checks = (("drc/offset", rows[:, 17:23]), ("drc/decay_factor", rows[:, 23]),
                       ("drc/pedal_held", rows[:, 24]), ("drc/segment", rows[:, 25]),
-                      ("drc/step_index", rows[:, 0]))
+                      ("drc/policy_action_missing", rows[:, 26]), ("drc/step_index", rows[:, 0]))
             for key, want in checks:
                 if not np.array_equal(demo[key][()].astype(np.float64), want):
                     failures.append(f"{where} {key} differ from the store")

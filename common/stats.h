@@ -1,11 +1,23 @@
-#ifndef DRC_EXPERIMENT_STATS_H_
-#define DRC_EXPERIMENT_STATS_H_
+#ifndef DRC_COMMON_STATS_H_
+#define DRC_COMMON_STATS_H_
 
-// Small exact statistics for success counts: Wilson score intervals, the exact binomial sign
-// test, McNemar's exact test for paired trials and Fisher's exact test for unpaired ones. Plain
-// functions of their arguments; safe to call from any thread.
+// The statistics drc reports, in one place: the mean and sample standard deviation of per-episode
+// rates (the server's GetStats, the experiment), and for success counts Wilson score intervals,
+// the exact binomial sign test, McNemar's exact test for paired trials and Fisher's exact test
+// for unpaired ones (the experiment's reports, drc-console stats). Plain functions of their
+// arguments; safe to call from any thread.
 
-namespace drc::experiment {
+#include <vector>
+
+namespace drc::stats {
+
+// The mean and the sample standard deviation (n - 1 in the denominator) of some values.
+struct MeanStd {
+  double mean = 0.0;
+  double std = 0.0;  // 0 with fewer than two values
+};
+// {0, 0} for no values.
+MeanStd MeanAndSampleStd(const std::vector<double>& values);
 
 // A closed interval [low, high] within [0, 1].
 struct Interval {
@@ -42,6 +54,6 @@ double McNemarExactP(const PairedCounts& counts);
 // trials. Requires 0 <= successes <= trials for both groups; aborts otherwise.
 double FisherExactTwoSidedP(int a_successes, int a_trials, int b_successes, int b_trials);
 
-}  // namespace drc::experiment
+}  // namespace drc::stats
 
-#endif  // DRC_EXPERIMENT_STATS_H_
+#endif  // DRC_COMMON_STATS_H_

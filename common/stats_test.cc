@@ -1,13 +1,28 @@
-#include "experiment/stats.h"
+#include "common/stats.h"
 
 #include <gtest/gtest.h>
 
-namespace drc::experiment {
+#include <cmath>
+
+namespace drc::stats {
 namespace {
 
 // Reference values computed exactly (rational arithmetic with Python's math.comb and
 // fractions.Fraction) and, for Wilson, from the closed form. The functions work in log space, so
 // they match to rounding (1e-12), not bit for bit.
+
+TEST(MeanAndSampleStdTest, KnownValues) {
+  const MeanStd none = MeanAndSampleStd({});
+  EXPECT_EQ(none.mean, 0.0);
+  EXPECT_EQ(none.std, 0.0);
+  const MeanStd one = MeanAndSampleStd({0.25});
+  EXPECT_EQ(one.mean, 0.25);
+  EXPECT_EQ(one.std, 0.0);
+  // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, squared deviations 32, sample variance 32 / 7.
+  const MeanStd eight = MeanAndSampleStd({2, 4, 4, 4, 5, 5, 7, 9});
+  EXPECT_DOUBLE_EQ(eight.mean, 5.0);
+  EXPECT_NEAR(eight.std, std::sqrt(32.0 / 7.0), 1e-12);
+}
 
 TEST(WilsonIntervalTest, KnownValues) {
   Interval none = WilsonInterval(0, 10);
@@ -89,4 +104,4 @@ TEST(StatsDeathTest, CountsOutOfRangeAbort) {
 }
 
 }  // namespace
-}  // namespace drc::experiment
+}  // namespace drc::stats

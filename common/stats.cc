@@ -1,4 +1,4 @@
-#include "experiment/stats.h"
+#include "common/stats.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,13 +6,13 @@
 #include <cstdlib>
 #include <vector>
 
-namespace drc::experiment {
+namespace drc::stats {
 namespace {
 
 // Counts come from our own bookkeeping; a count out of range is a bug upstream.
 void CheckCounts(bool ok, const char* what) {
   if (ok) return;
-  std::fprintf(stderr, "drc::experiment stats: invalid counts (%s)\n", what);
+  std::fprintf(stderr, "drc::stats: invalid counts (%s)\n", what);
   std::abort();
 }
 
@@ -29,6 +29,18 @@ double LogChoose(const std::vector<double>& log_factorial, int n, int k) {
 }
 
 }  // namespace
+
+MeanStd MeanAndSampleStd(const std::vector<double>& values) {
+  MeanStd out;
+  if (values.empty()) return out;
+  for (double v : values) out.mean += v;
+  out.mean /= static_cast<double>(values.size());
+  if (values.size() < 2) return out;
+  double squares = 0.0;
+  for (double v : values) squares += (v - out.mean) * (v - out.mean);
+  out.std = std::sqrt(squares / static_cast<double>(values.size() - 1));
+  return out;
+}
 
 Interval WilsonInterval(int successes, int trials, double z) {
   CheckCounts(0 <= successes && successes <= trials, "WilsonInterval");
@@ -93,4 +105,4 @@ double FisherExactTwoSidedP(int a_successes, int a_trials, int b_successes, int 
   return std::min(1.0, relative_sum * std::exp(log_observed));
 }
 
-}  // namespace drc::experiment
+}  // namespace drc::stats

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Runs one libFuzzer binary for a bounded time from the seeds it writes itself, and fails on a
+# crash, a sanitizer report, a broken property (drc::fuzz::Violated), a leak or a slow input.
+# Usage: run_fuzzer.sh FUZZER SECONDS. A failing input is kept as $DRC_FUZZ_ARTIFACTS/crash-*
+# (default: the current directory); replay it with `FUZZER crash-<hash>`.
+set -euo pipefail
+fuzzer=$1
+seconds=$2
+artifacts=${DRC_FUZZ_ARTIFACTS:-$PWD}
+corpus=$(mktemp -d)
+trap 'rm -rf "$corpus"' EXIT
+
+"$fuzzer" -drc_write_seeds="$corpus"
+# -seed fixes the run (the same inputs on every machine of this kind); -timeout: an input that
+# takes over 10 s is a hang; -rss_limit_mb bounds memory. Exit status non-zero on any finding.
+"$fuzzer" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  -artifact_prefix="$artifacts/" "$corpus"
