@@ -16,7 +16,7 @@ add_library(drc_arm_link STATIC
 )
 target_include_directories(drc_arm_link PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_arm_link
-  PUBLIC drc_proto drc_core
+  PUBLIC drc_proto drc_core absl::synchronization
   PRIVATE drc_policy_artifact drc_tls SQLite::SQLite3 drc_log drc_warnings)
 
 # The agent: control loop, inference and recorder threads around any ArmBackend.
@@ -31,7 +31,7 @@ add_library(drc_arm_agent STATIC
 target_include_directories(drc_arm_agent PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(drc_arm_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(drc_arm_agent
-  PUBLIC drc_arm_link drc_policy_api drc_proto_convert ${OpenCV_LIBS}
+  PUBLIC drc_arm_link drc_policy_api drc_proto_convert absl::synchronization ${OpenCV_LIBS}
   PRIVATE drc_log drc_warnings)
 
 add_library(drc_arm_app STATIC arm_app.cc)

@@ -7,13 +7,13 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <random>
 #include <string>
 #include <thread>
 #include <utility>
 
+#include "absl/synchronization/mutex.h"
 #include "arm_agent/inference_worker.h"
 #include "arm_agent/loop_inbox.h"
 #include "arm_agent/policy_updater.h"
@@ -568,7 +568,7 @@ struct ArmAgent::Impl {
   ObservationBuilder build_observation;
   std::unique_ptr<Spool> spool;
   // Every spool access holds it: the recorder appends, the link uploads and acknowledges.
-  std::mutex spool_mutex;
+  absl::Mutex spool_mutex;
   std::unique_ptr<EpisodeVideoSink> video;
   core::ArmController controller;
   ArmClock clock;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <utility>
 
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 
 namespace drc::arm {
@@ -14,14 +15,14 @@ PolicyHandover::PolicyHandover(std::shared_ptr<const policy::Policy> initial)
 
 void PolicyHandover::Offer(std::shared_ptr<const policy::Policy> policy) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     incoming_ = std::move(policy);
   }
   has_policy_ = true;
 }
 
 std::shared_ptr<const policy::Policy> PolicyHandover::TakeForInference() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  absl::MutexLock lock(&mutex_);
   if (incoming_) {
     active_ = std::move(incoming_);
     incoming_ = nullptr;
@@ -30,12 +31,12 @@ std::shared_ptr<const policy::Policy> PolicyHandover::TakeForInference() {
 }
 
 std::shared_ptr<const policy::Policy> PolicyHandover::Newest() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  absl::MutexLock lock(&mutex_);
   return incoming_ ? incoming_ : active_;
 }
 
 std::shared_ptr<const policy::Policy> PolicyHandover::Active() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  absl::MutexLock lock(&mutex_);
   return active_;
 }
 
@@ -70,13 +71,13 @@ void InferenceWorker::Start() {
 
 void InferenceWorker::Stop() {
   stopping_ = true;
-  wake_.notify_all();
+  wake_.SignalAll();
   if (thread_.joinable()) thread_.join();
 }
 
 bool InferenceWorker::Request(InferenceRequest&& request) {
   if (!requests_.Push(std::move(request))) return false;
-  wake_.notify_one();
+  wake_.Signal();
   return true;
 }
 
@@ -89,8 +90,8 @@ void InferenceWorker::Loop() {
     std::optional<InferenceRequest> request = requests_.Pop();
     if (!request) {
       // A notify can come between the Pop and the wait; the timeout bounds what that costs.
-      std::unique_lock<std::mutex> lock(wait_mutex_);
-      wake_.wait_for(lock, std::chrono::milliseconds(2));
+      absl::MutexLock lock(&wait_mutex_);
+      wake_.WaitWithTimeout(&wait_mutex_, absl::Milliseconds(2));
       continue;
     }
     InferenceResult result = runner_.Run(*request, policies_->TakeForInference());

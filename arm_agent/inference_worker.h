@@ -19,13 +19,13 @@
 // the inference thread, though started, gets no requests.
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <thread>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "arm_agent/spsc_ring.h"
 #include "core/observation.h"
 #include "policy_service/policy.h"
@@ -70,9 +70,9 @@ class PolicyHandover {
   bool has_policy() const { return has_policy_.load(); }
 
  private:
-  mutable std::mutex mutex_;
-  std::shared_ptr<const policy::Policy> active_;    // guarded by mutex_
-  std::shared_ptr<const policy::Policy> incoming_;  // guarded by mutex_
+  mutable absl::Mutex mutex_;
+  std::shared_ptr<const policy::Policy> active_ ABSL_GUARDED_BY(mutex_);
+  std::shared_ptr<const policy::Policy> incoming_ ABSL_GUARDED_BY(mutex_);
   std::atomic<bool> has_policy_{false};
 };
 
@@ -121,8 +121,8 @@ class InferenceWorker {
   InferenceRunner runner_;
   SpscRing<InferenceRequest, 4> requests_;
   SpscRing<InferenceResult, 4> results_;
-  std::mutex wait_mutex_;
-  std::condition_variable wake_;
+  absl::Mutex wait_mutex_;
+  absl::CondVar wake_;
   std::atomic<bool> stopping_{false};
   std::thread thread_;
 };

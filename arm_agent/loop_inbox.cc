@@ -3,13 +3,14 @@
 #include <chrono>
 #include <utility>
 
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 
 namespace drc::arm {
 
 void LoopInbox::PushInput(const drc::v1::OperatorInput& input) {
   {
-    std::lock_guard<std::mutex> lock(input_push_mutex_);
+    absl::MutexLock lock(&input_push_mutex_);
     if (!inputs_.Push(input)) ++dropped_inputs_;
   }
   CountArrival();
@@ -17,7 +18,7 @@ void LoopInbox::PushInput(const drc::v1::OperatorInput& input) {
 
 void LoopInbox::PushCommand(LoopCommand command) {
   {
-    std::lock_guard<std::mutex> lock(command_push_mutex_);
+    absl::MutexLock lock(&command_push_mutex_);
     if (!commands_.Push(std::move(command))) {
       common::ComponentLogger("arm")->error("command mailbox full; command dropped");
     }
@@ -28,16 +29,18 @@ void LoopInbox::PushCommand(LoopCommand command) {
 void LoopInbox::CountArrival() {
   if (!lockstep_) return;
   {
-    std::lock_guard<std::mutex> lock(arrival_mutex_);
+    absl::MutexLock lock(&arrival_mutex_);
     ++arrivals_;
   }
-  arrival_.notify_one();
+  arrival_.Signal();
 }
 
 void LoopInbox::WaitForArrival(uint64_t* seen, int64_t timeout_ns, const std::atomic<bool>& stop) {
-  std::unique_lock<std::mutex> lock(arrival_mutex_);
-  arrival_.wait_for(lock, std::chrono::nanoseconds(timeout_ns),
-                    [&] { return arrivals_ != *seen || stop; });
+  absl::MutexLock lock(&arrival_mutex_);
+  const absl::Time deadline = absl::Now() + absl::Nanoseconds(timeout_ns);
+  while (arrivals_ == *seen && !stop) {
+    if (arrival_.WaitWithDeadline(&arrival_mutex_, deadline)) break;  // timed out
+  }
   *seen = arrivals_;
 }
 

@@ -13,11 +13,11 @@
 // counts an arrival and wakes it (WaitForArrival). In wall mode pushes wake nothing.
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
-#include <mutex>
 #include <optional>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "arm_agent/spsc_ring.h"
 #include "drc/v1/arm_link.pb.h"
 
@@ -59,13 +59,13 @@ class LoopInbox {
   const bool lockstep_;
   SpscRing<drc::v1::OperatorInput, 256> inputs_;
   SpscRing<LoopCommand, 64> commands_;
-  std::mutex input_push_mutex_;
-  std::mutex command_push_mutex_;
+  absl::Mutex input_push_mutex_;
+  absl::Mutex command_push_mutex_;
   std::atomic<uint64_t> dropped_inputs_{0};
 
-  std::mutex arrival_mutex_;
-  std::condition_variable arrival_;
-  uint64_t arrivals_ = 0;  // guarded by arrival_mutex_
+  absl::Mutex arrival_mutex_;
+  absl::CondVar arrival_;
+  uint64_t arrivals_ ABSL_GUARDED_BY(arrival_mutex_) = 0;
 };
 
 }  // namespace drc::arm

@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <utility>
 
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "proto/convert.h"
 
@@ -95,7 +96,7 @@ void TelemetrySender::Send(const LoopOutput& latest, bool with_frames, const std
 }
 
 Recorder::Recorder(RecorderOptions options, const ArmClock* clock, Spool* spool,
-                   std::mutex* spool_mutex, ServerLink* link, EpisodeVideoSink* video,
+                   absl::Mutex* spool_mutex, ServerLink* link, EpisodeVideoSink* video,
                    const TelemetrySender* telemetry, TelemetryCounters* counters)
     : options_(options),
       clock_(clock),
@@ -107,7 +108,7 @@ Recorder::Recorder(RecorderOptions options, const ArmClock* clock, Spool* spool,
       counters_(counters) {}
 
 void Recorder::CloseOrphanedEpisode() {
-  std::lock_guard<std::mutex> lock(*spool_mutex_);
+  absl::MutexLock lock(spool_mutex_);
   absl::StatusOr<std::string> open = spool_->OpenEpisode();
   if (!open.ok() || open->empty()) return;
   drc::v1::EpisodeEvent event;
@@ -165,7 +166,7 @@ void Recorder::FillStepRecord(const LoopOutput& output, drc::v1::StepRecord* rec
 }
 
 void Recorder::RefreshUnackedSteps() {
-  std::lock_guard<std::mutex> lock(*spool_mutex_);
+  absl::MutexLock lock(spool_mutex_);
   absl::StatusOr<int64_t> pending = spool_->PendingSteps();
   if (pending.ok()) counters_->unacked_steps = static_cast<uint64_t>(*pending);
 }
@@ -175,7 +176,7 @@ void Recorder::Persist(std::vector<drc::v1::StepRecord>& batch,
   while (!batch.empty() || !events.empty()) {
     absl::Status status;
     {
-      std::lock_guard<std::mutex> lock(*spool_mutex_);
+      absl::MutexLock lock(spool_mutex_);
       status = spool_->AppendSteps(batch);
       if (status.ok()) batch.clear();
       while (status.ok() && !events.empty()) {

@@ -18,12 +18,13 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "arm_agent/agent.h"
 #include "arm_agent/arm_clock.h"
 #include "arm_agent/backend.h"
@@ -113,7 +114,7 @@ class Recorder {
  public:
   // All pointers are borrowed and must outlive the recorder; `video` may be null. `clock`
   // paces telemetry and the backlog count (its steady clock).
-  Recorder(RecorderOptions options, const ArmClock* clock, Spool* spool, std::mutex* spool_mutex,
+  Recorder(RecorderOptions options, const ArmClock* clock, Spool* spool, absl::Mutex* spool_mutex,
            ServerLink* link, EpisodeVideoSink* video, const TelemetrySender* telemetry,
            TelemetryCounters* counters);
   ~Recorder() { Finish(); }
@@ -142,8 +143,8 @@ class Recorder {
 
   const RecorderOptions options_;
   const ArmClock* const clock_;
-  Spool* const spool_;
-  std::mutex* const spool_mutex_;
+  Spool* const spool_ ABSL_PT_GUARDED_BY(spool_mutex_);
+  absl::Mutex* const spool_mutex_;
   ServerLink* const link_;
   EpisodeVideoSink* const video_;
   const TelemetrySender* const telemetry_;

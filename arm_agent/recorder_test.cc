@@ -4,9 +4,10 @@
 
 #include <atomic>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
+
+#include "absl/synchronization/mutex.h"
 
 namespace drc::arm {
 namespace {
@@ -52,12 +53,12 @@ class RecorderTest : public ::testing::Test {
   }
 
   std::vector<SpooledItem> Spooled() {
-    std::lock_guard<std::mutex> lock(spool_mutex_);
+    absl::MutexLock lock(&spool_mutex_);
     return *spool_->ReadAfter(0, 100);
   }
 
   std::atomic<int64_t> steady_ns_{0};
-  std::mutex spool_mutex_;
+  absl::Mutex spool_mutex_;
   std::unique_ptr<Spool> spool_;
   ArmClock clock_;
   TelemetryCounters counters_;
@@ -84,7 +85,7 @@ TEST_F(RecorderTest, SpoolsStepsAndEventsInTheLoopsOrder) {
   }
   EXPECT_TRUE(items[4].event.has_end());
   EXPECT_EQ(recorder.overruns(), 0u);
-  std::lock_guard<std::mutex> lock(spool_mutex_);
+  absl::MutexLock lock(&spool_mutex_);
   EXPECT_EQ(*spool_->OpenEpisode(), "");  // the end closed it
   EXPECT_EQ(*spool_->PendingSteps(), 3);
 }
@@ -105,7 +106,7 @@ TEST_F(RecorderTest, AnEpisodeLeftOpenByAnEarlierRunIsClosedAsAborted) {
   ASSERT_TRUE(items[2].event.has_end());
   EXPECT_EQ(items[2].event.episode_id(), "arm-1");
   EXPECT_EQ(items[2].event.end().outcome(), "aborted");
-  std::lock_guard<std::mutex> lock(spool_mutex_);
+  absl::MutexLock lock(&spool_mutex_);
   EXPECT_EQ(*spool_->OpenEpisode(), "");
 }
 

@@ -7,6 +7,7 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "proto/tls.h"
 
@@ -35,7 +36,7 @@ std::shared_ptr<grpc::ChannelCredentials> Credentials(const LinkConfig& config) 
 }  // namespace
 
 ServerLink::ServerLink(LinkConfig config, drc::v1::ArmHello hello, Spool* spool,
-                       std::mutex* spool_mutex, LinkCallbacks callbacks)
+                       absl::Mutex* spool_mutex, LinkCallbacks callbacks)
     : config_(std::move(config)),
       hello_(std::move(hello)),
       spool_(spool),
@@ -59,7 +60,7 @@ void ServerLink::Start() {
 void ServerLink::Stop() {
   stopping_ = true;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     if (context_ != nullptr) context_->TryCancel();
   }
   Wake();
@@ -68,15 +69,15 @@ void ServerLink::Stop() {
 
 void ServerLink::Wake() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     woken_ = true;
   }
-  wake_.notify_all();
+  wake_.SignalAll();
 }
 
 void ServerLink::SendTelemetry(drc::v1::Telemetry telemetry) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     telemetry_ = std::move(telemetry);
   }
   Wake();
@@ -84,7 +85,7 @@ void ServerLink::SendTelemetry(drc::v1::Telemetry telemetry) {
 
 void ServerLink::SendPolicyAck(drc::v1::PolicyAck ack) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     policy_ack_ = std::move(ack);
   }
   Wake();
@@ -93,7 +94,7 @@ void ServerLink::SendPolicyAck(drc::v1::PolicyAck ack) {
 void ServerLink::NotifySpoolChanged() { Wake(); }
 
 void ServerLink::SetPolicyVersion(const std::string& version) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  absl::MutexLock lock(&mutex_);
   hello_.set_policy_version(version);
 }
 
@@ -101,7 +102,7 @@ bool ServerLink::WaitUntilDrained(double timeout_s) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
   while (Clock::now() < deadline) {
     {
-      std::lock_guard<std::mutex> lock(*spool_mutex_);
+      absl::MutexLock lock(spool_mutex_);
       absl::StatusOr<int64_t> pending = spool_->PendingItems();
       if (pending.ok() && *pending == 0) return true;
     }
@@ -128,9 +129,13 @@ void ServerLink::Run() {
     last_failure = was_connected ? "" : why;
     // A connection that lasted a while starts the backoff afresh.
     if (Clock::now() - started > std::chrono::seconds(5)) backoff_s = config_.initial_backoff_s;
-    std::unique_lock<std::mutex> lock(mutex_);
-    wake_.wait_for(lock, std::chrono::duration<double>(backoff_s),
-                   [this] { return stopping_.load(); });
+    {
+      absl::MutexLock lock(&mutex_);
+      const absl::Time deadline = absl::Now() + absl::Seconds(backoff_s);
+      while (!stopping_.load()) {
+        if (wake_.WaitWithDeadline(&mutex_, deadline)) break;  // timed out
+      }
+    }
     backoff_s = std::min(backoff_s * 2.0, config_.max_backoff_s);
     ++reconnects_;
   }
@@ -163,7 +168,7 @@ void ServerLink::Reader(
         const drc::v1::StepAck& ack = message.step_ack();
         absl::Status status;
         {
-          std::lock_guard<std::mutex> lock(*spool_mutex_);
+          absl::MutexLock lock(spool_mutex_);
           status = spool_->Acknowledge(ack);
         }
         if (!status.ok()) {
@@ -180,7 +185,7 @@ void ServerLink::Reader(
       case drc::v1::ServerToArm::kPing: {
         round_trip_s_ = message.ping().last_round_trip_s();
         {
-          std::lock_guard<std::mutex> lock(mutex_);
+          absl::MutexLock lock(&mutex_);
           pong_nonce_ = message.ping().nonce();
         }
         Wake();
@@ -197,14 +202,14 @@ std::string ServerLink::RunConnection() {
   grpc::ClientContext context;
   if (!config_.token.empty()) context.AddMetadata("authorization", "Bearer " + config_.token);
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     if (stopping_) return "stopping";
     context_ = &context;
   }
   auto stream = stub_->Connect(&context);
   drc::v1::ArmToServer hello;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     *hello.mutable_hello() = hello_;
   }
   last_receive_ns_ = NowNs();
@@ -229,7 +234,7 @@ std::string ServerLink::RunConnection() {
       std::optional<drc::v1::PolicyAck> ack;
       std::optional<drc::v1::Telemetry> telemetry;
       {
-        std::lock_guard<std::mutex> lock(mutex_);
+        absl::MutexLock lock(&mutex_);
         pong.swap(pong_nonce_);
         if (connected_) ack.swap(policy_ack_);  // kept until a connection can carry it
         telemetry.swap(telemetry_);
@@ -251,7 +256,7 @@ std::string ServerLink::RunConnection() {
       // Upload the spool in order; an episode event flushes the steps before it.
       std::vector<SpooledItem> items;
       if (connected_) {
-        std::lock_guard<std::mutex> lock(*spool_mutex_);
+        absl::MutexLock lock(spool_mutex_);
         absl::StatusOr<std::vector<SpooledItem>> read =
             spool_->ReadAfter(sent_after, config_.max_batch);
         if (!read.ok()) {
@@ -287,8 +292,11 @@ std::string ServerLink::RunConnection() {
         break;
       }
       if (items.empty()) {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait_for(lock, std::chrono::milliseconds(20), [this] { return woken_; });
+        absl::MutexLock lock(&mutex_);
+        const absl::Time deadline = absl::Now() + absl::Milliseconds(20);
+        while (!woken_) {
+          if (wake_.WaitWithDeadline(&mutex_, deadline)) break;  // timed out
+        }
       }
     }
   } else {
@@ -301,7 +309,7 @@ std::string ServerLink::RunConnection() {
   if (reader.joinable()) reader.join();
   const grpc::Status status = stream->Finish();
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     context_ = nullptr;
   }
   if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {

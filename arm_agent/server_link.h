@@ -8,15 +8,15 @@
 // backoff, and on every new connection re-sends whatever is still spooled.
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "arm_agent/spool.h"
 #include "drc/v1/arm_link.grpc.pb.h"
 
@@ -54,7 +54,7 @@ class ServerLink {
  public:
   // `spool` and `spool_mutex` are borrowed and must outlive the link; every spool access holds
   // the mutex.
-  ServerLink(LinkConfig config, drc::v1::ArmHello hello, Spool* spool, std::mutex* spool_mutex,
+  ServerLink(LinkConfig config, drc::v1::ArmHello hello, Spool* spool, absl::Mutex* spool_mutex,
              LinkCallbacks callbacks);
   ~ServerLink();
 
@@ -86,9 +86,9 @@ class ServerLink {
   void Wake();
 
   const LinkConfig config_;
-  drc::v1::ArmHello hello_;  // guarded by mutex_
-  Spool* spool_;
-  std::mutex* spool_mutex_;
+  drc::v1::ArmHello hello_ ABSL_GUARDED_BY(mutex_);
+  Spool* spool_ ABSL_PT_GUARDED_BY(spool_mutex_);
+  absl::Mutex* spool_mutex_;
   const LinkCallbacks callbacks_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<drc::v1::ArmLink::Stub> stub_;
@@ -100,13 +100,13 @@ class ServerLink {
   std::atomic<double> round_trip_s_{0.0};
   std::atomic<int64_t> last_receive_ns_{0};
 
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool woken_ = false;
-  std::optional<drc::v1::Telemetry> telemetry_;
-  std::optional<drc::v1::PolicyAck> policy_ack_;
-  std::optional<uint64_t> pong_nonce_;
-  grpc::ClientContext* context_ = nullptr;
+  absl::Mutex mutex_;
+  absl::CondVar wake_;
+  bool woken_ ABSL_GUARDED_BY(mutex_) = false;
+  std::optional<drc::v1::Telemetry> telemetry_ ABSL_GUARDED_BY(mutex_);
+  std::optional<drc::v1::PolicyAck> policy_ack_ ABSL_GUARDED_BY(mutex_);
+  std::optional<uint64_t> pong_nonce_ ABSL_GUARDED_BY(mutex_);
+  grpc::ClientContext* context_ ABSL_GUARDED_BY(mutex_) = nullptr;
 };
 
 }  // namespace drc::arm

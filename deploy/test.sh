@@ -18,6 +18,10 @@ build_dir=${DRC_BUILD_DIR:-build}
 # machine has two cores.
 ctest --test-dir "$build_dir" --output-on-failure --timeout 600 -j "${DRC_TEST_JOBS:-1}"
 
+# The lock annotations (ABSL_GUARDED_BY and friends on absl::Mutex), checked by clang's
+# -Wthread-safety over every file that uses them.
+deploy/thread_safety.sh
+
 # The libFuzzer targets in a clang build of their own (build-fuzz/): the server's decoders and
 # validation layer, and the arm's safety limits under any input (tests/fuzz).
 DRC_FUZZ_SECONDS=${DRC_FUZZ_SECONDS:-30} deploy/fuzz.sh

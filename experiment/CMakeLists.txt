@@ -7,7 +7,7 @@ target_include_directories(drc_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_experiment
   PUBLIC drc_core drc_proto drc_proto_convert drc_child_process drc_stats nlohmann_json::nlohmann_json
          absl::status absl::statusor
-  PRIVATE drc_warnings)
+  PRIVATE absl::synchronization drc_warnings)
 
 add_executable(drc-experiment main.cc)
 target_link_libraries(drc-experiment PRIVATE drc_experiment CLI11::CLI11 drc_warnings)

@@ -11,13 +11,14 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "common/child_process.h"
 #include "common/stats.h"
 #include "core/correction.h"
@@ -54,7 +55,7 @@ std::string BuildDirOfSelf() {
 class Progress {
  public:
   void Phase(const std::string& name, int total) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     phase_ = name;
     total_ = total;
     done_ = 0;
@@ -62,17 +63,17 @@ class Progress {
     Print("started");
   }
   void Step(const std::string& what) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     ++done_;
     Print(what);
   }
   void Note(const std::string& what) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     Print(what);
   }
 
  private:
-  void Print(const std::string& what) {
+  void Print(const std::string& what) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - run_start_).count();
     const double phase_elapsed = std::chrono::duration<double>(Clock::now() - phase_start_).count();
     std::string eta = "";
@@ -85,12 +86,12 @@ class Progress {
     std::fflush(stdout);
   }
 
-  std::mutex mutex_;
-  std::string phase_ = "setup";
-  int total_ = 0;
-  int done_ = 0;
+  absl::Mutex mutex_;
+  std::string phase_ ABSL_GUARDED_BY(mutex_) = "setup";
+  int total_ ABSL_GUARDED_BY(mutex_) = 0;
+  int done_ ABSL_GUARDED_BY(mutex_) = 0;
   Clock::time_point run_start_ = Clock::now();
-  Clock::time_point phase_start_ = Clock::now();
+  Clock::time_point phase_start_ ABSL_GUARDED_BY(mutex_) = Clock::now();
 };
 
 // A number as a flag value or label part: "0.05", "1.4", "2".
@@ -297,8 +298,8 @@ class Fleet {
   // at a time, and waits until all have ended. Which arm ran which scene is the same in every run.
   absl::Status RunUncorrected(const std::vector<std::string>& arm_ids, const ArmScenes& scenes,
                               drc::v1::EpisodeCommand command, const std::string& task) {
-    std::mutex error_mutex;
-    absl::Status error;
+    absl::Mutex error_mutex;
+    absl::Status error;  // guarded by error_mutex
     std::vector<std::thread> workers;
     const int arms = static_cast<int>(arm_ids.size());
     // A liveness bound in wall seconds: the episode's own limit is in simulated time.
@@ -316,7 +317,7 @@ class Fleet {
           if (status.ok())
             status = WaitForEnded(arm, task, command.label(), mine, episode_timeout_s);
           if (!status.ok()) {
-            std::lock_guard<std::mutex> lock(error_mutex);
+            absl::MutexLock lock(&error_mutex);
             error = status;
             return;
           }

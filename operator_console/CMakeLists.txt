@@ -38,7 +38,7 @@ target_link_libraries(drc_console
   PUBLIC drc_proto drc_proto_convert drc_core gRPC::grpc++ absl::status absl::statusor
          nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::LIBEVDEV ${CURSES_LIBRARIES} PkgConfig::HDF5 drc_log absl::strings
-          absl::str_format absl::time drc_address drc_child_process drc_file drc_stats drc_tls
+          absl::str_format absl::synchronization absl::time drc_address drc_child_process drc_file drc_stats drc_tls
           drc_policy_artifact
           drc_warnings
           opencv_core opencv_imgproc opencv_imgcodecs)

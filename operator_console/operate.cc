@@ -8,21 +8,21 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <csignal>
 #include <deque>
 #include <functional>
 #include <iostream>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "core/status_macros.h"
 #include "operator_console/format.h"
@@ -67,7 +67,7 @@ class OperatorLink {
   // Starts connecting unless a stream is up or on its way.
   void Connect() {
     Stop();
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     context_ = client_.StreamContext();
     connecting_ = true;
     reason_.clear();
@@ -82,7 +82,7 @@ class OperatorLink {
     if (!up_) return false;
     v1::ConsoleToServer message;
     *message.mutable_input() = input;
-    std::lock_guard<std::mutex> lock(write_mu_);
+    absl::MutexLock lock(&write_mu_);
     if (!up_ || !stream_->Write(message)) {
       up_ = false;
       return false;
@@ -91,7 +91,7 @@ class OperatorLink {
   }
 
   std::optional<v1::ArmsView> TakeView() {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     std::optional<v1::ArmsView> view = std::move(view_);
     view_.reset();
     return view;
@@ -99,20 +99,23 @@ class OperatorLink {
 
   // TakeView, waiting up to `timeout` for a view (or the stream's end).
   std::optional<v1::ArmsView> WaitView(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mu_);
-    view_arrived_.wait_for(lock, timeout, [this] { return view_.has_value() || ended_; });
+    absl::MutexLock lock(&mu_);
+    const absl::Time deadline = absl::Now() + absl::FromChrono(timeout);
+    while (!view_.has_value() && !ended_) {
+      if (view_arrived_.WaitWithDeadline(&mu_, deadline)) break;  // timed out
+    }
     std::optional<v1::ArmsView> view = std::move(view_);
     view_.reset();
     return view;
   }
 
   std::string reason() const {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     return reason_;
   }
   // The status code the last stream ended with.
   absl::StatusCode code() const {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     return code_;
   }
 
@@ -125,11 +128,11 @@ class OperatorLink {
 
   void Stop() {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (context_) context_->TryCancel();
     }
     if (thread_.joinable()) thread_.join();
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     stream_.reset();
     context_.reset();
     up_ = false;
@@ -150,47 +153,49 @@ class OperatorLink {
       v1::ArmsView view;
       while (stream_->Read(&view)) {
         {
-          std::lock_guard<std::mutex> lock(mu_);
+          absl::MutexLock lock(&mu_);
           view_ = view;
         }
-        view_arrived_.notify_all();
+        view_arrived_.SignalAll();
       }
       up_ = false;
       // Finish only once no Write is under way on the other thread.
-      std::unique_lock<std::mutex> writing(write_mu_);
-      grpc::Status status = stream_->Finish();
-      writing.unlock();
-      std::lock_guard<std::mutex> lock(mu_);
+      grpc::Status status;
+      {
+        absl::MutexLock writing(&write_mu_);
+        status = stream_->Finish();
+      }
+      absl::MutexLock lock(&mu_);
       reason_ = status.ok() ? "the server closed the stream" : DescribeError(FromGrpc(status));
       code_ = FromGrpc(status).code();
     } else {
       grpc::Status status = stream->Finish();
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       reason_ = DescribeError(FromGrpc(status));
       code_ = FromGrpc(status).code();
     }
     connecting_ = false;
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       ended_ = true;
     }
-    view_arrived_.notify_all();
+    view_arrived_.SignalAll();
   }
 
   const ConsoleClient& client_;
   v1::OperatorHello hello_;
-  mutable std::mutex mu_;
-  std::mutex write_mu_;
+  mutable absl::Mutex mu_;
+  absl::Mutex write_mu_;
   std::unique_ptr<grpc::ClientContext> context_;
   std::unique_ptr<grpc::ClientReaderWriter<v1::ConsoleToServer, v1::ArmsView>> stream_;
   std::thread thread_;
   std::atomic<bool> up_{false};
   std::atomic<bool> connecting_{false};
   std::atomic<bool> ended_{false};
-  std::optional<v1::ArmsView> view_;
-  std::condition_variable view_arrived_;
-  std::string reason_;
-  absl::StatusCode code_ = absl::StatusCode::kOk;
+  std::optional<v1::ArmsView> view_ ABSL_GUARDED_BY(mu_);
+  absl::CondVar view_arrived_;
+  std::string reason_ ABSL_GUARDED_BY(mu_);
+  absl::StatusCode code_ ABSL_GUARDED_BY(mu_) = absl::StatusCode::kOk;
 };
 
 // The refusals that retrying cannot change, with what to do about them; OK for the others.
@@ -220,18 +225,18 @@ class CallQueue {
   CallQueue() : thread_([this] { Run(); }) {}
   ~CallQueue() {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       stopping_ = true;
     }
-    cv_.notify_all();
+    cv_.SignalAll();
     thread_.join();
   }
   void Post(std::function<void()> call) {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       calls_.push_back(std::move(call));
     }
-    cv_.notify_all();
+    cv_.SignalAll();
   }
 
  private:
@@ -239,8 +244,8 @@ class CallQueue {
     while (true) {
       std::function<void()> call;
       {
-        std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [this] { return stopping_ || !calls_.empty(); });
+        absl::MutexLock lock(&mu_);
+        while (!stopping_ && calls_.empty()) cv_.Wait(&mu_);
         if (calls_.empty()) return;
         call = std::move(calls_.front());
         calls_.pop_front();
@@ -249,10 +254,10 @@ class CallQueue {
     }
   }
 
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> calls_;
-  bool stopping_ = false;
+  absl::Mutex mu_;
+  absl::CondVar cv_;
+  std::deque<std::function<void()>> calls_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::thread thread_;
 };
 
@@ -334,8 +339,8 @@ class Session {
   uint64_t view_starts_ = 0;
   // The pedal went down on an arm with no episode running: said once per press.
   bool idle_press_noticed_ = false;
-  std::mutex results_mu_;
-  std::vector<std::pair<std::string, absl::Status>> command_results_;
+  absl::Mutex results_mu_;
+  std::vector<std::pair<std::string, absl::Status>> command_results_ ABSL_GUARDED_BY(results_mu_);
   std::vector<EndedEpisode> ended_;
 };
 
@@ -479,7 +484,7 @@ void Session::SelectArm(const std::string& arm_id, const std::string& why) {
 void Session::Command(const v1::CommandArmRequest& request, const std::string& what) {
   calls_->Post([this, request, what] {
     absl::Status status = client_->CommandArm(request);
-    std::lock_guard<std::mutex> lock(results_mu_);
+    absl::MutexLock lock(&results_mu_);
     command_results_.emplace_back(what, status);
   });
 }
@@ -507,7 +512,7 @@ void Session::ChangeParameters(const std::function<void(v1::ArmParameters&)>& ch
   change(parameters);
   calls_->Post([this, parameters] {
     absl::StatusOr<v1::ArmParameters> set = client_->SetArmParameters(parameters);
-    std::lock_guard<std::mutex> lock(results_mu_);
+    absl::MutexLock lock(&results_mu_);
     command_results_.emplace_back(
         absl::StrFormat("%s: %s r=%.3f scale %.2f", parameters.arm_id(),
                         MethodName(parameters.method()), parameters.decay_rate(),
@@ -603,7 +608,7 @@ void Session::HandleKey(int key) {
       const std::string outcome = key == 'Y' ? "success" : key == 'P' ? "partial" : "failure";
       calls_->Post([this, episode_id, outcome] {
         absl::StatusOr<v1::EpisodeSummary> marked = client_->MarkEpisode(episode_id, outcome);
-        std::lock_guard<std::mutex> lock(results_mu_);
+        absl::MutexLock lock(&results_mu_);
         command_results_.emplace_back(absl::StrCat(episode_id, " marked ", outcome),
                                       marked.status());
       });
@@ -710,7 +715,7 @@ void Session::OnView(const v1::ArmsView& view, int64_t now_ns) {
       const std::string arm = request.arm_id();
       calls_->Post([this, request, arm] {
         absl::Status status = client_->CommandArm(request);
-        std::lock_guard<std::mutex> lock(results_mu_);
+        absl::MutexLock lock(&results_mu_);
         command_results_.emplace_back("start:" + arm, status);
       });
     }
@@ -950,7 +955,7 @@ int Session::Run() {
       return 1;
     }
     {
-      std::lock_guard<std::mutex> lock(results_mu_);
+      absl::MutexLock lock(&results_mu_);
       for (const auto& [what, result] : command_results_) {
         if (absl::StartsWith(what, "start:")) {
           if (runner_) runner_->CommandResult(what.substr(6), result, now_ns);

@@ -40,7 +40,7 @@ target_link_libraries(drc_policy_synthetic PUBLIC drc_policy_artifact PRIVATE dr
 add_library(drc_policy_trainer_service STATIC trainer_service.cc)
 target_link_libraries(drc_policy_trainer_service
   PUBLIC drc_policy drc_proto
-  PRIVATE drc_proto_convert drc_address drc_log absl::strings drc_warnings)
+  PRIVATE drc_proto_convert drc_address drc_log absl::strings absl::synchronization drc_warnings)
 
 # drc-policy-wrap: a TorchScript module as a checked artifact (drc-console policies import).
 add_executable(drc-policy-wrap wrap_main.cc)

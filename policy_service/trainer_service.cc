@@ -7,14 +7,16 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <map>
 #include <thread>
 #include <tuple>
 #include <utility>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
@@ -58,10 +60,10 @@ class CancelWatcher {
       : context_(context), thread_([this] { Run(); }) {}
   ~CancelWatcher() {
     {
-      std::lock_guard lock(mutex_);
+      absl::MutexLock lock(&mutex_);
       done_ = true;
     }
-    wake_.notify_all();
+    wake_.SignalAll();
     thread_.join();
   }
 
@@ -70,27 +72,27 @@ class CancelWatcher {
 
   // The client call to cancel along with the job (nullptr: none).
   void SetClientContext(grpc::ClientContext* client) {
-    std::lock_guard lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     client_ = client;
     if (client_ != nullptr && cancelled_) client_->TryCancel();
   }
 
  private:
   void Run() {
-    std::unique_lock lock(mutex_);
+    absl::MutexLock lock(&mutex_);
     while (!done_) {
       if (!cancelled_ && context_->IsCancelled()) cancelled_ = true;
       if (cancelled_ && client_ != nullptr) client_->TryCancel();
-      wake_.wait_for(lock, kCancelPollPeriod);
+      wake_.WaitWithTimeout(&mutex_, absl::FromChrono(kCancelPollPeriod));
     }
   }
 
   grpc::ServerContext* context_;
   std::atomic<bool> cancelled_{false};
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool done_ = false;
-  grpc::ClientContext* client_ = nullptr;
+  absl::Mutex mutex_;
+  absl::CondVar wake_;
+  bool done_ ABSL_GUARDED_BY(mutex_) = false;
+  grpc::ClientContext* client_ ABSL_GUARDED_BY(mutex_) = nullptr;
   std::thread thread_;
 };
 
@@ -310,11 +312,11 @@ grpc::Status TrainerService::Train(grpc::ServerContext* context, const v1::Train
                           "(drc-server --trainer-token must match it)");
     }
   }
-  std::unique_lock job(job_mutex_, std::try_to_lock);
-  if (!job.owns_lock()) {
+  if (job_running_.exchange(true)) {
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                         "the trainer is running another job; retry when it has finished");
   }
+  absl::Cleanup job_done = [this] { job_running_ = false; };
   Logger()->info("job {}: version {} from parent \"{}\", {} demo + {} corrected episodes",
                  request->job_id(), request->version(), request->parent_version(),
                  request->dataset().demo_episode_ids_size(),

@@ -8,8 +8,8 @@
 #include <grpcpp/security/credentials.h>
 #include <grpcpp/security/server_credentials.h>
 
+#include <atomic>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -59,7 +59,8 @@ class TrainerService final : public v1::Trainer::Service {
  private:
   TrainerServiceOptions options_;
   std::shared_ptr<grpc::Channel> channel_;
-  std::mutex job_mutex_;
+  // One job at a time: a second Train call is refused (RESOURCE_EXHAUSTED), not queued.
+  std::atomic<bool> job_running_{false};
 };
 
 struct TrainerServerOptions {

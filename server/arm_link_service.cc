@@ -6,10 +6,11 @@
 #include <atomic>
 #include <deque>
 #include <memory>
-#include <mutex>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "server/convert.h"
 #include "server/training.h"
@@ -86,7 +87,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   // --- ArmPeer ---------------------------------------------------------------------------
   bool Send(v1::ServerToArm message, bool bulk) override {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (finishing_) return false;
       (bulk ? bulk_ : urgent_).push_back({std::move(message), 0});
     }
@@ -96,7 +97,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
 
   bool SendInput(const v1::OperatorInput& input, int64_t received_ns) override {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (finishing_) return false;
       v1::ServerToArm message;
       *message.mutable_input() = input;
@@ -109,7 +110,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
 
   void Close(const grpc::Status& status) override {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (finishing_) return;
       finishing_ = true;
       finish_status_ = status;
@@ -120,7 +121,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   }
 
   size_t QueuedMessages() override {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     return urgent_.size() + bulk_.size();
   }
 
@@ -140,7 +141,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     if (deps_.metrics) deps_.metrics->CountArmIn();
     Handle();
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       reading_ = false;
     }
     StartReading();
@@ -148,7 +149,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
 
   void OnWriteDone(bool ok) override {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       writing_ = false;
       if (!ok && !finishing_) {
         finishing_ = true;
@@ -177,7 +178,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   // wait for their commit.
   void StartReading() {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (reading_ || finishing_) return;
       if (pending_batches_ >= kMaxPendingBatches) {
         paused_ = true;
@@ -193,12 +194,14 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   void Pump() {
     int64_t received_ns = 0;
     bool finish = false;
+    grpc::Status status;  // finish_status_, read under the lock
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (writing_ || finish_called_) return;
       if (finishing_) {
         finish_called_ = true;
         finish = true;
+        status = finish_status_;
       } else {
         std::deque<Outgoing>& queue = !urgent_.empty() ? urgent_ : bulk_;
         if (queue.empty()) return;
@@ -209,7 +212,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
       }
     }
     if (finish) {
-      Finish(finish_status_);
+      Finish(status);
       return;
     }
     if (received_ns != 0 && deps_.metrics) {
@@ -304,7 +307,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     }
     if (rows.empty()) return;
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       ++pending_batches_;
     }
     std::weak_ptr<ArmStream> weak = weak_from_this();
@@ -347,13 +350,13 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
             self->Send(std::move(message), false);
           }
           {
-            std::lock_guard<std::mutex> lock(self->mu_);
+            absl::MutexLock lock(&self->mu_);
             --self->pending_batches_;
           }
           self->StartReading();
         });
     if (!submitted.ok()) {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       --pending_batches_;
     }
   }
@@ -432,17 +435,17 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   std::atomic<int64_t> last_receive_ns_;
   std::atomic<bool> paused_{false};
 
-  std::mutex mu_;
-  std::deque<Outgoing> urgent_;
-  std::deque<Outgoing> bulk_;
+  absl::Mutex mu_;
+  std::deque<Outgoing> urgent_ ABSL_GUARDED_BY(mu_);
+  std::deque<Outgoing> bulk_ ABSL_GUARDED_BY(mu_);
   v1::ServerToArm current_;
-  bool writing_ = false;
-  bool reading_ = false;
-  bool finishing_ = false;
-  bool finish_called_ = false;
-  grpc::Status finish_status_;
-  uint64_t next_input_seq_ = 1;
-  int pending_batches_ = 0;
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool reading_ ABSL_GUARDED_BY(mu_) = false;
+  bool finishing_ ABSL_GUARDED_BY(mu_) = false;
+  bool finish_called_ ABSL_GUARDED_BY(mu_) = false;
+  grpc::Status finish_status_ ABSL_GUARDED_BY(mu_);
+  uint64_t next_input_seq_ ABSL_GUARDED_BY(mu_) = 1;
+  int pending_batches_ ABSL_GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "server/convert.h"
 
@@ -27,7 +28,7 @@ absl::Status Hub::Load(storage::Store& store) {
   if (!arms.ok()) return arms.status();
   absl::StatusOr<std::vector<storage::RolloutRow>> rollout = store.ListRollout();
   if (!rollout.ok()) return rollout.status();
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (storage::ArmRow& row : *arms) {
     ArmEntry& e = arms_[row.arm_id];
     e.arm_id = row.arm_id;
@@ -66,7 +67,7 @@ absl::Status Hub::Load(storage::Store& store) {
 }
 
 void Hub::Start() {
-  std::lock_guard<std::mutex> lock(loop_mu_);
+  absl::MutexLock lock(&loop_mu_);
   if (thread_.joinable()) return;
   stopping_ = false;
   thread_ = std::thread([this] { Loop(); });
@@ -74,10 +75,9 @@ void Hub::Start() {
 
 void Hub::Stop() {
   {
-    std::lock_guard<std::mutex> lock(loop_mu_);
+    absl::MutexLock lock(&loop_mu_);
     stopping_ = true;
   }
-  loop_wake_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 
@@ -85,12 +85,15 @@ void Hub::Loop() {
   // Views every view period and pings every ping period; wake at the finer of the two.
   auto period =
       std::chrono::nanoseconds(std::min(options_.view_period_ns, options_.ping_period_ns));
-  std::unique_lock<std::mutex> lock(loop_mu_);
-  while (!stopping_) {
-    lock.unlock();
+  const absl::Duration wait = absl::FromChrono(period);
+  for (;;) {
+    {
+      absl::MutexLock lock(&loop_mu_);
+      if (stopping_) return;
+    }
     Tick();
-    lock.lock();
-    loop_wake_.wait_for(lock, period, [this] { return stopping_; });
+    absl::MutexLock lock(&loop_mu_);
+    loop_mu_.AwaitWithTimeout(absl::Condition(&stopping_), wait);
   }
 }
 
@@ -111,7 +114,7 @@ void Hub::Tick() {
   std::vector<std::shared_ptr<ArmPeer>> live;
   int connected = 0;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     for (auto& [id, arm] : arms_) {
       if (!arm.link) continue;
       int64_t idle = now - arm.link->last_receive_ns();
@@ -306,7 +309,7 @@ absl::Status Hub::ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer>
   v1::ServerToArm ack;
   std::vector<Push> pushes;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     ArmEntry& arm = arms_[hello.arm_id()];
     if (arm.link) {
       return absl::AlreadyExistsError(absl::StrCat(
@@ -352,7 +355,7 @@ absl::Status Hub::ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer>
 }
 
 void Hub::DisconnectArm(const std::string& arm_id, const ArmPeer* link) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = arms_.find(arm_id);
   if (it == arms_.end()) return;
   ArmEntry& arm = it->second;
@@ -372,7 +375,7 @@ void Hub::OnTelemetry(const std::string& arm_id, v1::Telemetry telemetry) {
   std::shared_ptr<ArmPeer> answer_link;
   v1::OperatorInput answer;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = arms_.find(arm_id);
     if (it == arms_.end()) return;
     ArmEntry& arm = it->second;
@@ -427,7 +430,7 @@ v1::OperatorInput Hub::NothingFor(const std::string& arm_id, uint64_t clock_step
 
 void Hub::OnPong(const std::string& arm_id, uint64_t nonce) {
   int64_t now = clock_();
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = arms_.find(arm_id);
   if (it == arms_.end() || it->second.ping_nonce != nonce) return;
   it->second.round_trip_s = (now - it->second.ping_sent_ns) * 1e-9;
@@ -436,7 +439,7 @@ void Hub::OnPong(const std::string& arm_id, uint64_t nonce) {
 void Hub::OnPolicyAck(const std::string& arm_id, const v1::PolicyAck& ack) {
   std::vector<Push> pushes;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = arms_.find(arm_id);
     if (it == arms_.end()) return;
     ArmEntry& arm = it->second;
@@ -468,7 +471,7 @@ void Hub::OnPolicyAck(const std::string& arm_id, const v1::PolicyAck& ack) {
 }
 
 std::string Hub::ArmTask(const std::string& arm_id) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = arms_.find(arm_id);
   return it == arms_.end() ? "" : it->second.hello.task();
 }
@@ -478,7 +481,7 @@ absl::StatusOr<uint64_t> Hub::ConnectConsole(const std::string& console_name,
                                              bool want_frames,
                                              const std::vector<std::string>& lockstep_arms,
                                              std::shared_ptr<ConsolePeer> link) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (const std::string& arm_id : lockstep_arms) {
     const uint64_t other = LockstepConsoleLocked(arm_id);
     auto arm = arms_.find(arm_id);
@@ -525,7 +528,7 @@ void Hub::DisconnectConsole(uint64_t console_id) {
   // Lockstep arms it supervised: released, and an awaited step answered at once.
   std::vector<std::pair<std::shared_ptr<ArmPeer>, v1::OperatorInput>> answers;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = consoles_.find(console_id);
     if (it == consoles_.end()) return;
     ConsoleEntry& c = it->second;
@@ -559,7 +562,7 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
   std::shared_ptr<ArmPeer> release_link;
   v1::OperatorInput release;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto c = consoles_.find(console_id);
     if (c == consoles_.end()) return "console is not registered";
     ConsoleEntry& console = c->second;
@@ -624,7 +627,7 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
 
 v1::ArmsView Hub::ViewFor(uint64_t console_id, const std::string& notice) {
   int64_t now = clock_();
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto c = consoles_.find(console_id);
   static const ConsoleEntry kNoConsole;
   return ViewLocked(c == consoles_.end() ? kNoConsole : c->second, now, notice);
@@ -645,7 +648,7 @@ v1::ArmsView Hub::ViewLocked(const ConsoleEntry& console, int64_t now_ns,
 
 std::vector<v1::ArmState> Hub::ListArms() {
   int64_t now = clock_();
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   std::vector<v1::ArmState> out;
   for (const auto& [id, arm] : arms_) {
     out.push_back(StateLocked(arm, now));
@@ -658,7 +661,7 @@ absl::StatusOr<v1::ArmParameters> Hub::SetParameters(const v1::ArmParameters& pa
   std::shared_ptr<ArmPeer> link;
   v1::OperatorInput input;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = arms_.find(parameters.arm_id());
     if (it == arms_.end()) return absl::NotFoundError(absl::StrCat("no arm ", parameters.arm_id()));
     ArmEntry& arm = it->second;
@@ -690,7 +693,7 @@ absl::Status Hub::Command(const v1::CommandArmRequest& request, const std::strin
   std::shared_ptr<ArmPeer> link;
   v1::ServerToArm message;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = arms_.find(request.arm_id());
     if (it == arms_.end()) return absl::NotFoundError(absl::StrCat("no arm ", request.arm_id()));
     if (!it->second.link) {
@@ -719,7 +722,7 @@ absl::StatusOr<std::vector<std::string>> Hub::Deploy(
   std::vector<std::string> started;
   std::vector<Push> pushes;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     std::vector<ArmEntry*> targets;
     if (arm_ids.empty()) {
       for (auto& [id, arm] : arms_) {
@@ -760,7 +763,7 @@ absl::StatusOr<std::vector<std::string>> Hub::Deploy(
 }
 
 std::vector<v1::ArmRollout> Hub::Rollout() {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   std::vector<v1::ArmRollout> out;
   for (const auto& [id, arm] : arms_) {
     v1::ArmRollout r;
@@ -774,7 +777,7 @@ std::vector<v1::ArmRollout> Hub::Rollout() {
 }
 
 std::string Hub::CurrentVersion(const std::vector<std::string>& arm_ids, const std::string& task) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (const auto& [id, arm] : arms_) {
     bool selected = arm_ids.empty()
                         ? (task.empty() || arm.hello.task() == task)
@@ -790,7 +793,7 @@ void Hub::CloseAll(const grpc::Status& status) {
   std::vector<std::shared_ptr<ArmPeer>> arms;
   std::vector<std::shared_ptr<ConsolePeer>> consoles;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     for (auto& [id, arm] : arms_) {
       if (arm.link) arms.push_back(arm.link);
     }
@@ -801,7 +804,7 @@ void Hub::CloseAll(const grpc::Status& status) {
 }
 
 int Hub::connected_arms() {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   int n = 0;
   for (const auto& [id, arm] : arms_) n += arm.link ? 1 : 0;
   return n;

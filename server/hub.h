@@ -8,18 +8,18 @@
 // Thread-safety: every public method is thread-safe and returns quickly (one short lock; it never
 // waits on I/O). Messages to streams are queued on the ArmPeer/ConsolePeer, never written inline.
 
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "drc/v1/arm_link.pb.h"
 #include "drc/v1/operator.pb.h"
 #include "drc/v1/policies.pb.h"
@@ -184,24 +184,27 @@ class Hub {
     uint64_t last_input_seq = 0;
   };
 
-  v1::ArmState StateLocked(const ArmEntry& arm, int64_t now_ns) const;
+  v1::ArmState StateLocked(const ArmEntry& arm, int64_t now_ns) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // The view for one console, numbered with the next view sequence.
-  v1::ArmsView ViewLocked(const ConsoleEntry& console, int64_t now_ns, const std::string& notice);
+  v1::ArmsView ViewLocked(const ConsoleEntry& console, int64_t now_ns, const std::string& notice)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // The lockstep console that answers for this arm (0 = none).
-  uint64_t LockstepConsoleLocked(const std::string& arm_id) const;
+  uint64_t LockstepConsoleLocked(const std::string& arm_id) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // A released-pedal input answering lockstep step `clock_step` of the arm.
   v1::OperatorInput NothingFor(const std::string& arm_id, uint64_t clock_step) const;
   void AuditLocked(const std::string& actor, const std::string& arm_id, const std::string& action,
-                   const std::string& detail);
-  void PersistArmLocked(const ArmEntry& arm);
-  void PersistRolloutLocked(const ArmEntry& arm);
+                   const std::string& detail) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void PersistArmLocked(const ArmEntry& arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void PersistRolloutLocked(const ArmEntry& arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   struct Push {
     std::shared_ptr<ArmPeer> link;
     std::shared_ptr<const storage::PolicyRow> policy;
   };
   // Marks the arm's desired version pending when the arm runs another one; the caller sends the
   // returned push after unlocking (copying megabytes must not hold the registry lock).
-  std::vector<Push> PushDesiredLocked(ArmEntry& arm);
+  std::vector<Push> PushDesiredLocked(ArmEntry& arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void SendPolicy(const Push& push);
   v1::OperatorInput ReleaseInput(const std::string& arm_id, const ConsoleEntry& console) const;
   void Loop();
@@ -211,21 +214,23 @@ class Hub {
   Metrics* const metrics_;
   const Clock clock_;
 
-  std::mutex mu_;
-  std::map<std::string, ArmEntry> arms_;
-  std::map<uint64_t, ConsoleEntry> consoles_;
-  uint64_t next_console_id_ = 1;
-  uint64_t next_nonce_ = 1;
-  uint64_t next_view_sequence_ = 1;
-  int64_t last_view_ns_ = 0;
-  int64_t last_rate_ns_ = 0;
+  // The registry: every arm and console, and what routing and views need. Held only for map
+  // work and small copies (never across a write to a stream or the store).
+  absl::Mutex mu_;
+  std::map<std::string, ArmEntry> arms_ ABSL_GUARDED_BY(mu_);
+  std::map<uint64_t, ConsoleEntry> consoles_ ABSL_GUARDED_BY(mu_);
+  uint64_t next_console_id_ ABSL_GUARDED_BY(mu_) = 1;
+  uint64_t next_nonce_ ABSL_GUARDED_BY(mu_) = 1;
+  uint64_t next_view_sequence_ ABSL_GUARDED_BY(mu_) = 1;
+  int64_t last_view_ns_ ABSL_GUARDED_BY(mu_) = 0;
   // Artifacts of versions some arm should run, by version.
-  std::map<std::string, std::shared_ptr<const storage::PolicyRow>> artifacts_;
+  std::map<std::string, std::shared_ptr<const storage::PolicyRow>> artifacts_ ABSL_GUARDED_BY(mu_);
 
-  std::mutex loop_mu_;
-  std::condition_variable loop_wake_;
-  bool stopping_ = false;
+  absl::Mutex loop_mu_;
+  bool stopping_ ABSL_GUARDED_BY(loop_mu_) = false;
   std::thread thread_;
+  // Only the loop thread (Tick) touches this.
+  int64_t last_rate_ns_ = 0;
 };
 
 }  // namespace drc::server

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <memory>
-#include <mutex>
 #include <optional>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "server/convert.h"
 
 namespace drc::server {
@@ -32,7 +33,7 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
 
   void SendView(v1::ArmsView view) override {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (finishing_) return;
       // Views are built on several threads; one built earlier never overtakes a later one.
       if (view.sequence() != 0 && view.sequence() < last_sequence_) return;
@@ -44,7 +45,7 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
 
   void Close(const grpc::Status& status) override {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (finishing_) return;
       finishing_ = true;
       finish_status_ = status;
@@ -66,7 +67,7 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
 
   void OnWriteDone(bool ok) override {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       writing_ = false;
       if (!ok && !finishing_) {
         finishing_ = true;
@@ -153,12 +154,14 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
 
   void Pump() {
     bool finish = false;
+    grpc::Status status;  // finish_status_, read under the lock
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (writing_ || finish_called_) return;
       if (finishing_) {
         finish_called_ = true;
         finish = true;
+        status = finish_status_;
       } else {
         if (!pending_.has_value()) return;
         current_ = std::move(*pending_);
@@ -167,7 +170,7 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
       }
     }
     if (finish) {
-      Finish(finish_status_);
+      Finish(status);
       return;
     }
     StartWrite(&current_);
@@ -181,14 +184,14 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
   uint64_t console_id_ = 0;
   bool watch_only_ = false;
 
-  std::mutex mu_;
-  std::optional<v1::ArmsView> pending_;
-  uint64_t last_sequence_ = 0;
+  absl::Mutex mu_;
+  std::optional<v1::ArmsView> pending_ ABSL_GUARDED_BY(mu_);
+  uint64_t last_sequence_ ABSL_GUARDED_BY(mu_) = 0;
   v1::ArmsView current_;
-  bool writing_ = false;
-  bool finishing_ = false;
-  bool finish_called_ = false;
-  grpc::Status finish_status_;
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool finishing_ ABSL_GUARDED_BY(mu_) = false;
+  bool finish_called_ ABSL_GUARDED_BY(mu_) = false;
+  grpc::Status finish_status_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace

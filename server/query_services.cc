@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <optional>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "server/convert.h"
 #include "server/training.h"
 
@@ -545,7 +546,7 @@ class JobWatcher final : public grpc::ServerWriteReactor<v1::TrainingJob> {
   void OnWriteDone(bool ok) override {
     bool finish = false;
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       writing_ = false;
       if (!ok || (last_written_final_ && !pending_)) {
         finish = !finished_;
@@ -561,7 +562,7 @@ class JobWatcher final : public grpc::ServerWriteReactor<v1::TrainingJob> {
   void OnCancel() override {
     bool finish = false;
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       finish = !finished_ && !writing_;
       if (finish) finished_ = true;
       cancelled_ = true;
@@ -576,7 +577,7 @@ class JobWatcher final : public grpc::ServerWriteReactor<v1::TrainingJob> {
  private:
   void Offer(const v1::TrainingJob& job) {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (finished_ || cancelled_) return;
       pending_ = job;
     }
@@ -584,7 +585,7 @@ class JobWatcher final : public grpc::ServerWriteReactor<v1::TrainingJob> {
   }
   void Pump() {
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (writing_ || !pending_ || finished_ || cancelled_) return;
       current_ = std::move(*pending_);
       pending_.reset();
@@ -598,13 +599,13 @@ class JobWatcher final : public grpc::ServerWriteReactor<v1::TrainingJob> {
 
   TrainingManager* training_;
   uint64_t watch_id_ = 0;
-  std::mutex mu_;
-  std::optional<v1::TrainingJob> pending_;
+  absl::Mutex mu_;
+  std::optional<v1::TrainingJob> pending_ ABSL_GUARDED_BY(mu_);
   v1::TrainingJob current_;
-  bool writing_ = false;
-  bool finished_ = false;
-  bool cancelled_ = false;
-  bool last_written_final_ = false;
+  bool writing_ ABSL_GUARDED_BY(mu_) = false;
+  bool finished_ ABSL_GUARDED_BY(mu_) = false;
+  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
+  bool last_written_final_ ABSL_GUARDED_BY(mu_) = false;
 };
 
 }  // namespace

@@ -6,15 +6,15 @@
 //
 // Thread-safety: Post may be called from any thread; tasks run on the pool's threads.
 
-#include <condition_variable>
 #include <deque>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "storage/store.h"
 
 namespace drc::server {
@@ -37,10 +37,10 @@ class ReaderPool {
   void Loop(storage::Store* store);
 
   std::vector<std::unique_ptr<storage::Store>> stores_;
-  std::mutex mu_;
-  std::condition_variable wake_;
-  std::deque<Task> tasks_;
-  bool stopping_ = false;
+  absl::Mutex mu_;
+  absl::CondVar wake_;
+  std::deque<Task> tasks_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> threads_;
 };
 

@@ -6,12 +6,13 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "common/file.h"
 #include "common/log.h"
 #include "grpcpp/grpcpp.h"
@@ -63,16 +64,17 @@ struct Server::Impl {
   int port = 0;
   bool shut_down = false;
 
-  std::mutex housekeeping_mu;
-  std::condition_variable housekeeping_wake;
-  bool housekeeping_stop = false;
+  absl::Mutex housekeeping_mu;
+  bool housekeeping_stop ABSL_GUARDED_BY(housekeeping_mu) = false;
   std::thread housekeeping;
 
   // Every second the writer's queue, every five the database size, for the metrics.
   void Housekeeping() {
-    std::unique_lock<std::mutex> lock(housekeeping_mu);
-    for (int tick = 0; !housekeeping_stop; ++tick) {
-      lock.unlock();
+    for (int tick = 0;; ++tick) {
+      {
+        absl::MutexLock lock(&housekeeping_mu);
+        if (housekeeping_stop) return;
+      }
       metrics->SetWriterQueued(writer->queued_weight());
       if (tick % 5 == 0) {
         readers->Post([m = metrics.get()](storage::Store& store) {
@@ -80,9 +82,8 @@ struct Server::Impl {
           if (size.ok()) m->SetDbSize(*size);
         });
       }
-      lock.lock();
-      housekeeping_wake.wait_for(lock, std::chrono::seconds(1),
-                                 [this] { return housekeeping_stop; });
+      absl::MutexLock lock(&housekeeping_mu);
+      housekeeping_mu.AwaitWithTimeout(absl::Condition(&housekeeping_stop), absl::Seconds(1));
     }
   }
 };
@@ -230,10 +231,9 @@ void Server::Shutdown() {
   i.shut_down = true;
   Log()->info("shutting down: closing streams, committing, closing the database");
   {
-    std::lock_guard<std::mutex> lock(i.housekeeping_mu);
+    absl::MutexLock lock(&i.housekeeping_mu);
     i.housekeeping_stop = true;
   }
-  i.housekeeping_wake.notify_all();
   if (i.housekeeping.joinable()) i.housekeeping.join();
   i.hub->Stop();
   i.training->Stop();

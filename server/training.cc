@@ -9,6 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "core/status_macros.h"
 #include "policy_service/artifact.h"
@@ -108,7 +109,7 @@ TrainingManager::~TrainingManager() { Stop(); }
 absl::Status TrainingManager::Start() {
   absl::StatusOr<std::vector<storage::JobRow>> rows = store_->ListJobs(0, 0);
   if (!rows.ok()) return rows.status();
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (const storage::JobRow& row : *rows) {
     v1::TrainingJob job = ToProto(row);
     if (!Finished(job.state())) {
@@ -132,12 +133,12 @@ absl::Status TrainingManager::Start() {
 
 void TrainingManager::Stop() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     stopping_ = true;
     cancel_running_ = true;
     if (running_context_ != nullptr) running_context_->TryCancel();
   }
-  wake_.notify_all();
+  wake_.SignalAll();
   if (thread_.joinable()) thread_.join();
 }
 
@@ -272,7 +273,7 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
   }
   v1::TrainingJob job;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (stopping_) return absl::UnavailableError("the server is shutting down");
     job.set_job_id(absl::StrCat("job-", next_job_number_++));
     job.set_state(v1::JOB_STATE_QUEUED);
@@ -286,7 +287,7 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
     UpdateLocked(job, true);
     events_.push_back(Event{job.job_id(), ""});
   }
-  wake_.notify_one();
+  wake_.Signal();
   Log()->info(
       "{} queued ({}, task {}, {} demo + {} corrected episodes ({} left out by the selection), "
       "base '{}')",
@@ -296,7 +297,7 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
 }
 
 absl::StatusOr<v1::TrainingJob> TrainingManager::Get(const std::string& job_id) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = jobs_.find(job_id);
   if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no training job ", job_id));
   return it->second;
@@ -305,7 +306,7 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Get(const std::string& job_id) 
 std::vector<v1::TrainingJob> TrainingManager::List(v1::JobState state, uint32_t limit) {
   std::vector<v1::TrainingJob> out;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     for (const auto& [id, job] : jobs_) {
       if (state == v1::JOB_STATE_UNSPECIFIED || job.state() == state) out.push_back(job);
     }
@@ -319,7 +320,7 @@ std::vector<v1::TrainingJob> TrainingManager::List(v1::JobState state, uint32_t 
 }
 
 absl::StatusOr<v1::TrainingJob> TrainingManager::Cancel(const std::string& job_id) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = jobs_.find(job_id);
   if (it == jobs_.end()) return absl::NotFoundError(absl::StrCat("no training job ", job_id));
   v1::TrainingJob job = it->second;
@@ -344,7 +345,7 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Cancel(const std::string& job_i
 
 uint64_t TrainingManager::Watch(const std::string& job_id,
                                 std::function<void(const v1::TrainingJob&)> on_change) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = jobs_.find(job_id);
   if (it == jobs_.end()) return 0;
   on_change(it->second);
@@ -354,26 +355,26 @@ uint64_t TrainingManager::Watch(const std::string& job_id,
 }
 
 void TrainingManager::Unwatch(uint64_t watch_id) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   watchers_.erase(watch_id);
 }
 
 void TrainingManager::OnCorrectedEpisodeEnded(const std::string& task) {
   if (options_.retrain_every <= 0) return;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (stopping_) return;
     events_.push_back(Event{"", task});
   }
-  wake_.notify_one();
+  wake_.Signal();
 }
 
 void TrainingManager::Loop() {
   for (;;) {
     Event event;
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      wake_.wait(lock, [this] { return stopping_ || !events_.empty(); });
+      absl::MutexLock lock(&mu_);
+      while (!stopping_ && events_.empty()) wake_.Wait(&mu_);
       if (stopping_) return;
       event = std::move(events_.front());
       events_.pop_front();
@@ -414,7 +415,7 @@ void TrainingManager::AutoTrigger(const std::string& task) {
   if (job.ok()) return;
   // Make the missed retraining visible as a failed job rather than only a log line.
   Log()->warn("auto trigger for {}: {}", task, job.status().ToString());
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   v1::TrainingJob failed;
   failed.set_job_id(absl::StrCat("job-", next_job_number_++));
   failed.set_state(v1::JOB_STATE_FAILED);
@@ -431,7 +432,7 @@ void TrainingManager::RunJob(const std::string& job_id) {
   v1::TrainingJob job;
   grpc::ClientContext context;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = jobs_.find(job_id);
     if (it == jobs_.end() || it->second.state() != v1::JOB_STATE_QUEUED) return;
     job = it->second;
@@ -443,7 +444,7 @@ void TrainingManager::RunJob(const std::string& job_id) {
     UpdateLocked(job, true);
   }
   auto finish = [&](v1::JobState state, const std::string& error) {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     job.set_state(state);
     job.set_error(error);
     job.set_finished_ns(clock_());
@@ -459,7 +460,7 @@ void TrainingManager::RunJob(const std::string& job_id) {
 
   absl::StatusOr<std::string> reserved;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     reserved = ReserveVersionLocked(*store_);
   }
   if (!reserved.ok()) return finish(v1::JOB_STATE_FAILED, reserved.status().ToString());
@@ -485,7 +486,7 @@ void TrainingManager::RunJob(const std::string& job_id) {
   int64_t last_persist = 0;
   while (reader->Read(&update)) {
     if (update.has_progress()) {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       *job.mutable_progress() = update.progress();
       int64_t now = clock_();
       bool persist = now - last_persist > 1'000'000'000;
@@ -512,7 +513,7 @@ void TrainingManager::RunJob(const std::string& job_id) {
   grpc::Status status = reader->Finish();
   bool cancelled;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     cancelled = cancel_running_;
   }
   if (cancelled) return finish(v1::JOB_STATE_CANCELLED, "cancelled");
@@ -585,7 +586,7 @@ absl::StatusOr<storage::PolicyRow> TrainingManager::StoreImported(std::string_vi
   }
   absl::StatusOr<std::string> version;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     version = ReserveVersionLocked(store);
   }
   if (!version.ok()) return version.status();

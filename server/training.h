@@ -12,19 +12,19 @@
 // Thread-safety: every public method is thread-safe. Trigger reads the database through the
 // Store it is given (a reader-pool connection); nothing here blocks a gRPC reaction.
 
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <string_view>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "drc/v1/trainer.grpc.pb.h"
 #include "drc/v1/training.pb.h"
 #include "grpcpp/grpcpp.h"
@@ -96,10 +96,11 @@ class TrainingManager {
   void RunJob(const std::string& job_id);
   void AutoTrigger(const std::string& task);
   // Records the job (memory, watchers, store). Caller holds mu_.
-  void UpdateLocked(const v1::TrainingJob& job, bool persist);
+  void UpdateLocked(const v1::TrainingJob& job, bool persist) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // "v<n>" above every stored version and every one handed out before. Caller holds mu_.
-  absl::StatusOr<std::string> ReserveVersionLocked(storage::Store& store);
-  void PublishJobCountsLocked();
+  absl::StatusOr<std::string> ReserveVersionLocked(storage::Store& store)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void PublishJobCountsLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const TrainingOptions options_;
   storage::Writer* const writer_;
@@ -109,23 +110,23 @@ class TrainingManager {
   const Clock clock_;
   std::unique_ptr<v1::Trainer::Stub> stub_;
 
-  std::mutex mu_;
-  std::condition_variable wake_;
-  std::deque<Event> events_;
-  bool stopping_ = false;
-  std::map<std::string, v1::TrainingJob> jobs_;
-  uint64_t next_job_number_ = 1;
+  absl::Mutex mu_;
+  absl::CondVar wake_;
+  std::deque<Event> events_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  std::map<std::string, v1::TrainingJob> jobs_ ABSL_GUARDED_BY(mu_);
+  uint64_t next_job_number_ ABSL_GUARDED_BY(mu_) = 1;
   // The highest version number ReserveVersionLocked has handed out.
-  int reserved_version_number_ = 0;
+  int reserved_version_number_ ABSL_GUARDED_BY(mu_) = 0;
   struct Watcher {
     std::string job_id;
     std::function<void(const v1::TrainingJob&)> on_change;
   };
-  std::map<uint64_t, Watcher> watchers_;
-  uint64_t next_watch_id_ = 1;
-  std::string running_job_;
-  grpc::ClientContext* running_context_ = nullptr;
-  bool cancel_running_ = false;
+  std::map<uint64_t, Watcher> watchers_ ABSL_GUARDED_BY(mu_);
+  uint64_t next_watch_id_ ABSL_GUARDED_BY(mu_) = 1;
+  std::string running_job_ ABSL_GUARDED_BY(mu_);
+  grpc::ClientContext* running_context_ ABSL_GUARDED_BY(mu_) = nullptr;
+  bool cancel_running_ ABSL_GUARDED_BY(mu_) = false;
   std::thread thread_;
 };
 

@@ -12,7 +12,7 @@ add_library(drc_storage STATIC
 )
 target_include_directories(drc_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_storage
-  PUBLIC absl::status absl::statusor Threads::Threads
+  PUBLIC absl::status absl::statusor absl::synchronization Threads::Threads
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto nlohmann_json::nlohmann_json absl::strings drc_stats
           drc_warnings)
 

@@ -3,6 +3,8 @@
 #include <future>
 #include <utility>
 
+#include "absl/synchronization/mutex.h"
+
 namespace drc::storage {
 
 absl::StatusOr<std::unique_ptr<Writer>> Writer::Open(const StoreOptions& store_options,
@@ -19,12 +21,12 @@ Writer::~Writer() { Stop(); }
 
 absl::Status Writer::Submit(Work work, Done done, size_t weight) {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (stopping_) return absl::FailedPreconditionError("the store writer is shutting down");
     queue_.push_back(Item{std::move(work), std::move(done), weight});
     queued_weight_ += weight;
   }
-  wake_.notify_one();
+  wake_.Signal();
   return absl::OkStatus();
 }
 
@@ -36,7 +38,7 @@ absl::Status Writer::SubmitSteps(std::vector<StepRow> steps, StepsDone done) {
       [result, shared_steps](Store& store) { *result = store.InsertSteps(*shared_steps); },
       [this, result, done = std::move(done)](const absl::Status& commit) {
         if (commit.ok()) {
-          std::lock_guard<std::mutex> lock(mu_);
+          absl::MutexLock lock(&mu_);
           counters_.steps_inserted += result->inserted;
           counters_.steps_duplicate += result->duplicates;
           counters_.steps_rejected += result->rejected.size();
@@ -57,21 +59,21 @@ void Writer::Flush() {
 
 void Writer::Stop() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (stopping_ && !thread_.joinable()) return;
     stopping_ = true;
   }
-  wake_.notify_one();
+  wake_.Signal();
   if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
 }
 
 size_t Writer::queued_weight() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   return queued_weight_;
 }
 
 Writer::Counters Writer::counters() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   return counters_;
 }
 
@@ -79,8 +81,8 @@ void Writer::Loop() {
   std::vector<Item> group;
   for (;;) {
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      absl::MutexLock lock(&mu_);
+      while (!stopping_ && queue_.empty()) wake_.Wait(&mu_);
       if (queue_.empty()) return;  // stopping and drained
       size_t weight = 0;
       while (!queue_.empty() && (group.empty() || weight < options_.max_weight_per_transaction)) {
@@ -96,7 +98,7 @@ void Writer::Loop() {
       status = store_->Commit();
     }
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (status.ok()) {
         ++counters_.transactions;
       } else {

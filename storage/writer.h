@@ -10,17 +10,17 @@
 // on the writer thread, in submission order; they must not block for long and must not call
 // Flush() or Stop().
 
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "storage/store.h"
 
 namespace drc::storage {
@@ -80,12 +80,12 @@ class Writer {
 
   std::unique_ptr<Store> store_;
   WriterOptions options_;
-  mutable std::mutex mu_;
-  std::condition_variable wake_;
-  std::deque<Item> queue_;
-  size_t queued_weight_ = 0;
-  bool stopping_ = false;
-  Counters counters_;
+  mutable absl::Mutex mu_;
+  absl::CondVar wake_;
+  std::deque<Item> queue_ ABSL_GUARDED_BY(mu_);
+  size_t queued_weight_ ABSL_GUARDED_BY(mu_) = 0;
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  Counters counters_ ABSL_GUARDED_BY(mu_);
   std::thread thread_;
 };
 

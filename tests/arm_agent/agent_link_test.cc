@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "absl/synchronization/mutex.h"
 #include "arm_agent/agent.h"
 #include "arm_agent/perception/features.h"
 #include "arm_agent/sim/camera_model.h"
@@ -651,7 +652,7 @@ TEST(ServerLinkTest, RejectedStepsAreQuarantinedAndTheSpoolDrains) {
   ASSERT_TRUE(server.Start().ok());
   server.SetAcking(false);
   std::unique_ptr<Spool> spool = *Spool::Open(":memory:");
-  std::mutex spool_mutex;
+  absl::Mutex spool_mutex;
   std::vector<drc::v1::StepRecord> steps(3);
   for (uint32_t i = 0; i < steps.size(); ++i) {
     steps[i].set_episode_id("ep-q");
@@ -682,7 +683,7 @@ TEST(ServerLinkTest, RejectedStepsAreQuarantinedAndTheSpoolDrains) {
   ASSERT_TRUE(server.Send(std::move(message)));
   EXPECT_TRUE(link.WaitUntilDrained(10.0));
   link.Stop();
-  std::lock_guard<std::mutex> lock(spool_mutex);
+  absl::MutexLock lock(&spool_mutex);
   const std::vector<QuarantinedStep> quarantined = *spool->Quarantined();
   ASSERT_EQ(quarantined.size(), 1u);
   EXPECT_EQ(quarantined[0].step_index, 1u);
