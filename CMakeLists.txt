@@ -57,8 +57,8 @@ endfunction()
 
 # Components in dependency order.
 # DRC_COMPONENTS narrows the build to some of them (e.g. "proto;core") for quick work on a part.
-set(DRC_ALL_COMPONENTS proto core storage policy_service arm_agent server operator_console experiment
-    tests)
+set(DRC_ALL_COMPONENTS proto client core storage policy_service arm_agent server operator_console
+    experiment tests)
 set(DRC_COMPONENTS "${DRC_ALL_COMPONENTS}" CACHE STRING "Component folders to build")
 # common/ (the logger every component uses) always builds.
 add_subdirectory(common)

@@ -30,9 +30,13 @@ double LogChoose(const std::vector<double>& log_factorial, int n, int k) {
 
 }  // namespace
 
-MeanStd MeanAndSampleStd(const std::vector<double>& values) {
+MeanStd MeanAndSampleStd(const std::vector<double>& unordered) {
   MeanStd out;
-  if (values.empty()) return out;
+  if (unordered.empty()) return out;
+  // Summed in sorted order, so the result does not depend on the order the values came in (the
+  // server's episodes arrive in wall-clock order, which varies from run to run).
+  std::vector<double> values = unordered;
+  std::sort(values.begin(), values.end());
   for (double v : values) out.mean += v;
   out.mean /= static_cast<double>(values.size());
   if (values.size() < 2) return out;

@@ -16,7 +16,7 @@ struct MeanStd {
   double mean = 0.0;
   double std = 0.0;  // 0 with fewer than two values
 };
-// {0, 0} for no values.
+// {0, 0} for no values. The same values in any order give the same result, to the bit.
 MeanStd MeanAndSampleStd(const std::vector<double>& values);
 
 // A closed interval [low, high] within [0, 1].

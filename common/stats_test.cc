@@ -22,6 +22,11 @@ TEST(MeanAndSampleStdTest, KnownValues) {
   const MeanStd eight = MeanAndSampleStd({2, 4, 4, 4, 5, 5, 7, 9});
   EXPECT_DOUBLE_EQ(eight.mean, 5.0);
   EXPECT_NEAR(eight.std, std::sqrt(32.0 / 7.0), 1e-12);
+  // Floating-point sums depend on their order; this one does not.
+  const std::vector<double> rates = {0.1, 0.7, 0.2, 1e-17, 0.3, 0.123456789, 0.9};
+  std::vector<double> reversed(rates.rbegin(), rates.rend());
+  EXPECT_EQ(MeanAndSampleStd(rates).mean, MeanAndSampleStd(reversed).mean);
+  EXPECT_EQ(MeanAndSampleStd(rates).std, MeanAndSampleStd(reversed).std);
 }
 
 TEST(WilsonIntervalTest, KnownValues) {

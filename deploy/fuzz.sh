@@ -18,6 +18,11 @@ CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_
   -DCMAKE_CXX_FLAGS="$sanitizers -fsanitize=fuzzer-no-link" \
   -DCMAKE_EXE_LINKER_FLAGS="$sanitizers" \
   -DDRC_BUILD_FUZZERS=ON -DDRC_BUILD_TESTS=ON -DDRC_BUILD_BENCHMARKS=OFF \
-  -DDRC_FUZZ_SECONDS="$seconds"
+  -DDRC_FUZZ_SECONDS="$seconds" -UDRC_COMPONENTS
 cmake --build "$build_dir" -j "$jobs" --target drc_fuzzers
-ctest --test-dir "$build_dir" -L fuzz --output-on-failure
+summary="$build_dir/tests/fuzz/fuzz-summary.txt"
+rm -f "$summary"
+status=0
+ctest --test-dir "$build_dir" -L fuzz --output-on-failure || status=$?
+cat "$summary" 2>/dev/null || true
+exit "$status"

@@ -2,10 +2,11 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
-add_library(drc_experiment STATIC protocol.cc report.cc server_client.cc)
+add_library(drc_experiment STATIC protocol.cc report.cc)
 target_include_directories(drc_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_experiment
-  PUBLIC drc_core drc_proto drc_proto_convert drc_child_process drc_stats nlohmann_json::nlohmann_json
+  PUBLIC drc_client drc_core drc_proto drc_proto_convert drc_child_process drc_stats
+         nlohmann_json::nlohmann_json
          absl::status absl::statusor
   PRIVATE absl::synchronization drc_warnings)
 

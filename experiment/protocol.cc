@@ -19,12 +19,12 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
+#include "client/server_client.h"
 #include "common/child_process.h"
 #include "common/stats.h"
 #include "core/correction.h"
 #include "core/status_macros.h"
 #include "experiment/report.h"
-#include "experiment/server_client.h"
 #include "proto/convert.h"
 
 namespace drc::experiment {
@@ -36,6 +36,24 @@ using common::WaitForPort;
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
+
+// Every episode matching the filter, in the order of the protocol: by scene seed, then arm,
+// then start. The server lists by start time, which depends on how the arms' episodes
+// interleaved on the wall clock; (seed, arm) depends only on the protocol, so datasets and lists
+// repeat exactly.
+absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> InSceneOrder(
+    client::ServerClient& client, const drc::v1::EpisodeFilter& filter) {
+  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
+      client.ListEpisodes(filter, /*limit=*/0);
+  if (!episodes.ok()) return episodes.status();
+  std::sort(episodes->begin(), episodes->end(),
+            [](const drc::v1::EpisodeSummary& a, const drc::v1::EpisodeSummary& b) {
+              if (a.seed() != b.seed()) return a.seed() < b.seed();
+              if (a.arm_id() != b.arm_id()) return a.arm_id() < b.arm_id();
+              return a.start_ns() < b.start_ns();
+            });
+  return episodes;
+}
 
 std::string RandomToken(std::mt19937_64& rng) {
   static const char kHex[] = "0123456789abcdef";
@@ -175,7 +193,15 @@ class Fleet {
     if (!WaitForPort(*trainer_port, 20.0)) {
       return absl::UnavailableError("drc-policy did not start; see " + trainer_->log_path());
     }
-    client_ = std::make_unique<ServerClient>(server_address_, tokens_.admin);
+    // Queries over a whole run's episodes can take seconds on a loaded machine.
+    client::ConnectionOptions connection;
+    connection.server = server_address_;
+    connection.token = tokens_.admin;
+    connection.deadline_s = 30.0;
+    absl::StatusOr<std::unique_ptr<client::ServerClient>> client =
+        client::ServerClient::Create(connection);
+    if (!client.ok()) return client.status();
+    client_ = std::move(*client);
     progress_->Note("server " + server_address_ + ", trainer " + trainer_address);
     return absl::OkStatus();
   }
@@ -210,10 +236,10 @@ class Fleet {
     }
     const auto deadline = Clock::now() + std::chrono::seconds(30);
     while (Clock::now() < deadline) {
-      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client_->ListArms();
+      absl::StatusOr<drc::v1::ListArmsResponse> arms = client_->ListArms();
       int connected = 0;
       if (arms.ok()) {
-        for (const drc::v1::ArmState& arm : *arms) {
+        for (const drc::v1::ArmState& arm : arms->arms()) {
           for (const std::string& id : ids) connected += arm.arm_id() == id && arm.connected();
         }
       }
@@ -312,7 +338,10 @@ class Fleet {
           drc::v1::EpisodeCommand start = command;
           start.set_command(drc::v1::EpisodeCommand::COMMAND_START);
           start.set_seed(scene);
-          absl::Status status = client_->CommandArm(arm, start);
+          drc::v1::CommandArmRequest request;
+          request.set_arm_id(arm);
+          *request.mutable_episode() = start;
+          absl::Status status = client_->CommandArm(request);
           ++mine;
           if (status.ok())
             status = WaitForEnded(arm, task, command.label(), mine, episode_timeout_s);
@@ -334,10 +363,10 @@ class Fleet {
                                    const std::string& version) {
     const auto deadline = Clock::now() + std::chrono::seconds(60);
     while (Clock::now() < deadline) {
-      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client_->ListArms();
+      absl::StatusOr<drc::v1::ListArmsResponse> arms = client_->ListArms();
       int running = 0;
       if (arms.ok()) {
-        for (const drc::v1::ArmState& arm : *arms) {
+        for (const drc::v1::ArmState& arm : arms->arms()) {
           for (const std::string& id : arm_ids) {
             running += arm.arm_id() == id && arm.policy_version() == version;
           }
@@ -349,7 +378,7 @@ class Fleet {
     return absl::DeadlineExceededError("policy " + version + " did not reach every arm in 60 s");
   }
 
-  ServerClient& client() { return *client_; }
+  client::ServerClient& client() { return *client_; }
   // The decay rate the consoles send with every sample (the arms take it), until reset.
   void SetConsoleDecayRate(std::optional<double> rate) { console_decay_rate_ = rate; }
 
@@ -362,10 +391,10 @@ class Fleet {
                                  .count();
     const auto deadline = Clock::now() + std::chrono::seconds(60);
     while (Clock::now() < deadline) {
-      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client_->ListArms();
+      absl::StatusOr<drc::v1::ListArmsResponse> arms = client_->ListArms();
       int drained = 0;
       if (arms.ok()) {
-        for (const drc::v1::ArmState& arm : *arms) {
+        for (const drc::v1::ArmState& arm : arms->arms()) {
           for (const std::string& id : arm_ids) {
             drained += arm.arm_id() == id && arm.telemetry().stamp_ns() > since_ns &&
                        arm.telemetry().link().unacked_steps() == 0;
@@ -415,7 +444,7 @@ class Fleet {
     filter.set_ended_only(true);
     const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
     while (Clock::now() < deadline) {
-      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ended = client_->ListEpisodes(filter);
+      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ended = InSceneOrder(*client_, filter);
       if (ended.ok() && static_cast<int>(ended->size()) >= expected) return absl::OkStatus();
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
@@ -431,7 +460,7 @@ class Fleet {
   std::unique_ptr<ChildProcess> server_;
   std::unique_ptr<ChildProcess> trainer_;
   std::vector<std::unique_ptr<ChildProcess>> arms_;
-  std::unique_ptr<ServerClient> client_;
+  std::unique_ptr<client::ServerClient> client_;
   std::optional<double> console_decay_rate_;
 };
 
@@ -485,11 +514,11 @@ json FailureCounts(const std::vector<drc::v1::EpisodeSummary>& episodes) {
 
 // Success of the ended episodes with this label: full successes out of trials with their 95 %
 // Wilson interval, the mean score (the paper's success rate) and each scene's score.
-absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
+absl::StatusOr<json> Success(client::ServerClient& client, const std::string& task,
                              const std::string& label, const std::string& object) {
   drc::v1::EpisodeFilter filter = LabelFilter(task, label);
   if (!object.empty()) filter.set_object(object);
-  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes = client.ListEpisodes(filter);
+  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes = InSceneOrder(client, filter);
   if (!episodes.ok()) return episodes.status();
   double sum = 0.0;
   int full = 0;
@@ -512,12 +541,12 @@ absl::StatusOr<json> Success(ServerClient& client, const std::string& task,
 
 // Intervention rate of the labelled episodes, from the server's stats and recomputed here from
 // every stored step (the two must agree; the CI test checks it).
-absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
+absl::StatusOr<json> Intervention(client::ServerClient& client, const std::string& task,
                                   const std::string& label) {
   absl::StatusOr<drc::v1::GetStatsResponse> stats = client.GetStats(LabelFilter(task, label));
   if (!stats.ok()) return stats.status();
   absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-      client.ListEpisodes(LabelFilter(task, label));
+      InSceneOrder(client, LabelFilter(task, label));
   if (!episodes.ok()) return episodes.status();
   std::vector<double> rates;
   // Why a rate is what it is: held steps whose offset hit the arm's cap (a nudge cannot reach
@@ -532,7 +561,8 @@ absl::StatusOr<json> Intervention(ServerClient& client, const std::string& task,
   int takeover_total = 0;
   double score_sum = 0.0;
   for (const drc::v1::EpisodeSummary& e : *episodes) {
-    absl::StatusOr<drc::v1::GetEpisodeResponse> full = client.GetEpisode(e.episode_id());
+    absl::StatusOr<drc::v1::GetEpisodeResponse> full =
+        client.GetEpisode(e.episode_id(), /*include_images=*/false);
     if (!full.ok()) return full.status();
     int held = 0, run = 0;
     for (const drc::v1::StepRecord& step : full->steps()) {
@@ -765,7 +795,7 @@ class Protocol {
         arms_, "teleop", options_.demos, drc::v1::DATASET_TAG_DEMO, 0, object, label, seed, false);
     if (!demos.ok()) return demos.status();
     absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-        fleet_.client().ListEpisodes(LabelFilter(task_, label));
+        InSceneOrder(fleet_.client(), LabelFilter(task_, label));
     if (!episodes.ok()) return episodes.status();
     demo_ids_ = Ids(*episodes);
     return absl::OkStatus();
@@ -808,7 +838,7 @@ class Protocol {
       (*rate)["uncorrected"] = *alone;
       out["intervention"].push_back(*rate);
       absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-          fleet_.client().ListEpisodes(LabelFilter(task_, label));
+          InSceneOrder(fleet_.client(), LabelFilter(task_, label));
       if (!episodes.ok()) return episodes.status();
       for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);
     }
@@ -870,7 +900,7 @@ class Protocol {
     if (!job.ok()) return job.status();
     int last_reported = -1;
     absl::StatusOr<drc::v1::TrainingJob> done =
-        fleet_.client().WaitForJob(job->job_id(), [&](const drc::v1::TrainingJob& update) {
+        fleet_.client().WatchJob(job->job_id(), 3600.0, [&](const drc::v1::TrainingJob& update) {
           const int epoch = static_cast<int>(update.progress().epoch());
           if (epoch >= last_reported + std::max(1, epochs / 10)) {
             last_reported = epoch;
@@ -933,7 +963,7 @@ class Protocol {
       if (!corrected.ok()) return corrected.status();
       seed += 1000;
       absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-          fleet_.client().ListEpisodes(LabelFilter(task_, label));
+          InSceneOrder(fleet_.client(), LabelFilter(task_, label));
       if (!episodes.ok()) return episodes.status();
       corrected_ids_ = base_corrections;
       for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);

@@ -17,7 +17,6 @@ find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs highgui)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 
 add_library(drc_console STATIC
-  client.cc
   commands.cc
   episode_runner.cc
   evdev_input.cc
@@ -35,7 +34,7 @@ add_library(drc_console STATIC
 target_include_directories(drc_console PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(drc_console SYSTEM PRIVATE ${CURSES_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(drc_console
-  PUBLIC drc_proto drc_proto_convert drc_core gRPC::grpc++ absl::status absl::statusor
+  PUBLIC drc_client drc_proto drc_proto_convert drc_core gRPC::grpc++ absl::status absl::statusor
          nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::LIBEVDEV ${CURSES_LIBRARIES} PkgConfig::HDF5 drc_log absl::strings
           absl::str_format absl::synchronization absl::time drc_address drc_child_process drc_file drc_stats drc_tls

@@ -1,11 +1,10 @@
-#include "operator_console/client.h"
-
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "client/server_client.h"
 #include "operator_console/commands.h"
 
 namespace drc::console {
@@ -62,8 +61,8 @@ class ClientTest : public ::testing::Test {
   }
   void TearDown() override { server_->Shutdown(); }
 
-  ConnectionOptions Options(const std::string& token) const {
-    ConnectionOptions options;
+  client::ConnectionOptions Options(const std::string& token) const {
+    client::ConnectionOptions options;
     options.server = "127.0.0.1:" + std::to_string(port_);
     options.token = token;
     options.deadline_s = 3.0;
@@ -76,7 +75,7 @@ class ClientTest : public ::testing::Test {
 };
 
 TEST_F(ClientTest, FollowsPagesWithTokenAndDeadline) {
-  auto client = ConsoleClient::Create(Options("tok"));
+  auto client = client::ServerClient::Create(Options("tok"));
   ASSERT_TRUE(client.ok());
   absl::StatusOr<std::vector<v1::EpisodeSummary>> all = (*client)->ListEpisodes({}, 0);
   ASSERT_TRUE(all.ok()) << all.status();
@@ -88,18 +87,18 @@ TEST_F(ClientTest, FollowsPagesWithTokenAndDeadline) {
 }
 
 TEST_F(ClientTest, ErrorsKeepTheirCodeAndMessage) {
-  auto client = ConsoleClient::Create(Options("wrong"));
+  auto client = client::ServerClient::Create(Options("wrong"));
   ASSERT_TRUE(client.ok());
   absl::StatusOr<std::vector<v1::EpisodeSummary>> rows = (*client)->ListEpisodes({}, 0);
   EXPECT_EQ(rows.status().code(), absl::StatusCode::kUnauthenticated);
-  EXPECT_EQ(DescribeError(rows.status()), "UNAUTHENTICATED: bad token");
+  EXPECT_EQ(client::DescribeError(rows.status()), "UNAUTHENTICATED: bad token");
 }
 
 TEST_F(ClientTest, CommandsPrintTheCodeNameAndExitNonZero) {
   std::ostringstream err;
   const int code = RunCommand(
       Options("tok"),
-      [](const ConsoleClient& c) {
+      [](const client::ServerClient& c) {
         std::ostringstream out;
         return RunEpisodesShow(c, "missing", false, false, false, out);
       },
@@ -109,7 +108,7 @@ TEST_F(ClientTest, CommandsPrintTheCodeNameAndExitNonZero) {
 }
 
 TEST_F(ClientTest, FiltersReachTheServer) {
-  auto client = ConsoleClient::Create(Options("tok"));
+  auto client = client::ServerClient::Create(Options("tok"));
   ASSERT_TRUE(client.ok());
   EpisodeFilterFlags flags;
   flags.arm = "a3";
@@ -141,12 +140,12 @@ TEST(ClientFilterTest, RejectsUnknownWordsAndInvertedScores) {
 }
 
 TEST(ClientCreateTest, RefusesAnEmptyAddressAndAMissingCa) {
-  ConnectionOptions options;
+  client::ConnectionOptions options;
   options.server = "";
-  EXPECT_FALSE(ConsoleClient::Create(options).ok());
+  EXPECT_FALSE(client::ServerClient::Create(options).ok());
   options.server = "127.0.0.1:1";
   options.tls_ca_file = "/nonexistent/ca.pem";
-  EXPECT_EQ(ConsoleClient::Create(options).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(client::ServerClient::Create(options).status().code(), absl::StatusCode::kNotFound);
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ absl::StatusOr<v1::EpisodeFilter> BuildFilter(const EpisodeFilterFlags& flags) {
   return filter;
 }
 
-absl::Status RunArms(const ConsoleClient& client, bool json, std::ostream& out) {
+absl::Status RunArms(const client::ServerClient& client, bool json, std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(v1::ListArmsResponse response, client.ListArms());
   std::vector<v1::ArmState> arms(response.arms().begin(), response.arms().end());
   if (json) {
@@ -51,7 +51,7 @@ absl::Status RunArms(const ConsoleClient& client, bool json, std::ostream& out) 
   return absl::OkStatus();
 }
 
-absl::Status RunEpisodesList(const ConsoleClient& client, const EpisodeFilterFlags& flags,
+absl::Status RunEpisodesList(const client::ServerClient& client, const EpisodeFilterFlags& flags,
                              size_t limit, bool json, std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(v1::EpisodeFilter filter, BuildFilter(flags));
   DRC_ASSIGN_OR_RETURN(std::vector<v1::EpisodeSummary> episodes,
@@ -64,7 +64,7 @@ absl::Status RunEpisodesList(const ConsoleClient& client, const EpisodeFilterFla
   return absl::OkStatus();
 }
 
-absl::Status RunEpisodesShow(const ConsoleClient& client, const std::string& episode_id,
+absl::Status RunEpisodesShow(const client::ServerClient& client, const std::string& episode_id,
                              bool with_steps, bool include_images, bool json, std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(v1::GetEpisodeResponse response,
                        client.GetEpisode(episode_id, include_images));
@@ -76,7 +76,7 @@ absl::Status RunEpisodesShow(const ConsoleClient& client, const std::string& epi
   return absl::OkStatus();
 }
 
-absl::Status RunEpisodesMark(const ConsoleClient& client, const std::string& episode_id,
+absl::Status RunEpisodesMark(const client::ServerClient& client, const std::string& episode_id,
                              const std::string& outcome, bool json, std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(v1::EpisodeSummary episode,
                        client.MarkEpisode(episode_id, outcome == "none" ? "" : outcome));
@@ -88,7 +88,7 @@ absl::Status RunEpisodesMark(const ConsoleClient& client, const std::string& epi
   return absl::OkStatus();
 }
 
-absl::Status RunEpisodesStats(const ConsoleClient& client, const EpisodeFilterFlags& flags,
+absl::Status RunEpisodesStats(const client::ServerClient& client, const EpisodeFilterFlags& flags,
                               bool json, std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(v1::EpisodeFilter filter, BuildFilter(flags));
   DRC_ASSIGN_OR_RETURN(v1::GetStatsResponse stats, client.GetStats(filter));
@@ -100,7 +100,7 @@ absl::Status RunEpisodesStats(const ConsoleClient& client, const EpisodeFilterFl
   return absl::OkStatus();
 }
 
-absl::Status RunTrain(const ConsoleClient& client, const TrainFlags& flags, bool json,
+absl::Status RunTrain(const client::ServerClient& client, const TrainFlags& flags, bool json,
                       std::ostream& out, std::ostream& progress) {
   v1::TriggerTrainingRequest request;
   request.set_task(flags.task);
@@ -145,7 +145,7 @@ absl::Status RunTrain(const ConsoleClient& client, const TrainFlags& flags, bool
   return absl::OkStatus();
 }
 
-absl::Status RunJobs(const ConsoleClient& client, const std::string& job_id,
+absl::Status RunJobs(const client::ServerClient& client, const std::string& job_id,
                      const std::string& state, uint32_t limit, bool json, std::ostream& out) {
   std::vector<v1::TrainingJob> jobs;
   if (!job_id.empty()) {
@@ -171,7 +171,7 @@ absl::Status RunJobs(const ConsoleClient& client, const std::string& job_id,
   return absl::OkStatus();
 }
 
-absl::Status RunPoliciesList(const ConsoleClient& client, const std::string& task, bool json,
+absl::Status RunPoliciesList(const client::ServerClient& client, const std::string& task, bool json,
                              std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(v1::ListPoliciesResponse response, client.ListPolicies(task));
   if (json) {
@@ -195,7 +195,7 @@ void PrintDeploy(const std::string& what, const v1::DeployResponse& response,
 
 }  // namespace
 
-absl::Status RunDeploy(const ConsoleClient& client, const std::string& version,
+absl::Status RunDeploy(const client::ServerClient& client, const std::string& version,
                        const std::vector<std::string>& arm_ids, bool json, std::ostream& out) {
   if (version.empty()) return absl::InvalidArgumentError("deploy needs a policy version");
   v1::DeployRequest request;
@@ -206,7 +206,7 @@ absl::Status RunDeploy(const ConsoleClient& client, const std::string& version,
   return absl::OkStatus();
 }
 
-absl::Status RunRollback(const ConsoleClient& client, const std::string& version,
+absl::Status RunRollback(const client::ServerClient& client, const std::string& version,
                          const std::vector<std::string>& arm_ids, bool json, std::ostream& out) {
   v1::RollbackRequest request;
   request.set_version(version);
@@ -255,7 +255,7 @@ absl::StatusOr<std::string> WrapWithHelper(const std::string& module_path,
 
 }  // namespace
 
-absl::Status RunPoliciesImport(const ConsoleClient& client, const std::string& module_path,
+absl::Status RunPoliciesImport(const client::ServerClient& client, const std::string& module_path,
                                const std::string& spec_path, const std::string& task, bool json,
                                std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(std::string artifact, WrapWithHelper(module_path, spec_path, task));
@@ -274,13 +274,14 @@ absl::Status RunPoliciesImport(const ConsoleClient& client, const std::string& m
   return absl::OkStatus();
 }
 
-int RunCommand(const ConnectionOptions& connection,
-               const std::function<absl::Status(const ConsoleClient&)>& command,
+int RunCommand(const client::ConnectionOptions& connection,
+               const std::function<absl::Status(const client::ServerClient&)>& command,
                std::ostream& err) {
-  absl::StatusOr<std::unique_ptr<ConsoleClient>> client = ConsoleClient::Create(connection);
+  absl::StatusOr<std::unique_ptr<client::ServerClient>> client =
+      client::ServerClient::Create(connection);
   absl::Status status = client.ok() ? command(**client) : client.status();
   if (status.ok()) return 0;
-  err << "error: " << DescribeError(status);
+  err << "error: " << client::DescribeError(status);
   if (absl::IsUnauthenticated(status)) {
     err << " (the server does not know this token: check --token, --token-file or DRC_TOKEN)";
   }

@@ -16,8 +16,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "client/server_client.h"
 #include "drc/v1/episodes.pb.h"
-#include "operator_console/client.h"
 
 namespace drc::console {
 
@@ -63,39 +63,40 @@ struct TrainFlags {
   double wait_timeout_s = 0.0;
 };
 
-absl::Status RunArms(const ConsoleClient& client, bool json, std::ostream& out);
-absl::Status RunEpisodesList(const ConsoleClient& client, const EpisodeFilterFlags& filter,
+absl::Status RunArms(const client::ServerClient& client, bool json, std::ostream& out);
+absl::Status RunEpisodesList(const client::ServerClient& client, const EpisodeFilterFlags& filter,
                              size_t limit, bool json, std::ostream& out);
 // `outcome`: success, partial, failure, or none (clears the mark).
-absl::Status RunEpisodesMark(const ConsoleClient& client, const std::string& episode_id,
+absl::Status RunEpisodesMark(const client::ServerClient& client, const std::string& episode_id,
                              const std::string& outcome, bool json, std::ostream& out);
-absl::Status RunEpisodesShow(const ConsoleClient& client, const std::string& episode_id,
+absl::Status RunEpisodesShow(const client::ServerClient& client, const std::string& episode_id,
                              bool with_steps, bool include_images, bool json, std::ostream& out);
-absl::Status RunEpisodesStats(const ConsoleClient& client, const EpisodeFilterFlags& filter,
+absl::Status RunEpisodesStats(const client::ServerClient& client, const EpisodeFilterFlags& filter,
                               bool json, std::ostream& out);
 // Progress lines while waiting go to `progress` (stderr in the program).
-absl::Status RunTrain(const ConsoleClient& client, const TrainFlags& flags, bool json,
+absl::Status RunTrain(const client::ServerClient& client, const TrainFlags& flags, bool json,
                       std::ostream& out, std::ostream& progress);
 // One job when job_id is set, else the list (state "" = all).
-absl::Status RunJobs(const ConsoleClient& client, const std::string& job_id,
+absl::Status RunJobs(const client::ServerClient& client, const std::string& job_id,
                      const std::string& state, uint32_t limit, bool json, std::ostream& out);
-absl::Status RunPoliciesList(const ConsoleClient& client, const std::string& task, bool json,
+absl::Status RunPoliciesList(const client::ServerClient& client, const std::string& task, bool json,
                              std::ostream& out);
-absl::Status RunDeploy(const ConsoleClient& client, const std::string& version,
+absl::Status RunDeploy(const client::ServerClient& client, const std::string& version,
                        const std::vector<std::string>& arm_ids, bool json, std::ostream& out);
-absl::Status RunRollback(const ConsoleClient& client, const std::string& version,
+absl::Status RunRollback(const client::ServerClient& client, const std::string& version,
                          const std::vector<std::string>& arm_ids, bool json, std::ostream& out);
 // Wraps the TorchScript module at `module_path` with the import spec at `spec_path`
 // (policy_service/torchscript_import.h; `task` "" = the spec's), checks it as an arm will, and
 // registers it on the server as a new version. Nothing reaches the server when the check fails.
-absl::Status RunPoliciesImport(const ConsoleClient& client, const std::string& module_path,
+absl::Status RunPoliciesImport(const client::ServerClient& client, const std::string& module_path,
                                const std::string& spec_path, const std::string& task, bool json,
                                std::ostream& out);
 
 // Makes a client for `connection`, runs `command` with it, prints an error as
 // "error: CODE_NAME: message" to `err`. Returns 0 on success, 1 on any error.
-int RunCommand(const ConnectionOptions& connection,
-               const std::function<absl::Status(const ConsoleClient&)>& command, std::ostream& err);
+int RunCommand(const client::ConnectionOptions& connection,
+               const std::function<absl::Status(const client::ServerClient&)>& command,
+               std::ostream& err);
 
 }  // namespace drc::console
 

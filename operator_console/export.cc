@@ -38,7 +38,7 @@ absl::StatusOr<double> OutcomeScore(const std::string& outcome) {
 }
 
 // The episodes to export, oldest first.
-absl::StatusOr<std::vector<v1::EpisodeSummary>> SelectEpisodes(const ConsoleClient& client,
+absl::StatusOr<std::vector<v1::EpisodeSummary>> SelectEpisodes(const client::ServerClient& client,
                                                                const ExportFlags& flags) {
   DRC_ASSIGN_OR_RETURN(v1::EpisodeFilter filter, BuildFilter(flags.filter));
   filter.set_ended_only(true);
@@ -93,7 +93,7 @@ nlohmann::json EnvArgs(const std::vector<v1::EpisodeSummary>& episodes, const Ex
 
 }  // namespace
 
-absl::StatusOr<ExportSummary> ExportEpisodes(const ConsoleClient& client,
+absl::StatusOr<ExportSummary> ExportEpisodes(const client::ServerClient& client,
                                              const ExportFlags& flags) {
   const auto started = std::chrono::steady_clock::now();
   if (flags.format != "robomimic") {
@@ -181,8 +181,8 @@ absl::StatusOr<ExportSummary> ExportEpisodes(const ConsoleClient& client,
   return summary;
 }
 
-absl::Status RunEpisodesExport(const ConsoleClient& client, const ExportFlags& flags, bool json,
-                               std::ostream& out) {
+absl::Status RunEpisodesExport(const client::ServerClient& client, const ExportFlags& flags,
+                               bool json, std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(ExportSummary summary, ExportEpisodes(client, flags));
   const double rate = summary.seconds > 0.0 ? summary.steps / summary.seconds : 0.0;
   if (json) {

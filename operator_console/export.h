@@ -14,7 +14,7 @@
 #include <string>
 
 #include "absl/status/status.h"
-#include "operator_console/client.h"
+#include "client/server_client.h"
 #include "operator_console/commands.h"
 
 namespace drc::console {
@@ -47,11 +47,12 @@ struct ExportSummary {
 
 // Writes the selected episodes to flags.out_path. INVALID_ARGUMENT for a bad flag or an
 // unwritable path (naming it), NOT_FOUND when nothing matches; the server's errors as they come.
-absl::StatusOr<ExportSummary> ExportEpisodes(const ConsoleClient& client, const ExportFlags& flags);
+absl::StatusOr<ExportSummary> ExportEpisodes(const client::ServerClient& client,
+                                             const ExportFlags& flags);
 
 // ExportEpisodes with a one-line (or, with json, JSON) summary on `out`.
-absl::Status RunEpisodesExport(const ConsoleClient& client, const ExportFlags& flags, bool json,
-                               std::ostream& out);
+absl::Status RunEpisodesExport(const client::ServerClient& client, const ExportFlags& flags,
+                               bool json, std::ostream& out);
 
 }  // namespace drc::console
 

@@ -10,7 +10,7 @@
 
 namespace {
 
-using drc::console::ConsoleClient;
+namespace client = drc::client;
 
 // Applies a name parser to a CLI11 string, failing the parse with its message.
 template <typename T, typename Parser>
@@ -38,7 +38,7 @@ void AddFilterFlags(CLI::App* sub, drc::console::EpisodeFilterFlags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  drc::console::ConnectionOptions connection;
+  client::ConnectionOptions connection;
   std::string token_file;
   bool json = false;
 
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "machine-readable JSON instead of tables");
 
   std::function<int()> run;
-  auto with_client = [&](std::function<absl::Status(const ConsoleClient&)> command) {
+  auto with_client = [&](std::function<absl::Status(const client::ServerClient&)> command) {
     run = [&connection, command] {
       return drc::console::RunCommand(connection, command, std::cerr);
     };
@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
 
   CLI::App* arms = app.add_subcommand("arms", "every arm: id, state, task, mode, policy version");
   arms->callback([&] {
-    with_client([&](const ConsoleClient& c) { return drc::console::RunArms(c, json, std::cout); });
+    with_client(
+        [&](const client::ServerClient& c) { return drc::console::RunArms(c, json, std::cout); });
   });
 
   CLI::App* episodes = app.add_subcommand("episodes", "query recorded episodes");
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
   AddFilterFlags(list, filter);
   list->add_option("--limit", limit, "at most this many rows (0 = all)")->capture_default_str();
   list->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunEpisodesList(c, filter, limit, json, std::cout);
     });
   });
@@ -94,7 +95,7 @@ int main(int argc, char** argv) {
   show->add_flag("--steps", with_steps, "list every step");
   show->add_flag("--images", with_images, "include the stored camera frames (with --json)");
   show->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunEpisodesShow(c, episode_id, with_steps, with_images, json, std::cout);
     });
   });
@@ -106,7 +107,7 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"success", "partial", "failure", "none"}));
   mark->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunEpisodesMark(c, episode_id, mark_outcome, json, std::cout);
     });
   });
@@ -116,7 +117,7 @@ int main(int argc, char** argv) {
       "version and object");
   AddFilterFlags(stats, filter);
   stats->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunEpisodesStats(c, filter, json, std::cout);
     });
   });
@@ -137,7 +138,7 @@ int main(int argc, char** argv) {
                          "RFC 3339 time, e.g. 2026-12-16T20:00:00Z");
   export_cmd->add_option("--started-before", export_flags.started_before, "RFC 3339 time");
   export_cmd->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunEpisodesExport(c, export_flags, json, std::cout);
     });
   });
@@ -164,7 +165,7 @@ int main(int argc, char** argv) {
   train->add_flag("--wait", train_flags.wait, "follow the job until it finishes");
   train->add_option("--timeout-s", train_flags.wait_timeout_s, "give up waiting after this long");
   train->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunTrain(c, train_flags, json, std::cout, std::cerr);
     });
   });
@@ -177,7 +178,7 @@ int main(int argc, char** argv) {
   jobs->add_option("--state", job_state, "queued, running, succeeded, failed, cancelled");
   jobs->add_option("--limit", job_limit, "at most this many")->capture_default_str();
   jobs->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunJobs(c, job_id, job_state, job_limit, json, std::cout);
     });
   });
@@ -190,7 +191,7 @@ int main(int argc, char** argv) {
   CLI::App* plist = policies->add_subcommand("list", "stored versions and what each arm runs");
   plist->add_option("--task", policy_task, "only this task");
   plist->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunPoliciesList(c, policy_task, json, std::cout);
     });
   });
@@ -198,7 +199,7 @@ int main(int argc, char** argv) {
   deploy->add_option("version", version, "policy version")->required();
   deploy->add_option("--arm", deploy_arms, "only these arms (repeatable)");
   deploy->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunDeploy(c, version, deploy_arms, json, std::cout);
     });
   });
@@ -215,7 +216,7 @@ int main(int argc, char** argv) {
       ->required();
   import_cmd->add_option("--task", import_task, "the task it is for (default: the spec's)");
   import_cmd->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunPoliciesImport(c, import_module, import_spec, import_task, json,
                                              std::cout);
     });
@@ -226,7 +227,7 @@ int main(int argc, char** argv) {
   rollback->add_option("version", version, "policy version");
   rollback->add_option("--arm", deploy_arms, "only these arms (repeatable)");
   rollback->callback([&] {
-    with_client([&](const ConsoleClient& c) {
+    with_client([&](const client::ServerClient& c) {
       return drc::console::RunRollback(c, version, deploy_arms, json, std::cout);
     });
   });

@@ -84,9 +84,4 @@ absl::StatusOr<v1::JobState> ParseJobState(std::string_view name) {
   return Parse(kJobStates, name, "job state");
 }
 
-bool IsFinished(v1::JobState state) {
-  return state == v1::JOB_STATE_SUCCEEDED || state == v1::JOB_STATE_FAILED ||
-         state == v1::JOB_STATE_CANCELLED;
-}
-
 }  // namespace drc::console

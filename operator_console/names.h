@@ -33,9 +33,6 @@ std::string SegmentName(v1::StepSegment segment);
 std::string JobStateName(v1::JobState state);
 absl::StatusOr<v1::JobState> ParseJobState(std::string_view name);
 
-// Whether the job will not change any more.
-bool IsFinished(v1::JobState state);
-
 }  // namespace drc::console
 
 #endif  // DRC_OPERATOR_CONSOLE_NAMES_H_

@@ -60,7 +60,7 @@ int64_t WallNs() {
 // the input loop. The loop writes inputs; the thread reads views.
 class OperatorLink {
  public:
-  OperatorLink(const ConsoleClient& client, v1::OperatorHello hello)
+  OperatorLink(const client::ServerClient& client, v1::OperatorHello hello)
       : client_(client), hello_(std::move(hello)) {}
   ~OperatorLink() { Stop(); }
 
@@ -166,13 +166,14 @@ class OperatorLink {
         status = stream_->Finish();
       }
       absl::MutexLock lock(&mu_);
-      reason_ = status.ok() ? "the server closed the stream" : DescribeError(FromGrpc(status));
-      code_ = FromGrpc(status).code();
+      reason_ = status.ok() ? "the server closed the stream"
+                            : client::DescribeError(client::FromGrpc(status));
+      code_ = client::FromGrpc(status).code();
     } else {
       grpc::Status status = stream->Finish();
       absl::MutexLock lock(&mu_);
-      reason_ = DescribeError(FromGrpc(status));
-      code_ = FromGrpc(status).code();
+      reason_ = client::DescribeError(client::FromGrpc(status));
+      code_ = client::FromGrpc(status).code();
     }
     connecting_ = false;
     {
@@ -182,7 +183,7 @@ class OperatorLink {
     view_arrived_.SignalAll();
   }
 
-  const ConsoleClient& client_;
+  const client::ServerClient& client_;
   v1::OperatorHello hello_;
   mutable absl::Mutex mu_;
   absl::Mutex write_mu_;
@@ -263,7 +264,7 @@ class CallQueue {
 
 class Session {
  public:
-  Session(const OperateOptions& options, std::unique_ptr<ConsoleClient> client)
+  Session(const OperateOptions& options, std::unique_ptr<client::ServerClient> client)
       : options_(options), client_(std::move(client)) {}
 
   int Run();
@@ -305,7 +306,7 @@ class Session {
   json Summary();
 
   OperateOptions options_;
-  std::unique_ptr<ConsoleClient> client_;
+  std::unique_ptr<client::ServerClient> client_;
   std::unique_ptr<OperatorLink> link_;
   std::unique_ptr<InputSource> source_;
   ReplaySource* replay_ = nullptr;
@@ -825,7 +826,7 @@ int Session::FinishEpisodes() {
   if (runner_->error().ok()) return Finish(0);
   const absl::Status error = runner_->error();
   Finish(1);
-  std::cerr << "error: " << DescribeError(error) << "\n";
+  std::cerr << "error: " << client::DescribeError(error) << "\n";
   return 1;
 }
 
@@ -883,7 +884,7 @@ int Session::Finish(int code) {
 int Session::Run() {
   if (absl::Status status = Setup(); !status.ok()) {
     screen_.reset();
-    std::cerr << "error: " << DescribeError(status) << "\n";
+    std::cerr << "error: " << client::DescribeError(status) << "\n";
     return 1;
   }
   if (lockstep()) return RunLockstep();
@@ -951,7 +952,7 @@ int Session::Run() {
     if (std::optional<v1::ArmsView> view = link_->TakeView()) OnView(*view, now_ns);
     if (!fatal_.ok()) {
       Finish(1);
-      std::cerr << "error: " << DescribeError(fatal_) << "\n";
+      std::cerr << "error: " << client::DescribeError(fatal_) << "\n";
       return 1;
     }
     {
@@ -961,9 +962,10 @@ int Session::Run() {
           if (runner_) runner_->CommandResult(what.substr(6), result, now_ns);
           if (!result.ok())
             Notice(absl::StrCat("starting an episode on ", what.substr(6),
-                                " failed: ", DescribeError(result)));
+                                " failed: ", client::DescribeError(result)));
         } else {
-          Notice(result.ok() ? what : absl::StrCat(what, " failed: ", DescribeError(result)));
+          Notice(result.ok() ? what
+                             : absl::StrCat(what, " failed: ", client::DescribeError(result)));
         }
       }
       command_results_.clear();
@@ -1128,7 +1130,7 @@ int Session::RunLockstep() {
     }
     if (!fatal_.ok()) {
       Finish(1);
-      std::cerr << "error: " << DescribeError(fatal_) << "\n";
+      std::cerr << "error: " << client::DescribeError(fatal_) << "\n";
       return 1;
     }
     if (!status_.notice.empty() && now_ns > notice_until_ns_) status_.notice.clear();
@@ -1177,7 +1179,7 @@ int Session::RunLockstep() {
           runner_->CommandResult(request.arm_id(), sent, now_ns);
           if (!sent.ok()) {
             Notice(absl::StrCat("starting an episode on ", request.arm_id(),
-                                " failed: ", DescribeError(sent)));
+                                " failed: ", client::DescribeError(sent)));
             continue;
           }
           for (const v1::ArmState& arm : view_.arms()) {
@@ -1255,12 +1257,13 @@ absl::Status ValidateOperateOptions(const OperateOptions& o) {
 
 int RunOperate(const OperateOptions& options) {
   if (absl::Status valid = ValidateOperateOptions(options); !valid.ok()) {
-    std::cerr << "error: " << DescribeError(valid) << "\n";
+    std::cerr << "error: " << client::DescribeError(valid) << "\n";
     return 1;
   }
-  absl::StatusOr<std::unique_ptr<ConsoleClient>> client = ConsoleClient::Create(options.connection);
+  absl::StatusOr<std::unique_ptr<client::ServerClient>> client =
+      client::ServerClient::Create(options.connection);
   if (!client.ok()) {
-    std::cerr << "error: " << DescribeError(client.status()) << "\n";
+    std::cerr << "error: " << client::DescribeError(client.status()) << "\n";
     return 1;
   }
   g_stop = false;

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "operator_console/client.h"
+#include "client/server_client.h"
 #include "operator_console/episode_runner.h"
 #include "operator_console/evdev_input.h"
 #include "operator_console/keyboard_input.h"
@@ -31,7 +31,7 @@
 namespace drc::console {
 
 struct OperateOptions {
-  ConnectionOptions connection;
+  client::ConnectionOptions connection;
   std::string console_name = "drc-console";
   // "keyboard", "evdev:PATH", "replay:FILE" or "sim-expert".
   std::string input = "keyboard";

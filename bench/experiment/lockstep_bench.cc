@@ -21,8 +21,8 @@
 #include <thread>
 #include <vector>
 
+#include "client/server_client.h"
 #include "common/child_process.h"
-#include "experiment/server_client.h"
 
 namespace {
 
@@ -38,12 +38,13 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 }
 
 // Steps stored for the ended episodes with `label` (waits until `episodes` have ended).
-long StoredSteps(drc::experiment::ServerClient& client, const std::string& label, int episodes) {
+long StoredSteps(drc::client::ServerClient& client, const std::string& label, int episodes) {
   drc::v1::EpisodeFilter filter;
   filter.set_label(label);
   filter.set_ended_only(true);
   for (int attempt = 0; attempt < 600; ++attempt) {
-    absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ended = client.ListEpisodes(filter);
+    absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ended =
+        client.ListEpisodes(filter, /*limit=*/0);
     if (ended.ok() && static_cast<int>(ended->size()) >= episodes) {
       long steps = 0;
       for (const drc::v1::EpisodeSummary& e : *ended) steps += e.step_count();
@@ -77,10 +78,16 @@ int Run(int episodes) {
        (dir / "arm.spool").string(), "--telemetry-frames-hz", "0"},
       (dir / "arm.log").string());
   if (!arm.ok()) return 1;
-  drc::experiment::ServerClient client(address, "bench-admin");
+  drc::client::ConnectionOptions connection;
+  connection.server = address;
+  connection.token = "bench-admin";
+  absl::StatusOr<std::unique_ptr<drc::client::ServerClient>> made =
+      drc::client::ServerClient::Create(connection);
+  if (!made.ok()) return 1;
+  drc::client::ServerClient& client = **made;
   for (int i = 0; i < 100; ++i) {
-    absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client.ListArms();
-    if (arms.ok() && !arms->empty() && (*arms)[0].connected()) break;
+    absl::StatusOr<drc::v1::ListArmsResponse> arms = client.ListArms();
+    if (arms.ok() && arms->arms_size() > 0 && arms->arms(0).connected()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 
@@ -122,7 +129,10 @@ int Run(int episodes) {
     start.set_command(drc::v1::EpisodeCommand::COMMAND_START);
     start.set_seed(100 + i);
     start.set_label("bench-server");
-    if (!client.CommandArm("bench-1", start).ok()) return 1;
+    drc::v1::CommandArmRequest request;
+    request.set_arm_id("bench-1");
+    *request.mutable_episode() = start;
+    if (!client.CommandArm(request).ok()) return 1;
     if (StoredSteps(client, "bench-server", i + 1) < 0) return 1;
   }
   const double server_s = Seconds(started);

@@ -40,7 +40,7 @@ set_tests_properties(arm_login PROPERTIES TIMEOUT 120 LABELS integration)
 
 # The learning loop: demos, a first policy, corrections, automatic retraining, rollout.
 add_executable(learning_loop_test learning_loop_test.cc)
-target_link_libraries(learning_loop_test PRIVATE drc_experiment drc_tls drc_warnings GTest::gtest
+target_link_libraries(learning_loop_test PRIVATE drc_client drc_child_process drc_warnings GTest::gtest
   GTest::gtest_main)
 target_compile_definitions(learning_loop_test PRIVATE
   DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>" DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>"

@@ -12,9 +12,8 @@
 #include <fstream>
 #include <thread>
 
+#include "client/server_client.h"
 #include "common/child_process.h"
-#include "experiment/server_client.h"
-#include "proto/tls.h"
 
 namespace drc::experiment {
 namespace {
@@ -87,14 +86,14 @@ class LearningLoopTest : public ::testing::TestWithParam<bool> {
   }
 
   // Waits until the arm reports `version` (or any version when empty); returns what it runs.
-  std::string WaitForArmPolicy(ServerClient& client, const std::string& not_version,
+  std::string WaitForArmPolicy(client::ServerClient& client, const std::string& not_version,
                                double timeout_s) {
     const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
     while (Clock::now() < deadline) {
-      absl::StatusOr<std::vector<drc::v1::ArmState>> arms = client.ListArms();
-      if (arms.ok() && !arms->empty() && !(*arms)[0].policy_version().empty() &&
-          (*arms)[0].policy_version() != not_version) {
-        return (*arms)[0].policy_version();
+      absl::StatusOr<drc::v1::ListArmsResponse> arms = client.ListArms();
+      if (arms.ok() && arms->arms_size() > 0 && !arms->arms(0).policy_version().empty() &&
+          arms->arms(0).policy_version() != not_version) {
+        return arms->arms(0).policy_version();
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
@@ -157,12 +156,13 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
                                        (dir_ / "h1.spool").string()};
   Append(arm_argv, ClientTls("arm"));
   ChildProcess arm = Start(arm_argv, "arm.log");
-  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  client::ConnectionOptions connection;
+  connection.server = address_;
+  connection.token = "admin-token-1";
   if (GetParam()) {
-    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> tls = drc::tls::ClientCredentials(
-        {.ca = Cert("ca.pem"), .cert = Cert("console.pem"), .key = Cert("console.key")});
-    ASSERT_TRUE(tls.ok()) << tls.status();
-    credentials = *tls;
+    connection.tls_ca_file = Cert("ca.pem");
+    connection.tls_cert_file = Cert("console.pem");
+    connection.tls_key_file = Cert("console.key");
     // Without a client certificate, or in plaintext, nothing gets through.
     for (const std::vector<std::string>& flags :
          {std::vector<std::string>{"--tls-ca", Cert("ca.pem")}, std::vector<std::string>{}}) {
@@ -174,7 +174,10 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
       EXPECT_EQ(refused.Wait(), 1);
     }
   }
-  ServerClient client(address_, "admin-token-1", credentials);
+  absl::StatusOr<std::unique_ptr<client::ServerClient>> made =
+      client::ServerClient::Create(connection);
+  ASSERT_TRUE(made.ok()) << made.status();
+  client::ServerClient& client = **made;
 
   ASSERT_EQ(Console(Expert("teleop", "demo"), "demos.log"), 0);
   ASSERT_EQ(Console({"train", "--task", "harvest", "--base", "none", "--epochs", "20", "--deploy",
@@ -191,7 +194,8 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
 
   drc::v1::EpisodeFilter corrected;
   corrected.set_label("drc");
-  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes = client.ListEpisodes(corrected);
+  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
+      client.ListEpisodes(corrected, /*limit=*/0);
   ASSERT_TRUE(episodes.ok());
   ASSERT_EQ(episodes->size(), 2u);
   for (const drc::v1::EpisodeSummary& e : *episodes) EXPECT_EQ(e.policy_version(), first);
@@ -202,7 +206,10 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
   next.set_dataset_tag(drc::v1::DATASET_TAG_EVALUATION);
   next.set_label("after");
   next.set_seed(99);
-  ASSERT_TRUE(client.CommandArm("h1", next).ok());
+  drc::v1::CommandArmRequest start;
+  start.set_arm_id("h1");
+  *start.mutable_episode() = next;
+  ASSERT_TRUE(client.CommandArm(start).ok());
   drc::v1::EpisodeFilter after;
   after.set_label("after");
   after.set_ended_only(true);
@@ -210,12 +217,13 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
   absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> ended;
   do {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    ended = client.ListEpisodes(after);
+    ended = client.ListEpisodes(after, /*limit=*/0);
   } while (Clock::now() < deadline && (!ended.ok() || ended->empty()));
   ASSERT_TRUE(ended.ok());
   ASSERT_EQ(ended->size(), 1u);
   EXPECT_EQ((*ended)[0].policy_version(), second);
-  absl::StatusOr<drc::v1::GetEpisodeResponse> full = client.GetEpisode((*ended)[0].episode_id());
+  absl::StatusOr<drc::v1::GetEpisodeResponse> full =
+      client.GetEpisode((*ended)[0].episode_id(), /*include_images=*/false);
   ASSERT_TRUE(full.ok());
   ASSERT_GT(full->steps_size(), 0);
   EXPECT_EQ(full->steps(full->steps_size() - 1).policy_version(), second);

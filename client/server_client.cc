@@ -1,14 +1,13 @@
-#include "operator_console/client.h"
+#include "client/server_client.h"
 
 #include <algorithm>
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
-#include "operator_console/names.h"
 #include "proto/address.h"
 #include "proto/tls.h"
 
-namespace drc::console {
+namespace drc::client {
 namespace {
 
 constexpr int kMaxMessageBytes = 64 * 1024 * 1024;
@@ -21,6 +20,11 @@ std::chrono::system_clock::time_point DeadlineAfter(double seconds) {
 
 }  // namespace
 
+bool JobFinished(v1::JobState state) {
+  return state == v1::JOB_STATE_SUCCEEDED || state == v1::JOB_STATE_FAILED ||
+         state == v1::JOB_STATE_CANCELLED;
+}
+
 absl::Status FromGrpc(const grpc::Status& status) {
   if (status.ok()) return absl::OkStatus();
   return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
@@ -30,7 +34,7 @@ std::string DescribeError(const absl::Status& status) {
   return absl::StrCat(absl::StatusCodeToString(status.code()), ": ", status.message());
 }
 
-absl::StatusOr<std::unique_ptr<ConsoleClient>> ConsoleClient::Create(
+absl::StatusOr<std::unique_ptr<ServerClient>> ServerClient::Create(
     const ConnectionOptions& options) {
   if (options.server.empty()) return absl::InvalidArgumentError("--server is empty");
   if (absl::Status s = address::CheckHostPort(options.server, address::Use::kDial); !s.ok()) {
@@ -47,10 +51,10 @@ absl::StatusOr<std::unique_ptr<ConsoleClient>> ConsoleClient::Create(
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
   std::shared_ptr<grpc::Channel> channel =
       grpc::CreateCustomChannel(options.server, *credentials, args);
-  return std::unique_ptr<ConsoleClient>(new ConsoleClient(options, std::move(channel)));
+  return std::unique_ptr<ServerClient>(new ServerClient(options, std::move(channel)));
 }
 
-ConsoleClient::ConsoleClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel)
+ServerClient::ServerClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel)
     : options_(std::move(options)),
       channel_(std::move(channel)),
       operator_(v1::Operator::NewStub(channel_)),
@@ -58,19 +62,19 @@ ConsoleClient::ConsoleClient(ConnectionOptions options, std::shared_ptr<grpc::Ch
       training_(v1::Training::NewStub(channel_)),
       policies_(v1::Policies::NewStub(channel_)) {}
 
-std::unique_ptr<grpc::ClientContext> ConsoleClient::StreamContext() const {
+std::unique_ptr<grpc::ClientContext> ServerClient::StreamContext() const {
   auto context = std::make_unique<grpc::ClientContext>();
   context->AddMetadata("authorization", "Bearer " + options_.token);
   return context;
 }
 
-std::unique_ptr<grpc::ClientContext> ConsoleClient::UnaryContext() const {
+std::unique_ptr<grpc::ClientContext> ServerClient::UnaryContext() const {
   std::unique_ptr<grpc::ClientContext> context = StreamContext();
   context->set_deadline(DeadlineAfter(options_.deadline_s));
   return context;
 }
 
-absl::StatusOr<v1::ListArmsResponse> ConsoleClient::ListArms() const {
+absl::StatusOr<v1::ListArmsResponse> ServerClient::ListArms() const {
   v1::ListArmsResponse response;
   auto context = UnaryContext();
   grpc::Status status = operator_->ListArms(context.get(), v1::ListArmsRequest(), &response);
@@ -78,7 +82,7 @@ absl::StatusOr<v1::ListArmsResponse> ConsoleClient::ListArms() const {
   return response;
 }
 
-absl::StatusOr<v1::ArmParameters> ConsoleClient::SetArmParameters(
+absl::StatusOr<v1::ArmParameters> ServerClient::SetArmParameters(
     const v1::ArmParameters& parameters) const {
   v1::ArmParameters response;
   auto context = UnaryContext();
@@ -87,13 +91,13 @@ absl::StatusOr<v1::ArmParameters> ConsoleClient::SetArmParameters(
   return response;
 }
 
-absl::Status ConsoleClient::CommandArm(const v1::CommandArmRequest& request) const {
+absl::Status ServerClient::CommandArm(const v1::CommandArmRequest& request) const {
   v1::CommandArmResponse response;
   auto context = UnaryContext();
   return FromGrpc(operator_->CommandArm(context.get(), request, &response));
 }
 
-absl::StatusOr<std::vector<v1::EpisodeSummary>> ConsoleClient::ListEpisodes(
+absl::StatusOr<std::vector<v1::EpisodeSummary>> ServerClient::ListEpisodes(
     const v1::EpisodeFilter& filter, size_t limit) const {
   std::vector<v1::EpisodeSummary> rows;
   v1::ListEpisodesRequest request;
@@ -114,8 +118,8 @@ absl::StatusOr<std::vector<v1::EpisodeSummary>> ConsoleClient::ListEpisodes(
   }
 }
 
-absl::StatusOr<v1::GetEpisodeResponse> ConsoleClient::GetEpisode(const std::string& episode_id,
-                                                                 bool include_images) const {
+absl::StatusOr<v1::GetEpisodeResponse> ServerClient::GetEpisode(const std::string& episode_id,
+                                                                bool include_images) const {
   v1::GetEpisodeRequest request;
   request.set_episode_id(episode_id);
   request.set_include_images(include_images);
@@ -126,8 +130,8 @@ absl::StatusOr<v1::GetEpisodeResponse> ConsoleClient::GetEpisode(const std::stri
   return response;
 }
 
-absl::StatusOr<v1::EpisodeSummary> ConsoleClient::MarkEpisode(const std::string& episode_id,
-                                                              const std::string& outcome) const {
+absl::StatusOr<v1::EpisodeSummary> ServerClient::MarkEpisode(const std::string& episode_id,
+                                                             const std::string& outcome) const {
   v1::MarkEpisodeRequest request;
   request.set_episode_id(episode_id);
   request.set_outcome(outcome);
@@ -138,8 +142,7 @@ absl::StatusOr<v1::EpisodeSummary> ConsoleClient::MarkEpisode(const std::string&
   return response;
 }
 
-absl::StatusOr<v1::GetStatsResponse> ConsoleClient::GetStats(
-    const v1::EpisodeFilter& filter) const {
+absl::StatusOr<v1::GetStatsResponse> ServerClient::GetStats(const v1::EpisodeFilter& filter) const {
   v1::GetStatsRequest request;
   *request.mutable_filter() = filter;
   v1::GetStatsResponse response;
@@ -149,7 +152,7 @@ absl::StatusOr<v1::GetStatsResponse> ConsoleClient::GetStats(
   return response;
 }
 
-absl::StatusOr<v1::TrainingJob> ConsoleClient::TriggerTraining(
+absl::StatusOr<v1::TrainingJob> ServerClient::TriggerTraining(
     const v1::TriggerTrainingRequest& request) const {
   v1::TrainingJob job;
   auto context = UnaryContext();
@@ -158,7 +161,7 @@ absl::StatusOr<v1::TrainingJob> ConsoleClient::TriggerTraining(
   return job;
 }
 
-absl::StatusOr<v1::TrainingJob> ConsoleClient::GetJob(const std::string& job_id) const {
+absl::StatusOr<v1::TrainingJob> ServerClient::GetJob(const std::string& job_id) const {
   v1::GetJobRequest request;
   request.set_job_id(job_id);
   v1::TrainingJob job;
@@ -168,7 +171,7 @@ absl::StatusOr<v1::TrainingJob> ConsoleClient::GetJob(const std::string& job_id)
   return job;
 }
 
-absl::StatusOr<v1::ListJobsResponse> ConsoleClient::ListJobs(
+absl::StatusOr<v1::ListJobsResponse> ServerClient::ListJobs(
     const v1::ListJobsRequest& request) const {
   v1::ListJobsResponse response;
   auto context = UnaryContext();
@@ -177,7 +180,7 @@ absl::StatusOr<v1::ListJobsResponse> ConsoleClient::ListJobs(
   return response;
 }
 
-absl::StatusOr<v1::TrainingJob> ConsoleClient::WatchJob(
+absl::StatusOr<v1::TrainingJob> ServerClient::WatchJob(
     const std::string& job_id, double timeout_s,
     const std::function<void(const v1::TrainingJob&)>& on_update) const {
   v1::GetJobRequest request;
@@ -191,20 +194,19 @@ absl::StatusOr<v1::TrainingJob> ConsoleClient::WatchJob(
   while (reader->Read(&job)) {
     seen = true;
     if (on_update) on_update(job);
-    if (IsFinished(job.state())) {
+    if (JobFinished(job.state())) {
       context->TryCancel();
       break;
     }
   }
   grpc::Status status = reader->Finish();
-  if (seen && IsFinished(job.state())) return job;
+  if (seen && JobFinished(job.state())) return job;
   if (!status.ok()) return FromGrpc(status);
   if (!seen) return absl::UnavailableError("the server closed the watch without any job state");
   return job;
 }
 
-absl::StatusOr<v1::ListPoliciesResponse> ConsoleClient::ListPolicies(
-    const std::string& task) const {
+absl::StatusOr<v1::ListPoliciesResponse> ServerClient::ListPolicies(const std::string& task) const {
   v1::ListPoliciesRequest request;
   request.set_task(task);
   v1::ListPoliciesResponse response;
@@ -214,7 +216,7 @@ absl::StatusOr<v1::ListPoliciesResponse> ConsoleClient::ListPolicies(
   return response;
 }
 
-absl::StatusOr<v1::DeployResponse> ConsoleClient::Deploy(const v1::DeployRequest& request) const {
+absl::StatusOr<v1::DeployResponse> ServerClient::Deploy(const v1::DeployRequest& request) const {
   v1::DeployResponse response;
   auto context = UnaryContext();
   grpc::Status status = policies_->Deploy(context.get(), request, &response);
@@ -222,7 +224,7 @@ absl::StatusOr<v1::DeployResponse> ConsoleClient::Deploy(const v1::DeployRequest
   return response;
 }
 
-absl::StatusOr<v1::DeployResponse> ConsoleClient::Rollback(
+absl::StatusOr<v1::DeployResponse> ServerClient::Rollback(
     const v1::RollbackRequest& request) const {
   v1::DeployResponse response;
   auto context = UnaryContext();
@@ -231,7 +233,7 @@ absl::StatusOr<v1::DeployResponse> ConsoleClient::Rollback(
   return response;
 }
 
-absl::StatusOr<v1::PolicyInfo> ConsoleClient::ImportPolicy(
+absl::StatusOr<v1::PolicyInfo> ServerClient::ImportPolicy(
     const v1::ImportPolicyRequest& request) const {
   v1::PolicyInfo response;
   auto context = UnaryContext();
@@ -240,7 +242,7 @@ absl::StatusOr<v1::PolicyInfo> ConsoleClient::ImportPolicy(
   return response;
 }
 
-absl::Status ConsoleClient::ReadSteps(
+absl::Status ServerClient::ReadSteps(
     const v1::ReadStepsRequest& request,
     const std::function<absl::Status(const v1::StepBatch&)>& on_batch) const {
   auto context = StreamContext();
@@ -257,4 +259,4 @@ absl::Status ConsoleClient::ReadSteps(
   return FromGrpc(reader->Finish());
 }
 
-}  // namespace drc::console
+}  // namespace drc::client

@@ -1,13 +1,15 @@
-#ifndef DRC_OPERATOR_CONSOLE_CLIENT_H_
-#define DRC_OPERATOR_CONSOLE_CLIENT_H_
+#ifndef DRC_CLIENT_SERVER_CLIENT_H_
+#define DRC_CLIENT_SERVER_CLIENT_H_
 
-// The console's side of drc-server's Operator, Episodes, Training and Policies services.
+// The one client of drc-server's API (Operator, Episodes, Training and Policies services), used
+// by drc-console, drc-experiment and the end-to-end tests: the connection (address checks, TLS,
+// reconnect backoff, message size), the auth metadata, the deadlines and typed calls.
 //
 // Every call carries "authorization: Bearer TOKEN" metadata. Every unary call has a deadline
 // (ConnectionOptions::deadline_s); errors come back as absl::Status with gRPC's code (the codes
 // map one to one) and the server's message.
 //
-// Thread-safety: a ConsoleClient may be used from several threads at once (gRPC stubs are).
+// Thread-safety: a ServerClient may be used from several threads at once (gRPC stubs are).
 
 #include <grpcpp/grpcpp.h>
 
@@ -23,7 +25,7 @@
 #include "drc/v1/policies.grpc.pb.h"
 #include "drc/v1/training.grpc.pb.h"
 
-namespace drc::console {
+namespace drc::client {
 
 struct ConnectionOptions {
   // drc-server's address, host:port.
@@ -31,7 +33,7 @@ struct ConnectionOptions {
   std::string token;
   // PEM CA certificate of the server; empty = plaintext.
   std::string tls_ca_file;
-  // This console's certificate and key, for a server that requires client certificates
+  // This client's certificate and key, for a server that requires client certificates
   // (drc-server --tls-client-ca).
   std::string tls_cert_file;
   std::string tls_key_file;
@@ -39,17 +41,20 @@ struct ConnectionOptions {
   double deadline_s = 10.0;
 };
 
+// Whether a training job has finished (succeeded, failed or was cancelled).
+bool JobFinished(v1::JobState state);
+
 // gRPC's status as an absl::Status (same code, same message).
 absl::Status FromGrpc(const grpc::Status& status);
 
-// "UNAVAILABLE: failed to connect ..." — what the console prints for an error.
+// "UNAVAILABLE: failed to connect ..." — how a person is shown an error.
 std::string DescribeError(const absl::Status& status);
 
-class ConsoleClient {
+class ServerClient {
  public:
   // INVALID_ARGUMENT for an empty address, NOT_FOUND when the CA file cannot be read. Does not
   // connect yet (the first call does).
-  static absl::StatusOr<std::unique_ptr<ConsoleClient>> Create(const ConnectionOptions& options);
+  static absl::StatusOr<std::unique_ptr<ServerClient>> Create(const ConnectionOptions& options);
 
   // A context with the token and the unary deadline.
   std::unique_ptr<grpc::ClientContext> UnaryContext() const;
@@ -94,7 +99,7 @@ class ConsoleClient {
   const ConnectionOptions& options() const { return options_; }
 
  private:
-  ConsoleClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel);
+  ServerClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel);
 
   ConnectionOptions options_;
   std::shared_ptr<grpc::Channel> channel_;
@@ -104,6 +109,6 @@ class ConsoleClient {
   std::unique_ptr<v1::Policies::Stub> policies_;
 };
 
-}  // namespace drc::console
+}  // namespace drc::client
 
-#endif  // DRC_OPERATOR_CONSOLE_CLIENT_H_
+#endif  // DRC_CLIENT_SERVER_CLIENT_H_
