@@ -39,6 +39,16 @@ def open_copy(run, scratch):
     return sqlite3.connect(db)
 
 
+def open_runs(runs, scratch):
+    """(connection to a copy of the run's store, its task) for each run with drc-corrected
+    episodes; runs without any are skipped."""
+    for run in runs:
+        con = open_copy(run, scratch)
+        row = con.execute("SELECT task FROM episodes WHERE label LIKE '%-drc' LIMIT 1").fetchone()
+        if row is not None:
+            yield con, row[0]
+
+
 def median(values):
     values = sorted(values)
     return values[len(values) // 2] if values else float("nan")

@@ -29,12 +29,7 @@ def main(runs):
     totals = collections.defaultdict(collections.Counter)
     task = None
     with tempfile.TemporaryDirectory() as scratch:
-        for run in runs:
-            con = fifth.open_copy(run, scratch)
-            row = con.execute("SELECT task FROM episodes WHERE label LIKE '%-drc' LIMIT 1").fetchone()
-            if row is None:
-                continue
-            task = row[0]
+        for con, task in fifth.open_runs(runs, scratch):
             for (label,) in con.execute(
                     "SELECT DISTINCT label FROM episodes WHERE label LIKE ? ORDER BY label",
                     (f"{task}-r%-drc",)).fetchall():
