@@ -162,6 +162,12 @@ bool ChildProcess::Running() {
   return true;
 }
 
+bool ChildProcess::ExitedUnreaped() const {
+  siginfo_t info{};
+  // WNOWAIT: the child stays a zombie, so its pid (the group's id) cannot be reused yet.
+  return ::waitid(P_PID, pid_, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid_;
+}
+
 int ChildProcess::Stop(double grace_s) {
   if (!Running()) return exit_code_;
   // The whole process group (the child made its own): a program run under a wrapper such as
@@ -169,10 +175,12 @@ int ChildProcess::Stop(double grace_s) {
   const pid_t group = pid_;
   ::kill(-group, SIGTERM);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (!Running()) return exit_code_;
+  while (std::chrono::steady_clock::now() < deadline && !ExitedUnreaped()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  // Whatever of the group is left goes now: the child after its grace, and anything it started
+  // that outlived it (a shell that traps TERM can lose the signal for a job it has just forked,
+  // which then runs on). The child is not reaped before this, so the group id is still ours.
   ::kill(-group, SIGKILL);
   return Wait();
 }

@@ -42,7 +42,8 @@ class ChildProcess {
   std::optional<int> WaitFor(double timeout_s);
   // True while it runs.
   bool Running();
-  // SIGTERM to its process group, then SIGKILL after grace_s; returns the exit code.
+  // SIGTERM to its process group; once the child has exited, or after grace_s, SIGKILL to what
+  // is left of the group (nothing it started outlives it). Returns the child's exit code.
   int Stop(double grace_s = 5.0);
   // Sends `signal` (e.g. SIGKILL for a crash) and waits for the exit; returns the exit code.
   int Signal(int signal);
@@ -68,6 +69,8 @@ class ChildProcess {
   static absl::StatusOr<ChildProcess> Launch(const std::vector<std::string>& argv,
                                              const std::string& log_path,
                                              const std::string& stdout_path, bool capture);
+  // Whether the child has exited, leaving it unreaped (a zombie keeps its pid and group id).
+  bool ExitedUnreaped() const;
   // Reads what the pipe holds now, without blocking; false once it is closed.
   bool DrainStdout();
   void CloseStdout();
