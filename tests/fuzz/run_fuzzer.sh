@@ -12,8 +12,9 @@ corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 
 "$fuzzer" -drc_write_seeds="$corpus"
-# -seed fixes the run (the same inputs on every machine of this kind); -timeout: an input that
-# takes over 10 s is a hang; -rss_limit_mb bounds memory. Exit status non-zero on any finding.
+# -seed fixes the sequence of inputs (how far a run gets in its time depends on the machine);
+# -timeout: an input that takes over 10 s is a hang; -rss_limit_mb bounds memory. Exit status
+# non-zero on any finding.
 log="$corpus.log"
 status=0
 "$fuzzer" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
