@@ -53,6 +53,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 16))
       ->capture_default_str();
   app.add_option("--rounds", options.rounds, "online-learning rounds")->capture_default_str();
+  app.add_option("--demonstrations", options.demos,
+                 "teleop demonstrations per task before pretraining (the paper's 20); the first "
+                 "N scenes are the same whatever N, so runs differing only in it are nested")
+      ->check(CLI::Range(1, 999))
+      ->capture_default_str();
   app.add_option("--episode-time-limit-s", options.episode_time_limit_s,
                  "simulated seconds per episode (0: the task's own, 60 s; --quick: 30 s)")
       ->check(CLI::NonNegativeNumber);
