@@ -1,5 +1,6 @@
 #include "arm_agent/policy_assembler.h"
 
+#include "common/sha256.h"
 #include "policy_service/artifact.h"
 
 namespace drc::arm {
@@ -28,7 +29,7 @@ absl::StatusOr<std::optional<AssembledPolicy>> PolicyAssembler::Add(
   bytes_.append(chunk.data());
   if (bytes_.size() < total_bytes_) return std::optional<AssembledPolicy>();
   active_ = false;
-  const std::string actual = policy::Sha256Hex(bytes_);
+  const std::string actual = common::Sha256Hex(bytes_);
   if (actual != sha256_hex_) {
     return absl::DataLossError("policy " + version_ + ": sha256 " + actual +
                                " does not match the announced " + sha256_hex_);

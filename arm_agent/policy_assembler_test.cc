@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/sha256.h"
 #include "policy_service/artifact.h"
 
 namespace drc::arm {
@@ -26,7 +27,7 @@ const std::string kBytes(10000, 'x');
 
 TEST(PolicyAssemblerTest, ReassemblesAndVerifies) {
   PolicyAssembler assembler;
-  auto chunks = Split("v1", kBytes, 3000, policy::Sha256Hex(kBytes));
+  auto chunks = Split("v1", kBytes, 3000, common::Sha256Hex(kBytes));
   for (size_t i = 0; i + 1 < chunks.size(); ++i) {
     auto out = assembler.Add(chunks[i]);
     ASSERT_TRUE(out.ok());
@@ -43,7 +44,7 @@ TEST(PolicyAssemblerTest, RefusesAChecksumMismatch) {
   PolicyAssembler assembler;
   std::string corrupted = kBytes;
   corrupted[1234] = 'y';
-  auto chunks = Split("v1", corrupted, 4000, policy::Sha256Hex(kBytes));
+  auto chunks = Split("v1", corrupted, 4000, common::Sha256Hex(kBytes));
   absl::StatusOr<std::optional<AssembledPolicy>> out;
   for (const auto& chunk : chunks) out = assembler.Add(chunk);
   EXPECT_EQ(out.status().code(), absl::StatusCode::kDataLoss);
@@ -51,7 +52,7 @@ TEST(PolicyAssemblerTest, RefusesAChecksumMismatch) {
 
 TEST(PolicyAssemblerTest, RefusesAGapAndRecoversOnANewPush) {
   PolicyAssembler assembler;
-  auto chunks = Split("v2", kBytes, 3000, policy::Sha256Hex(kBytes));
+  auto chunks = Split("v2", kBytes, 3000, common::Sha256Hex(kBytes));
   ASSERT_TRUE(assembler.Add(chunks[0]).ok());
   EXPECT_EQ(assembler.Add(chunks[2]).status().code(), absl::StatusCode::kInvalidArgument);
   absl::StatusOr<std::optional<AssembledPolicy>> out;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "arm_agent/counting_policy_for_test.h"
+#include "common/sha256.h"
 #include "policy_service/artifact.h"
 
 namespace drc::arm {
@@ -20,7 +21,7 @@ std::vector<drc::v1::PolicyChunk> Chunks(const std::string& version, const std::
     chunk.set_offset(offset);
     chunk.set_data(bytes.substr(offset, 4));
     chunk.set_total_bytes(bytes.size());
-    chunk.set_sha256_hex(policy::Sha256Hex(bytes));
+    chunk.set_sha256_hex(common::Sha256Hex(bytes));
   }
   return chunks;
 }
@@ -68,7 +69,7 @@ TEST_F(PolicyUpdaterTest, APolicyCarryingAnotherVersionIsRefused) {
 TEST_F(PolicyUpdaterTest, ABadChecksumIsRefusedOnTheReaderThreadWithoutALoad) {
   PolicyUpdater updater = MakeUpdater();
   std::vector<drc::v1::PolicyChunk> chunks = Chunks("v2", "v2");
-  chunks.back().set_sha256_hex(policy::Sha256Hex("something else"));
+  chunks.back().set_sha256_hex(common::Sha256Hex("something else"));
   for (const drc::v1::PolicyChunk& chunk : chunks) updater.OnChunk(chunk);
   // No Join(): the refusal is immediate.
   ASSERT_EQ(acks_.size(), 1u);

@@ -4,4 +4,4 @@ add_library(drc_client STATIC server_client.cc)
 target_include_directories(drc_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_client
   PUBLIC drc_proto gRPC::grpc++ absl::status absl::statusor
-  PRIVATE drc_address drc_tls absl::strings drc_warnings)
+  PRIVATE drc_address drc_tls drc_sha256 absl::strings drc_warnings)

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "common/sha256.h"
 #include "proto/address.h"
 #include "proto/tls.h"
 
@@ -242,21 +243,63 @@ absl::StatusOr<v1::PolicyInfo> ServerClient::ImportPolicy(
   return response;
 }
 
+std::unique_ptr<grpc::ClientContext> ServerClient::ControlledStreamContext(
+    const StreamControl& control) const {
+  std::unique_ptr<grpc::ClientContext> context = StreamContext();
+  if (control.timeout_s > 0.0) context->set_deadline(DeadlineAfter(control.timeout_s));
+  return context;
+}
+
+template <typename Message>
+absl::Status ServerClient::ReadStream(
+    grpc::ClientContext& context, std::unique_ptr<grpc::ClientReader<Message>> reader,
+    const StreamControl& control,
+    const std::function<absl::Status(const Message&)>& on_message) const {
+  if (control.on_context) control.on_context(&context);
+  Message message;
+  absl::Status handled = absl::OkStatus();
+  while (handled.ok() && reader->Read(&message)) handled = on_message(message);
+  if (!handled.ok()) context.TryCancel();
+  const grpc::Status finished = reader->Finish();
+  if (control.on_context) control.on_context(nullptr);
+  return handled.ok() ? FromGrpc(finished) : handled;
+}
+
 absl::Status ServerClient::ReadSteps(
     const v1::ReadStepsRequest& request,
-    const std::function<absl::Status(const v1::StepBatch&)>& on_batch) const {
-  auto context = StreamContext();
-  std::unique_ptr<grpc::ClientReader<v1::StepBatch>> reader =
-      episodes_->ReadSteps(context.get(), request);
-  v1::StepBatch batch;
-  absl::Status handled = absl::OkStatus();
-  while (handled.ok() && reader->Read(&batch)) handled = on_batch(batch);
-  if (!handled.ok()) {
-    context->TryCancel();
-    reader->Finish().IgnoreError();
-    return handled;
+    const std::function<absl::Status(const v1::StepBatch&)>& on_batch,
+    const StreamControl& control) const {
+  std::unique_ptr<grpc::ClientContext> context = ControlledStreamContext(control);
+  return ReadStream<v1::StepBatch>(*context, episodes_->ReadSteps(context.get(), request), control,
+                                   on_batch);
+}
+
+absl::StatusOr<std::string> ServerClient::GetPolicyArtifact(const std::string& version,
+                                                            const StreamControl& control) const {
+  v1::GetPolicyArtifactRequest request;
+  request.set_version(version);
+  std::unique_ptr<grpc::ClientContext> context = ControlledStreamContext(control);
+  std::string bytes;
+  std::string expected_sha;
+  bool saw_last = false;
+  absl::Status read = ReadStream<v1::ArtifactChunk>(
+      *context, policies_->GetPolicyArtifact(context.get(), request), control,
+      [&](const v1::ArtifactChunk& chunk) {
+        if (chunk.offset() != bytes.size()) {
+          return absl::DataLossError(absl::StrCat("artifact chunk at offset ", chunk.offset(),
+                                                  ", expected ", bytes.size()));
+        }
+        bytes.append(chunk.data());
+        if (!chunk.sha256_hex().empty()) expected_sha = chunk.sha256_hex();
+        if (chunk.last()) saw_last = true;
+        return absl::OkStatus();
+      });
+  if (!read.ok()) return read;
+  if (!saw_last) return absl::DataLossError("the artifact stream ended without its last chunk");
+  if (!expected_sha.empty() && common::Sha256Hex(bytes) != expected_sha) {
+    return absl::DataLossError("the artifact's sha256 does not match the server's");
   }
-  return FromGrpc(reader->Finish());
+  return bytes;
 }
 
 }  // namespace drc::client

@@ -41,6 +41,16 @@ struct ConnectionOptions {
   double deadline_s = 10.0;
 };
 
+// How a streaming call is bounded and stopped from outside it.
+struct StreamControl {
+  // Deadline of the whole stream in seconds; 0: none.
+  double timeout_s = 0.0;
+  // Called with the call's context once it starts and with nullptr once it has ended, so that
+  // another thread may TryCancel() it in between (drc-policy stops a cancelled job's fetch
+  // this way). May be empty.
+  std::function<void(grpc::ClientContext*)> on_context;
+};
+
 // Whether a training job has finished (succeeded, failed or was cancelled).
 bool JobFinished(v1::JobState state);
 
@@ -93,13 +103,26 @@ class ServerClient {
   // Streams the steps of `request`'s episodes to `on_batch` in (episode, step) order; stops at
   // the first error `on_batch` returns (and returns it) or the stream's own error.
   absl::Status ReadSteps(const v1::ReadStepsRequest& request,
-                         const std::function<absl::Status(const v1::StepBatch&)>& on_batch) const;
+                         const std::function<absl::Status(const v1::StepBatch&)>& on_batch,
+                         const StreamControl& control = {}) const;
+  // The artifact bytes of a stored policy version, checked: the chunks follow each other, the
+  // last one arrived and the bytes have the sha256 the server gives (DATA_LOSS otherwise).
+  absl::StatusOr<std::string> GetPolicyArtifact(const std::string& version,
+                                                const StreamControl& control = {}) const;
 
   v1::Operator::Stub& operator_stub() const { return *operator_; }
   const ConnectionOptions& options() const { return options_; }
 
  private:
   ServerClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel);
+  std::unique_ptr<grpc::ClientContext> ControlledStreamContext(const StreamControl& control) const;
+  // Reads `reader` to its end into `on_message`, stopping (and cancelling the call) at the
+  // first error it returns; tells control.on_context about `context`.
+  template <typename Message>
+  absl::Status ReadStream(grpc::ClientContext& context,
+                          std::unique_ptr<grpc::ClientReader<Message>> reader,
+                          const StreamControl& control,
+                          const std::function<absl::Status(const Message&)>& on_message) const;
 
   ConnectionOptions options_;
   std::shared_ptr<grpc::Channel> channel_;

@@ -26,3 +26,12 @@ target_include_directories(drc_stats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_stats PRIVATE drc_warnings)
 
 drc_add_test(stats_test SOURCES stats_test.cc LIBS drc_stats)
+
+# drc_sha256: SHA-256 digests of policy artifacts (common/sha256.h), for the store, the
+# artifact format, the server, the trainer, the arms and the client.
+find_package(OpenSSL REQUIRED)
+add_library(drc_sha256 STATIC sha256.cc)
+target_include_directories(drc_sha256 PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_sha256 PRIVATE OpenSSL::Crypto drc_warnings)
+
+drc_add_test(sha256_test SOURCES sha256_test.cc LIBS drc_sha256)

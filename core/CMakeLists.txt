@@ -8,6 +8,7 @@ add_library(drc_core STATIC
   operator_input.cc
   pose.cc
   safety_limiter.cc
+  stall_timer.cc
 )
 target_include_directories(drc_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_core PUBLIC Eigen3::Eigen absl::status absl::statusor PRIVATE drc_warnings)
@@ -22,4 +23,5 @@ drc_add_test(core_test
     operator_input_test.cc
     pose_test.cc
     safety_limiter_test.cc
+    stall_timer_test.cc
   LIBS drc_core)

@@ -14,9 +14,15 @@ fi
 deploy/build.sh -DDRC_BUILD_TESTS=ON -UDRC_COMPONENTS
 
 build_dir=${DRC_BUILD_DIR:-build}
-# Tests run one at a time by default: cross-component tests start several processes and the
-# machine has two cores.
-ctest --test-dir "$build_dir" --output-on-failure --timeout 600 -j "${DRC_TEST_JOBS:-1}"
+# Unit tests are independent and fast: two at a time. The cross-component tests start several
+# processes each and run one at a time by default (the machine has two cores). Both sets run
+# before a failure stops the script.
+status=0
+ctest --test-dir "$build_dir" --output-on-failure --timeout 600 -L unit -j "${DRC_UNIT_TEST_JOBS:-2}" ||
+  status=$?
+ctest --test-dir "$build_dir" --output-on-failure --timeout 600 -LE unit -j "${DRC_TEST_JOBS:-1}" ||
+  status=$?
+[[ $status -eq 0 ]] || exit "$status"
 
 # The lock annotations (ABSL_GUARDED_BY and friends on absl::Mutex), checked by clang's
 # -Wthread-safety over every file that uses them.

@@ -342,8 +342,9 @@ int main(int argc, char** argv) {
                    "expert: needs-attention worth looking at")
       ->capture_default_str();
   operate
-      ->add_option("--expert-engage-attention", ex.engage_attention,
-                   "expert: needs-attention that calls for a correction")
+      ->add_option("--expert-engage-still-s", ex.engage_still_s,
+                   "expert: seconds an arm stands still in an episode before it calls for a "
+                   "correction (besides the sim's failing)")
       ->capture_default_str();
   operate
       ->add_option("--expert-handle-range-m", ex.handle_range_m,

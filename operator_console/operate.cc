@@ -813,7 +813,7 @@ json Session::Summary() {
                            {"settle_s", c.settle_s},
                            {"switch_cost_s", c.switch_cost_s},
                            {"attention_threshold", c.attention_threshold},
-                           {"engage_attention", c.engage_attention},
+                           {"engage_still_s", c.engage_still_s},
                            {"handle_range_m", c.handle_range_m},
                            {"clutch_s", c.clutch_s},
                            {"gripper_time_s", c.gripper_time_s},

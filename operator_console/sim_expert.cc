@@ -38,6 +38,14 @@ Eigen::Vector3d ClampNorm(const Eigen::Vector3d& v, double limit) {
   return norm > limit && norm > 0.0 ? Eigen::Vector3d(v * (limit / norm)) : v;
 }
 
+// The arm's own clock when its telemetry carries one (lockstep, a time-scaled sim), else the
+// expert's: "standing still" is timed in the time the arm runs on.
+int64_t ArmClockNs(double t_s, const v1::Telemetry& telemetry) {
+  const double clock_s =
+      telemetry.arm_time_s() > 0.0 || telemetry.clock_step() > 0 ? telemetry.arm_time_s() : t_s;
+  return static_cast<int64_t>(clock_s * 1e9);
+}
+
 }  // namespace
 
 absl::Status ExpertConfig::Validate() const {
@@ -64,7 +72,7 @@ absl::Status ExpertConfig::Validate() const {
            non_negative(settle_s, "settle_s"),
            non_negative(switch_cost_s, "switch_cost_s"),
            non_negative(attention_threshold, "attention_threshold"),
-           positive(engage_attention, "engage_attention"),
+           positive(engage_still_s, "engage_still_s"),
            positive(handle_range_m, "handle_range_m"),
            non_negative(clutch_s, "clutch_s"),
            non_negative(gripper_time_s, "gripper_time_s"),
@@ -106,6 +114,9 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
     p.episode_id = telemetry.episode_id();
     p.mode = telemetry.mode();
     p.needs_attention = arm.needs_attention();
+    if (auto it = stillness_.find(arm.arm_id()); it != stillness_.end()) {
+      p.still_s = it->second.StalledSeconds(ArmClockNs(t_s, arm.telemetry()));
+    }
     p.motion_scale = arm.parameters().motion_scale() > 0.0 ? arm.parameters().motion_scale() : 1.0;
     p.gripper_opening = telemetry.gripper_opening();
     p.has_truth = telemetry.has_ground_truth();
@@ -145,6 +156,15 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
 }
 
 void SimExpert::See(double t_s, const v1::ArmsView& view) {
+  for (const v1::ArmState& arm : view.arms()) {
+    if (!Supervised(arm.arm_id())) continue;
+    const v1::Telemetry& telemetry = arm.telemetry();
+    const v1::Pose& pose = telemetry.pose();
+    stillness_[arm.arm_id()].Observe(
+        ArmClockNs(t_s, telemetry), pose.x_m(), pose.y_m(), pose.z_m(),
+        telemetry.has_ground_truth() ? telemetry.ground_truth().progress() : -1.0,
+        telemetry.episode_id());
+  }
   latest_ = Perceive(t_s, view, /*noisy=*/false);
   pending_.emplace_back(t_s, Perceive(t_s, view, /*noisy=*/true));
   // A person does not keep more than a few seconds of views in mind.
@@ -154,7 +174,7 @@ void SimExpert::See(double t_s, const v1::ArmsView& view) {
 bool SimExpert::NeedsHelp(const ArmPercept& p) const {
   if (!p.Running()) return false;
   if (method_ == v1::CORRECTION_METHOD_TELEOP) return true;
-  return p.failing || p.needs_attention >= config_.engage_attention;
+  return p.failing || p.still_s >= config_.engage_still_s;
 }
 
 std::string SimExpert::PickArm() const {

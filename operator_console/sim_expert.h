@@ -13,9 +13,11 @@
 //   - it attends to one arm at a time, chosen by the server's needs-attention score, and
 //     turning to another arm costs switch_cost_s.
 // The rules (docs/console.md, "The simulated expert", fixed before the results runs):
-//   - When it presses: the attended arm is heading for a failure (the sim's prediction, e.g. the
-//     jaws would close beside the fruit, or the cloth's stroke misses the stain; never a timer),
-//     or the server scores it at least engage_attention (stuck). After letting go of an arm it
+//   - When it presses (NeedsHelp, the one place of this rule): the attended arm is heading for a
+//     failure (the sim's prediction, e.g. the jaws would close beside the fruit, or the cloth's
+//     stroke misses the stain; never a timer), or it has seen the arm stand still for
+//     engage_still_s in an episode. Both are what a person sees of the arm; the server's
+//     needs-attention score only decides which arm it looks at. After letting go of an arm it
 //     presses again only on a view newer than the release.
 //   - What it corrects: where the arm is heading (the executed target less the sim's pose
 //     error), not where it is: the correction is the desired pose minus that. In the harvest's
@@ -58,6 +60,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/stall_timer.h"
 #include "drc/v1/operator.pb.h"
 #include "operator_console/input_source.h"
 
@@ -80,10 +83,13 @@ struct ExpertConfig {
   double settle_s = 0.5;
   // Turning attention to another arm.
   double switch_cost_s = 1.0;
-  // Arms scoring at least this are worth looking at; at least engage_attention (or failing in
-  // the sim's judgement) they need a correction.
+  // Arms the server scores at least this are worth looking at.
   double attention_threshold = 0.3;
-  double engage_attention = 0.85;
+  // An arm seen standing still this long in an episode (its gripper within 2 mm, its task not
+  // advancing: core::StallTimer, on the arm's clock) needs a correction even when the sim
+  // predicts no failure. 9 s is where the server's stuck score reached 0.85, the threshold this
+  // rule read from the server until 2026-12-17, so the rule is the one every results run used.
+  double engage_still_s = 9.0;
   // The handle's usable range (inside the arm's 5 cm offset cap at motion scale 1) and the time
   // to let go and re-grip when it is used up.
   double handle_range_m = 0.045;
@@ -126,7 +132,10 @@ struct ArmPercept {
   // The arm is commanding the jaws closed (executed gripper opening below half).
   bool jaws_commanded_closed = false;
   Eigen::Vector3d rotation_error_rad = Eigen::Vector3d::Zero();
+  // The server's needs-attention score (which arm to look at).
   double needs_attention = 0.0;
+  // How long the expert has seen the arm stand still in this episode (arm time).
+  double still_s = 0.0;
   double motion_scale = 1.0;
   // Measured jaw opening, 0 (closed) .. 1 (fully open).
   double gripper_opening = 1.0;
@@ -204,6 +213,8 @@ class SimExpert {
   std::deque<std::pair<double, Percepts>> pending_;
   Percepts current_;
   Percepts latest_;
+  // Per arm: how long it has stood still, from every view (before the reaction delay).
+  std::map<std::string, core::StallTimer> stillness_;
 
   double last_t_s_ = 0.0;
   bool started_ = false;

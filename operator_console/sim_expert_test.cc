@@ -163,6 +163,36 @@ TEST(SimExpertTest, DoesNotPressOnAnOrdinaryApproach) {
   EXPECT_EQ(expert.load().count("a1") == 0 ? 0 : expert.load().at("a1").presses, 0);
 }
 
+// The engage rule reads what the expert sees of the arm: the server's score makes it look, not
+// press; an arm seen standing still for engage_still_s makes it press (after its reaction delay).
+TEST(SimExpertTest, PressesOnAnArmSeenStandingStillNotOnTheServersScore) {
+  ExpertConfig config = Noiseless();
+  config.engage_still_s = 2.0;
+  FakeArm arm;
+  arm.failing = false;
+  arm.needs_attention = 1.0;
+  arm.error_m = Eigen::Vector3d(0.002, 0.03, 0.001);
+  // Views every 0.1 s; the arm moves 5 mm per view while `moving`.
+  auto run = [&](bool moving) {
+    SimExpert expert(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+    double first_press_s = -1.0;
+    for (int i = 0; i <= 40 && first_press_s < 0.0; ++i) {
+      const double t = 0.1 * i;
+      v1::ArmsView view = View({arm});
+      if (moving)
+        view.mutable_arms(0)->mutable_telemetry()->mutable_pose()->set_x_m(0.1 + 0.005 * i);
+      expert.See(t, view);
+      for (int k = 0; k < 10 && first_press_s < 0.0; ++k) {
+        if (expert.Act(t + 0.01 * k).handle.pedal) first_press_s = t + 0.01 * k;
+      }
+    }
+    return first_press_s;
+  };
+  EXPECT_EQ(run(/*moving=*/true), -1.0);
+  // Still from the first view (t = 0): 2 s, then the 0.3 s reaction delay.
+  EXPECT_NEAR(run(/*moving=*/false), 2.3, 0.02);
+}
+
 TEST(SimExpertTest, DrcNearAHangingFruitCorrectsLateralAndVerticalAndLeavesDepth) {
   SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
   FakeArm arm;

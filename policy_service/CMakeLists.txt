@@ -4,7 +4,6 @@ target_include_directories(drc_policy_api INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_policy_api INTERFACE drc_core)
 
 find_package(Torch REQUIRED)
-find_package(OpenSSL REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
@@ -18,8 +17,8 @@ add_library(drc_policy_artifact STATIC
   noise_schedule.cc
 )
 target_link_libraries(drc_policy_artifact
-  PUBLIC drc_policy_api drc_core absl::status absl::statusor
-  PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json absl::strings drc_warnings)
+  PUBLIC drc_policy_api drc_core drc_sha256 absl::status absl::statusor
+  PRIVATE nlohmann_json::nlohmann_json absl::strings drc_warnings)
 
 # drc_policy: the learned policies (LoadPolicy) and the trainer. The only torch code lives in
 # models.cc and trainer.cc.
@@ -39,7 +38,7 @@ target_link_libraries(drc_policy_synthetic PUBLIC drc_policy_artifact PRIVATE dr
 # The Trainer gRPC service and its client of the server's Episodes/Policies.
 add_library(drc_policy_trainer_service STATIC trainer_service.cc)
 target_link_libraries(drc_policy_trainer_service
-  PUBLIC drc_policy drc_proto
+  PUBLIC drc_policy drc_proto drc_client
   PRIVATE drc_proto_convert drc_address drc_log absl::strings absl::synchronization drc_warnings)
 
 # drc-policy-wrap: a TorchScript module as a checked artifact (drc-console policies import).

@@ -1,12 +1,11 @@
 #include "policy_service/artifact.h"
 
-#include <openssl/evp.h>
-
 #include <array>
 #include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "common/sha256.h"
 #include "core/status_macros.h"
 #include "policy_service/dataset.h"
 
@@ -15,15 +14,8 @@ namespace {
 
 constexpr std::string_view kMagic = "DRCPOLv1";
 constexpr size_t kHeaderBytes = 8 + 8 + 8;
-constexpr size_t kDigestBytes = 32;
+constexpr size_t kDigestBytes = common::kSha256Bytes;
 constexpr int kFormatVersion = 1;
-
-std::array<unsigned char, kDigestBytes> Sha256(std::string_view bytes) {
-  std::array<unsigned char, kDigestBytes> digest{};
-  unsigned int length = 0;
-  EVP_Digest(bytes.data(), bytes.size(), digest.data(), &length, EVP_sha256(), nullptr);
-  return digest;
-}
 
 void PutU64(std::string& out, uint64_t value) {
   for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((value >> (8 * i)) & 0xff));
@@ -155,24 +147,11 @@ absl::Status ValidateMetadata(const ArtifactMetadata& m) {
   return absl::OkStatus();
 }
 
-std::string ToHex(const std::array<unsigned char, kDigestBytes>& digest) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string hex;
-  hex.reserve(2 * kDigestBytes);
-  for (unsigned char byte : digest) {
-    hex.push_back(kHex[byte >> 4]);
-    hex.push_back(kHex[byte & 0xf]);
-  }
-  return hex;
-}
-
 }  // namespace
-
-std::string Sha256Hex(std::string_view bytes) { return ToHex(Sha256(bytes)); }
 
 std::string EncodeArtifact(const ArtifactMetadata& metadata, std::string_view payload) {
   ArtifactMetadata written = metadata;
-  written.payload_sha256 = Sha256Hex(payload);
+  written.payload_sha256 = common::Sha256Hex(payload);
   const std::string json = ToJson(written).dump();
   std::string out;
   out.reserve(kHeaderBytes + json.size() + payload.size() + kDigestBytes);
@@ -181,7 +160,7 @@ std::string EncodeArtifact(const ArtifactMetadata& metadata, std::string_view pa
   PutU64(out, payload.size());
   out.append(json);
   out.append(payload);
-  const auto digest = Sha256(out);
+  const auto digest = common::Sha256Digest(out);
   out.append(reinterpret_cast<const char*>(digest.data()), digest.size());
   return out;
 }
@@ -194,7 +173,7 @@ absl::StatusOr<Artifact> DecodeArtifact(std::string_view bytes) {
     return absl::DataLossError("not a drc policy artifact (bad magic)");
   }
   const std::string_view body = bytes.substr(0, bytes.size() - kDigestBytes);
-  const auto digest = Sha256(body);
+  const auto digest = common::Sha256Digest(body);
   if (std::memcmp(digest.data(), bytes.data() + body.size(), kDigestBytes) != 0) {
     return absl::DataLossError("policy artifact checksum mismatch (corrupt or truncated)");
   }
@@ -213,7 +192,7 @@ absl::StatusOr<Artifact> DecodeArtifact(std::string_view bytes) {
   }
   DRC_RETURN_IF_ERROR(ValidateMetadata(artifact.metadata));
   artifact.payload = std::string(body.substr(kHeaderBytes + metadata_length, payload_length));
-  if (Sha256Hex(artifact.payload) != artifact.metadata.payload_sha256) {
+  if (common::Sha256Hex(artifact.payload) != artifact.metadata.payload_sha256) {
     return absl::DataLossError("policy artifact payload sha256 does not match its metadata");
   }
   return artifact;

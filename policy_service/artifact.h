@@ -27,9 +27,6 @@
 
 namespace drc::policy {
 
-// Lowercase hex sha256 of `bytes`.
-std::string Sha256Hex(std::string_view bytes);
-
 // Network shape and observation layout of a learned model. Training fills it from
 // TrainingOptions; inference rebuilds the same network from it.
 struct ModelConfig {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/sha256.h"
 #include "policy_service/dataset.h"
 
 namespace drc::policy {
@@ -32,10 +33,6 @@ ArtifactMetadata SampleMetadata() {
   return m;
 }
 
-TEST(ArtifactTest, Sha256OfAKnownVector) {
-  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-}
-
 TEST(ArtifactTest, RoundTripKeepsEveryField) {
   const ArtifactMetadata m = SampleMetadata();
   const std::string payload(
@@ -47,7 +44,7 @@ TEST(ArtifactTest, RoundTripKeepsEveryField) {
   ASSERT_TRUE(decoded.ok()) << decoded.status();
   const ArtifactMetadata& d = decoded->metadata;
   EXPECT_EQ(decoded->payload, payload);
-  EXPECT_EQ(d.payload_sha256, Sha256Hex(payload));
+  EXPECT_EQ(d.payload_sha256, common::Sha256Hex(payload));
   EXPECT_EQ(d.version, "v7");
   EXPECT_EQ(d.parent_version, "v6");
   EXPECT_EQ(d.task, "harvest");

@@ -18,9 +18,9 @@ int main(int argc, char** argv) {
   CLI::App app{"drc-policy: trains policies for drc-server (the Trainer service)"};
   app.add_option("--listen", options.listen_address, "host:port to serve on (port 0 = any)")
       ->capture_default_str();
-  app.add_option("--server", options.service.server_address, "drc-server host:port")->required();
-  auto* token =
-      app.add_option("--token", options.service.token, "`trainer` role token for drc-server");
+  drc::client::ConnectionOptions& server = options.service.server;
+  app.add_option("--server", server.server, "drc-server host:port")->required();
+  auto* token = app.add_option("--token", server.token, "`trainer` role token for drc-server");
   std::string token_file;
   app.add_option("--token-file", token_file, "file holding the token (instead of --token)")
       ->excludes(token)
@@ -50,13 +50,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (!token_file.empty()) {
     std::ifstream in(token_file);
-    std::getline(in, options.service.token);
+    std::getline(in, server.token);
   }
   if (!accept_file.empty()) {
     std::ifstream in(accept_file);
     std::getline(in, options.service.accept_token);
   }
-  if (options.service.token.empty()) {
+  if (server.token.empty()) {
     std::fprintf(stderr, "drc-policy: give the trainer token with --token or --token-file\n");
     return 2;
   }
@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
   // a reader that goes away must not kill the trainer.
   spdlog::set_default_logger(spdlog::stderr_color_mt("drc-policy"));
   spdlog::set_level(spdlog::level::from_str(log_level));
+  server.tls_ca_file = tls_files.ca;
+  server.tls_cert_file = tls_files.cert;
+  server.tls_key_file = tls_files.key;
+  // The client side's files are checked here too, so that a bad one is refused at once.
   absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> to_server =
       drc::tls::ClientCredentials(tls_files);
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> listening =
@@ -77,7 +81,6 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  options.service.server_credentials = *to_server;
   options.listen_credentials = *listening;
   if (options.service.accept_token.empty()) {
     spdlog::warn("no --accept-token: any caller that reaches the Trainer port can start a job");

@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/log.h"
+#include "common/sha256.h"
 #include "core/status_macros.h"
 #include "policy_service/batch_sampler.h"
 #include "policy_service/models.h"
@@ -320,7 +321,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
                    metadata.loss_curve.empty() ? 0.0 : metadata.loss_curve.back());
     TrainingResult result;
     result.artifact = EncodeArtifact(metadata, payload);
-    metadata.payload_sha256 = Sha256Hex(payload);
+    metadata.payload_sha256 = common::Sha256Hex(payload);
     result.metadata = std::move(metadata);
     return result;
   } catch (const c10::Error& e) {

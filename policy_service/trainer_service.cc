@@ -18,6 +18,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
+#include "common/sha256.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
 #include "policy_service/artifact.h"
@@ -38,9 +39,9 @@ grpc::Status ToGrpc(const absl::Status& status) {
   return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
 }
 
-absl::Status FromGrpc(const grpc::Status& status, const std::string& what) {
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                      absl::StrCat(what, ": ", status.error_message()));
+// `status` with `what` in front of its message.
+absl::Status WithContext(const absl::Status& status, const std::string& what) {
+  return absl::Status(status.code(), absl::StrCat(what, ": ", status.message()));
 }
 
 absl::StatusOr<core::Pose> PoseFromProto(const v1::Pose& p) {
@@ -96,10 +97,12 @@ class CancelWatcher {
   std::thread thread_;
 };
 
-void PrepareClientContext(grpc::ClientContext& context, const TrainerServiceOptions& options) {
-  context.AddMetadata("authorization", "Bearer " + options.token);
-  context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::seconds(options.fetch_timeout_s));
+// The fetches of one job: bounded by fetch_timeout_s, cancelled with the job.
+client::StreamControl FetchControl(const TrainerServiceOptions& options, CancelWatcher& watcher) {
+  return {.timeout_s = static_cast<double>(options.fetch_timeout_s),
+          .on_context = [&watcher](grpc::ClientContext* context) {
+            watcher.SetClientContext(context);
+          }};
 }
 
 absl::StatusOr<std::vector<TrainingEpisode>> ToEpisodes(
@@ -143,7 +146,8 @@ void SelectCorrectionSteps(const v1::CorrectionSelection& selection,
   corrected = std::move(kept);
 }
 
-absl::StatusOr<Dataset> FetchDataset(v1::Episodes::Stub& stub, const v1::DatasetSpec& spec,
+absl::StatusOr<Dataset> FetchDataset(const client::ServerClient& server,
+                                     const v1::DatasetSpec& spec,
                                      const TrainerServiceOptions& options, CancelWatcher& watcher) {
   v1::ReadStepsRequest request;
   for (const std::string& id : spec.demo_episode_ids()) request.add_episode_ids(id);
@@ -151,31 +155,26 @@ absl::StatusOr<Dataset> FetchDataset(v1::Episodes::Stub& stub, const v1::Dataset
   // Steps keyed by index: ordered, and a step delivered twice counts once.
   std::map<std::string, std::map<uint32_t, TrainingStep>> steps_by_episode;
   if (request.episode_ids_size() > 0) {
-    grpc::ClientContext context;
-    PrepareClientContext(context, options);
-    watcher.SetClientContext(&context);
-    std::unique_ptr<grpc::ClientReader<v1::StepBatch>> reader = stub.ReadSteps(&context, request);
-    v1::StepBatch batch;
     absl::Status conversion = absl::OkStatus();
-    while (reader->Read(&batch)) {
-      for (const v1::StepRecord& record : batch.steps()) {
-        absl::StatusOr<TrainingStep> step = StepFromRecord(record);
-        if (!step.ok()) {
-          conversion = absl::InvalidArgumentError(absl::StrCat("episode ", record.episode_id(),
-                                                               " step ", record.step_index(), ": ",
-                                                               step.status().message()));
-          context.TryCancel();
-          break;
-        }
-        steps_by_episode[record.episode_id()][record.step_index()] = *step;
-      }
-      if (!conversion.ok()) break;
-    }
-    const grpc::Status finished = reader->Finish();
-    watcher.SetClientContext(nullptr);
+    const absl::Status read = server.ReadSteps(
+        request,
+        [&](const v1::StepBatch& batch) {
+          for (const v1::StepRecord& record : batch.steps()) {
+            absl::StatusOr<TrainingStep> step = StepFromRecord(record);
+            if (!step.ok()) {
+              conversion = absl::InvalidArgumentError(absl::StrCat("episode ", record.episode_id(),
+                                                                   " step ", record.step_index(),
+                                                                   ": ", step.status().message()));
+              return conversion;
+            }
+            steps_by_episode[record.episode_id()][record.step_index()] = *step;
+          }
+          return absl::OkStatus();
+        },
+        FetchControl(options, watcher));
     if (!conversion.ok()) return conversion;
     if (watcher.cancelled()) return absl::CancelledError("job cancelled while reading steps");
-    if (!finished.ok()) return FromGrpc(finished, "reading episode steps from the server");
+    if (!read.ok()) return WithContext(read, "reading episode steps from the server");
   }
   Dataset dataset;
   absl::StatusOr<std::vector<TrainingEpisode>> demos =
@@ -187,44 +186,6 @@ absl::StatusOr<Dataset> FetchDataset(v1::Episodes::Stub& stub, const v1::Dataset
   dataset.demos = std::move(*demos);
   dataset.corrected = std::move(*corrected);
   return dataset;
-}
-
-absl::StatusOr<std::string> FetchArtifact(v1::Policies::Stub& stub, const std::string& version,
-                                          const TrainerServiceOptions& options,
-                                          CancelWatcher& watcher) {
-  grpc::ClientContext context;
-  PrepareClientContext(context, options);
-  watcher.SetClientContext(&context);
-  v1::GetPolicyArtifactRequest request;
-  request.set_version(version);
-  std::unique_ptr<grpc::ClientReader<v1::ArtifactChunk>> reader =
-      stub.GetPolicyArtifact(&context, request);
-  std::string bytes;
-  std::string expected_sha;
-  bool saw_last = false;
-  v1::ArtifactChunk chunk;
-  absl::Status problem = absl::OkStatus();
-  while (reader->Read(&chunk)) {
-    if (chunk.offset() != bytes.size()) {
-      problem = absl::DataLossError(absl::StrCat("parent artifact chunk at offset ", chunk.offset(),
-                                                 ", expected ", bytes.size()));
-      context.TryCancel();
-      break;
-    }
-    bytes.append(chunk.data());
-    if (!chunk.sha256_hex().empty()) expected_sha = chunk.sha256_hex();
-    if (chunk.last()) saw_last = true;
-  }
-  const grpc::Status finished = reader->Finish();
-  watcher.SetClientContext(nullptr);
-  if (!problem.ok()) return problem;
-  if (watcher.cancelled()) return absl::CancelledError("job cancelled while fetching the parent");
-  if (!finished.ok()) return FromGrpc(finished, absl::StrCat("fetching parent ", version));
-  if (!saw_last) return absl::DataLossError("parent artifact stream ended without its last chunk");
-  if (!expected_sha.empty() && Sha256Hex(bytes) != expected_sha) {
-    return absl::DataLossError("parent artifact sha256 does not match the server's");
-  }
-  return bytes;
 }
 
 absl::StatusOr<TrainingOptions> OptionsFromRequest(const v1::TrainRequest& request, int threads) {
@@ -290,12 +251,9 @@ absl::StatusOr<TrainingStep> StepFromRecord(const v1::StepRecord& record) {
   return step;
 }
 
-TrainerService::TrainerService(TrainerServiceOptions options)
-    : options_(std::move(options)),
-      channel_(
-          grpc::CreateChannel(options_.server_address, options_.server_credentials
-                                                           ? options_.server_credentials
-                                                           : grpc::InsecureChannelCredentials())) {}
+TrainerService::TrainerService(TrainerServiceOptions options,
+                               std::unique_ptr<client::ServerClient> server)
+    : options_(std::move(options)), server_(std::move(server)) {}
 
 grpc::Status TrainerService::Train(grpc::ServerContext* context, const v1::TrainRequest* request,
                                    grpc::ServerWriter<v1::TrainUpdate>* writer) {
@@ -325,16 +283,19 @@ grpc::Status TrainerService::Train(grpc::ServerContext* context, const v1::Train
   if (!options.ok()) return ToGrpc(options.status());
 
   CancelWatcher watcher(context);
-  v1::Episodes::Stub episodes(channel_);
-  absl::StatusOr<Dataset> dataset = FetchDataset(episodes, request->dataset(), options_, watcher);
+  absl::StatusOr<Dataset> dataset = FetchDataset(*server_, request->dataset(), options_, watcher);
   if (!dataset.ok()) return ToGrpc(dataset.status());
   SelectCorrectionSteps(request->config().corrections(), dataset->corrected);
   std::string parent;
   if (!request->parent_version().empty()) {
-    v1::Policies::Stub policies(channel_);
     absl::StatusOr<std::string> fetched =
-        FetchArtifact(policies, request->parent_version(), options_, watcher);
-    if (!fetched.ok()) return ToGrpc(fetched.status());
+        server_->GetPolicyArtifact(request->parent_version(), FetchControl(options_, watcher));
+    if (watcher.cancelled()) {
+      return grpc::Status(grpc::StatusCode::CANCELLED, "job cancelled while fetching the parent");
+    }
+    if (!fetched.ok()) {
+      return ToGrpc(WithContext(fetched.status(), "fetching parent " + request->parent_version()));
+    }
     parent = std::move(*fetched);
   }
 
@@ -358,7 +319,7 @@ grpc::Status TrainerService::Train(grpc::ServerContext* context, const v1::Train
     return ToGrpc(result.status());
   }
   const std::string& bytes = result->artifact;
-  const std::string sha = Sha256Hex(bytes);
+  const std::string sha = common::Sha256Hex(bytes);
   for (size_t offset = 0; offset < bytes.size(); offset += options_.chunk_bytes) {
     if (watcher.cancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "job cancelled");
     v1::TrainUpdate update;
@@ -382,14 +343,15 @@ absl::Status RunTrainerServer(const TrainerServerOptions& options) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  for (const auto& [flag, value, use] :
-       {std::tuple{"--listen", options.listen_address, address::Use::kListen},
-        std::tuple{"--server", options.service.server_address, address::Use::kDial}}) {
-    if (absl::Status s = address::CheckHostPort(value, use); !s.ok()) {
-      return absl::InvalidArgumentError(absl::StrCat(flag, ": ", s.message()));
-    }
+  if (absl::Status s = address::CheckHostPort(options.listen_address, address::Use::kListen);
+      !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--listen: ", s.message()));
   }
-  TrainerService service(options.service);
+  // Checks --server and the TLS files; connects on the first job.
+  absl::StatusOr<std::unique_ptr<client::ServerClient>> data_source =
+      client::ServerClient::Create(options.service.server);
+  if (!data_source.ok()) return data_source.status();
+  TrainerService service(options.service, *std::move(data_source));
   grpc::ServerBuilder builder;
   int port = 0;
   // A port another process holds is refused, not shared (see drc-server).
@@ -408,7 +370,7 @@ absl::Status RunTrainerServer(const TrainerServerOptions& options) {
   std::printf("drc-policy listening on %s:%d\n", host.c_str(), port);
   std::fflush(stdout);
   Logger()->info("serving Trainer on {}:{}, data from {}", host, port,
-                 options.service.server_address);
+                 options.service.server.server);
   int received = 0;
   sigwait(&signals, &received);
   Logger()->info("signal {}: shutting down", received);

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "client/server_client.h"
 #include "drc/v1/arm_link.pb.h"
 #include "drc/v1/trainer.grpc.pb.h"
 #include "policy_service/dataset.h"
@@ -21,13 +22,10 @@
 namespace drc::policy {
 
 struct TrainerServiceOptions {
-  // drc-server's address (host:port) and the `trainer` role token sent as
-  // "authorization: Bearer TOKEN" on every call to it.
-  std::string server_address;
-  std::string token;
-  // Credentials for that channel (TLS, with this trainer's client certificate under mutual
-  // TLS); null = plaintext.
-  std::shared_ptr<grpc::ChannelCredentials> server_credentials;
+  // drc-server, where the steps and parent artifacts come from: its address, this trainer's
+  // `trainer` role token and the TLS files (the server's CA; this trainer's certificate and key
+  // under mutual TLS).
+  client::ConnectionOptions server;
   // The token a caller of Train must present ("authorization: Bearer TOKEN", drc-server's
   // --trainer-token); empty = any caller (loopback tests only: drc-policy's main requires it).
   std::string accept_token;
@@ -51,14 +49,15 @@ absl::StatusOr<TrainingStep> StepFromRecord(const v1::StepRecord& record);
 // training within one batch (milliseconds) and sends nothing more.
 class TrainerService final : public v1::Trainer::Service {
  public:
-  explicit TrainerService(TrainerServiceOptions options);
+  // `server`: the client of drc-server made from options.server.
+  TrainerService(TrainerServiceOptions options, std::unique_ptr<client::ServerClient> server);
 
   grpc::Status Train(grpc::ServerContext* context, const v1::TrainRequest* request,
                      grpc::ServerWriter<v1::TrainUpdate>* writer) override;
 
  private:
   TrainerServiceOptions options_;
-  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<client::ServerClient> server_;
   // One job at a time: a second Train call is refused (RESOURCE_EXHAUSTED), not queued.
   std::atomic<bool> job_running_{false};
 };

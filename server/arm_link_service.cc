@@ -13,6 +13,7 @@
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "server/convert.h"
+#include "server/serial_write_reactor.h"
 #include "server/training.h"
 
 namespace drc::server {
@@ -66,12 +67,15 @@ void LogRefusal(const std::string& arm_id, std::atomic<uint64_t>& count, absl::s
   }
 }
 
-class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::ServerToArm>,
+class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToArm>,
                         public ArmPeer,
                         public std::enable_shared_from_this<ArmStream> {
  public:
   ArmStream(const ServiceDeps& deps, grpc::CallbackServerContext* context)
-      : deps_(deps), context_(context), last_receive_ns_(deps.clock()) {}
+      : SerialWriteReactor("write to the arm failed"),
+        deps_(deps),
+        context_(context),
+        last_receive_ns_(deps.clock()) {}
 
   void Begin() {
     self_ = shared_from_this();
@@ -108,17 +112,7 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     return true;
   }
 
-  void Close(const grpc::Status& status) override {
-    {
-      absl::MutexLock lock(&mu_);
-      if (finishing_) return;
-      finishing_ = true;
-      finish_status_ = status;
-      urgent_.clear();
-      bulk_.clear();
-    }
-    Pump();
-  }
+  void Close(const grpc::Status& status) override { CloseWith(status); }
 
   size_t QueuedMessages() override {
     absl::MutexLock lock(&mu_);
@@ -145,21 +139,6 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
       reading_ = false;
     }
     StartReading();
-  }
-
-  void OnWriteDone(bool ok) override {
-    {
-      absl::MutexLock lock(&mu_);
-      writing_ = false;
-      if (!ok && !finishing_) {
-        finishing_ = true;
-        finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "write to the arm failed");
-        urgent_.clear();
-        bulk_.clear();
-      }
-    }
-    if (deps_.metrics && ok) deps_.metrics->CountArmOut();
-    Pump();
   }
 
   void OnDone() override {
@@ -190,35 +169,28 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
     StartRead(&in_);
   }
 
-  // Starts the next write, or Finish once closing and nothing is in flight.
-  void Pump() {
-    int64_t received_ns = 0;
-    bool finish = false;
-    grpc::Status status;  // finish_status_, read under the lock
-    {
-      absl::MutexLock lock(&mu_);
-      if (writing_ || finish_called_) return;
-      if (finishing_) {
-        finish_called_ = true;
-        finish = true;
-        status = finish_status_;
-      } else {
-        std::deque<Outgoing>& queue = !urgent_.empty() ? urgent_ : bulk_;
-        if (queue.empty()) return;
-        current_ = std::move(queue.front().message);
-        received_ns = queue.front().received_ns;
-        queue.pop_front();
-        writing_ = true;
-      }
-    }
-    if (finish) {
-      Finish(status);
-      return;
-    }
+  // --- SerialWriteReactor ------------------------------------------------------------------
+  // Urgent messages (inputs, acks, commands) before bulk ones (policy chunks, pings).
+  bool TakeNextLocked(v1::ServerToArm& out, int64_t& received_ns) override
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    std::deque<Outgoing>& queue = !urgent_.empty() ? urgent_ : bulk_;
+    if (queue.empty()) return false;
+    out = std::move(queue.front().message);
+    received_ns = queue.front().received_ns;
+    queue.pop_front();
+    return true;
+  }
+  void DropQueuedLocked() override ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    urgent_.clear();
+    bulk_.clear();
+  }
+  void BeforeWrite(int64_t received_ns) override {
     if (received_ns != 0 && deps_.metrics) {
       deps_.metrics->ObserveRouting((deps_.clock() - received_ns) * 1e-9);
     }
-    StartWrite(&current_);
+  }
+  void OnWritten() override {
+    if (deps_.metrics) deps_.metrics->CountArmOut();
   }
 
   void Reject(const absl::Status& status) {
@@ -435,15 +407,10 @@ class ArmStream final : public grpc::ServerBidiReactor<v1::ArmToServer, v1::Serv
   std::atomic<int64_t> last_receive_ns_;
   std::atomic<bool> paused_{false};
 
-  absl::Mutex mu_;
+  // mu_ (SerialWriteReactor's) guards these too.
   std::deque<Outgoing> urgent_ ABSL_GUARDED_BY(mu_);
   std::deque<Outgoing> bulk_ ABSL_GUARDED_BY(mu_);
-  v1::ServerToArm current_;
-  bool writing_ ABSL_GUARDED_BY(mu_) = false;
   bool reading_ ABSL_GUARDED_BY(mu_) = false;
-  bool finishing_ ABSL_GUARDED_BY(mu_) = false;
-  bool finish_called_ ABSL_GUARDED_BY(mu_) = false;
-  grpc::Status finish_status_ ABSL_GUARDED_BY(mu_);
   uint64_t next_input_seq_ ABSL_GUARDED_BY(mu_) = 1;
   int pending_batches_ ABSL_GUARDED_BY(mu_) = 0;
 };

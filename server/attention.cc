@@ -35,29 +35,4 @@ Attention ScoreAttention(const AttentionInputs& in) {
   return a;
 }
 
-void AttentionTracker::Observe(int64_t now_ns, double x_m, double y_m, double z_m, double progress,
-                               const std::string& episode_id) {
-  bool new_episode = !seen_ || episode_id != episode_id_;
-  bool progressed = progress >= 0 && progress > progress_ + 1e-6;
-  bool moved = std::hypot(x_m - x_m_, y_m - y_m_, z_m - z_m_) > kStuckMotion_m;
-  if (new_episode || progressed || moved) {
-    seen_ = true;
-    last_move_ns_ = now_ns;
-    x_m_ = x_m;
-    y_m_ = y_m;
-    z_m_ = z_m;
-    episode_id_ = episode_id;
-  }
-  if (new_episode) {
-    progress_ = progress;
-  } else if (progressed) {
-    progress_ = progress;
-  }
-}
-
-double AttentionTracker::StalledSeconds(int64_t now_ns) const {
-  if (!seen_) return 0;
-  return std::max<int64_t>(0, now_ns - last_move_ns_) * 1e-9;
-}
-
 }  // namespace drc::server

@@ -6,15 +6,13 @@
 // Score in [0, 1] (0 = fine, 1 = needs the operator now), the maximum of these signals:
 //   - e-stop latched: 1.0;
 //   - sim ground truth says the episode is failing: 0.9;
-//   - stuck: an episode is running, the arm is not held, and neither the gripper pose (by more
-//     than kStuckMotion_m) nor the task progress has moved for kStuckAfter_s; rises from 0.5 to
-//     0.9 over the following 8 s;
+//   - stuck: an episode is running, the arm is not held, and it has stood still
+//     (core/stall_timer.h) for kStuckAfter_s; rises from 0.5 to 0.9 over the following 8 s;
 //   - sim task error above kTaskErrorAlert_m: from 0.4 at that error to 0.8 at three times it;
 //   - the operator is correcting it now: 0.5 (it has attention; the console shows why);
 //   - the link is gone while an episode was running: 0.3.
 //
-// Thread-safety: AttentionTracker is not thread-safe; the server guards it with the registry's
-// lock. ScoreAttention is pure.
+// Thread-safety: ScoreAttention is pure.
 
 #include <cstdint>
 #include <string>
@@ -23,7 +21,6 @@
 namespace drc::server {
 
 inline constexpr double kStuckAfter_s = 2.0;
-inline constexpr double kStuckMotion_m = 0.002;
 inline constexpr double kTaskErrorAlert_m = 0.010;
 
 struct AttentionInputs {
@@ -36,7 +33,7 @@ struct AttentionInputs {
   bool failing = false;
   double task_error_m = 0;
   std::string phase;
-  // Seconds since the pose or progress last moved (from AttentionTracker).
+  // Seconds the arm has stood still (core::StallTimer).
   double stalled_s = 0;
 };
 
@@ -46,23 +43,6 @@ struct Attention {
 };
 
 Attention ScoreAttention(const AttentionInputs& inputs);
-
-// Remembers when an arm last made progress, from its telemetry.
-class AttentionTracker {
- public:
-  // Feed each telemetry sample: the gripper position, the sim progress (negative when unknown)
-  // and the episode id.
-  void Observe(int64_t now_ns, double x_m, double y_m, double z_m, double progress,
-               const std::string& episode_id);
-  double StalledSeconds(int64_t now_ns) const;
-
- private:
-  bool seen_ = false;
-  int64_t last_move_ns_ = 0;
-  double x_m_ = 0, y_m_ = 0, z_m_ = 0;
-  double progress_ = -1;
-  std::string episode_id_;
-};
 
 }  // namespace drc::server
 

@@ -326,7 +326,7 @@ absl::Status Hub::ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer>
     arm.controller = LockstepConsoleLocked(arm.arm_id);
     arm.pedal = false;
     // A restarted arm's clock starts again from zero.
-    arm.tracker = AttentionTracker();
+    arm.tracker = core::StallTimer();
     arm.has_arm_clock = false;
     if (first || arm.first_seen_ns == 0) arm.first_seen_ns = now;
     arm.last_seen_ns = now;

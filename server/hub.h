@@ -20,6 +20,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "core/stall_timer.h"
 #include "drc/v1/arm_link.pb.h"
 #include "drc/v1/operator.pb.h"
 #include "drc/v1/policies.pb.h"
@@ -168,7 +169,7 @@ class Hub {
     std::set<std::string> pushed_versions;
     // Fed with the arm's own clock when its telemetry carries one (Telemetry.arm_time_s), so
     // "stuck" means stuck in the time the arm runs on (lockstep, or a time-scaled sim).
-    AttentionTracker tracker;
+    core::StallTimer tracker;
     bool has_arm_clock = false;
     int64_t arm_clock_ns = 0;
   };

@@ -8,16 +8,17 @@
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "server/convert.h"
+#include "server/serial_write_reactor.h"
 
 namespace drc::server {
 namespace {
 
-class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, v1::ArmsView>,
+class ConsoleStream final : public SerialWriteReactor<v1::ConsoleToServer, v1::ArmsView>,
                             public ConsolePeer,
                             public std::enable_shared_from_this<ConsoleStream> {
  public:
   ConsoleStream(const ServiceDeps& deps, grpc::CallbackServerContext* context)
-      : deps_(deps), context_(context) {}
+      : SerialWriteReactor("write to the console failed"), deps_(deps), context_(context) {}
 
   void Begin() {
     self_ = shared_from_this();
@@ -43,16 +44,7 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
     Pump();
   }
 
-  void Close(const grpc::Status& status) override {
-    {
-      absl::MutexLock lock(&mu_);
-      if (finishing_) return;
-      finishing_ = true;
-      finish_status_ = status;
-      pending_.reset();
-    }
-    Pump();
-  }
+  void Close(const grpc::Status& status) override { CloseWith(status); }
 
   void OnReadDone(bool ok) override {
     if (!ok) {
@@ -63,20 +55,6 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
     if (deps_.metrics) deps_.metrics->CountConsoleIn();
     if (!Handle(received_ns)) return;
     StartRead(&in_);
-  }
-
-  void OnWriteDone(bool ok) override {
-    {
-      absl::MutexLock lock(&mu_);
-      writing_ = false;
-      if (!ok && !finishing_) {
-        finishing_ = true;
-        finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "write to the console failed");
-        pending_.reset();
-      }
-    }
-    if (ok && deps_.metrics) deps_.metrics->CountConsoleOut();
-    Pump();
   }
 
   void OnDone() override {
@@ -152,28 +130,18 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
     return true;
   }
 
-  void Pump() {
-    bool finish = false;
-    grpc::Status status;  // finish_status_, read under the lock
-    {
-      absl::MutexLock lock(&mu_);
-      if (writing_ || finish_called_) return;
-      if (finishing_) {
-        finish_called_ = true;
-        finish = true;
-        status = finish_status_;
-      } else {
-        if (!pending_.has_value()) return;
-        current_ = std::move(*pending_);
-        pending_.reset();
-        writing_ = true;
-      }
-    }
-    if (finish) {
-      Finish(status);
-      return;
-    }
-    StartWrite(&current_);
+  // --- SerialWriteReactor ------------------------------------------------------------------
+  // Only the latest view waits: a console that reads slowly skips views, never lags behind.
+  bool TakeNextLocked(v1::ArmsView& out, int64_t& /*stamp_ns*/) override
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    if (!pending_.has_value()) return false;
+    out = std::move(*pending_);
+    pending_.reset();
+    return true;
+  }
+  void DropQueuedLocked() override ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { pending_.reset(); }
+  void OnWritten() override {
+    if (deps_.metrics) deps_.metrics->CountConsoleOut();
   }
 
   const ServiceDeps& deps_;
@@ -184,14 +152,9 @@ class ConsoleStream final : public grpc::ServerBidiReactor<v1::ConsoleToServer, 
   uint64_t console_id_ = 0;
   bool watch_only_ = false;
 
-  absl::Mutex mu_;
+  // mu_ (SerialWriteReactor's) guards these too.
   std::optional<v1::ArmsView> pending_ ABSL_GUARDED_BY(mu_);
   uint64_t last_sequence_ ABSL_GUARDED_BY(mu_) = 0;
-  v1::ArmsView current_;
-  bool writing_ ABSL_GUARDED_BY(mu_) = false;
-  bool finishing_ ABSL_GUARDED_BY(mu_) = false;
-  bool finish_called_ ABSL_GUARDED_BY(mu_) = false;
-  grpc::Status finish_status_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace

@@ -48,15 +48,17 @@ class PagedWriter : public grpc::ServerWriteReactor<Message> {
   // Fills `out` with the next message and returns true, returns false at the end, or an error.
   using Producer = std::function<absl::StatusOr<bool>(storage::Store& store, Message* out)>;
 
-  PagedWriter(const ServiceDeps& deps, Producer producer)
-      : deps_(deps), producer_(std::move(producer)) {}
-
-  void Begin(const absl::Status& precheck) {
-    if (!precheck.ok()) {
-      this->Finish(ToGrpc(precheck));
-      return;
+  // A stream that ends at once with `precheck` when that is an error, else sends what
+  // `producer` makes. gRPC owns the reactor returned (OnDone deletes it).
+  static PagedWriter* Start(const ServiceDeps& deps, const absl::Status& precheck,
+                            Producer producer) {
+    auto* writer = new PagedWriter(deps, std::move(producer));
+    if (precheck.ok()) {
+      writer->Next();
+    } else {
+      writer->Finish(ToGrpc(precheck));
     }
-    Next();
+    return writer;
   }
 
   void OnWriteDone(bool ok) override {
@@ -69,6 +71,9 @@ class PagedWriter : public grpc::ServerWriteReactor<Message> {
   void OnDone() override { delete this; }
 
  private:
+  PagedWriter(const ServiceDeps& deps, Producer producer)
+      : deps_(deps), producer_(std::move(producer)) {}
+
   void Next() {
     bool posted = deps_.readers->Post([this](storage::Store& store) {
       absl::StatusOr<bool> more = producer_(store, &message_);
@@ -265,8 +270,8 @@ grpc::ServerWriteReactor<v1::StepBatch>* EpisodesService::ReadSteps(
   cursor->ids.assign(request->episode_ids().begin(), request->episode_ids().end());
   int batch = static_cast<int>(request->batch_size() == 0 ? 512 : request->batch_size());
   bool images = request->include_images();
-  auto* writer = new PagedWriter<v1::StepBatch>(
-      deps_,
+  return PagedWriter<v1::StepBatch>::Start(
+      deps_, check,
       [cursor, batch, images](storage::Store& store, v1::StepBatch* out) -> absl::StatusOr<bool> {
         out->Clear();
         while (cursor->episode < cursor->ids.size() && out->steps_size() < batch) {
@@ -287,8 +292,6 @@ grpc::ServerWriteReactor<v1::StepBatch>* EpisodesService::ReadSteps(
         out->set_batch_seq(cursor->batch_seq++);
         return true;
       });
-  writer->Begin(check);
-  return writer;
 }
 
 // --- Policies -------------------------------------------------------------------------------
@@ -321,6 +324,42 @@ grpc::ServerUnaryReactor* PoliciesService::ListPolicies(grpc::CallbackServerCont
 }
 
 namespace {
+// What a deploy or a rollback names: a version (optional for a rollback) and the arms.
+struct RolloutTarget {
+  std::string version;
+  std::vector<std::string> arms;
+};
+
+absl::StatusOr<RolloutTarget> CheckRolloutTarget(
+    const std::string& version, bool version_required,
+    const google::protobuf::RepeatedPtrField<std::string>& arm_ids) {
+  if (version_required || !version.empty()) {
+    if (absl::Status valid = ValidateId("version", version); !valid.ok()) return valid;
+  }
+  for (const std::string& id : arm_ids) {
+    if (absl::Status valid = ValidateArmId(id); !valid.ok()) return valid;
+  }
+  return RolloutTarget{version, {arm_ids.begin(), arm_ids.end()}};
+}
+
+// The stored version of the same task before the one `arm_ids` run now.
+absl::StatusOr<std::string> VersionBefore(const ServiceDeps& deps, storage::Store& store,
+                                          const std::vector<std::string>& arm_ids) {
+  const std::string current = deps.hub->CurrentVersion(arm_ids, "");
+  if (current.empty()) {
+    return absl::FailedPreconditionError("those arms run no stored version to roll back from");
+  }
+  absl::StatusOr<storage::PolicyRow> now = store.GetPolicy(current, false);
+  if (!now.ok()) return now.status();
+  absl::StatusOr<std::vector<storage::PolicyRow>> all = store.ListPolicies(now->task);
+  if (!all.ok()) return all.status();
+  for (size_t i = 1; i < all->size(); ++i) {
+    if ((*all)[i].version == current) return (*all)[i - 1].version;
+  }
+  return absl::FailedPreconditionError(
+      absl::StrCat(current, " is the oldest stored version; nothing to roll back to"));
+}
+
 absl::Status DeployVersion(const ServiceDeps& deps, storage::Store& store,
                            const std::string& version, const std::vector<std::string>& arm_ids,
                            const std::string& actor, v1::DeployResponse* response) {
@@ -340,21 +379,18 @@ grpc::ServerUnaryReactor* PoliciesService::Deploy(grpc::CallbackServerContext* c
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
   if (!caller) return reactor;
-  absl::Status valid = ValidateId("version", request->version());
-  for (const std::string& id : request->arm_ids()) {
-    if (valid.ok()) valid = ValidateArmId(id);
-  }
-  if (!valid.ok()) {
-    reactor->Finish(ToGrpc(valid));
+  absl::StatusOr<RolloutTarget> target =
+      CheckRolloutTarget(request->version(), /*version_required=*/true, request->arm_ids());
+  if (!target.ok()) {
+    reactor->Finish(ToGrpc(target.status()));
     return reactor;
   }
-  std::string version = request->version();
-  std::vector<std::string> arms(request->arm_ids().begin(), request->arm_ids().end());
-  std::string actor = caller->name;
   const ServiceDeps& deps = deps_;
-  OnReader(deps_, reactor, [=, &deps](storage::Store& store) {
-    return DeployVersion(deps, store, version, arms, actor, response);
-  });
+  OnReader(
+      deps_, reactor,
+      [&deps, target = *std::move(target), actor = caller->name, response](storage::Store& store) {
+        return DeployVersion(deps, store, target.version, target.arms, actor, response);
+      });
   return reactor;
 }
 
@@ -364,40 +400,24 @@ grpc::ServerUnaryReactor* PoliciesService::Rollback(grpc::CallbackServerContext*
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
   if (!caller) return reactor;
-  absl::Status valid = absl::OkStatus();
-  if (!request->version().empty()) valid = ValidateId("version", request->version());
-  for (const std::string& id : request->arm_ids()) {
-    if (valid.ok()) valid = ValidateArmId(id);
-  }
-  if (!valid.ok()) {
-    reactor->Finish(ToGrpc(valid));
+  // No version: the one before what the arms run now.
+  absl::StatusOr<RolloutTarget> checked =
+      CheckRolloutTarget(request->version(), /*version_required=*/false, request->arm_ids());
+  if (!checked.ok()) {
+    reactor->Finish(ToGrpc(checked.status()));
     return reactor;
   }
-  std::string version = request->version();
-  std::vector<std::string> arms(request->arm_ids().begin(), request->arm_ids().end());
-  std::string actor = caller->name;
   const ServiceDeps& deps = deps_;
-  OnReader(deps_, reactor, [=, &deps](storage::Store& store) -> absl::Status {
-    std::string target = version;
-    if (target.empty()) {
-      std::string current = deps.hub->CurrentVersion(arms, "");
-      if (current.empty()) {
-        return absl::FailedPreconditionError("those arms run no stored version to roll back from");
-      }
-      absl::StatusOr<storage::PolicyRow> now = store.GetPolicy(current, false);
-      if (!now.ok()) return now.status();
-      absl::StatusOr<std::vector<storage::PolicyRow>> all = store.ListPolicies(now->task);
-      if (!all.ok()) return all.status();
-      for (size_t i = 0; i < all->size(); ++i) {
-        if ((*all)[i].version == current && i > 0) target = (*all)[i - 1].version;
-      }
-      if (target.empty()) {
-        return absl::FailedPreconditionError(
-            absl::StrCat(current, " is the oldest stored version; nothing to roll back to"));
-      }
-    }
-    return DeployVersion(deps, store, target, arms, actor + " (rollback)", response);
-  });
+  OnReader(
+      deps_, reactor,
+      [&deps, target = *std::move(checked), actor = caller->name,
+       response](storage::Store& store) -> absl::Status {
+        absl::StatusOr<std::string> version = target.version.empty()
+                                                  ? VersionBefore(deps, store, target.arms)
+                                                  : absl::StatusOr<std::string>(target.version);
+        if (!version.ok()) return version.status();
+        return DeployVersion(deps, store, *version, target.arms, actor + " (rollback)", response);
+      });
   return reactor;
 }
 
@@ -413,8 +433,8 @@ grpc::ServerWriteReactor<v1::ArtifactChunk>* PoliciesService::GetPolicyArtifact(
   };
   auto state = std::make_shared<State>();
   state->version = request->version();
-  auto* writer = new PagedWriter<v1::ArtifactChunk>(
-      deps_, [state](storage::Store& store, v1::ArtifactChunk* out) -> absl::StatusOr<bool> {
+  return PagedWriter<v1::ArtifactChunk>::Start(
+      deps_, check, [state](storage::Store& store, v1::ArtifactChunk* out) -> absl::StatusOr<bool> {
         if (state->done) return false;
         if (!state->policy) {
           absl::StatusOr<storage::PolicyRow> policy = store.GetPolicy(state->version, true);
@@ -433,8 +453,6 @@ grpc::ServerWriteReactor<v1::ArtifactChunk>* PoliciesService::GetPolicyArtifact(
         out->set_last(state->done);
         return true;
       });
-  writer->Begin(check);
-  return writer;
 }
 
 grpc::ServerUnaryReactor* PoliciesService::ImportPolicy(grpc::CallbackServerContext* context,

@@ -11,10 +11,10 @@
 #include "absl/strings/str_join.h"
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
+#include "common/sha256.h"
 #include "core/status_macros.h"
 #include "policy_service/artifact.h"
 #include "server/convert.h"
-#include "storage/sha256.h"
 
 namespace drc::server {
 namespace {
@@ -528,7 +528,7 @@ void TrainingManager::RunJob(const std::string& job_id) {
   if (!last || artifact.empty()) {
     return finish(v1::JOB_STATE_FAILED, "trainer: the stream ended without a complete artifact");
   }
-  std::string digest = storage::Sha256Hex(artifact);
+  std::string digest = common::Sha256Hex(artifact);
   if (digest != sha256_hex) {
     return finish(v1::JOB_STATE_FAILED, absl::StrCat("trainer: artifact sha256 ", digest,
                                                      " does not match the stated ", sha256_hex));
@@ -595,7 +595,7 @@ absl::StatusOr<storage::PolicyRow> TrainingManager::StoreImported(std::string_vi
   stored->artifact = policy::EncodeArtifact(metadata, decoded->payload);
   stored->version = *version;
   stored->parent_version = metadata.parent_version;
-  stored->sha256_hex = storage::Sha256Hex(stored->artifact);
+  stored->sha256_hex = common::Sha256Hex(stored->artifact);
   stored->size_bytes = stored->artifact.size();
   stored->model = metadata.spec.model;
   stored->task = metadata.task;

@@ -15,12 +15,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "common/sha256.h"
 #include "common/stats.h"
 #include "core/intervention.h"
 #include "core/status_macros.h"
 #include "nlohmann/json.hpp"
 #include "storage/schema.h"
-#include "storage/sha256.h"
 #include "storage/step_fields.h"
 
 namespace drc::storage {
@@ -770,7 +770,7 @@ absl::StatusOr<std::vector<std::string>> Store::TextColumn(const std::string& sq
 
 absl::Status Store::PutPolicy(const PolicyRow& p) {
   if (p.version.empty()) return absl::InvalidArgumentError("policy version is empty");
-  std::string digest = Sha256Hex(p.artifact);
+  std::string digest = common::Sha256Hex(p.artifact);
   if (digest != p.sha256_hex) {
     return absl::InvalidArgumentError(absl::StrCat("policy ", p.version, ": sha256 ", digest,
                                                    " does not match the stated ", p.sha256_hex));

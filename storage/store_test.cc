@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/sha256.h"
 #include "storage/schema.h"
-#include "storage/sha256.h"
 
 namespace drc::storage {
 namespace {
@@ -62,15 +62,6 @@ EpisodeStartRow MakeStart(const std::string& id, const std::string& task, int ro
   e.start_ns = start_ns;
   e.label = "exp";
   return e;
-}
-
-TEST(Sha256Test, MatchesTheStandardVectors) {
-  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  Sha256 sha;
-  sha.Update("a");
-  sha.Update("bc");
-  EXPECT_EQ(sha.FinishHex(), Sha256Hex("abc"));
 }
 
 TEST(StoreTest, OpensAtTheCurrentSchemaVersion) {
@@ -424,7 +415,7 @@ TEST(StoreTest, StatsGiveMeanAndSampleStdOfRatesAndMeanScores) {
 TEST(StoreTest, PoliciesAreCheckedVersionedAndListed) {
   auto store = OpenMemory();
   PolicyRow p{.version = "v1",
-              .sha256_hex = Sha256Hex("weights"),
+              .sha256_hex = common::Sha256Hex("weights"),
               .model = "mlp",
               .task = "harvest",
               .created_ns = 5,
@@ -434,7 +425,7 @@ TEST(StoreTest, PoliciesAreCheckedVersionedAndListed) {
   EXPECT_TRUE(absl::IsAlreadyExists(store->PutPolicy(p)));
   PolicyRow bad = p;
   bad.version = "v2";
-  bad.sha256_hex = Sha256Hex("other");
+  bad.sha256_hex = common::Sha256Hex("other");
   EXPECT_TRUE(absl::IsInvalidArgument(store->PutPolicy(bad)));
   PolicyRow v7 = p;
   v7.version = "v7";

@@ -25,6 +25,7 @@
 #include "arm_agent/sim/camera_model.h"
 #include "arm_agent/sim/scripted_policy.h"
 #include "arm_agent/sim/sim_backend.h"
+#include "common/sha256.h"
 #include "core/pose.h"
 #include "policy_service/artifact.h"
 #include "proto/convert.h"
@@ -604,7 +605,7 @@ TEST_F(AgentLinkTest, PolicyPushWithAWrongChecksumIsRefusedAndTheArmKeepsItsPoli
       ASSERT_TRUE(server_.Send(std::move(message)));
     }
   };
-  push("v-bad", policy::Sha256Hex(artifact + "tampered"));
+  push("v-bad", common::Sha256Hex(artifact + "tampered"));
   ASSERT_TRUE(server_.WaitFor([](const ArmLinkRecord& r) { return !r.policy_acks.empty(); }, 5.0));
   const size_t steps_at_refusal =
       server_.Read([&](const ArmLinkRecord& r) { return r.EpisodeSteps(episode).size(); });
@@ -632,7 +633,7 @@ TEST_F(AgentLinkTest, PolicyPushWithAWrongChecksumIsRefusedAndTheArmKeepsItsPoli
 
   // The same artifact with its true checksum is taken, and takes over at a chunk boundary: the
   // refusal above was the checksum's doing.
-  push("v-good", policy::Sha256Hex(artifact));
+  push("v-good", common::Sha256Hex(artifact));
   ASSERT_TRUE(
       server_.WaitFor([](const ArmLinkRecord& r) { return r.policy_acks.size() >= 2; }, 5.0));
   EXPECT_TRUE(server_.Read([](const ArmLinkRecord& r) { return r.policy_acks[1].accepted(); }));

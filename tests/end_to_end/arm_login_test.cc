@@ -16,21 +16,15 @@
 
 #include "common/child_process.h"
 #include "common/file.h"
+#include "tests/end_to_end/test_dir.h"
 
-namespace drc::experiment {
+namespace drc::e2e {
 namespace {
-
-using common::ChildProcess;
-using common::PickFreePort;
-using common::WaitForPort;
-namespace fs = std::filesystem;
 
 class ArmLoginTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("drc_arm_login_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = FreshTestDir("drc_arm_login");
     std::ofstream(dir_ / "tokens") << "operator operator-token-1 alice\n"
                                    << "arm fleet-arm-token-1\n"
                                    << "arm arm7-token-0001 arm-7\n";
@@ -141,4 +135,4 @@ TEST_F(ArmLoginTest, AServerAddressWithoutAPortIsRefusedAtStart) {
 }
 
 }  // namespace
-}  // namespace drc::experiment
+}  // namespace drc::e2e

@@ -15,14 +15,11 @@
 #include <sstream>
 
 #include "common/child_process.h"
+#include "tests/end_to_end/test_dir.h"
 
-namespace drc::experiment {
+namespace drc::e2e {
 namespace {
 
-using common::ChildProcess;
-using common::PickFreePort;
-using common::WaitForPort;
-namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 std::string ReadAll(const fs::path& path) {
@@ -245,4 +242,4 @@ TEST(ExperimentQuickTest, RunsEveryPhaseAndTheDatabaseAgreesWithTheReport) {
 }
 
 }  // namespace
-}  // namespace drc::experiment
+}  // namespace drc::e2e

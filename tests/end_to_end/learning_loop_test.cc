@@ -14,14 +14,11 @@
 
 #include "client/server_client.h"
 #include "common/child_process.h"
+#include "tests/end_to_end/test_dir.h"
 
-namespace drc::experiment {
+namespace drc::e2e {
 namespace {
 
-using common::ChildProcess;
-using common::PickFreePort;
-using common::WaitForPort;
-namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr char kTimeScale[] = "10";
@@ -32,10 +29,7 @@ constexpr char kServerToTrainer[] = "server-to-trainer-token";
 class LearningLoopTest : public ::testing::TestWithParam<bool> {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("drc_learning_loop_" + std::to_string(::getpid()) + (GetParam() ? "_tls" : ""));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = FreshTestDir(GetParam() ? "drc_learning_loop_tls" : "drc_learning_loop");
     std::ofstream(dir_ / "tokens") << "admin admin-token-1\narm arm-token-12\n"
                                    << "operator operator-token\ntrainer trainer-token\n";
     if (GetParam()) {
@@ -235,4 +229,4 @@ INSTANTIATE_TEST_SUITE_P(Transport, LearningLoopTest, ::testing::Values(false, t
                          });
 
 }  // namespace
-}  // namespace drc::experiment
+}  // namespace drc::e2e

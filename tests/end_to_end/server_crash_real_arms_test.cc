@@ -13,14 +13,10 @@
 #include <thread>
 
 #include "common/child_process.h"
+#include "tests/end_to_end/test_dir.h"
 
-namespace drc::experiment {
+namespace drc::e2e {
 namespace {
-
-using common::ChildProcess;
-using common::PickFreePort;
-using common::WaitForPort;
-namespace fs = std::filesystem;
 
 int64_t QueryInt(sqlite3* db, const char* sql) {
   sqlite3_stmt* statement = nullptr;
@@ -34,9 +30,7 @@ int64_t QueryInt(sqlite3* db, const char* sql) {
 class ServerCrashRealArmsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("drc_crash_real_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = FreshTestDir("drc_crash_real");
     std::ofstream(dir_ / "tokens") << "admin admin-token-1\narm arm-token-12\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -104,4 +98,4 @@ TEST_F(ServerCrashRealArmsTest, EveryStepStoredExactlyOnceAcrossASigkill) {
 }
 
 }  // namespace
-}  // namespace drc::experiment
+}  // namespace drc::e2e

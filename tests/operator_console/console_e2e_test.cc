@@ -316,10 +316,10 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
   StartIdleArm("a1");
   WaitForArms({"a1"});
   const std::string recording = (dir_ / "expert.jsonl").string();
-  // (Engaging as soon as the server calls the idle arm stuck, 2 s in, keeps the first press
-  // early in the episode, where wall-clock timing differs least between the two runs.)
+  // (Engaging once the idle arm has stood still 2 s keeps the first press early in the
+  // episode, where wall-clock timing differs least between the two runs.)
   const json original =
-      RunExpert("drc", 1, 21, {"--record-input", recording, "--expert-engage-attention", "0.5"});
+      RunExpert("drc", 1, 21, {"--record-input", recording, "--expert-engage-still-s", "2"});
   ASSERT_EQ(original["episodes"].size(), 1u);
   const json first = Steps(original["episodes"][0]["episode_id"].get<std::string>());
   ASSERT_GT(HeldSteps(first), 0) << "nothing to replay";
@@ -347,14 +347,14 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
 }
 
 // Issue 12: what runs on simulated time behaves the same under either clock. An idle arm holds
-// its start pose: the server's attention calls it stuck from 2 s of arm time, the expert engages
-// once that score reaches engage_attention (0.85: about 9 s stuck) and presses its reaction
-// delay (0.3 s) later, so the first press lands near step 93 of the episode. Lockstep gives one
-// step every run (94). The wall-clock run is at time scale 2 (a step every 50 ms of wall time)
-// and comes later by its telemetry, view and console periods: steps 96-105 in five runs with two
-// experiments loading the 2-core machine (at time scale 10 stalls moved it by up to 180 steps).
-// The two must agree within 10 steps: 1 s of arm time, a tenth of the 9.4 s being timed.
-TEST_F(ConsoleE2ETest, StuckAttentionAndTheExpertsDelayAgreeInLockstepAndWallClock) {
+// its start pose: the expert sees it stand still, engages after engage_still_s (9 s of arm
+// time) and presses its reaction delay (0.3 s) later, so the first press lands near step 93 of the
+// episode. Lockstep gives one step every run (94). The wall-clock run is at time scale 2 (a step
+// every 50 ms of wall time) and comes later by its telemetry, view and console periods: steps
+// 96-105 in five runs with two experiments loading the 2-core machine (at time scale 10 stalls
+// moved it by up to 180 steps). The two must agree within 10 steps: 1 s of arm time, a tenth of
+// the 9.4 s being timed.
+TEST_F(ConsoleE2ETest, StandingStillAndTheExpertsDelayAgreeInLockstepAndWallClock) {
   // A stall must not cut the wall-clock arm's link either (a new link restarts the server's
   // stuck timer): the server waits 10 s, as drc-experiment's does in lockstep.
   StartServer({"--arm-dead-after-ms", "10000"});

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/child_process.h"
+#include "common/sha256.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
 #include "drc/v1/trainer.grpc.pb.h"
@@ -108,7 +109,7 @@ class FakeServer final : public v1::Episodes::Service, public v1::Policies::Serv
       chunk.set_offset(offset);
       chunk.set_data(bytes.substr(offset, kChunk));
       chunk.set_total_bytes(bytes.size());
-      chunk.set_sha256_hex(Sha256Hex(bytes));
+      chunk.set_sha256_hex(common::Sha256Hex(bytes));
       chunk.set_last(offset + kChunk >= bytes.size());
       writer->Write(chunk);
     }
@@ -246,7 +247,7 @@ TEST_F(TrainerBinaryTest, TrainStreamsProgressThenALoadableArtifact) {
   EXPECT_EQ(outcome.progress.back().epoch(), 20u);
   EXPECT_EQ(outcome.progress.back().total_epochs(), 20u);
   EXPECT_TRUE(outcome.saw_last);
-  EXPECT_EQ(Sha256Hex(outcome.artifact), outcome.sha256_hex);
+  EXPECT_EQ(common::Sha256Hex(outcome.artifact), outcome.sha256_hex);
   absl::StatusOr<std::unique_ptr<Policy>> policy = LoadPolicy(outcome.artifact, Spec("v1"));
   ASSERT_TRUE(policy.ok()) << policy.status();
   EXPECT_EQ((*policy)->version(), "v1");

@@ -55,7 +55,49 @@ inline v1::StepRecord MakeStep(const std::string& episode_id, uint32_t index, bo
   return s;
 }
 
-class FakeArm {
+// What both fakes share: one bidirectional stream with serialised writes, a reader thread, and
+// the lock and condition under which the reader keeps what arrives.
+template <typename Out, typename In>
+class FakeStream {
+ public:
+  bool Send(const Out& message) {
+    std::lock_guard<std::mutex> lock(write_mu_);
+    return stream_ && stream_->Write(message);
+  }
+
+  // Waits up to `timeout_s` for `done` (evaluated under the lock) to hold.
+  bool WaitFor(const std::function<bool()>& done, double timeout_s = 5) {
+    std::unique_lock<std::mutex> lock(mu_);
+    return changed_.wait_for(lock, std::chrono::duration<double>(timeout_s), done);
+  }
+
+ protected:
+  // Closes from the client side (WritesDone, then cancel) and joins the reader; the stream's
+  // status, OK when none was open.
+  grpc::Status CloseStream() {
+    grpc::Status status;
+    if (stream_) {
+      {
+        std::lock_guard<std::mutex> lock(write_mu_);
+        stream_->WritesDone();
+      }
+      context_->TryCancel();
+      if (reader_.joinable()) reader_.join();
+      status = stream_->Finish();
+      stream_.reset();
+    }
+    return status;
+  }
+
+  std::unique_ptr<grpc::ClientContext> context_;
+  std::unique_ptr<grpc::ClientReaderWriter<Out, In>> stream_;
+  std::thread reader_;
+  std::mutex write_mu_;
+  std::mutex mu_;
+  std::condition_variable changed_;
+};
+
+class FakeArm : public FakeStream<v1::ArmToServer, v1::ServerToArm> {
  public:
   FakeArm(std::shared_ptr<grpc::Channel> channel, std::string token, std::string arm_id,
           std::string task = "harvest")
@@ -94,25 +136,7 @@ class FakeArm {
   }
 
   // Closes from the client side (WritesDone) and joins the reader.
-  grpc::Status Disconnect() {
-    grpc::Status status;
-    if (stream_) {
-      {
-        std::lock_guard<std::mutex> lock(write_mu_);
-        stream_->WritesDone();
-      }
-      context_->TryCancel();
-      if (reader_.joinable()) reader_.join();
-      status = stream_->Finish();
-      stream_.reset();
-    }
-    return status;
-  }
-
-  bool Send(const v1::ArmToServer& message) {
-    std::lock_guard<std::mutex> lock(write_mu_);
-    return stream_ && stream_->Write(message);
-  }
+  grpc::Status Disconnect() { return CloseStream(); }
   bool SendSteps(uint64_t seq, const std::vector<v1::StepRecord>& steps) {
     v1::ArmToServer m;
     m.mutable_steps()->set_batch_seq(seq);
@@ -126,12 +150,6 @@ class FakeArm {
     m.mutable_telemetry()->mutable_pose()->set_qw(1);
     for (const v1::CameraFrame& f : frames) *m.mutable_telemetry()->add_frames() = f;
     return Send(m);
-  }
-
-  // Waits up to `timeout_s` for `done` (evaluated under the lock) to hold.
-  bool WaitFor(const std::function<bool()>& done, double timeout_s = 5) {
-    std::unique_lock<std::mutex> lock(mu_);
-    return changed_.wait_for(lock, std::chrono::duration<double>(timeout_s), done);
   }
 
   void set_auto_pong(bool on) { auto_pong_ = on; }
@@ -226,14 +244,8 @@ class FakeArm {
 
   std::unique_ptr<v1::ArmLink::Stub> stub_;
   std::string token_, arm_id_, task_;
-  std::unique_ptr<grpc::ClientContext> context_;
-  std::unique_ptr<grpc::ClientReaderWriter<v1::ArmToServer, v1::ServerToArm>> stream_;
-  std::thread reader_;
-  std::mutex write_mu_;
   std::atomic<bool> auto_pong_{true};
 
-  std::mutex mu_;
-  std::condition_variable changed_;
   bool connected_ = false;
   v1::HelloAck hello_ack_;
   std::vector<v1::OperatorInput> inputs_;
@@ -245,7 +257,7 @@ class FakeArm {
   std::function<void(const v1::OperatorInput&)> on_input_;
 };
 
-class FakeConsole {
+class FakeConsole : public FakeStream<v1::ConsoleToServer, v1::ArmsView> {
  public:
   FakeConsole(std::shared_ptr<grpc::Channel> channel, std::string token)
       : stub_(v1::Operator::NewStub(std::move(channel))), token_(std::move(token)) {}
@@ -276,25 +288,8 @@ class FakeConsole {
     in->mutable_handle_displacement()->set_dx_m(dx_m);
     return Send(m);
   }
-  bool Send(const v1::ConsoleToServer& m) {
-    std::lock_guard<std::mutex> lock(write_mu_);
-    return stream_ && stream_->Write(m);
-  }
 
-  grpc::Status Close() {
-    grpc::Status status;
-    if (stream_) {
-      {
-        std::lock_guard<std::mutex> lock(write_mu_);
-        stream_->WritesDone();
-      }
-      context_->TryCancel();
-      if (reader_.joinable()) reader_.join();
-      status = stream_->Finish();
-      stream_.reset();
-    }
-    return status;
-  }
+  grpc::Status Close() { return CloseStream(); }
   // The stream's status once the server ended it.
   grpc::Status WaitEnded(double timeout_s = 5) {
     WaitFor([this] { return ended_; }, timeout_s);
@@ -302,11 +297,6 @@ class FakeConsole {
     grpc::Status status = stream_->Finish();
     stream_.reset();
     return status;
-  }
-
-  bool WaitFor(const std::function<bool()>& done, double timeout_s = 5) {
-    std::unique_lock<std::mutex> lock(mu_);
-    return changed_.wait_for(lock, std::chrono::duration<double>(timeout_s), done);
   }
   const std::vector<v1::ArmsView>& views_locked() const { return views_; }
   std::vector<v1::ArmsView> views() {
@@ -329,12 +319,6 @@ class FakeConsole {
 
   std::unique_ptr<v1::Operator::Stub> stub_;
   std::string token_;
-  std::unique_ptr<grpc::ClientContext> context_;
-  std::unique_ptr<grpc::ClientReaderWriter<v1::ConsoleToServer, v1::ArmsView>> stream_;
-  std::thread reader_;
-  std::mutex write_mu_;
-  std::mutex mu_;
-  std::condition_variable changed_;
   std::vector<v1::ArmsView> views_;
   bool ended_ = false;
 };

@@ -14,13 +14,13 @@
 #include <fstream>
 #include <thread>
 
+#include "common/sha256.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
 #include "drc/v1/trainer.grpc.pb.h"
 #include "drc/v1/training.grpc.pb.h"
 #include "policy_service/artifact.h"
 #include "policy_service/dataset.h"
-#include "storage/sha256.h"
 #include "storage/store.h"
 #include "tests/server/fake_clients.h"
 
@@ -852,7 +852,7 @@ class FakeTrainer final : public v1::Trainer::Service {
     }
     std::string artifact(3 * 1000 * 1000 + 17, 'w');
     artifact += request->version();
-    std::string sha = storage::Sha256Hex(artifact);
+    std::string sha = common::Sha256Hex(artifact);
     for (size_t off = 0; off < artifact.size(); off += 1 << 20) {
       v1::TrainUpdate u;
       auto* c = u.mutable_artifact();
@@ -913,7 +913,7 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
     EXPECT_LE(c.data().size(), 1u << 20);
     assembled += c.data();
   }
-  EXPECT_EQ(storage::Sha256Hex(assembled), chunks[0].sha256_hex());
+  EXPECT_EQ(common::Sha256Hex(assembled), chunks[0].sha256_hex());
   EXPECT_EQ(chunks[0].version(), "v1");
   EXPECT_TRUE(wiper.policy_chunks().empty());
   {
@@ -1036,7 +1036,7 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   }
   ASSERT_TRUE(artifact->Finish().ok());
   EXPECT_TRUE(saw_last);
-  EXPECT_EQ(storage::Sha256Hex(bytes), chunk.sha256_hex());
+  EXPECT_EQ(common::Sha256Hex(bytes), chunk.sha256_hex());
 
   // The correction selection's episode choice: refused when it is malformed or leaves nothing,
   // and an operator's mark decides an outcome threshold.

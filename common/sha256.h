@@ -1,17 +1,22 @@
-#ifndef DRC_STORAGE_SHA256_H_
-#define DRC_STORAGE_SHA256_H_
+#ifndef DRC_COMMON_SHA256_H_
+#define DRC_COMMON_SHA256_H_
 
-// SHA-256 digests (OpenSSL), as lower-case hex, for policy artifacts.
+// SHA-256 digests (OpenSSL), for policy artifacts: the artifact format's own digest, and the
+// lower-case hex the server, the trainer and the arms compare.
 //
 // Thread-safety: the functions are thread-safe; a Sha256 object is not.
 
+#include <array>
 #include <memory>
 #include <string>
 #include <string_view>
 
-namespace drc::storage {
+namespace drc::common {
 
-// The lower-case hex SHA-256 of `bytes`.
+inline constexpr size_t kSha256Bytes = 32;
+
+// The SHA-256 of `bytes`, and the same as lower-case hex.
+std::array<unsigned char, kSha256Bytes> Sha256Digest(std::string_view bytes);
 std::string Sha256Hex(std::string_view bytes);
 
 // Incremental form, for artifacts that arrive in chunks.
@@ -31,6 +36,6 @@ class Sha256 {
   std::unique_ptr<Context> context_;
 };
 
-}  // namespace drc::storage
+}  // namespace drc::common
 
-#endif  // DRC_STORAGE_SHA256_H_
+#endif  // DRC_COMMON_SHA256_H_

@@ -1,10 +1,10 @@
-#include "storage/sha256.h"
+#include "common/sha256.h"
 
 #include <openssl/evp.h>
 
 #include <cstdlib>
 
-namespace drc::storage {
+namespace drc::common {
 
 struct Sha256::Context {
   EVP_MD_CTX* md = nullptr;
@@ -38,10 +38,20 @@ std::string Sha256::FinishHex() {
   return hex;
 }
 
+std::array<unsigned char, kSha256Bytes> Sha256Digest(std::string_view bytes) {
+  std::array<unsigned char, kSha256Bytes> digest{};
+  unsigned int length = 0;
+  if (EVP_Digest(bytes.data(), bytes.size(), digest.data(), &length, EVP_sha256(), nullptr) != 1 ||
+      length != kSha256Bytes) {
+    std::abort();  // as in the constructor: SHA-256 is gone
+  }
+  return digest;
+}
+
 std::string Sha256Hex(std::string_view bytes) {
   Sha256 sha;
   sha.Update(bytes);
   return sha.FinishHex();
 }
 
-}  // namespace drc::storage
+}  // namespace drc::common
