@@ -88,9 +88,8 @@ absl::StatusOr<TokenTable> TokenTable::Load(const std::string& path) {
   return table;
 }
 
-absl::StatusOr<Caller> TokenTable::Check(const grpc::CallbackServerContext& context,
-                                         std::initializer_list<Role> allowed) const {
-  const auto& metadata = context.client_metadata();
+absl::StatusOr<Caller> TokenTable::Authenticate(
+    const std::multimap<grpc::string_ref, grpc::string_ref>& metadata) const {
   auto it = metadata.find("authorization");
   if (it == metadata.end()) {
     return absl::UnauthenticatedError("missing `authorization: Bearer TOKEN` metadata");
@@ -101,9 +100,15 @@ absl::StatusOr<Caller> TokenTable::Check(const grpc::CallbackServerContext& cont
   }
   const Caller* caller = Find(std::string(value));
   if (caller == nullptr) return absl::UnauthenticatedError("unknown token");
-  if (caller->role == Role::kAdmin) return *caller;
+  return *caller;
+}
+
+absl::StatusOr<Caller> TokenTable::Check(const grpc::CallbackServerContext& context,
+                                         std::initializer_list<Role> allowed) const {
+  absl::StatusOr<Caller> caller = Authenticate(context.client_metadata());
+  if (!caller.ok() || caller->role == Role::kAdmin) return caller;
   for (Role role : allowed) {
-    if (caller->role == role) return *caller;
+    if (caller->role == role) return caller;
   }
   std::string roles;
   for (Role role : allowed) absl::StrAppend(&roles, roles.empty() ? "" : ", ", RoleName(role));
@@ -121,6 +126,15 @@ absl::Status CheckArmIdentity(const Caller& caller, const std::string& arm_id) {
   return absl::PermissionDeniedError(absl::StrCat("this arm token belongs to arm '",
                                                   caller.bound_arm_id,
                                                   "'; it may not connect as arm '", arm_id, "'"));
+}
+
+grpc::Status TokenMetadataProcessor::Process(const InputMetadata& metadata, grpc::AuthContext*,
+                                             OutputMetadata*, OutputMetadata*) {
+  absl::StatusOr<Caller> caller = tokens_->Authenticate(metadata);
+  if (caller.ok()) return grpc::Status::OK;
+  return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
+                      absl::StrCat(caller.status().message(),
+                                   " (refused from the call's metadata, before its request)"));
 }
 
 grpc::Status ToGrpc(const absl::Status& status) {

@@ -13,11 +13,14 @@
 // Thread-safety: a TokenTable is immutable after construction and safe to share.
 
 #include <initializer_list>
+#include <map>
+#include <memory>
 #include <string>
 #include <unordered_map>
 
 #include "absl/status/statusor.h"
 #include "grpcpp/grpcpp.h"
+#include "grpcpp/security/auth_metadata_processor.h"
 
 namespace drc::server {
 
@@ -42,8 +45,13 @@ class TokenTable {
   static absl::StatusOr<TokenTable> Parse(const std::string& text);
   static absl::StatusOr<TokenTable> Load(const std::string& path);
 
-  // UNAUTHENTICATED when the call has no bearer token or an unknown one; PERMISSION_DENIED when
-  // its role is not among `allowed` (admin is always allowed).
+  // The caller a call's "authorization: Bearer TOKEN" metadata names; UNAUTHENTICATED when it
+  // has no bearer token or an unknown one.
+  absl::StatusOr<Caller> Authenticate(
+      const std::multimap<grpc::string_ref, grpc::string_ref>& metadata) const;
+
+  // Authenticate, then PERMISSION_DENIED when the caller's role is not among `allowed` (admin
+  // is always allowed).
   absl::StatusOr<Caller> Check(const grpc::CallbackServerContext& context,
                                std::initializer_list<Role> allowed) const;
 
@@ -54,6 +62,25 @@ class TokenTable {
 
  private:
   std::unordered_map<std::string, Caller> callers_;
+};
+
+// On a TLS server: refuses a call whose metadata names no known token as soon as its metadata
+// arrives, before gRPC reads its request, so that a client without a token cannot make the
+// server receive and parse a body of up to the receive limit. The handlers still check the
+// token's role. gRPC offers this hook only for secure credentials: a plaintext server refuses
+// such a call in the handler, after a unary call's request was received (docs/deployment.md).
+class TokenMetadataProcessor final : public grpc::AuthMetadataProcessor {
+ public:
+  explicit TokenMetadataProcessor(std::shared_ptr<const TokenTable> tokens)
+      : tokens_(std::move(tokens)) {}
+
+  // A table lookup: runs on the call's own thread.
+  bool IsBlocking() const override { return false; }
+  grpc::Status Process(const InputMetadata& metadata, grpc::AuthContext* context,
+                       OutputMetadata* consumed, OutputMetadata* response) override;
+
+ private:
+  std::shared_ptr<const TokenTable> tokens_;
 };
 
 // The gRPC status for an absl status (the codes map one to one).

@@ -57,5 +57,28 @@ TEST(ToGrpcTest, KeepsCodeAndMessage) {
   EXPECT_TRUE(ToGrpc(absl::OkStatus()).ok());
 }
 
+// The TLS port's processor refuses from the metadata alone: no token, a malformed one, an
+// unknown one; any known token passes (the role is the handler's to check).
+TEST(TokenMetadataProcessorTest, RefusesAnUnknownOrMissingTokenFromTheMetadata) {
+  absl::StatusOr<TokenTable> table = TokenTable::Parse("viewer view-secret-1\n");
+  ASSERT_TRUE(table.ok()) << table.status();
+  TokenMetadataProcessor processor(std::make_shared<const TokenTable>(*std::move(table)));
+  EXPECT_FALSE(processor.IsBlocking());
+  auto process = [&](const std::string& value) {
+    const std::string key = "authorization";
+    grpc::AuthMetadataProcessor::InputMetadata metadata;
+    if (!value.empty()) metadata.emplace(grpc::string_ref(key), grpc::string_ref(value));
+    grpc::AuthMetadataProcessor::OutputMetadata consumed, response;
+    return processor.Process(metadata, nullptr, &consumed, &response);
+  };
+  EXPECT_TRUE(process("Bearer view-secret-1").ok());
+  for (const std::string& bad : {std::string(), std::string("view-secret-1"),
+                                 std::string("Bearer someone-elses-token")}) {
+    const grpc::Status status = process(bad);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << bad;
+    EXPECT_NE(status.error_message().find("before its request"), std::string::npos) << bad;
+  }
+}
+
 }  // namespace
 }  // namespace drc::server

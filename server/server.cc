@@ -49,7 +49,8 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(const
 struct Server::Impl {
   ServerOptions options;
   std::function<int64_t()> clock = WallClockNs;
-  std::unique_ptr<TokenTable> tokens;
+  // Shared with the TLS port's TokenMetadataProcessor, which gRPC may hold past Shutdown.
+  std::shared_ptr<const TokenTable> tokens;
   std::unique_ptr<Metrics> metrics;
   std::unique_ptr<storage::Writer> writer;
   std::unique_ptr<ReaderPool> readers;
@@ -114,9 +115,14 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   }
   absl::StatusOr<TokenTable> tokens = TokenTable::Load(options.tokens_file);
   if (!tokens.ok()) return tokens.status();
-  impl->tokens = std::make_unique<TokenTable>(std::move(*tokens));
+  impl->tokens = std::make_shared<const TokenTable>(std::move(*tokens));
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = ServerCredentials(options);
   if (!credentials.ok()) return credentials.status();
+  if (!options.tls_cert.empty()) {
+    // Refuse calls without a known token before their requests are read (server/auth.h).
+    (*credentials)
+        ->SetAuthMetadataProcessor(std::make_shared<TokenMetadataProcessor>(impl->tokens));
+  }
 
   impl->metrics = std::make_unique<Metrics>();
   if (!options.metrics_address.empty()) {

@@ -168,6 +168,19 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
       EXPECT_EQ(refused.Wait(), 1);
     }
   }
+  {
+    // A client without a known token: under TLS it is refused from its metadata, before its
+    // request is read (server/auth.h, TokenMetadataProcessor); in plaintext by the handler.
+    client::ConnectionOptions stranger = connection;
+    stranger.token = "not-a-token-of-this-server";
+    absl::StatusOr<std::unique_ptr<client::ServerClient>> unknown =
+        client::ServerClient::Create(stranger);
+    ASSERT_TRUE(unknown.ok()) << unknown.status();
+    const absl::Status refused = (*unknown)->ListArms().status();
+    EXPECT_TRUE(absl::IsUnauthenticated(refused)) << refused;
+    EXPECT_EQ(refused.message().find("before its request") != std::string::npos, GetParam())
+        << refused;
+  }
   absl::StatusOr<std::unique_ptr<client::ServerClient>> made =
       client::ServerClient::Create(connection);
   ASSERT_TRUE(made.ok()) << made.status();
