@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <map>
 #include <thread>
-#include <tuple>
 #include <utility>
 
 #include "absl/base/thread_annotations.h"
@@ -19,8 +18,6 @@
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "common/sha256.h"
-#include "drc/v1/episodes.grpc.pb.h"
-#include "drc/v1/policies.grpc.pb.h"
 #include "policy_service/artifact.h"
 #include "proto/address.h"
 #include "proto/convert.h"
