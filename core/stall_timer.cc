@@ -10,7 +10,10 @@ void StallTimer::Observe(int64_t now_ns, double x_m, double y_m, double z_m, dou
   const bool new_episode = !seen_ || episode_id != episode_id_;
   const bool progressed = progress >= 0 && progress > progress_ + 1e-6;
   const bool moved = std::hypot(x_m - x_m_, y_m - y_m_, z_m - z_m_) > kStallMotion_m;
-  if (new_episode || progressed || moved) {
+  // A clock that went back (its source changed, e.g. from a wall clock to the arm's own) would
+  // otherwise hold the stall at 0 until it caught up: start again from this sample.
+  const bool clock_went_back = seen_ && now_ns < last_move_ns_;
+  if (new_episode || progressed || moved || clock_went_back) {
     seen_ = true;
     last_move_ns_ = now_ns;
     x_m_ = x_m;

@@ -17,8 +17,9 @@ inline constexpr double kStallMotion_m = 0.002;
 
 class StallTimer {
  public:
-  // One sample at `now_ns` (any monotonic clock, the same for every call): the gripper position
-  // and the task progress (negative when unknown) in episode `episode_id`.
+  // One sample at `now_ns` (a monotonic clock; a sample earlier than the last move restarts the
+  // timer): the gripper position and the task progress (negative when unknown) in episode
+  // `episode_id`.
   void Observe(int64_t now_ns, double x_m, double y_m, double z_m, double progress,
                const std::string& episode_id);
   // Seconds from the last move (or the episode's first sample) to `now_ns`; 0 before any sample.

@@ -20,6 +20,15 @@ TEST(StallTimerTest, StallsWhenNeitherPoseNorProgressMoves) {
   EXPECT_DOUBLE_EQ(t.StalledSeconds(9 * s), 1.0);
 }
 
+TEST(StallTimerTest, AClockThatGoesBackRestartsTheTimer) {
+  StallTimer t;
+  const int64_t s = 1'000'000'000;
+  t.Observe(100 * s, 0.5, 0, 0.2, -1, "ep");  // e.g. a wall clock before the arm's own
+  t.Observe(1 * s, 0.5, 0, 0.2, -1, "ep");    // the arm's clock from here on
+  t.Observe(4 * s, 0.5, 0, 0.2, -1, "ep");
+  EXPECT_DOUBLE_EQ(t.StalledSeconds(4 * s), 3.0);
+}
+
 TEST(StallTimerTest, SmallDriftDoesNotAddUpToAMove) {
   // Each sample is 1.5 mm from the last but the drift is measured from the last move, so
   // 3 mm in two samples counts as one.
