@@ -76,26 +76,18 @@ std::unique_ptr<grpc::ClientContext> ServerClient::UnaryContext() const {
 }
 
 absl::StatusOr<v1::ListArmsResponse> ServerClient::ListArms() const {
-  v1::ListArmsResponse response;
-  auto context = UnaryContext();
-  grpc::Status status = operator_->ListArms(context.get(), v1::ListArmsRequest(), &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::ListArmsResponse>(*operator_, &v1::Operator::Stub::ListArms,
+                                     v1::ListArmsRequest());
 }
 
 absl::StatusOr<v1::ArmParameters> ServerClient::SetArmParameters(
     const v1::ArmParameters& parameters) const {
-  v1::ArmParameters response;
-  auto context = UnaryContext();
-  grpc::Status status = operator_->SetArmParameters(context.get(), parameters, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::ArmParameters>(*operator_, &v1::Operator::Stub::SetArmParameters, parameters);
 }
 
 absl::Status ServerClient::CommandArm(const v1::CommandArmRequest& request) const {
-  v1::CommandArmResponse response;
-  auto context = UnaryContext();
-  return FromGrpc(operator_->CommandArm(context.get(), request, &response));
+  return Unary<v1::CommandArmResponse>(*operator_, &v1::Operator::Stub::CommandArm, request)
+      .status();
 }
 
 absl::StatusOr<std::vector<v1::EpisodeSummary>> ServerClient::ListEpisodes(
@@ -106,16 +98,15 @@ absl::StatusOr<std::vector<v1::EpisodeSummary>> ServerClient::ListEpisodes(
   while (true) {
     const size_t wanted = limit == 0 ? 1000 : std::min<size_t>(1000, limit - rows.size());
     request.mutable_page()->set_page_size(static_cast<uint32_t>(wanted));
-    v1::ListEpisodesResponse response;
-    auto context = UnaryContext();
-    grpc::Status status = episodes_->ListEpisodes(context.get(), request, &response);
-    if (!status.ok()) return FromGrpc(status);
-    for (v1::EpisodeSummary& row : *response.mutable_episodes()) {
+    absl::StatusOr<v1::ListEpisodesResponse> response =
+        Unary<v1::ListEpisodesResponse>(*episodes_, &v1::Episodes::Stub::ListEpisodes, request);
+    if (!response.ok()) return response.status();
+    for (v1::EpisodeSummary& row : *response->mutable_episodes()) {
       rows.push_back(std::move(row));
       if (limit != 0 && rows.size() >= limit) return rows;
     }
-    if (response.next_page_token().empty() || response.episodes_size() == 0) return rows;
-    request.mutable_page()->set_page_token(response.next_page_token());
+    if (response->next_page_token().empty() || response->episodes_size() == 0) return rows;
+    request.mutable_page()->set_page_token(response->next_page_token());
   }
 }
 
@@ -124,11 +115,7 @@ absl::StatusOr<v1::GetEpisodeResponse> ServerClient::GetEpisode(const std::strin
   v1::GetEpisodeRequest request;
   request.set_episode_id(episode_id);
   request.set_include_images(include_images);
-  v1::GetEpisodeResponse response;
-  auto context = UnaryContext();
-  grpc::Status status = episodes_->GetEpisode(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::GetEpisodeResponse>(*episodes_, &v1::Episodes::Stub::GetEpisode, request);
 }
 
 absl::StatusOr<v1::EpisodeSummary> ServerClient::MarkEpisode(const std::string& episode_id,
@@ -136,49 +123,29 @@ absl::StatusOr<v1::EpisodeSummary> ServerClient::MarkEpisode(const std::string& 
   v1::MarkEpisodeRequest request;
   request.set_episode_id(episode_id);
   request.set_outcome(outcome);
-  v1::EpisodeSummary response;
-  auto context = UnaryContext();
-  grpc::Status status = episodes_->MarkEpisode(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::EpisodeSummary>(*episodes_, &v1::Episodes::Stub::MarkEpisode, request);
 }
 
 absl::StatusOr<v1::GetStatsResponse> ServerClient::GetStats(const v1::EpisodeFilter& filter) const {
   v1::GetStatsRequest request;
   *request.mutable_filter() = filter;
-  v1::GetStatsResponse response;
-  auto context = UnaryContext();
-  grpc::Status status = episodes_->GetStats(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::GetStatsResponse>(*episodes_, &v1::Episodes::Stub::GetStats, request);
 }
 
 absl::StatusOr<v1::TrainingJob> ServerClient::TriggerTraining(
     const v1::TriggerTrainingRequest& request) const {
-  v1::TrainingJob job;
-  auto context = UnaryContext();
-  grpc::Status status = training_->TriggerTraining(context.get(), request, &job);
-  if (!status.ok()) return FromGrpc(status);
-  return job;
+  return Unary<v1::TrainingJob>(*training_, &v1::Training::Stub::TriggerTraining, request);
 }
 
 absl::StatusOr<v1::TrainingJob> ServerClient::GetJob(const std::string& job_id) const {
   v1::GetJobRequest request;
   request.set_job_id(job_id);
-  v1::TrainingJob job;
-  auto context = UnaryContext();
-  grpc::Status status = training_->GetJob(context.get(), request, &job);
-  if (!status.ok()) return FromGrpc(status);
-  return job;
+  return Unary<v1::TrainingJob>(*training_, &v1::Training::Stub::GetJob, request);
 }
 
 absl::StatusOr<v1::ListJobsResponse> ServerClient::ListJobs(
     const v1::ListJobsRequest& request) const {
-  v1::ListJobsResponse response;
-  auto context = UnaryContext();
-  grpc::Status status = training_->ListJobs(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::ListJobsResponse>(*training_, &v1::Training::Stub::ListJobs, request);
 }
 
 absl::StatusOr<v1::TrainingJob> ServerClient::WatchJob(
@@ -186,8 +153,8 @@ absl::StatusOr<v1::TrainingJob> ServerClient::WatchJob(
     const std::function<void(const v1::TrainingJob&)>& on_update) const {
   v1::GetJobRequest request;
   request.set_job_id(job_id);
-  auto context = StreamContext();
-  if (timeout_s > 0.0) context->set_deadline(DeadlineAfter(timeout_s));
+  std::unique_ptr<grpc::ClientContext> context =
+      ControlledStreamContext({.timeout_s = timeout_s, .on_context = nullptr});
   std::unique_ptr<grpc::ClientReader<v1::TrainingJob>> reader =
       training_->WatchJob(context.get(), request);
   v1::TrainingJob job;
@@ -210,37 +177,21 @@ absl::StatusOr<v1::TrainingJob> ServerClient::WatchJob(
 absl::StatusOr<v1::ListPoliciesResponse> ServerClient::ListPolicies(const std::string& task) const {
   v1::ListPoliciesRequest request;
   request.set_task(task);
-  v1::ListPoliciesResponse response;
-  auto context = UnaryContext();
-  grpc::Status status = policies_->ListPolicies(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::ListPoliciesResponse>(*policies_, &v1::Policies::Stub::ListPolicies, request);
 }
 
 absl::StatusOr<v1::DeployResponse> ServerClient::Deploy(const v1::DeployRequest& request) const {
-  v1::DeployResponse response;
-  auto context = UnaryContext();
-  grpc::Status status = policies_->Deploy(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::DeployResponse>(*policies_, &v1::Policies::Stub::Deploy, request);
 }
 
 absl::StatusOr<v1::DeployResponse> ServerClient::Rollback(
     const v1::RollbackRequest& request) const {
-  v1::DeployResponse response;
-  auto context = UnaryContext();
-  grpc::Status status = policies_->Rollback(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::DeployResponse>(*policies_, &v1::Policies::Stub::Rollback, request);
 }
 
 absl::StatusOr<v1::PolicyInfo> ServerClient::ImportPolicy(
     const v1::ImportPolicyRequest& request) const {
-  v1::PolicyInfo response;
-  auto context = UnaryContext();
-  grpc::Status status = policies_->ImportPolicy(context.get(), request, &response);
-  if (!status.ok()) return FromGrpc(status);
-  return response;
+  return Unary<v1::PolicyInfo>(*policies_, &v1::Policies::Stub::ImportPolicy, request);
 }
 
 std::unique_ptr<grpc::ClientContext> ServerClient::ControlledStreamContext(

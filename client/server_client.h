@@ -116,6 +116,18 @@ class ServerClient {
  private:
   ServerClient(ConnectionOptions options, std::shared_ptr<grpc::Channel> channel);
   std::unique_ptr<grpc::ClientContext> ControlledStreamContext(const StreamControl& control) const;
+  // One unary call of `stub`'s `method` with UnaryContext(): the response, or the call's status.
+  template <typename Response, typename Stub, typename Request>
+  absl::StatusOr<Response> Unary(Stub& stub,
+                                 grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
+                                                              Response*),
+                                 const Request& request) const {
+    Response response;
+    std::unique_ptr<grpc::ClientContext> context = UnaryContext();
+    grpc::Status status = (stub.*method)(context.get(), request, &response);
+    if (!status.ok()) return FromGrpc(status);
+    return response;
+  }
   // Reads `reader` to its end into `on_message`, stopping (and cancelling the call) at the
   // first error it returns; tells control.on_context about `context`.
   template <typename Message>

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "client/loopback_test_server.h"
 #include "common/sha256.h"
 #include "drc/v1/policies.grpc.pb.h"
 
@@ -36,23 +37,15 @@ v1::ArtifactChunk Chunk(uint64_t offset, const std::string& data, const std::str
 class ServerClientArtifactTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    grpc::ServerBuilder builder;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
-    builder.RegisterService(&service_);
-    server_ = builder.BuildAndStart();
-    ASSERT_NE(port_, 0);
-    ConnectionOptions options;
-    options.server = "127.0.0.1:" + std::to_string(port_);
-    options.token = "token";
-    absl::StatusOr<std::unique_ptr<ServerClient>> client = ServerClient::Create(options);
+    ASSERT_TRUE(server_.started());
+    absl::StatusOr<std::unique_ptr<ServerClient>> client =
+        ServerClient::Create(server_.Options("token"));
     ASSERT_TRUE(client.ok()) << client.status();
     client_ = *std::move(client);
   }
-  void TearDown() override { server_->Shutdown(); }
 
   ChunkServer service_;
-  int port_ = 0;
-  std::unique_ptr<grpc::Server> server_;
+  LoopbackTestServer server_{&service_};
   std::unique_ptr<ServerClient> client_;
 };
 

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "client/loopback_test_server.h"
 #include "client/server_client.h"
 #include "operator_console/commands.h"
 
@@ -52,26 +53,16 @@ class FakeEpisodes final : public v1::Episodes::Service {
 
 class ClientTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    grpc::ServerBuilder builder;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
-    builder.RegisterService(&service_);
-    server_ = builder.BuildAndStart();
-    ASSERT_NE(port_, 0);
-  }
-  void TearDown() override { server_->Shutdown(); }
+  void SetUp() override { ASSERT_TRUE(server_.started()); }
 
   client::ConnectionOptions Options(const std::string& token) const {
-    client::ConnectionOptions options;
-    options.server = "127.0.0.1:" + std::to_string(port_);
-    options.token = token;
+    client::ConnectionOptions options = server_.Options(token);
     options.deadline_s = 3.0;
     return options;
   }
 
   FakeEpisodes service_;
-  int port_ = 0;
-  std::unique_ptr<grpc::Server> server_;
+  client::LoopbackTestServer server_{&service_};
 };
 
 TEST_F(ClientTest, FollowsPagesWithTokenAndDeadline) {

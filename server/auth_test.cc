@@ -72,8 +72,8 @@ TEST(TokenMetadataProcessorTest, RefusesAnUnknownOrMissingTokenFromTheMetadata) 
     return processor.Process(metadata, nullptr, &consumed, &response);
   };
   EXPECT_TRUE(process("Bearer view-secret-1").ok());
-  for (const std::string& bad : {std::string(), std::string("view-secret-1"),
-                                 std::string("Bearer someone-elses-token")}) {
+  for (const std::string& bad :
+       {std::string(), std::string("view-secret-1"), std::string("Bearer someone-elses-token")}) {
     const grpc::Status status = process(bad);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << bad;
     EXPECT_NE(status.error_message().find("before its request"), std::string::npos) << bad;
