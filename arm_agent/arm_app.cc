@@ -177,22 +177,33 @@ int ListQuarantine(const std::string& spool_path, std::ostream& out, std::ostrea
     return 1;
   }
   absl::StatusOr<std::unique_ptr<Spool>> spool = Spool::Open(spool_path);
-  absl::StatusOr<std::vector<QuarantinedStep>> steps =
+  absl::StatusOr<std::vector<QuarantinedItem>> items =
       spool.ok() ? (*spool)->Quarantined() : spool.status();
-  if (!steps.ok()) {
-    err << "drc-arm: " << steps.status().message() << "\n";
+  if (!items.ok()) {
+    err << "drc-arm: " << items.status().message() << "\n";
     return 1;
   }
-  for (const QuarantinedStep& step : *steps) {
-    const std::time_t seconds = static_cast<std::time_t>(step.quarantined_unix_ns / 1000000000);
+  for (const QuarantinedItem& item : *items) {
+    const std::time_t seconds = static_cast<std::time_t>(item.quarantined_unix_ns / 1000000000);
     std::tm utc{};
     gmtime_r(&seconds, &utc);
     char when[32];
     std::strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", &utc);
-    out << step.episode_id << '\t' << step.step_index << '\t' << when << '\t' << step.reason
-        << '\n';
+    out << item.episode_id << '\t';
+    switch (item.kind) {
+      case QuarantinedItem::Kind::kStep:
+        out << item.step_index;
+        break;
+      case QuarantinedItem::Kind::kEpisodeStart:
+        out << "start";
+        break;
+      case QuarantinedItem::Kind::kEpisodeEnd:
+        out << "end";
+        break;
+    }
+    out << '\t' << when << '\t' << item.reason << '\n';
   }
-  err << "drc-arm: " << steps->size() << " quarantined step(s) in " << spool_path << "\n";
+  err << "drc-arm: " << items->size() << " quarantined item(s) in " << spool_path << "\n";
   return 0;
 }
 
@@ -256,10 +267,11 @@ int RunArm(const ArmOptions& options_in) {
     spdlog::error("{}", std::string(spool.status().message()));
     return 1;
   }
-  if (absl::StatusOr<int64_t> quarantined = (*spool)->QuarantinedSteps();
+  if (absl::StatusOr<int64_t> quarantined = (*spool)->QuarantinedItems();
       quarantined.ok() && *quarantined > 0) {
     spdlog::warn(
-        "the spool holds {} step(s) the server rejected for good; drc-arm --list-quarantine "
+        "the spool holds {} step(s) or episode event(s) the server rejected for good; drc-arm "
+        "--list-quarantine "
         "--spool {} lists them",
         *quarantined, spool_path);
   }

@@ -29,7 +29,8 @@ struct ArmOptions {
   // Sim only: the rail's per-episode settle as a multiple of the documented one
   // (docs/simulation.md; 0 = none, 1 = the paper's ~10 mm, 2 = twice that).
   double sim_settle_scale = 1.0;
-  // Print the spool's quarantined steps (the ones the server rejected for good) and exit,
+  // Print the spool's quarantined steps and episode events (the ones the server rejected for
+  // good) and exit,
   // instead of running the arm; needs only the spool's path (or the arm id, for the default).
   bool list_quarantine = false;
 };
@@ -42,8 +43,9 @@ absl::Status ValidateOptions(const ArmOptions& options);
 // Returns the process exit code.
 int RunArm(const ArmOptions& options);
 
-// Writes one line per quarantined step of the spool at `spool_path` to `out`: episode id, step
-// index, when it was quarantined (UTC) and the server's reason, tab-separated, oldest first.
+// Writes one line per quarantined item of the spool at `spool_path` to `out`: episode id, step
+// index (or `start` / `end` for an episode event), when it was quarantined (UTC) and the
+// server's reason, tab-separated, oldest first.
 // Returns the exit code: 0 (also for an empty quarantine), 1 when there is no spool there or it
 // cannot be read (said on `err`).
 int ListQuarantine(const std::string& spool_path, std::ostream& out, std::ostream& err);

@@ -56,8 +56,9 @@ int main(int argc, char** argv) {
         options.list_quarantine = true;
         for (CLI::Option* option : {server, arm_id, task}) option->required(false);
       },
-      "print the steps the server rejected for good (kept in the spool's quarantine; one line "
-      "each: episode, step, when, reason) and exit; needs only --spool (or --arm-id)");
+      "print the steps and episode events the server rejected for good (kept in the spool's "
+      "quarantine; one line each: episode, step or start/end, when, reason) and exit; needs "
+      "only --spool (or --arm-id)");
   app.add_option(
          "--policy", options.policy,
          "scripted (sim-only baseline), none (wait for a pushed policy) or an artifact file")

@@ -173,12 +173,21 @@ void ServerLink::Reader(
         }
         if (!status.ok()) {
           Log()->error("spool: {}", status.ToString());
-        } else if (ack.rejected_size() > 0) {
-          const drc::v1::RejectedStep& first = ack.rejected(0);
-          Log()->warn(
-              "the server rejected {} step(s) for good (first {}/{}: {}); moved to the spool's "
-              "quarantine, not sent again (drc-arm --list-quarantine --spool PATH lists them)",
-              ack.rejected_size(), first.episode_id(), first.step_index(), first.reason());
+        } else {
+          if (ack.rejected_size() > 0) {
+            const drc::v1::RejectedStep& first = ack.rejected(0);
+            Log()->warn(
+                "the server rejected {} step(s) for good (first {}/{}: {}); moved to the "
+                "spool's quarantine, not sent again (drc-arm --list-quarantine --spool PATH "
+                "lists them)",
+                ack.rejected_size(), first.episode_id(), first.step_index(), first.reason());
+          }
+          for (const drc::v1::RejectedEpisodeEvent& event : ack.rejected_episode_events()) {
+            Log()->warn(
+                "the server rejected the {} of episode {} for good ({}); moved to the spool's "
+                "quarantine, not sent again",
+                event.start() ? "start" : "end", event.episode_id(), event.reason());
+          }
         }
         break;
       }

@@ -15,9 +15,9 @@ constexpr int kKindStep = 0;
 constexpr int kKindEpisodeStart = 1;
 constexpr int kKindEpisodeEnd = 2;
 
-// The quarantine table came later without a new version: it is only added (CREATE TABLE IF NOT
-// EXISTS upgrades a version-1 file in place) and an older drc-arm ignores it, so a rolled-back
-// arm still opens its spool.
+// The quarantine tables came later without a new version: they are only added (CREATE TABLE IF
+// NOT EXISTS upgrades a version-1 file in place) and an older drc-arm ignores them, so a
+// rolled-back arm still opens its spool.
 constexpr int kSchemaVersion = 1;
 
 int64_t SystemNowNs() {
@@ -82,7 +82,14 @@ absl::StatusOr<std::unique_ptr<Spool>> Spool::Open(const std::string& path) {
       "  reason TEXT NOT NULL,"
       "  payload BLOB NOT NULL,"
       "  quarantined_unix_ns INTEGER NOT NULL,"
-      "  PRIMARY KEY (episode_id, step_index));"));
+      "  PRIMARY KEY (episode_id, step_index));"
+      "CREATE TABLE IF NOT EXISTS quarantined_events ("
+      "  episode_id TEXT NOT NULL,"
+      "  kind INTEGER NOT NULL,"
+      "  reason TEXT NOT NULL,"
+      "  payload BLOB NOT NULL,"
+      "  quarantined_unix_ns INTEGER NOT NULL,"
+      "  PRIMARY KEY (episode_id, kind));"));
   DRC_RETURN_IF_ERROR(spool->Exec(("INSERT OR IGNORE INTO spool_meta VALUES ('schema_version', " +
                                    std::to_string(kSchemaVersion) + ")")
                                       .c_str()));
@@ -102,7 +109,7 @@ absl::StatusOr<std::unique_ptr<Spool>> Spool::Open(const std::string& path) {
 Spool::~Spool() {
   for (sqlite3_stmt* s :
        {insert_, delete_range_, delete_event_, read_after_, count_steps_, count_all_, get_open_,
-        set_open_, quarantine_, list_quarantine_, count_quarantine_}) {
+        set_open_, quarantine_, quarantine_event_, list_quarantine_, count_quarantine_}) {
     sqlite3_finalize(s);
   }
   sqlite3_close(db_);
@@ -135,10 +142,16 @@ absl::Status Spool::Prepare() {
        "INSERT OR REPLACE INTO quarantine (episode_id, step_index, reason, payload, "
        "quarantined_unix_ns) SELECT episode_id, step_index, ?, payload, ? FROM pending "
        "WHERE kind=0 AND episode_id=? AND step_index=?"},
+      {&quarantine_event_,
+       "INSERT OR REPLACE INTO quarantined_events (episode_id, kind, reason, payload, "
+       "quarantined_unix_ns) SELECT episode_id, kind, ?, payload, ? FROM pending "
+       "WHERE kind=? AND episode_id=?"},
       {&list_quarantine_,
-       "SELECT episode_id, step_index, reason, quarantined_unix_ns, payload FROM quarantine "
-       "ORDER BY quarantined_unix_ns, episode_id, step_index"},
-      {&count_quarantine_, "SELECT COUNT(*) FROM quarantine"},
+       "SELECT episode_id, 0, step_index, reason, quarantined_unix_ns, payload FROM quarantine "
+       "UNION ALL SELECT episode_id, kind, 0, reason, quarantined_unix_ns, payload "
+       "FROM quarantined_events ORDER BY 5, 1, 2, 3"},
+      {&count_quarantine_,
+       "SELECT (SELECT COUNT(*) FROM quarantine) + (SELECT COUNT(*) FROM quarantined_events)"},
   };
   for (const auto& [statement, sql] : statements) {
     if (sqlite3_prepare_v2(db_, sql, -1, statement, nullptr) != SQLITE_OK) {
@@ -236,6 +249,24 @@ absl::Status Spool::Acknowledge(const drc::v1::StepAck& ack, int64_t now_unix_ns
       return fail(deleted);
     }
   }
+  for (const drc::v1::RejectedEpisodeEvent& rejected : ack.rejected_episode_events()) {
+    const int kind = rejected.start() ? kKindEpisodeStart : kKindEpisodeEnd;
+    {
+      StatementReset reset(quarantine_event_);
+      BindText(quarantine_event_, 1, rejected.reason());
+      sqlite3_bind_int64(quarantine_event_, 2, now_unix_ns);
+      sqlite3_bind_int(quarantine_event_, 3, kind);
+      BindText(quarantine_event_, 4, rejected.episode_id());
+      if (sqlite3_step(quarantine_event_) != SQLITE_DONE) {
+        return fail(SqliteError(db_, "quarantining"));
+      }
+      if (sqlite3_changes(db_) == 0) continue;
+    }
+    StatementReset reset(delete_event_);
+    sqlite3_bind_int(delete_event_, 1, kind);
+    BindText(delete_event_, 2, rejected.episode_id());
+    if (sqlite3_step(delete_event_) != SQLITE_DONE) return fail(SqliteError(db_, "quarantining"));
+  }
   return Exec("COMMIT");
 }
 
@@ -286,11 +317,11 @@ absl::Status Spool::SetOpenEpisode(const std::string& episode_id) {
 
 absl::StatusOr<int64_t> Spool::PendingSteps() { return Count(count_steps_); }
 absl::StatusOr<int64_t> Spool::PendingItems() { return Count(count_all_); }
-absl::StatusOr<int64_t> Spool::QuarantinedSteps() { return Count(count_quarantine_); }
+absl::StatusOr<int64_t> Spool::QuarantinedItems() { return Count(count_quarantine_); }
 
-absl::StatusOr<std::vector<QuarantinedStep>> Spool::Quarantined() {
+absl::StatusOr<std::vector<QuarantinedItem>> Spool::Quarantined() {
   StatementReset reset(list_quarantine_);
-  std::vector<QuarantinedStep> steps;
+  std::vector<QuarantinedItem> items;
   auto text = [this](int column) {
     const unsigned char* value = sqlite3_column_text(list_quarantine_, column);
     return value ? std::string(reinterpret_cast<const char*>(value),
@@ -299,19 +330,23 @@ absl::StatusOr<std::vector<QuarantinedStep>> Spool::Quarantined() {
   };
   int rc;
   while ((rc = sqlite3_step(list_quarantine_)) == SQLITE_ROW) {
-    QuarantinedStep step;
-    step.episode_id = text(0);
-    step.step_index = static_cast<uint32_t>(sqlite3_column_int64(list_quarantine_, 1));
-    step.reason = text(2);
-    step.quarantined_unix_ns = sqlite3_column_int64(list_quarantine_, 3);
-    if (const void* blob = sqlite3_column_blob(list_quarantine_, 4); blob != nullptr) {
-      step.payload.assign(static_cast<const char*>(blob),
-                          sqlite3_column_bytes(list_quarantine_, 4));
+    QuarantinedItem item;
+    item.episode_id = text(0);
+    const int kind = sqlite3_column_int(list_quarantine_, 1);
+    item.kind = kind == kKindEpisodeStart ? QuarantinedItem::Kind::kEpisodeStart
+                : kind == kKindEpisodeEnd ? QuarantinedItem::Kind::kEpisodeEnd
+                                          : QuarantinedItem::Kind::kStep;
+    item.step_index = static_cast<uint32_t>(sqlite3_column_int64(list_quarantine_, 2));
+    item.reason = text(3);
+    item.quarantined_unix_ns = sqlite3_column_int64(list_quarantine_, 4);
+    if (const void* blob = sqlite3_column_blob(list_quarantine_, 5); blob != nullptr) {
+      item.payload.assign(static_cast<const char*>(blob),
+                          sqlite3_column_bytes(list_quarantine_, 5));
     }
-    steps.push_back(std::move(step));
+    items.push_back(std::move(item));
   }
   if (rc != SQLITE_DONE) return SqliteError(db_, "listing the quarantine");
-  return steps;
+  return items;
 }
 
 }  // namespace drc::arm

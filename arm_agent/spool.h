@@ -5,8 +5,9 @@
 // transaction per append, synchronous=FULL) before it is sent, and deleted only when the server
 // acknowledges it as durably stored. After a crash or a reconnect, whatever is still here is sent
 // again; the server stores each (episode id, step index) once, so nothing is lost or doubled.
-// A step the server rejects for good (StepAck.rejected) moves to the quarantine: kept with the
-// server's reason for a person to look at, never sent again.
+// A step or episode event the server rejects for good (StepAck.rejected,
+// StepAck.rejected_episode_events) moves to the quarantine: kept with the server's reason for a
+// person to look at, never sent again.
 
 #include <cstdint>
 #include <memory>
@@ -31,15 +32,17 @@ struct SpooledItem {
   drc::v1::EpisodeEvent event;
 };
 
-// A step the server refused for good, as it was spooled.
-struct QuarantinedStep {
+// A step or episode event the server refused for good, as it was spooled.
+struct QuarantinedItem {
+  enum class Kind { kStep, kEpisodeStart, kEpisodeEnd };
+  Kind kind = Kind::kStep;
   std::string episode_id;
-  uint32_t step_index = 0;
+  uint32_t step_index = 0;  // steps only
   // The server's reason, in words.
   std::string reason;
   // When the arm moved it here (system clock).
   int64_t quarantined_unix_ns = 0;
-  // The serialized drc.v1.StepRecord, byte for byte what was sent.
+  // The serialized drc.v1.StepRecord (or EpisodeEvent), byte for byte what was sent.
   std::string payload;
 };
 
@@ -58,9 +61,9 @@ class Spool {
   absl::Status AppendSteps(const std::vector<drc::v1::StepRecord>& steps);
   absl::Status AppendEpisodeEvent(const drc::v1::EpisodeEvent& event);
 
-  // Deletes what the server acknowledged and, in the same transaction, moves the steps it
-  // rejected from the pending steps to the quarantine (stamped `now_unix_ns`; the first overload
-  // reads the system clock). A rejected step that is no longer pending is ignored.
+  // Deletes what the server acknowledged and, in the same transaction, moves the steps and
+  // events it rejected from the pending items to the quarantine (stamped `now_unix_ns`; the
+  // first overload reads the system clock). A rejected item that is no longer pending is ignored.
   absl::Status Acknowledge(const drc::v1::StepAck& ack);
   absl::Status Acknowledge(const drc::v1::StepAck& ack, int64_t now_unix_ns);
 
@@ -76,9 +79,9 @@ class Spool {
   absl::StatusOr<int64_t> PendingSteps();
   absl::StatusOr<int64_t> PendingItems();
 
-  // The quarantined steps, oldest first, and how many there are.
-  absl::StatusOr<std::vector<QuarantinedStep>> Quarantined();
-  absl::StatusOr<int64_t> QuarantinedSteps();
+  // The quarantined steps and events, oldest first, and how many there are.
+  absl::StatusOr<std::vector<QuarantinedItem>> Quarantined();
+  absl::StatusOr<int64_t> QuarantinedItems();
 
  private:
   explicit Spool(sqlite3* db) : db_(db) {}
@@ -102,6 +105,7 @@ class Spool {
   sqlite3_stmt* get_open_ = nullptr;
   sqlite3_stmt* set_open_ = nullptr;
   sqlite3_stmt* quarantine_ = nullptr;
+  sqlite3_stmt* quarantine_event_ = nullptr;
   sqlite3_stmt* list_quarantine_ = nullptr;
   sqlite3_stmt* count_quarantine_ = nullptr;
 };

@@ -152,14 +152,14 @@ TEST_F(SpoolFileTest, RejectedStepsMoveToTheQuarantineAndStayThere) {
     for (const SpooledItem& item : items) left.insert(item.step.step_index());
     EXPECT_EQ(left, (std::set<uint32_t>{2, 4}));
     EXPECT_EQ(*spool->PendingSteps(), 2);
-    EXPECT_EQ(*spool->QuarantinedSteps(), 1);
+    EXPECT_EQ(*spool->QuarantinedItems(), 1);
     // A refusal of a step that is not pending (acknowledged, or never spooled) moves nothing.
     ASSERT_TRUE(spool->Acknowledge(Rejected("e1", 0, "late"), 1300).ok());
     ASSERT_TRUE(spool->Acknowledge(Rejected("e9", 0, "unknown"), 1300).ok());
-    EXPECT_EQ(*spool->QuarantinedSteps(), 1);
+    EXPECT_EQ(*spool->QuarantinedItems(), 1);
   }
   auto spool = *Spool::Open(path_);
-  const std::vector<QuarantinedStep> quarantined = *spool->Quarantined();
+  const std::vector<QuarantinedItem> quarantined = *spool->Quarantined();
   ASSERT_EQ(quarantined.size(), 1u);
   EXPECT_EQ(quarantined[0].episode_id, "e1");
   EXPECT_EQ(quarantined[0].step_index, 3u);
@@ -171,7 +171,47 @@ TEST_F(SpoolFileTest, RejectedStepsMoveToTheQuarantineAndStayThere) {
   EXPECT_EQ((*spool->ReadAfter(0, 100)).size(), 2u);
   ASSERT_TRUE(spool->Acknowledge(Ack("e1", 2, 4)).ok());
   EXPECT_EQ(*spool->PendingItems(), 0);
-  EXPECT_EQ(*spool->QuarantinedSteps(), 1);
+  EXPECT_EQ(*spool->QuarantinedItems(), 1);
+}
+
+// An episode event the server refuses for good leaves the pending items for the quarantine, with
+// its reason, beside the steps; the other event of the episode stays pending.
+TEST_F(SpoolFileTest, RejectedEpisodeEventsMoveToTheQuarantine) {
+  {
+    auto spool = *Spool::Open(path_);
+    drc::v1::EpisodeEvent start, end;
+    start.set_episode_id("e1");
+    start.mutable_start()->set_task("harvest");
+    end.set_episode_id("e1");
+    end.mutable_end()->set_score(0.25);
+    ASSERT_TRUE(spool->AppendEpisodeEvent(start).ok());
+    ASSERT_TRUE(spool->AppendSteps({Step("e1", 0)}).ok());
+    ASSERT_TRUE(spool->AppendEpisodeEvent(end).ok());
+    drc::v1::StepAck ack = Rejected("e1", 0, "a step of arm b's episode");
+    drc::v1::RejectedEpisodeEvent* refused = ack.add_rejected_episode_events();
+    refused->set_episode_id("e1");
+    refused->set_start(false);
+    refused->set_reason("episode e1 belongs to arm b");
+    ASSERT_TRUE(spool->Acknowledge(ack, 2000).ok());
+    // Refusing an event that is not pending (already moved) moves nothing.
+    ASSERT_TRUE(spool->Acknowledge(ack, 3000).ok());
+    const std::vector<SpooledItem> left = *spool->ReadAfter(0, 10);
+    ASSERT_EQ(left.size(), 1u);
+    EXPECT_TRUE(left[0].event.has_start());
+  }
+  auto spool = *Spool::Open(path_);
+  EXPECT_EQ(*spool->QuarantinedItems(), 2);
+  const std::vector<QuarantinedItem> quarantined = *spool->Quarantined();
+  ASSERT_EQ(quarantined.size(), 2u);
+  const QuarantinedItem& event =
+      quarantined[0].kind == QuarantinedItem::Kind::kEpisodeEnd ? quarantined[0] : quarantined[1];
+  EXPECT_EQ(event.kind, QuarantinedItem::Kind::kEpisodeEnd);
+  EXPECT_EQ(event.episode_id, "e1");
+  EXPECT_EQ(event.reason, "episode e1 belongs to arm b");
+  EXPECT_EQ(event.quarantined_unix_ns, 2000);
+  drc::v1::EpisodeEvent kept;
+  ASSERT_TRUE(kept.ParseFromString(event.payload));
+  EXPECT_DOUBLE_EQ(kept.end().score(), 0.25);
 }
 
 // A spool written before the quarantine existed (schema version 1 without the table) opens,

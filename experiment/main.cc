@@ -65,6 +65,11 @@ int main(int argc, char** argv) {
                  "what the rounds retrain on: interventions, whole, successful, absolute or "
                  "drc+absolute (see docs/policy.md); default: each task's own (harvest "
                  "absolute, wipe whole)");
+  app.add_option("--mixing", options.mixing,
+                 "how each update's batches mix demonstrations and corrections: equal (half "
+                 "each, the paper's) or proportional (every sample equally likely)")
+      ->check(CLI::IsMember({"equal", "proportional"}))
+      ->capture_default_str();
   app.add_option("--retrain-from", options.retrain_from,
                  "the policy each round's update starts from: previous (updates chain) or "
                  "pretrained (round 0's policy, on every round's corrections so far)")

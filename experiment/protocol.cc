@@ -888,6 +888,9 @@ class Protocol {
       *request.mutable_config()->mutable_corrections() = *selection;
     }
     request.mutable_config()->set_model(options_.model);
+    DRC_ASSIGN_OR_RETURN(drc::v1::TrainingConfig::Mixing mixing,
+                         convert::MixingNamed(options_.mixing));
+    request.mutable_config()->set_mixing(mixing);
     request.mutable_config()->set_epochs(static_cast<uint32_t>(epochs));
     const uint64_t training_seed =
         round == 0 ? options_.seed : options_.update_seed.value_or(options_.seed);
@@ -1077,6 +1080,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"policy_pose", options.policy_pose},
                         {"chunk_blend_steps", options.chunk_blend_steps},
                         {"corrections", options.corrections},
+                        {"mixing", options.mixing},
                         {"retrain_from", options.retrain_from},
                         {"ablation", options.ablation},
                         {"transfer", options.transfer},

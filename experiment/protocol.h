@@ -81,6 +81,9 @@ struct ExperimentOptions {
   // DRC episodes that succeeded), "drc+absolute" (the intervention steps of both). Empty (the
   // default): each task's own, CorrectionsFor().
   std::string corrections;
+  // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
+  // "proportional" (proto/convert.h, MixingNamed).
+  std::string mixing = "equal";
   // Which policy each round's update starts from: "previous" (the policy the round evaluated
   // and corrected: updates chain, the paper's reading) or "pretrained" (round 0's policy, on
   // the demonstrations and every round's corrections so far: no update inherits another's

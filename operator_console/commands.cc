@@ -119,6 +119,10 @@ absl::Status RunTrain(const client::ServerClient& client, const TrainFlags& flag
                          convert::CorrectionSelectionNamed(flags.corrections));
   }
   config->mutable_corrections()->set_context_steps(flags.context_steps);
+  if (!flags.mixing.empty()) {
+    DRC_ASSIGN_OR_RETURN(v1::TrainingConfig::Mixing mixing, convert::MixingNamed(flags.mixing));
+    config->set_mixing(mixing);
+  }
   DRC_ASSIGN_OR_RETURN(v1::TrainingJob job, client.TriggerTraining(request));
   if (job.dataset().demo_episode_ids_size() == 0) {
     progress << "warning: " << job.job_id() << " has no demonstrations (only "

@@ -54,6 +54,8 @@ struct TrainFlags {
   // A named correction selection (proto/convert.h, CorrectionSelectionNamed); "" = the
   // server's default (the intervention steps of every corrected episode).
   std::string corrections;
+  // "equal" or "proportional" (proto/convert.h, MixingNamed); "" = the trainer's default (equal).
+  std::string mixing;
   // Steps before each press kept as context (interventions selections).
   uint32_t context_steps = 0;
   bool deploy_on_success = false;

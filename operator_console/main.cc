@@ -158,6 +158,9 @@ int main(int argc, char** argv) {
   train->add_option("--corrections", train_flags.corrections,
                     "which corrections teach: interventions, whole, successful, absolute or "
                     "drc+absolute ('' = the server's default; docs/policy.md)");
+  train->add_option("--mixing", train_flags.mixing,
+                    "how batches mix demonstrations and corrections: equal (the paper's, the "
+                    "default) or proportional (every sample equally likely)");
   train->add_option("--context-steps", train_flags.context_steps,
                     "steps before each press kept with an intervention selection");
   train->add_flag("--deploy", train_flags.deploy_on_success,

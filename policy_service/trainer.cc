@@ -253,7 +253,8 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
       torch::NoGradGuard no_grad;
       for (size_t i = 0; i < parameters.size(); ++i) averages[i].copy_(parameters[i]);
     }
-    EqualProportionSampler sampler(demo.count, corrected.count, options.batch_size, options.seed);
+    BatchSampler sampler(demo.count, corrected.count, options.batch_size, options.seed,
+                         options.mixing);
     const int64_t batches_per_epoch = sampler.BatchesPerEpoch();
     const int64_t total_batches = batches_per_epoch * epochs;
     std::vector<int64_t> demo_indices;

@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "policy_service/artifact.h"
+#include "policy_service/batch_sampler.h"
 #include "policy_service/dataset.h"
 
 namespace drc::policy {
@@ -33,6 +34,8 @@ struct TrainingOptions {
   double weight_decay = 1e-6;
   uint64_t seed = 0;
   int prediction_horizon = 16;
+  // How each batch mixes D_P and D_H when both have samples.
+  BatchMixing mixing = BatchMixing::kEqual;
   // Network shape and observation history for training from scratch.
   ModelConfig model_config;
   // torch intra-op threads for this job; 0 leaves torch's setting alone.
@@ -58,8 +61,8 @@ struct TrainingResult {
   ArtifactMetadata metadata;
 };
 
-// Trains a policy on the executed actions of `dataset` (D_P and D_H sampled in equal proportion
-// when both have steps) and returns the encoded artifact. `parent_artifact` (empty = none)
+// Trains a policy on the executed actions of `dataset` (D_P and D_H mixed in each batch as
+// options.mixing says) and returns the encoded artifact. `parent_artifact` (empty = none)
 // warm-starts from a stored policy, whose version must match options.parent_version when that is
 // set. `progress` (may be empty) is called on the calling thread after every epoch. `cancel`
 // (may be null) is read before every batch; once it is true training stops and CANCELLED is

@@ -197,6 +197,12 @@ absl::StatusOr<TrainingOptions> OptionsFromRequest(const v1::TrainRequest& reque
   if (c.batch_size() > 0) options.batch_size = static_cast<int>(c.batch_size());
   if (c.learning_rate() != 0.0) options.learning_rate = c.learning_rate();
   options.seed = c.seed();
+  if (!v1::TrainingConfig::Mixing_IsValid(c.mixing())) {
+    return absl::InvalidArgumentError(absl::StrCat("mixing ", c.mixing(), " is not defined"));
+  }
+  if (c.mixing() == v1::TrainingConfig::MIXING_PROPORTIONAL) {
+    options.mixing = BatchMixing::kProportional;
+  }
   if (c.prediction_horizon() > 0)
     options.prediction_horizon = static_cast<int>(c.prediction_horizon());
   const int action_horizon = c.action_horizon() > 0 ? static_cast<int>(c.action_horizon()) : 8;

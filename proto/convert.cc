@@ -147,4 +147,11 @@ absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std:
   return selection;
 }
 
+absl::StatusOr<drc::v1::TrainingConfig::Mixing> MixingNamed(const std::string& name) {
+  if (name == "equal") return drc::v1::TrainingConfig::MIXING_EQUAL;
+  if (name == "proportional") return drc::v1::TrainingConfig::MIXING_PROPORTIONAL;
+  return absl::InvalidArgumentError("mixing '" + name.substr(0, 32) +
+                                    "' is not equal or proportional");
+}
+
 }  // namespace drc::convert

@@ -49,6 +49,11 @@ core::OperatorSample FromProto(const drc::v1::OperatorInput& input);
 absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std::string& name);
 const std::vector<std::string>& CorrectionSelectionNames();
 
+// The batch mixings drc-console train --mixing and drc-experiment --mixing offer: "equal" (half
+// of each batch from D_P, half from D_H: the paper's) and "proportional" (every sample equally
+// likely). INVALID_ARGUMENT for any other name.
+absl::StatusOr<drc::v1::TrainingConfig::Mixing> MixingNamed(const std::string& name);
+
 // Whether every double in the message is finite.
 bool IsFinite(const drc::v1::Pose& pose);
 bool IsFinite(const drc::v1::Offset6& offset);

@@ -40,5 +40,13 @@ TEST(CorrectionSelectionTest, AnUnknownNameIsInvalidAndTheMessageListsTheChoices
   EXPECT_NE(unknown.status().message().find("drc+absolute"), std::string::npos);
 }
 
+TEST(MixingTest, TheTwoNamesAndNothingElse) {
+  EXPECT_EQ(*MixingNamed("equal"), v1::TrainingConfig::MIXING_EQUAL);
+  EXPECT_EQ(*MixingNamed("proportional"), v1::TrainingConfig::MIXING_PROPORTIONAL);
+  const absl::StatusOr<v1::TrainingConfig::Mixing> unknown = MixingNamed("half");
+  EXPECT_EQ(unknown.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(unknown.status().message().find("equal or proportional"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace drc::convert

@@ -57,6 +57,33 @@ void AddRejected(v1::StepAck& ack, const std::string& episode_id, uint32_t step_
   rejected->set_reason(std::string(reason));
 }
 
+// The episode-event counterpart of AddRejected: a StepAck that names one refused event.
+v1::ServerToArm RejectedEventMessage(const std::string& episode_id, bool start,
+                                     absl::string_view reason) {
+  v1::ServerToArm message;
+  v1::RejectedEpisodeEvent* rejected = message.mutable_step_ack()->add_rejected_episode_events();
+  rejected->set_episode_id(episode_id);
+  rejected->set_start(start);
+  rejected->set_reason(std::string(reason));
+  return message;
+}
+
+// Whether the store refused an episode event for good (it will refuse it every time it is
+// sent), as opposed to failing for a passing reason (I/O: the arm's resend may succeed).
+bool RefusedForGood(const absl::Status& status) {
+  switch (status.code()) {
+    case absl::StatusCode::kInvalidArgument:
+    case absl::StatusCode::kPermissionDenied:
+    case absl::StatusCode::kFailedPrecondition:
+    case absl::StatusCode::kNotFound:
+    case absl::StatusCode::kAlreadyExists:
+    case absl::StatusCode::kOutOfRange:
+      return true;
+    default:
+      return false;
+  }
+}
+
 // One line per power of two of a stream's refusals keeps a misbehaving arm from flooding the
 // log. `count` is the stream's; it is shared with the writer's callbacks, which may outlive it.
 void LogRefusal(const std::string& arm_id, std::atomic<uint64_t>& count, absl::string_view what) {
@@ -333,10 +360,19 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
     }
   }
 
+  // A stored event is acknowledged once committed; one that fails validation, or that the store
+  // refuses for good, is answered in a StepAck's `rejected_episode_events` so the arm stops
+  // re-sending it. An event without an episode id names nothing the arm could match.
   void HandleEpisode() {
     const v1::EpisodeEvent& event = in_.episode();
     absl::Status valid = ValidateEpisodeEvent(event);
-    if (!valid.ok()) return Reject(valid);
+    if (!valid.ok()) {
+      Reject(valid);
+      if (!event.episode_id().empty() && event.event_case() != v1::EpisodeEvent::EVENT_NOT_SET) {
+        Send(RejectedEventMessage(event.episode_id(), event.has_start(), valid.message()), false);
+      }
+      return;
+    }
     struct Outcome {
       bool applied = false;
       bool corrected_end = false;
@@ -356,6 +392,7 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
     }
     std::weak_ptr<ArmStream> weak = weak_from_this();
     TrainingManager* training = deps_.training;
+    Metrics* metrics = deps_.metrics;
     absl::Status submitted = deps_.writer->Submit(
         [=](storage::Store& store) {
           absl::StatusOr<bool> applied =
@@ -374,9 +411,21 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
           }
         },
         [=](const absl::Status& commit) {
+          if (commit.ok() && RefusedForGood(outcome->status)) {
+            if (metrics) metrics->CountBadMessage();
+            Log()->warn("arm {}: episode {} {} refused: {}", arm_id, episode_id,
+                        is_start ? "start" : "end", outcome->status.ToString());
+            if (std::shared_ptr<ArmStream> self = weak.lock()) {
+              self->Send(RejectedEventMessage(episode_id, is_start, outcome->status.message()),
+                         false);
+            }
+            return;
+          }
           if (!commit.ok() || !outcome->status.ok()) {
-            Log()->error("arm {}: episode {} event not stored: {}", arm_id, episode_id,
-                         (commit.ok() ? outcome->status : commit).ToString());
+            Log()->error(
+                "arm {}: episode {} event not stored for now ({}); it stays "
+                "unacknowledged",
+                arm_id, episode_id, (commit.ok() ? outcome->status : commit).ToString());
             return;
           }
           if (outcome->corrected_end && training != nullptr) {

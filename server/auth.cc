@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 
@@ -64,7 +65,8 @@ absl::StatusOr<TokenTable> TokenTable::Parse(const std::string& text) {
     caller.role = role;
     caller.name = fields.size() == 3 ? std::string(fields[2])
                                      : absl::StrCat(RoleName(role), "#", line_number);
-    if (role == Role::kArm && fields.size() == 3) caller.bound_arm_id = caller.name;
+    caller.named = fields.size() == 3;
+    if (role == Role::kArm && caller.named) caller.bound_arm_id = caller.name;
     if (!table.callers_.emplace(std::string(fields[1]), caller).second) {
       return absl::InvalidArgumentError(
           absl::StrCat("tokens line ", line_number, ": this token is already listed"));
@@ -128,13 +130,41 @@ absl::Status CheckArmIdentity(const Caller& caller, const std::string& arm_id) {
                                                   "'; it may not connect as arm '", arm_id, "'"));
 }
 
-grpc::Status TokenMetadataProcessor::Process(const InputMetadata& metadata, grpc::AuthContext*,
-                                             OutputMetadata*, OutputMetadata*) {
+absl::Status CheckCertificateName(const Caller& caller, const grpc::AuthContext* peer) {
+  if (!caller.named) return absl::OkStatus();
+  std::vector<std::string> names;
+  if (peer != nullptr) {
+    for (const char* property : {"x509_common_name", "x509_subject_alternative_name"}) {
+      for (const grpc::string_ref& value : peer->FindPropertyValues(property)) {
+        names.emplace_back(value.data(), value.size());
+      }
+    }
+  }
+  for (const std::string& name : names) {
+    if (name == caller.name) return absl::OkStatus();
+  }
+  return absl::PermissionDeniedError(absl::StrCat(
+      "the token of '", caller.name, "' must come with a client certificate for '", caller.name,
+      "'; this connection's ",
+      names.empty() ? "has no client certificate name"
+                    : absl::StrCat("certificate is for '", absl::StrJoin(names, "', '"), "'")));
+}
+
+grpc::Status TokenMetadataProcessor::Process(const InputMetadata& metadata,
+                                             grpc::AuthContext* context, OutputMetadata*,
+                                             OutputMetadata*) {
   absl::StatusOr<Caller> caller = tokens_->Authenticate(metadata);
-  if (caller.ok()) return grpc::Status::OK;
-  return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
-                      absl::StrCat(caller.status().message(),
-                                   " (refused from the call's metadata, before its request)"));
+  if (!caller.ok()) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
+                        absl::StrCat(caller.status().message(),
+                                     " (refused from the call's metadata, before its request)"));
+  }
+  if (bind_certificate_names_) {
+    if (absl::Status bound = CheckCertificateName(*caller, context); !bound.ok()) {
+      return ToGrpc(bound);
+    }
+  }
+  return grpc::Status::OK;
 }
 
 grpc::Status ToGrpc(const absl::Status& status) {

@@ -34,6 +34,8 @@ struct Caller {
   std::string name;
   // For an arm token with a NAME: the only arm id it may connect as. Empty: any.
   std::string bound_arm_id;
+  // Whether the tokens file gave the NAME.
+  bool named = false;
 };
 
 // OK when `caller` may connect as arm `arm_id`; PERMISSION_DENIED naming both ids otherwise.
@@ -69,10 +71,17 @@ class TokenTable {
 // server receive and parse a body of up to the receive limit. The handlers still check the
 // token's role. gRPC offers this hook only for secure credentials: a plaintext server refuses
 // such a call in the handler, after a unary call's request was received (docs/deployment.md).
+//
+// With `bind_certificate_names` (mutual TLS, drc-server --tls-bind-names), a token with a NAME
+// is accepted only over a connection whose client certificate names the same: its subject
+// common name or one of its subject alternative names equals NAME (PERMISSION_DENIED naming
+// both otherwise). A stolen token is then no use without its holder's key, and an arm's token
+// and certificate name one arm. Tokens without a NAME are not bound.
 class TokenMetadataProcessor final : public grpc::AuthMetadataProcessor {
  public:
-  explicit TokenMetadataProcessor(std::shared_ptr<const TokenTable> tokens)
-      : tokens_(std::move(tokens)) {}
+  explicit TokenMetadataProcessor(std::shared_ptr<const TokenTable> tokens,
+                                  bool bind_certificate_names = false)
+      : tokens_(std::move(tokens)), bind_certificate_names_(bind_certificate_names) {}
 
   // A table lookup: runs on the call's own thread.
   bool IsBlocking() const override { return false; }
@@ -81,7 +90,13 @@ class TokenMetadataProcessor final : public grpc::AuthMetadataProcessor {
 
  private:
   std::shared_ptr<const TokenTable> tokens_;
+  const bool bind_certificate_names_;
 };
+
+// OK when the client certificate of `peer` (gRPC's x509_common_name and
+// x509_subject_alternative_name properties) names `caller.name`, or the caller is not named;
+// PERMISSION_DENIED naming what the certificate does name otherwise (or that there is none).
+absl::Status CheckCertificateName(const Caller& caller, const grpc::AuthContext* peer);
 
 // The gRPC status for an absl status (the codes map one to one).
 grpc::Status ToGrpc(const absl::Status& status);

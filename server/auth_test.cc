@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
 namespace drc::server {
 namespace {
 
@@ -78,6 +83,75 @@ TEST(TokenMetadataProcessorTest, RefusesAnUnknownOrMissingTokenFromTheMetadata) 
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAUTHENTICATED) << bad;
     EXPECT_NE(status.error_message().find("before its request"), std::string::npos) << bad;
   }
+}
+
+// A connection's peer as gRPC's TLS layer describes it: only the properties the processor reads.
+class FakePeer final : public grpc::AuthContext {
+ public:
+  void AddProperty(const std::string& key, const grpc::string_ref& value) override {
+    properties_.emplace_back(key, std::string(value.data(), value.size()));
+  }
+  std::vector<grpc::string_ref> FindPropertyValues(const std::string& name) const override {
+    std::vector<grpc::string_ref> values;
+    for (const auto& [key, value] : properties_) {
+      if (key == name) values.emplace_back(value);
+    }
+    return values;
+  }
+  bool IsPeerAuthenticated() const override { return !properties_.empty(); }
+  std::vector<grpc::string_ref> GetPeerIdentity() const override {
+    return FindPropertyValues("x509_common_name");
+  }
+  std::string GetPeerIdentityPropertyName() const override { return "x509_common_name"; }
+  bool SetPeerIdentityPropertyName(const std::string&) override { return false; }
+  grpc::AuthPropertyIterator begin() const override { return NoProperties(); }
+  grpc::AuthPropertyIterator end() const override { return NoProperties(); }
+
+ private:
+  struct NoProperties : grpc::AuthPropertyIterator {};
+  std::vector<std::pair<std::string, std::string>> properties_;
+};
+
+// --tls-bind-names: a named token passes only with a certificate of its name (common name or a
+// subject alternative name); an unnamed token is not bound; without the option nothing is.
+TEST(TokenMetadataProcessorTest, BindsANamedTokenToTheCertificateOfItsName) {
+  absl::StatusOr<TokenTable> table = TokenTable::Parse(
+      "arm arm-secret-1 arm-1\n"
+      "operator op-secret-1 alice\n"
+      "arm fleet-secret-1\n");
+  ASSERT_TRUE(table.ok()) << table.status();
+  auto tokens = std::make_shared<const TokenTable>(*std::move(table));
+  TokenMetadataProcessor bound(tokens, /*bind_certificate_names=*/true);
+  TokenMetadataProcessor unbound(tokens);
+  auto process = [](TokenMetadataProcessor& processor, const std::string& token,
+                    grpc::AuthContext* peer) {
+    const std::string key = "authorization";
+    const std::string value = "Bearer " + token;
+    grpc::AuthMetadataProcessor::InputMetadata metadata;
+    metadata.emplace(grpc::string_ref(key), grpc::string_ref(value));
+    grpc::AuthMetadataProcessor::OutputMetadata consumed, response;
+    return processor.Process(metadata, peer, &consumed, &response);
+  };
+  FakePeer arm_1, console, alice_by_san, nobody;
+  arm_1.AddProperty("x509_common_name", "arm-1");
+  console.AddProperty("x509_common_name", "drc-console");
+  alice_by_san.AddProperty("x509_common_name", "desk-3");
+  alice_by_san.AddProperty("x509_subject_alternative_name", "alice");
+
+  EXPECT_TRUE(process(bound, "arm-secret-1", &arm_1).ok());
+  EXPECT_TRUE(process(bound, "op-secret-1", &alice_by_san).ok());
+  EXPECT_TRUE(process(bound, "fleet-secret-1", &console).ok());  // no NAME: not bound
+  const grpc::Status stolen = process(bound, "arm-secret-1", &console);
+  EXPECT_EQ(stolen.error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(stolen.error_message(),
+            "the token of 'arm-1' must come with a client certificate for 'arm-1'; this "
+            "connection's certificate is for 'drc-console'");
+  const grpc::Status without = process(bound, "op-secret-1", &nobody);
+  EXPECT_EQ(without.error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_NE(without.error_message().find("has no client certificate name"), std::string::npos);
+  EXPECT_EQ(process(bound, "unknown-secret", &arm_1).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_TRUE(process(unbound, "arm-secret-1", &console).ok());
 }
 
 }  // namespace

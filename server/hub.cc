@@ -498,7 +498,7 @@ absl::StatusOr<uint64_t> Hub::ConnectConsole(const std::string& console_name,
   uint64_t id = next_console_id_++;
   ConsoleEntry& c = consoles_[id];
   c.name = console_name.empty() ? absl::StrCat("console-", id) : console_name;
-  c.caller_name = caller_name;
+  c.actor = absl::StrCat(c.name, " (", caller_name, ")");
   c.watch_only = watch_only;
   c.want_frames = want_frames;
   c.link = std::move(link);
@@ -508,8 +508,7 @@ absl::StatusOr<uint64_t> Hub::ConnectConsole(const std::string& console_name,
     if (arm != arms_.end()) arm->second.controller = id;
   }
   if (metrics_ != nullptr) metrics_->SetConsolesConnected(static_cast<int>(consoles_.size()));
-  AuditLocked(absl::StrCat(c.name, " (", caller_name, ")"), "", "console_connected",
-              watch_only ? "watch only" : "");
+  AuditLocked(c.actor, "", "console_connected", watch_only ? "watch only" : "");
   return id;
 }
 
@@ -518,7 +517,7 @@ v1::OperatorInput Hub::ReleaseInput(const std::string& arm_id, const ConsoleEntr
   release.set_arm_id(arm_id);
   release.set_stamp_ns(clock_());
   release.set_pedal(false);
-  release.set_operator_id(absl::StrCat(console.name, " (", console.caller_name, ")"));
+  release.set_operator_id(console.actor);
   return release;
 }
 
@@ -585,7 +584,7 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
                           other == consoles_.end() ? "another console" : other->second.name,
                           "; input dropped");
     }
-    std::string actor = absl::StrCat(console.name, " (", console.caller_name, ")");
+    const std::string& actor = console.actor;
     const bool lockstep_arm = arm.controller == console_id &&
                               std::find(console.lockstep_arms.begin(), console.lockstep_arms.end(),
                                         input.arm_id()) != console.lockstep_arms.end();

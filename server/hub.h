@@ -175,7 +175,9 @@ class Hub {
   };
   struct ConsoleEntry {
     std::string name;
-    std::string caller_name;
+    // "NAME (TOKEN'S NAME)": who the audit log and the arm's inputs name as the operator. Made
+    // once at connection, not per routed input.
+    std::string actor;
     bool watch_only = false;
     bool want_frames = false;
     std::shared_ptr<ConsolePeer> link;

@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", o.tls_key, "PEM private key of --tls-cert");
   app.add_option("--tls-client-ca", o.tls_client_ca,
                  "PEM CA that client certificates must chain to (enables mutual TLS)");
+  app.add_flag("--tls-bind-names", o.tls_bind_names,
+               "under mutual TLS, accept a token with a NAME only from a client certificate whose "
+               "common name or a subject alternative name is that NAME");
   app.add_option("--retrain-every", o.retrain_every,
                  "queue a training job (deployed on success) every N new corrected episodes of a "
                  "task; 0 = never")

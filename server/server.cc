@@ -104,6 +104,11 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     return absl::InvalidArgumentError("--tokens is required (authentication is always on)");
   }
   if (options.retrain_every < 0) return absl::InvalidArgumentError("--retrain-every must be >= 0");
+  if (options.tls_bind_names && options.tls_client_ca.empty()) {
+    return absl::InvalidArgumentError(
+        "--tls-bind-names needs mutual TLS (--tls-client-ca): without client certificates "
+        "there is no name to bind a token to");
+  }
   if (absl::Status s = address::CheckHostPort(options.listen, address::Use::kListen); !s.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("--listen: ", s.message()));
   }
@@ -121,7 +126,8 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   if (!options.tls_cert.empty()) {
     // Refuse calls without a known token before their requests are read (server/auth.h).
     (*credentials)
-        ->SetAuthMetadataProcessor(std::make_shared<TokenMetadataProcessor>(impl->tokens));
+        ->SetAuthMetadataProcessor(
+            std::make_shared<TokenMetadataProcessor>(impl->tokens, options.tls_bind_names));
   }
 
   impl->metrics = std::make_unique<Metrics>();

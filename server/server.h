@@ -26,6 +26,9 @@ struct ServerOptions {
   std::string tls_cert;
   std::string tls_key;
   std::string tls_client_ca;
+  // Under mutual TLS: a named token only with a client certificate of the same name (server/auth.h,
+  // TokenMetadataProcessor). Refused at start without tls_client_ca.
+  bool tls_bind_names = false;
   int retrain_every = 10;
   std::string trainer_address;
   std::string trainer_token;

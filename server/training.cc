@@ -40,6 +40,10 @@ absl::Status ValidateConfig(const v1::TrainingConfig& c) {
       (c.prediction_horizon() != 0 && c.action_horizon() > c.prediction_horizon())) {
     return absl::InvalidArgumentError("action_horizon must not exceed prediction_horizon");
   }
+  if (!v1::TrainingConfig::Mixing_IsValid(c.mixing())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("mixing ", c.mixing(), " is not DEFAULT, EQUAL or PROPORTIONAL"));
+  }
   const v1::CorrectionSelection& corrections = c.corrections();
   if (!v1::CorrectionSelection::Steps_IsValid(corrections.steps())) {
     return absl::InvalidArgumentError(

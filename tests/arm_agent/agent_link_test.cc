@@ -685,7 +685,7 @@ TEST(ServerLinkTest, RejectedStepsAreQuarantinedAndTheSpoolDrains) {
   EXPECT_TRUE(link.WaitUntilDrained(10.0));
   link.Stop();
   absl::MutexLock lock(&spool_mutex);
-  const std::vector<QuarantinedStep> quarantined = *spool->Quarantined();
+  const std::vector<QuarantinedItem> quarantined = *spool->Quarantined();
   ASSERT_EQ(quarantined.size(), 1u);
   EXPECT_EQ(quarantined[0].step_index, 1u);
   EXPECT_EQ(quarantined[0].reason, "episode ep-q belongs to arm arm-other, not arm-under-test");

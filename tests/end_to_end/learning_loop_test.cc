@@ -30,8 +30,11 @@ class LearningLoopTest : public ::testing::TestWithParam<bool> {
  protected:
   void SetUp() override {
     dir_ = FreshTestDir(GetParam() ? "drc_learning_loop_tls" : "drc_learning_loop");
+    // The operator's and the trainer's tokens are named after their certificates (make-certs.sh):
+    // under mutual TLS the server binds them (--tls-bind-names).
     std::ofstream(dir_ / "tokens") << "admin admin-token-1\narm arm-token-12\n"
-                                   << "operator operator-token\ntrainer trainer-token\n";
+                                   << "operator operator-token drc-console\n"
+                                   << "trainer trainer-token drc-policy\n";
     if (GetParam()) {
       const std::string make = std::string(DRC_SOURCE_DIR "/deploy/make-certs.sh ") +
                                (dir_ / "certs").string() + " localhost 127.0.0.1 > " +
@@ -120,8 +123,9 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
                                           "--view-period-ms",
                                           "5"};
   if (GetParam()) {
-    Append(server_argv, {"--tls-cert", Cert("server.pem"), "--tls-key", Cert("server.key"),
-                         "--tls-client-ca", Cert("ca.pem"), "--trainer-ca", Cert("ca.pem")});
+    Append(server_argv,
+           {"--tls-cert", Cert("server.pem"), "--tls-key", Cert("server.key"), "--tls-client-ca",
+            Cert("ca.pem"), "--trainer-ca", Cert("ca.pem"), "--tls-bind-names"});
   }
   ChildProcess server = Start(server_argv, "server.log");
   std::vector<std::string> policy_argv = {DRC_POLICY_BINARY, "--listen",       trainer,
@@ -179,6 +183,21 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
     const absl::Status refused = (*unknown)->ListArms().status();
     EXPECT_TRUE(absl::IsUnauthenticated(refused)) << refused;
     EXPECT_EQ(refused.message().find("before its request") != std::string::npos, GetParam())
+        << refused;
+  }
+  if (GetParam()) {
+    // The operator's token on the arm's certificate: the token is bound to drc-console's.
+    client::ConnectionOptions borrowed = connection;
+    borrowed.tls_cert_file = Cert("arm.pem");
+    borrowed.tls_key_file = Cert("arm.key");
+    absl::StatusOr<std::unique_ptr<client::ServerClient>> other =
+        client::ServerClient::Create(borrowed);
+    ASSERT_TRUE(other.ok()) << other.status();
+    const absl::Status refused = (*other)->ListArms().status();
+    EXPECT_TRUE(absl::IsPermissionDenied(refused)) << refused;
+    EXPECT_NE(refused.message().find("must come with a client certificate for 'drc-console'; "
+                                     "this connection's certificate is for 'drc-arm'"),
+              std::string::npos)
         << refused;
   }
   absl::StatusOr<std::unique_ptr<client::ServerClient>> made =

@@ -177,6 +177,11 @@ class FakeArm : public FakeStream<v1::ArmToServer, v1::ServerToArm> {
     std::lock_guard<std::mutex> lock(mu_);
     return rejected_;
   }
+  // Episode events the server answered as rejected for good, in arrival order.
+  std::vector<v1::RejectedEpisodeEvent> rejected_events() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return rejected_events_;
+  }
   std::vector<v1::PolicyChunk> policy_chunks() {
     std::lock_guard<std::mutex> lock(mu_);
     return chunks_;
@@ -199,6 +204,9 @@ class FakeArm : public FakeStream<v1::ArmToServer, v1::ServerToArm> {
   const std::vector<v1::PolicyChunk>& chunks_locked() const { return chunks_; }
   const std::vector<v1::EpisodeEventAck>& episode_acks_locked() const { return episode_acks_; }
   const std::vector<v1::RejectedStep>& rejected_locked() const { return rejected_; }
+  const std::vector<v1::RejectedEpisodeEvent>& rejected_events_locked() const {
+    return rejected_events_;
+  }
   bool connected_locked() const { return connected_; }
   int pings_locked() const { return pings_; }
 
@@ -225,6 +233,9 @@ class FakeArm : public FakeStream<v1::ArmToServer, v1::ServerToArm> {
           }
           for (const auto& e : m.step_ack().episode_events()) episode_acks_.push_back(e);
           for (const auto& r : m.step_ack().rejected()) rejected_.push_back(r);
+          for (const auto& r : m.step_ack().rejected_episode_events()) {
+            rejected_events_.push_back(r);
+          }
           break;
         case v1::ServerToArm::kPolicyChunk:
           chunks_.push_back(m.policy_chunk());
@@ -252,6 +263,7 @@ class FakeArm : public FakeStream<v1::ArmToServer, v1::ServerToArm> {
   std::set<std::pair<std::string, uint32_t>> acked_;
   std::vector<v1::EpisodeEventAck> episode_acks_;
   std::vector<v1::RejectedStep> rejected_;
+  std::vector<v1::RejectedEpisodeEvent> rejected_events_;
   std::vector<v1::PolicyChunk> chunks_;
   int pings_ = 0;
   std::function<void(const v1::OperatorInput&)> on_input_;

@@ -623,7 +623,8 @@ TEST_F(ServerTest, AnArmCannotWriteIntoAnotherArmsEpisode) {
   ASSERT_TRUE(owner.SendSteps(0, {MakeStep("ep-1", 0, false)}));
   ASSERT_TRUE(owner.WaitFor(
       [&] { return owner.acked_locked().size() == 1 && owner.episode_acks_locked().size() == 1; }));
-  // arm-2 sends steps and an end (failed) for arm-1's episode: neither is stored nor acked.
+  // arm-2 sends steps and an end (failed) for arm-1's episode: neither is stored nor acked; the
+  // end is answered as rejected for good, naming the owner, so arm-2 stops re-sending it.
   ASSERT_TRUE(intruder.SendSteps(0, {MakeStep("ep-1", 1, false), MakeStep("ep-1", 2, false)}));
   v1::ArmToServer end;
   end.mutable_episode()->set_episode_id("ep-1");
@@ -635,6 +636,22 @@ TEST_F(ServerTest, AnArmCannotWriteIntoAnotherArmsEpisode) {
   ASSERT_TRUE(intruder.WaitFor([&] { return intruder.acked_locked().size() == 1; }));
   EXPECT_EQ(intruder.acked().count({"ep-2", 0}), 1u);
   EXPECT_TRUE(intruder.episode_acks().empty());
+  ASSERT_TRUE(intruder.WaitFor([&] { return intruder.rejected_events_locked().size() == 1; }));
+  const v1::RejectedEpisodeEvent refused_end = intruder.rejected_events()[0];
+  EXPECT_EQ(refused_end.episode_id(), "ep-1");
+  EXPECT_FALSE(refused_end.start());
+  EXPECT_THAT(refused_end.reason(), ::testing::HasSubstr("belongs to arm arm-1"));
+  EXPECT_TRUE(owner.rejected_events().empty());
+  // An invalid event (an episode start with an undefined method) is answered the same way.
+  v1::ArmToServer bad_start;
+  bad_start.mutable_episode()->set_episode_id("ep-3");
+  bad_start.mutable_episode()->mutable_start()->set_task("harvest");
+  bad_start.mutable_episode()->mutable_start()->set_method(static_cast<v1::CorrectionMethod>(99));
+  ASSERT_TRUE(intruder.Send(bad_start));
+  ASSERT_TRUE(intruder.WaitFor([&] { return intruder.rejected_events_locked().size() == 2; }));
+  EXPECT_EQ(intruder.rejected_events()[1].episode_id(), "ep-3");
+  EXPECT_TRUE(intruder.rejected_events()[1].start());
+  EXPECT_FALSE(intruder.rejected_events()[1].reason().empty());
   auto episodes = v1::Episodes::NewStub(channel_);
   v1::GetEpisodeRequest get;
   get.set_episode_id("ep-1");
@@ -953,6 +970,15 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   EXPECT_EQ(misspelt_status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_THAT(misspelt_status.error_message(),
               ::testing::HasSubstr("unknown task: the stored episodes are of harvest"));
+  // An undefined batch mixing is refused, naming the ones there are.
+  v1::TriggerTrainingRequest undefined_mixing;
+  undefined_mixing.set_task("harvest");
+  undefined_mixing.mutable_config()->set_mixing(static_cast<v1::TrainingConfig::Mixing>(7));
+  const grpc::Status mixing_status =
+      training->TriggerTraining(AuthedContext(kOperator).get(), undefined_mixing, &misspelt_job);
+  EXPECT_EQ(mixing_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(mixing_status.error_message(),
+              ::testing::HasSubstr("mixing 7 is not DEFAULT, EQUAL or PROPORTIONAL"));
 
   auto policies = v1::Policies::NewStub(channel_);
   v1::ListPoliciesResponse list;
