@@ -261,9 +261,11 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
     std::vector<int64_t> corrected_indices;
     int64_t batches_done = 0;
     const auto loop_started = std::chrono::steady_clock::now();
-    Logger()->info("training {} on {} demo + {} corrected samples, {} epochs x {} batches of {}",
-                   metadata.spec.model, demo.count, corrected.count, epochs, batches_per_epoch,
-                   options.batch_size);
+    Logger()->info(
+        "training {} on {} demo + {} corrected samples ({} mixing), {} epochs x {} batches of {}",
+        metadata.spec.model, demo.count, corrected.count,
+        options.mixing == BatchMixing::kProportional ? "proportional" : "equal", epochs,
+        batches_per_epoch, options.batch_size);
     for (int epoch = 0; epoch < epochs; ++epoch) {
       double loss_sum = 0.0;
       for (int64_t b = 0; b < batches_per_epoch; ++b, ++batches_done) {
