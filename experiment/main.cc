@@ -8,6 +8,7 @@
 #include "core/correction.h"
 #include "experiment/protocol.h"
 #include "experiment/report.h"
+#include "proto/convert.h"
 
 int main(int argc, char** argv) {
   drc::experiment::ExperimentOptions options;
@@ -62,9 +63,9 @@ int main(int argc, char** argv) {
                  "simulated seconds per episode (0: the task's own, 60 s; --quick: 30 s)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--corrections", options.corrections,
-                 "what the rounds retrain on: interventions, whole, successful, absolute or "
-                 "drc+absolute (see docs/policy.md); default: each task's own (harvest "
-                 "absolute, wipe whole)");
+                 "what the rounds retrain on: " + drc::convert::CorrectionSelectionChoices() +
+                     " (see docs/policy.md); default: each task's own (harvest absolute, wipe "
+                     "whole)");
   app.add_option("--mixing", options.mixing,
                  "how each update's batches mix demonstrations and corrections: equal (half "
                  "each, the paper's) or proportional (every sample equally likely)")

@@ -7,6 +7,7 @@
 #include "operator_console/export.h"
 #include "operator_console/names.h"
 #include "operator_console/operate.h"
+#include "proto/convert.h"
 
 namespace {
 
@@ -156,8 +157,8 @@ int main(int argc, char** argv) {
   train->add_option("--seed", train_flags.seed, "training seed");
   train->add_flag("--use-images", train_flags.use_images, "learn from the images too");
   train->add_option("--corrections", train_flags.corrections,
-                    "which corrections teach: interventions, whole, successful, absolute or "
-                    "drc+absolute ('' = the server's default; docs/policy.md)");
+                    "which corrections teach: " + drc::convert::CorrectionSelectionChoices() +
+                        " ('' = the server's default; docs/policy.md)");
   train->add_option("--mixing", train_flags.mixing,
                     "how batches mix demonstrations and corrections: equal (the paper's, the "
                     "default) or proportional (every sample equally likely)");

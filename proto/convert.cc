@@ -124,24 +124,34 @@ bool IsFinite(const drc::v1::Offset6& offset) {
 
 const std::vector<std::string>& CorrectionSelectionNames() {
   static const std::vector<std::string>* names = new std::vector<std::string>{
-      "interventions", "whole", "successful", "absolute", "drc+absolute"};
+      "interventions", "whole", "successful", "all-successful", "absolute", "drc+absolute"};
   return *names;
+}
+
+std::string CorrectionSelectionChoices() {
+  const std::vector<std::string>& names = CorrectionSelectionNames();
+  std::string choices;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) choices += i + 1 == names.size() ? " or " : ", ";
+    choices += names[i];
+  }
+  return choices;
 }
 
 absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std::string& name) {
   const std::vector<std::string>& names = CorrectionSelectionNames();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
-    return absl::InvalidArgumentError("corrections '" + name.substr(0, 32) +
-                                      "' is not interventions, whole, successful, absolute or "
-                                      "drc+absolute");
+    return absl::InvalidArgumentError("corrections '" + name.substr(0, 32) + "' is not " +
+                                      CorrectionSelectionChoices());
   }
   drc::v1::CorrectionSelection selection;
-  const bool whole = name == "whole" || name == "successful";
+  const bool successful = name == "successful" || name == "all-successful";
+  const bool whole = name == "whole" || successful;
   selection.set_steps(whole ? drc::v1::CorrectionSelection::STEPS_WHOLE_EPISODE
                             : drc::v1::CorrectionSelection::STEPS_INTERVENTIONS);
-  if (name == "successful") selection.set_min_outcome_score(1.0);
+  if (successful) selection.set_min_outcome_score(1.0);
   if (name != "absolute") selection.add_methods(drc::v1::CORRECTION_METHOD_DRC);
-  if (name == "absolute" || name == "drc+absolute") {
+  if (name == "absolute" || name == "drc+absolute" || name == "all-successful") {
     selection.add_methods(drc::v1::CORRECTION_METHOD_ABSOLUTE);
   }
   return selection;

@@ -43,11 +43,14 @@ core::OperatorSample FromProto(const drc::v1::OperatorInput& input);
 //   interventions  the DRC episodes' held and decaying steps (the default)
 //   whole          every step of every DRC episode
 //   successful     whole DRC episodes whose outcome is a full success
+//   all-successful whole corrected episodes of either method whose outcome is a full success
 //   absolute       the absolute episodes' takeover steps
 //   drc+absolute   the held, decaying and takeover steps of both
 // INVALID_ARGUMENT naming the choices for any other name.
 absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std::string& name);
 const std::vector<std::string>& CorrectionSelectionNames();
+// The names as a person reads them in a flag's help: "interventions, whole, ... or drc+absolute".
+std::string CorrectionSelectionChoices();
 
 // The batch mixings drc-console train --mixing and drc-experiment --mixing offer: "equal" (half
 // of each batch from D_P, half from D_H: the paper's) and "proportional" (every sample equally

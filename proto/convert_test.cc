@@ -28,7 +28,15 @@ TEST(CorrectionSelectionTest, EveryNameStandsForTheSelectionDocsPolicyMdDescribe
   EXPECT_EQ(absolute.methods(0), v1::CORRECTION_METHOD_ABSOLUTE);
 
   EXPECT_EQ(CorrectionSelectionNamed("drc+absolute")->methods_size(), 2);
-  EXPECT_EQ(CorrectionSelectionNames().size(), 5u);
+
+  const CorrectionSelection all_successful = *CorrectionSelectionNamed("all-successful");
+  EXPECT_EQ(all_successful.steps(), CorrectionSelection::STEPS_WHOLE_EPISODE);
+  EXPECT_DOUBLE_EQ(all_successful.min_outcome_score(), 1.0);
+  EXPECT_EQ(all_successful.methods_size(), 2);
+
+  EXPECT_EQ(CorrectionSelectionNames().size(), 6u);
+  EXPECT_EQ(CorrectionSelectionChoices(),
+            "interventions, whole, successful, all-successful, absolute or drc+absolute");
   for (const std::string& name : CorrectionSelectionNames()) {
     EXPECT_TRUE(CorrectionSelectionNamed(name).ok()) << name;
   }

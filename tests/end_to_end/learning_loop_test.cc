@@ -188,6 +188,7 @@ TEST_P(LearningLoopTest, AutomaticRetrainingReachesTheArm) {
   if (GetParam()) {
     // The operator's token on the arm's certificate: the token is bound to drc-console's.
     client::ConnectionOptions borrowed = connection;
+    borrowed.token = "operator-token";
     borrowed.tls_cert_file = Cert("arm.pem");
     borrowed.tls_key_file = Cert("arm.key");
     absl::StatusOr<std::unique_ptr<client::ServerClient>> other =
