@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
+#include "proto/limits.h"
 #include "proto/tls.h"
 
 namespace drc::arm {
@@ -275,18 +276,24 @@ std::string ServerLink::RunConnection() {
         items = std::move(*read);
       }
       drc::v1::StepBatch* batch = nullptr;
+      size_t batch_bytes = 0;
       auto flush = [&] {
         if (batch == nullptr) return;
         batch->set_batch_seq(++batch_seq);
         ok = ok && stream->Write(out);
         batch = nullptr;
+        batch_bytes = 0;
       };
       for (SpooledItem& item : items) {
         if (item.is_step) {
+          // Batches stay under the server's receive limit whatever the frames weigh.
+          const size_t step_bytes = item.step.ByteSizeLong();
+          if (batch != nullptr && batch_bytes + step_bytes > limits::kMaxArmBatchBytes) flush();
           if (batch == nullptr) {
             batch = out.mutable_steps();
             batch->Clear();
           }
+          batch_bytes += step_bytes;
           *batch->add_steps() = std::move(item.step);
         } else {
           flush();

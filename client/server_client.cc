@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/sha256.h"
 #include "proto/address.h"
+#include "proto/limits.h"
 #include "proto/tls.h"
 
 namespace drc::client {
@@ -189,9 +190,31 @@ absl::StatusOr<v1::DeployResponse> ServerClient::Rollback(
   return Unary<v1::DeployResponse>(*policies_, &v1::Policies::Stub::Rollback, request);
 }
 
-absl::StatusOr<v1::PolicyInfo> ServerClient::ImportPolicy(
-    const v1::ImportPolicyRequest& request) const {
-  return Unary<v1::PolicyInfo>(*policies_, &v1::Policies::Stub::ImportPolicy, request);
+absl::StatusOr<v1::PolicyInfo> ServerClient::ImportPolicy(std::string_view artifact,
+                                                          const std::string& source) const {
+  std::unique_ptr<grpc::ClientContext> context = StreamContext();
+  context->set_deadline(
+      DeadlineAfter(options_.deadline_s + static_cast<double>(artifact.size()) / (1 << 20)));
+  v1::PolicyInfo info;
+  std::unique_ptr<grpc::ClientWriter<v1::ImportPolicyRequest>> writer =
+      policies_->ImportPolicy(context.get(), &info);
+  v1::ImportPolicyRequest piece;
+  piece.set_source(source);
+  piece.set_total_bytes(artifact.size());
+  size_t offset = 0;
+  do {
+    const size_t n = std::min(limits::kImportChunkBytes, artifact.size() - offset);
+    piece.set_artifact(std::string(artifact.substr(offset, n)));
+    offset += n;
+    // A failed write means the server has ended the call; Finish says why.
+    if (!writer->Write(piece)) break;
+    piece.clear_source();
+    piece.clear_total_bytes();
+  } while (offset < artifact.size());
+  writer->WritesDone();
+  const grpc::Status status = writer->Finish();
+  if (!status.ok()) return FromGrpc(status);
+  return info;
 }
 
 std::unique_ptr<grpc::ClientContext> ServerClient::ControlledStreamContext(

@@ -16,6 +16,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -99,7 +100,10 @@ class ServerClient {
   absl::StatusOr<v1::ListPoliciesResponse> ListPolicies(const std::string& task) const;
   absl::StatusOr<v1::DeployResponse> Deploy(const v1::DeployRequest& request) const;
   absl::StatusOr<v1::DeployResponse> Rollback(const v1::RollbackRequest& request) const;
-  absl::StatusOr<v1::PolicyInfo> ImportPolicy(const v1::ImportPolicyRequest& request) const;
+  // Sends `artifact` (a complete policy artifact) in limits::kImportChunkBytes pieces, its size
+  // declared in the first; the deadline grows by a second per MiB.
+  absl::StatusOr<v1::PolicyInfo> ImportPolicy(std::string_view artifact,
+                                              const std::string& source) const;
   // Streams the steps of `request`'s episodes to `on_batch` in (episode, step) order; stops at
   // the first error `on_batch` returns (and returns it) or the stream's own error.
   absl::Status ReadSteps(const v1::ReadStepsRequest& request,

@@ -263,10 +263,7 @@ absl::Status RunPoliciesImport(const client::ServerClient& client, const std::st
                                const std::string& spec_path, const std::string& task, bool json,
                                std::ostream& out) {
   DRC_ASSIGN_OR_RETURN(std::string artifact, WrapWithHelper(module_path, spec_path, task));
-  v1::ImportPolicyRequest request;
-  request.set_artifact(std::move(artifact));
-  request.set_source(module_path);
-  DRC_ASSIGN_OR_RETURN(v1::PolicyInfo info, client.ImportPolicy(request));
+  DRC_ASSIGN_OR_RETURN(v1::PolicyInfo info, client.ImportPolicy(artifact, module_path));
   v1::ListPoliciesResponse one;
   *one.add_policies() = info;
   if (json) {

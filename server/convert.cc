@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "absl/strings/str_cat.h"
+#include "proto/limits.h"
 
 namespace drc::server {
 namespace {
@@ -204,9 +205,9 @@ absl::Status ValidateTelemetry(const v1::Telemetry& t) {
     DRC_CHECK_OK(CheckFinite("ground_truth.progress", g.progress()));
     DRC_CHECK_OK(CheckText("ground_truth.phase", g.phase()));
   }
-  if (t.frames_size() > kMaxFramesPerStep) return Invalid("too many camera frames");
+  if (t.frames_size() > limits::kMaxFramesPerStep) return Invalid("too many camera frames");
   for (const v1::CameraFrame& f : t.frames()) {
-    if (f.jpeg().size() > kMaxJpegBytes) return Invalid("a camera frame exceeds 4 MiB");
+    if (f.jpeg().size() > limits::kMaxJpegBytes) return Invalid("a camera frame exceeds 4 MiB");
   }
   return absl::OkStatus();
 }
@@ -229,10 +230,11 @@ absl::Status ValidateStep(const v1::StepRecord& s) {
   }
   if (o.has_gripper_pose()) DRC_CHECK_OK(CheckPose("observation.gripper_pose", o.gripper_pose()));
   DRC_CHECK_OK(CheckFinite("observation.gripper_opening", o.gripper_opening()));
-  if (o.frames_size() > kMaxFramesPerStep) return Invalid("too many camera frames in a step");
+  if (o.frames_size() > limits::kMaxFramesPerStep)
+    return Invalid("too many camera frames in a step");
   for (const v1::CameraFrame& f : o.frames()) {
     DRC_CHECK_OK(CheckIdChars("camera", f.camera(), 32));
-    if (f.jpeg().size() > kMaxJpegBytes) return Invalid("a camera frame exceeds 4 MiB");
+    if (f.jpeg().size() > limits::kMaxJpegBytes) return Invalid("a camera frame exceeds 4 MiB");
   }
   DRC_CHECK_OK(CheckAction("policy_action", s.has_policy_action(), s.policy_action()));
   DRC_CHECK_OK(CheckOffset("offset", s.offset()));

@@ -18,14 +18,12 @@
 
 namespace drc::server {
 
-// Size limits on what the server accepts.
+// Size limits on what the server accepts (message and frame sizes: proto/limits.h).
 inline constexpr int kMaxIdLength = 128;
 inline constexpr int kMaxImageFeatures = 4096;
 // The largest step index of an episode: 2^24 steps are 46 hours at 100 Hz. A larger one is a
 // client's bug (typically -1 sent as an unsigned number), not an episode.
 inline constexpr uint32_t kMaxStepIndex = (1u << 24) - 1;
-inline constexpr int kMaxFramesPerStep = 4;
-inline constexpr size_t kMaxJpegBytes = 4u << 20;
 inline constexpr int kMaxStepsPerBatch = 10000;
 inline constexpr int kMaxTextLength = 256;
 

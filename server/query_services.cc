@@ -9,6 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
+#include "proto/limits.h"
 #include "server/convert.h"
 #include "server/training.h"
 
@@ -455,31 +456,114 @@ grpc::ServerWriteReactor<v1::ArtifactChunk>* PoliciesService::GetPolicyArtifact(
       });
 }
 
-grpc::ServerUnaryReactor* PoliciesService::ImportPolicy(grpc::CallbackServerContext* context,
-                                                        const v1::ImportPolicyRequest* request,
-                                                        v1::PolicyInfo* response) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  std::optional<Caller> caller = Authorize(deps_, context, reactor, {Role::kOperator});
-  if (!caller) return reactor;
-  if (request->artifact().empty()) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                                 "no artifact bytes (drc-console policies import builds them)"));
-    return reactor;
+namespace {
+
+// ImportPolicy's stream. The caller is checked from the call's metadata before the first piece
+// is read; the pieces go into one buffer that never holds more than
+// limits::kMaxImportedArtifactBytes (or the size the first piece declares), and the whole
+// artifact is checked and stored on the reader pool once the client has sent its last piece.
+// gRPC owns the reactor (OnDone deletes it); Finish is called exactly once.
+class ImportReactor final : public grpc::ServerReadReactor<v1::ImportPolicyRequest> {
+ public:
+  ImportReactor(const ServiceDeps& deps, grpc::CallbackServerContext* context,
+                v1::PolicyInfo* response)
+      : deps_(deps), context_(context), response_(response) {
+    absl::StatusOr<Caller> caller = deps_.tokens->Check(*context, {Role::kOperator});
+    if (!caller.ok()) {
+      Finish(ToGrpc(caller.status()));
+      return;
+    }
+    caller_name_ = caller->name;
+    StartRead(&piece_);
   }
-  if (request->source().size() > kMaxTextLength) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "source too long"));
-    return reactor;
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {  // the client's last piece has come, or the call broke
+      if (context_->IsCancelled()) {
+        Finish(grpc::Status(grpc::StatusCode::CANCELLED, "the import was cancelled"));
+      } else {
+        Store();
+      }
+      return;
+    }
+    if (absl::Status appended = Append(); !appended.ok()) {
+      Finish(ToGrpc(appended));
+      return;
+    }
+    StartRead(&piece_);
   }
-  auto artifact = std::make_shared<std::string>(request->artifact());
-  std::string source = absl::StrCat(request->source(), " (", caller->name, ")");
-  TrainingManager* training = deps_.training;
-  OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
-    absl::StatusOr<storage::PolicyRow> row = training->StoreImported(*artifact, source, store);
-    if (!row.ok()) return row.status();
-    *response = ToProto(*row);
+
+  void OnDone() override { delete this; }
+
+ private:
+  absl::Status Append() {
+    if (pieces_++ == 0) {
+      if (piece_.source().size() > kMaxTextLength) {
+        return absl::InvalidArgumentError("source too long");
+      }
+      source_ = piece_.source();
+      declared_bytes_ = piece_.total_bytes();
+      if (declared_bytes_ > limits::kMaxImportedArtifactBytes) {
+        return absl::ResourceExhaustedError(absl::StrCat(
+            "an artifact of ", declared_bytes_, " bytes is over this server's limit of ",
+            limits::kMaxImportedArtifactBytes, " bytes (proto/limits.h)"));
+      }
+      artifact_.reserve(declared_bytes_);
+    } else if (!piece_.source().empty() || piece_.total_bytes() != 0) {
+      return absl::InvalidArgumentError(
+          "only an import's first piece names its source and total_bytes");
+    }
+    const size_t received = artifact_.size() + piece_.artifact().size();
+    if (received > limits::kMaxImportedArtifactBytes) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat("the artifact passed this server's limit of ",
+                       limits::kMaxImportedArtifactBytes, " bytes (proto/limits.h)"));
+    }
+    if (declared_bytes_ > 0 && received > declared_bytes_) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "the pieces hold more than the ", declared_bytes_, " bytes the import declared"));
+    }
+    artifact_.append(piece_.artifact());
     return absl::OkStatus();
-  });
-  return reactor;
+  }
+
+  void Store() {
+    if (artifact_.empty()) {
+      Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "no artifact bytes (drc-console policies import builds them)"));
+      return;
+    }
+    if (declared_bytes_ > 0 && artifact_.size() != declared_bytes_) {
+      Finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          absl::StrCat("the import ended after ", artifact_.size(), " of the ",
+                                       declared_bytes_, " bytes it declared")));
+      return;
+    }
+    bool posted = deps_.readers->Post([this](storage::Store& store) {
+      absl::StatusOr<storage::PolicyRow> row = deps_.training->StoreImported(
+          artifact_, absl::StrCat(source_, " (", caller_name_, ")"), store);
+      if (row.ok()) *response_ = ToProto(*row);
+      Finish(ToGrpc(row.status()));
+    });
+    if (!posted) Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "shutting down"));
+  }
+
+  const ServiceDeps& deps_;
+  grpc::CallbackServerContext* context_;
+  v1::PolicyInfo* response_;
+  std::string caller_name_;
+  v1::ImportPolicyRequest piece_;
+  int64_t pieces_ = 0;
+  std::string source_;
+  uint64_t declared_bytes_ = 0;
+  std::string artifact_;
+};
+
+}  // namespace
+
+grpc::ServerReadReactor<v1::ImportPolicyRequest>* PoliciesService::ImportPolicy(
+    grpc::CallbackServerContext* context, v1::PolicyInfo* response) {
+  return new ImportReactor(deps_, context, response);
 }
 
 // --- Training -------------------------------------------------------------------------------

@@ -47,9 +47,8 @@ class PoliciesService final : public v1::Policies::CallbackService {
                                      v1::DeployResponse* response) override;
   grpc::ServerWriteReactor<v1::ArtifactChunk>* GetPolicyArtifact(
       grpc::CallbackServerContext* context, const v1::GetPolicyArtifactRequest* request) override;
-  grpc::ServerUnaryReactor* ImportPolicy(grpc::CallbackServerContext* context,
-                                         const v1::ImportPolicyRequest* request,
-                                         v1::PolicyInfo* response) override;
+  grpc::ServerReadReactor<v1::ImportPolicyRequest>* ImportPolicy(
+      grpc::CallbackServerContext* context, v1::PolicyInfo* response) override;
 
  private:
   ServiceDeps deps_;

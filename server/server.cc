@@ -17,6 +17,7 @@
 #include "common/log.h"
 #include "grpcpp/grpcpp.h"
 #include "proto/address.h"
+#include "proto/limits.h"
 #include "proto/tls.h"
 #include "server/arm_link_service.h"
 #include "server/auth.h"
@@ -204,7 +205,10 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   // split the arms' connections between two servers without a word).
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen, *credentials, &impl->port);
-  builder.SetMaxReceiveMessageSize(64 << 20);
+  // One limit for every method (gRPC C++ has no other): the largest legitimate message, an arm's
+  // step with four full frames. An unauthenticated plaintext unary call is parsed up to this
+  // size before its handler refuses it; ImportPolicy streams, so no method needs more.
+  builder.SetMaxReceiveMessageSize(static_cast<int>(limits::kMaxServerReceiveBytes));
   // No drc client compresses, and a compressed body is inflated before any handler can check its
   // token: a 254 kB gzip request of zeros made the server allocate 270 MB (issue 14). With the
   // algorithms disabled, gRPC refuses such a call from its grpc-encoding header, before the body.

@@ -29,6 +29,7 @@
 #include "core/pose.h"
 #include "policy_service/artifact.h"
 #include "proto/convert.h"
+#include "proto/limits.h"
 #include "tests/arm_agent/fake_arm_link_server.h"
 
 namespace drc::arm {
@@ -646,26 +647,35 @@ TEST_F(AgentLinkTest, PolicyPushWithAWrongChecksumIsRefusedAndTheArmKeepsItsPoli
       << "a verified policy never took over";
 }
 
+// A ServerLink alone, uploading an in-memory spool to a fake server.
+struct LinkOnly {
+  explicit LinkOnly(const FakeArmLinkServer& server) : spool(*Spool::Open(":memory:")) {
+    LinkConfig config;
+    config.server_address = server.address();
+    config.token = "arm-token";
+    drc::v1::ArmHello hello;
+    hello.set_arm_id(kArmId);
+    link = std::make_unique<ServerLink>(config, hello, spool.get(), &spool_mutex, LinkCallbacks{});
+  }
+  std::unique_ptr<Spool> spool;
+  absl::Mutex spool_mutex;
+  std::unique_ptr<ServerLink> link;
+};
+
 // Issue 14: a step the server rejects for good moves to the spool's quarantine, so the link is
 // not left re-sending it forever and a wait for the uploads ends.
 TEST(ServerLinkTest, RejectedStepsAreQuarantinedAndTheSpoolDrains) {
   FakeArmLinkServer server;
   ASSERT_TRUE(server.Start().ok());
   server.SetAcking(false);
-  std::unique_ptr<Spool> spool = *Spool::Open(":memory:");
-  absl::Mutex spool_mutex;
+  LinkOnly uploader(server);
   std::vector<drc::v1::StepRecord> steps(3);
   for (uint32_t i = 0; i < steps.size(); ++i) {
     steps[i].set_episode_id("ep-q");
     steps[i].set_step_index(i);
   }
-  ASSERT_TRUE(spool->AppendSteps(steps).ok());
-  LinkConfig config;
-  config.server_address = server.address();
-  config.token = "arm-token";
-  drc::v1::ArmHello hello;
-  hello.set_arm_id(kArmId);
-  ServerLink link(config, hello, spool.get(), &spool_mutex, {});
+  ASSERT_TRUE(uploader.spool->AppendSteps(steps).ok());
+  ServerLink& link = *uploader.link;
   link.Start();
   ASSERT_TRUE(server.WaitFor([](const ArmLinkRecord& r) { return r.steps.size() == 3; }, 10.0));
   EXPECT_FALSE(link.WaitUntilDrained(0.2));
@@ -684,11 +694,38 @@ TEST(ServerLinkTest, RejectedStepsAreQuarantinedAndTheSpoolDrains) {
   ASSERT_TRUE(server.Send(std::move(message)));
   EXPECT_TRUE(link.WaitUntilDrained(10.0));
   link.Stop();
-  absl::MutexLock lock(&spool_mutex);
-  const std::vector<QuarantinedItem> quarantined = *spool->Quarantined();
+  absl::MutexLock lock(&uploader.spool_mutex);
+  const std::vector<QuarantinedItem> quarantined = *uploader.spool->Quarantined();
   ASSERT_EQ(quarantined.size(), 1u);
   EXPECT_EQ(quarantined[0].step_index, 1u);
   EXPECT_EQ(quarantined[0].reason, "episode ep-q belongs to arm arm-other, not arm-under-test");
+}
+
+// A batch closes before it passes limits::kMaxArmBatchBytes, so steps with large camera frames
+// reach the server in several batches rather than one it refuses (eight 3 MiB steps in one
+// batch would pass drc-server's 20 MiB receive limit).
+TEST(ServerLinkTest, BatchesOfStepsWithLargeFramesStayUnderTheLimit) {
+  FakeArmLinkServer server;
+  ASSERT_TRUE(server.Start().ok());
+  LinkOnly uploader(server);
+  std::vector<drc::v1::StepRecord> steps(8);
+  for (uint32_t i = 0; i < steps.size(); ++i) {
+    steps[i].set_episode_id("ep-big");
+    steps[i].set_step_index(i);
+    drc::v1::CameraFrame* frame = steps[i].mutable_observation()->add_frames();
+    frame->set_camera("wrist");
+    frame->set_jpeg(std::string(3u << 20, static_cast<char>('a' + i)));
+  }
+  ASSERT_TRUE(uploader.spool->AppendSteps(steps).ok());
+  uploader.link->Start();
+  EXPECT_TRUE(uploader.link->WaitUntilDrained(20.0));
+  uploader.link->Stop();
+  const ArmLinkRecord record = server.Read([](const ArmLinkRecord& r) { return r; });
+  EXPECT_EQ(record.steps.size(), 8u);
+  EXPECT_EQ(record.duplicate_steps, 0);
+  EXPECT_GE(record.batches, 4);  // at most two 3 MiB steps fit in 8 MiB
+  EXPECT_LE(record.largest_batch_bytes, limits::kMaxArmBatchBytes);
+  EXPECT_GT(record.largest_batch_bytes, 3u << 20);
 }
 
 }  // namespace

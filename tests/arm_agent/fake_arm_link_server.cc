@@ -1,8 +1,11 @@
 #include "tests/arm_agent/fake_arm_link_server.h"
 
+#include <algorithm>
 #include <deque>
 #include <optional>
 #include <thread>
+
+#include "proto/limits.h"
 
 namespace drc::testing {
 
@@ -126,6 +129,8 @@ absl::Status FakeArmLinkServer::Start(int port) {
   int selected_port = 0;
   builder.AddListeningPort("127.0.0.1:" + std::to_string(port), grpc::InsecureServerCredentials(),
                            &selected_port);
+  // drc-server's limit, so a batch drc-server would refuse is refused here too.
+  builder.SetMaxReceiveMessageSize(static_cast<int>(limits::kMaxServerReceiveBytes));
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (!server_ || selected_port == 0) {
@@ -217,6 +222,8 @@ void FakeArmLinkServer::OnMessage(Session& session, const drc::v1::ArmToServer& 
     switch (message.body_case()) {
       case drc::v1::ArmToServer::kSteps: {
         ++record_.batches;
+        record_.largest_batch_bytes =
+            std::max(record_.largest_batch_bytes, message.steps().ByteSizeLong());
         drc::v1::StepAck* step_ack = nullptr;
         if (acking_) step_ack = ack.emplace().mutable_step_ack();
         drc::v1::StepRange* range = nullptr;

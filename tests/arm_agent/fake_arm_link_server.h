@@ -45,6 +45,7 @@ struct ArmLinkRecord {
   std::vector<drc::v1::PolicyAck> policy_acks;
   int64_t pongs = 0;
   int64_t batches = 0;
+  size_t largest_batch_bytes = 0;
   // When each stream ended (steady clock), in order.
   std::vector<std::chrono::steady_clock::time_point> stream_ends;
 

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <thread>
 
+#include "client/server_client.h"
 #include "common/sha256.h"
 #include "drc/v1/episodes.grpc.pb.h"
 #include "drc/v1/policies.grpc.pb.h"
@@ -21,6 +22,7 @@
 #include "drc/v1/training.grpc.pb.h"
 #include "policy_service/artifact.h"
 #include "policy_service/dataset.h"
+#include "proto/limits.h"
 #include "storage/store.h"
 #include "tests/server/fake_clients.h"
 
@@ -429,14 +431,43 @@ TEST_F(ServerTest, CompressedRequestsAreRefusedBeforeTheyAreInflated) {
     auto context = AuthedContext(token);
     context->set_compression_algorithm(GRPC_COMPRESS_GZIP);
     v1::PolicyInfo info;
-    const grpc::Status status = policies->ImportPolicy(context.get(), request, &info);
+    auto writer = policies->ImportPolicy(context.get(), &info);
+    writer->Write(request);
+    writer->WritesDone();
+    const grpc::Status status = writer->Finish();
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED) << status.error_message();
   }
-  // Uncompressed calls are unaffected.
+  v1::ListEpisodesRequest compressed;
+  compressed.mutable_filter()->set_label(std::string(64, 'x'));
   auto context = AuthedContext(kViewer);
+  context->set_compression_algorithm(GRPC_COMPRESS_GZIP);
+  v1::ListEpisodesResponse listed;
+  EXPECT_EQ(v1::Episodes::NewStub(channel_)
+                ->ListEpisodes(context.get(), compressed, &listed)
+                .error_code(),
+            grpc::StatusCode::UNIMPLEMENTED);
+  // Uncompressed calls are unaffected.
   v1::ListArmsResponse arms;
-  EXPECT_TRUE(
-      v1::Operator::NewStub(channel_)->ListArms(context.get(), v1::ListArmsRequest(), &arms).ok());
+  EXPECT_TRUE(v1::Operator::NewStub(channel_)
+                  ->ListArms(AuthedContext(kViewer).get(), v1::ListArmsRequest(), &arms)
+                  .ok());
+}
+
+// Issue 14: the receive limit is the largest legitimate message (proto/limits.h), not 64 MiB.
+TEST_F(ServerTest, MessagesOverTheLargestLegitimateSizeAreRefusedByTheTransport) {
+  StartServer();
+  auto episodes = v1::Episodes::NewStub(channel_);
+  auto list_with_label_of = [&](size_t bytes) {
+    v1::ListEpisodesRequest request;
+    request.mutable_filter()->set_label(std::string(bytes, 'x'));
+    v1::ListEpisodesResponse response;
+    return episodes->ListEpisodes(AuthedContext(kViewer).get(), request, &response);
+  };
+  const grpc::Status over = list_with_label_of(limits::kMaxServerReceiveBytes + 1);
+  EXPECT_EQ(over.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << over.error_message();
+  // Just under the limit the message is read, and the handler's validation refuses the label.
+  const grpc::Status under = list_with_label_of(limits::kMaxServerReceiveBytes - 64);
+  EXPECT_EQ(under.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << under.error_message();
 }
 
 TEST_F(ServerTest, TokensAndRolesAreEnforced) {
@@ -501,12 +532,75 @@ policy::ArtifactMetadata ImportedMetadata() {
   return metadata;
 }
 
+// An import as a client streams it: `pieces` in order, the first naming the source and
+// `declared_bytes`.
+grpc::Status ImportPieces(v1::Policies::Stub& policies, const std::string& token,
+                          const std::vector<std::string>& pieces, uint64_t declared_bytes,
+                          v1::PolicyInfo* info) {
+  auto context = AuthedContext(token);
+  auto writer = policies.ImportPolicy(context.get(), info);
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    v1::ImportPolicyRequest piece;
+    piece.set_artifact(pieces[i]);
+    if (i == 0) {
+      piece.set_source("test.pt");
+      piece.set_total_bytes(declared_bytes);
+    }
+    if (!writer->Write(piece)) break;
+  }
+  writer->WritesDone();
+  return writer->Finish();
+}
+
+// A whole artifact in one piece, its size not declared (as a client of the unary ImportPolicy
+// before 2026-12-23 sent it).
 grpc::Status ImportPolicy(v1::Policies::Stub& policies, const std::string& token,
                           const std::string& bytes, v1::PolicyInfo* info) {
-  v1::ImportPolicyRequest request;
-  request.set_artifact(bytes);
-  request.set_source("test.pt");
-  return policies.ImportPolicy(AuthedContext(token).get(), request, info);
+  return ImportPieces(policies, token, {bytes}, 0, info);
+}
+
+// Issue 14: an import streams in pieces, and a stream that declares or sends more than the
+// server takes, or other than it declared, is refused before the rest is read.
+TEST_F(ServerTest, ImportsArriveInPiecesAndTheirSizeIsBoundedBeforeTheRestIsRead) {
+  StartServer();
+  auto policies = v1::Policies::NewStub(channel_);
+  const std::string artifact = policy::EncodeArtifact(ImportedMetadata(), "module bytes");
+  const size_t third = artifact.size() / 3;
+  const std::vector<std::string> pieces = {artifact.substr(0, third), artifact.substr(third, third),
+                                           artifact.substr(2 * third)};
+  v1::PolicyInfo info;
+  const grpc::Status whole = ImportPieces(*policies, kOperator, pieces, artifact.size(), &info);
+  ASSERT_TRUE(whole.ok()) << whole.error_message();
+  EXPECT_EQ(info.model(), "torchscript");
+  // The client library streams it the same way.
+  absl::StatusOr<std::unique_ptr<client::ServerClient>> client = client::ServerClient::Create(
+      {.server = "127.0.0.1:" + std::to_string(server_->port()), .token = kOperator});
+  ASSERT_TRUE(client.ok());
+  absl::StatusOr<v1::PolicyInfo> streamed = (*client)->ImportPolicy(artifact, "client.pt");
+  ASSERT_TRUE(streamed.ok()) << streamed.status();
+  EXPECT_NE(streamed->version(), info.version());
+
+  const grpc::Status too_large =
+      ImportPieces(*policies, kOperator, {"x"}, limits::kMaxImportedArtifactBytes + 1, &info);
+  EXPECT_EQ(too_large.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(too_large.error_message().find("over this server's limit"), std::string::npos)
+      << too_large.error_message();
+  const grpc::Status more_than_declared = ImportPieces(*policies, kOperator, pieces, third, &info);
+  EXPECT_EQ(more_than_declared.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  const grpc::Status fewer_than_declared =
+      ImportPieces(*policies, kOperator, {pieces[0], pieces[1]}, artifact.size(), &info);
+  EXPECT_EQ(fewer_than_declared.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(fewer_than_declared.error_message().find("ended after"), std::string::npos)
+      << fewer_than_declared.error_message();
+  // Refused from the caller's role before any piece is read.
+  EXPECT_EQ(ImportPieces(*policies, kViewer, pieces, artifact.size(), &info).error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+  // Only two versions were stored.
+  v1::ListPoliciesResponse listed;
+  ASSERT_TRUE(
+      policies->ListPolicies(AuthedContext(kViewer).get(), v1::ListPoliciesRequest(), &listed)
+          .ok());
+  EXPECT_EQ(listed.policies_size(), 2);
 }
 
 TEST_F(ServerTest, ImportedPoliciesAreCheckedAndNamedByTheServer) {
