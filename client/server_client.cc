@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/sha256.h"
+#include "core/status_macros.h"
 #include "proto/address.h"
 #include "proto/limits.h"
 #include "proto/tls.h"
@@ -43,16 +44,17 @@ absl::StatusOr<std::unique_ptr<ServerClient>> ServerClient::Create(
     return absl::InvalidArgumentError(absl::StrCat("--server: ", s.message()));
   }
   if (!(options.deadline_s > 0.0)) return absl::InvalidArgumentError("the deadline must be > 0");
-  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials = tls::ClientCredentials(
-      {.ca = options.tls_ca_file, .cert = options.tls_cert_file, .key = options.tls_key_file});
-  if (!credentials.ok()) return credentials.status();
+  DRC_ASSIGN_OR_RETURN(
+      std::shared_ptr<grpc::ChannelCredentials> credentials,
+      tls::ClientCredentials(
+          {.ca = options.tls_ca_file, .cert = options.tls_cert_file, .key = options.tls_key_file}));
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(kMaxMessageBytes);
   // Reconnect quickly after a server restart: the operator is waiting.
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 200);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
   std::shared_ptr<grpc::Channel> channel =
-      grpc::CreateCustomChannel(options.server, *credentials, args);
+      grpc::CreateCustomChannel(options.server, credentials, args);
   return std::unique_ptr<ServerClient>(new ServerClient(options, std::move(channel)));
 }
 
@@ -99,15 +101,15 @@ absl::StatusOr<std::vector<v1::EpisodeSummary>> ServerClient::ListEpisodes(
   while (true) {
     const size_t wanted = limit == 0 ? 1000 : std::min<size_t>(1000, limit - rows.size());
     request.mutable_page()->set_page_size(static_cast<uint32_t>(wanted));
-    absl::StatusOr<v1::ListEpisodesResponse> response =
-        Unary<v1::ListEpisodesResponse>(*episodes_, &v1::Episodes::Stub::ListEpisodes, request);
-    if (!response.ok()) return response.status();
-    for (v1::EpisodeSummary& row : *response->mutable_episodes()) {
+    DRC_ASSIGN_OR_RETURN(
+        v1::ListEpisodesResponse response,
+        Unary<v1::ListEpisodesResponse>(*episodes_, &v1::Episodes::Stub::ListEpisodes, request));
+    for (v1::EpisodeSummary& row : *response.mutable_episodes()) {
       rows.push_back(std::move(row));
       if (limit != 0 && rows.size() >= limit) return rows;
     }
-    if (response->next_page_token().empty() || response->episodes_size() == 0) return rows;
-    request.mutable_page()->set_page_token(response->next_page_token());
+    if (response.next_page_token().empty() || response.episodes_size() == 0) return rows;
+    request.mutable_page()->set_page_token(response.next_page_token());
   }
 }
 

@@ -43,10 +43,9 @@ using Clock = std::chrono::steady_clock;
 // repeat exactly.
 absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> InSceneOrder(
     client::ServerClient& client, const drc::v1::EpisodeFilter& filter) {
-  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-      client.ListEpisodes(filter, /*limit=*/0);
-  if (!episodes.ok()) return episodes.status();
-  std::sort(episodes->begin(), episodes->end(),
+  DRC_ASSIGN_OR_RETURN(std::vector<drc::v1::EpisodeSummary> episodes,
+                       client.ListEpisodes(filter, /*limit=*/0));
+  std::sort(episodes.begin(), episodes.end(),
             [](const drc::v1::EpisodeSummary& a, const drc::v1::EpisodeSummary& b) {
               if (a.seed() != b.seed()) return a.seed() < b.seed();
               if (a.arm_id() != b.arm_id()) return a.arm_id() < b.arm_id();
@@ -173,20 +172,21 @@ class Fleet {
     server_address_ = "127.0.0.1:" + std::to_string(*server_port);
     const std::string trainer_address = "127.0.0.1:" + std::to_string(*trainer_port);
     fs::remove(Path("drc.db"));
-    absl::StatusOr<ChildProcess> server = ChildProcess::Start(
-        {Binary("server/drc-server"), "--listen", server_address_, "--db", Path("drc.db"),
-         "--tokens", tokens_path, "--trainer", trainer_address, "--trainer-token", tokens_.trainer,
-         "--retrain-every", "0", "--arm-dead-after-ms", lockstep() ? "10000" : "1000"},
-        Path("logs/drc-server.log"));
-    if (!server.ok()) return server.status();
-    server_ = std::make_unique<ChildProcess>(std::move(*server));
-    absl::StatusOr<ChildProcess> trainer =
+    DRC_ASSIGN_OR_RETURN(
+        ChildProcess server,
+        ChildProcess::Start({Binary("server/drc-server"), "--listen", server_address_, "--db",
+                             Path("drc.db"), "--tokens", tokens_path, "--trainer", trainer_address,
+                             "--trainer-token", tokens_.trainer, "--retrain-every", "0",
+                             "--arm-dead-after-ms", lockstep() ? "10000" : "1000"},
+                            Path("logs/drc-server.log")));
+    server_ = std::make_unique<ChildProcess>(std::move(server));
+    DRC_ASSIGN_OR_RETURN(
+        ChildProcess trainer,
         ChildProcess::Start({Binary("policy_service/drc-policy"), "--listen", trainer_address,
                              "--server", server_address_, "--token", tokens_.trainer, "--threads",
                              std::to_string(options_.trainer_threads)},
-                            Path("logs/drc-policy.log"));
-    if (!trainer.ok()) return trainer.status();
-    trainer_ = std::make_unique<ChildProcess>(std::move(*trainer));
+                            Path("logs/drc-policy.log")));
+    trainer_ = std::make_unique<ChildProcess>(std::move(trainer));
     if (!WaitForPort(*server_port, 20.0)) {
       return absl::UnavailableError("drc-server did not start; see " + server_->log_path());
     }
@@ -198,10 +198,9 @@ class Fleet {
     connection.server = server_address_;
     connection.token = tokens_.admin;
     connection.deadline_s = 30.0;
-    absl::StatusOr<std::unique_ptr<client::ServerClient>> client =
-        client::ServerClient::Create(connection);
-    if (!client.ok()) return client.status();
-    client_ = std::move(*client);
+    DRC_ASSIGN_OR_RETURN(std::unique_ptr<client::ServerClient> client,
+                         client::ServerClient::Create(connection));
+    client_ = std::move(client);
     progress_->Note("server " + server_address_ + ", trainer " + trainer_address);
     return absl::OkStatus();
   }
@@ -229,9 +228,9 @@ class Fleet {
           // can stall a process past 1 s (it aborted episodes).
           "--link-dead-after-s", lockstep() ? "10" : "1", "--clock", options_.clock};
       if (adaptive_decay) argv.push_back("--decay-adaptive");
-      absl::StatusOr<ChildProcess> arm = ChildProcess::Start(argv, Path("logs/" + id + ".log"));
-      if (!arm.ok()) return arm.status();
-      arms_.push_back(std::make_unique<ChildProcess>(std::move(*arm)));
+      DRC_ASSIGN_OR_RETURN(ChildProcess arm,
+                           ChildProcess::Start(argv, Path("logs/" + id + ".log")));
+      arms_.push_back(std::make_unique<ChildProcess>(std::move(arm)));
       ids.push_back(id);
     }
     const auto deadline = Clock::now() + std::chrono::seconds(30);
@@ -292,10 +291,9 @@ class Fleet {
       for (const std::string& id : group) argv.insert(argv.end(), {"--arm", id});
       const std::string stem = "logs/console-" + label + "-" + std::to_string(index);
       outputs.push_back(Path(stem + ".json"));
-      absl::StatusOr<ChildProcess> console =
-          ChildProcess::Start(argv, Path(stem + ".log"), outputs.back());
-      if (!console.ok()) return console.status();
-      consoles.push_back(std::make_unique<ChildProcess>(std::move(*console)));
+      DRC_ASSIGN_OR_RETURN(ChildProcess console,
+                           ChildProcess::Start(argv, Path(stem + ".log"), outputs.back()));
+      consoles.push_back(std::make_unique<ChildProcess>(std::move(console)));
       ++index;
     }
     std::vector<json> summaries;
@@ -518,15 +516,14 @@ absl::StatusOr<json> Success(client::ServerClient& client, const std::string& ta
                              const std::string& label, const std::string& object) {
   drc::v1::EpisodeFilter filter = LabelFilter(task, label);
   if (!object.empty()) filter.set_object(object);
-  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes = InSceneOrder(client, filter);
-  if (!episodes.ok()) return episodes.status();
+  DRC_ASSIGN_OR_RETURN(std::vector<drc::v1::EpisodeSummary> episodes, InSceneOrder(client, filter));
   double sum = 0.0;
   int full = 0;
-  for (const drc::v1::EpisodeSummary& e : *episodes) {
+  for (const drc::v1::EpisodeSummary& e : episodes) {
     sum += e.score();
     full += e.score() >= 1.0;
   }
-  const int trials = static_cast<int>(episodes->size());
+  const int trials = static_cast<int>(episodes.size());
   const double n = static_cast<double>(trials);
   const stats::Interval interval = stats::WilsonInterval(full, trials);
   return json{{"trials", trials},
@@ -534,8 +531,8 @@ absl::StatusOr<json> Success(client::ServerClient& client, const std::string& ta
               {"interval95", {interval.low, interval.high}},
               {"mean_score", n > 0 ? sum / n : 0.0},
               {"full_success_fraction", n > 0 ? full / n : 0.0},
-              {"scores_by_scene", ScoresByScene(*episodes)},
-              {"failures", FailureCounts(*episodes)},
+              {"scores_by_scene", ScoresByScene(episodes)},
+              {"failures", FailureCounts(episodes)},
               {"label", label}};
 }
 
@@ -543,11 +540,9 @@ absl::StatusOr<json> Success(client::ServerClient& client, const std::string& ta
 // every stored step (the two must agree; the CI test checks it).
 absl::StatusOr<json> Intervention(client::ServerClient& client, const std::string& task,
                                   const std::string& label) {
-  absl::StatusOr<drc::v1::GetStatsResponse> stats = client.GetStats(LabelFilter(task, label));
-  if (!stats.ok()) return stats.status();
-  absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-      InSceneOrder(client, LabelFilter(task, label));
-  if (!episodes.ok()) return episodes.status();
+  DRC_ASSIGN_OR_RETURN(drc::v1::GetStatsResponse stats, client.GetStats(LabelFilter(task, label)));
+  DRC_ASSIGN_OR_RETURN(std::vector<drc::v1::EpisodeSummary> episodes,
+                       InSceneOrder(client, LabelFilter(task, label)));
   std::vector<double> rates;
   // Why a rate is what it is: held steps whose offset hit the arm's cap (a nudge cannot reach
   // further), and how the corrected episodes ended.
@@ -560,12 +555,11 @@ absl::StatusOr<json> Intervention(client::ServerClient& client, const std::strin
   json steps_by_scene = json::object();
   int takeover_total = 0;
   double score_sum = 0.0;
-  for (const drc::v1::EpisodeSummary& e : *episodes) {
-    absl::StatusOr<drc::v1::GetEpisodeResponse> full =
-        client.GetEpisode(e.episode_id(), /*include_images=*/false);
-    if (!full.ok()) return full.status();
+  for (const drc::v1::EpisodeSummary& e : episodes) {
+    DRC_ASSIGN_OR_RETURN(drc::v1::GetEpisodeResponse full,
+                         client.GetEpisode(e.episode_id(), /*include_images=*/false));
     int held = 0, run = 0;
-    for (const drc::v1::StepRecord& step : full->steps()) {
+    for (const drc::v1::StepRecord& step : full.steps()) {
       held += step.pedal_held();
       if (step.pedal_held()) {
         ++run;
@@ -581,7 +575,7 @@ absl::StatusOr<json> Intervention(client::ServerClient& client, const std::strin
     takeover_total += static_cast<int>(e.takeover_steps());
     steps_by_scene[std::to_string(e.seed())] = held;
     score_sum += e.score();
-    rates.push_back(full->steps_size() > 0 ? static_cast<double>(held) / full->steps_size() : 0.0);
+    rates.push_back(full.steps_size() > 0 ? static_cast<double>(held) / full.steps_size() : 0.0);
   }
   const stats::MeanStd rate = stats::MeanAndSampleStd(rates);
   std::sort(press_steps.begin(), press_steps.end());
@@ -607,11 +601,11 @@ absl::StatusOr<json> Intervention(client::ServerClient& client, const std::strin
               {"intervention_steps", held_total},
               {"takeover_steps", takeover_total},
               {"intervention_steps_by_scene", steps_by_scene},
-              {"failures", FailureCounts(*episodes)},
-              {"scores_by_scene", ScoresByScene(*episodes)}};
-  if (stats->intervention_size() > 0) {
-    out["server_mean"] = stats->intervention(0).mean_rate();
-    out["server_std"] = stats->intervention(0).std_rate();
+              {"failures", FailureCounts(episodes)},
+              {"scores_by_scene", ScoresByScene(episodes)}};
+  if (stats.intervention_size() > 0) {
+    out["server_mean"] = stats.intervention(0).mean_rate();
+    out["server_std"] = stats.intervention(0).std_rate();
   }
   return out;
 }
@@ -622,9 +616,8 @@ class Protocol {
       : options_(options), fleet_(fleet), progress_(progress) {}
 
   absl::Status RunTask(const std::string& task, json& out) {
-    absl::StatusOr<std::vector<std::string>> arms = fleet_.StartArms(task);
-    if (!arms.ok()) return arms.status();
-    arms_ = *arms;
+    DRC_ASSIGN_OR_RETURN(std::vector<std::string> arms, fleet_.StartArms(task));
+    arms_ = arms;
     task_ = task;
     // Each task learns from its own episodes only.
     demo_ids_.clear();
@@ -636,9 +629,8 @@ class Protocol {
 
     // 1. Demonstrations by teleop, spread over the arms.
     DRC_RETURN_IF_ERROR(Demonstrate(task, object, seed));
-    absl::StatusOr<json> demo_quality = Success(fleet_.client(), task, task + "-demo", "");
-    if (!demo_quality.ok()) return demo_quality.status();
-    out["demonstrations"] = *demo_quality;
+    DRC_ASSIGN_OR_RETURN(json demo_quality, Success(fleet_.client(), task, task + "-demo", ""));
+    out["demonstrations"] = demo_quality;
     out["corrections"] = options_.CorrectionsFor(task);
     seed += 1000;
 
@@ -653,10 +645,10 @@ class Protocol {
     eval_scenes_ = RoundRobinScenes(static_cast<int>(arms_.size()), eval_trials, seed + 10000);
     eval_object_ = object;
     for (int round = 0; round <= options_.rounds; ++round) {
-      absl::StatusOr<json> success =
-          Evaluate(task + "-r" + std::to_string(round) + "-eval-" + object, round, *policy);
-      if (!success.ok()) return success.status();
-      out["success"].push_back(*success);
+      DRC_ASSIGN_OR_RETURN(
+          json success,
+          Evaluate(task + "-r" + std::to_string(round) + "-eval-" + object, round, *policy));
+      out["success"].push_back(success);
       if (round == options_.rounds) break;
       const uint64_t correction_seed = seed + 20000 + 10000 * static_cast<uint64_t>(round);
       DRC_RETURN_IF_ERROR(CorrectionRound(round, *policy, correction_seed, out));
@@ -680,10 +672,10 @@ class Protocol {
       for (const std::string method : {"drc", "absolute"}) {
         const std::string label = task + "-multi-" + method;
         progress_.Phase(label, options_.multi_arm_episodes_per_arm * options_.arms);
-        absl::StatusOr<std::vector<json>> summary = fleet_.RunExpert(
-            arms_, method, options_.multi_arm_episodes_per_arm, drc::v1::DATASET_TAG_EVALUATION,
-            options_.rounds, object, label, seed, true);
-        if (!summary.ok()) return summary.status();
+        DRC_ASSIGN_OR_RETURN(std::vector<json> summary,
+                             fleet_.RunExpert(arms_, method, options_.multi_arm_episodes_per_arm,
+                                              drc::v1::DATASET_TAG_EVALUATION, options_.rounds,
+                                              object, label, seed, true));
         // Both methods on the same scenes (the seed is not advanced between them).
         DRC_RETURN_IF_ERROR(fleet_.WaitForUploads(arms_));
         absl::StatusOr<json> success = Success(fleet_.client(), task, label, "");
@@ -692,7 +684,7 @@ class Protocol {
         if (!rate.ok()) return rate.status();
         out["multi_arm"][method] = {{"success", *success},
                                     {"intervention", *rate},
-                                    {"expert", summary->empty() ? json::object() : (*summary)[0]}};
+                                    {"expert", summary.empty() ? json::object() : (summary)[0]}};
       }
     }
     return absl::OkStatus();
@@ -718,19 +710,17 @@ class Protocol {
       const std::string prefix = task + "-sweep-x" + Number(scale);
       json entry = {{"settle_scale", scale}};
       DRC_RETURN_IF_ERROR(Demonstrate(prefix, object, seed));
-      absl::StatusOr<std::string> policy = Train("none", options_.pretrain_epochs, 0, "", entry);
-      if (!policy.ok()) return policy.status();
+      DRC_ASSIGN_OR_RETURN(std::string policy,
+                           Train("none", options_.pretrain_epochs, 0, "", entry));
       const uint64_t scenes_seed = seed + 20000;
       const ArmScenes scenes =
           ExpertScenes(static_cast<int>(arms_.size()), options_.corrections_per_round, scenes_seed);
-      absl::StatusOr<json> alone =
-          RunPolicyAlone(prefix + "-uncorrected", 0, *policy, object, scenes);
-      if (!alone.ok()) return alone.status();
-      entry["uncorrected"] = *alone;
+      DRC_ASSIGN_OR_RETURN(json alone,
+                           RunPolicyAlone(prefix + "-uncorrected", 0, policy, object, scenes));
+      entry["uncorrected"] = alone;
       auto correct = [&](const std::string& method, const std::string& label) -> absl::Status {
-        absl::StatusOr<json> rate = CorrectedPhase(method, label, 0, scenes_seed);
-        if (!rate.ok()) return rate.status();
-        entry["rows"].push_back(*rate);
+        DRC_ASSIGN_OR_RETURN(json rate, CorrectedPhase(method, label, 0, scenes_seed));
+        entry["rows"].push_back(rate);
         return absl::OkStatus();
       };
       DRC_RETURN_IF_ERROR(correct("absolute", prefix + "-absolute"));
@@ -746,7 +736,7 @@ class Protocol {
       // they are meant to run when they reconnect).
       arms = fleet_.StartArms(task, scale, /*adaptive_decay=*/true);
       if (!arms.ok()) return arms.status();
-      DRC_RETURN_IF_ERROR(fleet_.WaitForPolicyOnArms(arms_, *policy));
+      DRC_RETURN_IF_ERROR(fleet_.WaitForPolicyOnArms(arms_, policy));
       DRC_RETURN_IF_ERROR(correct("drc", prefix + "-drc-adaptive"));
       entry["rows"].back()["half_life_s"] = core::DecayHalfLife(options_.decay_rate, kArmPeriodS);
       entry["rows"].back()["adaptive"] = true;
@@ -771,14 +761,13 @@ class Protocol {
     command.set_label(label);
     command.set_time_limit_s(options_.episode_time_limit_s);  // 0: the task's own
     DRC_RETURN_IF_ERROR(fleet_.RunUncorrected(arms_, scenes, command, task_));
-    absl::StatusOr<json> success = Success(fleet_.client(), task_, label, object);
-    if (!success.ok()) return success.status();
-    (*success)["round"] = round;
-    (*success)["object"] = object;
-    (*success)["policy_version"] = policy;
-    progress_.Note("success " + std::to_string((*success)["successes"].get<int>()) + "/" +
+    DRC_ASSIGN_OR_RETURN(json success, Success(fleet_.client(), task_, label, object));
+    (success)["round"] = round;
+    (success)["object"] = object;
+    (success)["policy_version"] = policy;
+    progress_.Note("success " + std::to_string((success)["successes"].get<int>()) + "/" +
                    std::to_string(trials));
-    return *success;
+    return success;
   }
 
   // The evaluation of `policy` on the run's evaluation scenes.
@@ -791,13 +780,12 @@ class Protocol {
   absl::Status Demonstrate(const std::string& name, const std::string& object, uint64_t seed) {
     const std::string label = name + "-demo";
     progress_.Phase(name + ": demonstrations", options_.demos);
-    absl::StatusOr<std::vector<json>> demos = fleet_.RunExpert(
-        arms_, "teleop", options_.demos, drc::v1::DATASET_TAG_DEMO, 0, object, label, seed, false);
-    if (!demos.ok()) return demos.status();
-    absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-        InSceneOrder(fleet_.client(), LabelFilter(task_, label));
-    if (!episodes.ok()) return episodes.status();
-    demo_ids_ = Ids(*episodes);
+    DRC_ASSIGN_OR_RETURN(std::vector<json> demos, fleet_.RunExpert(arms_, "teleop", options_.demos,
+                                                                   drc::v1::DATASET_TAG_DEMO, 0,
+                                                                   object, label, seed, false));
+    DRC_ASSIGN_OR_RETURN(std::vector<drc::v1::EpisodeSummary> episodes,
+                         InSceneOrder(fleet_.client(), LabelFilter(task_, label)));
+    demo_ids_ = Ids(episodes);
     return absl::OkStatus();
   }
 
@@ -807,15 +795,14 @@ class Protocol {
   absl::StatusOr<json> CorrectedPhase(const std::string& method, const std::string& label,
                                       int round, uint64_t scenes_seed) {
     progress_.Phase(label, options_.corrections_per_round);
-    absl::StatusOr<std::vector<json>> corrected = fleet_.RunExpert(
-        arms_, method, options_.corrections_per_round, drc::v1::DATASET_TAG_CORRECTED, round,
-        eval_object_, label, scenes_seed, false);
-    if (!corrected.ok()) return corrected.status();
+    DRC_ASSIGN_OR_RETURN(std::vector<json> corrected,
+                         fleet_.RunExpert(arms_, method, options_.corrections_per_round,
+                                          drc::v1::DATASET_TAG_CORRECTED, round, eval_object_,
+                                          label, scenes_seed, false));
     DRC_RETURN_IF_ERROR(fleet_.WaitForUploads(arms_));
-    absl::StatusOr<json> rate = Intervention(fleet_.client(), task_, label);
-    if (!rate.ok()) return rate.status();
-    (*rate)["method"] = method;
-    (*rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(*corrected);
+    DRC_ASSIGN_OR_RETURN(json rate, Intervention(fleet_.client(), task_, label));
+    (rate)["method"] = method;
+    (rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(corrected);
     return rate;
   }
 
@@ -826,21 +813,18 @@ class Protocol {
     const std::string prefix = task_ + "-r" + std::to_string(round);
     const ArmScenes scenes =
         ExpertScenes(static_cast<int>(arms_.size()), options_.corrections_per_round, seed);
-    absl::StatusOr<json> alone =
-        RunPolicyAlone(prefix + "-uncorrected", round, policy, eval_object_, scenes);
-    if (!alone.ok()) return alone.status();
+    DRC_ASSIGN_OR_RETURN(
+        json alone, RunPolicyAlone(prefix + "-uncorrected", round, policy, eval_object_, scenes));
     for (const std::string method : {"drc", "absolute"}) {
       const std::string label = prefix + "-" + method;
-      absl::StatusOr<json> rate = CorrectedPhase(method, label, round, seed);
-      if (!rate.ok()) return rate.status();
-      (*rate)["round"] = round;
-      (*rate)["policy_version"] = policy;
-      (*rate)["uncorrected"] = *alone;
-      out["intervention"].push_back(*rate);
-      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-          InSceneOrder(fleet_.client(), LabelFilter(task_, label));
-      if (!episodes.ok()) return episodes.status();
-      for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);
+      DRC_ASSIGN_OR_RETURN(json rate, CorrectedPhase(method, label, round, seed));
+      (rate)["round"] = round;
+      (rate)["policy_version"] = policy;
+      (rate)["uncorrected"] = alone;
+      out["intervention"].push_back(rate);
+      DRC_ASSIGN_OR_RETURN(std::vector<drc::v1::EpisodeSummary> episodes,
+                           InSceneOrder(fleet_.client(), LabelFilter(task_, label)));
+      for (const std::string& id : Ids(episodes)) corrected_ids_.push_back(id);
     }
     return absl::OkStatus();
   }
@@ -856,15 +840,14 @@ class Protocol {
         {"absolute", "the absolute episodes' takeover steps"},
         {"drc+absolute", "held, decaying and takeover steps of both"}};
     for (const auto& [mode, description] : modes) {
-      absl::StatusOr<std::string> version = Train(parent, options_.update_epochs, 1, mode, out);
-      if (!version.ok()) return version.status();
-      absl::StatusOr<json> success = Evaluate(task_ + "-ablation-" + mode, 1, *version);
-      if (!success.ok()) return success.status();
+      DRC_ASSIGN_OR_RETURN(std::string version,
+                           Train(parent, options_.update_epochs, 1, mode, out));
+      DRC_ASSIGN_OR_RETURN(json success, Evaluate(task_ + "-ablation-" + mode, 1, version));
       out["ablation"].push_back({{"mode", mode},
                                  {"description", description},
-                                 {"policy_version", *version},
+                                 {"policy_version", version},
                                  {"corrected_episodes", last_corrected_episodes_},
-                                 {"success", *success}});
+                                 {"success", success}});
     }
     return absl::OkStatus();
   }
@@ -882,10 +865,9 @@ class Protocol {
       for (const std::string& id : corrected_ids_) {
         request.mutable_dataset()->add_corrected_episode_ids(id);
       }
-      absl::StatusOr<drc::v1::CorrectionSelection> selection =
-          convert::CorrectionSelectionNamed(mode);
-      if (!selection.ok()) return selection.status();
-      *request.mutable_config()->mutable_corrections() = *selection;
+      DRC_ASSIGN_OR_RETURN(drc::v1::CorrectionSelection selection,
+                           convert::CorrectionSelectionNamed(mode));
+      *request.mutable_config()->mutable_corrections() = selection;
     }
     request.mutable_config()->set_model(options_.model);
     DRC_ASSIGN_OR_RETURN(drc::v1::TrainingConfig::Mixing mixing,
@@ -899,11 +881,10 @@ class Protocol {
     progress_.Phase(
         task_ + ": train round " + std::to_string(round) + (mode.empty() ? "" : " (" + mode + ")"),
         epochs);
-    absl::StatusOr<drc::v1::TrainingJob> job = fleet_.client().TriggerTraining(request);
-    if (!job.ok()) return job.status();
+    DRC_ASSIGN_OR_RETURN(drc::v1::TrainingJob job, fleet_.client().TriggerTraining(request));
     int last_reported = -1;
     absl::StatusOr<drc::v1::TrainingJob> done =
-        fleet_.client().WatchJob(job->job_id(), 3600.0, [&](const drc::v1::TrainingJob& update) {
+        fleet_.client().WatchJob(job.job_id(), 3600.0, [&](const drc::v1::TrainingJob& update) {
           const int epoch = static_cast<int>(update.progress().epoch());
           if (epoch >= last_reported + std::max(1, epochs / 10)) {
             last_reported = epoch;
@@ -945,10 +926,10 @@ class Protocol {
         const std::string& object = objects[i];
         const ArmScenes scenes =
             RoundRobinScenes(static_cast<int>(arms_.size()), trials, scenes_seed + 1000 * i);
-        absl::StatusOr<json> success = RunPolicyAlone(task_ + "-transfer-" + name + "-" + object,
-                                                      options_.rounds, version, object, scenes);
-        if (!success.ok()) return success.status();
-        transfer[name][object] = *success;
+        DRC_ASSIGN_OR_RETURN(json success,
+                             RunPolicyAlone(task_ + "-transfer-" + name + "-" + object,
+                                            options_.rounds, version, object, scenes));
+        transfer[name][object] = success;
       }
       return absl::OkStatus();
     };
@@ -960,20 +941,19 @@ class Protocol {
     for (const std::string object : {"green_tomato", "orange_tomato"}) {
       const std::string label = task_ + "-transfer-corrections-" + object;
       progress_.Phase(label, options_.transfer_corrections);
-      absl::StatusOr<std::vector<json>> corrected = fleet_.RunExpert(
-          arms_, "drc", options_.transfer_corrections, drc::v1::DATASET_TAG_CORRECTED,
-          options_.rounds, object, label, seed, false);
-      if (!corrected.ok()) return corrected.status();
+      DRC_ASSIGN_OR_RETURN(std::vector<json> corrected,
+                           fleet_.RunExpert(arms_, "drc", options_.transfer_corrections,
+                                            drc::v1::DATASET_TAG_CORRECTED, options_.rounds, object,
+                                            label, seed, false));
       seed += 1000;
-      absl::StatusOr<std::vector<drc::v1::EpisodeSummary>> episodes =
-          InSceneOrder(fleet_.client(), LabelFilter(task_, label));
-      if (!episodes.ok()) return episodes.status();
+      DRC_ASSIGN_OR_RETURN(std::vector<drc::v1::EpisodeSummary> episodes,
+                           InSceneOrder(fleet_.client(), LabelFilter(task_, label)));
       corrected_ids_ = base_corrections;
-      for (const std::string& id : Ids(*episodes)) corrected_ids_.push_back(id);
-      absl::StatusOr<std::string> adapted = Train(
-          policy, options_.update_epochs, options_.rounds + 1, options_.CorrectionsFor(task_), out);
-      if (!adapted.ok()) return adapted.status();
-      DRC_RETURN_IF_ERROR(evaluate_all(*adapted, "adapted-" + object));
+      for (const std::string& id : Ids(episodes)) corrected_ids_.push_back(id);
+      DRC_ASSIGN_OR_RETURN(std::string adapted,
+                           Train(policy, options_.update_epochs, options_.rounds + 1,
+                                 options_.CorrectionsFor(task_), out));
+      DRC_RETURN_IF_ERROR(evaluate_all(adapted, "adapted-" + object));
     }
     corrected_ids_ = base_corrections;
     return absl::OkStatus();

@@ -351,15 +351,13 @@ absl::Status Session::Setup() {
     source_ = std::make_unique<KeyboardSource>(options_.keyboard);
     status_.key_help = KeyboardSource::KeyHelp();
   } else if (absl::StartsWith(input, "evdev:")) {
-    absl::StatusOr<std::unique_ptr<EvdevSource>> evdev =
-        EvdevSource::Open(input.substr(6), options_.evdev);
-    if (!evdev.ok()) return evdev.status();
-    source_ = *std::move(evdev);
+    DRC_ASSIGN_OR_RETURN(std::unique_ptr<EvdevSource> evdev,
+                         EvdevSource::Open(input.substr(6), options_.evdev));
+    source_ = std::move(evdev);
   } else if (absl::StartsWith(input, "replay:")) {
-    absl::StatusOr<std::unique_ptr<ReplaySource>> replay = ReplaySource::Load(input.substr(7));
-    if (!replay.ok()) return replay.status();
-    replay_ = replay->get();
-    source_ = *std::move(replay);
+    DRC_ASSIGN_OR_RETURN(std::unique_ptr<ReplaySource> replay, ReplaySource::Load(input.substr(7)));
+    replay_ = replay.get();
+    source_ = std::move(replay);
   } else if (input == "sim-expert") {
     DRC_RETURN_IF_ERROR(options_.expert.Validate());
     expert_ =
@@ -376,10 +374,9 @@ absl::Status Session::Setup() {
                 lockstep() ? ", lockstep" : absl::StrCat(", time scale ", options_.time_scale), ")")
           : source_->Describe();
   if (!options_.record_input.empty()) {
-    absl::StatusOr<std::unique_ptr<InputRecorder>> recorder =
-        InputRecorder::Create(options_.record_input, status_.input);
-    if (!recorder.ok()) return recorder.status();
-    recorder_ = *std::move(recorder);
+    DRC_ASSIGN_OR_RETURN(std::unique_ptr<InputRecorder> recorder,
+                         InputRecorder::Create(options_.record_input, status_.input));
+    recorder_ = std::move(recorder);
   }
   if (options_.episodes > 0 && !options_.all_arms) {
     runner_ = std::make_unique<EpisodeRunner>(options_.plan, options_.arms, options_.period_s,

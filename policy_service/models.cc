@@ -370,20 +370,19 @@ class LearnedPolicy final : public Policy {
 
 absl::StatusOr<std::unique_ptr<Policy>> LoadPolicy(std::string_view artifact_bytes,
                                                    const ExpectedSpec& expected) {
-  absl::StatusOr<Artifact> artifact = DecodeArtifact(artifact_bytes);
-  if (!artifact.ok()) return artifact.status();
-  DRC_RETURN_IF_ERROR(CheckSpec(artifact->metadata, expected));
+  DRC_ASSIGN_OR_RETURN(Artifact artifact, DecodeArtifact(artifact_bytes));
+  DRC_RETURN_IF_ERROR(CheckSpec(artifact.metadata, expected));
   internal::Networks networks;
-  if (artifact->metadata.spec.model == "torchscript") {
+  if (artifact.metadata.spec.model == "torchscript") {
     DRC_ASSIGN_OR_RETURN(networks.script,
-                         internal::LoadScriptModule(artifact->payload, artifact->metadata.spec,
-                                                    artifact->metadata.model_config));
+                         internal::LoadScriptModule(artifact.payload, artifact.metadata.spec,
+                                                    artifact.metadata.model_config));
   } else {
     // The initial values drawn here are overwritten by the stored weights.
-    networks = internal::MakeNetworks(artifact->metadata.spec, artifact->metadata.model_config);
-    DRC_RETURN_IF_ERROR(internal::LoadWeights(networks, artifact->payload));
+    networks = internal::MakeNetworks(artifact.metadata.spec, artifact.metadata.model_config);
+    DRC_RETURN_IF_ERROR(internal::LoadWeights(networks, artifact.payload));
   }
-  return std::make_unique<LearnedPolicy>(std::move(artifact->metadata), std::move(networks));
+  return std::make_unique<LearnedPolicy>(std::move(artifact.metadata), std::move(networks));
 }
 
 }  // namespace drc::policy

@@ -150,8 +150,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
                                            const ProgressCallback& progress,
                                            const std::atomic<bool>* cancel) {
   const auto started = std::chrono::steady_clock::now();
-  absl::StatusOr<int> feature_count = CommonFeatureCount(dataset);
-  if (!feature_count.ok()) return feature_count.status();
+  DRC_ASSIGN_OR_RETURN(int feature_count, CommonFeatureCount(dataset));
   DRC_RETURN_IF_ERROR(ValidateOptions(options));
 
   ArtifactMetadata metadata;
@@ -160,7 +159,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
   metadata.task = options.task;
   metadata.job_id = options.job_id;
   metadata.spec.model = options.model;
-  metadata.spec.image_feature_count = *feature_count;
+  metadata.spec.image_feature_count = feature_count;
   metadata.spec.prediction_horizon = options.prediction_horizon;
   metadata.spec.action_dim = kActionDim;
   metadata.model_config = options.model_config;
@@ -184,12 +183,12 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
           " policy, which drc's trainer cannot warm-start from; train from scratch (base "
           "'none') or from a version drc trained"));
     }
-    if (parent_spec.image_feature_count != *feature_count ||
+    if (parent_spec.image_feature_count != feature_count ||
         parent_spec.prediction_horizon != options.prediction_horizon) {
       return absl::InvalidArgumentError(absl::StrCat(
           "parent ", decoded->metadata.version, " reads ", parent_spec.image_feature_count,
           " features with horizon ", parent_spec.prediction_horizon, "; the dataset has ",
-          *feature_count, " features and the job asks for horizon ", options.prediction_horizon));
+          feature_count, " features and the job asks for horizon ", options.prediction_horizon));
     }
     metadata.spec.model = parent_spec.model;
     metadata.model_config = decoded->metadata.model_config;
@@ -205,7 +204,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
   // by the MLP; the diffusion sampler clips its chunk to [-1, 1], i.e. to the parent's range).
   // Widening the ranges instead would change what every weight means before the first step.
   metadata.normalization =
-      parent ? parent->metadata.normalization : ComputeNormalization(dataset, *feature_count);
+      parent ? parent->metadata.normalization : ComputeNormalization(dataset, feature_count);
   for (const TrainingEpisode& e : dataset.demos) metadata.demo_episode_ids.push_back(e.episode_id);
   for (const TrainingEpisode& e : dataset.corrected) {
     metadata.corrected_episode_ids.push_back(e.episode_id);
@@ -218,7 +217,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
 
   try {
     SetTorchThreads(options.threads);
-    const SampleLayout layout{.feature_count = *feature_count,
+    const SampleLayout layout{.feature_count = feature_count,
                               .horizon = options.prediction_horizon,
                               .history = config.history,
                               .history_lag = config.history_lag};

@@ -18,6 +18,7 @@
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "common/sha256.h"
+#include "core/status_macros.h"
 #include "policy_service/artifact.h"
 #include "proto/address.h"
 #include "proto/convert.h"
@@ -174,14 +175,12 @@ absl::StatusOr<Dataset> FetchDataset(const client::ServerClient& server,
     if (!read.ok()) return WithContext(read, "reading episode steps from the server");
   }
   Dataset dataset;
-  absl::StatusOr<std::vector<TrainingEpisode>> demos =
-      ToEpisodes(spec.demo_episode_ids(), steps_by_episode);
-  if (!demos.ok()) return demos.status();
-  absl::StatusOr<std::vector<TrainingEpisode>> corrected =
-      ToEpisodes(spec.corrected_episode_ids(), steps_by_episode);
-  if (!corrected.ok()) return corrected.status();
-  dataset.demos = std::move(*demos);
-  dataset.corrected = std::move(*corrected);
+  DRC_ASSIGN_OR_RETURN(std::vector<TrainingEpisode> demos,
+                       ToEpisodes(spec.demo_episode_ids(), steps_by_episode));
+  DRC_ASSIGN_OR_RETURN(std::vector<TrainingEpisode> corrected,
+                       ToEpisodes(spec.corrected_episode_ids(), steps_by_episode));
+  dataset.demos = std::move(demos);
+  dataset.corrected = std::move(corrected);
   return dataset;
 }
 
@@ -237,13 +236,11 @@ absl::StatusOr<TrainingStep> StepFromRecord(const v1::StepRecord& record) {
     }
     step.observation.image_features[i] = o.image_features(i);
   }
-  absl::StatusOr<core::Pose> pose = PoseFromProto(o.gripper_pose());
-  if (!pose.ok()) return pose.status();
-  step.observation.gripper_pose = *pose;
+  DRC_ASSIGN_OR_RETURN(core::Pose pose, PoseFromProto(o.gripper_pose()));
+  step.observation.gripper_pose = pose;
   step.observation.gripper_opening = o.gripper_opening();
-  absl::StatusOr<core::Pose> executed = PoseFromProto(record.executed_action().pose());
-  if (!executed.ok()) return executed.status();
-  step.executed_action.pose = *executed;
+  DRC_ASSIGN_OR_RETURN(core::Pose executed, PoseFromProto(record.executed_action().pose()));
+  step.executed_action.pose = executed;
   step.executed_action.gripper_opening = record.executed_action().gripper_opening();
   step.segment = core::ClassifyStep(
       record.pedal_held(), record.method() == v1::CORRECTION_METHOD_DRC, record.decay_factor());
@@ -351,10 +348,9 @@ absl::Status RunTrainerServer(const TrainerServerOptions& options) {
     return absl::InvalidArgumentError(absl::StrCat("--listen: ", s.message()));
   }
   // Checks --server and the TLS files; connects on the first job.
-  absl::StatusOr<std::unique_ptr<client::ServerClient>> data_source =
-      client::ServerClient::Create(options.service.server);
-  if (!data_source.ok()) return data_source.status();
-  TrainerService service(options.service, *std::move(data_source));
+  DRC_ASSIGN_OR_RETURN(std::unique_ptr<client::ServerClient> data_source,
+                       client::ServerClient::Create(options.service.server));
+  TrainerService service(options.service, std::move(data_source));
   grpc::ServerBuilder builder;
   int port = 0;
   // A port another process holds is refused, not shared (see drc-server).

@@ -14,6 +14,7 @@
 #include "CLI/CLI.hpp"
 #include "absl/strings/str_cat.h"
 #include "common/file.h"
+#include "core/status_macros.h"
 #include "policy_service/torchscript_import.h"
 
 namespace {
@@ -24,14 +25,11 @@ using drc::common::ReadFileContents;
 
 absl::Status Wrap(const std::string& module_path, const std::string& spec_path,
                   const std::string& task, const std::string& out_path) {
-  absl::StatusOr<std::string> module = ReadFileContents(module_path, "the TorchScript module");
-  if (!module.ok()) return module.status();
-  absl::StatusOr<std::string> spec = ReadFileContents(spec_path, "the import spec");
-  if (!spec.ok()) return spec.status();
-  absl::StatusOr<std::string> artifact = drc::policy::WrapTorchScript(*module, *spec, task);
-  if (!artifact.ok()) return artifact.status();
+  DRC_ASSIGN_OR_RETURN(std::string module, ReadFileContents(module_path, "the TorchScript module"));
+  DRC_ASSIGN_OR_RETURN(std::string spec, ReadFileContents(spec_path, "the import spec"));
+  DRC_ASSIGN_OR_RETURN(std::string artifact, drc::policy::WrapTorchScript(module, spec, task));
   std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
-  out.write(artifact->data(), static_cast<std::streamsize>(artifact->size()));
+  out.write(artifact.data(), static_cast<std::streamsize>(artifact.size()));
   out.close();
   if (!out) return absl::InvalidArgumentError(absl::StrCat("cannot write ", out_path));
   return absl::OkStatus();

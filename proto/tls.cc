@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/file.h"
+#include "core/status_macros.h"
 
 namespace drc::tls {
 
@@ -20,16 +21,13 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ClientCredentials(
     return grpc::InsecureChannelCredentials();
   }
   grpc::SslCredentialsOptions ssl;
-  absl::StatusOr<std::string> ca = common::ReadFileContents(files.ca, "the CA certificate");
-  if (!ca.ok()) return ca.status();
-  ssl.pem_root_certs = *std::move(ca);
+  DRC_ASSIGN_OR_RETURN(std::string ca, common::ReadFileContents(files.ca, "the CA certificate"));
+  ssl.pem_root_certs = std::move(ca);
   if (!files.cert.empty()) {
-    absl::StatusOr<std::string> cert = common::ReadFileContents(files.cert, "the certificate");
-    if (!cert.ok()) return cert.status();
-    absl::StatusOr<std::string> key = common::ReadFileContents(files.key, "the private key");
-    if (!key.ok()) return key.status();
-    ssl.pem_cert_chain = *std::move(cert);
-    ssl.pem_private_key = *std::move(key);
+    DRC_ASSIGN_OR_RETURN(std::string cert, common::ReadFileContents(files.cert, "the certificate"));
+    DRC_ASSIGN_OR_RETURN(std::string key, common::ReadFileContents(files.key, "the private key"));
+    ssl.pem_cert_chain = std::move(cert);
+    ssl.pem_private_key = std::move(key);
   }
   return grpc::SslCredentials(ssl);
 }
@@ -47,18 +45,17 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(
   if (files.cert.empty() || files.key.empty()) {
     return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
   }
-  absl::StatusOr<std::string> cert = common::ReadFileContents(files.cert, "the TLS certificate");
-  if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = common::ReadFileContents(files.key, "the TLS key");
-  if (!key.ok()) return key.status();
+  DRC_ASSIGN_OR_RETURN(std::string cert,
+                       common::ReadFileContents(files.cert, "the TLS certificate"));
+  DRC_ASSIGN_OR_RETURN(std::string key, common::ReadFileContents(files.key, "the TLS key"));
   grpc::SslServerCredentialsOptions ssl(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
   if (!files.client_ca.empty()) {
-    absl::StatusOr<std::string> ca = common::ReadFileContents(files.client_ca, "the client CA");
-    if (!ca.ok()) return ca.status();
-    ssl.pem_root_certs = *std::move(ca);
+    DRC_ASSIGN_OR_RETURN(std::string ca,
+                         common::ReadFileContents(files.client_ca, "the client CA"));
+    ssl.pem_root_certs = std::move(ca);
     ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
-  ssl.pem_key_cert_pairs.push_back({*std::move(key), *std::move(cert)});
+  ssl.pem_key_cert_pairs.push_back({std::move(key), std::move(cert)});
   return grpc::SslServerCredentials(ssl);
 }
 

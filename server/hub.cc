@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
+#include "core/status_macros.h"
 #include "server/convert.h"
 
 namespace drc::server {
@@ -24,12 +25,10 @@ Hub::Hub(HubOptions options, storage::Writer* writer, Metrics* metrics, Clock cl
 Hub::~Hub() { Stop(); }
 
 absl::Status Hub::Load(storage::Store& store) {
-  absl::StatusOr<std::vector<storage::ArmRow>> arms = store.ListArms();
-  if (!arms.ok()) return arms.status();
-  absl::StatusOr<std::vector<storage::RolloutRow>> rollout = store.ListRollout();
-  if (!rollout.ok()) return rollout.status();
+  DRC_ASSIGN_OR_RETURN(std::vector<storage::ArmRow> arms, store.ListArms());
+  DRC_ASSIGN_OR_RETURN(std::vector<storage::RolloutRow> rollout, store.ListRollout());
   absl::MutexLock lock(&mu_);
-  for (storage::ArmRow& row : *arms) {
+  for (storage::ArmRow& row : arms) {
     ArmEntry& e = arms_[row.arm_id];
     e.arm_id = row.arm_id;
     e.first_seen_ns = row.first_seen_ns;
@@ -47,7 +46,7 @@ absl::Status Hub::Load(storage::Store& store) {
     }
     e.row = std::move(row);
   }
-  for (storage::RolloutRow& r : *rollout) {
+  for (storage::RolloutRow& r : rollout) {
     auto it = arms_.find(r.arm_id);
     if (it == arms_.end()) continue;
     it->second.rollout = r;

@@ -9,6 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
+#include "core/status_macros.h"
 #include "proto/limits.h"
 #include "server/convert.h"
 #include "server/training.h"
@@ -130,13 +131,12 @@ grpc::ServerUnaryReactor* EpisodesService::ListEpisodes(grpc::CallbackServerCont
   int page = static_cast<int>(size == 0 ? 100 : std::min<uint32_t>(size, 10000));
   storage::EpisodeFilter filter = ToFilter(request->filter());
   OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
-    absl::StatusOr<std::vector<storage::EpisodeRow>> rows =
-        store.ListEpisodes(filter, page + 1, offset);
-    if (!rows.ok()) return rows.status();
-    for (int i = 0; i < static_cast<int>(rows->size()) && i < page; ++i) {
-      *response->add_episodes() = ToProto((*rows)[i]);
+    DRC_ASSIGN_OR_RETURN(std::vector<storage::EpisodeRow> rows,
+                         store.ListEpisodes(filter, page + 1, offset));
+    for (int i = 0; i < static_cast<int>(rows.size()) && i < page; ++i) {
+      *response->add_episodes() = ToProto((rows)[i]);
     }
-    if (static_cast<int>(rows->size()) > page) {
+    if (static_cast<int>(rows.size()) > page) {
       response->set_next_page_token(absl::StrCat(offset + page));
     }
     return absl::OkStatus();
@@ -157,12 +157,10 @@ grpc::ServerUnaryReactor* EpisodesService::GetEpisode(grpc::CallbackServerContex
   std::string id = request->episode_id();
   bool images = request->include_images();
   OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
-    absl::StatusOr<storage::EpisodeRow> row = store.GetEpisode(id);
-    if (!row.ok()) return row.status();
-    *response->mutable_episode() = ToProto(*row);
-    absl::StatusOr<std::vector<storage::StepRow>> steps = store.ReadSteps(id, -1, 0, images);
-    if (!steps.ok()) return steps.status();
-    for (const storage::StepRow& s : *steps) {
+    DRC_ASSIGN_OR_RETURN(storage::EpisodeRow row, store.GetEpisode(id));
+    *response->mutable_episode() = ToProto(row);
+    DRC_ASSIGN_OR_RETURN(std::vector<storage::StepRow> steps, store.ReadSteps(id, -1, 0, images));
+    for (const storage::StepRow& s : steps) {
       *response->add_steps() = ToProto(s);
       response->add_step_segments(static_cast<v1::StepSegment>(s.segment));
     }
@@ -229,9 +227,8 @@ grpc::ServerUnaryReactor* EpisodesService::GetStats(grpc::CallbackServerContext*
   }
   storage::EpisodeFilter filter = ToFilter(request->filter());
   OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
-    absl::StatusOr<storage::Stats> stats = store.GetStats(filter);
-    if (!stats.ok()) return stats.status();
-    for (const storage::InterventionStat& s : stats->intervention) {
+    DRC_ASSIGN_OR_RETURN(storage::Stats stats, store.GetStats(filter));
+    for (const storage::InterventionStat& s : stats.intervention) {
       v1::InterventionStat* out = response->add_intervention();
       out->set_task(s.task);
       out->set_round(s.round);
@@ -240,7 +237,7 @@ grpc::ServerUnaryReactor* EpisodesService::GetStats(grpc::CallbackServerContext*
       out->set_mean_rate(s.mean_rate);
       out->set_std_rate(s.std_rate);
     }
-    for (const storage::SuccessStat& s : stats->success) {
+    for (const storage::SuccessStat& s : stats.success) {
       v1::SuccessStat* out = response->add_success();
       out->set_task(s.task);
       out->set_policy_version(s.policy_version);
@@ -278,15 +275,14 @@ grpc::ServerWriteReactor<v1::StepBatch>* EpisodesService::ReadSteps(
         while (cursor->episode < cursor->ids.size() && out->steps_size() < batch) {
           const std::string& id = cursor->ids[cursor->episode];
           int wanted = batch - out->steps_size();
-          absl::StatusOr<std::vector<storage::StepRow>> rows =
-              store.ReadSteps(id, cursor->after_step, wanted, images);
-          if (!rows.ok()) return rows.status();
-          for (const storage::StepRow& row : *rows) *out->add_steps() = ToProto(row);
-          if (static_cast<int>(rows->size()) < wanted) {
+          DRC_ASSIGN_OR_RETURN(std::vector<storage::StepRow> rows,
+                               store.ReadSteps(id, cursor->after_step, wanted, images));
+          for (const storage::StepRow& row : rows) *out->add_steps() = ToProto(row);
+          if (static_cast<int>(rows.size()) < wanted) {
             ++cursor->episode;  // this episode is exhausted
             cursor->after_step = -1;
           } else {
-            cursor->after_step = rows->back().step_index;
+            cursor->after_step = rows.back().step_index;
           }
         }
         if (out->steps_size() == 0) return false;
@@ -309,9 +305,8 @@ grpc::ServerUnaryReactor* PoliciesService::ListPolicies(grpc::CallbackServerCont
   std::string task = request->task();
   std::vector<v1::ArmRollout> rollout = deps_.hub->Rollout();
   OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
-    absl::StatusOr<std::vector<storage::PolicyRow>> rows = store.ListPolicies(task);
-    if (!rows.ok()) return rows.status();
-    for (const storage::PolicyRow& row : *rows) {
+    DRC_ASSIGN_OR_RETURN(std::vector<storage::PolicyRow> rows, store.ListPolicies(task));
+    for (const storage::PolicyRow& row : rows) {
       v1::PolicyInfo* info = response->add_policies();
       *info = ToProto(row);
       for (const v1::ArmRollout& r : rollout) {
@@ -350,12 +345,10 @@ absl::StatusOr<std::string> VersionBefore(const ServiceDeps& deps, storage::Stor
   if (current.empty()) {
     return absl::FailedPreconditionError("those arms run no stored version to roll back from");
   }
-  absl::StatusOr<storage::PolicyRow> now = store.GetPolicy(current, false);
-  if (!now.ok()) return now.status();
-  absl::StatusOr<std::vector<storage::PolicyRow>> all = store.ListPolicies(now->task);
-  if (!all.ok()) return all.status();
-  for (size_t i = 1; i < all->size(); ++i) {
-    if ((*all)[i].version == current) return (*all)[i - 1].version;
+  DRC_ASSIGN_OR_RETURN(storage::PolicyRow now, store.GetPolicy(current, false));
+  DRC_ASSIGN_OR_RETURN(std::vector<storage::PolicyRow> all, store.ListPolicies(now.task));
+  for (size_t i = 1; i < all.size(); ++i) {
+    if ((all)[i].version == current) return (all)[i - 1].version;
   }
   return absl::FailedPreconditionError(
       absl::StrCat(current, " is the oldest stored version; nothing to roll back to"));
@@ -364,12 +357,12 @@ absl::StatusOr<std::string> VersionBefore(const ServiceDeps& deps, storage::Stor
 absl::Status DeployVersion(const ServiceDeps& deps, storage::Store& store,
                            const std::string& version, const std::vector<std::string>& arm_ids,
                            const std::string& actor, v1::DeployResponse* response) {
-  absl::StatusOr<storage::PolicyRow> policy = store.GetPolicy(version, true);
-  if (!policy.ok()) return policy.status();
-  absl::StatusOr<std::vector<std::string>> started = deps.hub->Deploy(
-      std::make_shared<const storage::PolicyRow>(std::move(*policy)), arm_ids, actor);
-  if (!started.ok()) return started.status();
-  for (const std::string& id : *started) response->add_arm_ids(id);
+  DRC_ASSIGN_OR_RETURN(storage::PolicyRow policy, store.GetPolicy(version, true));
+  DRC_ASSIGN_OR_RETURN(
+      std::vector<std::string> started,
+      deps.hub->Deploy(std::make_shared<const storage::PolicyRow>(std::move(policy)), arm_ids,
+                       actor));
+  for (const std::string& id : started) response->add_arm_ids(id);
   return absl::OkStatus();
 }
 }  // namespace
@@ -413,11 +406,10 @@ grpc::ServerUnaryReactor* PoliciesService::Rollback(grpc::CallbackServerContext*
       deps_, reactor,
       [&deps, target = *std::move(checked), actor = caller->name,
        response](storage::Store& store) -> absl::Status {
-        absl::StatusOr<std::string> version = target.version.empty()
-                                                  ? VersionBefore(deps, store, target.arms)
-                                                  : absl::StatusOr<std::string>(target.version);
-        if (!version.ok()) return version.status();
-        return DeployVersion(deps, store, *version, target.arms, actor + " (rollback)", response);
+        DRC_ASSIGN_OR_RETURN(std::string version,
+                             target.version.empty() ? VersionBefore(deps, store, target.arms)
+                                                    : absl::StatusOr<std::string>(target.version));
+        return DeployVersion(deps, store, version, target.arms, actor + " (rollback)", response);
       });
   return reactor;
 }
@@ -438,9 +430,8 @@ grpc::ServerWriteReactor<v1::ArtifactChunk>* PoliciesService::GetPolicyArtifact(
       deps_, check, [state](storage::Store& store, v1::ArtifactChunk* out) -> absl::StatusOr<bool> {
         if (state->done) return false;
         if (!state->policy) {
-          absl::StatusOr<storage::PolicyRow> policy = store.GetPolicy(state->version, true);
-          if (!policy.ok()) return policy.status();
-          state->policy = std::move(*policy);
+          DRC_ASSIGN_OR_RETURN(storage::PolicyRow policy, store.GetPolicy(state->version, true));
+          state->policy = std::move(policy);
         }
         const std::string& bytes = state->policy->artifact;
         size_t n = std::min<size_t>(kArtifactChunkBytes, bytes.size() - state->offset);
@@ -584,9 +575,8 @@ grpc::ServerUnaryReactor* TrainingService::TriggerTraining(
   TrainingManager* training = deps_.training;
   std::string trigger = absl::StrCat("manual (", caller->name, ")");
   OnReader(deps_, reactor, [=](storage::Store& store) -> absl::Status {
-    absl::StatusOr<v1::TrainingJob> job = training->Trigger(copy, trigger, store);
-    if (!job.ok()) return job.status();
-    *response = *job;
+    DRC_ASSIGN_OR_RETURN(v1::TrainingJob job, training->Trigger(copy, trigger, store));
+    *response = job;
     return absl::OkStatus();
   });
   return reactor;

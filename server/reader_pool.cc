@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "absl/synchronization/mutex.h"
+#include "core/status_macros.h"
 
 namespace drc::server {
 
@@ -10,9 +11,8 @@ absl::StatusOr<std::unique_ptr<ReaderPool>> ReaderPool::Open(const storage::Stor
                                                              int threads) {
   std::vector<std::unique_ptr<storage::Store>> stores;
   for (int i = 0; i < threads; ++i) {
-    absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(options);
-    if (!store.ok()) return store.status();
-    stores.push_back(std::move(*store));
+    DRC_ASSIGN_OR_RETURN(std::unique_ptr<storage::Store> store, storage::Store::Open(options));
+    stores.push_back(std::move(store));
   }
   return std::unique_ptr<ReaderPool>(new ReaderPool(std::move(stores)));
 }

@@ -15,6 +15,7 @@
 #include "absl/synchronization/mutex.h"
 #include "common/file.h"
 #include "common/log.h"
+#include "core/status_macros.h"
 #include "grpcpp/grpcpp.h"
 #include "proto/address.h"
 #include "proto/limits.h"
@@ -119,9 +120,8 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
       return absl::InvalidArgumentError(absl::StrCat("--trainer: ", s.message()));
     }
   }
-  absl::StatusOr<TokenTable> tokens = TokenTable::Load(options.tokens_file);
-  if (!tokens.ok()) return tokens.status();
-  impl->tokens = std::make_shared<const TokenTable>(std::move(*tokens));
+  DRC_ASSIGN_OR_RETURN(TokenTable tokens, TokenTable::Load(options.tokens_file));
+  impl->tokens = std::make_shared<const TokenTable>(std::move(tokens));
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = ServerCredentials(options);
   if (!credentials.ok()) return credentials.status();
   if (!options.tls_cert.empty()) {
@@ -141,13 +141,12 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   store_options.path = options.db_path;
   store_options.images = options.images;
   store_options.image_dir = options.image_dir;
-  absl::StatusOr<std::unique_ptr<storage::Writer>> writer = storage::Writer::Open(store_options);
-  if (!writer.ok()) return writer.status();
-  impl->writer = std::move(*writer);
-  absl::StatusOr<std::unique_ptr<ReaderPool>> readers =
-      ReaderPool::Open(store_options, std::max(1, options.reader_threads));
-  if (!readers.ok()) return readers.status();
-  impl->readers = std::move(*readers);
+  DRC_ASSIGN_OR_RETURN(std::unique_ptr<storage::Writer> writer,
+                       storage::Writer::Open(store_options));
+  impl->writer = std::move(writer);
+  DRC_ASSIGN_OR_RETURN(std::unique_ptr<ReaderPool> readers,
+                       ReaderPool::Open(store_options, std::max(1, options.reader_threads)));
+  impl->readers = std::move(readers);
 
   HubOptions hub_options;
   hub_options.ping_period_ns = options.ping_period_ms * 1'000'000;
@@ -156,9 +155,9 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   impl->hub =
       std::make_unique<Hub>(hub_options, impl->writer.get(), impl->metrics.get(), impl->clock);
   {
-    absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(store_options);
-    if (!store.ok()) return store.status();
-    absl::Status s = impl->hub->Load(**store);
+    DRC_ASSIGN_OR_RETURN(std::unique_ptr<storage::Store> store,
+                         storage::Store::Open(store_options));
+    absl::Status s = impl->hub->Load(*store);
     if (!s.ok()) return s;
   }
 
@@ -169,16 +168,17 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   if (!options.trainer_ca.empty()) {
     // The server's own certificate is its client identity to a trainer that asks for one
     // (drc-policy --tls-ca: mutual TLS).
-    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials = tls::ClientCredentials(
-        {.ca = options.trainer_ca, .cert = options.tls_cert, .key = options.tls_key});
-    if (!credentials.ok()) return credentials.status();
-    training_options.trainer_credentials = *std::move(credentials);
+    DRC_ASSIGN_OR_RETURN(
+        std::shared_ptr<grpc::ChannelCredentials> credentials,
+        tls::ClientCredentials(
+            {.ca = options.trainer_ca, .cert = options.tls_cert, .key = options.tls_key}));
+    training_options.trainer_credentials = std::move(credentials);
   }
   {
-    absl::StatusOr<std::unique_ptr<storage::Store>> store = storage::Store::Open(store_options);
-    if (!store.ok()) return store.status();
+    DRC_ASSIGN_OR_RETURN(std::unique_ptr<storage::Store> store,
+                         storage::Store::Open(store_options));
     impl->training =
-        std::make_unique<TrainingManager>(training_options, impl->writer.get(), std::move(*store),
+        std::make_unique<TrainingManager>(training_options, impl->writer.get(), std::move(store),
                                           impl->hub.get(), impl->metrics.get(), impl->clock);
   }
   absl::Status started = impl->training->Start();

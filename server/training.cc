@@ -111,10 +111,9 @@ TrainingManager::TrainingManager(TrainingOptions options, storage::Writer* write
 TrainingManager::~TrainingManager() { Stop(); }
 
 absl::Status TrainingManager::Start() {
-  absl::StatusOr<std::vector<storage::JobRow>> rows = store_->ListJobs(0, 0);
-  if (!rows.ok()) return rows.status();
+  DRC_ASSIGN_OR_RETURN(std::vector<storage::JobRow> rows, store_->ListJobs(0, 0));
   absl::MutexLock lock(&mu_);
-  for (const storage::JobRow& row : *rows) {
+  for (const storage::JobRow& row : rows) {
     v1::TrainingJob job = ToProto(row);
     if (!Finished(job.state())) {
       job.set_state(v1::JOB_STATE_FAILED);
@@ -205,14 +204,14 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
     }
   }
   if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {
-    absl::StatusOr<std::vector<std::string>> demos =
-        store.EpisodeIds(v1::DATASET_TAG_DEMO, request.task(), request.object(), true);
-    if (!demos.ok()) return demos.status();
-    absl::StatusOr<std::vector<std::string>> corrected =
-        store.EpisodeIds(v1::DATASET_TAG_CORRECTED, request.task(), request.object(), true);
-    if (!corrected.ok()) return corrected.status();
-    for (std::string& id : *demos) dataset.add_demo_episode_ids(std::move(id));
-    for (std::string& id : *corrected) dataset.add_corrected_episode_ids(std::move(id));
+    DRC_ASSIGN_OR_RETURN(
+        std::vector<std::string> demos,
+        store.EpisodeIds(v1::DATASET_TAG_DEMO, request.task(), request.object(), true));
+    DRC_ASSIGN_OR_RETURN(
+        std::vector<std::string> corrected,
+        store.EpisodeIds(v1::DATASET_TAG_CORRECTED, request.task(), request.object(), true));
+    for (std::string& id : demos) dataset.add_demo_episode_ids(std::move(id));
+    for (std::string& id : corrected) dataset.add_corrected_episode_ids(std::move(id));
   }
   // The selection's episode choice, on explicit and automatic datasets alike; the job records
   // the episodes it kept.
@@ -220,9 +219,8 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
   {
     google::protobuf::RepeatedPtrField<std::string> kept;
     for (const std::string& id : dataset.corrected_episode_ids()) {
-      absl::StatusOr<storage::EpisodeRow> episode = store.GetEpisode(id);
-      if (!episode.ok()) return episode.status();
-      if (Selected(request.config().corrections(), *episode)) {
+      DRC_ASSIGN_OR_RETURN(storage::EpisodeRow episode, store.GetEpisode(id));
+      if (Selected(request.config().corrections(), episode)) {
         *kept.Add() = id;
       } else {
         ++left_out;
@@ -232,15 +230,14 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
   }
   if (dataset.demo_episode_ids().empty() && dataset.corrected_episode_ids().empty()) {
     // Name the tasks that do have episodes: a misspelt task is the usual cause.
-    absl::StatusOr<std::vector<std::string>> tasks = store.EndedTasks();
-    if (!tasks.ok()) return tasks.status();
-    const bool known = std::find(tasks->begin(), tasks->end(), request.task()) != tasks->end();
+    DRC_ASSIGN_OR_RETURN(std::vector<std::string> tasks, store.EndedTasks());
+    const bool known = std::find(tasks.begin(), tasks.end(), request.task()) != tasks.end();
     std::string hint;
-    if (tasks->empty()) {
+    if (tasks.empty()) {
       hint = "; the store has no ended episodes yet";
     } else if (!known) {
       hint =
-          absl::StrCat("; unknown task: the stored episodes are of ", absl::StrJoin(*tasks, ", "));
+          absl::StrCat("; unknown task: the stored episodes are of ", absl::StrJoin(tasks, ", "));
     }
     return absl::FailedPreconditionError(absl::StrCat(
         "the dataset is empty: no ended demo or corrected episodes of task '", request.task(), "'",
@@ -254,26 +251,25 @@ absl::StatusOr<v1::TrainingJob> TrainingManager::Trigger(const v1::TriggerTraini
   if (request.base_policy_version() == "none") {
     base = "";
   } else if (request.base_policy_version().empty()) {
-    absl::StatusOr<std::vector<storage::PolicyRow>> policies = store.ListPolicies(request.task());
-    if (!policies.ok()) return policies.status();
+    DRC_ASSIGN_OR_RETURN(std::vector<storage::PolicyRow> policies,
+                         store.ListPolicies(request.task()));
     // The newest version drc trained: an imported policy (a TorchScript module) has no
     // weights drc's trainer can continue from.
-    for (const storage::PolicyRow& row : *policies) {
+    for (const storage::PolicyRow& row : policies) {
       if (row.model != "torchscript") base = row.version;
     }
   } else {
     absl::Status s = ValidateId("base_policy_version", request.base_policy_version());
     if (!s.ok()) return s;
-    absl::StatusOr<storage::PolicyRow> policy =
-        store.GetPolicy(request.base_policy_version(), false);
-    if (!policy.ok()) return policy.status();
-    if (policy->model == "torchscript") {
+    DRC_ASSIGN_OR_RETURN(storage::PolicyRow policy,
+                         store.GetPolicy(request.base_policy_version(), false));
+    if (policy.model == "torchscript") {
       return absl::FailedPreconditionError(
-          absl::StrCat(policy->version,
+          absl::StrCat(policy.version,
                        " was imported (TorchScript); drc's trainer cannot warm-start from "
                        "it: name a version drc trained, or 'none' to train from scratch"));
     }
-    base = policy->version;
+    base = policy.version;
   }
   v1::TrainingJob job;
   {
@@ -566,18 +562,16 @@ void TrainingManager::RunJob(const std::string& job_id) {
 }
 
 absl::StatusOr<std::string> TrainingManager::ReserveVersionLocked(storage::Store& store) {
-  absl::StatusOr<int> stored = store.MaxPolicyNumber();
-  if (!stored.ok()) return stored.status();
-  reserved_version_number_ = std::max(reserved_version_number_, *stored) + 1;
+  DRC_ASSIGN_OR_RETURN(int stored, store.MaxPolicyNumber());
+  reserved_version_number_ = std::max(reserved_version_number_, stored) + 1;
   return absl::StrCat("v", reserved_version_number_);
 }
 
 absl::StatusOr<storage::PolicyRow> TrainingManager::StoreImported(std::string_view artifact,
                                                                   const std::string& source,
                                                                   storage::Store& store) {
-  absl::StatusOr<policy::Artifact> decoded = policy::DecodeArtifact(artifact);
-  if (!decoded.ok()) return decoded.status();
-  policy::ArtifactMetadata& metadata = decoded->metadata;
+  DRC_ASSIGN_OR_RETURN(policy::Artifact decoded, policy::DecodeArtifact(artifact));
+  policy::ArtifactMetadata& metadata = decoded.metadata;
   if (!metadata.version.empty()) {
     return absl::InvalidArgumentError(
         absl::StrCat("the artifact already names version \"", metadata.version,
@@ -596,7 +590,7 @@ absl::StatusOr<storage::PolicyRow> TrainingManager::StoreImported(std::string_vi
   if (!version.ok()) return version.status();
   metadata.version = *version;
   auto stored = std::make_shared<storage::PolicyRow>();
-  stored->artifact = policy::EncodeArtifact(metadata, decoded->payload);
+  stored->artifact = policy::EncodeArtifact(metadata, decoded.payload);
   stored->version = *version;
   stored->parent_version = metadata.parent_version;
   stored->sha256_hex = common::Sha256Hex(stored->artifact);

@@ -379,9 +379,8 @@ absl::StatusOr<sqlite3_stmt*> Store::Prepare(const std::string& sql) {
 absl::Status Store::Migrate() {
   absl::Status s = Exec("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)");
   if (!s.ok()) return s;
-  absl::StatusOr<int64_t> rows = QueryInt("SELECT COUNT(*) FROM schema_version");
-  if (!rows.ok()) return rows.status();
-  if (*rows == 0) {
+  DRC_ASSIGN_OR_RETURN(int64_t rows, QueryInt("SELECT COUNT(*) FROM schema_version"));
+  if (rows == 0) {
     s = Exec("INSERT INTO schema_version (version) VALUES (0)");
     if (!s.ok()) return s;
   }
@@ -439,20 +438,19 @@ absl::Status Store::InsertOneStep(const StepRow& step) {
     return absl::StrCat("INSERT OR IGNORE INTO steps (", StepColumnList(), ") VALUES (",
                         absl::StrJoin(marks, ","), ")");
   }();
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(kSql);
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  StepBinder b(*stmt, step);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare(kSql));
+  ResetOnExit reset_stmt(stmt);
+  StepBinder b(stmt, step);
 #define DRC_STEP_FIELD(member, column, kind, unit, wire_get, wire_set) b.kind(step.member);
 #include "storage/step_fields.def"
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("insert step");
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("insert step");
   if (sqlite3_changes(db_) == 0) return absl::AlreadyExistsError("duplicate");
   for (const FrameValue& frame : step.frames) {
-    absl::StatusOr<sqlite3_stmt*> fs = Prepare(
-        "INSERT OR IGNORE INTO step_frames (episode_id, step_index, camera, width_px, "
-        "height_px, jpeg, path) VALUES (?,?,?,?,?,?,?)");
-    if (!fs.ok()) return fs.status();
-    Binder b(*fs);
+    DRC_ASSIGN_OR_RETURN(
+        sqlite3_stmt * fs,
+        Prepare("INSERT OR IGNORE INTO step_frames (episode_id, step_index, camera, width_px, "
+                "height_px, jpeg, path) VALUES (?,?,?,?,?,?,?)"));
+    Binder b(fs);
     b.Text(step.episode_id)
         .Int(step.step_index)
         .Text(frame.camera)
@@ -462,21 +460,19 @@ absl::Status Store::InsertOneStep(const StepRow& step) {
     if (options_.images == ImageStorage::kBlob) {
       b.Blob(frame.jpeg.data(), frame.jpeg.size()).Null();
     } else {
-      absl::StatusOr<std::string> written = WriteImageFile(step, frame);
-      if (!written.ok()) return written.status();
-      path = *written;
+      DRC_ASSIGN_OR_RETURN(std::string written, WriteImageFile(step, frame));
+      path = written;
       b.Null().Text(path);
     }
-    if (sqlite3_step(*fs) != SQLITE_DONE) return SqlError("insert frame");
+    if (sqlite3_step(fs) != SQLITE_DONE) return SqlError("insert frame");
   }
   return absl::OkStatus();
 }
 
 absl::Status Store::StepCached(const std::string& sql) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError(sql);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare(sql));
+  ResetOnExit reset_stmt(stmt);
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError(sql);
   return absl::OkStatus();
 }
 
@@ -497,18 +493,18 @@ absl::Status Store::InsertOneStepWhole(const StepRow& step) {
 }
 
 absl::Status Store::ClaimEpisode(const std::string& episode_id, const std::string& arm_id) {
-  absl::StatusOr<sqlite3_stmt*> claim =
-      Prepare("INSERT OR IGNORE INTO episodes (episode_id, arm_id) VALUES (?, ?)");
-  if (!claim.ok()) return claim.status();
-  ResetOnExit reset_claim(*claim);
-  Binder(*claim).Text(episode_id).Text(arm_id);
-  if (sqlite3_step(*claim) != SQLITE_DONE) return SqlError("claim episode");
-  absl::StatusOr<sqlite3_stmt*> owner = Prepare("SELECT arm_id FROM episodes WHERE episode_id = ?");
-  if (!owner.ok()) return owner.status();
-  ResetOnExit reset_owner(*owner);
-  Binder(*owner).Text(episode_id);
-  if (sqlite3_step(*owner) != SQLITE_ROW) return SqlError("episode owner");
-  const unsigned char* text = sqlite3_column_text(*owner, 0);
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * claim,
+      Prepare("INSERT OR IGNORE INTO episodes (episode_id, arm_id) VALUES (?, ?)"));
+  ResetOnExit reset_claim(claim);
+  Binder(claim).Text(episode_id).Text(arm_id);
+  if (sqlite3_step(claim) != SQLITE_DONE) return SqlError("claim episode");
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * owner,
+                       Prepare("SELECT arm_id FROM episodes WHERE episode_id = ?"));
+  ResetOnExit reset_owner(owner);
+  Binder(owner).Text(episode_id);
+  if (sqlite3_step(owner) != SQLITE_ROW) return SqlError("episode owner");
+  const unsigned char* text = sqlite3_column_text(owner, 0);
   const std::string owner_id = text ? reinterpret_cast<const char*>(text) : "";
   if (arm_id.empty() || owner_id.empty() || owner_id == arm_id) return absl::OkStatus();
   return absl::PermissionDeniedError(
@@ -546,18 +542,21 @@ StepInsertResult Store::InsertSteps(const std::vector<StepRow>& steps) {
 
 absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
   DRC_RETURN_IF_ERROR(ClaimEpisode(e.episode_id, e.arm_id));
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "INSERT INTO episodes (episode_id, arm_id, task, object, policy_version, method, decay_rate, "
-      "dataset_tag, round, seed, label, start_ns, has_start) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,1) "
-      "ON CONFLICT (episode_id) DO UPDATE SET arm_id = excluded.arm_id, task = excluded.task, "
-      "object = excluded.object, policy_version = excluded.policy_version, "
-      "method = excluded.method, decay_rate = excluded.decay_rate, "
-      "dataset_tag = excluded.dataset_tag, round = excluded.round, seed = excluded.seed, "
-      "label = excluded.label, start_ns = excluded.start_ns, has_start = 1 "
-      "WHERE episodes.has_start = 0");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt)
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare(
+          "INSERT INTO episodes (episode_id, arm_id, task, object, policy_version, method, "
+          "decay_rate, "
+          "dataset_tag, round, seed, label, start_ns, has_start) VALUES "
+          "(?,?,?,?,?,?,?,?,?,?,?,?,1) "
+          "ON CONFLICT (episode_id) DO UPDATE SET arm_id = excluded.arm_id, task = excluded.task, "
+          "object = excluded.object, policy_version = excluded.policy_version, "
+          "method = excluded.method, decay_rate = excluded.decay_rate, "
+          "dataset_tag = excluded.dataset_tag, round = excluded.round, seed = excluded.seed, "
+          "label = excluded.label, start_ns = excluded.start_ns, has_start = 1 "
+          "WHERE episodes.has_start = 0"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt)
       .Text(e.episode_id)
       .Text(e.arm_id)
       .Text(e.task)
@@ -570,19 +569,19 @@ absl::StatusOr<bool> Store::StartEpisode(const EpisodeStartRow& e) {
       .Int(static_cast<int64_t>(e.seed))
       .Text(e.label)
       .Int(e.start_ns);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("start episode");
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("start episode");
   return sqlite3_changes(db_) > 0;
 }
 
 absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string& arm_id) {
   DRC_RETURN_IF_ERROR(ClaimEpisode(e.episode_id, arm_id));
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "UPDATE episodes SET ended = 1, score = ?, outcome = ?, end_ns = ?, "
-      "reported_step_count = ?, reported_intervention_steps = ?, failure = ? "
-      "WHERE episode_id = ? AND ended = 0");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt)
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare("UPDATE episodes SET ended = 1, score = ?, outcome = ?, end_ns = ?, "
+              "reported_step_count = ?, reported_intervention_steps = ?, failure = ? "
+              "WHERE episode_id = ? AND ended = 0"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt)
       .Real(e.score)
       .Text(e.outcome)
       .Int(e.end_ns)
@@ -590,7 +589,7 @@ absl::StatusOr<bool> Store::EndEpisode(const EpisodeEndRow& e, const std::string
       .Int(e.reported_intervention_steps)
       .Text(e.failure)
       .Text(e.episode_id);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("end episode");
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("end episode");
   return sqlite3_changes(db_) > 0;
 }
 
@@ -602,13 +601,12 @@ absl::StatusOr<std::vector<EpisodeRow>> Store::ListEpisodes(const EpisodeFilter&
                                  " ORDER BY e.start_ns DESC, e.episode_id DESC LIMIT ? OFFSET ?");
   params.emplace_back(int64_t{limit <= 0 ? -1 : limit});
   params.emplace_back(int64_t{offset < 0 ? 0 : offset});
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  BindAll(*stmt, params);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare(sql));
+  ResetOnExit reset_stmt(stmt);
+  BindAll(stmt, params);
   std::vector<EpisodeRow> rows;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) rows.push_back(ReadEpisode(*stmt));
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) rows.push_back(ReadEpisode(stmt));
   if (rc != SQLITE_DONE) return SqlError("list episodes");
   return rows;
 }
@@ -616,10 +614,9 @@ absl::StatusOr<std::vector<EpisodeRow>> Store::ListEpisodes(const EpisodeFilter&
 absl::StatusOr<EpisodeRow> Store::GetEpisode(const std::string& episode_id) {
   EpisodeFilter filter;
   filter.episode_ids = {episode_id};
-  absl::StatusOr<std::vector<EpisodeRow>> rows = ListEpisodes(filter, 1, 0);
-  if (!rows.ok()) return rows.status();
-  if (rows->empty()) return absl::NotFoundError(absl::StrCat("no episode ", episode_id));
-  return std::move(rows->front());
+  DRC_ASSIGN_OR_RETURN(std::vector<EpisodeRow> rows, ListEpisodes(filter, 1, 0));
+  if (rows.empty()) return absl::NotFoundError(absl::StrCat("no episode ", episode_id));
+  return std::move(rows.front());
 }
 
 absl::StatusOr<EpisodeRow> Store::MarkEpisode(const std::string& episode_id,
@@ -628,18 +625,16 @@ absl::StatusOr<EpisodeRow> Store::MarkEpisode(const std::string& episode_id,
     return absl::InvalidArgumentError(absl::StrCat("outcome '", operator_outcome.substr(0, 32),
                                                    "' is not success, partial or failure"));
   }
-  absl::StatusOr<EpisodeRow> episode = GetEpisode(episode_id);
-  if (!episode.ok()) return episode.status();
-  if (!episode->ended) {
+  DRC_ASSIGN_OR_RETURN(EpisodeRow episode, GetEpisode(episode_id));
+  if (!episode.ended) {
     return absl::FailedPreconditionError(
         absl::StrCat("episode ", episode_id, " is still running; mark it once it has ended"));
   }
-  absl::StatusOr<sqlite3_stmt*> stmt =
-      Prepare("UPDATE episodes SET operator_outcome = ? WHERE episode_id = ?");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(operator_outcome).Text(episode_id);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("mark episode");
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt,
+                       Prepare("UPDATE episodes SET operator_outcome = ? WHERE episode_id = ?"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(operator_outcome).Text(episode_id);
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("mark episode");
   return GetEpisode(episode_id);
 }
 
@@ -649,14 +644,13 @@ absl::StatusOr<std::vector<StepRow>> Store::ReadSteps(const std::string& episode
   static const std::string kSql = absl::StrCat(
       "SELECT ", StepColumnList(),
       " FROM steps WHERE episode_id = ? AND step_index > ? ORDER BY step_index LIMIT ?");
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(kSql);
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(episode_id).Int(after_step).Int(limit <= 0 ? -1 : limit);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare(kSql));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(episode_id).Int(after_step).Int(limit <= 0 ? -1 : limit);
   std::vector<StepRow> rows;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) {
-    Reader r(*stmt);
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) {
+    Reader r(stmt);
     StepRow s;
 #define DRC_STEP_FIELD(member, column, kind, unit, wire_get, wire_set) r.kind(&s.member);
 #include "storage/step_fields.def"
@@ -664,15 +658,15 @@ absl::StatusOr<std::vector<StepRow>> Store::ReadSteps(const std::string& episode
   }
   if (rc != SQLITE_DONE) return SqlError("read steps");
   if (include_images && !rows.empty()) {
-    absl::StatusOr<sqlite3_stmt*> fs = Prepare(
-        "SELECT step_index, camera, width_px, height_px, jpeg, path FROM step_frames "
-        "WHERE episode_id = ? AND step_index BETWEEN ? AND ? ORDER BY step_index, camera");
-    if (!fs.ok()) return fs.status();
-    ResetOnExit reset_fs(*fs);
-    Binder(*fs).Text(episode_id).Int(rows.front().step_index).Int(rows.back().step_index);
+    DRC_ASSIGN_OR_RETURN(
+        sqlite3_stmt * fs,
+        Prepare("SELECT step_index, camera, width_px, height_px, jpeg, path FROM step_frames "
+                "WHERE episode_id = ? AND step_index BETWEEN ? AND ? ORDER BY step_index, camera"));
+    ResetOnExit reset_fs(fs);
+    Binder(fs).Text(episode_id).Int(rows.front().step_index).Int(rows.back().step_index);
     size_t i = 0;
-    while ((rc = sqlite3_step(*fs)) == SQLITE_ROW) {
-      Reader r(*fs);
+    while ((rc = sqlite3_step(fs)) == SQLITE_ROW) {
+      Reader r(fs);
       uint32_t index = static_cast<uint32_t>(r.Int());
       while (i < rows.size() && rows[i].step_index < index) ++i;
       if (i == rows.size()) break;
@@ -698,12 +692,11 @@ absl::StatusOr<std::vector<StepRow>> Store::ReadSteps(const std::string& episode
 }
 
 absl::StatusOr<Stats> Store::GetStats(const EpisodeFilter& filter) {
-  absl::StatusOr<std::vector<EpisodeRow>> rows = ListEpisodes(filter, 0, 0);
-  if (!rows.ok()) return rows.status();
+  DRC_ASSIGN_OR_RETURN(std::vector<EpisodeRow> rows, ListEpisodes(filter, 0, 0));
   // Groups in a deterministic order (std::map); per-episode values in arrival order.
   std::map<std::tuple<std::string, int32_t, int>, std::vector<double>> rates;
   std::map<std::tuple<std::string, std::string, std::string>, std::vector<double>> scores;
-  for (const EpisodeRow& e : *rows) {
+  for (const EpisodeRow& e : rows) {
     if (e.step_count > 0) {
       rates[{e.start.task, e.start.round, e.start.method}].push_back(e.intervention_rate());
     }
@@ -744,10 +737,9 @@ absl::StatusOr<std::vector<std::string>> Store::EpisodeIds(int dataset_tag, cons
   filter.task = task;
   filter.object = object;
   filter.ended_only = ended_only;
-  absl::StatusOr<std::vector<EpisodeRow>> rows = ListEpisodes(filter, 0, 0);
-  if (!rows.ok()) return rows.status();
+  DRC_ASSIGN_OR_RETURN(std::vector<EpisodeRow> rows, ListEpisodes(filter, 0, 0));
   std::vector<std::string> ids;
-  for (auto it = rows->rbegin(); it != rows->rend(); ++it) ids.push_back(it->start.episode_id);
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it) ids.push_back(it->start.episode_id);
   return ids;
 }
 
@@ -758,12 +750,11 @@ absl::StatusOr<std::vector<std::string>> Store::EndedTasks() {
 
 absl::StatusOr<std::vector<std::string>> Store::TextColumn(const std::string& sql,
                                                            const std::string& what) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare(sql));
+  ResetOnExit reset_stmt(stmt);
   std::vector<std::string> values;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) values.push_back(Reader(*stmt).Text());
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) values.push_back(Reader(stmt).Text());
   if (rc != SQLITE_DONE) return SqlError(what);
   return values;
 }
@@ -778,12 +769,13 @@ absl::Status Store::PutPolicy(const PolicyRow& p) {
   nlohmann::json metrics = nlohmann::json::object();
   for (const auto& [k, v] : p.metrics) metrics[k] = std::isfinite(v) ? nlohmann::json(v) : nullptr;
   std::string metrics_json = metrics.dump();
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "INSERT INTO policies (version, parent_version, training_job_id, sha256_hex, size_bytes, "
-      "model, task, metrics_json, artifact, created_ns) VALUES (?,?,?,?,?,?,?,?,?,?)");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt)
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare(
+          "INSERT INTO policies (version, parent_version, training_job_id, sha256_hex, size_bytes, "
+          "model, task, metrics_json, artifact, created_ns) VALUES (?,?,?,?,?,?,?,?,?,?)"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt)
       .Text(p.version)
       .Text(p.parent_version)
       .Text(p.training_job_id)
@@ -794,7 +786,7 @@ absl::Status Store::PutPolicy(const PolicyRow& p) {
       .Text(metrics_json)
       .Blob(p.artifact.data(), p.artifact.size())
       .Int(p.created_ns);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) {
+  if (sqlite3_step(stmt) != SQLITE_DONE) {
     if (sqlite3_errcode(db_) == SQLITE_CONSTRAINT) {
       return absl::AlreadyExistsError(absl::StrCat("policy ", p.version, " already exists"));
     }
@@ -830,49 +822,51 @@ constexpr char kPolicyColumns[] =
 }  // namespace
 
 absl::StatusOr<PolicyRow> Store::GetPolicy(const std::string& version, bool with_artifact) {
-  absl::StatusOr<sqlite3_stmt*> stmt =
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
       Prepare(absl::StrCat("SELECT ", kPolicyColumns, with_artifact ? ", artifact" : "",
-                           " FROM policies WHERE version = ?"));
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(version);
-  int rc = sqlite3_step(*stmt);
+                           " FROM policies WHERE version = ?")));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(version);
+  int rc = sqlite3_step(stmt);
   if (rc == SQLITE_DONE) return absl::NotFoundError(absl::StrCat("no policy version ", version));
   if (rc != SQLITE_ROW) return SqlError("get policy");
-  return ReadPolicy(*stmt, with_artifact);
+  return ReadPolicy(stmt, with_artifact);
 }
 
 absl::StatusOr<std::vector<PolicyRow>> Store::ListPolicies(const std::string& task) {
-  absl::StatusOr<sqlite3_stmt*> stmt =
-      Prepare(absl::StrCat("SELECT ", kPolicyColumns,
-                           " FROM policies WHERE ? = '' OR task = ? ORDER BY created_ns, version"));
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(task).Text(task);
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare(
+          absl::StrCat("SELECT ", kPolicyColumns,
+                       " FROM policies WHERE ? = '' OR task = ? ORDER BY created_ns, version")));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(task).Text(task);
   std::vector<PolicyRow> rows;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) rows.push_back(ReadPolicy(*stmt, false));
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) rows.push_back(ReadPolicy(stmt, false));
   if (rc != SQLITE_DONE) return SqlError("list policies");
   return rows;
 }
 
 absl::StatusOr<int> Store::MaxPolicyNumber() {
-  absl::StatusOr<int64_t> n = QueryInt(
-      "SELECT COALESCE(MAX(CAST(substr(version, 2) AS INTEGER)), 0) FROM policies "
-      "WHERE version GLOB 'v[0-9]*'");
-  if (!n.ok()) return n.status();
-  return static_cast<int>(*n);
+  DRC_ASSIGN_OR_RETURN(
+      int64_t n,
+      QueryInt("SELECT COALESCE(MAX(CAST(substr(version, 2) AS INTEGER)), 0) FROM policies "
+               "WHERE version GLOB 'v[0-9]*'"));
+  return static_cast<int>(n);
 }
 
 absl::Status Store::PutJob(const JobRow& j) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "INSERT OR REPLACE INTO training_jobs (job_id, state, trigger, task, base_policy_version, "
-      "deploy_on_success, dataset_json, config_json, epoch, total_epochs, loss, eta_s, "
-      "result_policy_version, error, created_ns, started_ns, finished_ns) "
-      "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt)
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare("INSERT OR REPLACE INTO training_jobs (job_id, state, trigger, task, "
+              "base_policy_version, "
+              "deploy_on_success, dataset_json, config_json, epoch, total_epochs, loss, eta_s, "
+              "result_policy_version, error, created_ns, started_ns, finished_ns) "
+              "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt)
       .Text(j.job_id)
       .Int(j.state)
       .Text(j.trigger)
@@ -890,7 +884,7 @@ absl::Status Store::PutJob(const JobRow& j) {
       .Int(j.created_ns)
       .Int(j.started_ns)
       .Int(j.finished_ns);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("put job");
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("put job");
   return absl::OkStatus();
 }
 
@@ -924,45 +918,47 @@ JobRow ReadJob(sqlite3_stmt* stmt) {
 }  // namespace
 
 absl::StatusOr<JobRow> Store::GetJob(const std::string& job_id) {
-  absl::StatusOr<sqlite3_stmt*> stmt =
-      Prepare(absl::StrCat("SELECT ", kJobColumns, " FROM training_jobs WHERE job_id = ?"));
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(job_id);
-  int rc = sqlite3_step(*stmt);
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare(absl::StrCat("SELECT ", kJobColumns, " FROM training_jobs WHERE job_id = ?")));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(job_id);
+  int rc = sqlite3_step(stmt);
   if (rc == SQLITE_DONE) return absl::NotFoundError(absl::StrCat("no training job ", job_id));
   if (rc != SQLITE_ROW) return SqlError("get job");
-  return ReadJob(*stmt);
+  return ReadJob(stmt);
 }
 
 absl::StatusOr<std::vector<JobRow>> Store::ListJobs(int state, int limit) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(absl::StrCat(
-      "SELECT ", kJobColumns,
-      " FROM training_jobs WHERE ? = 0 OR state = ? ORDER BY created_ns DESC, job_id DESC "
-      "LIMIT ?"));
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Int(state).Int(state).Int(limit <= 0 ? -1 : limit);
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare(absl::StrCat(
+          "SELECT ", kJobColumns,
+          " FROM training_jobs WHERE ? = 0 OR state = ? ORDER BY created_ns DESC, job_id DESC "
+          "LIMIT ?")));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Int(state).Int(state).Int(limit <= 0 ? -1 : limit);
   std::vector<JobRow> rows;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) rows.push_back(ReadJob(*stmt));
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) rows.push_back(ReadJob(stmt));
   if (rc != SQLITE_DONE) return SqlError("list jobs");
   return rows;
 }
 
 absl::Status Store::PutArm(const ArmRow& a) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "INSERT INTO arms (arm_id, backend, task, object, capabilities, boot_id, first_seen_ns, "
-      "last_seen_ns, method, decay_rate, motion_scale) VALUES (?,?,?,?,?,?,?,?,?,?,?) "
-      "ON CONFLICT (arm_id) DO UPDATE SET backend = excluded.backend, task = excluded.task, "
-      "object = excluded.object, capabilities = excluded.capabilities, "
-      "boot_id = excluded.boot_id, last_seen_ns = excluded.last_seen_ns, "
-      "method = excluded.method, decay_rate = excluded.decay_rate, "
-      "motion_scale = excluded.motion_scale");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare(
+          "INSERT INTO arms (arm_id, backend, task, object, capabilities, boot_id, first_seen_ns, "
+          "last_seen_ns, method, decay_rate, motion_scale) VALUES (?,?,?,?,?,?,?,?,?,?,?) "
+          "ON CONFLICT (arm_id) DO UPDATE SET backend = excluded.backend, task = excluded.task, "
+          "object = excluded.object, capabilities = excluded.capabilities, "
+          "boot_id = excluded.boot_id, last_seen_ns = excluded.last_seen_ns, "
+          "method = excluded.method, decay_rate = excluded.decay_rate, "
+          "motion_scale = excluded.motion_scale"));
+  ResetOnExit reset_stmt(stmt);
   std::string caps = absl::StrJoin(a.capabilities, ",");
-  Binder(*stmt)
+  Binder(stmt)
       .Text(a.arm_id)
       .Text(a.backend)
       .Text(a.task)
@@ -974,20 +970,20 @@ absl::Status Store::PutArm(const ArmRow& a) {
       .Int(a.method)
       .Real(a.decay_rate)
       .Real(a.motion_scale);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("put arm");
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("put arm");
   return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<ArmRow>> Store::ListArms() {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "SELECT arm_id, backend, task, object, capabilities, boot_id, first_seen_ns, last_seen_ns, "
-      "method, decay_rate, motion_scale FROM arms ORDER BY arm_id");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt,
+                       Prepare("SELECT arm_id, backend, task, object, capabilities, boot_id, "
+                               "first_seen_ns, last_seen_ns, "
+                               "method, decay_rate, motion_scale FROM arms ORDER BY arm_id"));
+  ResetOnExit reset_stmt(stmt);
   std::vector<ArmRow> rows;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) {
-    Reader r(*stmt);
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) {
+    Reader r(stmt);
     ArmRow a;
     a.arm_id = r.Text();
     a.backend = r.Text();
@@ -1008,32 +1004,32 @@ absl::StatusOr<std::vector<ArmRow>> Store::ListArms() {
 }
 
 absl::Status Store::PutRollout(const RolloutRow& r) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "INSERT OR REPLACE INTO arm_rollout (arm_id, desired_version, acked_version, "
-      "pending_version, error, updated_ns) VALUES (?,?,?,?,?,?)");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt)
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare("INSERT OR REPLACE INTO arm_rollout (arm_id, desired_version, acked_version, "
+              "pending_version, error, updated_ns) VALUES (?,?,?,?,?,?)"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt)
       .Text(r.arm_id)
       .Text(r.desired_version)
       .Text(r.acked_version)
       .Text(r.pending_version)
       .Text(r.error)
       .Int(r.updated_ns);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("put rollout");
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("put rollout");
   return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<RolloutRow>> Store::ListRollout() {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "SELECT arm_id, desired_version, acked_version, pending_version, error, updated_ns "
-      "FROM arm_rollout ORDER BY arm_id");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare("SELECT arm_id, desired_version, acked_version, pending_version, error, updated_ns "
+              "FROM arm_rollout ORDER BY arm_id"));
+  ResetOnExit reset_stmt(stmt);
   std::vector<RolloutRow> rows;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) {
-    Reader r(*stmt);
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) {
+    Reader r(stmt);
     RolloutRow row;
     row.arm_id = r.Text();
     row.desired_version = r.Text();
@@ -1048,26 +1044,26 @@ absl::StatusOr<std::vector<RolloutRow>> Store::ListRollout() {
 }
 
 absl::Status Store::AppendAudit(const AuditRow& a) {
-  absl::StatusOr<sqlite3_stmt*> stmt =
-      Prepare("INSERT INTO audit_log (stamp_ns, actor, arm_id, action, detail) VALUES (?,?,?,?,?)");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Int(a.stamp_ns).Text(a.actor).Text(a.arm_id).Text(a.action).Text(a.detail);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("append audit");
+  DRC_ASSIGN_OR_RETURN(
+      sqlite3_stmt * stmt,
+      Prepare(
+          "INSERT INTO audit_log (stamp_ns, actor, arm_id, action, detail) VALUES (?,?,?,?,?)"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Int(a.stamp_ns).Text(a.actor).Text(a.arm_id).Text(a.action).Text(a.detail);
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("append audit");
   return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<AuditRow>> Store::ListAudit(const std::string& arm_id, int limit) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(
-      "SELECT id, stamp_ns, actor, arm_id, action, detail FROM audit_log "
-      "WHERE ? = '' OR arm_id = ? ORDER BY id DESC LIMIT ?");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(arm_id).Text(arm_id).Int(limit <= 0 ? -1 : limit);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt,
+                       Prepare("SELECT id, stamp_ns, actor, arm_id, action, detail FROM audit_log "
+                               "WHERE ? = '' OR arm_id = ? ORDER BY id DESC LIMIT ?"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(arm_id).Text(arm_id).Int(limit <= 0 ? -1 : limit);
   std::vector<AuditRow> rows;
   int rc;
-  while ((rc = sqlite3_step(*stmt)) == SQLITE_ROW) {
-    Reader r(*stmt);
+  while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) {
+    Reader r(stmt);
     AuditRow row;
     row.id = r.Int();
     row.stamp_ns = r.Int();
@@ -1082,49 +1078,43 @@ absl::StatusOr<std::vector<AuditRow>> Store::ListAudit(const std::string& arm_id
 }
 
 absl::Status Store::PutMeta(const std::string& key, const std::string& value) {
-  absl::StatusOr<sqlite3_stmt*> stmt =
-      Prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(key).Text(value);
-  if (sqlite3_step(*stmt) != SQLITE_DONE) return SqlError("put meta");
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt,
+                       Prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(key).Text(value);
+  if (sqlite3_step(stmt) != SQLITE_DONE) return SqlError("put meta");
   return absl::OkStatus();
 }
 
 absl::StatusOr<std::string> Store::GetMeta(const std::string& key, const std::string& fallback) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare("SELECT value FROM meta WHERE key = ?");
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  Binder(*stmt).Text(key);
-  int rc = sqlite3_step(*stmt);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare("SELECT value FROM meta WHERE key = ?"));
+  ResetOnExit reset_stmt(stmt);
+  Binder(stmt).Text(key);
+  int rc = sqlite3_step(stmt);
   if (rc == SQLITE_DONE) return fallback;
   if (rc != SQLITE_ROW) return SqlError("get meta");
-  return Reader(*stmt).Text();
+  return Reader(stmt).Text();
 }
 
 absl::StatusOr<std::string> Store::IntegrityCheck() {
-  absl::StatusOr<std::vector<std::string>> lines =
-      TextColumn("PRAGMA integrity_check", "integrity_check");
-  if (!lines.ok()) return lines.status();
-  return absl::StrJoin(*lines, "\n");
+  DRC_ASSIGN_OR_RETURN(std::vector<std::string> lines,
+                       TextColumn("PRAGMA integrity_check", "integrity_check"));
+  return absl::StrJoin(lines, "\n");
 }
 
 absl::StatusOr<int64_t> Store::SizeBytes() {
-  absl::StatusOr<int64_t> pages = QueryInt("PRAGMA page_count");
-  if (!pages.ok()) return pages.status();
-  absl::StatusOr<int64_t> size = QueryInt("PRAGMA page_size");
-  if (!size.ok()) return size.status();
-  return *pages * *size;
+  DRC_ASSIGN_OR_RETURN(int64_t pages, QueryInt("PRAGMA page_count"));
+  DRC_ASSIGN_OR_RETURN(int64_t size, QueryInt("PRAGMA page_size"));
+  return pages * size;
 }
 
 absl::StatusOr<int64_t> Store::QueryInt(const std::string& sql) {
-  absl::StatusOr<sqlite3_stmt*> stmt = Prepare(sql);
-  if (!stmt.ok()) return stmt.status();
-  ResetOnExit reset_stmt(*stmt);
-  int rc = sqlite3_step(*stmt);
+  DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare(sql));
+  ResetOnExit reset_stmt(stmt);
+  int rc = sqlite3_step(stmt);
   if (rc != SQLITE_ROW) return SqlError(absl::StrCat("query ", sql));
-  int64_t value = sqlite3_column_int64(*stmt, 0);
-  sqlite3_reset(*stmt);
+  int64_t value = sqlite3_column_int64(stmt, 0);
+  sqlite3_reset(stmt);
   return value;
 }
 

@@ -4,14 +4,14 @@
 #include <utility>
 
 #include "absl/synchronization/mutex.h"
+#include "core/status_macros.h"
 
 namespace drc::storage {
 
 absl::StatusOr<std::unique_ptr<Writer>> Writer::Open(const StoreOptions& store_options,
                                                      WriterOptions options) {
-  absl::StatusOr<std::unique_ptr<Store>> store = Store::Open(store_options);
-  if (!store.ok()) return store.status();
-  return std::unique_ptr<Writer>(new Writer(std::move(*store), options));
+  DRC_ASSIGN_OR_RETURN(std::unique_ptr<Store> store, Store::Open(store_options));
+  return std::unique_ptr<Writer>(new Writer(std::move(store), options));
 }
 
 Writer::Writer(std::unique_ptr<Store> store, WriterOptions options)

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "core/status_macros.h"
+
 namespace drc::arm::perception {
 namespace {
 
@@ -128,11 +130,10 @@ absl::StatusOr<FeatureVector> ExtractFeatures(const CameraImages& images,
 absl::StatusOr<core::Observation> BuildObservation(const CameraImages& images,
                                                    const BackendState& state,
                                                    const PerceptionConfig& config) {
-  absl::StatusOr<FeatureVector> features = ExtractFeatures(images, config);
-  if (!features.ok()) return features.status();
+  DRC_ASSIGN_OR_RETURN(FeatureVector features, ExtractFeatures(images, config));
   core::Observation observation;
   observation.stamp_ns = state.stamp_ns;
-  std::copy(features->begin(), features->end(), observation.image_features.begin());
+  std::copy(features.begin(), features.end(), observation.image_features.begin());
   observation.feature_count = kFeatureCount;
   observation.gripper_pose = state.measured_pose;
   observation.gripper_opening = state.gripper_opening;

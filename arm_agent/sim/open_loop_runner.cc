@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/status_macros.h"
+
 namespace drc::arm::sim {
 
 absl::StatusOr<OpenLoopResult> RunOpenLoopEpisode(ArmBackend& backend, const policy::Policy& policy,
@@ -20,20 +22,16 @@ absl::StatusOr<OpenLoopResult> RunOpenLoopEpisode(ArmBackend& backend, const pol
       result.status = *task;
       return result;
     }
-    absl::StatusOr<BackendState> state = backend.Read();
-    if (!state.ok()) return state.status();
-    absl::StatusOr<CameraImages> images = backend.Capture();
-    if (!images.ok()) return images.status();
-    absl::StatusOr<core::Observation> observation =
-        perception::BuildObservation(*images, *state, options.perception);
-    if (!observation.ok()) return observation.status();
-    absl::StatusOr<core::ActionChunk> chunk = policy.Infer(*observation, *episode);
-    if (!chunk.ok()) return chunk.status();
+    DRC_ASSIGN_OR_RETURN(BackendState state, backend.Read());
+    DRC_ASSIGN_OR_RETURN(CameraImages images, backend.Capture());
+    DRC_ASSIGN_OR_RETURN(core::Observation observation,
+                         perception::BuildObservation(images, state, options.perception));
+    DRC_ASSIGN_OR_RETURN(core::ActionChunk chunk, policy.Infer(observation, *episode));
     ++result.inferences;
-    if (options.on_inference) options.on_inference(*images, *observation, *chunk);
-    const int steps = std::min(options.execute_steps, chunk->length);
+    if (options.on_inference) options.on_inference(images, observation, chunk);
+    const int steps = std::min(options.execute_steps, chunk.length);
     for (int k = 0; k < steps; ++k) {
-      if (absl::Status status = backend.Write(chunk->actions[k], options.period_s); !status.ok()) {
+      if (absl::Status status = backend.Write(chunk.actions[k], options.period_s); !status.ok()) {
         return status;
       }
       result.duration_s += options.period_s;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "arm_agent/sim/random.h"
+#include "core/status_macros.h"
 
 namespace drc::arm::sim {
 namespace {
@@ -78,9 +79,8 @@ absl::Status SimWorld::Reset(const EpisodeSetup& setup) {
     return absl::InvalidArgumentError("time_limit_s must be positive");
   }
   if (task_ == Task::kHarvest) {
-    absl::StatusOr<FruitSpec> fruit = FindFruit(setup.object);
-    if (!fruit.ok()) return fruit.status();
-    fruit_ = *fruit;
+    DRC_ASSIGN_OR_RETURN(FruitSpec fruit, FindFruit(setup.object));
+    fruit_ = fruit;
   } else if (!setup.object.empty() && setup.object != "stain") {
     return absl::NotFoundError("unknown object \"" + setup.object + "\" for wipe (stain)");
   }
