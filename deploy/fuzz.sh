@@ -18,7 +18,7 @@ CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_
   -DCMAKE_CXX_FLAGS="$sanitizers -fsanitize=fuzzer-no-link" \
   -DCMAKE_EXE_LINKER_FLAGS="$sanitizers" \
   -DDRC_BUILD_FUZZERS=ON -DDRC_BUILD_TESTS=ON -DDRC_BUILD_BENCHMARKS=OFF \
-  -DDRC_FUZZ_SECONDS="$seconds" -UDRC_COMPONENTS
+  -DDRC_FUZZ_SECONDS="$seconds" -UDRC_COMPONENTS -DDRC_DEBUG_INFO="${DRC_DEBUG_INFO:-full}"
 cmake --build "$build_dir" -j "$jobs" --target drc_fuzzers
 summary="$build_dir/tests/fuzz/fuzz-summary.txt"
 rm -f "$summary"

@@ -22,7 +22,8 @@ fi
 phase_done install
 
 # -U drops a narrowed DRC_COMPONENTS from an old cache: every component is built and tested.
-deploy/build.sh -DDRC_BUILD_TESTS=ON -UDRC_COMPONENTS
+# DRC_DEBUG_INFO=lines (what CI sets) compiles line tables only: faster, same code.
+deploy/build.sh -DDRC_BUILD_TESTS=ON -UDRC_COMPONENTS -DDRC_DEBUG_INFO="${DRC_DEBUG_INFO:-full}"
 phase_done build
 
 build_dir=${DRC_BUILD_DIR:-build}
