@@ -451,7 +451,8 @@ namespace {
 
 // ImportPolicy's stream. The caller is checked from the call's metadata before the first piece
 // is read; the pieces go into one buffer that never holds more than
-// limits::kMaxImportedArtifactBytes (or the size the first piece declares), and the whole
+// limits::kMaxImportedArtifactBytes (or the size the first piece declares) and grows only with
+// what has arrived (a declared size reserves nothing), and the whole
 // artifact is checked and stored on the reader pool once the client has sent its last piece.
 // gRPC owns the reactor (OnDone deletes it); Finish is called exactly once.
 class ImportReactor final : public grpc::ServerReadReactor<v1::ImportPolicyRequest> {
@@ -499,7 +500,6 @@ class ImportReactor final : public grpc::ServerReadReactor<v1::ImportPolicyReque
             "an artifact of ", declared_bytes_, " bytes is over this server's limit of ",
             limits::kMaxImportedArtifactBytes, " bytes (proto/limits.h)"));
       }
-      artifact_.reserve(declared_bytes_);
     } else if (!piece_.source().empty() || piece_.total_bytes() != 0) {
       return absl::InvalidArgumentError(
           "only an import's first piece names its source and total_bytes");
