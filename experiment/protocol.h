@@ -79,8 +79,9 @@ struct ExperimentOptions {
   // "interventions" (the DRC episodes' held, decaying and takeover steps), "whole" (every step
   // of every DRC episode: the paper's D_H as this project first read it), "successful" (whole
   // DRC episodes that succeeded), "all-successful" (whole corrected episodes of either method that
-  // succeeded), "drc+absolute" (the intervention steps of both). Empty (the
-  // default): each task's own, CorrectionsFor().
+  // succeeded), "successful-interventions" (their held, decaying and takeover steps),
+  // "drc+absolute" (the intervention steps of both). Empty (the default): each task's own,
+  // CorrectionsFor().
   std::string corrections;
   // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
   // "proportional" (proto/convert.h, MixingNamed).

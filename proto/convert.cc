@@ -124,7 +124,8 @@ bool IsFinite(const drc::v1::Offset6& offset) {
 
 const std::vector<std::string>& CorrectionSelectionNames() {
   static const std::vector<std::string>* names = new std::vector<std::string>{
-      "interventions", "whole", "successful", "all-successful", "absolute", "drc+absolute"};
+      "interventions", "whole",       "successful", "all-successful", "successful-interventions",
+      "absolute",      "drc+absolute"};
   return *names;
 }
 
@@ -145,13 +146,15 @@ absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std:
                                       CorrectionSelectionChoices());
   }
   drc::v1::CorrectionSelection selection;
-  const bool successful = name == "successful" || name == "all-successful";
-  const bool whole = name == "whole" || successful;
+  const bool successful =
+      name == "successful" || name == "all-successful" || name == "successful-interventions";
+  const bool whole = name == "whole" || name == "successful" || name == "all-successful";
   selection.set_steps(whole ? drc::v1::CorrectionSelection::STEPS_WHOLE_EPISODE
                             : drc::v1::CorrectionSelection::STEPS_INTERVENTIONS);
   if (successful) selection.set_min_outcome_score(1.0);
   if (name != "absolute") selection.add_methods(drc::v1::CORRECTION_METHOD_DRC);
-  if (name == "absolute" || name == "drc+absolute" || name == "all-successful") {
+  if (name == "absolute" || name == "drc+absolute" || name == "all-successful" ||
+      name == "successful-interventions") {
     selection.add_methods(drc::v1::CORRECTION_METHOD_ABSOLUTE);
   }
   return selection;

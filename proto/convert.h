@@ -44,6 +44,7 @@ core::OperatorSample FromProto(const drc::v1::OperatorInput& input);
 //   whole          every step of every DRC episode
 //   successful     whole DRC episodes whose outcome is a full success
 //   all-successful whole corrected episodes of either method whose outcome is a full success
+//   successful-interventions  the held, decaying and takeover steps of those episodes
 //   absolute       the absolute episodes' takeover steps
 //   drc+absolute   the held, decaying and takeover steps of both
 // INVALID_ARGUMENT naming the choices for any other name.

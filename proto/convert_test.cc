@@ -34,9 +34,17 @@ TEST(CorrectionSelectionTest, EveryNameStandsForTheSelectionDocsPolicyMdDescribe
   EXPECT_DOUBLE_EQ(all_successful.min_outcome_score(), 1.0);
   EXPECT_EQ(all_successful.methods_size(), 2);
 
-  EXPECT_EQ(CorrectionSelectionNames().size(), 6u);
+  const CorrectionSelection their_interventions =
+      *CorrectionSelectionNamed("successful-interventions");
+  EXPECT_EQ(their_interventions.steps(), CorrectionSelection::STEPS_INTERVENTIONS);
+  EXPECT_EQ(their_interventions.context_steps(), 0u);
+  EXPECT_DOUBLE_EQ(their_interventions.min_outcome_score(), 1.0);
+  EXPECT_EQ(their_interventions.methods_size(), 2);
+
+  EXPECT_EQ(CorrectionSelectionNames().size(), 7u);
   EXPECT_EQ(CorrectionSelectionChoices(),
-            "interventions, whole, successful, all-successful, absolute or drc+absolute");
+            "interventions, whole, successful, all-successful, successful-interventions, absolute "
+            "or drc+absolute");
   for (const std::string& name : CorrectionSelectionNames()) {
     EXPECT_TRUE(CorrectionSelectionNamed(name).ok()) << name;
   }
