@@ -1,5 +1,5 @@
 #!/bin/bash
-# Tenth pass, the slot t10.sh's rule opened (written 2026-12-23 15:34 UTC, after seeing t10 and
+# Tenth pass, the slot t10.sh's rule opened (written 2026-12-23 15:33 UTC, after seeing t10 and
 # w10 and before this run started): t10 pooled over seeds 1-3 went 20 -> 33 -> 35 -> 49/60, round
 # 3 against round 0 29 gained / 0 lost and against l9's round 3 15 / 2 (McNemar p = 0.002), so
 # t10's configuration runs on seeds 4-6, unchanged (/tmp/runbin16). Hypothesis (the independent
