@@ -684,7 +684,7 @@ class Protocol {
         if (!rate.ok()) return rate.status();
         out["multi_arm"][method] = {{"success", *success},
                                     {"intervention", *rate},
-                                    {"expert", summary.empty() ? json::object() : (summary)[0]}};
+                                    {"expert", summary.empty() ? json::object() : summary[0]}};
       }
     }
     return absl::OkStatus();
@@ -762,10 +762,10 @@ class Protocol {
     command.set_time_limit_s(options_.episode_time_limit_s);  // 0: the task's own
     DRC_RETURN_IF_ERROR(fleet_.RunUncorrected(arms_, scenes, command, task_));
     DRC_ASSIGN_OR_RETURN(json success, Success(fleet_.client(), task_, label, object));
-    (success)["round"] = round;
-    (success)["object"] = object;
-    (success)["policy_version"] = policy;
-    progress_.Note("success " + std::to_string((success)["successes"].get<int>()) + "/" +
+    success["round"] = round;
+    success["object"] = object;
+    success["policy_version"] = policy;
+    progress_.Note("success " + std::to_string(success["successes"].get<int>()) + "/" +
                    std::to_string(trials));
     return success;
   }
@@ -801,8 +801,8 @@ class Protocol {
                                           label, scenes_seed, false));
     DRC_RETURN_IF_ERROR(fleet_.WaitForUploads(arms_));
     DRC_ASSIGN_OR_RETURN(json rate, Intervention(fleet_.client(), task_, label));
-    (rate)["method"] = method;
-    (rate)["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(corrected);
+    rate["method"] = method;
+    rate["pedal_held_sim_s_by_phase"] = PedalHeldByPhase(corrected);
     return rate;
   }
 
@@ -818,9 +818,9 @@ class Protocol {
     for (const std::string method : {"drc", "absolute"}) {
       const std::string label = prefix + "-" + method;
       DRC_ASSIGN_OR_RETURN(json rate, CorrectedPhase(method, label, round, seed));
-      (rate)["round"] = round;
-      (rate)["policy_version"] = policy;
-      (rate)["uncorrected"] = alone;
+      rate["round"] = round;
+      rate["policy_version"] = policy;
+      rate["uncorrected"] = alone;
       out["intervention"].push_back(rate);
       DRC_ASSIGN_OR_RETURN(std::vector<drc::v1::EpisodeSummary> episodes,
                            InSceneOrder(fleet_.client(), LabelFilter(task_, label)));

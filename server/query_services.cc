@@ -134,7 +134,7 @@ grpc::ServerUnaryReactor* EpisodesService::ListEpisodes(grpc::CallbackServerCont
     DRC_ASSIGN_OR_RETURN(std::vector<storage::EpisodeRow> rows,
                          store.ListEpisodes(filter, page + 1, offset));
     for (int i = 0; i < static_cast<int>(rows.size()) && i < page; ++i) {
-      *response->add_episodes() = ToProto((rows)[i]);
+      *response->add_episodes() = ToProto(rows[i]);
     }
     if (static_cast<int>(rows.size()) > page) {
       response->set_next_page_token(absl::StrCat(offset + page));
@@ -348,7 +348,7 @@ absl::StatusOr<std::string> VersionBefore(const ServiceDeps& deps, storage::Stor
   DRC_ASSIGN_OR_RETURN(storage::PolicyRow now, store.GetPolicy(current, false));
   DRC_ASSIGN_OR_RETURN(std::vector<storage::PolicyRow> all, store.ListPolicies(now.task));
   for (size_t i = 1; i < all.size(); ++i) {
-    if ((all)[i].version == current) return (all)[i - 1].version;
+    if (all[i].version == current) return all[i - 1].version;
   }
   return absl::FailedPreconditionError(
       absl::StrCat(current, " is the oldest stored version; nothing to roll back to"));
