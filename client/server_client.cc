@@ -205,7 +205,7 @@ absl::StatusOr<v1::PolicyInfo> ServerClient::ImportPolicy(std::string_view artif
   piece.set_total_bytes(artifact.size());
   size_t offset = 0;
   do {
-    const size_t n = std::min(limits::kImportChunkBytes, artifact.size() - offset);
+    const size_t n = std::min(limits::kArtifactChunkBytes, artifact.size() - offset);
     piece.set_artifact(std::string(artifact.substr(offset, n)));
     offset += n;
     // A failed write means the server has ended the call; Finish says why.

@@ -100,7 +100,7 @@ class ServerClient {
   absl::StatusOr<v1::ListPoliciesResponse> ListPolicies(const std::string& task) const;
   absl::StatusOr<v1::DeployResponse> Deploy(const v1::DeployRequest& request) const;
   absl::StatusOr<v1::DeployResponse> Rollback(const v1::RollbackRequest& request) const;
-  // Sends `artifact` (a complete policy artifact) in limits::kImportChunkBytes pieces, its size
+  // Sends `artifact` (a complete policy artifact) in limits::kArtifactChunkBytes pieces, its size
   // declared in the first; the deadline grows by a second per MiB.
   absl::StatusOr<v1::PolicyInfo> ImportPolicy(std::string_view artifact,
                                               const std::string& source) const;

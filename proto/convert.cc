@@ -122,10 +122,36 @@ bool IsFinite(const drc::v1::Offset6& offset) {
          std::isfinite(offset.ry_rad()) && std::isfinite(offset.rz_rad());
 }
 
+namespace {
+
+// What each named selection takes: which steps, only fully successful episodes or all, and the
+// methods whose episodes count.
+struct NamedSelection {
+  const char* name;
+  bool whole_episodes;
+  bool successful_only;
+  bool drc;
+  bool absolute;
+};
+
+constexpr NamedSelection kNamedSelections[] = {
+    {"interventions", false, false, true, false},
+    {"whole", true, false, true, false},
+    {"successful", true, true, true, false},
+    {"all-successful", true, true, true, true},
+    {"successful-interventions", false, true, true, true},
+    {"absolute", false, false, false, true},
+    {"drc+absolute", false, false, true, true},
+};
+
+}  // namespace
+
 const std::vector<std::string>& CorrectionSelectionNames() {
-  static const std::vector<std::string>* names = new std::vector<std::string>{
-      "interventions", "whole",       "successful", "all-successful", "successful-interventions",
-      "absolute",      "drc+absolute"};
+  static const std::vector<std::string>* names = [] {
+    auto* list = new std::vector<std::string>;
+    for (const NamedSelection& named : kNamedSelections) list->push_back(named.name);
+    return list;
+  }();
   return *names;
 }
 
@@ -140,24 +166,18 @@ std::string CorrectionSelectionChoices() {
 }
 
 absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std::string& name) {
-  const std::vector<std::string>& names = CorrectionSelectionNames();
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    return absl::InvalidArgumentError("corrections '" + name.substr(0, 32) + "' is not " +
-                                      CorrectionSelectionChoices());
+  for (const NamedSelection& named : kNamedSelections) {
+    if (name != named.name) continue;
+    drc::v1::CorrectionSelection selection;
+    selection.set_steps(named.whole_episodes ? drc::v1::CorrectionSelection::STEPS_WHOLE_EPISODE
+                                             : drc::v1::CorrectionSelection::STEPS_INTERVENTIONS);
+    if (named.successful_only) selection.set_min_outcome_score(1.0);
+    if (named.drc) selection.add_methods(drc::v1::CORRECTION_METHOD_DRC);
+    if (named.absolute) selection.add_methods(drc::v1::CORRECTION_METHOD_ABSOLUTE);
+    return selection;
   }
-  drc::v1::CorrectionSelection selection;
-  const bool successful =
-      name == "successful" || name == "all-successful" || name == "successful-interventions";
-  const bool whole = name == "whole" || name == "successful" || name == "all-successful";
-  selection.set_steps(whole ? drc::v1::CorrectionSelection::STEPS_WHOLE_EPISODE
-                            : drc::v1::CorrectionSelection::STEPS_INTERVENTIONS);
-  if (successful) selection.set_min_outcome_score(1.0);
-  if (name != "absolute") selection.add_methods(drc::v1::CORRECTION_METHOD_DRC);
-  if (name == "absolute" || name == "drc+absolute" || name == "all-successful" ||
-      name == "successful-interventions") {
-    selection.add_methods(drc::v1::CORRECTION_METHOD_ABSOLUTE);
-  }
-  return selection;
+  return absl::InvalidArgumentError("corrections '" + name.substr(0, 32) + "' is not " +
+                                    CorrectionSelectionChoices());
 }
 
 absl::StatusOr<drc::v1::TrainingConfig::Mixing> MixingNamed(const std::string& name) {

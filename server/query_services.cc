@@ -19,12 +19,11 @@ namespace {
 
 constexpr std::initializer_list<Role> kAnyRole = {Role::kOperator, Role::kViewer, Role::kArm,
                                                   Role::kTrainer};
-constexpr size_t kArtifactChunkBytes = 1u << 20;
 
-// Finishes `reactor` with the caller's error, or returns the caller.
+// Finishes `reactor` (a unary or streaming one) with the caller's error, or returns the caller.
+template <typename Reactor>
 std::optional<Caller> Authorize(const ServiceDeps& deps, grpc::CallbackServerContext* context,
-                                grpc::ServerUnaryReactor* reactor,
-                                std::initializer_list<Role> roles) {
+                                Reactor* reactor, std::initializer_list<Role> roles) {
   absl::StatusOr<Caller> caller = deps.tokens->Check(*context, roles);
   if (!caller.ok()) {
     reactor->Finish(ToGrpc(caller.status()));
@@ -434,7 +433,7 @@ grpc::ServerWriteReactor<v1::ArtifactChunk>* PoliciesService::GetPolicyArtifact(
           state->policy = std::move(policy);
         }
         const std::string& bytes = state->policy->artifact;
-        size_t n = std::min<size_t>(kArtifactChunkBytes, bytes.size() - state->offset);
+        size_t n = std::min<size_t>(limits::kArtifactChunkBytes, bytes.size() - state->offset);
         out->Clear();
         out->set_offset(state->offset);
         out->set_data(bytes.substr(state->offset, n));
@@ -460,11 +459,8 @@ class ImportReactor final : public grpc::ServerReadReactor<v1::ImportPolicyReque
   ImportReactor(const ServiceDeps& deps, grpc::CallbackServerContext* context,
                 v1::PolicyInfo* response)
       : deps_(deps), context_(context), response_(response) {
-    absl::StatusOr<Caller> caller = deps_.tokens->Check(*context, {Role::kOperator});
-    if (!caller.ok()) {
-      Finish(ToGrpc(caller.status()));
-      return;
-    }
+    std::optional<Caller> caller = Authorize(deps_, context, this, {Role::kOperator});
+    if (!caller) return;
     caller_name_ = caller->name;
     StartRead(&piece_);
   }
@@ -489,7 +485,8 @@ class ImportReactor final : public grpc::ServerReadReactor<v1::ImportPolicyReque
 
  private:
   absl::Status Append() {
-    if (pieces_++ == 0) {
+    if (first_piece_) {
+      first_piece_ = false;
       if (piece_.source().size() > kMaxTextLength) {
         return absl::InvalidArgumentError("source too long");
       }
@@ -544,7 +541,7 @@ class ImportReactor final : public grpc::ServerReadReactor<v1::ImportPolicyReque
   v1::PolicyInfo* response_;
   std::string caller_name_;
   v1::ImportPolicyRequest piece_;
-  int64_t pieces_ = 0;
+  bool first_piece_ = true;
   std::string source_;
   uint64_t declared_bytes_ = 0;
   std::string artifact_;
