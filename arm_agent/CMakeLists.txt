@@ -32,7 +32,7 @@ target_include_directories(drc_arm_agent PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(drc_arm_agent SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(drc_arm_agent
   PUBLIC drc_arm_link drc_policy_api drc_proto_convert absl::synchronization ${OpenCV_LIBS}
-  PRIVATE drc_log drc_warnings)
+  PRIVATE drc_log drc_scheduling drc_warnings)
 
 add_library(drc_arm_app STATIC arm_app.cc)
 target_link_libraries(drc_arm_app
@@ -41,7 +41,7 @@ target_link_libraries(drc_arm_app
           drc_warnings)
 
 add_executable(drc-arm main.cc)
-target_link_libraries(drc-arm PRIVATE drc_arm_app CLI11::CLI11 drc_warnings)
+target_link_libraries(drc-arm PRIVATE drc_arm_app drc_scheduling CLI11::CLI11 drc_warnings)
 
 drc_add_test(arm_link_test
   SOURCES spool_test.cc policy_assembler_test.cc spsc_ring_test.cc

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "arm_agent/arm_app.h"
+#include "common/scheduling.h"
 #include "core/correction.h"
 
 int main(int argc, char** argv) {
@@ -141,7 +142,20 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", options.link.tls_key_file, "this arm's private key (mutual TLS)");
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
+  int realtime_priority = 0;
+  app.add_option("--realtime-priority", realtime_priority,
+                 "SCHED_FIFO priority (1-98) of the control loop, the server link (operator "
+                 "input) and inference; recording and policy loading stay at normal priority; 0 = "
+                 "normal scheduling for all (docs/deployment.md, \"Real-time priority\")")
+      ->check(CLI::Range(0, drc::common::kMaxRealtimePriority))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  // Before any thread starts, so that the link's and gRPC's threads inherit it.
+  if (absl::Status status = drc::common::ApplyRealtimePriorityFlag(realtime_priority);
+      !status.ok()) {
+    std::cerr << "drc-arm: " << status.message() << "\n";
+    return 2;
+  }
   agent.hold_on_link_loss = on_link_loss == "hold";
 
   if (!token_file.empty()) {

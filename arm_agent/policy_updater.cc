@@ -6,6 +6,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/log.h"
+#include "common/scheduling.h"
 
 namespace drc::arm {
 
@@ -25,8 +26,10 @@ void PolicyUpdater::OnChunk(const drc::v1::PolicyChunk& chunk) {
     return;
   }
   Join();  // one load at a time, in push order
-  loader_ = std::thread(
-      [this, artifact = std::move(**assembled)]() mutable { Load(std::move(artifact)); });
+  loader_ = std::thread([this, artifact = std::move(**assembled)]() mutable {
+    common::UseNormalPriority();  // loading a policy is bulk work (common/scheduling.h)
+    Load(std::move(artifact));
+  });
 }
 
 void PolicyUpdater::Join() {

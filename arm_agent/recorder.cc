@@ -6,6 +6,7 @@
 
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
+#include "common/scheduling.h"
 #include "proto/convert.h"
 
 namespace drc::arm {
@@ -195,6 +196,7 @@ void Recorder::Persist(std::vector<drc::v1::StepRecord>& batch,
 }
 
 void Recorder::Loop() {
+  common::UseNormalPriority();  // spool writes are bulk work (common/scheduling.h)
   const int64_t telemetry_period_ns = PeriodNs(1.0 / options_.telemetry_hz);
   const int64_t frames_period_ns =
       PeriodNs(options_.telemetry_frames_hz > 0 ? 1.0 / options_.telemetry_frames_hz : 1e9);

@@ -166,30 +166,11 @@ void ServerLink::Reader(
         if (callbacks_.on_policy_chunk) callbacks_.on_policy_chunk(message.policy_chunk());
         break;
       case drc::v1::ServerToArm::kStepAck: {
-        const drc::v1::StepAck& ack = message.step_ack();
-        absl::Status status;
         {
-          absl::MutexLock lock(spool_mutex_);
-          status = spool_->Acknowledge(ack);
+          absl::MutexLock lock(&mutex_);
+          step_acks_.push_back(std::move(*message.mutable_step_ack()));
         }
-        if (!status.ok()) {
-          Log()->error("spool: {}", status.ToString());
-        } else {
-          if (ack.rejected_size() > 0) {
-            const drc::v1::RejectedStep& first = ack.rejected(0);
-            Log()->warn(
-                "the server rejected {} step(s) for good (first {}/{}: {}); moved to the "
-                "spool's quarantine, not sent again (drc-arm --list-quarantine --spool PATH "
-                "lists them)",
-                ack.rejected_size(), first.episode_id(), first.step_index(), first.reason());
-          }
-          for (const drc::v1::RejectedEpisodeEvent& event : ack.rejected_episode_events()) {
-            Log()->warn(
-                "the server rejected the {} of episode {} for good ({}); moved to the spool's "
-                "quarantine, not sent again",
-                event.start() ? "start" : "end", event.episode_id(), event.reason());
-          }
-        }
+        Wake();
         break;
       }
       case drc::v1::ServerToArm::kPing: {
@@ -206,6 +187,38 @@ void ServerLink::Reader(
     }
   }
   Wake();
+}
+
+void ServerLink::ApplyStepAcks() {
+  std::vector<drc::v1::StepAck> acks;
+  {
+    absl::MutexLock lock(&mutex_);
+    acks.swap(step_acks_);
+  }
+  for (const drc::v1::StepAck& ack : acks) {
+    absl::Status status;
+    {
+      absl::MutexLock lock(spool_mutex_);
+      status = spool_->Acknowledge(ack);
+    }
+    if (!status.ok()) {
+      Log()->error("spool: {}", status.ToString());
+      continue;
+    }
+    if (ack.rejected_size() > 0) {
+      const drc::v1::RejectedStep& first = ack.rejected(0);
+      Log()->warn(
+          "the server rejected {} step(s) for good (first {}/{}: {}); moved to the spool's "
+          "quarantine, not sent again (drc-arm --list-quarantine --spool PATH lists them)",
+          ack.rejected_size(), first.episode_id(), first.step_index(), first.reason());
+    }
+    for (const drc::v1::RejectedEpisodeEvent& event : ack.rejected_episode_events()) {
+      Log()->warn(
+          "the server rejected the {} of episode {} for good ({}); moved to the spool's "
+          "quarantine, not sent again",
+          event.start() ? "start" : "end", event.episode_id(), event.reason());
+    }
+  }
 }
 
 std::string ServerLink::RunConnection() {
@@ -263,6 +276,7 @@ std::string ServerLink::RunConnection() {
         *out.mutable_telemetry() = std::move(*telemetry);
         ok = ok && stream->Write(out);
       }
+      ApplyStepAcks();
       // Upload the spool in order; an episode event flushes the steps before it.
       std::vector<SpooledItem> items;
       if (connected_) {
@@ -323,6 +337,7 @@ std::string ServerLink::RunConnection() {
   // said nothing about why it could not log in (issue 18).
   if (reader.joinable() && !reader_done) context.TryCancel();
   if (reader.joinable()) reader.join();
+  ApplyStepAcks();  // what arrived last is not re-sent by the next connection
   const grpc::Status status = stream->Finish();
   {
     absl::MutexLock lock(&mutex_);

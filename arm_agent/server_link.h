@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
@@ -83,6 +84,8 @@ class ServerLink {
   // One connection: returns when it ends, with the reason.
   std::string RunConnection();
   void Reader(grpc::ClientReaderWriter<drc::v1::ArmToServer, drc::v1::ServerToArm>* stream);
+  // Applies the step acknowledgements the reader queued to the spool (on the sender's thread).
+  void ApplyStepAcks();
   void Wake();
 
   const LinkConfig config_;
@@ -106,6 +109,9 @@ class ServerLink {
   std::optional<drc::v1::Telemetry> telemetry_ ABSL_GUARDED_BY(mutex_);
   std::optional<drc::v1::PolicyAck> policy_ack_ ABSL_GUARDED_BY(mutex_);
   std::optional<uint64_t> pong_nonce_ ABSL_GUARDED_BY(mutex_);
+  // Received by the reader, applied by the sender: a spool transaction (a disk write) must never
+  // delay the operator input the reader delivers next.
+  std::vector<drc::v1::StepAck> step_acks_ ABSL_GUARDED_BY(mutex_);
   grpc::ClientContext* context_ ABSL_GUARDED_BY(mutex_) = nullptr;
 };
 

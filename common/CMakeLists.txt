@@ -35,3 +35,11 @@ target_include_directories(drc_sha256 PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_sha256 PRIVATE OpenSSL::Crypto drc_warnings)
 
 drc_add_test(sha256_test SOURCES sha256_test.cc LIBS drc_sha256)
+
+# drc_scheduling: real-time priority for the input path, normal for bulk threads
+# (common/scheduling.h).
+add_library(drc_scheduling STATIC scheduling.cc)
+target_include_directories(drc_scheduling PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_scheduling PUBLIC absl::status PRIVATE absl::strings drc_warnings)
+
+drc_add_test(scheduling_test SOURCES scheduling_test.cc LIBS drc_scheduling)

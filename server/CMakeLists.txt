@@ -26,12 +26,12 @@ target_include_directories(drc_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_server
   PUBLIC drc_proto drc_server_convert drc_storage drc_core gRPC::grpc++ absl::status absl::statusor
          absl::synchronization
-  PRIVATE drc_policy_artifact drc_file drc_tls gRPC::grpc++_reflection drc_log prometheus-cpp::pull absl::strings
+  PRIVATE drc_policy_artifact drc_file drc_scheduling drc_tls gRPC::grpc++_reflection drc_log prometheus-cpp::pull absl::strings
           absl::str_format drc_address drc_warnings)
 
 add_executable(drc-server main.cc)
 set_target_properties(drc-server PROPERTIES OUTPUT_NAME drc-server)
-target_link_libraries(drc-server PRIVATE drc_server CLI11::CLI11 spdlog::spdlog drc_warnings)
+target_link_libraries(drc-server PRIVATE drc_server drc_scheduling CLI11::CLI11 spdlog::spdlog drc_warnings)
 
 drc_add_test(server_test
   SOURCES attention_test.cc auth_test.cc convert_test.cc

@@ -2,7 +2,10 @@
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
 
+#include "common/scheduling.h"
 #include "server/server.h"
 #include "spdlog/spdlog.h"
 
@@ -65,11 +68,25 @@ int main(int argc, char** argv) {
                  "time faster than the wall clock, so the operator sees them as often)")
       ->check(CLI::Range(int64_t{1}, int64_t{1000}))
       ->capture_default_str();
+  int realtime_priority = 0;
+  app.add_option("--realtime-priority", realtime_priority,
+                 "SCHED_FIFO priority (1-98) of the threads that carry operator input and of those "
+                 "holding locks it takes (gRPC's, the hub's, the store writer); database queries "
+                 "stay at normal priority; 0 = normal scheduling for all (docs/deployment.md, "
+                 "\"Real-time priority\")")
+      ->check(CLI::Range(0, drc::common::kMaxRealtimePriority))
+      ->capture_default_str();
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  // Before any thread starts, so that gRPC's threads inherit it.
+  if (absl::Status status = drc::common::ApplyRealtimePriorityFlag(realtime_priority);
+      !status.ok()) {
+    std::fprintf(stderr, "drc-server: %s\n", std::string(status.message()).c_str());
+    return 2;
+  }
   spdlog::set_level(spdlog::level::from_str(log_level));
   o.images =
       images == "files" ? drc::storage::ImageStorage::kFiles : drc::storage::ImageStorage::kBlob;

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "absl/synchronization/mutex.h"
+#include "common/scheduling.h"
 #include "core/status_macros.h"
 
 namespace drc::server {
@@ -46,6 +47,9 @@ void ReaderPool::Shutdown() {
 }
 
 void ReaderPool::Loop(storage::Store* store) {
+  // Queries and exports run for seconds of CPU and share no lock with routed inputs (a deploy or
+  // rollback they start takes the registry lock once, briefly): below a real-time input path.
+  common::UseNormalPriority();
   for (;;) {
     Task task;
     {

@@ -78,6 +78,10 @@ Writer::Counters Writer::counters() const {
 }
 
 void Writer::Loop() {
+  // This thread keeps the priority it inherits (real-time under drc-server
+  // --realtime-priority): its done callbacks acknowledge steps on the arms' streams, whose locks
+  // every routed input takes, so at normal priority a preempted callback would hold inputs
+  // behind it (priority inversion). Its commits mostly wait on the disk, not the CPU.
   std::vector<Item> group;
   for (;;) {
     {

@@ -7,6 +7,7 @@ target_link_libraries(server_bench PRIVATE drc_server drc_warnings)
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(fleet_bench fleet_bench.cc)
 target_include_directories(fleet_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(fleet_bench PRIVATE drc_proto drc_child_process CLI11::CLI11 drc_warnings)
+target_link_libraries(fleet_bench PRIVATE drc_proto drc_child_process drc_scheduling CLI11::CLI11
+                                          drc_warnings)
 target_compile_definitions(fleet_bench PRIVATE DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>")
 add_dependencies(fleet_bench drc-server)

@@ -19,6 +19,13 @@
 //     fast as the server takes them.
 //
 //   fleet_bench [--arms 8] [--input-hz 500] [--seconds 10] [--ingest-seconds 5] [--hours 1]
+//               [--realtime-priority 0]
+//
+// --realtime-priority N runs every process's input path at SCHED_FIFO N, as a deployment with
+// drc-server --realtime-priority and drc-arm --realtime-priority does: drc-server gets the
+// flag, and the arm, console and floor processes (started by this driver, which switches itself
+// first) inherit the policy. The floor runs at the same priority as drc, so the ratio compares
+// like with like.
 //
 // The arms and the console share the machine with the server (2 cores here): the figures are a
 // deployment on one host, not the server alone.
@@ -44,6 +51,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/child_process.h"
+#include "common/scheduling.h"
 #include "tests/server/fake_clients.h"
 
 namespace {
@@ -123,6 +131,7 @@ class QueueWatch {
  public:
   explicit QueueWatch(int metrics_port)
       : thread_([this, metrics_port] {
+          drc::common::UseNormalPriority();  // the watcher is not part of the input path
           while (!stop_) {
             const std::string text = Scrape(metrics_port);
             {
@@ -446,7 +455,13 @@ std::optional<ChildProcess> StartConsole(const std::string& self, const fs::path
 }
 
 int RunDriver(const std::string& self, int arms, double hz, double seconds, double ingest_s,
-              int hours, const std::string& server_wrapper) {
+              int hours, const std::string& server_wrapper, int realtime_priority) {
+  // Every child started from here inherits it (arms, console, the floor's echo server).
+  if (absl::Status status = drc::common::ApplyRealtimePriorityFlag(realtime_priority);
+      !status.ok()) {
+    std::fprintf(stderr, "fleet_bench: %s\n", std::string(status.message()).c_str());
+    return 2;
+  }
   const fs::path dir = fs::temp_directory_path() / ("drc_fleet_bench_" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "tokens") << "operator " << kOperatorToken << "\narm " << kArmToken << "\n";
@@ -460,7 +475,9 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
                                           "--tokens",
                                           (dir / "tokens").string(),
                                           "--metrics",
-                                          "127.0.0.1:" + std::to_string(*metrics_port)};
+                                          "127.0.0.1:" + std::to_string(*metrics_port),
+                                          "--realtime-priority",
+                                          std::to_string(realtime_priority)};
   if (!server_wrapper.empty()) server_argv.insert(server_argv.begin(), server_wrapper);
   absl::StatusOr<ChildProcess> server =
       ChildProcess::StartCapturingStdout(server_argv, (dir / "server.log").string());
@@ -477,6 +494,10 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   const Rss rss_start = ReadRss(server->pid());
   std::printf("fleet_bench: %d arm processes, 1 console process, drc-server pid %d (logs in %s)\n",
               arms, server->pid(), dir.c_str());
+  std::printf("scheduling of every process's input path: %s\n",
+              realtime_priority > 0
+                  ? absl::StrCat("SCHED_FIFO ", realtime_priority, " (bulk threads normal)").c_str()
+                  : "normal (SCHED_OTHER)");
 
   // 1. Latency under the fleet's streams.
   // The arms stream through the console's inputs and then through the floor's ping-pong, so the
@@ -580,7 +601,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
 int main(int argc, char** argv) {
   CLI::App app{"drc-server under a fleet of arm processes, with a gRPC ping-pong floor"};
   std::string role = "driver", arm_id, mode = "stream", out, server_wrapper;
-  int arms = 8, port = 0, flood = 0, round = 0, hours = 1;
+  int arms = 8, port = 0, flood = 0, round = 0, hours = 1, realtime_priority = 0;
   double hz = 500.0, seconds = 10.0, ingest_s = 5.0;
   app.add_option("--role", role, "driver (default), or a child: arm, console, echo");
   app.add_option("--arms", arms, "arm processes")->check(CLI::Range(1, 256));
@@ -593,6 +614,9 @@ int main(int argc, char** argv) {
   app.add_option("--server-wrapper", server_wrapper,
                  "a program to run drc-server under, e.g. heaptrack (its RSS is then the "
                  "wrapper's)");
+  app.add_option("--realtime-priority", realtime_priority,
+                 "SCHED_FIFO priority of every process's input path (0: normal scheduling)")
+      ->check(CLI::Range(0, drc::common::kMaxRealtimePriority));
   app.add_option("--port", port, "(child) the server's port");
   app.add_option("--arm-id", arm_id, "(arm) its id");
   app.add_option("--mode", mode, "(arm) stream, ingest or hour");
@@ -605,5 +629,5 @@ int main(int argc, char** argv) {
   if (role == "arm") return RunArm(port, arm_id, mode, round, seconds, out);
   if (role == "console") return RunConsole(port, arms, hz, seconds, flood);
   if (role == "echo") return RunEcho();
-  return RunDriver(self, arms, hz, seconds, ingest_s, hours, server_wrapper);
+  return RunDriver(self, arms, hz, seconds, ingest_s, hours, server_wrapper, realtime_priority);
 }

@@ -53,7 +53,8 @@ set_tests_properties(learning_loop PROPERTIES TIMEOUT 600 LABELS e2e)
 
 # The systemd units and example configs of deploy/ run as written (temporary paths and ports).
 add_executable(deploy_units_test deploy_units_test.cc)
-target_link_libraries(deploy_units_test PRIVATE drc_child_process drc_file nlohmann_json::nlohmann_json
+target_link_libraries(deploy_units_test PRIVATE drc_child_process drc_file drc_scheduling
+  nlohmann_json::nlohmann_json
   drc_warnings GTest::gtest GTest::gtest_main)
 target_compile_definitions(deploy_units_test PRIVATE
   DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRC_BUILD_DIR="${PROJECT_BINARY_DIR}")

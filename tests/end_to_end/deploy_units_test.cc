@@ -9,6 +9,7 @@
 // tests/end_to_end/learning_loop_test.cc's mutual TLS case runs.)
 #include <unistd.h>
 
+#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -17,10 +18,12 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/child_process.h"
 #include "common/file.h"
+#include "common/scheduling.h"
 #include "gtest/gtest.h"
 
 namespace {
@@ -71,6 +74,13 @@ Unit ReadUnit(const fs::path& path) {
     if (word != "\\") unit.exec_start.push_back(word);
   }
   return unit;
+}
+
+// Whether this process may use SCHED_FIFO (asked on a thread of its own, which then ends).
+bool RealtimeAllowed() {
+  bool allowed = false;
+  std::thread([&] { allowed = drc::common::UseRealtimePriority(1).ok(); }).join();
+  return allowed;
 }
 
 class DeployUnitsTest : public ::testing::Test {
@@ -132,6 +142,15 @@ class DeployUnitsTest : public ::testing::Test {
         word = std::regex_replace(word, pattern, replacement);
       }
       argv.push_back(word);
+    }
+    // systemd grants the units LimitRTPRIO; a test run without that right (not root, no
+    // CAP_SYS_NICE) starts them with --realtime-priority 0 instead, and says so.
+    for (size_t i = 0; i + 1 < argv.size(); ++i) {
+      if (argv[i] == "--realtime-priority" && argv[i + 1] != "0" && !RealtimeAllowed()) {
+        std::printf("%s: no right to real-time scheduling here; --realtime-priority %s -> 0\n",
+                    unit_file.c_str(), argv[i + 1].c_str());
+        argv[i + 1] = "0";
+      }
     }
     // The build tree keeps each binary in its component's directory.
     static const std::map<std::string, std::string> kBinaryDirs = {

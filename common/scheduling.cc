@@ -1,0 +1,52 @@
+#include "common/scheduling.h"
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "absl/strings/str_cat.h"
+
+namespace drc::common {
+
+absl::Status UseRealtimePriority(int priority) {
+  if (priority < 1 || priority > kMaxRealtimePriority) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("real-time priority ", priority, " is outside 1..", kMaxRealtimePriority));
+  }
+  const sched_param param{.sched_priority = priority};
+  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (error == EPERM) {
+    return absl::PermissionDeniedError(absl::StrCat(
+        "SCHED_FIFO priority ", priority,
+        " is not allowed for this process: run it as root, grant it CAP_SYS_NICE (systemd: "
+        "AmbientCapabilities=CAP_SYS_NICE) or raise its real-time limit (ulimit -r ",
+        priority, ", systemd: LimitRTPRIO=", priority, "); or leave --realtime-priority at 0"));
+  }
+  if (error != 0) {
+    return absl::InternalError(
+        absl::StrCat("pthread_setschedparam(SCHED_FIFO, ", priority, "): ", std::strerror(error)));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ApplyRealtimePriorityFlag(int priority) {
+  return priority == 0 ? absl::OkStatus() : UseRealtimePriority(priority);
+}
+
+void UseNormalPriority() {
+  if (!RunsRealtime()) return;
+  const sched_param param{.sched_priority = 0};
+  // Lowering one's own priority is always allowed.
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+}
+
+bool RunsRealtime() {
+  int policy = SCHED_OTHER;
+  sched_param param{};
+  if (pthread_getschedparam(pthread_self(), &policy, &param) != 0) return false;
+  return policy == SCHED_FIFO || policy == SCHED_RR;
+}
+
+}  // namespace drc::common

@@ -1,0 +1,56 @@
+#include "common/scheduling.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+namespace drc::common {
+namespace {
+
+TEST(SchedulingTest, PrioritiesOutsideTheRangeAreRefusedWithoutChangingTheThread) {
+  for (int priority : {0, -1, kMaxRealtimePriority + 1}) {
+    const absl::Status status = UseRealtimePriority(priority);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << priority;
+    EXPECT_NE(status.message().find("outside 1.."), std::string::npos) << status;
+  }
+  EXPECT_FALSE(RunsRealtime());
+}
+
+TEST(SchedulingTest, NormalPriorityOnANormalThreadChangesNothing) {
+  UseNormalPriority();
+  EXPECT_FALSE(RunsRealtime());
+  // A flag left at 0 asks for nothing.
+  EXPECT_TRUE(ApplyRealtimePriorityFlag(0).ok());
+  EXPECT_FALSE(RunsRealtime());
+  EXPECT_EQ(ApplyRealtimePriorityFlag(-3).code(), absl::StatusCode::kInvalidArgument);
+}
+
+// Runs in a thread of its own, so the test process's main thread is never real-time.
+TEST(SchedulingTest, ThreadsInheritRealtimeAndBulkThreadsLeaveIt) {
+  std::thread([] {
+    const absl::Status status = UseRealtimePriority(5);
+    if (status.code() == absl::StatusCode::kPermissionDenied) {
+      // Without the right the thread stays as it was, and the message says how to grant it.
+      EXPECT_NE(status.message().find("CAP_SYS_NICE"), std::string::npos) << status;
+      EXPECT_FALSE(RunsRealtime());
+      return;
+    }
+    ASSERT_TRUE(status.ok()) << status;
+    EXPECT_TRUE(RunsRealtime());
+    bool child_realtime = false;
+    bool child_after_leaving = true;
+    std::thread([&] {
+      child_realtime = RunsRealtime();
+      UseNormalPriority();
+      child_after_leaving = RunsRealtime();
+    }).join();
+    EXPECT_TRUE(child_realtime) << "a thread started by a real-time thread inherits its policy";
+    EXPECT_FALSE(child_after_leaving);
+    EXPECT_TRUE(RunsRealtime()) << "leaving changes only the calling thread";
+    UseNormalPriority();
+    EXPECT_FALSE(RunsRealtime());
+  }).join();
+}
+
+}  // namespace
+}  // namespace drc::common
