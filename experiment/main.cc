@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--corrections", options.corrections,
                  "what the rounds retrain on: " + drc::convert::CorrectionSelectionChoices() +
-                     " (see docs/policy.md); default: each task's own (harvest absolute, wipe "
-                     "whole)");
+                     " (see docs/policy.md)")
+      ->capture_default_str();
   app.add_option("--mixing", options.mixing,
                  "how each update's batches mix demonstrations and corrections: equal (half "
                  "each, the paper's) or proportional (every sample equally likely)")

@@ -631,7 +631,7 @@ class Protocol {
     DRC_RETURN_IF_ERROR(Demonstrate(task, object, seed));
     DRC_ASSIGN_OR_RETURN(json demo_quality, Success(fleet_.client(), task, task + "-demo", ""));
     out["demonstrations"] = demo_quality;
-    out["corrections"] = options_.CorrectionsFor(task);
+    out["corrections"] = options_.corrections;
     seed += 1000;
 
     // 2. Pretraining.
@@ -656,7 +656,7 @@ class Protocol {
         DRC_RETURN_IF_ERROR(Ablation(*policy, out));
       }
       const std::string parent = options_.retrain_from == "pretrained" ? pretrained : *policy;
-      policy = Train(parent, options_.update_epochs, round + 1, options_.CorrectionsFor(task), out);
+      policy = Train(parent, options_.update_epochs, round + 1, options_.corrections, out);
       if (!policy.ok()) return policy.status();
     }
     seed += 20000 + 10000 * static_cast<uint64_t>(options_.rounds);
@@ -950,9 +950,9 @@ class Protocol {
                            InSceneOrder(fleet_.client(), LabelFilter(task_, label)));
       corrected_ids_ = base_corrections;
       for (const std::string& id : Ids(episodes)) corrected_ids_.push_back(id);
-      DRC_ASSIGN_OR_RETURN(std::string adapted,
-                           Train(policy, options_.update_epochs, options_.rounds + 1,
-                                 options_.CorrectionsFor(task_), out));
+      DRC_ASSIGN_OR_RETURN(
+          std::string adapted,
+          Train(policy, options_.update_epochs, options_.rounds + 1, options_.corrections, out));
       DRC_RETURN_IF_ERROR(evaluate_all(adapted, "adapted-" + object));
     }
     corrected_ids_ = base_corrections;
@@ -973,11 +973,6 @@ class Protocol {
 };
 
 }  // namespace
-
-std::string ExperimentOptions::CorrectionsFor(const std::string& task) const {
-  if (!corrections.empty()) return corrections;
-  return task == "wipe" ? "whole" : "absolute";
-}
 
 void ExperimentOptions::ApplyQuick() {
   demos = 3;
@@ -1013,11 +1008,8 @@ absl::Status ExperimentOptions::Validate() const {
     return absl::InvalidArgumentError("--policy-pose must be measured or uncorrected, not '" +
                                       policy_pose + "'");
   }
-  for (const std::string& task : tasks) {
-    if (absl::Status s = convert::CorrectionSelectionNamed(CorrectionsFor(task)).status();
-        !s.ok()) {
-      return absl::InvalidArgumentError("--" + std::string(s.message()));
-    }
+  if (absl::Status s = convert::CorrectionSelectionNamed(corrections).status(); !s.ok()) {
+    return absl::InvalidArgumentError("--" + std::string(s.message()));
   }
   if (retrain_from != "previous" && retrain_from != "pretrained") {
     return absl::InvalidArgumentError("--retrain-from must be previous or pretrained, not '" +

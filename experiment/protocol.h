@@ -80,9 +80,13 @@ struct ExperimentOptions {
   // of every DRC episode: the paper's D_H as this project first read it), "successful" (whole
   // DRC episodes that succeeded), "all-successful" (whole corrected episodes of either method that
   // succeeded), "successful-interventions" (their held, decaying and takeover steps),
-  // "drc+absolute" (the intervention steps of both). Empty (the default): each task's own,
-  // CorrectionsFor().
-  std::string corrections;
+  // "drc+absolute" (the intervention steps of both). The default, "all-successful", is the one
+  // mode measured to teach from a weak start and to lose nothing at the default start (the
+  // tenth and eleventh passes of docs/results/issue11: harvest from 5 demonstrations 20 -> 49/60
+  // and 31 -> 47/60 on seeds 1-3 and 4-6; from 20 demonstrations not below the earlier per-task
+  // defaults on the same scenes: harvest 50/60 against absolute's 47, wipe 24/30 against whole's
+  // 21).
+  std::string corrections = "all-successful";
   // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
   // "proportional" (proto/convert.h, MixingNamed).
   std::string mixing = "equal";
@@ -106,11 +110,6 @@ struct ExperimentOptions {
   // drc-policy --threads. 1 since 2026-12-17 (issue 17: faster on 2 cores); the results runs
   // before that date used 2, which repeats them exactly.
   int trainer_threads = 1;
-
-  // `corrections` when given, else the task's own: what its seed-1 ablation found teaching
-  // (docs/results/issue11): harvest "absolute" (16/20 after one update against 10/20 for the
-  // pretrained policy; whole DRC episodes 8/20), wipe "whole" (6/10 against 1/10; absolute 1/10).
-  std::string CorrectionsFor(const std::string& task) const;
 
   // Shrinks the protocol for --quick (same code path, fewer episodes and epochs).
   void ApplyQuick();
