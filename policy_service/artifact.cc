@@ -1,6 +1,7 @@
 #include "policy_service/artifact.h"
 
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
 
@@ -57,7 +58,9 @@ nlohmann::json ToJson(const ArtifactMetadata& m) {
        {{"observation_min", n.observation_min},
         {"observation_max", n.observation_max},
         {"action_min", n.action_min},
-        {"action_max", n.action_max}}},
+        {"action_max", n.action_max},
+        {"sample_min", n.sample_min},
+        {"sample_max", n.sample_max}}},
       {"demo_episode_ids", m.demo_episode_ids},
       {"corrected_episode_ids", m.corrected_episode_ids},
       {"loss_curve", m.loss_curve},
@@ -100,6 +103,9 @@ ArtifactMetadata FromJson(const nlohmann::json& j) {
   m.normalization.observation_max = n.at("observation_max").get<std::vector<float>>();
   m.normalization.action_min = n.at("action_min").get<std::vector<float>>();
   m.normalization.action_max = n.at("action_max").get<std::vector<float>>();
+  // Absent from artifacts written before 2026-12-23: the [-1, 1] box.
+  m.normalization.sample_min = n.value("sample_min", std::vector<float>{});
+  m.normalization.sample_max = n.value("sample_max", std::vector<float>{});
   m.demo_episode_ids = j.at("demo_episode_ids").get<std::vector<std::string>>();
   m.corrected_episode_ids = j.at("corrected_episode_ids").get<std::vector<std::string>>();
   m.loss_curve = j.at("loss_curve").get<std::vector<double>>();
@@ -143,6 +149,16 @@ absl::Status ValidateMetadata(const ArtifactMetadata& m) {
       n.action_min.size() != static_cast<size_t>(kActionDim) ||
       n.action_max.size() != static_cast<size_t>(kActionDim)) {
     return absl::InvalidArgumentError("artifact normalisation does not match its spec");
+  }
+  if (n.sample_min.size() != n.sample_max.size() ||
+      (!n.sample_min.empty() && n.sample_min.size() != static_cast<size_t>(kActionDim))) {
+    return absl::InvalidArgumentError("artifact sample box does not match its spec");
+  }
+  for (size_t i = 0; i < n.sample_min.size(); ++i) {
+    if (!(n.sample_min[i] <= -1.0f && n.sample_max[i] >= 1.0f) || !std::isfinite(n.sample_min[i]) ||
+        !std::isfinite(n.sample_max[i])) {
+      return absl::InvalidArgumentError("artifact sample box must be finite and contain [-1, 1]");
+    }
   }
   return absl::OkStatus();
 }

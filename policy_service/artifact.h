@@ -61,6 +61,14 @@ struct Normalization {
   // kActionDim entries each.
   std::vector<float> action_min;
   std::vector<float> action_max;
+  // Where the diffusion sampler clips each normalised action dimension (kActionDim entries each,
+  // or both empty for [-1, 1]: a policy trained from scratch, and artifacts written before
+  // 2026-12-23). A warm start keeps the parent's normalisation, which maps new data outside the
+  // parent's range beyond [-1, 1]; an update that trains widens its parent's box to cover its
+  // training data there, so the corrections that reach outside the demonstrations' range (a
+  // stain further left than any demonstrated one) can be learned (docs/policy.md).
+  std::vector<float> sample_min;
+  std::vector<float> sample_max;
 };
 
 struct ArtifactMetadata {

@@ -106,7 +106,8 @@ torch::Tensor Diffusion::TrainingLoss(Denoiser& denoiser, const torch::Tensor& c
 }
 
 torch::Tensor Diffusion::Sample(Denoiser& denoiser, const torch::Tensor& observation,
-                                const torch::Tensor& noise, int inference_steps) const {
+                                const torch::Tensor& noise, int inference_steps,
+                                const torch::Tensor& box_min, const torch::Tensor& box_max) const {
   const std::vector<int> steps = schedule_.DdimTimesteps(inference_steps);
   const int ratio = schedule_.train_timesteps() / static_cast<int>(steps.size());
   const std::vector<double>& alphas_cumprod = schedule_.alphas_cumprod();
@@ -117,10 +118,12 @@ torch::Tensor Diffusion::Sample(Denoiser& denoiser, const torch::Tensor& observa
     const double alpha_bar_prev = t - ratio >= 0 ? alphas_cumprod[t - ratio] : 1.0;
     const torch::Tensor timesteps = torch::full({x.size(0)}, t, torch::kInt64);
     const torch::Tensor predicted = denoiser->forward(x, timesteps, embedding);
-    const torch::Tensor clean =
+    const torch::Tensor estimate =
         (predict_sample_ ? predicted
-                         : (x - std::sqrt(1.0 - alpha_bar) * predicted) / std::sqrt(alpha_bar))
-            .clamp(-1.0, 1.0);
+                         : (x - std::sqrt(1.0 - alpha_bar) * predicted) / std::sqrt(alpha_bar));
+    const torch::Tensor clean = box_min.defined()
+                                    ? torch::max(torch::min(estimate, box_max), box_min)
+                                    : estimate.clamp(-1.0, 1.0);
     // The noise re-derived from the clipped estimate keeps the step on the DDIM path.
     const torch::Tensor epsilon = (x - std::sqrt(alpha_bar) * clean) / std::sqrt(1.0 - alpha_bar);
     x = std::sqrt(alpha_bar_prev) * clean + std::sqrt(1.0 - alpha_bar_prev) * epsilon;
@@ -328,7 +331,7 @@ class LearnedPolicy final : public Policy {
             torch::from_blob(noise.data(), {1, sample_dim}, torch::kFloat32);
         internal::Denoiser denoiser = networks_.denoiser;
         result = diffusion_.Sample(denoiser, observation_tensor, noise_tensor,
-                                   metadata_.model_config.inference_steps);
+                                   metadata_.model_config.inference_steps, box_min_, box_max_);
       } else if (networks_.mlp) {
         internal::MlpActor mlp = networks_.mlp;
         result = mlp->forward(observation_tensor);
@@ -364,6 +367,17 @@ class LearnedPolicy final : public Policy {
   const AffineMap observation_map_;
   const AffineMap action_map_;
   const internal::Diffusion diffusion_;
+  // The artifact's sample box over a whole chunk ([1, horizon * kActionDim] each); undefined
+  // for [-1, 1].
+  const torch::Tensor box_min_ = ChunkBox(metadata_.normalization.sample_min);
+  const torch::Tensor box_max_ = ChunkBox(metadata_.normalization.sample_max);
+
+  torch::Tensor ChunkBox(const std::vector<float>& per_dimension) const {
+    if (per_dimension.empty()) return {};
+    return torch::tensor(per_dimension)
+        .repeat({metadata_.spec.prediction_horizon})
+        .reshape({1, metadata_.spec.prediction_horizon * kActionDim});
+  }
 };
 
 }  // namespace

@@ -68,9 +68,12 @@ class Diffusion {
   torch::Tensor TrainingLoss(Denoiser& denoiser, const torch::Tensor& clean,
                              const torch::Tensor& observation) const;
 
-  // Denoises `noise` [B, sample_dim] into samples in [-1, 1] with `inference_steps` DDIM steps.
+  // Denoises `noise` [B, sample_dim] into samples with `inference_steps` DDIM steps, each step's
+  // clean estimate clipped to [box_min, box_max] ([1, sample_dim] each), or to [-1, 1] when
+  // they are undefined.
   torch::Tensor Sample(Denoiser& denoiser, const torch::Tensor& observation,
-                       const torch::Tensor& noise, int inference_steps) const;
+                       const torch::Tensor& noise, int inference_steps,
+                       const torch::Tensor& box_min = {}, const torch::Tensor& box_max = {}) const;
 
   const NoiseSchedule& schedule() const { return schedule_; }
 

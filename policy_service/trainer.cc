@@ -100,6 +100,26 @@ PoolTensors MakePoolTensors(const std::vector<TrainingEpisode>& episodes,
   return tensors;
 }
 
+// Widens the sample box the artifact inherited from its parent (empty = [-1, 1]) to every
+// normalised action of the training data: under the parent's normalisation, data outside the
+// parent's range lies beyond [-1, 1], and a sampler clipped there could never learn to reach it.
+void WidenSampleBox(const PoolTensors& demo, const PoolTensors& corrected, Normalization& n) {
+  if (n.sample_min.empty()) {
+    n.sample_min.assign(kActionDim, -1.0f);
+    n.sample_max.assign(kActionDim, 1.0f);
+  }
+  for (const PoolTensors* pool : {&demo, &corrected}) {
+    if (pool->count == 0) continue;
+    const torch::Tensor per_dimension = pool->actions.reshape({-1, kActionDim});
+    const torch::Tensor low = std::get<0>(per_dimension.min(0));
+    const torch::Tensor high = std::get<0>(per_dimension.max(0));
+    for (int i = 0; i < kActionDim; ++i) {
+      n.sample_min[i] = std::min(n.sample_min[i], low[i].item<float>());
+      n.sample_max[i] = std::max(n.sample_max[i], high[i].item<float>());
+    }
+  }
+}
+
 torch::Tensor Gather(const torch::Tensor& demo, const std::vector<int64_t>& demo_indices,
                      const torch::Tensor& corrected,
                      const std::vector<int64_t>& corrected_indices) {
@@ -203,6 +223,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
   // inputs to the same outputs, and new data outside its ranges lands beyond [-1, 1] (learnable
   // by the MLP; the diffusion sampler clips its chunk to [-1, 1], i.e. to the parent's range).
   // Widening the ranges instead would change what every weight means before the first step.
+  // The sampler's clip box is widened instead (WidenSampleBox), once the update trains.
   metadata.normalization =
       parent ? parent->metadata.normalization : ComputeNormalization(dataset, feature_count);
   for (const TrainingEpisode& e : dataset.demos) metadata.demo_episode_ids.push_back(e.episode_id);
@@ -228,6 +249,7 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
     const PoolTensors demo = MakePoolTensors(dataset.demos, layout, observation_map, action_map);
     const PoolTensors corrected =
         MakePoolTensors(dataset.corrected, layout, observation_map, action_map);
+    if (parent && epochs > 0) WidenSampleBox(demo, corrected, metadata.normalization);
 
     torch::manual_seed(options.seed);
     internal::Networks networks = internal::MakeNetworks(metadata.spec, config);

@@ -276,6 +276,7 @@ TEST(TrainerTest, ZeroEpochWarmStartReproducesTheParentOnNewData) {
     ASSERT_TRUE(child.ok()) << child.status();
     EXPECT_EQ(child->metadata.normalization.action_max, parent->metadata.normalization.action_max);
     EXPECT_TRUE(child->metadata.loss_curve.empty());
+    EXPECT_TRUE(child->metadata.normalization.sample_min.empty()) << "no training, no new box";
 
     absl::StatusOr<std::unique_ptr<Policy>> before = LoadPolicy(parent->artifact, ReachingSpec());
     absl::StatusOr<std::unique_ptr<Policy>> after = LoadPolicy(child->artifact, ReachingSpec());
@@ -298,6 +299,43 @@ TEST(TrainerTest, ZeroEpochWarmStartReproducesTheParentOnNewData) {
     }
     EXPECT_GT(compared, 10);
   }
+}
+
+// Under the parent's normalisation corrections 10 cm beyond the demonstrations' x range lie
+// beyond [-1, 1]; an update that trains widens the sampler's box to them (and no further), so a
+// diffusion child can put its targets there, and the box survives the artifact's round trip.
+TEST(TrainerTest, AnUpdateThatTrainsWidensTheSampleBoxToItsData) {
+  Dataset dataset = ReachingDataset(3, 7);
+  absl::StatusOr<TrainingResult> parent =
+      TrainPolicy(dataset, SmallOptions("diffusion", 3), "", nullptr, nullptr);
+  ASSERT_TRUE(parent.ok()) << parent.status();
+  EXPECT_TRUE(parent->metadata.normalization.sample_min.empty()) << "from scratch: [-1, 1]";
+  double corrected_max_x = -1e9;
+  dataset.corrected = MakeEpisodes(ReachingTask{}, 2, 900);
+  for (TrainingEpisode& episode : dataset.corrected) {
+    for (TrainingStep& step : episode.steps) {
+      step.executed_action.pose.translation_m.x() += 0.10;
+      corrected_max_x = std::max(corrected_max_x, step.executed_action.pose.translation_m.x());
+    }
+  }
+  TrainingOptions update = SmallOptions("diffusion", 1);
+  update.version = "v2";
+  update.parent_version = "v1";
+  absl::StatusOr<TrainingResult> child =
+      TrainPolicy(dataset, update, parent->artifact, nullptr, nullptr);
+  ASSERT_TRUE(child.ok()) << child.status();
+  const Normalization& n = child->metadata.normalization;
+  EXPECT_EQ(n.action_max, parent->metadata.normalization.action_max) << "normalisation kept";
+  ASSERT_EQ(n.sample_max.size(), static_cast<size_t>(kActionDim));
+  const double half_range = 0.5 * (n.action_max[0] - n.action_min[0]);
+  const double centre = 0.5 * (n.action_max[0] + n.action_min[0]);
+  EXPECT_NEAR(n.sample_max[0], (corrected_max_x - centre) / half_range, 1e-4);
+  EXPECT_GT(n.sample_max[0], 1.5f);
+  for (int i = 0; i < kActionDim; ++i) EXPECT_LE(n.sample_min[i], -1.0f) << i;
+  absl::StatusOr<Artifact> decoded = DecodeArtifact(child->artifact);
+  ASSERT_TRUE(decoded.ok()) << decoded.status();
+  EXPECT_EQ(decoded->metadata.normalization.sample_max, n.sample_max);
+  EXPECT_TRUE(LoadPolicy(child->artifact, ReachingSpec()).ok());
 }
 
 }  // namespace
