@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <tuple>
+#include <vector>
+
 #include "common/sha256.h"
 #include "policy_service/dataset.h"
 
@@ -21,6 +25,9 @@ ArtifactMetadata SampleMetadata() {
   m.normalization.observation_max = std::vector<float>(FrameDim(2), 2.25f);
   m.normalization.action_min = std::vector<float>(kActionDim, 0.125f);
   m.normalization.action_max = std::vector<float>(kActionDim, 0.75f);
+  m.normalization.sample_min = std::vector<float>(kActionDim, -1.0f);
+  m.normalization.sample_min[0] = -1.75f;
+  m.normalization.sample_max = std::vector<float>(kActionDim, 1.25f);
   m.demo_episode_ids = {"a-1", "a-2"};
   m.corrected_episode_ids = {"b-1"};
   m.loss_curve = {0.9, 0.5, 0.123456789012345};
@@ -54,6 +61,8 @@ TEST(ArtifactTest, RoundTripKeepsEveryField) {
   EXPECT_EQ(d.model_config.hidden_dim, 64);
   EXPECT_EQ(d.normalization.observation_min, m.normalization.observation_min);
   EXPECT_EQ(d.normalization.action_max, m.normalization.action_max);
+  EXPECT_EQ(d.normalization.sample_min, m.normalization.sample_min);
+  EXPECT_EQ(d.normalization.sample_max, m.normalization.sample_max);
   EXPECT_EQ(d.demo_episode_ids, m.demo_episode_ids);
   EXPECT_EQ(d.corrected_episode_ids, m.corrected_episode_ids);
   EXPECT_EQ(d.loss_curve, m.loss_curve);
@@ -88,6 +97,20 @@ TEST(ArtifactTest, IntactButMalformedMetadataIsInvalidArgument) {
             absl::StatusCode::kInvalidArgument);
   m = SampleMetadata();
   m.normalization.action_min.pop_back();
+  EXPECT_EQ(DecodeArtifact(EncodeArtifact(m, "p")).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  // A sample box must give every action dimension a finite range that contains [-1, 1].
+  for (const auto& [dimension, low, high] : std::vector<std::tuple<size_t, float, float>>{
+           {0, -0.5f, 1.0f}, {3, -1.0f, 0.9f}, {6, -1.0f, INFINITY}}) {
+    m = SampleMetadata();
+    m.normalization.sample_min[dimension] = low;
+    m.normalization.sample_max[dimension] = high;
+    EXPECT_EQ(DecodeArtifact(EncodeArtifact(m, "p")).status().code(),
+              absl::StatusCode::kInvalidArgument)
+        << dimension;
+  }
+  m = SampleMetadata();
+  m.normalization.sample_max.pop_back();
   EXPECT_EQ(DecodeArtifact(EncodeArtifact(m, "p")).status().code(),
             absl::StatusCode::kInvalidArgument);
   m = SampleMetadata();
