@@ -221,9 +221,9 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
   const ModelConfig& config = metadata.model_config;
   // A warm start keeps the parent's normalisation exactly: the parent's weights map the same
   // inputs to the same outputs, and new data outside its ranges lands beyond [-1, 1] (learnable
-  // by the MLP; the diffusion sampler clips its chunk to [-1, 1], i.e. to the parent's range).
-  // Widening the ranges instead would change what every weight means before the first step.
-  // The sampler's clip box is widened instead (WidenSampleBox), once the update trains.
+  // by the MLP; for the diffusion policy an update that trains widens the sampler's clip box to
+  // it, WidenSampleBox). Widening the ranges instead would change what every weight means
+  // before the first step.
   metadata.normalization =
       parent ? parent->metadata.normalization : ComputeNormalization(dataset, feature_count);
   for (const TrainingEpisode& e : dataset.demos) metadata.demo_episode_ids.push_back(e.episode_id);

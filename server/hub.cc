@@ -83,8 +83,9 @@ void Hub::Stop() {
 void Hub::Loop() {
   // This thread keeps the priority it inherits (real-time with --realtime-priority): it holds
   // the registry lock that every routed input takes, and at normal priority a Tick preempted by
-  // other work would hold the inputs behind it (priority inversion; fleet_bench measured p99
-  // 1.1-2.2 ms with this thread normal against 0.4 ms with it real-time, loaded host).
+  // other work would hold the inputs behind it (priority inversion). fleet_bench on a loaded
+  // host (load average 20-35) measured p99 1.1-2.2 ms with this thread, the store writer and the
+  // training and housekeeping threads at normal priority, 0.5-1.0 ms with them real-time.
   // Views every view period and pings every ping period; wake at the finer of the two.
   auto period =
       std::chrono::nanoseconds(std::min(options_.view_period_ns, options_.ping_period_ns));
