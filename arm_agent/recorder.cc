@@ -196,7 +196,9 @@ void Recorder::Persist(std::vector<drc::v1::StepRecord>& batch,
 }
 
 void Recorder::Loop() {
-  common::UseNormalPriority();  // spool writes are bulk work (common/scheduling.h)
+  // Spool writes are bulk work (common/scheduling.h). The control loop waits on this thread only
+  // when the ring is full, 1024 steps (102 s at 10 Hz) behind: normal priority cannot hold it up.
+  common::UseNormalPriority();
   const int64_t telemetry_period_ns = PeriodNs(1.0 / options_.telemetry_hz);
   const int64_t frames_period_ns =
       PeriodNs(options_.telemetry_frames_hz > 0 ? 1.0 / options_.telemetry_frames_hz : 1e9);
