@@ -2,12 +2,14 @@
 #define DRC_COMMON_SCHEDULING_H_
 
 // Real-time scheduling for the threads that carry an operator's correction (drc-server's gRPC
-// threads, an arm's link and control loop, a console's input), and normal scheduling for the
-// bulk work beside them (the store's writer and readers, recording, inference, policy loading).
+// threads, an arm's link and control loop) and for those holding locks they take, and normal
+// scheduling for the bulk work beside them that shares none (the server's query readers, the
+// arm's recorder and policy loading). Which thread is which is written where it starts.
 //
 // Why: on a loaded host the Linux fair scheduler lets a woken thread wait for the running one's
-// time slice, so a correction's p99 is the slice (1-15 ms measured here), not the network's
-// ~0.2 ms. A SCHED_FIFO thread preempts fair threads as soon as it wakes (bench/server/fleet_bench
+// time slice, so a correction's p99 is the slice (14-56 ms measured here under load), not the
+// network's ~0.2 ms. A SCHED_FIFO thread preempts fair threads as soon as it wakes
+// (bench/server/fleet_bench
 // --realtime-priority; docs/deployment.md "Real-time priority").
 //
 // Threads inherit the policy of the thread that creates them. A program that wants its input
@@ -15,7 +17,7 @@
 // later (gRPC's included) inherits it; each bulk thread calls UseNormalPriority as it starts,
 // which does nothing when the process never asked for real-time.
 //
-// Thread-safety: both functions change only the calling thread; safe from any thread.
+// Thread-safety: the functions change or read only the calling thread; safe from any thread.
 
 #include "absl/status/status.h"
 
