@@ -14,6 +14,7 @@ add_library(drc_server STATIC
   arm_link_service.cc
   attention.cc
   auth.cc
+  heap_trim.cc
   hub.cc
   metrics.cc
   operator_service.cc
@@ -34,5 +35,5 @@ set_target_properties(drc-server PROPERTIES OUTPUT_NAME drc-server)
 target_link_libraries(drc-server PRIVATE drc_server drc_scheduling CLI11::CLI11 spdlog::spdlog drc_warnings)
 
 drc_add_test(server_test
-  SOURCES attention_test.cc auth_test.cc convert_test.cc
+  SOURCES attention_test.cc auth_test.cc convert_test.cc heap_trim_test.cc
   LIBS drc_server)

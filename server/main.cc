@@ -68,6 +68,11 @@ int main(int argc, char** argv) {
                  "time faster than the wall clock, so the operator sees them as often)")
       ->check(CLI::Range(int64_t{1}, int64_t{1000}))
       ->capture_default_str();
+  app.add_option("--heap-trim-period-s", o.heap_trim_period_s,
+                 "every this many seconds, return the pages of freed heap memory to the system, so "
+                 "the resident size stays flat after bursts of traffic (0 = never)")
+      ->check(CLI::Range(0, 3600))
+      ->capture_default_str();
   int realtime_priority = 0;
   app.add_option("--realtime-priority", realtime_priority,
                  "SCHED_FIFO priority (1-98) of the threads that carry operator input and of those "

@@ -1,5 +1,6 @@
 #include "server/metrics.h"
 
+#include <malloc.h>
 #include <prometheus/counter.h>
 #include <prometheus/exposer.h>
 #include <prometheus/gauge.h>
@@ -86,6 +87,39 @@ Metrics::Metrics() : registry_(std::make_shared<prometheus::Registry>()) {
                         .Help("Steps and events queued for the store writer, not yet committing")
                         .Register(r)
                         .Add({});
+  heap_in_use_ = &BuildGauge()
+                      .Name("drc_heap_in_use_bytes")
+                      .Help(
+                          "Bytes allocated with malloc and not freed (every arena, mmapped blocks "
+                          "included)")
+                      .Register(r)
+                      .Add({});
+  heap_free_ = &BuildGauge()
+                    .Name("drc_heap_free_bytes")
+                    .Help("Freed bytes that malloc keeps in its arenas rather than returning them")
+                    .Register(r)
+                    .Add({});
+  sqlite_memory_ = &BuildGauge()
+                        .Name("drc_sqlite_memory_bytes")
+                        .Help("Bytes SQLite holds in this process (page caches, statements)")
+                        .Register(r)
+                        .Add({});
+  heap_trim_ = &BuildHistogram()
+                    .Name("drc_heap_trim_seconds")
+                    .Help("Returns of freed heap memory to the system (malloc_trim), by duration")
+                    .Register(r)
+                    .Add({}, prometheus::Histogram::BucketBoundaries{1e-4, 2e-4, 5e-4, 1e-3, 2e-3,
+                                                                     5e-3, 1e-2, 2e-2, 5e-2});
+  heap_trim_max_ = &BuildGauge()
+                        .Name("drc_heap_trim_seconds_max")
+                        .Help("Longest return of freed heap memory to the system (malloc_trim)")
+                        .Register(r)
+                        .Add({});
+  heap_trimmed_ = &BuildCounter()
+                       .Name("drc_heap_trimmed_bytes_total")
+                       .Help("Resident bytes given back to the system by the heap trims")
+                       .Register(r)
+                       .Add({});
   auto& jobs = BuildGauge().Name("drc_training_jobs").Help("Training jobs by state").Register(r);
   const char* states[5] = {"queued", "running", "succeeded", "failed", "cancelled"};
   for (int i = 0; i < 5; ++i) jobs_[i] = &jobs.Add({{"state", states[i]}});
@@ -157,6 +191,24 @@ Metrics::StepTotals Metrics::step_totals() const {
 }
 void Metrics::CountBadMessage() { bad_messages_->Increment(); }
 void Metrics::CountStaleInput() { stale_inputs_->Increment(); }
+void Metrics::SampleMemory(int64_t sqlite_bytes) {
+  const struct mallinfo2 heap = mallinfo2();
+  heap_in_use_->Set(static_cast<double>(heap.uordblks + heap.hblkhd));
+  heap_free_->Set(static_cast<double>(heap.fordblks));
+  sqlite_memory_->Set(static_cast<double>(sqlite_bytes));
+}
+
+void Metrics::ObserveHeapTrim(const HeapTrim& trim) {
+  const double seconds = trim.seconds;
+  heap_trim_->Observe(seconds);
+  heap_trimmed_->Increment(static_cast<double>(trim.released_bytes));
+  // One caller (the housekeeping thread): load and store need no compare-exchange.
+  if (seconds > longest_trim_s_.load()) {
+    longest_trim_s_.store(seconds);
+    heap_trim_max_->Set(seconds);
+  }
+}
+
 void Metrics::SetDbSize(int64_t bytes) { db_size_->Set(static_cast<double>(bytes)); }
 void Metrics::SetArmLinkQueueMax(size_t messages) {
   arm_link_queue_max_->Set(static_cast<double>(messages));

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "server/heap_trim.h"
 
 namespace prometheus {
 class Counter;
@@ -78,6 +79,15 @@ class Metrics {
   void SetArmLinkQueueMax(size_t messages);
   void SetWriterQueued(size_t weight);
   void SetJobs(int queued, int running, int succeeded, int failed, int cancelled);
+  // Where the process's memory is, for a resident size that must stay flat under a steady load:
+  // drc_heap_in_use_bytes and drc_heap_free_bytes (glibc's mallinfo2, every arena; free is what
+  // malloc holds and has not returned to the system) and drc_sqlite_memory_bytes (SQLite's own
+  // allocations, page caches included, given by the caller). Reads every arena under its lock:
+  // call about once a second, not per message.
+  void SampleMemory(int64_t sqlite_bytes);
+  // One return of freed heap pages to the system: drc_heap_trim_seconds (histogram), _max (the
+  // longest since the start) and drc_heap_trimmed_bytes_total.
+  void ObserveHeapTrim(const HeapTrim& trim);
   // Called about once a second: turns the message counts into drc_messages_per_second.
   void UpdateRates(double elapsed_s);
 
@@ -105,6 +115,13 @@ class Metrics {
   prometheus::Gauge* arm_link_queue_max_;
   prometheus::Gauge* writer_queued_;
   prometheus::Gauge* jobs_[5];
+  prometheus::Gauge* heap_in_use_;
+  prometheus::Gauge* heap_free_;
+  prometheus::Gauge* sqlite_memory_;
+  prometheus::Histogram* heap_trim_;
+  prometheus::Gauge* heap_trim_max_;
+  prometheus::Counter* heap_trimmed_;
+  std::atomic<double> longest_trim_s_{0.0};
   std::atomic<uint64_t> messages_{0};
   std::atomic<uint64_t> routed_{0};
   std::atomic<uint64_t> total_stored_{0};

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "absl/base/thread_annotations.h"
@@ -22,6 +23,7 @@
 #include "proto/tls.h"
 #include "server/arm_link_service.h"
 #include "server/auth.h"
+#include "server/heap_trim.h"
 #include "server/hub.h"
 #include "server/metrics.h"
 #include "server/operator_service.h"
@@ -71,7 +73,8 @@ struct Server::Impl {
   bool housekeeping_stop ABSL_GUARDED_BY(housekeeping_mu) = false;
   std::thread housekeeping;
 
-  // Every second the writer's queue, every five the database size, for the metrics.
+  // Every second the writer's queue and the process's memory, every five the database size,
+  // for the metrics; every heap_trim_period_s freed heap pages back to the system.
   void Housekeeping() {
     for (int tick = 0;; ++tick) {
       {
@@ -79,6 +82,12 @@ struct Server::Impl {
         if (housekeeping_stop) return;
       }
       metrics->SetWriterQueued(writer->queued_weight());
+      if (options.heap_trim_period_s > 0 && tick % options.heap_trim_period_s == 0) {
+        // Holds each arena's lock while it releases its pages: a thread allocating meanwhile
+        // waits (drc_heap_trim_seconds; fleet_bench prints them).
+        metrics->ObserveHeapTrim(TrimHeap());
+      }
+      metrics->SampleMemory(storage::Store::ProcessMemoryBytes());
       if (tick % 5 == 0) {
         readers->Post([m = metrics.get()](storage::Store& store) {
           absl::StatusOr<int64_t> size = store.SizeBytes();
@@ -106,6 +115,9 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     return absl::InvalidArgumentError("--tokens is required (authentication is always on)");
   }
   if (options.retrain_every < 0) return absl::InvalidArgumentError("--retrain-every must be >= 0");
+  if (options.heap_trim_period_s < 0) {
+    return absl::InvalidArgumentError("--heap-trim-period-s must be >= 0 (0 = never)");
+  }
   if (options.tls_bind_names && options.tls_client_ca.empty()) {
     return absl::InvalidArgumentError(
         "--tls-bind-names needs mutual TLS (--tls-client-ca): without client certificates "
@@ -226,6 +238,8 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
         absl::StrCat("cannot listen on ", options.listen, ": is another process using the port?"));
   }
   impl->hub->Start();
+  // Sampled once here so the gauges hold a value from the first scrape on.
+  impl->metrics->SampleMemory(storage::Store::ProcessMemoryBytes());
   impl->housekeeping = std::thread([i = impl.get()] { i->Housekeeping(); });
   Log()->info("listening on {} (port {}), database {}, {} tokens, TLS {}, trainer {}",
               options.listen, impl->port, options.db_path, impl->tokens->size(),

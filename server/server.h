@@ -43,6 +43,9 @@ struct ServerOptions {
   int64_t ping_period_ms = 250;
   int64_t dead_after_ms = 1000;
   int64_t view_period_ms = 50;
+  // Every this many seconds the pages of freed heap memory go back to the system, so the
+  // resident size stays flat after bursts of traffic (server/heap_trim.h); 0 = never.
+  int heap_trim_period_s = 1;
 };
 
 class Server {

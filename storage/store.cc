@@ -1108,6 +1108,8 @@ absl::StatusOr<int64_t> Store::SizeBytes() {
   return pages * size;
 }
 
+int64_t Store::ProcessMemoryBytes() { return sqlite3_memory_used(); }
+
 absl::StatusOr<int64_t> Store::QueryInt(const std::string& sql) {
   DRC_ASSIGN_OR_RETURN(sqlite3_stmt * stmt, Prepare(sql));
   ResetOnExit reset_stmt(stmt);

@@ -143,6 +143,10 @@ class Store {
   // Pages in use times page size (the main file; the WAL is not counted).
   absl::StatusOr<int64_t> SizeBytes();
 
+  // Bytes SQLite's allocator holds now for every connection of this process together (page
+  // caches, prepared statements, schemas): sqlite3_memory_used.
+  static int64_t ProcessMemoryBytes();
+
   // Runs a read-only statement returning one integer (tests and tools).
   absl::StatusOr<int64_t> QueryInt(const std::string& sql);
 

@@ -19,7 +19,7 @@
 //     fast as the server takes them.
 //
 //   fleet_bench [--arms 8] [--input-hz 500] [--seconds 10] [--ingest-seconds 5] [--hours 1]
-//               [--realtime-priority 0]
+//               [--realtime-priority 0] [--server-arg=--heap-trim-period-s=0 ...]
 //
 // --realtime-priority N runs every process's input path at SCHED_FIFO N, as a deployment with
 // drc-server --realtime-priority and drc-arm --realtime-priority does: drc-server gets the
@@ -123,6 +123,25 @@ std::string Scrape(int port) {
 double GaugeValue(const std::string& exposition, const std::string& name) {
   const size_t at = exposition.find("\n" + name + " ");
   return at == std::string::npos ? -1.0 : std::atof(exposition.c_str() + at + name.size() + 2);
+}
+
+// Where drc-server's memory is, from its /metrics (sampled there every second): malloc's bytes in
+// use, the freed bytes its arenas keep, SQLite's share of the bytes in use, and the longest hold
+// of malloc's locks by the periodic trim.
+std::string MemoryBreakdown(int metrics_port) {
+  const std::string text = Scrape(metrics_port);
+  const auto mib = [&](const char* gauge) { return GaugeValue(text, gauge) / (1024.0 * 1024.0); };
+  const double trims = GaugeValue(text, "drc_heap_trim_seconds_count");
+  char line[240];
+  std::snprintf(line, sizeof(line),
+                "heap in use %.1f MiB (SQLite %.1f), freed but kept %.1f MiB; %.0f trims gave "
+                "%.1f MiB back, mean %.2f ms, longest %.2f ms",
+                mib("drc_heap_in_use_bytes"), mib("drc_sqlite_memory_bytes"),
+                mib("drc_heap_free_bytes"), std::max(0.0, trims),
+                std::max(0.0, mib("drc_heap_trimmed_bytes_total")),
+                trims > 0 ? 1e3 * GaugeValue(text, "drc_heap_trim_seconds_sum") / trims : 0.0,
+                1e3 * GaugeValue(text, "drc_heap_trim_seconds_max"));
+  return line;
 }
 
 // Scrapes the server's queue gauges every 200 ms while alive and keeps the largest values: a
@@ -455,7 +474,8 @@ std::optional<ChildProcess> StartConsole(const std::string& self, const fs::path
 }
 
 int RunDriver(const std::string& self, int arms, double hz, double seconds, double ingest_s,
-              int hours, const std::string& server_wrapper, int realtime_priority) {
+              int hours, const std::string& server_wrapper,
+              const std::vector<std::string>& server_args, int realtime_priority) {
   // Every child started from here inherits it (arms, console, the floor's echo server).
   if (absl::Status status = drc::common::ApplyRealtimePriorityFlag(realtime_priority);
       !status.ok()) {
@@ -478,6 +498,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
                                           "127.0.0.1:" + std::to_string(*metrics_port),
                                           "--realtime-priority",
                                           std::to_string(realtime_priority)};
+  server_argv.insert(server_argv.end(), server_args.begin(), server_args.end());
   if (!server_wrapper.empty()) server_argv.insert(server_argv.begin(), server_wrapper);
   absl::StatusOr<ChildProcess> server =
       ChildProcess::StartCapturingStdout(server_argv, (dir / "server.log").string());
@@ -557,8 +578,10 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
       arms, longest > 0 ? acked / longest : 0.0, acked, longest);
   std::printf("  during ingest, %s\n", ingest_queues.c_str());
   const Rss rss_warm = ReadRss(server->pid());
-  std::printf("drc-server RSS: start %.1f MiB (anonymous %.1f), after warm-up %.1f MiB (%.1f)\n",
-              rss_start.total_mib, rss_start.anon_mib, rss_warm.total_mib, rss_warm.anon_mib);
+  std::printf(
+      "drc-server RSS: start %.1f MiB (anonymous %.1f), after warm-up %.1f MiB (%.1f); %s\n",
+      rss_start.total_mib, rss_start.anon_mib, rss_warm.total_mib, rss_warm.anon_mib,
+      MemoryBreakdown(*metrics_port).c_str());
 
   // 4. Hour-equivalents, each with episodes of its own. The first one is the real warm-up: it
   // is the first to drive the gRPC buffers and the store's caches as hard as a fleet does.
@@ -584,11 +607,11 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
     std::printf(
         "hour-equivalent %d (%d x 36,000 steps, %d x 72,000 telemetry, %d inputs) in "
         "%.1f s: drc-server RSS %.1f MiB (%+.1f %% against warm-up, %+.1f %% against "
-        "hour 1), anonymous %.1f MiB\n",
+        "hour 1), anonymous %.1f MiB; %s\n",
         round, arms, arms, inputs, took, rss.total_mib,
         100.0 * (rss.total_mib - rss_warm.total_mib) / rss_warm.total_mib,
-        100.0 * (rss.total_mib - rss_first_hour.total_mib) / rss_first_hour.total_mib,
-        rss.anon_mib);
+        100.0 * (rss.total_mib - rss_first_hour.total_mib) / rss_first_hour.total_mib, rss.anon_mib,
+        MemoryBreakdown(*metrics_port).c_str());
     std::printf("  during hour-equivalent %d, %s\n", round, hour_queues.c_str());
   }
   server->Stop();
@@ -614,6 +637,10 @@ int main(int argc, char** argv) {
   app.add_option("--server-wrapper", server_wrapper,
                  "a program to run drc-server under, e.g. heaptrack (its RSS is then the "
                  "wrapper's)");
+  std::vector<std::string> server_args;
+  app.add_option("--server-arg", server_args,
+                 "an argument added to drc-server's command line (repeat for more), e.g. "
+                 "--server-arg=--heap-trim-period-s=0");
   app.add_option("--realtime-priority", realtime_priority,
                  "SCHED_FIFO priority of every process's input path (0: normal scheduling)")
       ->check(CLI::Range(0, drc::common::kMaxRealtimePriority));
@@ -629,5 +656,6 @@ int main(int argc, char** argv) {
   if (role == "arm") return RunArm(port, arm_id, mode, round, seconds, out);
   if (role == "console") return RunConsole(port, arms, hz, seconds, flood);
   if (role == "echo") return RunEcho();
-  return RunDriver(self, arms, hz, seconds, ingest_s, hours, server_wrapper, realtime_priority);
+  return RunDriver(self, arms, hz, seconds, ingest_s, hours, server_wrapper, server_args,
+                   realtime_priority);
 }

@@ -10,10 +10,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "client/server_client.h"
 #include "common/sha256.h"
 #include "drc/v1/episodes.grpc.pb.h"
@@ -146,6 +149,15 @@ TEST_F(ServerTest, IdleAndHalfSentConnectionsDoNotStallMetrics) {
   // The queues fleet_bench watches (issue 17).
   EXPECT_THAT(response, ::testing::HasSubstr("\ndrc_arm_link_queued_messages_max 0"));
   EXPECT_THAT(response, ::testing::HasSubstr("\ndrc_writer_queued_weight 0"));
+  // Where the memory is (issue 17), sampled as the server starts and then every second.
+  for (const char* gauge :
+       {"drc_heap_in_use_bytes", "drc_heap_free_bytes", "drc_sqlite_memory_bytes"}) {
+    const size_t at = response.find(absl::StrCat("\n", gauge, " "));
+    ASSERT_NE(at, std::string::npos) << gauge;
+    if (std::string(gauge) != "drc_heap_free_bytes") {
+      EXPECT_GT(std::atof(response.c_str() + at + std::strlen(gauge) + 2), 0.0) << gauge;
+    }
+  }
   EXPECT_LT(seconds, 10.0);
 }
 
