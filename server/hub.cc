@@ -111,7 +111,7 @@ void Hub::Tick() {
     std::shared_ptr<ConsolePeer> link;
     uint64_t sequence = 0;
     std::string controlled_arm;
-    google::protobuf::RepeatedPtrField<v1::CameraFrame> frames;
+    std::shared_ptr<const google::protobuf::RepeatedPtrField<v1::CameraFrame>> frames;
   };
   std::vector<PendingView> pending_views;
   v1::ArmsView base;
@@ -152,8 +152,12 @@ void Hub::Tick() {
         pending.sequence = next_view_sequence_++;
         pending.controlled_arm = console.controlled_arm;
         auto controlled = arms_.find(console.controlled_arm);
-        if (console.want_frames && controlled != arms_.end()) {
-          pending.frames = controlled->second.frames;
+        if (console.want_frames && controlled != arms_.end() && controlled->second.frames &&
+            (console.frames_arm != console.controlled_arm ||
+             console.frames_sent != controlled->second.frames_sequence)) {
+          pending.frames = controlled->second.frames;  // the pointer: copied outside the lock
+          console.frames_arm = console.controlled_arm;
+          console.frames_sent = controlled->second.frames_sequence;
         }
       }
     }
@@ -163,10 +167,10 @@ void Hub::Tick() {
     v1::ArmsView view = base;
     view.set_sequence(pending.sequence);
     view.set_controlled_arm_id(pending.controlled_arm);
-    if (!pending.frames.empty()) {
+    if (pending.frames) {
       for (v1::ArmState& state : *view.mutable_arms()) {
         if (state.arm_id() == pending.controlled_arm) {
-          state.mutable_telemetry()->mutable_frames()->Swap(&pending.frames);
+          *state.mutable_telemetry()->mutable_frames() = *pending.frames;
         }
       }
     }
@@ -387,8 +391,12 @@ void Hub::OnTelemetry(const std::string& arm_id, v1::Telemetry telemetry) {
     const bool lockstep_news = telemetry.clock_step() != arm.telemetry.clock_step() ||
                                telemetry.awaiting_input() != arm.telemetry.awaiting_input() ||
                                telemetry.episode_id() != arm.telemetry.episode_id();
-    arm.frames.Swap(telemetry.mutable_frames());
-    telemetry.clear_frames();
+    if (telemetry.frames_size() > 0) {
+      auto frames = std::make_shared<google::protobuf::RepeatedPtrField<v1::CameraFrame>>();
+      frames->Swap(telemetry.mutable_frames());
+      arm.frames = std::move(frames);
+      ++arm.frames_sequence;
+    }
     arm.telemetry = std::move(telemetry);
     const v1::Telemetry& stored = arm.telemetry;
     if (stored.arm_time_s() > 0.0 || stored.clock_step() > 0) {

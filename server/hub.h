@@ -151,10 +151,13 @@ class Hub {
     bool parameters_set = false;
     v1::ArmParameters parameters;
     std::shared_ptr<ArmPeer> link;
-    // The latest telemetry without its camera frames, and the frames apart: states are copied
-    // under the registry lock for every view and listing, and images must not be.
+    // The latest telemetry without its camera frames, and the latest frames apart (a telemetry
+    // without frames keeps them): states are copied under the registry lock for every view and
+    // listing, and images must not be. frames_sequence counts the telemetries that carried
+    // frames, so each console is sent each set once.
     v1::Telemetry telemetry;
-    google::protobuf::RepeatedPtrField<v1::CameraFrame> frames;
+    std::shared_ptr<const google::protobuf::RepeatedPtrField<v1::CameraFrame>> frames;
+    uint64_t frames_sequence = 0;
     int64_t first_seen_ns = 0;
     int64_t last_seen_ns = 0;
     double round_trip_s = 0;
@@ -180,6 +183,10 @@ class Hub {
     std::string actor;
     bool watch_only = false;
     bool want_frames = false;
+    // The arm and frames_sequence of the frames last put in this console's view: a view carries
+    // frames only when they are new to it (the console keeps showing the last it got).
+    std::string frames_arm;
+    uint64_t frames_sent = 0;
     std::shared_ptr<ConsolePeer> link;
     std::string controlled_arm;
     std::vector<std::string> lockstep_arms;

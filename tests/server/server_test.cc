@@ -9,6 +9,7 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -282,9 +283,10 @@ v1::ArmToServer Awaiting(uint64_t clock_step, double arm_time_s, const std::stri
   return m;
 }
 
-// Camera frames go only to a console that asked for them, and only for the arm it drives; the
-// registry keeps them apart from the telemetry every view and listing copies (issue 17).
-TEST_F(ServerTest, ViewsCarryFramesOnlyOfTheDrivenArmToAConsoleThatWantsThem) {
+// Camera frames go only to a console that asked for them, only for the arm it drives, and each
+// set once; the registry keeps them apart from the telemetry every view and listing copies
+// (issue 17).
+TEST_F(ServerTest, ViewsCarryEachNewFramesOfTheDrivenArmOnceToAConsoleThatWantsThem) {
   StartServer();
   FakeArm a(channel_, kArm, "arm-a"), b(channel_, kArm, "arm-b");
   ASSERT_TRUE(a.Connect().ok());
@@ -306,12 +308,16 @@ TEST_F(ServerTest, ViewsCarryFramesOnlyOfTheDrivenArmToAConsoleThatWantsThem) {
     }
     return -1;
   };
-  ASSERT_TRUE(driving.WaitFor([&] {
-    return !driving.views_locked().empty() &&
-           driving.views_locked().back().controlled_arm_id() == "arm-a" &&
-           frames_of(driving.views_locked().back(), "arm-a") == 1;
-  }));
-  const v1::ArmsView with_frames = driving.views().back();
+  // The view that carries them (the one after the console took arm-a; later ones carry none).
+  const auto with_frames_in = [&](const std::vector<v1::ArmsView>& views) {
+    return std::find_if(views.begin(), views.end(), [&](const v1::ArmsView& view) {
+      return view.controlled_arm_id() == "arm-a" && frames_of(view, "arm-a") == 1;
+    });
+  };
+  ASSERT_TRUE(driving.WaitFor(
+      [&] { return with_frames_in(driving.views_locked()) != driving.views_locked().end(); }));
+  const std::vector<v1::ArmsView> first_views = driving.views();
+  const v1::ArmsView with_frames = *with_frames_in(first_views);
   EXPECT_EQ(with_frames.arms(0).telemetry().frames(0).jpeg(), frame.jpeg());
   EXPECT_EQ(frames_of(with_frames, "arm-b"), 0);
   for (const v1::ArmsView& view : watching.views()) {
@@ -324,12 +330,30 @@ TEST_F(ServerTest, ViewsCarryFramesOnlyOfTheDrivenArmToAConsoleThatWantsThem) {
   ASSERT_TRUE(v1::Operator::NewStub(channel_)->ListArms(context.get(), request, &listed).ok());
   ASSERT_EQ(listed.arms_size(), 2);
   for (const v1::ArmState& state : listed.arms()) EXPECT_EQ(state.telemetry().frames_size(), 0);
-  // Telemetry without frames replaces the frames too: a view never shows an old picture.
+  // Each set of frames goes to the console once (it keeps showing the last): later views carry
+  // none, a telemetry without frames does not take them away, and the next frames arrive in a
+  // view of their own. Before, frameless telemetry (18 of 20 at drc-arm's defaults) cleared
+  // them, so a view carried frames only when its tick fell right after a framed telemetry.
   ASSERT_TRUE(a.SendTelemetry(2));
   const size_t seen = driving.views().size();
+  ASSERT_TRUE(driving.WaitFor([&] { return driving.views_locked().size() > seen + 2; }));
+  const std::vector<v1::ArmsView> later_views = driving.views();
+  for (size_t i = seen; i < later_views.size(); ++i) {
+    EXPECT_EQ(frames_of(later_views[i], "arm-a"), 0) << i;
+  }
+  frame.set_jpeg(std::string(1000, 'k'));
+  ASSERT_TRUE(a.SendTelemetry(3, {frame}));
+  ASSERT_TRUE(a.SendTelemetry(4));  // right after: the new frames must still reach the view
   ASSERT_TRUE(driving.WaitFor([&] {
-    return driving.views_locked().size() > seen + 1 &&
-           frames_of(driving.views_locked().back(), "arm-a") == 0;
+    for (const v1::ArmsView& view : driving.views_locked()) {
+      for (const v1::ArmState& state : view.arms()) {
+        if (state.arm_id() == "arm-a" && state.telemetry().frames_size() == 1 &&
+            state.telemetry().frames(0).jpeg() == frame.jpeg()) {
+          return true;
+        }
+      }
+    }
+    return false;
   }));
 }
 
