@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 
@@ -47,6 +48,12 @@ bool RunsRealtime() {
   sched_param param{};
   if (pthread_getschedparam(pthread_self(), &policy, &param) != 0) return false;
   return policy == SCHED_FIFO || policy == SCHED_RR;
+}
+
+bool RealtimeAllowed() {
+  bool allowed = false;
+  std::thread([&allowed] { allowed = UseRealtimePriority(1).ok(); }).join();
+  return allowed;
 }
 
 }  // namespace drc::common

@@ -43,6 +43,10 @@ void UseNormalPriority();
 // True when the calling thread runs under SCHED_FIFO or SCHED_RR.
 bool RunsRealtime();
 
+// True when this process may use SCHED_FIFO (root, CAP_SYS_NICE or an RLIMIT_RTPRIO above 0):
+// tried on a short-lived thread, so no thread of the caller's changes.
+bool RealtimeAllowed();
+
 }  // namespace drc::common
 
 #endif  // DRC_COMMON_SCHEDULING_H_

@@ -52,5 +52,14 @@ TEST(SchedulingTest, ThreadsInheritRealtimeAndBulkThreadsLeaveIt) {
   }).join();
 }
 
+// The answer agrees with what a thread gets when it asks, and asking changes no thread of ours.
+TEST(SchedulingTest, RealtimeAllowedSaysWhatAThreadWouldGetAndChangesNothing) {
+  const bool allowed = RealtimeAllowed();
+  EXPECT_FALSE(RunsRealtime());
+  bool granted = false;
+  std::thread([&granted] { granted = UseRealtimePriority(1).ok(); }).join();
+  EXPECT_EQ(allowed, granted);
+}
+
 }  // namespace
 }  // namespace drc::common

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "common/scheduling.h"
 #include "operator_console/commands.h"
 #include "operator_console/export.h"
 #include "operator_console/names.h"
@@ -371,6 +372,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
+  int realtime_priority = 0;
+  operate
+      ->add_option("--realtime-priority", realtime_priority,
+                   "SCHED_FIFO priority (1-98) of the session: the input loop, the stream to the "
+                   "server and the view it reads; 0 = normal scheduling (docs/deployment.md, "
+                   "\"Real-time priority\")")
+      ->check(CLI::Range(0, drc::common::kMaxRealtimePriority))
+      ->capture_default_str();
   operate->callback([&] {
     op.json = json;
     op.all_arms = arms_all == "all";
@@ -392,7 +401,13 @@ int main(int argc, char** argv) {
         throw CLI::ValidationError(std::string(parsed.message()));
       }
     }
-    run = [&op, &connection] {
+    run = [&op, &connection, &realtime_priority] {
+      // Before the session starts a thread, so that the link's and gRPC's threads inherit it.
+      if (absl::Status status = drc::common::ApplyRealtimePriorityFlag(realtime_priority);
+          !status.ok()) {
+        std::cerr << "drc-console: " << status.message() << "\n";
+        return 2;
+      }
       op.connection = connection;
       return drc::console::RunOperate(op);
     };

@@ -77,12 +77,6 @@ Unit ReadUnit(const fs::path& path) {
 }
 
 // Whether this process may use SCHED_FIFO (asked on a thread of its own, which then ends).
-bool RealtimeAllowed() {
-  bool allowed = false;
-  std::thread([&] { allowed = drc::common::UseRealtimePriority(1).ok(); }).join();
-  return allowed;
-}
-
 class DeployUnitsTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -146,7 +140,8 @@ class DeployUnitsTest : public ::testing::Test {
     // systemd grants the units LimitRTPRIO; a test run without that right (not root, no
     // CAP_SYS_NICE) starts them with --realtime-priority 0 instead, and says so.
     for (size_t i = 0; i + 1 < argv.size(); ++i) {
-      if (argv[i] == "--realtime-priority" && argv[i + 1] != "0" && !RealtimeAllowed()) {
+      if (argv[i] == "--realtime-priority" && argv[i + 1] != "0" &&
+          !drc::common::RealtimeAllowed()) {
         std::printf("%s: no right to real-time scheduling here; --realtime-priority %s -> 0\n",
                     unit_file.c_str(), argv[i + 1].c_str());
         argv[i + 1] = "0";

@@ -11,7 +11,7 @@ if(TARGET drc-server AND TARGET drc-arm AND TARGET drc-console)
   add_executable(console_e2e_test console_e2e_test.cc)
   target_include_directories(console_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(console_e2e_test PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBEVDEV
-    drc_child_process drc_warnings GTest::gtest GTest::gtest_main)
+    drc_child_process drc_scheduling drc_warnings GTest::gtest GTest::gtest_main)
   target_compile_definitions(console_e2e_test PRIVATE
     DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>"
     DRC_ARM_BINARY="$<TARGET_FILE:drc-arm>"

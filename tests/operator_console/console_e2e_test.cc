@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "common/child_process.h"
+#include "common/scheduling.h"
 
 namespace {
 
@@ -689,6 +690,28 @@ TEST_F(ConsoleE2ETest, OperateEndsWithTheReasonWhenWaitingCannotHelp) {
   EXPECT_NE(query.err.find("UNAUTHENTICATED"), std::string::npos) << query.err;
   EXPECT_NE(query.err.find("check --token, --token-file or DRC_TOKEN"), std::string::npos)
       << query.err;
+}
+
+// operate --realtime-priority: where this process may use SCHED_FIFO the session runs on to the
+// server (here: a viewer's token, refused there); where it may not, it stops first, exit 2, and
+// says what would grant it. Out of range is refused by the flag's check.
+TEST_F(ConsoleE2ETest, OperateTakesARealtimePriorityOrSaysWhyNot) {
+  StartArm("a1", "harvest");
+  WaitForArms({"a1"});
+  const ConsoleResult session = Console(
+      {"operate", "--input", "sim-expert", "--arm", "a1", "--plain", "--realtime-priority", "10"},
+      30.0, kViewerToken);
+  if (drc::common::RealtimeAllowed()) {
+    EXPECT_EQ(session.code, 1) << session.err;
+    EXPECT_NE(session.err.find("PERMISSION_DENIED"), std::string::npos) << session.err;
+  } else {
+    EXPECT_EQ(session.code, 2) << session.err;
+    EXPECT_NE(session.err.find("CAP_SYS_NICE"), std::string::npos) << session.err;
+  }
+  const ConsoleResult too_high = Console(
+      {"operate", "--input", "sim-expert", "--arm", "a1", "--realtime-priority", "99"}, 10.0);
+  EXPECT_NE(too_high.code, 0);
+  EXPECT_NE(too_high.err.find("--realtime-priority"), std::string::npos) << too_high.err;
 }
 
 // Every subcommand's help names the global flags (CLI11 lists them only at the top).
