@@ -1,5 +1,5 @@
 #!/bin/bash
-# Twelfth pass (written 2026-12-23 20:20 UTC, before any of these runs started). Binaries of
+# Twelfth pass (written 2026-12-23 20:03 UTC, before any of these runs started). Binaries of
 # 49a1774 (/tmp/runbin18, the eleventh pass's w13/c13/t13 binaries; nothing after it changed
 # behaviour, only comments and tests), drc-experiment's default protocol: 20 demonstrations,
 # --corrections all-successful (the default since the eleventh pass), the sample box (an
