@@ -162,6 +162,14 @@ TEST_F(ServerTest, IdleAndHalfSentConnectionsDoNotStallMetrics) {
   EXPECT_LT(seconds, 10.0);
 }
 
+TEST_F(ServerTest, ANegativeHeapTrimPeriodIsRefusedAtStart) {
+  options_.heap_trim_period_s = -1;
+  absl::StatusOr<std::unique_ptr<server::Server>> server = server::Server::Start(options_);
+  ASSERT_FALSE(server.ok());
+  EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(server.status().message()), ::testing::HasSubstr("--heap-trim-period-s"));
+}
+
 TEST_F(ServerTest, ADatabaseInAMissingDirectoryIsNamed) {
   options_.db_path = (dir_ / "missing" / "drc.db").string();
   absl::StatusOr<std::unique_ptr<server::Server>> server = server::Server::Start(options_);
