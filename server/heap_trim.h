@@ -7,7 +7,7 @@
 // Why: glibc's arenas keep the pages of freed blocks that lie between blocks still in use.
 // fleet_bench (8 arms, hour-equivalents of a fleet's traffic) measured drc-server's live heap
 // flat at about 4 MiB while the freed bytes kept grew from 5 to 14-16 MiB and the resident size
-// by 28-34 % against the warm-up; trimming every second kept it within -4 to +2 %. Growth-
+// by 16-34 % against the warm-up; trimming every second kept it at -4 to -1 %. Growth-
 // triggered trimming (2 MiB of resident growth) was measured too and did worse on both counts
 // (+6 to +14 %, each trim longer: it releases more at a time). jemalloc under LD_PRELOAD moved
 // the resident size by -8 to +8 % from a higher start.
