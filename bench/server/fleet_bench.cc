@@ -16,7 +16,8 @@
 //  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3) and after each
 //     of --hours hour-equivalents of the fleet's traffic (per arm 36,000 steps and 72,000 telemetry
 //     messages; one operator's 360,000 inputs, pressing a fifth of the hour at 500 Hz), sent as
-//     fast as the server takes them.
+//     fast as the server takes them; beside each, where the memory is (malloc's bytes in use and
+//     kept, SQLite's, the heap trims' count and duration, from /metrics).
 //
 //   fleet_bench [--arms 8] [--input-hz 500] [--seconds 10] [--ingest-seconds 5] [--hours 1]
 //               [--realtime-priority 0] [--server-arg=--heap-trim-period-s=0 ...]
