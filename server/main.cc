@@ -70,7 +70,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--heap-trim-period-s", o.heap_trim_period_s,
                  "every this many seconds, return the pages of freed heap memory to the system, so "
-                 "the resident size stays flat after bursts of traffic (0 = never)")
+                 "the resident size stays flat after bursts of traffic; each trim holds malloc's "
+                 "locks for milliseconds, which costs input latency at large fleets (0 = never; "
+                 "docs/deployment.md, \"Memory\")")
       ->check(CLI::Range(0, 3600))
       ->capture_default_str();
   int realtime_priority = 0;
