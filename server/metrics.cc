@@ -202,11 +202,8 @@ void Metrics::ObserveHeapTrim(const HeapTrim& trim) {
   const double seconds = trim.seconds;
   heap_trim_->Observe(seconds);
   heap_trimmed_->Increment(static_cast<double>(trim.released_bytes));
-  // One caller (the housekeeping thread): load and store need no compare-exchange.
-  if (seconds > longest_trim_s_.load()) {
-    longest_trim_s_.store(seconds);
-    heap_trim_max_->Set(seconds);
-  }
+  // One caller (the housekeeping thread): reading and setting need no compare-exchange.
+  if (seconds > heap_trim_max_->Value()) heap_trim_max_->Set(seconds);
 }
 
 void Metrics::SetDbSize(int64_t bytes) { db_size_->Set(static_cast<double>(bytes)); }

@@ -121,7 +121,6 @@ class Metrics {
   prometheus::Histogram* heap_trim_;
   prometheus::Gauge* heap_trim_max_;
   prometheus::Counter* heap_trimmed_;
-  std::atomic<double> longest_trim_s_{0.0};
   std::atomic<uint64_t> messages_{0};
   std::atomic<uint64_t> routed_{0};
   std::atomic<uint64_t> total_stored_{0};

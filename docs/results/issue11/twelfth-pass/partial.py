@@ -8,34 +8,20 @@ the same scenes (the episode's scene seed), the scenes gained and lost and McNem
 
 Usage: partial.py TASK RUN [...] -- BASELINE_RUN [...]   (runs in seed order)
 """
-import math
+import os
 import sqlite3
 import sys
 
-
-def wilson(k, n, z=1.959964):
-    if n == 0:
-        return (0.0, 1.0)
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
-
-
-def mcnemar(b, c):
-    n = b + c
-    if n == 0:
-        return 1.0
-    tail = sum(math.comb(n, i) for i in range(0, min(b, c) + 1)) / 2 ** n
-    return min(1.0, 2 * tail)
+# The interval, the exact test and the count's format are compare.py's (sixth pass).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "sixth-pass"))
+from compare import fmt, paired  # noqa: E402
 
 
 def outcomes(run, task, rnd):
     db = sqlite3.connect(f"file:{run}/drc.db?mode=ro", uri=True)
     rows = db.execute("select seed, score from episodes where label like ? and ended = 1",
                       (f"{task}-r{rnd}-eval-%",)).fetchall()
-    return {(run, seed): score >= 1.0 for seed, score in rows}
+    return {seed: score >= 1.0 for seed, score in rows}
 
 
 task = sys.argv[1]
@@ -48,14 +34,8 @@ def pooled(run_list, rnd):
     """Scene (run's position, scene seed) -> full success, for one round."""
     out = {}
     for i, run in enumerate(run_list):
-        out.update({(i, seed): ok for (_, seed), ok in outcomes(run, task, rnd).items()})
+        out.update({(i, seed): ok for seed, ok in outcomes(run, task, rnd).items()})
     return out
-
-
-def paired(a, b):
-    """Scenes in both; those a succeeded on and b did not, and the other way."""
-    both = [key for key in a if key in b]
-    return (both, sum(a[k] and not b[k] for k in both), sum(b[k] and not a[k] for k in both))
 
 
 round0 = pooled(runs, 0)
@@ -63,16 +43,14 @@ for rnd in range(4):
     mine = pooled(runs, rnd)
     if not mine:
         continue
-    k, n = sum(mine.values()), len(mine)
-    lo, hi = wilson(k, n)
-    line = f"  round {rnd}: {k}/{n} [{lo:.2f}, {hi:.2f}]"
+    line = f"  round {rnd}: {fmt(sum(mine.values()), len(mine))}"
     if rnd > 0:
-        _, gained, lost = paired(mine, round0)
-        line += f"; against its round 0 {gained} / {lost}, p = {mcnemar(gained, lost):.3g}"
+        gained, lost, p = paired(round0, mine)
+        line += f"; against its round 0 {gained} / {lost}, p = {p:.3g}"
     if baseline:
         theirs = pooled(baseline, rnd)
-        both, gained, lost = paired(mine, theirs)
-        kb = sum(theirs[key] for key in both)
-        line += (f"; baseline {kb}/{len(both)} on the same scenes, gained {gained} / lost {lost}, "
-                 f"McNemar p = {mcnemar(gained, lost):.3g}")
+        both = set(mine) & set(theirs)
+        gained, lost, p = paired(theirs, mine)
+        line += (f"; baseline {sum(theirs[k] for k in both)}/{len(both)} on the same scenes, "
+                 f"gained {gained} / lost {lost}, McNemar p = {p:.3g}")
     print(line)
