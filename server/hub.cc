@@ -114,7 +114,7 @@ void Hub::Tick() {
     std::shared_ptr<const google::protobuf::RepeatedPtrField<v1::CameraFrame>> frames;
   };
   std::vector<PendingView> pending_views;
-  v1::ArmsView base;
+  std::vector<ArmSnapshot> arm_snapshots;
   std::vector<std::shared_ptr<ArmPeer>> live;
   int connected = 0;
   {
@@ -144,8 +144,7 @@ void Hub::Tick() {
     }
     if (now - last_view_ns_ >= options_.view_period_ns) {
       last_view_ns_ = now;
-      base.set_stamp_ns(now);
-      for (const auto& [id, arm] : arms_) *base.add_arms() = StateLocked(arm, now);
+      arm_snapshots = SnapshotArmsLocked(now);
       for (auto& [console_id, console] : consoles_) {
         PendingView& pending = pending_views.emplace_back();
         pending.link = console.link;
@@ -162,7 +161,13 @@ void Hub::Tick() {
       }
     }
   }
-  // Each console's copy of the view is made outside the lock, so inputs never wait for it.
+  // The states and each console's copy of the view are made outside the lock, so inputs never
+  // wait for them.
+  v1::ArmsView base;
+  if (!pending_views.empty()) {
+    base.set_stamp_ns(now);
+    for (const ArmSnapshot& arm : arm_snapshots) *base.add_arms() = MakeState(arm);
+  }
   for (PendingView& pending : pending_views) {
     v1::ArmsView view = base;
     view.set_sequence(pending.sequence);
@@ -198,26 +203,57 @@ void Hub::Tick() {
   }
 }
 
-v1::ArmState Hub::StateLocked(const ArmEntry& arm, int64_t now_ns) const {
-  v1::ArmState s;
-  s.set_arm_id(arm.arm_id);
-  s.set_backend(arm.hello.backend());
-  s.set_task(arm.hello.task());
-  s.set_object(arm.hello.object());
-  s.set_connected(arm.link != nullptr);
-  *s.mutable_parameters() = arm.parameters;
-  *s.mutable_telemetry() = arm.telemetry;
-  s.set_round_trip_s(arm.round_trip_s);
-  s.set_policy_version(arm.rollout.acked_version);
-  s.set_pending_policy_version(arm.rollout.pending_version);
-  s.set_last_seen_ns(arm.link ? now_ns : arm.last_seen_ns);
+const std::shared_ptr<const v1::Telemetry>& Hub::EmptyTelemetry() {
+  static const auto* empty =
+      new std::shared_ptr<const v1::Telemetry>(std::make_shared<const v1::Telemetry>());
+  return *empty;
+}
+
+Hub::ArmSnapshot Hub::SnapshotLocked(const ArmEntry& arm, int64_t now_ns) const {
+  ArmSnapshot s;
+  s.arm_id = arm.arm_id;
+  s.backend = arm.hello.backend();
+  s.task = arm.hello.task();
+  s.object = arm.hello.object();
+  s.connected = arm.link != nullptr;
+  s.parameters = arm.parameters;
+  s.telemetry = arm.telemetry;
+  s.round_trip_s = arm.round_trip_s;
+  s.policy_version = arm.rollout.acked_version;
+  s.pending_policy_version = arm.rollout.pending_version;
+  s.last_seen_ns = arm.link ? now_ns : arm.last_seen_ns;
   if (arm.controller != 0) {
     auto console = consoles_.find(arm.controller);
-    if (console != consoles_.end()) s.set_controlled_by(console->second.name);
+    if (console != consoles_.end()) s.controlled_by = console->second.name;
   }
+  s.stalled_s = arm.tracker.StalledSeconds(arm.has_arm_clock ? arm.arm_clock_ns : now_ns);
+  return s;
+}
+
+std::vector<Hub::ArmSnapshot> Hub::SnapshotArmsLocked(int64_t now_ns) const {
+  std::vector<ArmSnapshot> arms;
+  arms.reserve(arms_.size());
+  for (const auto& [id, arm] : arms_) arms.push_back(SnapshotLocked(arm, now_ns));
+  return arms;
+}
+
+v1::ArmState Hub::MakeState(const ArmSnapshot& arm) {
+  v1::ArmState s;
+  s.set_arm_id(arm.arm_id);
+  s.set_backend(arm.backend);
+  s.set_task(arm.task);
+  s.set_object(arm.object);
+  s.set_connected(arm.connected);
+  *s.mutable_parameters() = arm.parameters;
+  *s.mutable_telemetry() = *arm.telemetry;
+  s.set_round_trip_s(arm.round_trip_s);
+  s.set_policy_version(arm.policy_version);
+  s.set_pending_policy_version(arm.pending_policy_version);
+  s.set_last_seen_ns(arm.last_seen_ns);
+  if (!arm.controlled_by.empty()) s.set_controlled_by(arm.controlled_by);
   AttentionInputs in;
-  const v1::Telemetry& t = arm.telemetry;
-  in.connected = arm.link != nullptr;
+  const v1::Telemetry& t = *arm.telemetry;
+  in.connected = arm.connected;
   in.estop = t.mode() == v1::ARM_MODE_ESTOP;
   in.hold = t.mode() == v1::ARM_MODE_HOLD;
   in.correcting = t.pedal_held() || t.mode() == v1::ARM_MODE_CORRECTING;
@@ -226,7 +262,7 @@ v1::ArmState Hub::StateLocked(const ArmEntry& arm, int64_t now_ns) const {
   in.failing = t.ground_truth().failing();
   in.task_error_m = t.ground_truth().task_error_m();
   in.phase = t.ground_truth().phase();
-  in.stalled_s = arm.tracker.StalledSeconds(arm.has_arm_clock ? arm.arm_clock_ns : now_ns);
+  in.stalled_s = arm.stalled_s;
   Attention a = ScoreAttention(in);
   s.set_needs_attention(a.score);
   for (std::string& r : a.reasons) s.add_attention_reasons(std::move(r));
@@ -328,7 +364,7 @@ absl::Status Hub::ConnectArm(const v1::ArmHello& hello, std::shared_ptr<ArmPeer>
     arm.arm_id = hello.arm_id();
     arm.hello = hello;
     arm.link = link;
-    arm.telemetry.Clear();
+    arm.telemetry = EmptyTelemetry();
     arm.round_trip_s = 0;
     arm.last_ping_ns = 0;
     arm.controller = LockstepConsoleLocked(arm.arm_id);
@@ -379,7 +415,7 @@ void Hub::DisconnectArm(const std::string& arm_id, const ArmPeer* link) {
 void Hub::OnTelemetry(const std::string& arm_id, v1::Telemetry telemetry) {
   int64_t now = clock_();
   std::shared_ptr<ConsolePeer> console_link;
-  v1::ArmsView view;
+  ViewSnapshot view;
   std::shared_ptr<ArmPeer> answer_link;
   v1::OperatorInput answer;
   {
@@ -388,17 +424,18 @@ void Hub::OnTelemetry(const std::string& arm_id, v1::Telemetry telemetry) {
     if (it == arms_.end()) return;
     ArmEntry& arm = it->second;
     // A lockstep arm's clock moved or it left an episode: its console hears of it at once.
-    const bool lockstep_news = telemetry.clock_step() != arm.telemetry.clock_step() ||
-                               telemetry.awaiting_input() != arm.telemetry.awaiting_input() ||
-                               telemetry.episode_id() != arm.telemetry.episode_id();
+    const v1::Telemetry& previous = *arm.telemetry;
+    const bool lockstep_news = telemetry.clock_step() != previous.clock_step() ||
+                               telemetry.awaiting_input() != previous.awaiting_input() ||
+                               telemetry.episode_id() != previous.episode_id();
     if (telemetry.frames_size() > 0) {
       auto frames = std::make_shared<google::protobuf::RepeatedPtrField<v1::CameraFrame>>();
       frames->Swap(telemetry.mutable_frames());
       arm.frames = std::move(frames);
       ++arm.frames_sequence;
     }
-    arm.telemetry = std::move(telemetry);
-    const v1::Telemetry& stored = arm.telemetry;
+    arm.telemetry = std::make_shared<const v1::Telemetry>(std::move(telemetry));
+    const v1::Telemetry& stored = *arm.telemetry;
     if (stored.arm_time_s() > 0.0 || stored.clock_step() > 0) {
       arm.has_arm_clock = true;
       arm.arm_clock_ns = static_cast<int64_t>(stored.arm_time_s() * 1e9);
@@ -411,13 +448,13 @@ void Hub::OnTelemetry(const std::string& arm_id, v1::Telemetry telemetry) {
     if (console_id != 0 && (stored.awaiting_input() || lockstep_news)) {
       ConsoleEntry& console = consoles_.at(console_id);
       console_link = console.link;
-      view = ViewLocked(console, now, "");
+      view = ViewSnapshotLocked(console, now);
     } else if (console_id == 0 && stored.awaiting_input() && arm.link) {
       answer_link = arm.link;
       answer = NothingFor(arm_id, stored.clock_step());
     }
   }
-  if (console_link) console_link->SendView(std::move(view));
+  if (console_link) console_link->SendView(MakeView(view, ""));
   if (answer_link) answer_link->SendInput(answer, now);
 }
 
@@ -549,7 +586,7 @@ void Hub::DisconnectConsole(uint64_t console_id) {
       arm->second.controller = 0;
       arm->second.pedal = false;
       if (!arm->second.link) continue;
-      const v1::Telemetry& t = arm->second.telemetry;
+      const v1::Telemetry& t = *arm->second.telemetry;
       answers.emplace_back(arm->second.link, t.awaiting_input() ? NothingFor(arm_id, t.clock_step())
                                                                 : ReleaseInput(arm_id, c));
     }
@@ -638,32 +675,45 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
 
 v1::ArmsView Hub::ViewFor(uint64_t console_id, const std::string& notice) {
   int64_t now = clock_();
-  absl::MutexLock lock(&mu_);
-  auto c = consoles_.find(console_id);
-  static const ConsoleEntry kNoConsole;
-  return ViewLocked(c == consoles_.end() ? kNoConsole : c->second, now, notice);
+  ViewSnapshot view;
+  {
+    absl::MutexLock lock(&mu_);
+    auto c = consoles_.find(console_id);
+    static const ConsoleEntry kNoConsole;
+    view = ViewSnapshotLocked(c == consoles_.end() ? kNoConsole : c->second, now);
+  }
+  return MakeView(view, notice);
 }
 
-v1::ArmsView Hub::ViewLocked(const ConsoleEntry& console, int64_t now_ns,
-                             const std::string& notice) {
+Hub::ViewSnapshot Hub::ViewSnapshotLocked(const ConsoleEntry& console, int64_t now_ns) {
+  ViewSnapshot view;
+  view.stamp_ns = now_ns;
+  view.sequence = next_view_sequence_++;
+  view.controlled_arm = console.controlled_arm;
+  view.arms = SnapshotArmsLocked(now_ns);
+  return view;
+}
+
+v1::ArmsView Hub::MakeView(const ViewSnapshot& snapshot, const std::string& notice) {
   v1::ArmsView view;
-  view.set_stamp_ns(now_ns);
-  view.set_sequence(next_view_sequence_++);
+  view.set_stamp_ns(snapshot.stamp_ns);
+  view.set_sequence(snapshot.sequence);
   view.set_notice(notice);
-  for (const auto& [id, arm] : arms_) {
-    *view.add_arms() = StateLocked(arm, now_ns);
-  }
-  view.set_controlled_arm_id(console.controlled_arm);
+  for (const ArmSnapshot& arm : snapshot.arms) *view.add_arms() = MakeState(arm);
+  view.set_controlled_arm_id(snapshot.controlled_arm);
   return view;
 }
 
 std::vector<v1::ArmState> Hub::ListArms() {
   int64_t now = clock_();
-  absl::MutexLock lock(&mu_);
-  std::vector<v1::ArmState> out;
-  for (const auto& [id, arm] : arms_) {
-    out.push_back(StateLocked(arm, now));
+  std::vector<ArmSnapshot> arms;
+  {
+    absl::MutexLock lock(&mu_);
+    arms = SnapshotArmsLocked(now);
   }
+  std::vector<v1::ArmState> out;
+  out.reserve(arms.size());
+  for (const ArmSnapshot& arm : arms) out.push_back(MakeState(arm));
   return out;
 }
 

@@ -155,7 +155,9 @@ class Hub {
     // without frames keeps them): states are copied under the registry lock for every view and
     // listing, and images must not be. frames_sequence counts the telemetries that carried
     // frames, so each console is sent each set once.
-    v1::Telemetry telemetry;
+    // Shared, never changed once stored: a view takes the pointer under the lock and copies
+    // the message outside it (ArmSnapshot).
+    std::shared_ptr<const v1::Telemetry> telemetry = EmptyTelemetry();
     std::shared_ptr<const google::protobuf::RepeatedPtrField<v1::CameraFrame>> frames;
     uint64_t frames_sequence = 0;
     int64_t first_seen_ns = 0;
@@ -194,11 +196,41 @@ class Hub {
     uint64_t last_input_seq = 0;
   };
 
-  v1::ArmState StateLocked(const ArmEntry& arm, int64_t now_ns) const
+  // What an arm's v1::ArmState is made of, taken under the registry lock: small fields and the
+  // telemetry's pointer. The state itself (the telemetry's copy, the attention score) is built
+  // from it after the lock is released, so a routed input never waits for 64 arms' copies.
+  struct ArmSnapshot {
+    std::string arm_id;
+    std::string backend;
+    std::string task;
+    std::string object;
+    bool connected = false;
+    v1::ArmParameters parameters;
+    std::shared_ptr<const v1::Telemetry> telemetry;
+    double round_trip_s = 0;
+    std::string policy_version;
+    std::string pending_policy_version;
+    int64_t last_seen_ns = 0;
+    std::string controlled_by;
+    double stalled_s = 0;
+  };
+  // A view's arms, in the registry's order, and the fields it is stamped with.
+  struct ViewSnapshot {
+    int64_t stamp_ns = 0;
+    uint64_t sequence = 0;
+    std::string controlled_arm;
+    std::vector<ArmSnapshot> arms;
+  };
+  static const std::shared_ptr<const v1::Telemetry>& EmptyTelemetry();
+  ArmSnapshot SnapshotLocked(const ArmEntry& arm, int64_t now_ns) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // The view for one console, numbered with the next view sequence.
-  v1::ArmsView ViewLocked(const ConsoleEntry& console, int64_t now_ns, const std::string& notice)
+  std::vector<ArmSnapshot> SnapshotArmsLocked(int64_t now_ns) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The view for one console, numbered with the next view sequence; built by MakeView.
+  ViewSnapshot ViewSnapshotLocked(const ConsoleEntry& console, int64_t now_ns)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  static v1::ArmState MakeState(const ArmSnapshot& arm);
+  static v1::ArmsView MakeView(const ViewSnapshot& view, const std::string& notice);
   // The lockstep console that answers for this arm (0 = none).
   uint64_t LockstepConsoleLocked(const std::string& arm_id) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);

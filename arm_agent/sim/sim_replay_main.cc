@@ -117,10 +117,20 @@ Replay ReplayEpisode(const drc::storage::EpisodeRow& episode,
           fruit.y() * 1e3, fruit.z() * 1e3, world.Status().phase.c_str(),
           world.GroundTruth().failing ? "  failing" : "");
     } else if (!harvest && every_step) {
-      std::printf("  step %4u  contact %d  stain left %d of %d  %s%s\n", step.step_index,
-                  world.in_contact() ? 1 : 0, world.stain().remaining_cells,
-                  world.stain().total_cells, world.Status().phase.c_str(),
-                  world.GroundTruth().failing ? "  failing" : "");
+      // Where the cloth is against the stain (board plane x, z; y the gap to the board face)
+      // and against where the ideal expert would put it now.
+      const drc::arm::SimGroundTruth truth = world.GroundTruth();
+      const Eigen::Vector3d tip = world.actual_pose().translation_m;
+      const Eigen::Vector2d to_stain =
+          world.stain().center_xz_m - Eigen::Vector2d(tip.x(), tip.z());
+      const Eigen::Vector3d to_desired = truth.desired_pose.translation_m - tip;
+      std::printf(
+          "  step %4u  contact %d  stain left %d of %d  to stain centre x %6.1f z %6.1f mm  "
+          "to desired x %6.1f y %6.1f z %6.1f mm  %s%s\n",
+          step.step_index, world.in_contact() ? 1 : 0, world.stain().remaining_cells,
+          world.stain().total_cells, to_stain.x() * 1e3, to_stain.y() * 1e3, to_desired.x() * 1e3,
+          to_desired.y() * 1e3, to_desired.z() * 1e3, world.Status().phase.c_str(),
+          truth.failing ? "  failing" : "");
     }
     previous_aperture = aperture;
     if (world.Status().done) break;

@@ -16,23 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "policy_service/learned_policy.h"
-#include "storage/store.h"
+#include "bench/policy_service/stored_policy.h"
 
 namespace {
 
-drc::core::Observation ToObservation(const drc::storage::StepRow& step) {
-  drc::core::Observation obs;
-  obs.feature_count = static_cast<int>(step.image_features.size());
-  for (int i = 0; i < obs.feature_count && i < drc::core::kMaxImageFeatures; ++i) {
-    obs.image_features[i] = step.image_features[i];
-  }
-  const drc::storage::PoseValue& p = step.gripper_pose;
-  obs.gripper_pose.translation_m = Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
-  obs.gripper_pose.rotation = Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz).normalized();
-  obs.gripper_opening = step.gripper_opening;
-  return obs;
-}
+using drc::bench::ToObservation;
 
 // Mean position of the chunk predicted from (history, current), both shifted by `shift`.
 Eigen::Vector3d MeanTarget(const drc::policy::Policy& policy, drc::core::Observation history,
@@ -63,35 +51,18 @@ int main(int argc, char** argv) {
   app.add_option("--history-lag", lag, "steps between the two frames")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  drc::storage::StoreOptions options;
-  options.path = db;
-  absl::StatusOr<std::unique_ptr<drc::storage::Store>> store = drc::storage::Store::Open(options);
-  if (!store.ok()) return std::fprintf(stderr, "%s\n", store.status().ToString().c_str()), 1;
-  absl::StatusOr<drc::storage::PolicyRow> row = (*store)->GetPolicy(version, true);
-  if (!row.ok()) return std::fprintf(stderr, "%s\n", row.status().ToString().c_str()), 1;
-  drc::storage::EpisodeFilter filter;
-  filter.label = label;
-  absl::StatusOr<std::vector<drc::storage::EpisodeRow>> episodes =
-      (*store)->ListEpisodes(filter, 1000, 0);
-  if (!episodes.ok() || episodes->empty()) {
-    return std::fprintf(stderr, "no episodes labelled %s\n", label.c_str()), 1;
-  }
-  absl::StatusOr<std::vector<drc::storage::StepRow>> probe =
-      (*store)->ReadSteps(episodes->front().start.episode_id, -1, 1, false);
-  const int features =
-      probe.ok() && !probe->empty() ? static_cast<int>(probe->front().image_features.size()) : 0;
-  drc::policy::ExpectedSpec expected;
-  expected.image_feature_count = features;
-  absl::StatusOr<std::unique_ptr<drc::policy::Policy>> policy =
-      drc::policy::LoadPolicy(row->artifact, expected);
-  if (!policy.ok()) return std::fprintf(stderr, "%s\n", policy.status().ToString().c_str()), 1;
+  absl::StatusOr<drc::bench::StoredPolicy> stored =
+      drc::bench::OpenStoredPolicy(db, version, label);
+  if (!stored.ok()) return std::fprintf(stderr, "%s\n", stored.status().ToString().c_str()), 1;
+  const drc::policy::Policy& policy = *stored->policy;
+  const std::vector<drc::storage::EpisodeRow>& episodes = stored->episodes;
 
   Eigen::Matrix3d gain = Eigen::Matrix3d::Zero();  // gain(axis of shift, axis of response)
   int samples = 0;
-  const int per_episode = std::max(1, max_samples / static_cast<int>(episodes->size()));
-  for (const drc::storage::EpisodeRow& episode : *episodes) {
+  const int per_episode = std::max(1, max_samples / static_cast<int>(episodes.size()));
+  for (const drc::storage::EpisodeRow& episode : episodes) {
     absl::StatusOr<std::vector<drc::storage::StepRow>> steps =
-        (*store)->ReadSteps(episode.start.episode_id, -1, 100000, false);
+        stored->store->ReadSteps(episode.start.episode_id, -1, 100000, false);
     if (!steps.ok() || static_cast<int>(steps->size()) <= lag) continue;
     const int stride = std::max(1, static_cast<int>(steps->size() - lag) / per_episode);
     for (size_t t = lag; t < steps->size() && samples < max_samples; t += stride) {
@@ -99,8 +70,8 @@ int main(int argc, char** argv) {
       const drc::core::Observation current = ToObservation((*steps)[t]);
       for (int axis = 0; axis < 3; ++axis) {
         const Eigen::Vector3d shift = 0.01 * Eigen::Vector3d::Unit(axis);
-        const Eigen::Vector3d response = (MeanTarget(**policy, history, current, shift, t) -
-                                          MeanTarget(**policy, history, current, -shift, t)) /
+        const Eigen::Vector3d response = (MeanTarget(policy, history, current, shift, t) -
+                                          MeanTarget(policy, history, current, -shift, t)) /
                                          0.02;
         gain.row(axis) += response.transpose();
       }
@@ -109,8 +80,8 @@ int main(int argc, char** argv) {
   }
   if (samples == 0) return std::fprintf(stderr, "no usable steps\n"), 1;
   gain /= samples;
-  std::printf("policy %s (%s), %d observations of '%s'\n", version.c_str(), row->model.c_str(),
-              samples, label.c_str());
+  std::printf("policy %s (%s), %d observations of '%s'\n", version.c_str(),
+              stored->row.model.c_str(), samples, label.c_str());
   std::printf("target shift per metre of observed-pose shift (rows: shifted axis; cols: x y z)\n");
   const char* axes = "xyz";
   for (int axis = 0; axis < 3; ++axis) {

@@ -11,3 +11,8 @@ target_link_libraries(fleet_bench PRIVATE drc_proto drc_child_process drc_schedu
                                           drc_warnings)
 target_compile_definitions(fleet_bench PRIVATE DRC_SERVER_BINARY="$<TARGET_FILE:drc-server>")
 add_dependencies(fleet_bench drc-server)
+
+# hub_bench: an input's cost inside the Hub and what it waits behind (view ticks, telemetry).
+add_executable(hub_bench hub_bench.cc)
+target_include_directories(hub_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(hub_bench PRIVATE drc_server drc_warnings benchmark::benchmark)
