@@ -43,3 +43,9 @@ target_include_directories(drc_scheduling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_scheduling PUBLIC absl::status PRIVATE absl::strings drc_warnings)
 
 drc_add_test(scheduling_test SOURCES scheduling_test.cc LIBS drc_scheduling)
+
+# drc_allocation_counter: heap blocks a thread allocates (common/allocation_counter.h); replaces
+# the global operator new, so only tests and benchmarks link it.
+add_library(drc_allocation_counter STATIC allocation_counter.cc)
+target_include_directories(drc_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_allocation_counter PRIVATE drc_warnings)

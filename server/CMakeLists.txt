@@ -18,6 +18,7 @@ add_library(drc_server STATIC
   hub.cc
   metrics.cc
   operator_service.cc
+  outgoing_queue.cc
   query_services.cc
   reader_pool.cc
   server.cc
@@ -37,3 +38,7 @@ target_link_libraries(drc-server PRIVATE drc_server drc_scheduling CLI11::CLI11 
 drc_add_test(server_test
   SOURCES attention_test.cc auth_test.cc convert_test.cc heap_trim_test.cc
   LIBS drc_server)
+
+# Its own binary: it counts allocations, which replaces the global operator new.
+drc_add_test(outgoing_queue_test SOURCES outgoing_queue_test.cc
+  LIBS drc_server drc_allocation_counter)

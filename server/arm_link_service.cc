@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <deque>
 #include <memory>
 
 #include "absl/base/thread_annotations.h"
@@ -13,6 +12,7 @@
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
 #include "server/convert.h"
+#include "server/outgoing_queue.h"
 #include "server/serial_write_reactor.h"
 #include "server/training.h"
 
@@ -120,7 +120,7 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
     {
       absl::MutexLock lock(&mu_);
       if (finishing_) return false;
-      (bulk ? bulk_ : urgent_).push_back({std::move(message), 0});
+      outgoing_.Push(std::move(message), bulk);
     }
     Pump();
     return true;
@@ -130,10 +130,7 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
     {
       absl::MutexLock lock(&mu_);
       if (finishing_) return false;
-      v1::ServerToArm message;
-      *message.mutable_input() = input;
-      message.mutable_input()->set_input_seq(next_input_seq_++);
-      urgent_.push_back({std::move(message), received_ns});
+      outgoing_.PushInput(input, next_input_seq_++, received_ns);
     }
     Pump();
     return true;
@@ -143,7 +140,7 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
 
   size_t QueuedMessages() override {
     absl::MutexLock lock(&mu_);
-    return urgent_.size() + bulk_.size();
+    return outgoing_.size();
   }
 
   int64_t last_receive_ns() const override {
@@ -175,11 +172,6 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
   }
 
  private:
-  struct Outgoing {
-    v1::ServerToArm message;
-    int64_t received_ns;  // operator inputs: when the input reached the server
-  };
-
   // Starts the next read unless one is outstanding, the stream is closing, or too many batches
   // wait for their commit.
   void StartReading() {
@@ -200,17 +192,9 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
   // Urgent messages (inputs, acks, commands) before bulk ones (policy chunks, pings).
   bool TakeNextLocked(v1::ServerToArm& out, int64_t& received_ns) override
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    std::deque<Outgoing>& queue = !urgent_.empty() ? urgent_ : bulk_;
-    if (queue.empty()) return false;
-    out = std::move(queue.front().message);
-    received_ns = queue.front().received_ns;
-    queue.pop_front();
-    return true;
+    return outgoing_.Take(out, received_ns);
   }
-  void DropQueuedLocked() override ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    urgent_.clear();
-    bulk_.clear();
-  }
+  void DropQueuedLocked() override ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { outgoing_.Clear(); }
   void BeforeWrite(int64_t received_ns) override {
     if (received_ns != 0 && deps_.metrics) {
       deps_.metrics->ObserveRouting((deps_.clock() - received_ns) * 1e-9);
@@ -457,8 +441,7 @@ class ArmStream final : public SerialWriteReactor<v1::ArmToServer, v1::ServerToA
   std::atomic<bool> paused_{false};
 
   // mu_ (SerialWriteReactor's) guards these too.
-  std::deque<Outgoing> urgent_ ABSL_GUARDED_BY(mu_);
-  std::deque<Outgoing> bulk_ ABSL_GUARDED_BY(mu_);
+  OutgoingQueue outgoing_ ABSL_GUARDED_BY(mu_);
   bool reading_ ABSL_GUARDED_BY(mu_) = false;
   uint64_t next_input_seq_ ABSL_GUARDED_BY(mu_) = 1;
   int pending_batches_ ABSL_GUARDED_BY(mu_) = 0;

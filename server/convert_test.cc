@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "proto/fill_every_field.h"
+
 namespace drc::server {
 namespace {
 
@@ -145,52 +147,6 @@ TEST(ConvertTest, StepsRoundTripThroughStorageRows) {
   EXPECT_FALSE(back.safety().workspace_clamped());
 }
 
-// Sets every field of `message`, recursively, to a value no other field has (enums to their
-// last value), so that a field the conversion drops or swaps shows in the round trip.
-void FillEveryField(google::protobuf::Message* message, int* next) {
-  using google::protobuf::FieldDescriptor;
-  const google::protobuf::Reflection* r = message->GetReflection();
-  const google::protobuf::Descriptor* d = message->GetDescriptor();
-  for (int i = 0; i < d->field_count(); ++i) {
-    const FieldDescriptor* f = d->field(i);
-    const int n = (*next)++;
-    switch (f->cpp_type()) {
-      case FieldDescriptor::CPPTYPE_MESSAGE:
-        if (f->is_repeated()) {
-          FillEveryField(r->AddMessage(message, f), next);
-        } else {
-          FillEveryField(r->MutableMessage(message, f), next);
-        }
-        break;
-      case FieldDescriptor::CPPTYPE_DOUBLE:
-        r->SetDouble(message, f, n + 0.5);
-        break;
-      case FieldDescriptor::CPPTYPE_FLOAT:
-        ASSERT_TRUE(f->is_repeated()) << f->full_name();
-        r->AddFloat(message, f, n + 0.25f);
-        r->AddFloat(message, f, n + 0.75f);
-        break;
-      case FieldDescriptor::CPPTYPE_UINT32:
-        r->SetUInt32(message, f, static_cast<uint32_t>(n));
-        break;
-      case FieldDescriptor::CPPTYPE_INT64:
-        r->SetInt64(message, f, n);
-        break;
-      case FieldDescriptor::CPPTYPE_BOOL:
-        r->SetBool(message, f, true);
-        break;
-      case FieldDescriptor::CPPTYPE_STRING:
-        r->SetString(message, f, "s" + std::to_string(n));
-        break;
-      case FieldDescriptor::CPPTYPE_ENUM:
-        r->SetEnum(message, f, f->enum_type()->value(f->enum_type()->value_count() - 1));
-        break;
-      default:
-        FAIL() << f->full_name() << " has a type this test does not fill; extend it";
-    }
-  }
-}
-
 // The step record table (storage/step_fields.def) covers the wire message: a StepRecord with
 // every field set survives StepRecord -> StepRow -> StepRecord unchanged. A field added to the
 // proto without its line in the table is dropped here, and this fails naming it.
@@ -198,7 +154,7 @@ void FillEveryField(google::protobuf::Message* message, int* next) {
 TEST(ConvertTest, EveryStepRecordFieldHasALineInTheStepTable) {
   v1::StepRecord sent;
   int next = 1;
-  FillEveryField(&sent, &next);
+  testing::FillEveryField(&sent, &next);
   ASSERT_GT(sent.observation().frames_size(), 0);
   const v1::StepRecord back = ToProto(ToRow(sent));
   google::protobuf::util::MessageDifferencer differ;

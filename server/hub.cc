@@ -11,6 +11,7 @@
 #include "common/log.h"
 #include "core/status_macros.h"
 #include "server/convert.h"
+#include "server/outgoing_queue.h"
 
 namespace drc::server {
 namespace {
@@ -605,7 +606,12 @@ void Hub::DisconnectConsole(uint64_t console_id) {
   for (auto& [link, input] : answers) link->SendInput(input, clock_());
 }
 
-std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_t received_ns) {
+std::string Hub::RouteInput(uint64_t console_id, const v1::OperatorInput& received,
+                            int64_t received_ns) {
+  // The input as forwarded (named for its operator): a copy per routing thread, reused, so a
+  // routed input allocates nothing; the arm link copies it again before this returns.
+  thread_local v1::OperatorInput input;
+  CopyInputReusing(received, &input);
   std::shared_ptr<ArmPeer> target;
   std::shared_ptr<ArmPeer> release_link;
   v1::OperatorInput release;
@@ -664,7 +670,7 @@ std::string Hub::RouteInput(uint64_t console_id, v1::OperatorInput input, int64_
     if (input.decay_rate() > 0) arm.parameters.set_decay_rate(input.decay_rate());
     if (input.motion_scale() > 0) arm.parameters.set_motion_scale(input.motion_scale());
     input.set_operator_id(actor);
-    arm.last_input = input;
+    CopyInputReusing(input, &arm.last_input);
     target = arm.link;
   }
   // The previous arm's release goes first so that it never sees two consoles' input interleave.

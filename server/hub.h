@@ -115,7 +115,9 @@ class Hub {
   // inputs must arrive in order: one whose input_seq is not above the console's last routed one
   // is stale and dropped (counted in drc_stale_inputs_total), never renumbered and forwarded.
   // input_seq 0 means unnumbered and is not checked.
-  std::string RouteInput(uint64_t console_id, v1::OperatorInput input, int64_t received_ns);
+  // Allocates nothing once the calling thread has routed a few inputs (the copies it makes
+  // reuse their messages; notices are made only when an input is dropped).
+  std::string RouteInput(uint64_t console_id, const v1::OperatorInput& input, int64_t received_ns);
   // The view for one console now (with `notice`).
   v1::ArmsView ViewFor(uint64_t console_id, const std::string& notice);
 

@@ -15,4 +15,5 @@ add_dependencies(fleet_bench drc-server)
 # hub_bench: an input's cost inside the Hub and what it waits behind (view ticks, telemetry).
 add_executable(hub_bench hub_bench.cc)
 target_include_directories(hub_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(hub_bench PRIVATE drc_server drc_warnings benchmark::benchmark)
+target_link_libraries(hub_bench PRIVATE drc_server drc_allocation_counter drc_log drc_warnings
+                                        benchmark::benchmark)

@@ -5,9 +5,9 @@
 // that drop what they are sent; the store is in memory), this measures:
 //   BM_Tick             one view tick (pings, dead links, the view for one console).
 //   BM_Telemetry        storing one arm's telemetry.
-//   BM_RouteInput       one input routed to the console's arm, alone; counters: allocations
-//                       per input made by the hub and the arm link fake (heap blocks,
-//                       operator new).
+//   BM_RouteInput       one input routed to the console's arm, alone; counter: heap blocks
+//                       the hub allocates per input (the arm link's queue is measured by
+//                       server/outgoing_queue_test: none either).
 //   BM_RouteInputBesideTicks  the same while another thread ticks views as fast as it can
 //                       (the worst case of a 20 Hz ticker), inputs 0-100 us apart at random;
 //                       counters: p50, p99, p99.9 and the largest input latency in
@@ -19,39 +19,17 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cstdlib>
 #include <memory>
-#include <new>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "common/allocation_counter.h"
 #include "common/log.h"
 #include "server/hub.h"
 #include "storage/writer.h"
-
-namespace {
-
-// Heap blocks allocated through operator new on this thread while counting is on.
-thread_local bool counting = false;
-thread_local int64_t allocations = 0;
-
-}  // namespace
-
-// Replacing the global operator new with malloc (and delete with free) is the standard's own
-// way to observe allocations; GCC's pairing check cannot see the replacement.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  if (counting) ++allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace {
 
@@ -166,12 +144,13 @@ void BM_RouteInput(benchmark::State& state) {
   fleet.hub->RouteInput(fleet.console, fleet.NextInput(), 0);  // takes control
   int64_t counted = 0, inputs = 0;
   for (auto _ : state) {
-    v1::OperatorInput input = fleet.NextInput();
-    allocations = 0;
-    counting = true;
-    const std::string notice = fleet.hub->RouteInput(fleet.console, std::move(input), 0);
-    counting = false;
-    counted += allocations;
+    const v1::OperatorInput input = fleet.NextInput();
+    std::string notice;
+    {
+      drc::common::ScopedAllocationCounter allocations;
+      notice = fleet.hub->RouteInput(fleet.console, input, 0);
+      counted += allocations.count();
+    }
     ++inputs;
     if (!notice.empty()) state.SkipWithError(notice.c_str());
   }
@@ -203,7 +182,7 @@ void BM_RouteInputBesideTicks(benchmark::State& state) {
     state.ResumeTiming();
     v1::OperatorInput input = fleet.NextInput();
     const auto start = std::chrono::steady_clock::now();
-    fleet.hub->RouteInput(fleet.console, std::move(input), 0);
+    fleet.hub->RouteInput(fleet.console, input, 0);
     latencies_us.push_back(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
             .count());
