@@ -1,5 +1,5 @@
 #!/bin/bash
-# Thirteenth pass, exploratory (written 2026-12-24 00:44 UTC after the fit measurements, before
+# Thirteenth pass, exploratory (written 2026-12-24 00:42 UTC after the fit measurements, before
 # this run started): w15's command (wipe, 5 demonstrations, the sample box, --corrections
 # absolute; binaries of 49a1774 in /tmp/runbin18) with --update-epochs 1500 instead of 500.
 #
