@@ -154,11 +154,11 @@ class Hub {
     v1::ArmParameters parameters;
     std::shared_ptr<ArmPeer> link;
     // The latest telemetry without its camera frames, and the latest frames apart (a telemetry
-    // without frames keeps them): states are copied under the registry lock for every view and
-    // listing, and images must not be. frames_sequence counts the telemetries that carried
-    // frames, so each console is sent each set once.
-    // Shared, never changed once stored: a view takes the pointer under the lock and copies
-    // the message outside it (ArmSnapshot).
+    // without frames keeps them): every view carries every arm's state, and only consoles that
+    // want frames get the frames of the arm they drive. Both are shared and never changed once
+    // stored: a view takes the pointers under the lock and copies the messages outside it
+    // (ArmSnapshot). frames_sequence counts the telemetries that carried frames, so each console
+    // is sent each set once.
     std::shared_ptr<const v1::Telemetry> telemetry = EmptyTelemetry();
     std::shared_ptr<const google::protobuf::RepeatedPtrField<v1::CameraFrame>> frames;
     uint64_t frames_sequence = 0;

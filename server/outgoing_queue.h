@@ -5,10 +5,11 @@
 // before bulk ones (policy chunks, pings), first in first out within each, each with the time
 // its cause reached the server.
 //
-// An operator input is copied into a message that carried an earlier input and has been
-// written: once a stream has forwarded a few inputs, forwarding one allocates nothing here
-// (protobuf reuses the strings and sub-messages of a message it copies into; the queues are
-// rings that only grow). gRPC's own serialisation buffers are not counted.
+// An operator input is copied (CopyInputReusing) into a message that carried an earlier input
+// and has been written: once a stream has forwarded a few inputs, forwarding one allocates
+// nothing here (the copy reuses that message's strings and sub-message; the queues are rings
+// that only grow, and cleared slots hold nothing). gRPC's own serialisation buffers are not
+// counted.
 //
 // Not thread-safe: the arm stream guards it with its write lock.
 

@@ -11,8 +11,11 @@
 //
 //   episode step segment  gripper x y z  executed x y z  predicted x y z
 //
-// (metres; predicted = the chunk's first target, the one executed at step t). The analysis is
-// left to the reader (docs/results/issue11/thirteenth-pass/fit.py is one).
+// (metres; predicted = the chunk's first target, the one executed at step t). With --as-arm N
+// it instead infers one chunk every N steps from step 0 with one sampler state seeded with the
+// episode's seed, as an arm runs the policy, and prints chunk[t mod N]: that reproduces the
+// arm's chunks exactly until its first cross-fade (drc-arm --chunk-blend-steps). The analysis
+// is left to the reader (docs/results/issue11/thirteenth-pass/fit.py is one).
 //
 //   policy_replay --db out/experiment/drc.db --policy v1 --label wipe-demo > v1-demo.tsv
 #include <CLI/CLI.hpp>
