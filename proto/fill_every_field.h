@@ -52,9 +52,13 @@ inline void FillEveryField(google::protobuf::Message* message, int* next) {
       case FieldDescriptor::CPPTYPE_BOOL:
         r->SetBool(message, f, true);
         break;
-      case FieldDescriptor::CPPTYPE_STRING:
-        r->SetString(message, f, "s" + std::to_string(n));
+      case FieldDescriptor::CPPTYPE_STRING: {
+        // Appended, not "s" + to_string(n): GCC 12 at -O3 reports a false -Wrestrict on that.
+        std::string value(1, 's');
+        value += std::to_string(n);
+        r->SetString(message, f, value);
         break;
+      }
       case FieldDescriptor::CPPTYPE_ENUM:
         r->SetEnum(message, f, f->enum_type()->value(f->enum_type()->value_count() - 1));
         break;
