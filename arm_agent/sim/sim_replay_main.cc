@@ -117,8 +117,8 @@ Replay ReplayEpisode(const drc::storage::EpisodeRow& episode,
           fruit.y() * 1e3, fruit.z() * 1e3, world.Status().phase.c_str(),
           world.GroundTruth().failing ? "  failing" : "");
     } else if (!harvest && every_step) {
-      // Where the cloth is against the stain (board plane x, z; y the gap to the board face)
-      // and against where the ideal expert would put it now.
+      // Where the cloth is against the stain's centre (in the board plane: x and z) and against
+      // where the ideal expert would put it now (x, y toward the board, z).
       const drc::arm::SimGroundTruth truth = world.GroundTruth();
       const Eigen::Vector3d tip = world.actual_pose().translation_m;
       const Eigen::Vector2d to_stain =
