@@ -115,7 +115,8 @@ void Hub::Tick() {
     std::shared_ptr<const google::protobuf::RepeatedPtrField<v1::CameraFrame>> frames;
   };
   std::vector<PendingView> pending_views;
-  std::vector<ArmSnapshot> arm_snapshots;
+  // Every console's view shares its arms and stamp; each gets its own sequence and arm.
+  ViewSnapshot shared_view;
   std::vector<std::shared_ptr<ArmPeer>> live;
   int connected = 0;
   {
@@ -145,7 +146,8 @@ void Hub::Tick() {
     }
     if (now - last_view_ns_ >= options_.view_period_ns) {
       last_view_ns_ = now;
-      arm_snapshots = SnapshotArmsLocked(now);
+      shared_view.stamp_ns = now;
+      shared_view.arms = SnapshotArmsLocked(now);
       for (auto& [console_id, console] : consoles_) {
         PendingView& pending = pending_views.emplace_back();
         pending.link = console.link;
@@ -164,11 +166,7 @@ void Hub::Tick() {
   }
   // The states and each console's copy of the view are made outside the lock, so inputs never
   // wait for them.
-  v1::ArmsView base;
-  if (!pending_views.empty()) {
-    base.set_stamp_ns(now);
-    for (const ArmSnapshot& arm : arm_snapshots) *base.add_arms() = MakeState(arm);
-  }
+  const v1::ArmsView base = pending_views.empty() ? v1::ArmsView() : MakeView(shared_view, "");
   for (PendingView& pending : pending_views) {
     v1::ArmsView view = base;
     view.set_sequence(pending.sequence);

@@ -20,7 +20,6 @@ for db in sys.argv[1:]:
         dist_to_press = [None] * len(rows)
         nxt = None
         for t in range(len(rows) - 1, -1, -1):
-            if pressed(seg[t]) and (t == 0 or not pressed(seg[t - 1])): nxt = t
             if pressed(seg[t]): nxt = t
             dist_to_press[t] = None if nxt is None else nxt - t
         for t in range(len(rows)):
