@@ -313,22 +313,44 @@ std::vector<int> HeldStepIndices(const json& detail) {
   return steps;
 }
 
+// Held step indices as runs ("12-40 55-90"), for a failure message.
+std::string HeldRuns(const std::vector<int>& steps) {
+  std::string runs;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    if (i == 0 || steps[i] != steps[i - 1] + 1) {
+      runs += (i == 0 ? "" : " ") + std::to_string(steps[i]);
+    }
+    if (i + 1 == steps.size() || steps[i + 1] != steps[i] + 1) {
+      runs += "-" + std::to_string(steps[i]);
+    }
+  }
+  return runs;
+}
+
 TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
-  StartIdleArm("a1");
+  // The expert re-grips an idle arm's handle every few steps, letting go for about two control
+  // steps. At time scale 10 that is 20 ms of wall clock, and a loaded CI host's stall merged
+  // releases into presses (409 held steps against 506); at time scale 2 a release lasts about
+  // 100 ms. A 20 s episode keeps the two runs to about 10 s of wall clock each.
+  constexpr double kReplayTimeScale = 2.0;
+  StartArm("a1", "harvest", kReplayTimeScale, "none");
   WaitForArms({"a1"});
   const std::string recording = (dir_ / "expert.jsonl").string();
   // (Engaging once the idle arm has stood still 2 s keeps the first press early in the
   // episode, where wall-clock timing differs least between the two runs.)
-  const json original =
-      RunExpert("drc", 1, 21, {"--record-input", recording, "--expert-engage-still-s", "2"});
+  const json original = RunExpert(
+      "drc", 1, 21,
+      {"--record-input", recording, "--expert-engage-still-s", "2", "--time-limit-s", "20"},
+      kReplayTimeScale);
   ASSERT_EQ(original["episodes"].size(), 1u);
   const json first = Steps(original["episodes"][0]["episode_id"].get<std::string>());
   ASSERT_GT(HeldSteps(first), 0) << "nothing to replay";
 
-  const json replayed = ConsoleJson(
-      {"operate", "--input", "replay:" + recording, "--arm", "a1", "--method", "drc", "--episodes",
-       "1", "--seed", "21", "--time-scale", std::to_string(kTimeScale), "--plain"},
-      120.0);
+  const json replayed =
+      ConsoleJson({"operate", "--input", "replay:" + recording, "--arm", "a1", "--method", "drc",
+                   "--episodes", "1", "--seed", "21", "--time-limit-s", "20", "--time-scale",
+                   std::to_string(kReplayTimeScale), "--plain"},
+                  120.0);
   ASSERT_EQ(replayed["episodes"].size(), 1u) << replayed.dump(2);
   const json second = Steps(replayed["episodes"][0]["episode_id"].get<std::string>());
 
@@ -337,10 +359,12 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
   const std::vector<int> a = HeldStepIndices(first);
   const std::vector<int> b = HeldStepIndices(second);
   ASSERT_FALSE(b.empty());
-  // At --time-scale 10 a control step is 10 ms of wall clock: a scheduling hiccup of the
-  // machine is a few steps.
-  EXPECT_NEAR(a.front(), b.front(), 6);
-  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()), 6.0 + 0.2 * a.size());
+  const std::string held =
+      "held steps, first run: " + HeldRuns(a) + "; replay: " + HeldRuns(b) + "\n" + Log("a1.log");
+  // A control step is 50 ms of wall clock: a scheduling hiccup of the machine is a step or two.
+  EXPECT_NEAR(a.front(), b.front(), 6) << held;
+  EXPECT_NEAR(static_cast<double>(a.size()), static_cast<double>(b.size()), 6.0 + 0.2 * a.size())
+      << held;
   double largest_a = 0.0, largest_b = 0.0;
   for (const json& step : first["steps"]) largest_a = std::max(largest_a, OffsetNorm(step));
   for (const json& step : second["steps"]) largest_b = std::max(largest_b, OffsetNorm(step));
