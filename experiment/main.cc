@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
                  "N scenes are the same whatever N, so runs differing only in it are nested")
       ->check(CLI::Range(1, 999))
       ->capture_default_str();
+  app.add_option("--corrections-per-round", options.corrections_per_round,
+                 "episodes the expert corrects per method per round (the paper's 10); the "
+                 "first N scenes are the same whatever N, so runs differing only in it are nested")
+      ->check(CLI::Range(1, 999))
+      ->capture_default_str();
   app.add_option("--episode-time-limit-s", options.episode_time_limit_s,
                  "simulated seconds per episode (0: the task's own, 60 s; --quick: 30 s)")
       ->check(CLI::NonNegativeNumber);
