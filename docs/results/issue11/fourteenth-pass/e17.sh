@@ -1,5 +1,5 @@
 #!/bin/bash
-# Fourteenth pass (written 2026-12-24 02:03 UTC, before these runs started). Both are the
+# Fourteenth pass (written 2026-12-24 01:47 UTC, before these runs started; the commit says 01:48). Both are the
 # next steps the thirteenth pass named, fixed here before either runs.
 #
 #   w17 (exploratory, seeds 1-3): w15's command (wipe, 5 demonstrations, the sample box,
