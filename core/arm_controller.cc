@@ -60,6 +60,7 @@ absl::Status ArmController::StartEpisode(const GripperAction& start, int64_t now
   chunks_.Reset();
   pedal_needs_release_ = latest_input_.pedal;
   latest_input_ = HandleSample{};
+  released_since_step_ = false;
   last_executed_ = start;
   // A rotation already unit to rounding is kept bit for bit, so that a run repeats exactly.
   if (std::abs(quaternion_norm - 1.0) > 1e-12) last_executed_.pose.rotation.normalize();
@@ -90,7 +91,10 @@ InputVerdict ArmController::OnOperatorSample(OperatorSample sample, int64_t now_
   const InputVerdict verdict = input_filter_.Check(sample);
   if (IsRejected(verdict)) return verdict;
   watchdog_.Feed(now_ns);
-  if (!sample.pedal) pedal_needs_release_ = false;
+  if (!sample.pedal) {
+    pedal_needs_release_ = false;
+    released_since_step_ = true;
+  }
   latest_input_.pedal = sample.pedal && !pedal_needs_release_;
   latest_input_.handle_displacement = sample.handle_displacement;
   latest_input_.has_gripper = sample.has_gripper;
@@ -129,6 +133,8 @@ ControlStep ArmController::Step(int64_t now_ns) {
   out.method = params_.method;
 
   HandleSample handle = latest_input_;
+  handle.new_press = handle.pedal && released_since_step_;
+  released_since_step_ = false;
   // A stale command is never kept applied; in HOLD and ESTOP the pedal moves nothing.
   const bool holding = modes_.mode() == ArmMode::kHold || modes_.mode() == ArmMode::kEStop;
   if (!watchdog_.IsFresh(now_ns) || holding) handle.pedal = false;

@@ -73,7 +73,9 @@ class ArmController {
   // later target is limited relative to it.
   absl::Status StartEpisode(const GripperAction& start, int64_t now_ns);
 
-  // An operator sample that arrived at now_ns. Rejected samples change nothing.
+  // An operator sample that arrived at now_ns. Rejected samples change nothing. The next step
+  // uses the latest sample; a release between two steps is not lost when the pedal is down
+  // again by then: that step starts a new press (HandleSample::new_press).
   InputVerdict OnOperatorSample(OperatorSample sample, int64_t now_ns);
 
   // Sets method, decay rate and motion scale (e.g. from the server's per-arm parameters or an
@@ -113,6 +115,8 @@ class ArmController {
   HandleSample latest_input_;
   // The pedal was down when the episode started and has not been seen up since.
   bool pedal_needs_release_ = false;
+  // A released sample arrived since the last step.
+  bool released_since_step_ = false;
   GripperAction last_executed_;
   // The policy's last target before any correction (the start pose before the first chunk).
   GripperAction policy_base_;

@@ -98,6 +98,31 @@ TEST_F(ArmControllerTest, DrcShiftsExecutedTargetsAndDecaysAfterRelease) {
   EXPECT_EQ(controller_.interventions().steps(), 39);
 }
 
+// An operator who re-grips the handle quicker than a control period (or whose release and next
+// press the network delivers together) keeps the correction made: the step after both starts a
+// new press from the offset, where reading the new press's displacement (zero) as the old
+// one's would take the arm back by the whole correction.
+TEST_F(ArmControllerTest, AReleaseAndPressBetweenTwoStepsStartANewPress) {
+  for (int i = 0; i < 5; ++i) Run();
+  for (int i = 1; i <= 4; ++i) {
+    Send(true, 0.005 * i);
+    Run();
+  }
+  Send(false, 0.0);
+  Send(true, 0.0);  // the handle back at its clutch origin, the pedal down again
+  const ControlStep repressed = Run();
+  EXPECT_TRUE(repressed.pedal_held);
+  EXPECT_NEAR(repressed.offset.translation_m.y(), 0.02 * 0.9, 1e-12);
+  EXPECT_NEAR(repressed.executed.pose.translation_m.y(), 0.02 * 0.9, 1e-12);
+  Send(true, 0.005);
+  EXPECT_NEAR(Run().executed.pose.translation_m.y(), 0.02 * 0.9 + 0.005, 1e-12);
+  // Held samples alone, however many arrive between steps, are one press.
+  Send(true, 0.006);
+  Send(true, 0.007);
+  EXPECT_NEAR(Run().executed.pose.translation_m.y(), 0.02 * 0.9 + 0.007, 1e-12);
+  EXPECT_EQ(controller_.interventions().intervention_steps(), 7);
+}
+
 // The start pose is the reference every later target is limited against: one that names no
 // pose (a backend's bad reading) is refused and changes nothing; a slightly off-unit rotation
 // and an opening past 1 are brought into range.

@@ -56,8 +56,9 @@ CorrectionOutput CorrectionLaw::Step(int64_t step, const GripperAction& policy_a
                                      const HandleSample& handle, const GripperAction& last_executed,
                                      const CorrectionParams& params) {
   CorrectionOutput out;
-  const bool press_edge = handle.pedal && !pressed_;
-  const bool release_edge = !handle.pedal && pressed_;
+  const bool repress = handle.pedal && handle.new_press && pressed_;
+  const bool press_edge = handle.pedal && (!pressed_ || repress);
+  const bool release_edge = pressed_ && (!handle.pedal || repress);
   if (release_edge && latched_.method == CorrectionMethod::kDrc && latched_.adaptive_decay) {
     adaptive_.OnPressEnded(press_base_, drc_offset_);
     drc_decay_rate_ = adaptive_.rate();

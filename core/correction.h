@@ -58,6 +58,11 @@ struct HandleSample {
   // When set, the operator commands the gripper while the pedal is held.
   bool has_gripper = false;
   double gripper_opening = 1.0;
+  // The pedal went up and down again since the previous step (a re-grip quicker than a control
+  // period, or samples bunched by the network): this step ends the last press and starts a new
+  // one, as a release and a press seen a step apart would. Without it the displacement, which
+  // restarts at the new press, would be read as the old press's and undo its correction.
+  bool new_press = false;
 };
 
 struct CorrectionOutput {

@@ -113,6 +113,28 @@ TEST_F(CorrectionTest, RepressStartsFromTheDecayedOffsetWithoutJump) {
   EXPECT_NEAR(moved.offset.translation_m.x(), decayed_at_6 + 0.01, 1e-12);
 }
 
+// A release and a new press between two steps arrive as one held sample with new_press: the
+// displacement restarts at zero, and the offset the first press made stays.
+TEST_F(CorrectionTest, APressThatEndsAndRestartsWithinAStepKeepsTheOffset) {
+  law_.Step(0, PolicyAt(0.0), Held(Translation(0.02, 0, 0)), PolicyAt(0.0), drc_);
+  HandleSample repressed = Held(Offset::Zero());
+  repressed.new_press = true;
+  const CorrectionOutput at_repress = law_.Step(1, PolicyAt(0.0), repressed, PolicyAt(0.0), drc_);
+  EXPECT_TRUE(at_repress.pedal_held);
+  EXPECT_NEAR(at_repress.offset.translation_m.x(), 0.02 * 0.9, 1e-12);  // one step of decay
+  const CorrectionOutput moved =
+      law_.Step(2, PolicyAt(0.0), Held(Translation(0.01, 0, 0)), PolicyAt(0.0), drc_);
+  EXPECT_NEAR(moved.offset.translation_m.x(), 0.02 * 0.9 + 0.01, 1e-12);
+
+  // Absolute: the new clutch starts from where the arm is, not from the first press's origin.
+  CorrectionLaw absolute_law(limiter_);
+  const CorrectionParams absolute{CorrectionMethod::kAbsolute, 0.1, 1.0};
+  absolute_law.Step(0, PolicyAt(0.0), Held(Translation(0.02, 0, 0)), PolicyAt(0.0), absolute);
+  const CorrectionOutput driven =
+      absolute_law.Step(1, PolicyAt(0.0), repressed, PolicyAt(0.02), absolute);
+  EXPECT_NEAR(driven.target.pose.translation_m.x(), 0.02, 1e-12);
+}
+
 TEST_F(CorrectionTest, AbsoluteIgnoresThePolicyWhileHeld) {
   CorrectionParams absolute{CorrectionMethod::kAbsolute, 0.1, 1.0};
   const GripperAction origin = PolicyAt(0.05);
