@@ -131,17 +131,31 @@ void ReplaySource::SetOrigin(int64_t origin_wall_ns) {
 absl::StatusOr<HandleState> ReplaySource::Poll(int64_t wall_ns) {
   if (!has_origin_) return HandleState();
   const double t_s = (wall_ns - origin_ns_) * 1e-9;
+  bool passed_a_release = false;
   while (next_ < samples_.size() && samples_[next_].t_s <= t_s) {
     ++next_;
-    if (!samples_[next_ - 1].handle.pedal) gate_closed_ = false;
+    if (!samples_[next_ - 1].handle.pedal) {
+      gate_closed_ = false;
+      passed_a_release = true;
+    }
   }
   if (next_ == samples_.size() && !samples_.empty() && t_s > samples_.back().t_s) {
     // The recorder writes an unchanged released handle once a second, so the recording lasts
     // until a second after its last sample.
     if (t_s > samples_.back().t_s + 1.0) return absl::OutOfRangeError("the replay has ended");
   }
-  if (next_ == 0 || gate_closed_) return HandleState();
-  return samples_[next_ - 1].handle;
+  if (next_ == 0 || gate_closed_) {
+    last_pedal_ = false;
+    return HandleState();
+  }
+  const HandleState& in_force = samples_[next_ - 1].handle;
+  if (passed_a_release && in_force.pedal && last_pedal_) {
+    // A late poll stepped over a release: send it first, the press on the next poll.
+    last_pedal_ = false;
+    return HandleState();
+  }
+  last_pedal_ = in_force.pedal;
+  return in_force;
 }
 
 void ReplaySource::ForceRelease() {

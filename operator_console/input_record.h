@@ -58,8 +58,11 @@ class InputRecorder {
 };
 
 // Plays a recording back. Until SetOrigin is called the handle is released; then the sample in
-// force at (wall_ns - origin) is returned. Poll returns OUT_OF_RANGE (and a released handle is
-// what the session sends) a second after the last sample.
+// force at (wall_ns - origin) is returned, except that a release is never skipped: when a poll
+// comes late, past a release and the next press, it returns the release and the next poll the
+// press (each press's displacement counts from its own pedal-down, so a lost release would
+// join two presses into one). Poll returns OUT_OF_RANGE (and a released handle is what the
+// session sends) a second after the last sample.
 class ReplaySource final : public InputSource {
  public:
   // Reads the whole file. NOT_FOUND if it cannot be opened, INVALID_ARGUMENT for a bad line
@@ -91,6 +94,8 @@ class ReplaySource final : public InputSource {
   size_t next_ = 0;
   // Pedal held in the recording is ignored until the recording releases it (ForceRelease).
   bool gate_closed_ = false;
+  // The pedal of the last state Poll returned.
+  bool last_pedal_ = false;
 };
 
 }  // namespace drc::console

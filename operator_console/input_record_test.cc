@@ -85,6 +85,26 @@ TEST(ReplaySourceTest, ForceReleaseHoldsUntilTheRecordingLetsGo) {
   EXPECT_TRUE(replay->Poll(kSecond * 3)->pedal);
 }
 
+// A console that polls late (a stalled host) still lets go where the operator let go.
+TEST(ReplaySourceTest, APollThatComesLateDoesNotSkipARelease) {
+  auto replay = ReplaySource::FromSamples({Sample(0.0, true, 0.01), Sample(1.0, false, 0.0),
+                                           Sample(1.02, true, 0.0), Sample(1.5, true, 0.002)});
+  replay->SetOrigin(0);
+  EXPECT_TRUE(replay->Poll(kSecond / 2)->pedal);
+  // The poll due at 1.0 s comes at 1.1 s, past the release and the next press.
+  EXPECT_FALSE(replay->Poll(kSecond * 11 / 10)->pedal);
+  const absl::StatusOr<HandleState> pressed = replay->Poll(kSecond * 12 / 10);
+  EXPECT_TRUE(pressed->pedal);
+  EXPECT_EQ(pressed->displacement.translation_m.x(), 0.0);
+  EXPECT_EQ(replay->Poll(kSecond * 16 / 10)->displacement.translation_m.x(), 0.002);
+  // Held samples a late poll steps over are just the latest one.
+  auto held = ReplaySource::FromSamples(
+      {Sample(0.0, true, 0.001), Sample(1.0, true, 0.002), Sample(2.0, true, 0.003)});
+  held->SetOrigin(0);
+  EXPECT_TRUE(held->Poll(kSecond / 2)->pedal);
+  EXPECT_EQ(held->Poll(kSecond * 25 / 10)->displacement.translation_m.x(), 0.003);
+}
+
 TEST(InputRecordTest, RecordThenReplayGivesTheSameStream) {
   const std::string path = TempPath("drc-console-record");
   std::vector<RecordedSample> sent;
