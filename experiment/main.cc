@@ -76,6 +76,11 @@ int main(int argc, char** argv) {
                  "each, the paper's) or proportional (every sample equally likely)")
       ->check(CLI::IsMember({"equal", "proportional"}))
       ->capture_default_str();
+  app.add_option("--action-frame", options.action_frame,
+                 "where the policy predicts its target positions: base (the arm's base frame) "
+                 "or gripper (relative to the measured gripper position; docs/policy.md)")
+      ->check(CLI::IsMember({"base", "gripper"}))
+      ->capture_default_str();
   app.add_option("--retrain-from", options.retrain_from,
                  "the policy each round's update starts from: previous (updates chain) or "
                  "pretrained (round 0's policy, on every round's corrections so far)")

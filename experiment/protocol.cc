@@ -873,6 +873,7 @@ class Protocol {
     DRC_ASSIGN_OR_RETURN(drc::v1::TrainingConfig::Mixing mixing,
                          convert::MixingNamed(options_.mixing));
     request.mutable_config()->set_mixing(mixing);
+    request.mutable_config()->set_action_frame(options_.action_frame);
     request.mutable_config()->set_epochs(static_cast<uint32_t>(epochs));
     const uint64_t training_seed =
         round == 0 ? options_.seed : options_.update_seed.value_or(options_.seed);
@@ -1011,6 +1012,10 @@ absl::Status ExperimentOptions::Validate() const {
   if (absl::Status s = convert::CorrectionSelectionNamed(corrections).status(); !s.ok()) {
     return absl::InvalidArgumentError("--" + std::string(s.message()));
   }
+  if (action_frame != "base" && action_frame != "gripper") {
+    return absl::InvalidArgumentError("--action-frame must be base or gripper, not '" +
+                                      action_frame + "'");
+  }
   if (retrain_from != "previous" && retrain_from != "pretrained") {
     return absl::InvalidArgumentError("--retrain-from must be previous or pretrained, not '" +
                                       retrain_from + "'");
@@ -1053,6 +1058,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"chunk_blend_steps", options.chunk_blend_steps},
                         {"corrections", options.corrections},
                         {"mixing", options.mixing},
+                        {"action_frame", options.action_frame},
                         {"retrain_from", options.retrain_from},
                         {"ablation", options.ablation},
                         {"transfer", options.transfer},

@@ -90,6 +90,9 @@ struct ExperimentOptions {
   // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
   // "proportional" (proto/convert.h, MixingNamed).
   std::string mixing = "equal";
+  // Where the policy predicts its target positions (drc.v1.TrainingConfig.action_frame):
+  // "base" (the arm's base frame) or "gripper" (relative to the measured gripper position).
+  std::string action_frame = "base";
   // Which policy each round's update starts from: "previous" (the policy the round evaluated
   // and corrected: updates chain, the paper's reading) or "pretrained" (round 0's policy, on
   // the demonstrations and every round's corrections so far: no update inherits another's

@@ -123,6 +123,7 @@ absl::Status RunTrain(const client::ServerClient& client, const TrainFlags& flag
     DRC_ASSIGN_OR_RETURN(v1::TrainingConfig::Mixing mixing, convert::MixingNamed(flags.mixing));
     config->set_mixing(mixing);
   }
+  config->set_action_frame(flags.action_frame);
   DRC_ASSIGN_OR_RETURN(v1::TrainingJob job, client.TriggerTraining(request));
   if (job.dataset().demo_episode_ids_size() == 0) {
     progress << "warning: " << job.job_id() << " has no demonstrations (only "

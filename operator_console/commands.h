@@ -56,6 +56,8 @@ struct TrainFlags {
   std::string corrections;
   // "equal" or "proportional" (proto/convert.h, MixingNamed); "" = the trainer's default (equal).
   std::string mixing;
+  // "base" or "gripper" (drc.v1.TrainingConfig.action_frame); "" = the parent's, or base.
+  std::string action_frame;
   // Steps before each press kept as context (interventions selections).
   uint32_t context_steps = 0;
   bool deploy_on_success = false;

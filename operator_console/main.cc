@@ -163,6 +163,11 @@ int main(int argc, char** argv) {
   train->add_option("--mixing", train_flags.mixing,
                     "how batches mix demonstrations and corrections: equal (the paper's, the "
                     "default) or proportional (every sample equally likely)");
+  train
+      ->add_option("--action-frame", train_flags.action_frame,
+                   "where the policy predicts its target positions: base or gripper (relative to "
+                   "the measured gripper; '' = the parent's, or base)")
+      ->check(CLI::IsMember({"", "base", "gripper"}));
   train->add_option("--context-steps", train_flags.context_steps,
                     "steps before each press kept with an intervention selection");
   train->add_flag("--deploy", train_flags.deploy_on_success,

@@ -53,7 +53,8 @@ nlohmann::json ToJson(const ArtifactMetadata& m) {
         {"train_timesteps", c.train_timesteps},
         {"inference_steps", c.inference_steps},
         {"prediction", c.prediction},
-        {"ema_max_decay", c.ema_max_decay}}},
+        {"ema_max_decay", c.ema_max_decay},
+        {"action_frame", c.action_frame}}},
       {"normalization",
        {{"observation_min", n.observation_min},
         {"observation_max", n.observation_max},
@@ -98,6 +99,7 @@ ArtifactMetadata FromJson(const nlohmann::json& j) {
   m.model_config.inference_steps = c.at("inference_steps").get<int>();
   m.model_config.prediction = c.at("prediction").get<std::string>();
   m.model_config.ema_max_decay = c.at("ema_max_decay").get<double>();
+  m.model_config.action_frame = c.value("action_frame", std::string(kBaseFrame));
   const nlohmann::json& n = j.at("normalization");
   m.normalization.observation_min = n.at("observation_min").get<std::vector<float>>();
   m.normalization.observation_max = n.at("observation_max").get<std::vector<float>>();
@@ -143,6 +145,10 @@ absl::Status ValidateMetadata(const ArtifactMetadata& m) {
       c.ema_max_decay >= 1.0) {
     return absl::InvalidArgumentError("artifact model_config out of range");
   }
+  if (!IsActionFrame(c.action_frame)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("artifact action_frame \"", c.action_frame, "\" is not base or gripper"));
+  }
   const size_t frame = FrameDim(m.spec.image_feature_count);
   const Normalization& n = m.normalization;
   if (n.observation_min.size() != frame || n.observation_max.size() != frame ||
@@ -164,6 +170,10 @@ absl::Status ValidateMetadata(const ArtifactMetadata& m) {
 }
 
 }  // namespace
+
+bool IsActionFrame(const std::string& frame) {
+  return frame == kBaseFrame || frame == kGripperFrame;
+}
 
 std::string EncodeArtifact(const ArtifactMetadata& metadata, std::string_view payload) {
   ArtifactMetadata written = metadata;

@@ -51,7 +51,20 @@ struct ModelConfig {
   // Decay bound of the exponential moving average of the weights that the artifact stores
   // (0 = no averaging; see docs/policy.md).
   double ema_max_decay = 0.9999;
+  // Where the predicted target positions are expressed: kBaseFrame (the arm's base frame, as
+  // the steps store them) or kGripperFrame (relative to the measured gripper position of the
+  // observation's current frame: the network predicts target - gripper, inference adds the
+  // gripper back; rotation and opening stay absolute). In the gripper frame a few millimetres
+  // of lead toward a surface is a tenth of the normalised range, not a hundredth
+  // (docs/policy.md). Artifacts written before 2026-12-24 have none: the base frame.
+  std::string action_frame = "base";
 };
+
+inline constexpr char kBaseFrame[] = "base";
+inline constexpr char kGripperFrame[] = "gripper";
+
+// Whether `frame` names an action frame (kBaseFrame or kGripperFrame).
+bool IsActionFrame(const std::string& frame);
 
 // Per-dimension min-max statistics; models see values mapped to [-1, 1].
 struct Normalization {

@@ -21,6 +21,7 @@ ArtifactMetadata SampleMetadata() {
   m.spec = PolicySpec{
       .model = "diffusion", .image_feature_count = 2, .prediction_horizon = 16, .action_dim = 7};
   m.model_config.hidden_dim = 64;
+  m.model_config.action_frame = kGripperFrame;
   m.normalization.observation_min = std::vector<float>(FrameDim(2), -1.5f);
   m.normalization.observation_max = std::vector<float>(FrameDim(2), 2.25f);
   m.normalization.action_min = std::vector<float>(kActionDim, 0.125f);
@@ -59,6 +60,7 @@ TEST(ArtifactTest, RoundTripKeepsEveryField) {
   EXPECT_EQ(d.spec.model, "diffusion");
   EXPECT_EQ(d.spec.image_feature_count, 2);
   EXPECT_EQ(d.model_config.hidden_dim, 64);
+  EXPECT_EQ(d.model_config.action_frame, "gripper");
   EXPECT_EQ(d.normalization.observation_min, m.normalization.observation_min);
   EXPECT_EQ(d.normalization.action_max, m.normalization.action_max);
   EXPECT_EQ(d.normalization.sample_min, m.normalization.sample_min);
@@ -111,6 +113,10 @@ TEST(ArtifactTest, IntactButMalformedMetadataIsInvalidArgument) {
   }
   m = SampleMetadata();
   m.normalization.sample_max.pop_back();
+  EXPECT_EQ(DecodeArtifact(EncodeArtifact(m, "p")).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  m = SampleMetadata();
+  m.model_config.action_frame = "camera";
   EXPECT_EQ(DecodeArtifact(EncodeArtifact(m, "p")).status().code(),
             absl::StatusCode::kInvalidArgument);
   m = SampleMetadata();

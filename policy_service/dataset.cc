@@ -119,13 +119,25 @@ SampleSet BuildSamples(const std::vector<TrainingEpisode>& episodes, const Sampl
       }
       float* act = samples.actions.data() + row * chunk_dim;
       for (int k = 0; k < layout.horizon; ++k) {
-        const int64_t source = std::min<int64_t>(n - 1, t + k);
-        ActionToVector(episode.steps[source].executed_action, act + k * kActionDim);
+        ChunkActionToVector(episode, t, k, layout, act + k * kActionDim);
       }
       ++row;
     }
   }
   return samples;
+}
+
+void ChunkActionToVector(const TrainingEpisode& episode, int64_t t, int k,
+                         const SampleLayout& layout, float* out) {
+  const int64_t last = static_cast<int64_t>(episode.steps.size()) - 1;
+  const core::GripperAction& action = episode.steps[std::min<int64_t>(last, t + k)].executed_action;
+  ActionToVector(action, out);
+  if (layout.gripper_frame) {
+    const Eigen::Vector3d& gripper = episode.steps[t].observation.gripper_pose.translation_m;
+    for (int i = 0; i < 3; ++i) {
+      out[i] = static_cast<float>(action.pose.translation_m[i] - gripper[i]);
+    }
+  }
 }
 
 int64_t SelectInterventionSamples(TrainingEpisode& episode, int context_steps) {

@@ -75,6 +75,9 @@ struct SampleLayout {
   // clamped at the episode start).
   int history = 2;
   int history_lag = 8;
+  // Target positions relative to the gripper position at the sample's step (ModelConfig's
+  // kGripperFrame) instead of in the base frame.
+  bool gripper_frame = false;
 
   int ObservationDim() const { return history * FrameDim(feature_count); }
   int ActionChunkDim() const { return horizon * kActionDim; }
@@ -91,6 +94,11 @@ struct SampleSet {
 };
 
 SampleSet BuildSamples(const std::vector<TrainingEpisode>& episodes, const SampleLayout& layout);
+
+// Writes the kActionDim floats of action k of the chunk cut at step t (the executed action of
+// step min(t + k, last), in the layout's frame) to `out`.
+void ChunkActionToVector(const TrainingEpisode& episode, int64_t t, int k,
+                         const SampleLayout& layout, float* out);
 
 // Keeps as samples only the steps the operator shaped (held, decaying, takeover) and the
 // `context_steps` before each press (a held or takeover step after one that was neither), the

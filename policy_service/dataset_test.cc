@@ -43,6 +43,24 @@ TEST(DatasetTest, SamplesPadWithTheLastActionAndClampTheHistory) {
   EXPECT_FLOAT_EQ(samples.observations[4 * 18 + 2], 4.0f);  // gripper x after the features
 }
 
+// In the gripper frame every action of a chunk is its target minus the gripper position at the
+// step the chunk is cut at (rotation and opening unchanged).
+TEST(DatasetTest, GripperFrameSamplesSubtractTheGripperAtTheirStep) {
+  const SampleLayout layout{
+      .feature_count = 2, .horizon = 4, .history = 1, .history_lag = 3, .gripper_frame = true};
+  TrainingEpisode episode = LineEpisode(5, 2);
+  for (TrainingStep& step : episode.steps) step.observation.gripper_pose.translation_m.y() = 0.25;
+  const SampleSet samples = BuildSamples({episode}, layout);
+  ASSERT_EQ(samples.count, 5);
+  auto action = [&](int row, int k, int i) { return samples.actions[(row * 4 + k) * 7 + i]; };
+  EXPECT_FLOAT_EQ(action(0, 0, 0), 0.5f);    // target x 0.5, gripper x 0
+  EXPECT_FLOAT_EQ(action(2, 0, 0), 0.5f);    // 2.5 - 2
+  EXPECT_FLOAT_EQ(action(2, 3, 0), 2.5f);    // step 5 is past the end: 4.5 - 2
+  EXPECT_FLOAT_EQ(action(2, 1, 1), -0.25f);  // target y 0, gripper y 0.25
+  EXPECT_FLOAT_EQ(action(4, 0, 6), 0.25f);   // the opening stays absolute
+  EXPECT_FLOAT_EQ(samples.observations[2 * 9 + 2], 2.0f) << "observations stay as measured";
+}
+
 TEST(DatasetTest, FeatureCountMustAgreeAndTheDatasetMustHaveSteps) {
   Dataset empty;
   EXPECT_EQ(CommonFeatureCount(empty).status().code(), absl::StatusCode::kFailedPrecondition);

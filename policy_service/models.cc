@@ -356,7 +356,12 @@ class LearnedPolicy final : public Policy {
     action_map_.Denormalize(chunk.data(), sample_dim);
     core::ActionChunk out;
     out.length = horizon;
-    for (int k = 0; k < horizon; ++k) out.actions[k] = VectorToAction(&chunk[k * kActionDim]);
+    for (int k = 0; k < horizon; ++k) {
+      out.actions[k] = VectorToAction(&chunk[k * kActionDim]);
+      // Targets predicted relative to the gripper: the gripper this observation measured.
+      if (gripper_frame_)
+        out.actions[k].pose.translation_m += observation.gripper_pose.translation_m;
+    }
     return out;
   }
 
@@ -367,6 +372,7 @@ class LearnedPolicy final : public Policy {
   const AffineMap observation_map_;
   const AffineMap action_map_;
   const internal::Diffusion diffusion_;
+  const bool gripper_frame_ = metadata_.model_config.action_frame == kGripperFrame;
   // The artifact's sample box over a whole chunk ([1, horizon * kActionDim] each); undefined
   // for [-1, 1].
   const torch::Tensor box_min_ = ChunkBox(metadata_.normalization.sample_min);

@@ -43,11 +43,18 @@ absl::Status ValidateOptions(const TrainingOptions& o) {
       c.ema_max_decay >= 1.0) {
     return absl::InvalidArgumentError("model_config out of range");
   }
+  if (!o.action_frame.empty() && !IsActionFrame(o.action_frame)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown action frame \"", o.action_frame, "\" (base or gripper)"));
+  }
   return absl::OkStatus();
 }
 
-// Min and max of each frame and action dimension over every step of the dataset.
-Normalization ComputeNormalization(const Dataset& dataset, int feature_count) {
+// Min and max of each frame dimension over every step of the dataset, and of each action
+// dimension over every action of the chunk cut at every step (in the layout's frame; in the
+// base frame that is every step's executed action).
+Normalization ComputeNormalization(const Dataset& dataset, const SampleLayout& layout) {
+  const int feature_count = layout.feature_count;
   const int frame_dim = FrameDim(feature_count);
   Normalization n;
   n.observation_min.assign(frame_dim, std::numeric_limits<float>::infinity());
@@ -58,16 +65,21 @@ Normalization ComputeNormalization(const Dataset& dataset, int feature_count) {
   std::array<float, kActionDim> action{};
   for (const auto* pool : {&dataset.demos, &dataset.corrected}) {
     for (const TrainingEpisode& episode : *pool) {
-      for (const TrainingStep& step : episode.steps) {
-        ObservationToVector(step.observation, feature_count, frame.data());
-        ActionToVector(step.executed_action, action.data());
+      const int64_t steps = static_cast<int64_t>(episode.steps.size());
+      for (int64_t t = 0; t < steps; ++t) {
+        ObservationToVector(episode.steps[t].observation, feature_count, frame.data());
         for (int i = 0; i < frame_dim; ++i) {
           n.observation_min[i] = std::min(n.observation_min[i], frame[i]);
           n.observation_max[i] = std::max(n.observation_max[i], frame[i]);
         }
-        for (int i = 0; i < kActionDim; ++i) {
-          n.action_min[i] = std::min(n.action_min[i], action[i]);
-          n.action_max[i] = std::max(n.action_max[i], action[i]);
+        // In the base frame the chunk's actions are later steps' own actions: one is enough.
+        const int chunk_actions = layout.gripper_frame ? layout.horizon : 1;
+        for (int k = 0; k < chunk_actions; ++k) {
+          ChunkActionToVector(episode, t, k, layout, action.data());
+          for (int i = 0; i < kActionDim; ++i) {
+            n.action_min[i] = std::min(n.action_min[i], action[i]);
+            n.action_max[i] = std::max(n.action_max[i], action[i]);
+          }
         }
       }
     }
@@ -183,6 +195,8 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
   metadata.spec.prediction_horizon = options.prediction_horizon;
   metadata.spec.action_dim = kActionDim;
   metadata.model_config = options.model_config;
+  metadata.model_config.action_frame =
+      options.action_frame.empty() ? std::string(kBaseFrame) : options.action_frame;
 
   std::optional<Artifact> parent;
   if (!parent_artifact.empty()) {
@@ -210,6 +224,15 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
           " features with horizon ", parent_spec.prediction_horizon, "; the dataset has ",
           feature_count, " features and the job asks for horizon ", options.prediction_horizon));
     }
+    if (!options.action_frame.empty() &&
+        options.action_frame != decoded->metadata.model_config.action_frame) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("parent ", decoded->metadata.version, " predicts targets in the ",
+                       decoded->metadata.model_config.action_frame,
+                       " frame and the job asks for the ", options.action_frame,
+                       " frame; an update keeps its parent's frame (train from scratch "
+                       "to change it)"));
+    }
     metadata.spec.model = parent_spec.model;
     metadata.model_config = decoded->metadata.model_config;
     if (metadata.parent_version.empty()) metadata.parent_version = decoded->metadata.version;
@@ -219,13 +242,18 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
                      : parent            ? kDefaultUpdateEpochs
                                          : kDefaultPretrainEpochs;
   const ModelConfig& config = metadata.model_config;
+  const SampleLayout layout{.feature_count = feature_count,
+                            .horizon = options.prediction_horizon,
+                            .history = config.history,
+                            .history_lag = config.history_lag,
+                            .gripper_frame = config.action_frame == kGripperFrame};
   // A warm start keeps the parent's normalisation exactly: the parent's weights map the same
   // inputs to the same outputs, and new data outside its ranges lands beyond [-1, 1] (learnable
   // by the MLP; for the diffusion policy an update that trains widens the sampler's clip box to
   // it, WidenSampleBox). Widening the ranges instead would change what every weight means
   // before the first step.
   metadata.normalization =
-      parent ? parent->metadata.normalization : ComputeNormalization(dataset, feature_count);
+      parent ? parent->metadata.normalization : ComputeNormalization(dataset, layout);
   for (const TrainingEpisode& e : dataset.demos) metadata.demo_episode_ids.push_back(e.episode_id);
   for (const TrainingEpisode& e : dataset.corrected) {
     metadata.corrected_episode_ids.push_back(e.episode_id);
@@ -238,10 +266,6 @@ absl::StatusOr<TrainingResult> TrainPolicy(const Dataset& dataset, const Trainin
 
   try {
     SetTorchThreads(options.threads);
-    const SampleLayout layout{.feature_count = feature_count,
-                              .horizon = options.prediction_horizon,
-                              .history = config.history,
-                              .history_lag = config.history_lag};
     const auto observation_map = internal::AffineMap::FromMinMax(
         metadata.normalization.observation_min, metadata.normalization.observation_max);
     const auto action_map = internal::AffineMap::FromMinMax(metadata.normalization.action_min,

@@ -36,8 +36,12 @@ struct TrainingOptions {
   int prediction_horizon = 16;
   // How each batch mixes D_P and D_H when both have samples.
   BatchMixing mixing = BatchMixing::kEqual;
-  // Network shape and observation history for training from scratch.
+  // Network shape and observation history for training from scratch (its action_frame is
+  // ignored: see action_frame below).
   ModelConfig model_config;
+  // The frame the policy's targets are predicted in (ModelConfig::action_frame): "" = the
+  // parent's, or kBaseFrame from scratch. A warm start cannot change it (INVALID_ARGUMENT).
+  std::string action_frame;
   // torch intra-op threads for this job; 0 leaves torch's setting alone.
   int threads = 0;
   // Stored in the artifact's metadata.

@@ -202,6 +202,11 @@ absl::StatusOr<TrainingOptions> OptionsFromRequest(const v1::TrainRequest& reque
   if (c.mixing() == v1::TrainingConfig::MIXING_PROPORTIONAL) {
     options.mixing = BatchMixing::kProportional;
   }
+  if (!c.action_frame().empty() && !IsActionFrame(c.action_frame())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "action_frame \"", c.action_frame().substr(0, 32), "\" is not base or gripper"));
+  }
+  options.action_frame = c.action_frame();
   if (c.prediction_horizon() > 0)
     options.prediction_horizon = static_cast<int>(c.prediction_horizon());
   const int action_horizon = c.action_horizon() > 0 ? static_cast<int>(c.action_horizon()) : 8;

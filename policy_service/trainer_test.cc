@@ -110,6 +110,49 @@ TEST(TrainerTest, DiffusionPolicyReproducesAReachingMotion) {
   }
 }
 
+// The same learning test with the targets predicted relative to the gripper (ModelConfig's
+// gripper frame): the artifact says so, and the arm gets base-frame targets back. Here the
+// target is named in base-frame coordinates, which the base frame predicts directly: on these 8
+// seeds the gripper frame ended 0.4-2.7 cm from it (path 0.4-2.6 cm) when this was written,
+// hence 3 cm (a frame left out of inference misses by tens of centimetres).
+TEST(TrainerTest, DiffusionPolicyInTheGripperFrameReproducesAReachingMotion) {
+  const ReachingTask task;
+  TrainingOptions options = SmallOptions("diffusion", 150);
+  options.action_frame = kGripperFrame;
+  absl::StatusOr<TrainingResult> result =
+      TrainPolicy(ReachingDataset(20, 100), options, "", nullptr, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->metadata.model_config.action_frame, "gripper");
+  absl::StatusOr<std::unique_ptr<Policy>> policy = LoadPolicy(result->artifact, ReachingSpec());
+  ASSERT_TRUE(policy.ok()) << policy.status();
+  for (uint64_t seed = 5000; seed < 5008; ++seed) {
+    const Rollout rollout = RunReaching(**policy, task, seed);
+    EXPECT_LT(rollout.final_error_m, 0.03) << "seed " << seed;
+    EXPECT_LT(rollout.mean_path_error_m, 0.03) << "seed " << seed;
+  }
+}
+
+// An update keeps its parent's frame: "" inherits it, another frame is refused.
+TEST(TrainerTest, AnUpdateCannotChangeItsParentsActionFrame) {
+  Dataset dataset = ReachingDataset(2, 7);
+  TrainingOptions options = SmallOptions("mlp", 1);
+  options.action_frame = kGripperFrame;
+  absl::StatusOr<TrainingResult> parent = TrainPolicy(dataset, options, "", nullptr, nullptr);
+  ASSERT_TRUE(parent.ok()) << parent.status();
+  TrainingOptions update = SmallOptions("mlp", 1);
+  update.version = "v2";
+  absl::StatusOr<TrainingResult> child =
+      TrainPolicy(dataset, update, parent->artifact, nullptr, nullptr);
+  ASSERT_TRUE(child.ok()) << child.status();
+  EXPECT_EQ(child->metadata.model_config.action_frame, "gripper");
+  update.action_frame = kBaseFrame;
+  EXPECT_EQ(TrainPolicy(dataset, update, parent->artifact, nullptr, nullptr).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  update.action_frame = "camera";
+  EXPECT_EQ(TrainPolicy(dataset, update, "", nullptr, nullptr).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST(TrainerTest, MlpBaselineLearnsReachingToo) {
   const ReachingTask task;
   absl::StatusOr<TrainingResult> result =

@@ -44,6 +44,10 @@ absl::Status ValidateConfig(const v1::TrainingConfig& c) {
     return absl::InvalidArgumentError(
         absl::StrCat("mixing ", c.mixing(), " is not DEFAULT, EQUAL or PROPORTIONAL"));
   }
+  if (!c.action_frame().empty() && c.action_frame() != "base" && c.action_frame() != "gripper") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("action_frame '", c.action_frame().substr(0, 32), "' is not base or gripper"));
+  }
   const v1::CorrectionSelection& corrections = c.corrections();
   if (!v1::CorrectionSelection::Steps_IsValid(corrections.steps())) {
     return absl::InvalidArgumentError(

@@ -1117,6 +1117,15 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   EXPECT_EQ(mixing_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(mixing_status.error_message(),
               ::testing::HasSubstr("mixing 7 is not DEFAULT, EQUAL or PROPORTIONAL"));
+  // So is an action frame other than base and gripper.
+  v1::TriggerTrainingRequest undefined_frame;
+  undefined_frame.set_task("harvest");
+  undefined_frame.mutable_config()->set_action_frame("camera");
+  const grpc::Status frame_status =
+      training->TriggerTraining(AuthedContext(kOperator).get(), undefined_frame, &misspelt_job);
+  EXPECT_EQ(frame_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(frame_status.error_message(),
+              ::testing::HasSubstr("action_frame 'camera' is not base or gripper"));
 
   auto policies = v1::Policies::NewStub(channel_);
   v1::ListPoliciesResponse list;
