@@ -90,24 +90,35 @@ TEST(TrainerTest, BadOptionsAreInvalidArgument) {
             absl::StatusCode::kInvalidArgument);
 }
 
-// The learning test: 20 demonstrations of reaching a target named in the features; on 8 unseen
-// targets the trained diffusion policy, run closed-loop, ends within 1.5 cm of the target (the
-// expert's own error is 0), stays within 3 cm of the expert's path on average (the expert moves
-// 2 cm per step) and closes the gripper.
-TEST(TrainerTest, DiffusionPolicyReproducesAReachingMotion) {
+// Trains `options` on 20 reaching demonstrations and runs the policy on 8 unseen targets: each
+// rollout ends within final_bound_m of its target, within 3 cm of the expert's path on average,
+// with the gripper closed. Returns the artifact's metadata.
+ArtifactMetadata ExpectItReaches(const TrainingOptions& options, double final_bound_m) {
   const ReachingTask task;
   absl::StatusOr<TrainingResult> result =
-      TrainPolicy(ReachingDataset(20, 100), SmallOptions("diffusion", 150), "", nullptr, nullptr);
-  ASSERT_TRUE(result.ok()) << result.status();
+      TrainPolicy(ReachingDataset(20, 100), options, "", nullptr, nullptr);
+  EXPECT_TRUE(result.ok()) << result.status();
+  if (!result.ok()) return {};
   EXPECT_LT(result->metadata.loss_curve.back(), result->metadata.loss_curve.front());
   absl::StatusOr<std::unique_ptr<Policy>> policy = LoadPolicy(result->artifact, ReachingSpec());
-  ASSERT_TRUE(policy.ok()) << policy.status();
+  EXPECT_TRUE(policy.ok()) << policy.status();
+  if (!policy.ok()) return {};
   for (uint64_t seed = 5000; seed < 5008; ++seed) {
     const Rollout rollout = RunReaching(**policy, task, seed);
-    EXPECT_LT(rollout.final_error_m, 0.015) << "seed " << seed;
+    EXPECT_LT(rollout.final_error_m, final_bound_m) << "seed " << seed;
     EXPECT_LT(rollout.mean_path_error_m, 0.03) << "seed " << seed;
     EXPECT_LT(rollout.final_opening, 0.5) << "seed " << seed;
   }
+  return result->metadata;
+}
+
+// The learning test: 20 demonstrations of reaching a target named in the features; on 8 unseen
+// targets the trained diffusion policy, run closed-loop, ends within 1.5 cm of the target (the
+// expert's own error is 0), stays within 3 cm of the expert's path on average (the expert moves
+// 2 cm per step) and closes the gripper (ExpectItReaches).
+TEST(TrainerTest, DiffusionPolicyReproducesAReachingMotion) {
+  EXPECT_EQ(ExpectItReaches(SmallOptions("diffusion", 150), 0.015).model_config.action_frame,
+            "base");
 }
 
 // The same learning test with the targets predicted relative to the gripper (ModelConfig's
@@ -116,20 +127,9 @@ TEST(TrainerTest, DiffusionPolicyReproducesAReachingMotion) {
 // seeds the gripper frame ended 0.4-2.7 cm from it (path 0.4-2.6 cm) when this was written,
 // hence 3 cm (a frame left out of inference misses by tens of centimetres).
 TEST(TrainerTest, DiffusionPolicyInTheGripperFrameReproducesAReachingMotion) {
-  const ReachingTask task;
   TrainingOptions options = SmallOptions("diffusion", 150);
   options.action_frame = kGripperFrame;
-  absl::StatusOr<TrainingResult> result =
-      TrainPolicy(ReachingDataset(20, 100), options, "", nullptr, nullptr);
-  ASSERT_TRUE(result.ok()) << result.status();
-  EXPECT_EQ(result->metadata.model_config.action_frame, "gripper");
-  absl::StatusOr<std::unique_ptr<Policy>> policy = LoadPolicy(result->artifact, ReachingSpec());
-  ASSERT_TRUE(policy.ok()) << policy.status();
-  for (uint64_t seed = 5000; seed < 5008; ++seed) {
-    const Rollout rollout = RunReaching(**policy, task, seed);
-    EXPECT_LT(rollout.final_error_m, 0.03) << "seed " << seed;
-    EXPECT_LT(rollout.mean_path_error_m, 0.03) << "seed " << seed;
-  }
+  EXPECT_EQ(ExpectItReaches(options, 0.03).model_config.action_frame, "gripper");
 }
 
 // An update keeps its parent's frame: "" inherits it, another frame is refused.
