@@ -187,10 +187,12 @@ class Fleet {
                              std::to_string(options_.trainer_threads)},
                             Path("logs/drc-policy.log")));
     trainer_ = std::make_unique<ChildProcess>(std::move(trainer));
-    if (!WaitForPort(*server_port, 20.0)) {
+    // drc-policy re-executes itself and loads libtorch before it listens: on a 2-core machine
+    // running other experiments that took over 20 s (2026-12-24, load average 46).
+    if (!WaitForPort(*server_port, 60.0)) {
       return absl::UnavailableError("drc-server did not start; see " + server_->log_path());
     }
-    if (!WaitForPort(*trainer_port, 20.0)) {
+    if (!WaitForPort(*trainer_port, 60.0)) {
       return absl::UnavailableError("drc-policy did not start; see " + trainer_->log_path());
     }
     // Queries over a whole run's episodes can take seconds on a loaded machine.
