@@ -1,5 +1,5 @@
 #!/bin/bash
-# Fifteenth pass (written 2026-12-24 03:38 UTC, after w18 on seeds 1-3 and before these runs):
+# Fifteenth pass (written 2026-12-24 03:36 UTC, after w18 on seeds 1-3 and before these runs):
 # w18's independent checks, w18.sh's rule ("seeds 4-6 only if (3) holds": w18's round 3, 26/30,
 # was above w15's 13/30, 15 gained / 2 lost, p = 0.002). The same command and binaries
 # (/tmp/runbin20, e80e541):
