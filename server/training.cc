@@ -44,7 +44,7 @@ absl::Status ValidateConfig(const v1::TrainingConfig& c) {
     return absl::InvalidArgumentError(
         absl::StrCat("mixing ", c.mixing(), " is not DEFAULT, EQUAL or PROPORTIONAL"));
   }
-  if (!c.action_frame().empty() && c.action_frame() != "base" && c.action_frame() != "gripper") {
+  if (!c.action_frame().empty() && !policy::IsActionFrame(c.action_frame())) {
     return absl::InvalidArgumentError(
         absl::StrCat("action_frame '", c.action_frame().substr(0, 32), "' is not base or gripper"));
   }
