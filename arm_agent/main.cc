@@ -4,10 +4,12 @@
 #include <iostream>
 
 #include "arm_agent/arm_app.h"
+#include "common/lock_checks.h"
 #include "common/scheduling.h"
 #include "core/correction.h"
 
 int main(int argc, char** argv) {
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   drc::arm::ArmOptions options;
   drc::arm::AgentConfig& agent = options.agent;
   drc::core::ControllerConfig& controller = agent.controller;

@@ -49,3 +49,10 @@ drc_add_test(scheduling_test SOURCES scheduling_test.cc LIBS drc_scheduling)
 add_library(drc_allocation_counter STATIC allocation_counter.cc)
 target_include_directories(drc_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_allocation_counter PRIVATE drc_warnings)
+
+# drc_lock_checks: Abseil's lock-order checks off in the programs (common/lock_checks.h).
+add_library(drc_lock_checks STATIC lock_checks.cc)
+target_include_directories(drc_lock_checks PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drc_lock_checks PRIVATE absl::synchronization drc_warnings)
+
+drc_add_test(lock_checks_test SOURCES lock_checks_test.cc LIBS drc_lock_checks absl::synchronization)

@@ -5,12 +5,14 @@
 #include <string>
 #include <vector>
 
+#include "common/lock_checks.h"
 #include "core/correction.h"
 #include "experiment/protocol.h"
 #include "experiment/report.h"
 #include "proto/convert.h"
 
 int main(int argc, char** argv) {
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   drc::experiment::ExperimentOptions options;
   CLI::App app{
       "drc-experiment: reproduces the paper's experiments (demonstrations, pretraining, "

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "common/lock_checks.h"
 #include "common/scheduling.h"
 #include "operator_console/commands.h"
 #include "operator_console/export.h"
@@ -40,6 +41,7 @@ void AddFilterFlags(CLI::App* sub, drc::console::EpisodeFilterFlags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   client::ConnectionOptions connection;
   std::string token_file;
   bool json = false;

@@ -47,7 +47,7 @@ target_link_libraries(drc-policy-wrap PRIVATE drc_policy drc_file CLI11::CLI11 a
                                               drc_warnings)
 
 add_executable(drc-policy main.cc)
-target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service drc_tls CLI11::CLI11
+target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service drc_tls drc_lock_checks CLI11::CLI11
                                          spdlog::spdlog drc_warnings)
 
 drc_add_test(policy_artifact_test

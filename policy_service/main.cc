@@ -7,6 +7,7 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
+#include "common/lock_checks.h"
 #include "policy_service/trainer_service.h"
 #include "proto/tls.h"
 #include "spdlog/sinks/stdout_color_sinks.h"
@@ -14,6 +15,7 @@
 
 int main(int argc, char** argv) {
   drc::policy::ExecWithThreadEnvironment(argv);
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   drc::policy::TrainerServerOptions options;
   CLI::App app{"drc-policy: trains policies for drc-server (the Trainer service)"};
   app.add_option("--listen", options.listen_address, "host:port to serve on (port 0 = any)")

@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <string>
 
+#include "common/lock_checks.h"
 #include "common/scheduling.h"
 #include "server/server.h"
 #include "spdlog/spdlog.h"
 
 int main(int argc, char** argv) {
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   // A fixed mmap threshold: glibc otherwise raises it to the size of every large block freed
   // (gRPC's read buffers), after which such blocks come from the heap, fragment it and are
   // never returned. Measured with bench/server/fleet_bench --hours 6 (8 arms): RSS after each

@@ -52,6 +52,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/child_process.h"
+#include "common/lock_checks.h"
 #include "common/scheduling.h"
 #include "tests/server/fake_clients.h"
 
@@ -623,6 +624,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
 }  // namespace
 
 int main(int argc, char** argv) {
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   CLI::App app{"drc-server under a fleet of arm processes, with a gRPC ping-pong floor"};
   std::string role = "driver", arm_id, mode = "stream", out, server_wrapper;
   int arms = 8, port = 0, flood = 0, round = 0, hours = 1, realtime_priority = 0;

@@ -27,6 +27,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/allocation_counter.h"
+#include "common/lock_checks.h"
 #include "common/log.h"
 #include "server/hub.h"
 #include "storage/writer.h"
@@ -204,6 +205,7 @@ BENCHMARK(BM_RouteInputBesideTicks)->Arg(64)->Unit(benchmark::kMicrosecond)->Use
 }  // namespace
 
 int main(int argc, char** argv) {
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   drc::common::ComponentLogger("server")->set_level(spdlog::level::warn);  // not a line per arm
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

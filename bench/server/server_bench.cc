@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/lock_checks.h"
 #include "server/server.h"
 #include "tests/server/fake_clients.h"
 
@@ -33,6 +34,7 @@ double RssMiB() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  drc::common::TurnOffLockOrderChecks();  // before any thread starts (common/lock_checks.h)
   double latency_s = argc > 1 ? std::atof(argv[1]) : 10;
   std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("drc_server_bench_" + std::to_string(getpid()));
