@@ -37,6 +37,12 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
+// How long the protocol waits for a process it started (drc-server, drc-policy, an arm) to
+// come up. drc-policy re-executes itself and loads libtorch before it listens: on a 2-core
+// machine running other experiments that took over 20 s (2026-12-24, load average 46), and arms
+// started at nice 10 beside six runs took over 30 s to connect.
+constexpr double kStartTimeoutS = 60.0;
+
 // Every episode matching the filter, in the order of the protocol: by scene seed, then arm,
 // then start. The server lists by start time, which depends on how the arms' episodes
 // interleaved on the wall clock; (seed, arm) depends only on the protocol, so datasets and lists
@@ -187,12 +193,10 @@ class Fleet {
                              std::to_string(options_.trainer_threads)},
                             Path("logs/drc-policy.log")));
     trainer_ = std::make_unique<ChildProcess>(std::move(trainer));
-    // drc-policy re-executes itself and loads libtorch before it listens: on a 2-core machine
-    // running other experiments that took over 20 s (2026-12-24, load average 46).
-    if (!WaitForPort(*server_port, 60.0)) {
+    if (!WaitForPort(*server_port, kStartTimeoutS)) {
       return absl::UnavailableError("drc-server did not start; see " + server_->log_path());
     }
-    if (!WaitForPort(*trainer_port, 60.0)) {
+    if (!WaitForPort(*trainer_port, kStartTimeoutS)) {
       return absl::UnavailableError("drc-policy did not start; see " + trainer_->log_path());
     }
     // Queries over a whole run's episodes can take seconds on a loaded machine.
@@ -235,7 +239,7 @@ class Fleet {
       arms_.push_back(std::make_unique<ChildProcess>(std::move(arm)));
       ids.push_back(id);
     }
-    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    const auto deadline = Clock::now() + std::chrono::duration<double>(kStartTimeoutS);
     while (Clock::now() < deadline) {
       absl::StatusOr<drc::v1::ListArmsResponse> arms = client_->ListArms();
       int connected = 0;
@@ -247,7 +251,8 @@ class Fleet {
       if (connected == static_cast<int>(ids.size())) return ids;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    return absl::DeadlineExceededError("arms did not connect within 30 s; see " + Path("logs"));
+    return absl::DeadlineExceededError("arms did not connect within " + Number(kStartTimeoutS) +
+                                       " s; see " + Path("logs"));
   }
 
   // Runs drc-console's simulated expert and returns each console's JSON summary. Apart (one
