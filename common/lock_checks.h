@@ -4,12 +4,12 @@
 // Abseil's lock-order checks: off in the programs, on in the tests.
 //
 // Debian's Abseil is built without NDEBUG, so every absl::Mutex in a process that links it (ours
-// and gRPC's) runs Abseil's debug-mode deadlock detection unless told otherwise: each Lock and
-// Unlock looks the mutex up in one process-wide lock-order graph, under one global spin lock, and
-// each destroyed Mutex is removed from it. Every thread's locking then passes through that one
-// lock: 3-7 times the cost of a Lock and Unlock, more when threads lock at once, and a thread
-// preempted while it holds the spin lock stalls every other thread's next Lock
-// (bench/server/lock_check_bench measures both settings in one run).
+// and gRPC's) runs Abseil's debug-mode deadlock detection unless told otherwise: each Lock looks
+// the mutex up in one process-wide lock-order graph under one global spin lock (and each Unlock
+// updates the thread's list of held locks), and each destroyed Mutex is removed from the graph.
+// Every thread's locking then passes through that one lock: 3.0-3.7 times the cost of a Lock and
+// Unlock (bench/server/lock_check_bench, both settings in one run), and a thread preempted while it
+// holds the spin lock stalls every other thread's next Lock.
 //
 // The programs (drc-server, drc-arm, drc-console, drc-policy, drc-experiment and the benchmarks
 // that stand in for them) call TurnOffLockOrderChecks first thing in main. The unit tests do not,

@@ -92,7 +92,10 @@ struct ExperimentOptions {
   std::string mixing = "equal";
   // Where the policy predicts its target positions (drc.v1.TrainingConfig.action_frame):
   // "base" (the arm's base frame) or "gripper" (relative to the measured gripper position).
-  std::string action_frame = "base";
+  // Gripper since 2026-12-24, by the rule fixed before the issue-11 sixteenth pass: on the
+  // default protocol's scenes its round 3 was not below the base frame's on either task (harvest
+  // 57/60 against 52/60, wipe 25/30 against 23/30); docs/results/issue11/README.md.
+  std::string action_frame = "gripper";
   // Which policy each round's update starts from: "previous" (the policy the round evaluated
   // and corrected: updates chain, the paper's reading) or "pretrained" (round 0's policy, on
   // the demonstrations and every round's corrections so far: no update inherits another's
