@@ -41,7 +41,8 @@ target_link_libraries(drc_arm_app
           drc_warnings)
 
 add_executable(drc-arm main.cc)
-target_link_libraries(drc-arm PRIVATE drc_arm_app drc_scheduling drc_lock_checks CLI11::CLI11 drc_warnings)
+target_link_libraries(drc-arm PRIVATE drc_arm_app drc_scheduling drc_lock_checks CLI11::CLI11
+                      drc_warnings)
 
 drc_add_test(arm_link_test
   SOURCES spool_test.cc policy_assembler_test.cc spsc_ring_test.cc

@@ -55,4 +55,5 @@ add_library(drc_lock_checks STATIC lock_checks.cc)
 target_include_directories(drc_lock_checks PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_lock_checks PRIVATE absl::synchronization drc_warnings)
 
-drc_add_test(lock_checks_test SOURCES lock_checks_test.cc LIBS drc_lock_checks absl::synchronization)
+drc_add_test(lock_checks_test SOURCES lock_checks_test.cc LIBS drc_lock_checks
+             absl::synchronization)

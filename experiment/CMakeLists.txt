@@ -11,7 +11,8 @@ target_link_libraries(drc_experiment
   PRIVATE absl::synchronization drc_warnings)
 
 add_executable(drc-experiment main.cc)
-target_link_libraries(drc-experiment PRIVATE drc_experiment drc_lock_checks CLI11::CLI11 drc_warnings)
+target_link_libraries(drc-experiment PRIVATE drc_experiment drc_lock_checks CLI11::CLI11
+                      drc_warnings)
 
 drc_add_test(experiment_report_test
   SOURCES report_test.cc

@@ -48,7 +48,8 @@ if(OpenCV_FOUND AND OpenCV_highgui_FOUND OR TARGET opencv_highgui)
 endif()
 
 add_executable(drc-console main.cc)
-target_link_libraries(drc-console PRIVATE drc_console drc_scheduling drc_lock_checks CLI11::CLI11 drc_warnings)
+target_link_libraries(drc-console PRIVATE drc_console drc_scheduling drc_lock_checks CLI11::CLI11
+                      drc_warnings)
 # policies import runs drc-policy-wrap (the TorchScript check needs libtorch; the console not).
 if(TARGET drc-policy-wrap)
   add_dependencies(drc-console drc-policy-wrap)

@@ -47,8 +47,8 @@ target_link_libraries(drc-policy-wrap PRIVATE drc_policy drc_file CLI11::CLI11 a
                                               drc_warnings)
 
 add_executable(drc-policy main.cc)
-target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service drc_tls drc_lock_checks CLI11::CLI11
-                                         spdlog::spdlog drc_warnings)
+target_link_libraries(drc-policy PRIVATE drc_policy_trainer_service drc_tls drc_lock_checks
+                      CLI11::CLI11 spdlog::spdlog drc_warnings)
 
 drc_add_test(policy_artifact_test
   SOURCES artifact_test.cc batch_sampler_test.cc noise_schedule_test.cc dataset_test.cc

@@ -33,7 +33,8 @@ target_link_libraries(drc_server
 
 add_executable(drc-server main.cc)
 set_target_properties(drc-server PROPERTIES OUTPUT_NAME drc-server)
-target_link_libraries(drc-server PRIVATE drc_server drc_scheduling drc_lock_checks CLI11::CLI11 spdlog::spdlog drc_warnings)
+target_link_libraries(drc-server PRIVATE drc_server drc_scheduling drc_lock_checks CLI11::CLI11
+                      spdlog::spdlog drc_warnings)
 
 drc_add_test(server_test
   SOURCES attention_test.cc auth_test.cc convert_test.cc heap_trim_test.cc
