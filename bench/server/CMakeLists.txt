@@ -21,4 +21,5 @@ target_link_libraries(hub_bench PRIVATE drc_server drc_allocation_counter drc_lo
 # lock_check_bench: what Abseil's lock-order checks cost each absl::Mutex (common/lock_checks.h).
 add_executable(lock_check_bench lock_check_bench.cc)
 target_include_directories(lock_check_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(lock_check_bench PRIVATE drc_lock_checks absl::synchronization drc_warnings)
+target_link_libraries(lock_check_bench PRIVATE drc_lock_checks absl::synchronization CLI11::CLI11
+                      drc_warnings)

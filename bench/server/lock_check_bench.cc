@@ -11,12 +11,11 @@
 //
 // Prints ns per Lock + Unlock (the fastest of the repeats, the least disturbed by other work on
 // the host) and the ratio on / off.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <string>
+#include <iterator>
 #include <thread>
 #include <vector>
 
@@ -67,19 +66,20 @@ double Fastest(const Case& c, int locks, int repeats) {
   return best;
 }
 
-int IntFlag(int argc, char** argv, const char* name, int fallback) {
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], name) == 0) return std::atoi(argv[i + 1]);
-  }
-  return fallback;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int locks = std::max(1, IntFlag(argc, argv, "--locks", 2000000));
-  const int repeats = std::max(1, IntFlag(argc, argv, "--repeats", 3));
-  constexpr int kCaseCount = sizeof(kCases) / sizeof(kCases[0]);
+  int locks = 2000000;
+  int repeats = 3;
+  CLI::App app{"what Abseil's lock-order checks cost each absl::Mutex, on and then off"};
+  app.add_option("--locks", locks, "Lock + Unlock pairs per thread and measurement")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--repeats", repeats, "measurements per case; the fastest is printed")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  constexpr int kCaseCount = static_cast<int>(std::size(kCases));
   double on[kCaseCount];
   for (int i = 0; i < kCaseCount; ++i) on[i] = Fastest(kCases[i], locks, repeats);
   drc::common::TurnOffLockOrderChecks();
