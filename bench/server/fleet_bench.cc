@@ -4,7 +4,8 @@
 //  1. console -> server -> arm one-way latency of pedal inputs sent at --input-hz to one arm at a
 //     time (the operator attends one arm; it turns to the next every 2 s; its view carries that
 //     arm's camera frames), while every arm streams telemetry at 20 Hz with two 14 KiB camera
-//     frames at 2 Hz, and a step at 10 Hz, as drc-arm does by default;
+//     frames at 2 Hz, and a step at 10 Hz, as drc-arm does by default; beside it, from the
+//     server's routing histogram, how much of that time the server itself held each input;
 //  2. in the same run the floor: a gRPC ping-pong between two processes over the same API
 //     (ArmLink's bidirectional stream, callback server, the fake arm's synchronous client with a
 //     reader thread), whose round trip crosses the same two one-way hops an input does, once
@@ -39,7 +40,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -125,6 +128,45 @@ std::string Scrape(int port) {
 double GaugeValue(const std::string& exposition, const std::string& name) {
   const size_t at = exposition.find("\n" + name + " ");
   return at == std::string::npos ? -1.0 : std::atof(exposition.c_str() + at + name.size() + 2);
+}
+
+// drc-server's routing histogram from one /metrics exposition: the cumulative count of inputs
+// whose arrival-to-hand-off time (OnReadDone to the arm stream's write) was at most each bound,
+// in seconds (+Inf last). Empty when absent.
+std::vector<std::pair<double, double>> RoutingBuckets(const std::string& exposition) {
+  const std::string prefix = "\ndrc_routing_latency_seconds_bucket{le=\"";
+  std::vector<std::pair<double, double>> buckets;
+  for (size_t at = exposition.find(prefix); at != std::string::npos;
+       at = exposition.find(prefix, at + 1)) {
+    const char* bound = exposition.c_str() + at + prefix.size();
+    const size_t close = exposition.find("} ", at);
+    if (close == std::string::npos) break;
+    const double le = std::strncmp(bound, "+Inf", 4) == 0 ? HUGE_VAL : std::atof(bound);
+    buckets.emplace_back(le, std::atof(exposition.c_str() + close + 2));
+  }
+  return buckets;
+}
+
+// The server's own share of the inputs routed between two scrapes: the fraction of them handed
+// to the arm's stream within each bound. What the arm measures beyond it is the two gRPC hops
+// (the console's write, the server's read and write paths, the arm's read) and the scheduling of
+// the three processes.
+std::string RoutingShare(const std::string& before, const std::string& after) {
+  const std::vector<std::pair<double, double>> a = RoutingBuckets(before);
+  const std::vector<std::pair<double, double>> b = RoutingBuckets(after);
+  if (a.size() != b.size() || b.empty()) return "no routing histogram on /metrics";
+  const double routed = b.back().second - a.back().second;
+  std::string out = absl::StrCat("drc-server's own part (input arrival -> hand-off to the arm's ",
+                                 "stream), ", routed, " inputs:");
+  for (size_t k = 0; k + 1 < b.size(); ++k) {
+    if (b[k].first < 5e-5) continue;  // finer than the latencies it is read beside
+    char item[48];
+    std::snprintf(item, sizeof(item), "%s <= %.0f us %.2f %%", out.back() == ':' ? "" : ",",
+                  b[k].first * 1e6,
+                  routed > 0 ? 100.0 * (b[k].second - a[k].second) / routed : 0.0);
+    out += item;
+  }
+  return out;
 }
 
 // Where drc-server's memory is, from its /metrics (sampled there every second): malloc's bytes in
@@ -527,13 +569,15 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   // floor is also measured with the same host load (the fleet's processes and the server busy
   // with their streams); then once more on an idle host.
   std::vector<double> loaded_floor;
-  std::string latency_queues;
+  std::string latency_queues, routing_share;
   RunArms(self, dir, port, arms, "stream", 2.0 * seconds + 4.0, [&] {
     {
       QueueWatch queues(*metrics_port);
+      const std::string before = Scrape(*metrics_port);
       std::optional<ChildProcess> console = StartConsole(self, dir, port, arms, hz, seconds, 0);
       if (console) WaitForLine(*console, "done", seconds + 30.0);
       latency_queues = queues.Report();
+      routing_share = RoutingShare(before, Scrape(*metrics_port));
     }
     loaded_floor = MeasureFloor(self, dir, hz, seconds);
   });
@@ -558,6 +602,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   print("floor: ping-pong round trip, idle host", idle_floor);
   ratio("floor with the fleet streaming", loaded_floor);
   ratio("floor on the idle host", idle_floor);
+  std::printf("  %s\n", routing_share.c_str());
   std::printf("  during the drc measurement, %s\n", latency_queues.c_str());
 
   // 3. Ingest.
