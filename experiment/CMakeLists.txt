@@ -18,3 +18,7 @@ drc_add_test(experiment_report_test
   SOURCES report_test.cc
   LIBS drc_experiment)
 
+
+drc_add_test(experiment_options_test
+  SOURCES options_test.cc
+  LIBS drc_experiment)

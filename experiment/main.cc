@@ -57,7 +57,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--rounds", options.rounds, "online-learning rounds")->capture_default_str();
   app.add_option("--demonstrations", options.demos,
-                 "teleop demonstrations per task before pretraining (the paper's 20); the first "
+                 "teleop demonstrations per task before pretraining (the paper's 20; 5 start the "
+                 "simulated policies about where the paper's start); the first "
                  "N scenes are the same whatever N, so runs differing only in it are nested")
       ->check(CLI::Range(1, 999))
       ->capture_default_str();
@@ -70,8 +71,10 @@ int main(int argc, char** argv) {
                  "simulated seconds per episode (0: the task's own, 60 s; --quick: 30 s)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--corrections", options.corrections,
-                 "what the rounds retrain on: " + drc::convert::CorrectionSelectionChoices() +
-                     " (see docs/policy.md)")
+                 std::string("what the rounds retrain on: ") +
+                     drc::experiment::kPerTaskCorrections +
+                     " (harvest all-successful, wipe absolute) or one mode for every task: " +
+                     drc::convert::CorrectionSelectionChoices() + " (see docs/policy.md)")
       ->capture_default_str();
   app.add_option("--mixing", options.mixing,
                  "how each update's batches mix demonstrations and corrections: equal (half "

@@ -638,7 +638,7 @@ class Protocol {
     DRC_RETURN_IF_ERROR(Demonstrate(task, object, seed));
     DRC_ASSIGN_OR_RETURN(json demo_quality, Success(fleet_.client(), task, task + "-demo", ""));
     out["demonstrations"] = demo_quality;
-    out["corrections"] = options_.corrections;
+    out["corrections"] = options_.CorrectionsFor(task);
     seed += 1000;
 
     // 2. Pretraining.
@@ -663,7 +663,7 @@ class Protocol {
         DRC_RETURN_IF_ERROR(Ablation(*policy, out));
       }
       const std::string parent = options_.retrain_from == "pretrained" ? pretrained : *policy;
-      policy = Train(parent, options_.update_epochs, round + 1, options_.corrections, out);
+      policy = Train(parent, options_.update_epochs, round + 1, options_.CorrectionsFor(task), out);
       if (!policy.ok()) return policy.status();
     }
     seed += 20000 + 10000 * static_cast<uint64_t>(options_.rounds);
@@ -958,9 +958,9 @@ class Protocol {
                            InSceneOrder(fleet_.client(), LabelFilter(task_, label)));
       corrected_ids_ = base_corrections;
       for (const std::string& id : Ids(episodes)) corrected_ids_.push_back(id);
-      DRC_ASSIGN_OR_RETURN(
-          std::string adapted,
-          Train(policy, options_.update_epochs, options_.rounds + 1, options_.corrections, out));
+      DRC_ASSIGN_OR_RETURN(std::string adapted,
+                           Train(policy, options_.update_epochs, options_.rounds + 1,
+                                 options_.CorrectionsFor(task_), out));
       DRC_RETURN_IF_ERROR(evaluate_all(adapted, "adapted-" + object));
     }
     corrected_ids_ = base_corrections;
@@ -981,6 +981,11 @@ class Protocol {
 };
 
 }  // namespace
+
+std::string ExperimentOptions::CorrectionsFor(const std::string& task) const {
+  if (corrections != kPerTaskCorrections) return corrections;
+  return task == "wipe" ? "absolute" : "all-successful";
+}
 
 void ExperimentOptions::ApplyQuick() {
   demos = 3;
@@ -1016,8 +1021,10 @@ absl::Status ExperimentOptions::Validate() const {
     return absl::InvalidArgumentError("--policy-pose must be measured or uncorrected, not '" +
                                       policy_pose + "'");
   }
-  if (absl::Status s = convert::CorrectionSelectionNamed(corrections).status(); !s.ok()) {
-    return absl::InvalidArgumentError("--" + std::string(s.message()));
+  if (corrections != kPerTaskCorrections && !convert::CorrectionSelectionNamed(corrections).ok()) {
+    return absl::InvalidArgumentError("--corrections '" + corrections.substr(0, 32) + "' is not " +
+                                      kPerTaskCorrections + ", " +
+                                      convert::CorrectionSelectionChoices());
   }
   if (action_frame != "base" && action_frame != "gripper") {
     return absl::InvalidArgumentError("--action-frame must be base or gripper, not '" +
