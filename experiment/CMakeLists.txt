@@ -18,7 +18,6 @@ drc_add_test(experiment_report_test
   SOURCES report_test.cc
   LIBS drc_experiment)
 
-
 drc_add_test(experiment_options_test
   SOURCES options_test.cc
   LIBS drc_experiment)

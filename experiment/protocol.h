@@ -4,9 +4,10 @@
 // drc-experiment: the paper's protocol end to end, through the real processes on 127.0.0.1.
 //
 // For each task it starts drc-arm ×N (sim) against one drc-server and one drc-policy, and drives
-// them as the paper did: 20 teleop demonstrations by the simulated expert; pretraining; three
-// rounds of online imitation learning (10 DRC-corrected episodes, retraining on demos and the
-// corrections --corrections selects in equal proportion, redeployment); DRC against absolute
+// them as the paper did: teleop demonstrations by the simulated expert (5 by default, the
+// paper's 20 by flag: see `demos`); pretraining; three rounds of online imitation learning (10
+// DRC-corrected episodes, retraining on demos and the corrections --corrections selects in equal
+// proportion, redeployment); DRC against absolute
 // correction on the same policy and scenes each round, beside the policy alone on them; success
 // of every policy on the same evaluation scenes; after round 0 an ablation of the correction
 // data; transfer to the two unseen fruits; and one expert supervising three arms at once. Every
