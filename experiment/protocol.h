@@ -53,7 +53,7 @@ struct ExperimentOptions {
   // Protocol sizes (the paper's, but for the demonstrations); --quick shrinks them.
   // 5 demonstrations since 2026-12-24 (the paper's 20 stay a flag away): from 20 the simulated
   // policies start at 0.72-0.97 (wipe at 29/30 and 26/30 on seeds 1-6, with no room to rise),
-  // where the paper's start at 0.15-0.3; from 5 they start at 0.30-0.60 (seeds 1-15), nearer it.
+  // where the paper starts at 0.15-0.3; from 5 they start at 0.30-0.60 (seeds 1-15), nearer it.
   // Adopted by the rule fixed in docs/results/issue11/seventeenth-pass/p22.sh, which checked
   // this protocol on seeds no pass had run (10-12): harvest 20 -> 49/60, wipe 15 -> 27/30.
   int demos = 5;
