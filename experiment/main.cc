@@ -72,8 +72,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--corrections", options.corrections,
                  std::string("what the rounds retrain on: ") +
-                     drc::experiment::kPerTaskCorrections +
-                     " (harvest all-successful, wipe absolute) or one mode for every task: " +
+                     drc::experiment::kPerTaskCorrections + " (harvest " +
+                     options.CorrectionsFor("harvest") + ", wipe " +
+                     options.CorrectionsFor("wipe") + ") or one mode for every task: " +
                      drc::convert::CorrectionSelectionChoices() + " (see docs/policy.md)")
       ->capture_default_str();
   app.add_option("--mixing", options.mixing,
