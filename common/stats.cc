@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <vector>
 
 namespace drc::stats {
@@ -107,6 +108,73 @@ double FisherExactTwoSidedP(int a_successes, int a_trials, int b_successes, int 
     if (log_p <= log_threshold) relative_sum += std::exp(log_p - log_observed);
   }
   return std::min(1.0, relative_sum * std::exp(log_observed));
+}
+
+namespace {
+
+// J for the group labels `label` of values already sorted ascending, `tie_end[i]` being one past
+// the last index equal to value i: one pass, counting per group the values below the current tie
+// block and inside it.
+double JOfSortedLabels(const std::vector<int>& label, const std::vector<size_t>& tie_end,
+                       int group_count, std::vector<double>* below, std::vector<double>* in_block) {
+  std::fill(below->begin(), below->end(), 0.0);
+  double j = 0.0;
+  for (size_t start = 0; start < label.size(); start = tie_end[start]) {
+    std::fill(in_block->begin(), in_block->end(), 0.0);
+    for (size_t i = start; i < tie_end[start]; ++i) (*in_block)[label[i]] += 1.0;
+    double lower_below = 0.0, lower_in_block = 0.0;
+    for (int g = 0; g < group_count; ++g) {
+      // Each value of group g here is above every lower group's earlier values and ties their
+      // values in this block.
+      j += (*in_block)[g] * (lower_below + 0.5 * lower_in_block);
+      lower_below += (*below)[g];
+      lower_in_block += (*in_block)[g];
+    }
+    for (int g = 0; g < group_count; ++g) (*below)[g] += (*in_block)[g];
+  }
+  return j;
+}
+
+}  // namespace
+
+TrendTest JonckheereTerpstra(const std::vector<std::vector<double>>& groups, int permutations,
+                             uint64_t seed) {
+  CheckCounts(permutations >= 1, "JonckheereTerpstra permutations");
+  TrendTest out;
+  std::vector<std::pair<double, int>> pooled;
+  int non_empty = 0;
+  double sum_sq = 0.0;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (double v : groups[g]) pooled.emplace_back(v, static_cast<int>(g));
+    non_empty += groups[g].empty() ? 0 : 1;
+    sum_sq += static_cast<double>(groups[g].size()) * groups[g].size();
+  }
+  const double n = static_cast<double>(pooled.size());
+  out.expected_j = (n * n - sum_sq) / 4.0;
+  std::stable_sort(pooled.begin(), pooled.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<int> label(pooled.size());
+  std::vector<size_t> tie_end(pooled.size());
+  for (size_t i = pooled.size(); i-- > 0;) {
+    label[i] = pooled[i].second;
+    tie_end[i] =
+        i + 1 < pooled.size() && pooled[i + 1].first == pooled[i].first ? tie_end[i + 1] : i + 1;
+  }
+  const int group_count = static_cast<int>(groups.size());
+  std::vector<double> below(group_count), in_block(group_count);
+  out.j = JOfSortedLabels(label, tie_end, group_count, &below, &in_block);
+  if (non_empty < 2) return out;
+  const double observed = std::abs(out.j - out.expected_j) - 1e-9;
+  std::mt19937_64 rng(seed);
+  int as_far = 1;  // the observed labelling
+  for (int k = 0; k < permutations; ++k) {
+    std::shuffle(label.begin(), label.end(), rng);
+    const double j = JOfSortedLabels(label, tie_end, group_count, &below, &in_block);
+    if (std::abs(j - out.expected_j) >= observed) ++as_far;
+  }
+  out.permutations = permutations;
+  out.p_two_sided = static_cast<double>(as_far) / (permutations + 1);
+  return out;
 }
 
 }  // namespace drc::stats

@@ -4,9 +4,11 @@
 // The statistics drc reports, in one place: the mean and sample standard deviation of per-episode
 // rates (the server's GetStats, the experiment), and for success counts Wilson score intervals,
 // the exact binomial sign test, McNemar's exact test for paired trials and Fisher's exact test
-// for unpaired ones (the experiment's reports, drc-console stats). Plain functions of their
-// arguments; safe to call from any thread.
+// for unpaired ones (the experiment's reports, drc-console stats), and for per-episode rates
+// across rounds a permutation test of an ordered trend. Plain functions of their arguments; safe
+// to call from any thread.
 
+#include <cstdint>
 #include <vector>
 
 namespace drc::stats {
@@ -53,6 +55,25 @@ double McNemarExactP(const PairedCounts& counts);
 // the observed one, within a 1e-7 relative tolerance; at most 1. 1 when either group has no
 // trials. Requires 0 <= successes <= trials for both groups; aborts otherwise.
 double FisherExactTwoSidedP(int a_successes, int a_trials, int b_successes, int b_trials);
+
+// The Jonckheere–Terpstra test of an ordered trend among groups of values (the per-episode
+// intervention rates of rounds 0, 1, 2, ...; with two groups it is the Mann–Whitney test).
+struct TrendTest {
+  // J = the sum over group pairs i < j and value pairs (x from i, y from j) of [x < y] plus half
+  // of [x == y]: below `expected_j` when the values fall from group to group, above when they
+  // rise.
+  double j = 0.0;
+  double expected_j = 0.0;  // (N^2 - sum of n_i^2) / 4, J's mean when the order means nothing
+  // Two-sided: the share of random relabellings of the pooled values (group sizes kept) whose J
+  // lies at least as far from expected_j as the observed one, counting the observed labelling
+  // among them, so never 0. Ties need no correction: relabelling keeps them.
+  double p_two_sided = 1.0;
+  int permutations = 0;
+};
+// Deterministic: the relabellings come from a generator seeded with `seed`. p is 1 when fewer than
+// two groups have values. Requires permutations >= 1; aborts otherwise.
+TrendTest JonckheereTerpstra(const std::vector<std::vector<double>>& groups,
+                             int permutations = 20000, uint64_t seed = 1);
 
 }  // namespace drc::stats
 

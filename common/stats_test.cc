@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace drc::stats {
 namespace {
@@ -102,10 +103,64 @@ TEST(FisherExactTwoSidedPTest, EqualGroupsAndEmptyGroupsGiveOne) {
   EXPECT_NEAR(FisherExactTwoSidedP(0, 20, 0, 20), 1.0, 1e-12);
 }
 
+// J counted pair by pair, the definition the one-pass count must agree with.
+double BruteForceJ(const std::vector<std::vector<double>>& groups) {
+  double j = 0.0;
+  for (size_t a = 0; a < groups.size(); ++a) {
+    for (size_t b = a + 1; b < groups.size(); ++b) {
+      for (double x : groups[a]) {
+        for (double y : groups[b]) j += x < y ? 1.0 : x == y ? 0.5 : 0.0;
+      }
+    }
+  }
+  return j;
+}
+
+TEST(JonckheereTerpstraTest, StatisticMatchesItsDefinitionWithTies) {
+  const std::vector<std::vector<double>> groups = {
+      {0.0, 0.3, 0.3, 0.5}, {0.0, 0.0, 0.2, 0.3, 0.9}, {0.1, 0.3, 0.0}};
+  const TrendTest t = JonckheereTerpstra(groups, 10);
+  EXPECT_DOUBLE_EQ(t.j, BruteForceJ(groups));
+  EXPECT_DOUBLE_EQ(t.expected_j, (12.0 * 12.0 - (16.0 + 25.0 + 9.0)) / 4.0);
+  EXPECT_EQ(t.permutations, 10);
+}
+
+TEST(JonckheereTerpstraTest, TwoGroupsIsMannWhitneyWithItsExactP) {
+  // Every value of the second group above the first: U = 9 of 9; exactly 2 of the 20 equally
+  // likely splits are as extreme, so the exact two-sided p is 0.1.
+  const TrendTest t = JonckheereTerpstra({{1, 2, 3}, {4, 5, 6}}, 40000);
+  EXPECT_DOUBLE_EQ(t.j, 9.0);
+  EXPECT_DOUBLE_EQ(t.expected_j, 4.5);
+  EXPECT_NEAR(t.p_two_sided, 0.1, 0.01);
+}
+
+TEST(JonckheereTerpstraTest, AFallingTrendIsBelowItsExpectationAndSignificant) {
+  const std::vector<std::vector<double>> rounds = {{0.5, 0.45, 0.4, 0.6, 0.55, 0.42, 0.48, 0.52},
+                                                   {0.3, 0.35, 0.25, 0.4, 0.32, 0.28, 0.38, 0.33},
+                                                   {0.1, 0.05, 0.2, 0.15, 0.0, 0.12, 0.08, 0.18}};
+  const TrendTest t = JonckheereTerpstra(rounds);
+  EXPECT_LT(t.j, t.expected_j);
+  EXPECT_LT(t.p_two_sided, 0.001);
+  EXPECT_GT(t.p_two_sided, 0.0);
+}
+
+TEST(JonckheereTerpstraTest, NoOrderGivesOneAndTheSameSeedTheSameP) {
+  EXPECT_DOUBLE_EQ(JonckheereTerpstra({{0.2, 0.2}, {0.2, 0.2, 0.2}}).p_two_sided, 1.0);
+  const std::vector<std::vector<double>> mixed = {{0.1, 0.4, 0.2}, {0.3, 0.0, 0.5}, {0.25}};
+  EXPECT_EQ(JonckheereTerpstra(mixed, 500, 7).p_two_sided,
+            JonckheereTerpstra(mixed, 500, 7).p_two_sided);
+}
+
+TEST(JonckheereTerpstraTest, FewerThanTwoNonEmptyGroupsGiveOne) {
+  EXPECT_DOUBLE_EQ(JonckheereTerpstra({{0.1, 0.2}, {}}).p_two_sided, 1.0);
+  EXPECT_DOUBLE_EQ(JonckheereTerpstra({}).p_two_sided, 1.0);
+}
+
 TEST(StatsDeathTest, CountsOutOfRangeAbort) {
   EXPECT_DEATH(WilsonInterval(11, 10), "invalid counts");
   EXPECT_DEATH(BinomialTwoSidedP(-1, 3), "invalid counts");
   EXPECT_DEATH(FisherExactTwoSidedP(1, 0, 0, 1), "invalid counts");
+  EXPECT_DEATH(JonckheereTerpstra({{1.0}, {2.0}}, 0), "invalid counts");
 }
 
 }  // namespace

@@ -19,8 +19,10 @@ namespace drc::experiment {
 using stats::BinomialTwoSidedP;
 using stats::FisherExactTwoSidedP;
 using stats::Interval;
+using stats::JonckheereTerpstra;
 using stats::McNemarExactP;
 using stats::PairedCounts;
+using stats::TrendTest;
 using stats::WilsonInterval;
 namespace {
 
@@ -669,6 +671,87 @@ json PoolSweep(const std::vector<const json*>& task_runs) {
 // full successes and trials; the last round every run reached against round 0, paired over the
 // scenes of every run (a scene is (run, seed)) and unpaired (Fisher exact); and per ablation
 // mode the summed counts, paired with round 0 of the same run.
+// Per method, every corrected episode's intervention rate by round, pooled over the runs: the
+// Jonckheere–Terpstra test of a trend over all the rounds and the Mann–Whitney test of each round
+// against the one before (both by relabelling, common/stats.h). The corrected scenes differ from
+// round to round, so these are unpaired comparisons. Empty without per-episode rates.
+json PoolInterventionTrend(const std::vector<const json*>& task_runs) {
+  std::map<std::string, std::map<int, std::vector<double>>> rates;
+  for (const json* t : task_runs) {
+    for (const json& row : t->value("intervention", json::array())) {
+      for (const json& rate : row.value("rates", json::array())) {
+        rates[row["method"].get<std::string>()][row["round"].get<int>()].push_back(
+            rate.get<double>());
+      }
+    }
+  }
+  auto test_json = [](const TrendTest& t) {
+    return json{{"j", t.j},
+                {"expected_j", t.expected_j},
+                {"p", t.p_two_sided},
+                {"permutations", t.permutations}};
+  };
+  json out = json::object();
+  for (const auto& [method, by_round] : rates) {
+    if (by_round.size() < 2) continue;
+    json& m = out[method];
+    std::vector<std::vector<double>> groups;
+    std::vector<int> rounds;
+    for (const auto& [round, values] : by_round) {
+      m["rounds"].push_back({{"round", round},
+                             {"episodes", values.size()},
+                             {"mean", stats::MeanAndSampleStd(values).mean}});
+      groups.push_back(values);
+      rounds.push_back(round);
+    }
+    m["trend"] = test_json(JonckheereTerpstra(groups));
+    for (size_t k = 1; k < groups.size(); ++k) {
+      json adjacent = test_json(JonckheereTerpstra({groups[k - 1], groups[k]}));
+      adjacent["from"] = rounds[k - 1];
+      adjacent["to"] = rounds[k];
+      m["adjacent"].push_back(adjacent);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string InterventionTrendText(const json& trend) {
+  if (trend.empty()) return "";
+  std::ostringstream md;
+  md << "\nDoes the intervention rate fall from round to round? Every corrected episode's rate "
+        "(unpaired: each round corrects new scenes); two-sided tests by 20000 random "
+        "relabellings: each round against the one before (Mann–Whitney) and the trend over all "
+        "rounds (Jonckheere–Terpstra); falls or rises is by ranks: J below or above its "
+        "expectation.\n\n| method | mean "
+        "rate by round (episodes) | each round against the one before | trend over the rounds "
+        "|\n|---|---|---|---|\n";
+  auto direction = [](const json& t) {
+    const double j = Get(t, "j"), expected = Get(t, "expected_j");
+    return std::string(j < expected ? "falls" : j > expected ? "rises" : "flat");
+  };
+  for (const auto& [method, m] : trend.items()) {
+    std::string rounds, adjacent;
+    for (const json& r : m["rounds"]) {
+      rounds += (rounds.empty() ? "" : " → ") + Fixed(Get(r, "mean"), 3) + " (" +
+                std::to_string(r["episodes"].get<int>()) + ")";
+    }
+    for (const json& a : m.value("adjacent", json::array())) {
+      adjacent += (adjacent.empty() ? "" : "; ") + std::to_string(a["from"].get<int>()) + "→" +
+                  std::to_string(a["to"].get<int>()) + " " + direction(a) +
+                  ", p = " + FormatP(Get(a, "p"));
+    }
+    md << "| " << method << " | " << rounds << " | " << adjacent << " | " << direction(m["trend"])
+       << ", J = " << Fixed(Get(m["trend"], "j"), 1) << " against "
+       << Fixed(Get(m["trend"], "expected_j"), 1) << ", p = " << FormatP(Get(m["trend"], "p"))
+       << " |\n";
+  }
+  return md.str();
+}
+
+namespace {
+
 json PoolTask(const std::vector<const json*>& task_runs) {
   std::map<int, Tally> success;
   std::map<int, int> runs_of_round;
@@ -695,6 +778,9 @@ json PoolTask(const std::vector<const json*>& task_runs) {
     }
   }
   if (json methods = PoolMethods(task_runs); !methods.empty()) pooled["methods"] = methods;
+  if (json trend = PoolInterventionTrend(task_runs); !trend.empty()) {
+    pooled["intervention_trend"] = trend;
+  }
   if (json sweep = PoolSweep(task_runs); !sweep.empty()) pooled["sweep"] = sweep;
   if (last > 0 && last != INT_MAX && success.count(0) && success.count(last)) {
     json& versus = pooled["last_vs_round0"];
@@ -850,6 +936,9 @@ std::string PooledSection(const json& pooled) {
           "the corrected episodes' full successes (Wilson 95 %; McNemar exact).\n"
        << ComparisonTables(pooled["methods"], "round");
   }
+  if (pooled.contains("intervention_trend")) {
+    md << InterventionTrendText(pooled["intervention_trend"]);
+  }
 
   if (pooled.contains("last_vs_round0")) {
     const json& versus = pooled["last_vs_round0"];
@@ -997,6 +1086,7 @@ absl::Status WriteReport(const json& results, const std::string& out_dir) {
            << Fixed(Get(row, "from_steps_mean"), 3) << " ± " << Fixed(Get(row, "from_steps_std"), 3)
            << " | " << Fixed(Get(row, "server_mean", -1), 3) << " | " << ratio << " |\n";
       }
+      md << InterventionTrendText(PoolInterventionTrend({&out}));
       md << "\nWhy: where the expert held the pedal (simulated seconds per task phase, all "
             "episodes), the share of held steps whose offset was at the arm's cap, the presses "
             "(runs of held steps: how many, their median and 90th-percentile length in steps, "

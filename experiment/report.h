@@ -30,6 +30,12 @@ absl::Status WriteReport(const nlohmann::json& results, const std::string& out_d
 // {"mean", "std" (sample, 0 for one run), "n", "values"}. `runs` are results.json documents.
 nlohmann::json SummarizeRuns(const std::vector<nlohmann::json>& runs);
 
+// SummarizeRuns' pooled "intervention_trend" of a task (every corrected episode's intervention
+// rate by round and method, the Jonckheere–Terpstra trend over the rounds and the Mann–Whitney
+// test of each round against the one before) as the paragraph and table report.md and
+// summary.md print; "" when it is empty.
+std::string InterventionTrendText(const nlohmann::json& trend);
+
 // Reads <dir>/results.json of every run directory and writes summary.json, summary.md and
 // summary_intervention.png / summary_success.png (gnuplot, as WriteReport's, the success rate
 // pooled over the runs) into out_dir. NOT_FOUND or

@@ -546,5 +546,42 @@ TEST(WriteSummaryTest, PlotsOnePanelPerTaskColouredByMethodWithThePapersFigures)
   fs::remove_all(root);
 }
 
+TEST(SummarizeRunsTest, TestsTheInterventionRateTrendOverEveryCorrectedEpisode) {
+  // Two runs whose DRC rates fall from round to round (0.5s, then 0.3s, then 0.1s) and whose
+  // absolute rates do not change; one run alone has too few episodes to show it.
+  std::vector<json> runs;
+  for (int seed : {1, 2}) {
+    json run = ResultsOf(seed, 0.5, 0.5, 0.1, 0.1);
+    json& rows = run["tasks"]["harvest"]["intervention"];
+    rows = json::array();
+    for (int round : {0, 1, 2}) {
+      const double level = 0.5 - 0.2 * round;
+      rows.push_back({{"round", round},
+                      {"method", "drc"},
+                      {"rates", {level + 0.01 * seed, level + 0.02, level - 0.03, level + 0.04}}});
+      rows.push_back({{"round", round},
+                      {"method", "absolute"},
+                      {"rates", {0.2, 0.1, 0.3, 0.2 + 0.01 * seed}}});
+    }
+    runs.push_back(run);
+  }
+  const json trend = SummarizeRuns(runs)["tasks"]["harvest"]["pooled"]["intervention_trend"];
+  const json& drc = trend["drc"];
+  ASSERT_EQ(drc["rounds"].size(), 3u);
+  EXPECT_EQ(drc["rounds"][0]["episodes"].get<int>(), 8);
+  EXPECT_NEAR(drc["rounds"][2]["mean"].get<double>(), 0.1 + 0.01125, 1e-12);
+  EXPECT_LT(drc["trend"]["j"].get<double>(), drc["trend"]["expected_j"].get<double>());
+  EXPECT_LT(drc["trend"]["p"].get<double>(), 0.001);
+  ASSERT_EQ(drc["adjacent"].size(), 2u);
+  EXPECT_EQ(drc["adjacent"][1]["from"].get<int>(), 1);
+  EXPECT_EQ(drc["adjacent"][1]["to"].get<int>(), 2);
+  EXPECT_LT(drc["adjacent"][1]["p"].get<double>(), 0.01);
+  EXPECT_GT(trend["absolute"]["trend"]["p"].get<double>(), 0.2);
+  // The report's paragraph says which way each goes.
+  const std::string text = InterventionTrendText(trend);
+  EXPECT_NE(text.find("| drc | 0.511 (8) → 0.311 (8) → 0.111 (8) | 0→1 falls"), std::string::npos)
+      << text;
+}
+
 }  // namespace
 }  // namespace drc::experiment
