@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
       "one operator and three arms) through drc-server, drc-policy, drc-arm and "
       "drc-console on 127.0.0.1, and writes results.json, report.md and plots."};
   app.add_option("--out", options.out_dir, "output folder")->capture_default_str();
-  app.add_flag("--quick", options.quick, "reduced protocol (same code path) for smoke tests");
+  app.add_flag("--quick", options.quick,
+               "reduced protocol (same code path) for smoke tests; flags given beside it keep "
+               "their values");
   app.add_option("--seed", options.seed, "seed of the whole run")->capture_default_str();
   app.add_option("--update-seed", options.update_seed,
                  "training seed of the updates (default: --seed); the rest of the run repeats "
@@ -113,7 +115,9 @@ int main(int argc, char** argv) {
                  "run nothing: read these runs' results.json (one folder per seed) and write "
                  "summary.md, summary.json and plots of the spread into --out");
   CLI11_PARSE(app, argc, argv);
-  if (options.quick) options.ApplyQuick();
+  if (options.quick) {
+    options.ApplyQuick([&](const std::string& flag) { return app.count(flag) > 0; });
+  }
   if (decay_half_life_s > 0.0) {
     options.decay_rate =
         drc::core::DecayRateForHalfLife(decay_half_life_s, drc::experiment::kArmPeriodS);

@@ -1,4 +1,4 @@
-// ExperimentOptions: the per-task correction default and what Validate accepts.
+// ExperimentOptions: the per-task correction default, what Validate accepts and --quick.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -34,6 +34,27 @@ TEST(ExperimentOptionsTest, ValidateAcceptsPerTaskAndTheNamedModesOnly) {
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(std::string(status.message()).find("per-tusk"), std::string::npos) << status;
   EXPECT_NE(std::string(status.message()).find(kPerTaskCorrections), std::string::npos) << status;
+}
+
+TEST(ExperimentOptionsTest, QuickShrinksTheProtocolButKeepsWhatTheUserSet) {
+  ExperimentOptions shrunk;
+  shrunk.ApplyQuick();
+  EXPECT_EQ(shrunk.demos, 3);
+  EXPECT_EQ(shrunk.rounds, 1);
+  EXPECT_EQ(shrunk.corrections_per_round, 3);
+  EXPECT_EQ(shrunk.pretrain_epochs, 20);
+  EXPECT_DOUBLE_EQ(shrunk.episode_time_limit_s, 30.0);
+
+  ExperimentOptions kept;
+  kept.corrections_per_round = 5;
+  kept.rounds = 2;
+  kept.ApplyQuick([](const std::string& flag) {
+    return flag == "--corrections-per-round" || flag == "--rounds";
+  });
+  EXPECT_EQ(kept.corrections_per_round, 5);
+  EXPECT_EQ(kept.rounds, 2);
+  EXPECT_EQ(kept.demos, 3);
+  EXPECT_EQ(kept.update_epochs, 10);
 }
 
 }  // namespace

@@ -987,19 +987,22 @@ std::string ExperimentOptions::CorrectionsFor(const std::string& task) const {
   return task == "wipe" ? "absolute" : "all-successful";
 }
 
-void ExperimentOptions::ApplyQuick() {
-  demos = 3;
-  rounds = 1;
-  corrections_per_round = 3;
+void ExperimentOptions::ApplyQuick(const std::function<bool(const std::string& flag)>& given) {
+  auto set = [&](const char* flag, auto& field, auto quick_value) {
+    if (!given || !given(flag)) field = quick_value;
+  };
+  set("--demonstrations", demos, 3);
+  set("--rounds", rounds, 1);
+  set("--corrections-per-round", corrections_per_round, 3);
   eval_trials_harvest = 3;
   eval_trials_wipe = 3;
-  pretrain_epochs = 20;
-  update_epochs = 10;
+  set("--pretrain-epochs", pretrain_epochs, 20);
+  set("--update-epochs", update_epochs, 10);
   transfer_corrections = 3;
   multi_arm_episodes_per_arm = 1;
   // Its barely trained policies run to the time limit: 600 steps per episode made --quick take
   // 166 s; 300 still leave a demonstration (about 110 steps) the time to finish.
-  episode_time_limit_s = 30.0;
+  set("--episode-time-limit-s", episode_time_limit_s, 30.0);
 }
 
 absl::Status ExperimentOptions::Validate() const {

@@ -14,6 +14,7 @@
 // number comes from the server's database.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -137,8 +138,10 @@ struct ExperimentOptions {
   // kPerTaskCorrections the task's own (harvest "all-successful", wipe "absolute").
   std::string CorrectionsFor(const std::string& task) const;
 
-  // Shrinks the protocol for --quick (same code path, fewer episodes and epochs).
-  void ApplyQuick();
+  // Shrinks the protocol for --quick (same code path, fewer episodes and epochs), except the
+  // values `given` says the user set on the command line (it is asked with each one's flag,
+  // e.g. "--corrections-per-round"; empty = none set).
+  void ApplyQuick(const std::function<bool(const std::string& flag)>& given = nullptr);
   absl::Status Validate() const;
 };
 
