@@ -105,6 +105,9 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-half-lives", options.sweep_half_lives_s, "DRC half-lives in seconds")
       ->capture_default_str();
   app.add_flag("!--no-multi-arm", options.multi_arm, "skip one expert on several arms");
+  app.add_option("--expert", options.expert_flags,
+                 "NAME=VALUE: a parameter of the simulated expert for every session of the run, "
+                 "drc-console's --expert-NAME VALUE (repeatable; docs/console.md)");
   app.add_option("--pretrain-epochs", options.pretrain_epochs)->capture_default_str();
   app.add_option("--update-epochs", options.update_epochs)->capture_default_str();
   app.add_option("--trainer-threads", options.trainer_threads,

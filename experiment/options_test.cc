@@ -57,5 +57,18 @@ TEST(ExperimentOptionsTest, QuickShrinksTheProtocolButKeepsWhatTheUserSet) {
   EXPECT_EQ(kept.update_epochs, 10);
 }
 
+TEST(ExperimentOptionsTest, ExpertFlagsMustBeNameEqualsValue) {
+  ExperimentOptions options;
+  options.expert_flags = {"handle-range-m=0.15", "settle-s=0.4"};
+  EXPECT_TRUE(options.Validate().ok());
+  for (const char* bad : {"handle-range-m", "=0.15", "handle-range-m=", "Handle=1", "a b=1"}) {
+    options.expert_flags = {bad};
+    const absl::Status status = options.Validate();
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(status.message().find(std::string("'") + bad + "'"), std::string::npos)
+        << status.message();
+  }
+}
+
 }  // namespace
 }  // namespace drc::experiment

@@ -292,6 +292,10 @@ class Fleet {
           // without end: far above an episode's wall time.
           "--timeout-s", Number(300.0 + 120.0 * counts[index]), "--clock", options_.clock};
       if (!object.empty()) argv.insert(argv.end(), {"--object", object});
+      for (const std::string& flag : options_.expert_flags) {
+        const size_t equals = flag.find('=');
+        argv.insert(argv.end(), {"--expert-" + flag.substr(0, equals), flag.substr(equals + 1)});
+      }
       if (options_.episode_time_limit_s > 0.0) {
         argv.insert(argv.end(), {"--time-limit-s", Number(options_.episode_time_limit_s)});
       }
@@ -1007,6 +1011,19 @@ void ExperimentOptions::ApplyQuick(const std::function<bool(const std::string& f
 
 absl::Status ExperimentOptions::Validate() const {
   if (arms < 1 || arms > 8) return absl::InvalidArgumentError("--arms must be 1..8");
+  for (const std::string& flag : expert_flags) {
+    const size_t equals = flag.find('=');
+    const bool name_ok = equals != std::string::npos && equals > 0 &&
+                         std::all_of(flag.begin(), flag.begin() + equals, [](char c) {
+                           return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-';
+                         });
+    if (!name_ok || equals + 1 == flag.size()) {
+      return absl::InvalidArgumentError(
+          "--expert takes NAME=VALUE (drc-console's --expert-NAME "
+          "VALUE, e.g. handle-range-m=0.15), not '" +
+          flag + "'");
+    }
+  }
   if (clock != "lockstep" && clock != "wall") {
     return absl::InvalidArgumentError("--clock must be lockstep or wall, not '" + clock + "'");
   }
@@ -1044,6 +1061,31 @@ absl::Status ExperimentOptions::Validate() const {
   return absl::OkStatus();
 }
 
+namespace {
+
+// INVALID_ARGUMENT naming the first --expert NAME that drc-console's operate has no
+// --expert-NAME for (its --help is the list), so a typo fails before anything starts.
+absl::Status CheckExpertFlags(const std::vector<std::string>& expert_flags,
+                              const std::string& build_dir) {
+  if (expert_flags.empty()) return absl::OkStatus();
+  DRC_ASSIGN_OR_RETURN(
+      ChildProcess help,
+      ChildProcess::StartCapturingStdout(
+          {(fs::path(build_dir) / "operator_console/drc-console").string(), "operate", "--help"}));
+  const std::string& text = help.ReadStdoutUntil([](const std::string&) { return false; }, 30.0);
+  help.Stop();
+  for (const std::string& flag : expert_flags) {
+    const std::string name = "--expert-" + flag.substr(0, flag.find('='));
+    if (text.find(name + " ") == std::string::npos) {
+      return absl::InvalidArgumentError("--expert " + flag + ": drc-console operate has no " +
+                                        name + " (drc-console operate --help lists them)");
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::Status RunExperiment(const ExperimentOptions& options) {
   DRC_RETURN_IF_ERROR(options.Validate());
   fs::create_directories(fs::path(options.out_dir) / "logs");
@@ -1080,12 +1122,14 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"ablation", options.ablation},
                         {"transfer", options.transfer},
                         {"multi_arm", options.multi_arm},
-                        {"sweep", options.sweep}};
+                        {"sweep", options.sweep},
+                        {"expert", options.expert_flags}};
   if (options.sweep) {
     results["options"]["sweep_settle_scales"] = options.sweep_settle_scales;
     results["options"]["sweep_half_lives_s"] = options.sweep_half_lives_s;
   }
   results["paper"] = PaperFigures();
+  DRC_RETURN_IF_ERROR(CheckExpertFlags(options.expert_flags, build_dir));
   Fleet fleet(options, build_dir, &progress);
   DRC_RETURN_IF_ERROR(fleet.StartHub());
   Protocol protocol(options, fleet, progress);

@@ -87,6 +87,11 @@ struct ExperimentOptions {
   // diffusion policy's target jumped 7-45 mm across a chunk boundary with 0, and harvest's
   // pretrained policy succeeded on 47/60 scenes instead of 39/60 with 6; docs/policy.md).
   int chunk_blend_steps = 6;
+  // The simulated expert's parameters changed for this run, each "NAME=VALUE" for drc-console's
+  // --expert-NAME VALUE (e.g. "handle-range-m=0.15"; docs/console.md lists them), passed to
+  // every session of the run: demonstrations, corrections, transfer and multi-arm alike, since
+  // they model one person. Empty: the expert as documented.
+  std::vector<std::string> expert_flags;
   // Which corrections the main protocol retrains on (drc.v1.CorrectionSelection through the
   // server): "absolute" (the absolute episodes' takeover steps: the operator's own commands),
   // "interventions" (the DRC episodes' held, decaying and takeover steps), "whole" (every step
