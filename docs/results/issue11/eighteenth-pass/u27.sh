@@ -1,5 +1,6 @@
 #!/bin/bash
-# Eighteenth pass (written 2026-12-24 11:53 UTC, after u25's results, before its runs). Binaries
+# Eighteenth pass (written and committed 2026-12-24 11:47 UTC, after u25's results, before its
+# runs; this header first said 11:53 in error). Binaries
 # of 7d9e687 (/tmp/runbin24; the commits since f458714, m23's binaries, change only --help text,
 # comments and docs).
 #
