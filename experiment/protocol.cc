@@ -987,8 +987,7 @@ class Protocol {
 }  // namespace
 
 std::string ExperimentOptions::CorrectionsFor(const std::string& task) const {
-  if (corrections != kPerTaskCorrections) return corrections;
-  return task == "wipe" ? "absolute" : "all-successful";
+  return convert::CorrectionModeFor(corrections, task);
 }
 
 void ExperimentOptions::ApplyQuick(const std::function<bool(const std::string& flag)>& given) {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "proto/convert.h"
 
 namespace drc::experiment {
 
@@ -27,7 +28,7 @@ namespace drc::experiment {
 inline constexpr double kArmPeriodS = 0.1;
 
 // ExperimentOptions::corrections naming each task's own correction mode (CorrectionsFor).
-inline constexpr char kPerTaskCorrections[] = "per-task";
+using convert::kPerTaskCorrections;
 
 struct ExperimentOptions {
   std::string out_dir = "out/experiment";

@@ -165,6 +165,11 @@ std::string CorrectionSelectionChoices() {
   return choices;
 }
 
+std::string CorrectionModeFor(const std::string& mode, const std::string& task) {
+  if (mode != kPerTaskCorrections) return mode;
+  return task == "wipe" ? "absolute" : "all-successful";
+}
+
 absl::StatusOr<drc::v1::CorrectionSelection> CorrectionSelectionNamed(const std::string& name) {
   for (const NamedSelection& named : kNamedSelections) {
     if (name != named.name) continue;

@@ -53,6 +53,16 @@ const std::vector<std::string>& CorrectionSelectionNames();
 // The names as a person reads them in a flag's help: "interventions, whole, ... or drc+absolute".
 std::string CorrectionSelectionChoices();
 
+// drc-experiment --corrections and drc-server --retrain-corrections: each task's own mode.
+inline constexpr char kPerTaskCorrections[] = "per-task";
+// The correction mode that `mode` means for `task`: `mode` itself, or for kPerTaskCorrections the
+// task's own, the ones measured to teach from 5 demonstrations in the gripper frame
+// (docs/results/issue11, fifteenth to seventeenth passes): "absolute" for wipe (26/30 at round 3
+// against all-successful's 22/30 on the same scenes), "all-successful" for harvest (50/60
+// against absolute's 44/60) and for any other task, the mode measured to lose nothing at the
+// default start.
+std::string CorrectionModeFor(const std::string& mode, const std::string& task);
+
 // The batch mixings drc-console train --mixing and drc-experiment --mixing offer: "equal" (half
 // of each batch from D_P, half from D_H: the paper's) and "proportional" (every sample equally
 // likely). INVALID_ARGUMENT for any other name.

@@ -26,7 +26,7 @@ add_library(drc_server STATIC
 )
 target_include_directories(drc_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_server
-  PUBLIC drc_proto drc_server_convert drc_storage drc_core gRPC::grpc++ absl::status absl::statusor
+  PUBLIC drc_proto drc_proto_convert drc_server_convert drc_storage drc_core gRPC::grpc++ absl::status absl::statusor
          absl::synchronization
   PRIVATE drc_policy_artifact drc_file drc_scheduling drc_tls gRPC::grpc++_reflection drc_log prometheus-cpp::pull absl::strings
           absl::str_format drc_address drc_warnings)

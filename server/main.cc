@@ -7,6 +7,7 @@
 
 #include "common/lock_checks.h"
 #include "common/scheduling.h"
+#include "proto/convert.h"
 #include "server/server.h"
 #include "spdlog/spdlog.h"
 
@@ -42,6 +43,30 @@ int main(int argc, char** argv) {
   app.add_option("--retrain-every", o.retrain_every,
                  "queue a training job (deployed on success) every N new corrected episodes of a "
                  "task; 0 = never")
+      ->capture_default_str();
+  app.add_option("--retrain-corrections", o.retrain_corrections,
+                 "which corrections an automatic job trains on: per-task (each task's own: "
+                 "harvest " +
+                     drc::convert::CorrectionModeFor(drc::convert::kPerTaskCorrections, "harvest") +
+                     ", wipe " +
+                     drc::convert::CorrectionModeFor(drc::convert::kPerTaskCorrections, "wipe") +
+                     ", other tasks " +
+                     drc::convert::CorrectionModeFor(drc::convert::kPerTaskCorrections, "") +
+                     ") or one mode for every task: " + drc::convert::CorrectionSelectionChoices() +
+                     " (docs/policy.md)")
+      ->capture_default_str();
+  app.add_option("--retrain-action-frame", o.retrain_action_frame,
+                 "where the policy of an automatic job from scratch predicts its targets: "
+                 "gripper or base (a warm start keeps its parent's)")
+      ->capture_default_str();
+  app.add_option("--retrain-epochs", o.retrain_epochs,
+                 "epochs of an automatic job; 0 = the trainer's (500 warm-started, 1500 from "
+                 "scratch)")
+      ->capture_default_str();
+  app.add_option("--retrain-from", o.retrain_from,
+                 "an automatic job's parent: pretrained (the task's newest policy trained from "
+                 "scratch, every update from it on all corrections so far: drc-experiment's "
+                 "protocol) or newest")
       ->capture_default_str();
   app.add_option("--trainer", o.trainer_address,
                  "host:port of drc-policy's Trainer service; without it training calls fail "

@@ -391,6 +391,57 @@ void TrainingManager::Loop() {
   }
 }
 
+absl::Status TrainingOptions::Validate() const {
+  if (retrain_corrections != convert::kPerTaskCorrections) {
+    absl::StatusOr<v1::CorrectionSelection> named =
+        convert::CorrectionSelectionNamed(retrain_corrections);
+    if (!named.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--retrain-corrections: ", named.status().message(), ", or ",
+                       convert::kPerTaskCorrections));
+    }
+  }
+  if (!policy::IsActionFrame(retrain_action_frame)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--retrain-action-frame must be base or gripper, not '", retrain_action_frame, "'"));
+  }
+  if (retrain_from != "pretrained" && retrain_from != "newest") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--retrain-from must be pretrained or newest, not '", retrain_from, "'"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<v1::TriggerTrainingRequest> TrainingManager::AutoRequest(
+    const std::string& task, storage::Store& store) const {
+  v1::TriggerTrainingRequest request;
+  request.set_task(task);
+  request.set_deploy_on_success(true);
+  DRC_ASSIGN_OR_RETURN(*request.mutable_config()->mutable_corrections(),
+                       convert::CorrectionSelectionNamed(
+                           convert::CorrectionModeFor(options_.retrain_corrections, task)));
+  request.mutable_config()->set_epochs(options_.retrain_epochs);
+  // The parent: the newest policy drc trained from scratch for the task ("pretrained": the
+  // latest pretraining), or the newest drc trained at all (the listing is oldest first; an
+  // imported TorchScript module has no weights to continue from).
+  DRC_ASSIGN_OR_RETURN(std::vector<storage::PolicyRow> policies, store.ListPolicies(task));
+  std::string parent;
+  for (const storage::PolicyRow& row : policies) {
+    if (row.model == "torchscript") continue;
+    if (options_.retrain_from == "newest" || row.parent_version.empty()) parent = row.version;
+  }
+  if (parent.empty()) {
+    // None yet: from scratch, in the configured frame.
+    request.set_base_policy_version("none");
+    request.mutable_config()->set_action_frame(options_.retrain_action_frame);
+  } else {
+    // A warm start keeps its parent's frame (TrainingConfig.action_frame "": the trainer refuses
+    // to change it).
+    request.set_base_policy_version(parent);
+  }
+  return request;
+}
+
 void TrainingManager::AutoTrigger(const std::string& task) {
   absl::StatusOr<std::vector<std::string>> corrected =
       store_->EpisodeIds(v1::DATASET_TAG_CORRECTED, task, "", true);
@@ -412,10 +463,10 @@ void TrainingManager::AutoTrigger(const std::string& task) {
     return;
   }
   std::string trigger = absl::StrCat("auto: ", total - watermark, " corrected episodes");
-  v1::TriggerTrainingRequest request;
-  request.set_task(task);
-  request.set_deploy_on_success(true);
-  absl::StatusOr<v1::TrainingJob> job = Trigger(request, trigger, *store_);
+  absl::StatusOr<v1::TrainingJob> job = [&]() -> absl::StatusOr<v1::TrainingJob> {
+    DRC_ASSIGN_OR_RETURN(v1::TriggerTrainingRequest request, AutoRequest(task, *store_));
+    return Trigger(request, trigger, *store_);
+  }();
   if (job.ok()) return;
   // Make the missed retraining visible as a failed job rather than only a log line.
   Log()->warn("auto trigger for {}: {}", task, job.status().ToString());

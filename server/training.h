@@ -28,6 +28,7 @@
 #include "drc/v1/trainer.grpc.pb.h"
 #include "drc/v1/training.pb.h"
 #include "grpcpp/grpcpp.h"
+#include "proto/convert.h"
 #include "server/hub.h"
 #include "server/metrics.h"
 #include "storage/store.h"
@@ -44,6 +45,26 @@ struct TrainingOptions {
   std::string trainer_token;
   // Corrected episodes per automatic retraining; 0 turns the automatic trigger off.
   int retrain_every = 10;
+  // What an automatic job trains: drc-experiment's main protocol, the one measured to make the
+  // policy better (docs/results/issue11; README "Results now"), so that a fleet retraining on
+  // its own runs what the experiment measured. Each is a drc-server --retrain-* flag.
+  // The corrections: a convert::CorrectionSelectionNamed mode, or kPerTaskCorrections for each
+  // task's own (convert::CorrectionModeFor).
+  std::string retrain_corrections = convert::kPerTaskCorrections;
+  // TrainingConfig.action_frame of a job with no parent yet (from scratch); a warm start keeps
+  // its parent's frame.
+  std::string retrain_action_frame = "gripper";
+  // TrainingConfig.epochs; 0 = the trainer's (500 warm-started, 1500 from scratch: the
+  // experiment's --update-epochs and --pretrain-epochs).
+  uint32_t retrain_epochs = 0;
+  // The parent: "pretrained" warm-starts every update from the task's newest policy drc trained
+  // from scratch (its latest pretraining), on every correction so far (drc-experiment
+  // --retrain-from pretrained, whose chained alternative lost to it); "newest" from the newest
+  // policy drc trained.
+  std::string retrain_from = "pretrained";
+
+  // INVALID_ARGUMENT naming the first bad --retrain-* value.
+  absl::Status Validate() const;
 };
 
 class TrainingManager {
@@ -95,6 +116,10 @@ class TrainingManager {
   void Loop();
   void RunJob(const std::string& job_id);
   void AutoTrigger(const std::string& task);
+  // The job an automatic trigger queues for `task`: the --retrain-* options applied, its parent
+  // read from `store`.
+  absl::StatusOr<v1::TriggerTrainingRequest> AutoRequest(const std::string& task,
+                                                         storage::Store& store) const;
   // Records the job (memory, watchers, store). Caller holds mu_.
   void UpdateLocked(const v1::TrainingJob& job, bool persist) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // "v<n>" above every stored version and every one handed out before. Caller holds mu_.

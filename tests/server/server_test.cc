@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -168,6 +169,22 @@ TEST_F(ServerTest, ANegativeHeapTrimPeriodIsRefusedAtStart) {
   ASSERT_FALSE(server.ok());
   EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(server.status().message()), ::testing::HasSubstr("--heap-trim-period-s"));
+}
+
+TEST_F(ServerTest, BadRetrainOptionsAreRefusedAtStartNamingTheFlag) {
+  const std::vector<std::pair<std::function<void(server::ServerOptions&)>, std::string>> cases = {
+      {[](server::ServerOptions& o) { o.retrain_corrections = "best"; }, "--retrain-corrections"},
+      {[](server::ServerOptions& o) { o.retrain_action_frame = "camera"; },
+       "--retrain-action-frame"},
+      {[](server::ServerOptions& o) { o.retrain_from = "oldest"; }, "--retrain-from"}};
+  for (const auto& [change, flag] : cases) {
+    server::ServerOptions options = options_;
+    change(options);
+    absl::StatusOr<std::unique_ptr<server::Server>> server = server::Server::Start(options);
+    ASSERT_FALSE(server.ok()) << flag;
+    EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument) << flag;
+    EXPECT_THAT(std::string(server.status().message()), ::testing::HasSubstr(flag));
+  }
 }
 
 TEST_F(ServerTest, ADatabaseInAMissingDirectoryIsNamed) {
@@ -1025,15 +1042,38 @@ class FakeTrainer final : public v1::Trainer::Service {
   std::string auth_;
 };
 
+// Serves `trainer` on a free loopback port and points `options` at it; null if it could not bind.
+std::unique_ptr<grpc::Server> ServeTrainer(v1::Trainer::Service& trainer,
+                                           server::ServerOptions& options) {
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&trainer);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (port == 0) return nullptr;
+  options.trainer_address = "127.0.0.1:" + std::to_string(port);
+  return server;
+}
+
+// One DRC-corrected harvest episode of two steps (the first with the pedal down) that fully
+// succeeded, sent as the arm's `index`-th batch.
+bool SendCorrectedEpisode(FakeArm& arm, const std::string& id, int index) {
+  v1::ArmToServer start;
+  start.mutable_episode()->set_episode_id(id);
+  start.mutable_episode()->mutable_start()->set_task("harvest");
+  start.mutable_episode()->mutable_start()->set_dataset_tag(v1::DATASET_TAG_CORRECTED);
+  start.mutable_episode()->mutable_start()->set_method(v1::CORRECTION_METHOD_DRC);
+  v1::ArmToServer end;
+  end.mutable_episode()->set_episode_id(id);
+  end.mutable_episode()->mutable_end()->set_score(1);
+  return arm.Send(start) && arm.SendSteps(index, {MakeStep(id, 0, true), MakeStep(id, 1, false)}) &&
+         arm.Send(end);
+}
+
 TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   FakeTrainer trainer;
-  grpc::ServerBuilder builder;
-  int trainer_port = 0;
-  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &trainer_port);
-  builder.RegisterService(&trainer);
-  std::unique_ptr<grpc::Server> trainer_server = builder.BuildAndStart();
-  ASSERT_NE(trainer_port, 0);
-  options_.trainer_address = "127.0.0.1:" + std::to_string(trainer_port);
+  std::unique_ptr<grpc::Server> trainer_server = ServeTrainer(trainer, options_);
+  ASSERT_NE(trainer_server, nullptr);
   options_.trainer_token = "secret-for-trainer";
   options_.retrain_every = 2;
   StartServer();
@@ -1043,16 +1083,7 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   ASSERT_TRUE(wiper.Connect().ok());
   for (int e = 0; e < 2; ++e) {
     std::string id = "c-" + std::to_string(e);
-    v1::ArmToServer start;
-    start.mutable_episode()->set_episode_id(id);
-    start.mutable_episode()->mutable_start()->set_task("harvest");
-    start.mutable_episode()->mutable_start()->set_dataset_tag(v1::DATASET_TAG_CORRECTED);
-    ASSERT_TRUE(arm.Send(start));
-    ASSERT_TRUE(arm.SendSteps(e, {MakeStep(id, 0, true), MakeStep(id, 1, false)}));
-    v1::ArmToServer end;
-    end.mutable_episode()->set_episode_id(id);
-    end.mutable_episode()->mutable_end()->set_score(1);
-    ASSERT_TRUE(arm.Send(end));
+    ASSERT_TRUE(SendCorrectedEpisode(arm, id, e));
   }
   // The second corrected episode triggers a job; its policy is pushed to the harvest arm only.
   ASSERT_TRUE(arm.WaitFor(
@@ -1259,6 +1290,49 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
       training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
       grpc::StatusCode::FAILED_PRECONDITION);
   trainer_server->Shutdown();
+}
+
+// An automatic job trains drc-experiment's main protocol: the task's own corrections, the
+// gripper frame, the trainer's epochs, and every update from the policy trained from scratch
+// (not the newest).
+TEST_F(ServerTest, AutoTriggerTrainsTheMainProtocolFromThePretrainedPolicy) {
+  FakeTrainer trainer;
+  std::unique_ptr<grpc::Server> trainer_server = ServeTrainer(trainer, options_);
+  ASSERT_NE(trainer_server, nullptr);
+  options_.retrain_every = 1;
+  StartServer();
+  FakeArm arm(channel_, kArm, "arm-1");
+  ASSERT_TRUE(arm.Connect().ok());
+  auto training = v1::Training::NewStub(channel_);
+  for (int e = 0; e < 3; ++e) {
+    const std::string id = "c-" + std::to_string(e);
+    ASSERT_TRUE(SendCorrectedEpisode(arm, id, e));
+    // Each job finishes before the next episode, so each has the policies before it.
+    bool done = false;
+    for (int i = 0; i < 500 && !done; ++i) {
+      v1::ListJobsResponse jobs;
+      ASSERT_TRUE(training->ListJobs(AuthedContext(kViewer).get(), {}, &jobs).ok());
+      done = jobs.jobs_size() == e + 1 && jobs.jobs(e).state() == v1::JOB_STATE_SUCCEEDED;
+      if (!done) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_TRUE(done) << "job " << e + 1;
+  }
+  std::lock_guard<std::mutex> lock(trainer.mu_);
+  ASSERT_EQ(trainer.requests_.size(), 3u);
+  absl::StatusOr<v1::CorrectionSelection> harvest_mode =
+      convert::CorrectionSelectionNamed("all-successful");
+  ASSERT_TRUE(harvest_mode.ok());
+  // The first from scratch in the gripper frame; the updates keep their parent's frame.
+  EXPECT_EQ(trainer.requests_[0].config().action_frame(), "gripper");
+  EXPECT_EQ(trainer.requests_[1].config().action_frame(), "");
+  for (const v1::TrainRequest& request : trainer.requests_) {
+    EXPECT_EQ(request.config().epochs(), 0u);  // the trainer's: 1500 from scratch, 500 after
+    EXPECT_EQ(request.config().corrections().SerializeAsString(),
+              harvest_mode->SerializeAsString());
+  }
+  EXPECT_EQ(trainer.requests_[0].parent_version(), "");
+  EXPECT_EQ(trainer.requests_[1].parent_version(), "v1");
+  EXPECT_EQ(trainer.requests_[2].parent_version(), "v1");  // "newest" would be v2
 }
 
 TEST_F(ServerTest, KeepalivesMeasureRoundTripAndSilentArmsAreDropped) {
