@@ -667,10 +667,6 @@ json PoolSweep(const std::vector<const json*>& task_runs) {
   return ComparePaired(pairs);
 }
 
-// Counts of one task pooled over runs (`task_runs` are run["tasks"][task]): per round the summed
-// full successes and trials; the last round every run reached against round 0, paired over the
-// scenes of every run (a scene is (run, seed)) and unpaired (Fisher exact); and per ablation
-// mode the summed counts, paired with round 0 of the same run.
 // Per method, every corrected episode's intervention rate by round, pooled over the runs: the
 // Jonckheere–Terpstra test of a trend over all the rounds and the Mann–Whitney test of each round
 // against the one before (both by relabelling, common/stats.h). The corrected scenes differ from
@@ -752,6 +748,11 @@ std::string InterventionTrendText(const json& trend) {
 
 namespace {
 
+// Counts of one task pooled over runs (`task_runs` are run["tasks"][task]): per round the summed
+// full successes and trials; the last round every run reached against round 0, paired over the
+// scenes of every run (a scene is (run, seed)) and unpaired (Fisher exact); and per ablation
+// mode the summed counts, paired with round 0 of the same run; the intervention-rate trend
+// (PoolInterventionTrend).
 json PoolTask(const std::vector<const json*>& task_runs) {
   std::map<int, Tally> success;
   std::map<int, int> runs_of_round;
