@@ -59,8 +59,8 @@ struct TrainingOptions {
   uint32_t retrain_epochs = 0;
   // The parent: "pretrained" warm-starts every update from the task's newest policy drc trained
   // from scratch (its latest pretraining), on every correction so far (drc-experiment
-  // --retrain-from pretrained, whose chained alternative lost to it); "newest" from the newest
-  // policy drc trained.
+  // --retrain-from pretrained; chained updates solved 30/60 harvest scenes at round 3 against
+  // its 38/60, McNemar p = 0.15, docs/policy.md); "newest" from the newest policy drc trained.
   std::string retrain_from = "pretrained";
 
   // INVALID_ARGUMENT naming the first bad --retrain-* value.
