@@ -16,6 +16,7 @@
 #include <random>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
@@ -42,6 +43,35 @@ using Clock = std::chrono::steady_clock;
 // machine running other experiments that took over 20 s (2026-12-24, load average 46), and arms
 // started at nice 10 beside six runs took over 30 s to connect.
 constexpr double kStartTimeoutS = 60.0;
+
+// One of ExperimentOptions::expert_flags ("NAME=VALUE", as Validate accepts it) as drc-console's
+// flag and value: {"--expert-NAME", "VALUE"}.
+std::pair<std::string, std::string> ExpertArgument(const std::string& flag) {
+  const size_t equals = flag.find('=');
+  return {"--expert-" + flag.substr(0, equals),
+          equals == std::string::npos ? "" : flag.substr(equals + 1)};
+}
+
+// INVALID_ARGUMENT naming the first --expert NAME that drc-console's operate has no
+// --expert-NAME for (its --help is the list), so a typo fails before anything starts.
+absl::Status CheckExpertFlags(const std::vector<std::string>& expert_flags,
+                              const std::string& build_dir) {
+  if (expert_flags.empty()) return absl::OkStatus();
+  DRC_ASSIGN_OR_RETURN(
+      ChildProcess help,
+      ChildProcess::StartCapturingStdout(
+          {(fs::path(build_dir) / "operator_console/drc-console").string(), "operate", "--help"}));
+  const std::string& text = help.ReadStdoutUntil([](const std::string&) { return false; }, 30.0);
+  help.Stop();
+  for (const std::string& flag : expert_flags) {
+    const std::string name = ExpertArgument(flag).first;
+    if (text.find(name + " ") == std::string::npos) {
+      return absl::InvalidArgumentError("--expert " + flag + ": drc-console operate has no " +
+                                        name + " (drc-console operate --help lists them)");
+    }
+  }
+  return absl::OkStatus();
+}
 
 // Every episode matching the filter, in the order of the protocol: by scene seed, then arm,
 // then start. The server lists by start time, which depends on how the arms' episodes
@@ -293,8 +323,8 @@ class Fleet {
           "--timeout-s", Number(300.0 + 120.0 * counts[index]), "--clock", options_.clock};
       if (!object.empty()) argv.insert(argv.end(), {"--object", object});
       for (const std::string& flag : options_.expert_flags) {
-        const size_t equals = flag.find('=');
-        argv.insert(argv.end(), {"--expert-" + flag.substr(0, equals), flag.substr(equals + 1)});
+        const auto [name, value] = ExpertArgument(flag);
+        argv.insert(argv.end(), {name, value});
       }
       if (options_.episode_time_limit_s > 0.0) {
         argv.insert(argv.end(), {"--time-limit-s", Number(options_.episode_time_limit_s)});
@@ -1059,31 +1089,6 @@ absl::Status ExperimentOptions::Validate() const {
   }
   return absl::OkStatus();
 }
-
-namespace {
-
-// INVALID_ARGUMENT naming the first --expert NAME that drc-console's operate has no
-// --expert-NAME for (its --help is the list), so a typo fails before anything starts.
-absl::Status CheckExpertFlags(const std::vector<std::string>& expert_flags,
-                              const std::string& build_dir) {
-  if (expert_flags.empty()) return absl::OkStatus();
-  DRC_ASSIGN_OR_RETURN(
-      ChildProcess help,
-      ChildProcess::StartCapturingStdout(
-          {(fs::path(build_dir) / "operator_console/drc-console").string(), "operate", "--help"}));
-  const std::string& text = help.ReadStdoutUntil([](const std::string&) { return false; }, 30.0);
-  help.Stop();
-  for (const std::string& flag : expert_flags) {
-    const std::string name = "--expert-" + flag.substr(0, flag.find('='));
-    if (text.find(name + " ") == std::string::npos) {
-      return absl::InvalidArgumentError("--expert " + flag + ": drc-console operate has no " +
-                                        name + " (drc-console operate --help lists them)");
-    }
-  }
-  return absl::OkStatus();
-}
-
-}  // namespace
 
 absl::Status RunExperiment(const ExperimentOptions& options) {
   DRC_RETURN_IF_ERROR(options.Validate());

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
                  "queue a training job (deployed on success) every N new corrected episodes of a "
                  "task; 0 = never")
       ->capture_default_str();
-  app.add_option("--retrain-corrections", o.retrain_corrections,
+  app.add_option("--retrain-corrections", o.retraining.corrections,
                  "which corrections an automatic job trains on: per-task (each task's own: "
                  "harvest " +
                      drc::convert::CorrectionModeFor(drc::convert::kPerTaskCorrections, "harvest") +
@@ -55,15 +55,15 @@ int main(int argc, char** argv) {
                      ") or one mode for every task: " + drc::convert::CorrectionSelectionChoices() +
                      " (docs/policy.md)")
       ->capture_default_str();
-  app.add_option("--retrain-action-frame", o.retrain_action_frame,
+  app.add_option("--retrain-action-frame", o.retraining.action_frame,
                  "where the policy of an automatic job from scratch predicts its targets: "
                  "gripper or base (a warm start keeps its parent's)")
       ->capture_default_str();
-  app.add_option("--retrain-epochs", o.retrain_epochs,
+  app.add_option("--retrain-epochs", o.retraining.epochs,
                  "epochs of an automatic job; 0 = the trainer's (500 warm-started, 1500 from "
                  "scratch)")
       ->capture_default_str();
-  app.add_option("--retrain-from", o.retrain_from,
+  app.add_option("--retrain-from", o.retraining.from,
                  "an automatic job's parent: pretrained (the task's newest policy trained from "
                  "scratch, every update from it on all corrections so far: drc-experiment's "
                  "protocol) or newest")

@@ -176,11 +176,8 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   training_options.trainer_address = options.trainer_address;
   training_options.trainer_token = options.trainer_token;
   training_options.retrain_every = options.retrain_every;
-  training_options.retrain_corrections = options.retrain_corrections;
-  training_options.retrain_action_frame = options.retrain_action_frame;
-  training_options.retrain_epochs = options.retrain_epochs;
-  training_options.retrain_from = options.retrain_from;
-  DRC_RETURN_IF_ERROR(training_options.Validate());
+  DRC_RETURN_IF_ERROR(options.retraining.Validate());
+  training_options.retraining = options.retraining;
   if (!options.trainer_ca.empty()) {
     // The server's own certificate is its client identity to a trainer that asks for one
     // (drc-policy --tls-ca: mutual TLS).

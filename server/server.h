@@ -12,7 +12,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "proto/convert.h"
+#include "server/auto_retraining.h"
 #include "server/metrics.h"
 #include "storage/store.h"
 
@@ -31,12 +31,8 @@ struct ServerOptions {
   // TokenMetadataProcessor). Refused at start without tls_client_ca.
   bool tls_bind_names = false;
   int retrain_every = 10;
-  // What the automatic jobs train (TrainingOptions' retrain_* fields: the experiment's main
-  // protocol by default).
-  std::string retrain_corrections = convert::kPerTaskCorrections;
-  std::string retrain_action_frame = "gripper";
-  uint32_t retrain_epochs = 0;
-  std::string retrain_from = "pretrained";
+  // What the automatic jobs train (the experiment's main protocol by default).
+  AutoRetraining retraining;
   std::string trainer_address;
   std::string trainer_token;
   // PEM root certificate for a TLS trainer; empty = plaintext to the trainer.

@@ -391,23 +391,22 @@ void TrainingManager::Loop() {
   }
 }
 
-absl::Status TrainingOptions::Validate() const {
-  if (retrain_corrections != convert::kPerTaskCorrections) {
-    absl::StatusOr<v1::CorrectionSelection> named =
-        convert::CorrectionSelectionNamed(retrain_corrections);
+absl::Status AutoRetraining::Validate() const {
+  if (corrections != convert::kPerTaskCorrections) {
+    absl::StatusOr<v1::CorrectionSelection> named = convert::CorrectionSelectionNamed(corrections);
     if (!named.ok()) {
       return absl::InvalidArgumentError(
           absl::StrCat("--retrain-corrections: ", named.status().message(), ", or ",
                        convert::kPerTaskCorrections));
     }
   }
-  if (!policy::IsActionFrame(retrain_action_frame)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--retrain-action-frame must be base or gripper, not '", retrain_action_frame, "'"));
-  }
-  if (retrain_from != "pretrained" && retrain_from != "newest") {
+  if (!policy::IsActionFrame(action_frame)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--retrain-from must be pretrained or newest, not '", retrain_from, "'"));
+        absl::StrCat("--retrain-action-frame must be base or gripper, not '", action_frame, "'"));
+  }
+  if (from != "pretrained" && from != "newest") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--retrain-from must be pretrained or newest, not '", from, "'"));
   }
   return absl::OkStatus();
 }
@@ -419,8 +418,8 @@ absl::StatusOr<v1::TriggerTrainingRequest> TrainingManager::AutoRequest(
   request.set_deploy_on_success(true);
   DRC_ASSIGN_OR_RETURN(*request.mutable_config()->mutable_corrections(),
                        convert::CorrectionSelectionNamed(
-                           convert::CorrectionModeFor(options_.retrain_corrections, task)));
-  request.mutable_config()->set_epochs(options_.retrain_epochs);
+                           convert::CorrectionModeFor(options_.retraining.corrections, task)));
+  request.mutable_config()->set_epochs(options_.retraining.epochs);
   // The parent: the newest policy drc trained from scratch for the task ("pretrained": the
   // latest pretraining), or the newest drc trained at all (the listing is oldest first; an
   // imported TorchScript module has no weights to continue from).
@@ -428,12 +427,12 @@ absl::StatusOr<v1::TriggerTrainingRequest> TrainingManager::AutoRequest(
   std::string parent;
   for (const storage::PolicyRow& row : policies) {
     if (row.model == "torchscript") continue;
-    if (options_.retrain_from == "newest" || row.parent_version.empty()) parent = row.version;
+    if (options_.retraining.from == "newest" || row.parent_version.empty()) parent = row.version;
   }
   if (parent.empty()) {
     // None yet: from scratch, in the configured frame.
     request.set_base_policy_version("none");
-    request.mutable_config()->set_action_frame(options_.retrain_action_frame);
+    request.mutable_config()->set_action_frame(options_.retraining.action_frame);
   } else {
     // A warm start keeps its parent's frame (TrainingConfig.action_frame "": the trainer refuses
     // to change it).

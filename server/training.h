@@ -28,7 +28,7 @@
 #include "drc/v1/trainer.grpc.pb.h"
 #include "drc/v1/training.pb.h"
 #include "grpcpp/grpcpp.h"
-#include "proto/convert.h"
+#include "server/auto_retraining.h"
 #include "server/hub.h"
 #include "server/metrics.h"
 #include "storage/store.h"
@@ -45,26 +45,8 @@ struct TrainingOptions {
   std::string trainer_token;
   // Corrected episodes per automatic retraining; 0 turns the automatic trigger off.
   int retrain_every = 10;
-  // What an automatic job trains: drc-experiment's main protocol, the one measured to make the
-  // policy better (docs/results/issue11; README "Results now"), so that a fleet retraining on
-  // its own runs what the experiment measured. Each is a drc-server --retrain-* flag.
-  // The corrections: a convert::CorrectionSelectionNamed mode, or kPerTaskCorrections for each
-  // task's own (convert::CorrectionModeFor).
-  std::string retrain_corrections = convert::kPerTaskCorrections;
-  // TrainingConfig.action_frame of a job with no parent yet (from scratch); a warm start keeps
-  // its parent's frame.
-  std::string retrain_action_frame = "gripper";
-  // TrainingConfig.epochs; 0 = the trainer's (500 warm-started, 1500 from scratch: the
-  // experiment's --update-epochs and --pretrain-epochs).
-  uint32_t retrain_epochs = 0;
-  // The parent: "pretrained" warm-starts every update from the task's newest policy drc trained
-  // from scratch (its latest pretraining), on every correction so far (drc-experiment
-  // --retrain-from pretrained; chained updates solved 30/60 harvest scenes at round 3 against
-  // its 38/60, McNemar p = 0.15, docs/policy.md); "newest" from the newest policy drc trained.
-  std::string retrain_from = "pretrained";
-
-  // INVALID_ARGUMENT naming the first bad --retrain-* value.
-  absl::Status Validate() const;
+  // What an automatic job trains (drc-server --retrain-*).
+  AutoRetraining retraining;
 };
 
 class TrainingManager {

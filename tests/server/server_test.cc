@@ -173,10 +173,11 @@ TEST_F(ServerTest, ANegativeHeapTrimPeriodIsRefusedAtStart) {
 
 TEST_F(ServerTest, BadRetrainOptionsAreRefusedAtStartNamingTheFlag) {
   const std::vector<std::pair<std::function<void(server::ServerOptions&)>, std::string>> cases = {
-      {[](server::ServerOptions& o) { o.retrain_corrections = "best"; }, "--retrain-corrections"},
-      {[](server::ServerOptions& o) { o.retrain_action_frame = "camera"; },
+      {[](server::ServerOptions& o) { o.retraining.corrections = "best"; },
+       "--retrain-corrections"},
+      {[](server::ServerOptions& o) { o.retraining.action_frame = "camera"; },
        "--retrain-action-frame"},
-      {[](server::ServerOptions& o) { o.retrain_from = "oldest"; }, "--retrain-from"}};
+      {[](server::ServerOptions& o) { o.retraining.from = "oldest"; }, "--retrain-from"}};
   for (const auto& [change, flag] : cases) {
     server::ServerOptions options = options_;
     change(options);

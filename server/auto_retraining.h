@@ -1,0 +1,39 @@
+#ifndef DRC_SERVER_AUTO_RETRAINING_H_
+#define DRC_SERVER_AUTO_RETRAINING_H_
+
+// What the server's automatic trigger trains (drc-server --retrain-*): drc-experiment's main
+// protocol, the one measured to make the policy better (docs/results/issue11; README "Results
+// now"), so that a fleet retraining on its own runs what the experiment measured. One struct,
+// held by ServerOptions and TrainingOptions alike.
+
+#include <cstdint>
+#include <string>
+
+#include "absl/status/status.h"
+#include "proto/convert.h"
+
+namespace drc::server {
+
+struct AutoRetraining {
+  // The corrections: a convert::CorrectionSelectionNamed mode, or kPerTaskCorrections for each
+  // task's own (convert::CorrectionModeFor).
+  std::string corrections = convert::kPerTaskCorrections;
+  // TrainingConfig.action_frame of a job with no parent yet (from scratch); a warm start keeps
+  // its parent's frame.
+  std::string action_frame = "gripper";
+  // TrainingConfig.epochs; 0 = the trainer's (500 warm-started, 1500 from scratch: the
+  // experiment's --update-epochs and --pretrain-epochs).
+  uint32_t epochs = 0;
+  // The parent: "pretrained" warm-starts every update from the task's newest policy drc trained
+  // from scratch (its latest pretraining), on every correction so far (drc-experiment
+  // --retrain-from pretrained; chained updates solved 30/60 harvest scenes at round 3 against
+  // its 38/60, McNemar p = 0.15, docs/policy.md); "newest" from the newest policy drc trained.
+  std::string from = "pretrained";
+
+  // INVALID_ARGUMENT naming the first bad --retrain-* value.
+  absl::Status Validate() const;
+};
+
+}  // namespace drc::server
+
+#endif  // DRC_SERVER_AUTO_RETRAINING_H_
