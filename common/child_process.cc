@@ -302,6 +302,25 @@ absl::StatusOr<int> PickFreePort() {
   return port;
 }
 
+absl::StatusOr<ChildProcess> StartListening(const std::vector<std::string>& argv,
+                                            const std::string& log_path, int port,
+                                            double timeout_s) {
+  absl::StatusOr<ChildProcess> child = ChildProcess::StartCapturingStdout(argv, log_path);
+  if (!child.ok()) return child.status();
+  const std::string address = child->ReadListeningAddress(timeout_s);
+  const std::string expected = ":" + std::to_string(port);
+  if (address.size() > expected.size() &&
+      address.compare(address.size() - expected.size(), expected.size(), expected) == 0) {
+    return child;
+  }
+  child->Stop();
+  return absl::UnavailableError(
+      absl::StrCat(child->name(), " did not listen on port ", port,
+                   address.empty() ? " (it said no address; is another program using the port?)"
+                                   : " (it listens on " + address + ")",
+                   log_path.empty() ? "" : "; see " + log_path));
+}
+
 bool WaitForPort(int port, double timeout_s) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < deadline) {

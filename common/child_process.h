@@ -89,6 +89,15 @@ class ChildProcess {
 absl::StatusOr<std::string> FindDrcProgram(const std::string& name,
                                            const std::string& build_subdir);
 
+// Starts a drc server program (argv tells it to listen on 127.0.0.1:port) capturing its stdout,
+// and waits up to timeout_s for its own "listening on HOST:PORT" line. UNAVAILABLE, the child
+// stopped, when the line names another port or none comes (the program exited: e.g. the port,
+// picked a moment before, was taken by another program meanwhile; its log says why). Something
+// else answering on the port is not taken for the child: WaitForPort cannot tell them apart.
+absl::StatusOr<ChildProcess> StartListening(const std::vector<std::string>& argv,
+                                            const std::string& log_path, int port,
+                                            double timeout_s);
+
 // A TCP port on 127.0.0.1 that was free a moment ago (bound to port 0 and released).
 absl::StatusOr<int> PickFreePort();
 

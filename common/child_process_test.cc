@@ -120,5 +120,29 @@ TEST(ChildProcessTest, StopEndsWhatTheChildStarted) {
   std::filesystem::remove(pid_file);
 }
 
+// A server told to listen on a port counts as started only on its own word: a program that
+// says another port, or that exits without a word (its port taken), is refused and stopped.
+TEST(ChildProcessTest, StartListeningTakesOnlyTheProgramsOwnLineForItsPort) {
+  absl::StatusOr<ChildProcess> right = StartListening(
+      {"/bin/sh", "-c", "echo drc-x listening on 127.0.0.1:4711; exec sleep 30"}, "", 4711, 10.0);
+  ASSERT_TRUE(right.ok()) << right.status();
+  EXPECT_TRUE(right->Running());
+
+  absl::StatusOr<ChildProcess> other = StartListening(
+      {"/bin/sh", "-c", "echo drc-x listening on 127.0.0.1:47110; exec sleep 30"}, "", 4711, 10.0);
+  ASSERT_FALSE(other.ok());
+  EXPECT_EQ(other.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(other.status().message().find("127.0.0.1:47110"), std::string::npos) << other.status();
+
+  const std::string log = TempPath("taken.log");
+  absl::StatusOr<ChildProcess> taken = StartListening(
+      {"/bin/sh", "-c", "echo cannot listen on 127.0.0.1:4711 >&2; exit 1"}, log, 4711, 10.0);
+  ASSERT_FALSE(taken.ok());
+  EXPECT_EQ(taken.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(taken.status().message().find("another program"), std::string::npos) << taken.status();
+  EXPECT_NE(taken.status().message().find(log), std::string::npos) << taken.status();
+  std::filesystem::remove(log);
+}
+
 }  // namespace
 }  // namespace drc::common

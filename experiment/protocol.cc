@@ -33,7 +33,7 @@ namespace {
 
 using common::ChildProcess;
 using common::PickFreePort;
-using common::WaitForPort;
+using common::StartListening;
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
@@ -43,6 +43,9 @@ using Clock = std::chrono::steady_clock;
 // machine running other experiments that took over 20 s (2026-12-24, load average 46), and arms
 // started at nice 10 beside six runs took over 30 s to connect.
 constexpr double kStartTimeoutS = 60.0;
+// Starts of drc-server and drc-policy before a run gives up (a port taken between picking it and
+// binding it).
+constexpr int kHubStartAttempts = 3;
 
 // One of ExperimentOptions::expert_flags ("NAME=VALUE", as Validate accepts it) as drc-console's
 // flag and value: {"--expert-NAME", "VALUE"}.
@@ -201,34 +204,17 @@ class Fleet {
           << tokens_.arm << "\ntrainer " << tokens_.trainer << "\n";
     }
     fs::permissions(tokens_path, fs::perms::owner_read | fs::perms::owner_write);
-    absl::StatusOr<int> server_port = PickFreePort();
-    absl::StatusOr<int> trainer_port = PickFreePort();
-    if (!server_port.ok()) return server_port.status();
-    if (!trainer_port.ok()) return trainer_port.status();
-    server_address_ = "127.0.0.1:" + std::to_string(*server_port);
-    const std::string trainer_address = "127.0.0.1:" + std::to_string(*trainer_port);
-    fs::remove(Path("drc.db"));
-    DRC_ASSIGN_OR_RETURN(
-        ChildProcess server,
-        ChildProcess::Start({Binary("server/drc-server"), "--listen", server_address_, "--db",
-                             Path("drc.db"), "--tokens", tokens_path, "--trainer", trainer_address,
-                             "--trainer-token", tokens_.trainer, "--retrain-every", "0",
-                             "--arm-dead-after-ms", lockstep() ? "10000" : "1000"},
-                            Path("logs/drc-server.log")));
-    server_ = std::make_unique<ChildProcess>(std::move(server));
-    DRC_ASSIGN_OR_RETURN(
-        ChildProcess trainer,
-        ChildProcess::Start({Binary("policy_service/drc-policy"), "--listen", trainer_address,
-                             "--server", server_address_, "--token", tokens_.trainer, "--threads",
-                             std::to_string(options_.trainer_threads)},
-                            Path("logs/drc-policy.log")));
-    trainer_ = std::make_unique<ChildProcess>(std::move(trainer));
-    if (!WaitForPort(*server_port, kStartTimeoutS)) {
-      return absl::UnavailableError("drc-server did not start; see " + server_->log_path());
+    // Each of the two needs the other's address on its command line, so both listen on ports
+    // picked a moment before, which another program (another run beside this one) may take
+    // first: then they are started again on new ports.
+    absl::Status started;
+    for (int attempt = 1; attempt <= kHubStartAttempts; ++attempt) {
+      started = StartServerAndTrainer(tokens_path);
+      if (started.ok()) break;
+      progress_->Note(absl::StrCat("start ", attempt, " of ", kHubStartAttempts,
+                                   " failed: ", started.message()));
     }
-    if (!WaitForPort(*trainer_port, kStartTimeoutS)) {
-      return absl::UnavailableError("drc-policy did not start; see " + trainer_->log_path());
-    }
+    if (!started.ok()) return started;
     // Queries over a whole run's episodes can take seconds on a loaded machine.
     client::ConnectionOptions connection;
     connection.server = server_address_;
@@ -237,7 +223,35 @@ class Fleet {
     DRC_ASSIGN_OR_RETURN(std::unique_ptr<client::ServerClient> client,
                          client::ServerClient::Create(connection));
     client_ = std::move(client);
-    progress_->Note("server " + server_address_ + ", trainer " + trainer_address);
+    progress_->Note("server " + server_address_ + ", trainer " + trainer_address_);
+    return absl::OkStatus();
+  }
+
+  // drc-server and drc-policy on ports picked now, each confirmed by the program's own
+  // "listening on" line (something else answering there is not taken for it).
+  absl::Status StartServerAndTrainer(const std::string& tokens_path) {
+    server_.reset();
+    trainer_.reset();
+    DRC_ASSIGN_OR_RETURN(const int server_port, PickFreePort());
+    DRC_ASSIGN_OR_RETURN(const int trainer_port, PickFreePort());
+    server_address_ = "127.0.0.1:" + std::to_string(server_port);
+    trainer_address_ = "127.0.0.1:" + std::to_string(trainer_port);
+    fs::remove(Path("drc.db"));
+    DRC_ASSIGN_OR_RETURN(
+        ChildProcess server,
+        StartListening({Binary("server/drc-server"), "--listen", server_address_, "--db",
+                        Path("drc.db"), "--tokens", tokens_path, "--trainer", trainer_address_,
+                        "--trainer-token", tokens_.trainer, "--retrain-every", "0",
+                        "--arm-dead-after-ms", lockstep() ? "10000" : "1000"},
+                       Path("logs/drc-server.log"), server_port, kStartTimeoutS));
+    server_ = std::make_unique<ChildProcess>(std::move(server));
+    DRC_ASSIGN_OR_RETURN(
+        ChildProcess trainer,
+        StartListening({Binary("policy_service/drc-policy"), "--listen", trainer_address_,
+                        "--server", server_address_, "--token", tokens_.trainer, "--threads",
+                        std::to_string(options_.trainer_threads)},
+                       Path("logs/drc-policy.log"), trainer_port, kStartTimeoutS));
+    trainer_ = std::make_unique<ChildProcess>(std::move(trainer));
     return absl::OkStatus();
   }
 
@@ -496,6 +510,7 @@ class Fleet {
   Progress* progress_;
   Tokens tokens_;
   std::string server_address_;
+  std::string trainer_address_;
   std::unique_ptr<ChildProcess> server_;
   std::unique_ptr<ChildProcess> trainer_;
   std::vector<std::unique_ptr<ChildProcess>> arms_;
