@@ -5,7 +5,8 @@
 //     time (the operator attends one arm; it turns to the next every 2 s; its view carries that
 //     arm's camera frames), while every arm streams telemetry at 20 Hz with two 14 KiB camera
 //     frames at 2 Hz, and a step at 10 Hz, as drc-arm does by default; beside it, from the
-//     server's routing histogram, how much of that time the server itself held each input;
+//     server's routing histogram, how much of that time the server itself held each input, and
+//     the CPU each party used meanwhile (drc-server, the console, the arms together);
 //  2. in the same run the floor: a gRPC ping-pong between two processes over the same API
 //     (ArmLink's bidirectional stream, callback server, the fake arm's synchronous client with a
 //     reader thread), whose round trip crosses the same two one-way hops an input does, once
@@ -46,6 +47,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -54,6 +56,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/child_process.h"
 #include "common/lock_checks.h"
 #include "common/scheduling.h"
@@ -101,6 +104,69 @@ Rss ReadRss(pid_t pid) {
   }
   return rss;
 }
+
+// CPU time over a measurement, from each process's user + system time in /proc/PID/stat.
+// (This VM's /proc/stat totals disagreed with the processes' sum, 5 % of 2 cores against 22 % of
+// one, so the host's own figure is not printed.) User + system clock ticks of `pid`; 0 once
+// it is gone.
+uint64_t ReadProcessCpu(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Fields after the command name (which may hold spaces) in parentheses: state is field 3,
+  // utime and stime are fields 14 and 15.
+  const size_t close = stat.rfind(')');
+  if (close == std::string::npos) return 0;
+  std::istringstream fields(stat.substr(close + 2));
+  std::string field;
+  uint64_t utime = 0, stime = 0;
+  for (int k = 3; k <= 15 && fields >> field; ++k) {
+    if (k == 14) utime = std::strtoull(field.c_str(), nullptr, 10);
+    if (k == 15) stime = std::strtoull(field.c_str(), nullptr, 10);
+  }
+  return utime + stime;
+}
+
+// Who used the CPU between Start() and Report(): drc-server, the console and all arms together,
+// each as % of one core.
+class CpuWatch {
+ public:
+  CpuWatch(pid_t server, pid_t console, std::vector<pid_t> arms)
+      : pids_{server, console}, arms_(std::move(arms)) {
+    pids_.insert(pids_.end(), arms_.begin(), arms_.end());
+  }
+  void Start() {
+    before_ = Read();
+    start_ = std::chrono::steady_clock::now();
+  }
+  std::string Report() const {
+    const std::vector<uint64_t> after = Read();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double ticks_per_s = static_cast<double>(sysconf(_SC_CLK_TCK));
+    // A process gone meanwhile (reads 0) counts nothing.
+    const auto used = [&](size_t k) {
+      return after[k] > before_[k] ? static_cast<double>(after[k] - before_[k]) : 0.0;
+    };
+    const auto core_pct = [&](double ticks) { return 100.0 * ticks / ticks_per_s / seconds; };
+    double arms = 0.0;
+    for (size_t k = 2; k < after.size(); ++k) arms += used(k);
+    return absl::StrFormat(
+        "CPU (%% of one core; %ld cores): drc-server %.0f %%, console %.0f %%, %zu arms %.0f %%",
+        sysconf(_SC_NPROCESSORS_ONLN), core_pct(used(0)), core_pct(used(1)), arms_.size(),
+        core_pct(arms));
+  }
+
+ private:
+  std::vector<uint64_t> Read() const {
+    std::vector<uint64_t> ticks;
+    for (pid_t pid : pids_) ticks.push_back(ReadProcessCpu(pid));
+    return ticks;
+  }
+  std::vector<pid_t> pids_;
+  std::vector<pid_t> arms_;
+  std::vector<uint64_t> before_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 // One scrape of drc-server's /metrics on 127.0.0.1:port (HTTP/1.0; empty on any failure).
 std::string Scrape(int port) {
@@ -456,10 +522,11 @@ struct ArmResult {
 };
 
 // Starts one arm process per arm in `mode`, waits until each has connected, runs `during` (the
-// console, if any), then collects what each arm reports.
+// console, if any) with the arms' pids, then collects what each arm reports.
 std::vector<ArmResult> RunArms(const std::string& self, const fs::path& dir, int port, int arms,
                                const std::string& mode, double seconds,
-                               const std::function<void()>& during, int round = 0) {
+                               const std::function<void(const std::vector<pid_t>&)>& during,
+                               int round = 0) {
   std::vector<ChildProcess> children;
   for (int i = 0; i < arms; ++i) {
     const std::string id = "arm-" + std::to_string(i);
@@ -477,7 +544,11 @@ std::vector<ArmResult> RunArms(const std::string& self, const fs::path& dir, int
   for (ChildProcess& child : children) {
     if (!WaitForLine(child, "ready", 30.0)) std::fprintf(stderr, "an arm did not connect\n");
   }
-  if (during) during();
+  if (during) {
+    std::vector<pid_t> pids;
+    for (const ChildProcess& child : children) pids.push_back(child.pid());
+    during(pids);
+  }
   std::vector<ArmResult> results;
   for (ChildProcess& child : children) {
     WaitForLine(child, "done", seconds + 600.0);
@@ -569,18 +640,22 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   // floor is also measured with the same host load (the fleet's processes and the server busy
   // with their streams); then once more on an idle host.
   std::vector<double> loaded_floor;
-  std::string latency_queues, routing_share;
-  RunArms(self, dir, port, arms, "stream", 2.0 * seconds + 4.0, [&] {
-    {
-      QueueWatch queues(*metrics_port);
-      const std::string before = Scrape(*metrics_port);
-      std::optional<ChildProcess> console = StartConsole(self, dir, port, arms, hz, seconds, 0);
-      if (console) WaitForLine(*console, "done", seconds + 30.0);
-      latency_queues = queues.Report();
-      routing_share = RoutingShare(before, Scrape(*metrics_port));
-    }
-    loaded_floor = MeasureFloor(self, dir, hz, seconds);
-  });
+  std::string latency_queues, routing_share, latency_cpu;
+  RunArms(
+      self, dir, port, arms, "stream", 2.0 * seconds + 4.0, [&](const std::vector<pid_t>& pids) {
+        {
+          QueueWatch queues(*metrics_port);
+          const std::string before = Scrape(*metrics_port);
+          std::optional<ChildProcess> console = StartConsole(self, dir, port, arms, hz, seconds, 0);
+          CpuWatch cpu(server->pid(), console ? console->pid() : -1, pids);
+          cpu.Start();
+          if (console) WaitForLine(*console, "done", seconds + 30.0);
+          latency_cpu = cpu.Report();
+          latency_queues = queues.Report();
+          routing_share = RoutingShare(before, Scrape(*metrics_port));
+        }
+        loaded_floor = MeasureFloor(self, dir, hz, seconds);
+      });
   const std::vector<double> latency = ReadLatencies(dir, arms, "stream");
   const std::vector<double> idle_floor = MeasureFloor(self, dir, hz, seconds);
   const auto print = [](const char* what, const std::vector<double>& us) {
@@ -604,6 +679,7 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
   ratio("floor on the idle host", idle_floor);
   std::printf("  %s\n", routing_share.c_str());
   std::printf("  during the drc measurement, %s\n", latency_queues.c_str());
+  std::printf("  during the drc measurement, %s\n", latency_cpu.c_str());
 
   // 3. Ingest.
   std::string ingest_queues;
@@ -642,7 +718,10 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
       QueueWatch queues(*metrics_port);
       RunArms(
           self, dir, port, arms, "hour", 0.0,
-          [&] { console = StartConsole(self, dir, port, arms, hz, 0.0, inputs); }, round);
+          [&](const std::vector<pid_t>&) {
+            console = StartConsole(self, dir, port, arms, hz, 0.0, inputs);
+          },
+          round);
       if (console) WaitForLine(*console, "done", 300.0);
       hour_queues = queues.Report();
     }
