@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 17 (written 2026-12-24 15:16 UTC, before its run; this session's host, a fresh 2-core VM).
+# Issue 17 (written 2026-12-24 15:12 UTC, before its run [the header first said 15:16]; this session's host, a fresh 2-core VM).
 # Two 64-arm runs at the start of the session (15:08, while fleet_bench gained its CPU line,
 # code f05d92f + that line) gave one-way p99 717 and 526 us, where the previous session's host gave
 # 1.10-1.52 ms with the same routing code (routing_share64.txt): the figure moves with the host.
