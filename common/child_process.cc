@@ -316,7 +316,8 @@ absl::StatusOr<ChildProcess> StartListening(const std::vector<std::string>& argv
   child->Stop();
   return absl::UnavailableError(
       absl::StrCat(child->name(), " did not listen on port ", port,
-                   address.empty() ? " (it said no address; is another program using the port?)"
+                   address.empty() ? absl::StrCat(" (no \"listening on\" line within ", timeout_s,
+                                                  " s; another program may hold the port)")
                                    : " (it listens on " + address + ")",
                    log_path.empty() ? "" : "; see " + log_path));
 }

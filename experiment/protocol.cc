@@ -236,7 +236,8 @@ class Fleet {
     DRC_ASSIGN_OR_RETURN(const int trainer_port, PickFreePort());
     server_address_ = "127.0.0.1:" + std::to_string(server_port);
     trainer_address_ = "127.0.0.1:" + std::to_string(trainer_port);
-    fs::remove(Path("drc.db"));
+    // A fresh store: with its WAL and index, which SQLite would otherwise replay into it.
+    for (const char* file : {"drc.db", "drc.db-wal", "drc.db-shm"}) fs::remove(Path(file));
     DRC_ASSIGN_OR_RETURN(
         ChildProcess server,
         StartListening({Binary("server/drc-server"), "--listen", server_address_, "--db",
