@@ -105,10 +105,9 @@ Rss ReadRss(pid_t pid) {
   return rss;
 }
 
-// CPU time over a measurement, from each process's user + system time in /proc/PID/stat.
-// (This VM's /proc/stat totals disagreed with the processes' sum, 5 % of 2 cores against 22 % of
-// one, so the host's own figure is not printed.) User + system clock ticks of `pid`; 0 once
-// it is gone.
+// User + system clock ticks of `pid` (/proc/PID/stat); 0 once it is gone. The benchmark adds
+// these up per party rather than reading the host's totals in /proc/stat, which on this VM
+// disagreed with the processes' sum (5 % of 2 cores against 22 % of one core).
 uint64_t ReadProcessCpu(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
   const std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
