@@ -9,34 +9,21 @@ the prediction came true or was acted on) or with the prediction clearing before
 Usage: failing_precision.py REPLAY_BINARY RUN...   (RUN/drc.db)
 """
 import collections
-import re
-import sqlite3
-import subprocess
 import sys
 
-HEADER = re.compile(r"^(\S+) seed (\d+) ")
-STEP = re.compile(r"^  step\s+(\d+)\s+(GRASP)?\s*jaws .* mm  (\w+)(  failing)?$")
+from sim_replay import open_stores, replay
 
 
 def main():
     binary, runs = sys.argv[1], sys.argv[2:]
     counts = collections.defaultdict(collections.Counter)
-    for run in runs:
-        db = f"{run}/drc.db"
-        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    for db, con in open_stores(runs):
         labels = [l for (l,) in con.execute("SELECT DISTINCT label FROM episodes WHERE label LIKE "
                                             "'harvest-r_-eval-%' OR label LIKE 'harvest-r_-uncorrected'")]
         for label in labels:
             k = int(label.split("-")[1][1:])
-            out = subprocess.run([binary, "--db", db, "--label", label, "--steps"], check=True,
-                                 capture_output=True, text=True).stdout
-            episodes, current = [], None
-            for line in out.splitlines():
-                if HEADER.match(line):
-                    current = []
-                    episodes.append(current)
-                elif (m := STEP.match(line)) and current is not None:
-                    current.append((bool(m.group(2)), m.group(3), bool(m.group(4))))
+            episodes = [[(st.grasp, st.phase, st.failing) for _, st in sorted(e.steps.items())]
+                        for e in replay(binary, db, label).values()]
             c = counts[k]
             for steps in episodes:
                 i = 0

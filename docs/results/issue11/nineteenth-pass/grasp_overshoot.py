@@ -13,15 +13,9 @@ Usage: grasp_overshoot.py REPLAY_BINARY RUN...   (RUN/drc.db)
 import collections
 from math import comb
 import math
-import re
-import sqlite3
-import subprocess
 import sys
 
-HEADER = re.compile(r"^(\S+) seed (\d+) ")
-STEP = re.compile(r"^  step\s+(\d+)\s+(?:GRASP)?\s*jaws\s+\S+ mm  fruit in gripper x\s+(\S+) y\s+(\S+) "
-                  r"z\s+(\S+) mm  (\w+)")
-
+from sim_replay import open_stores, replay
 
 def fisher(a, n1, b, n2):
     """Two-sided Fisher exact p of a/n1 against b/n2."""
@@ -37,20 +31,12 @@ def fisher(a, n1, b, n2):
 def main():
     binary, runs = sys.argv[1], sys.argv[2:]
     counts = collections.defaultdict(collections.Counter)
-    for run in runs:
-        db = f"{run}/drc.db"
-        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    for db, con in open_stores(runs):
         for k in range(3):
             for method in ("drc", "absolute"):
                 label = f"harvest-r{k}-{method}"
-                out = subprocess.run([binary, "--db", db, "--label", label, "--steps"], check=True,
-                                     capture_output=True, text=True).stdout
-                truth, current = {}, None
-                for line in out.splitlines():
-                    if m := HEADER.match(line):
-                        current = truth.setdefault(m.group(1), {})
-                    elif (m := STEP.match(line)) and current is not None:
-                        current[int(m.group(1))] = (float(m.group(2)), float(m.group(4)), m.group(5))
+                truth = {eid: {i: (st.x_mm, st.z_mm, st.phase) for i, st in e.steps.items()}
+                         for eid, e in replay(binary, db, label).items()}
                 c = counts[(k, method)]
                 for episode, steps in truth.items():
                     pedal = dict(con.execute(

@@ -17,43 +17,21 @@ how long the policy took to put it right alone; and the pedal steps of those epi
 Usage: press_triggers.py REPLAY_BINARY RUN...   (RUN/drc.db)
 """
 import collections
-import re
-import sqlite3
 import statistics
-import subprocess
 import sys
 
-HEADER = re.compile(r"^(\S+) seed (\d+) ")
-STEP = re.compile(r"^  step\s+(\d+)\s+(?:GRASP)?\s*jaws .* mm  (\w+)(  failing)?$")
+from sim_replay import open_stores, replay
+
 WINDOW = 4  # steps before a press in which a failing view could have made the expert press
-
-
-def replay(binary, db, label):
-    """{seed: [(phase, failing)] by step index} of every episode with `label`."""
-    out = subprocess.run([binary, "--db", db, "--label", label, "--steps"], check=True,
-                         capture_output=True, text=True).stdout
-    episodes, current = {}, None
-    for line in out.splitlines():
-        if m := HEADER.match(line):
-            current = episodes.setdefault(int(m.group(2)), [])
-        elif (m := STEP.match(line)) and current is not None:
-            index = int(m.group(1))
-            while len(current) < index:
-                current.append(current[-1] if current else ("", False))
-            current.append((m.group(2), bool(m.group(3))))
-        elif "DIVERGED" in line:
-            raise SystemExit(f"{db} {label}: a replay diverged")
-    return episodes
 
 
 def main():
     binary, runs = sys.argv[1], sys.argv[2:]
     rows = collections.defaultdict(list)
-    for run in runs:
-        db = f"{run}/drc.db"
-        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    for db, con in open_stores(runs):
         for k in range(3):
-            twin_truth = replay(binary, db, f"harvest-r{k}-uncorrected")
+            twin_truth = {e.seed: e.steps for e in
+                          replay(binary, db, f"harvest-r{k}-uncorrected").values()}
             twins = {seed: (eid, score) for eid, seed, score in con.execute(
                 "SELECT episode_id, seed, score FROM episodes WHERE label = ?",
                 (f"harvest-r{k}-uncorrected",))}
@@ -72,19 +50,20 @@ def main():
                                         "AND step_index < ? ORDER BY step_index", (twin_id, first)).fetchall()
                         row["same_until_press"] = a == b
                         truth = twin_truth[seed]
-                        if first < len(truth):
-                            row["phase"] = truth[first][0]
+                        failing = lambda i: i in truth and truth[i].failing
+                        if first in truth:
+                            row["phase"] = truth[first].phase
                             window = range(max(0, first - WINDOW), first + 1)
-                            hit = [i for i in window if truth[i][1]]
+                            hit = [i for i in window if failing(i)]
                             if hit:
                                 start = hit[0]
-                                while start > 0 and truth[start - 1][1]:
+                                while failing(start - 1):
                                     start -= 1
                                 end = hit[0]
-                                while end + 1 < len(truth) and truth[end + 1][1]:
+                                while failing(end + 1):
                                     end += 1
                                 row["spell_s"] = (end - start + 1) * 0.1
-                                row["spell_to_end"] = end + 1 == len(truth)
+                                row["spell_to_end"] = end + 1 not in truth
                         else:
                             row["phase"] = "after the twin ended"
                     rows[(k, method, row["solved"])].append(row)
