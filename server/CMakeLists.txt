@@ -14,6 +14,7 @@ add_library(drc_server STATIC
   arm_link_service.cc
   attention.cc
   auth.cc
+  auto_retraining.cc
   heap_trim.cc
   hub.cc
   metrics.cc

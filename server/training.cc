@@ -391,26 +391,6 @@ void TrainingManager::Loop() {
   }
 }
 
-absl::Status AutoRetraining::Validate() const {
-  if (corrections != convert::kPerTaskCorrections) {
-    absl::StatusOr<v1::CorrectionSelection> named = convert::CorrectionSelectionNamed(corrections);
-    if (!named.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--retrain-corrections: ", named.status().message(), ", or ",
-                       convert::kPerTaskCorrections));
-    }
-  }
-  if (!policy::IsActionFrame(action_frame)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--retrain-action-frame must be base or gripper, not '", action_frame, "'"));
-  }
-  if (from != "pretrained" && from != "newest") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--retrain-from must be pretrained or newest, not '", from, "'"));
-  }
-  return absl::OkStatus();
-}
-
 absl::StatusOr<v1::TriggerTrainingRequest> TrainingManager::AutoRequest(
     const std::string& task, storage::Store& store) const {
   v1::TriggerTrainingRequest request;
