@@ -32,33 +32,6 @@ void ForEachInkCell(const Stain& stain, Visit visit) {
   }
 }
 
-// Motions shorter than this give no line to extrapolate: the arm's backlash band is 1-2 mm
-// per axis, so a command nearer than 1 mm may not move the output at all.
-constexpr double kLineOfMotionMinM = 0.001;
-
-// Where, across the approach (gripper x and z), the fruit will be when the gripper reaches its
-// depth (gripper y), if the arm goes on along its present line of motion. `to_fruit` is the
-// fruit centre minus where the arm is heading, `motion` where it is heading minus where it is,
-// both in the gripper frame. The line is followed until it reaches the fruit's depth, or until it
-// passes nearest the fruit across the approach if that comes first (a reach aimed at the fruit
-// stops there rather than sweeping past it); an arm not moving along a line grasps where it is
-// heading. Never farther off than `to_fruit` itself.
-Eigen::Vector3d FruitAtDepth(const Eigen::Vector3d& to_fruit, const Eigen::Vector3d& motion) {
-  const Eigen::Vector2d across(to_fruit.x(), to_fruit.z());
-  if (motion.norm() < kLineOfMotionMinM) return Eigen::Vector3d(across.x(), 0.0, across.y());
-  const Eigen::Vector2d sideways(motion.x(), motion.z());
-  // Lengths of `motion` still to go: to the fruit's depth, and to the nearest pass.
-  const double to_depth =
-      to_fruit.y() * motion.y() > 0.0
-          ? to_fruit.y() / motion.y()
-          : (to_fruit.y() == 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
-  const double to_nearest = sideways.squaredNorm() > 0.0
-                                ? std::max(0.0, across.dot(sideways) / sideways.squaredNorm())
-                                : 0.0;
-  const Eigen::Vector2d miss = across - std::min(to_depth, to_nearest) * sideways;
-  return Eigen::Vector3d(miss.x(), 0.0, miss.y());
-}
-
 }  // namespace
 
 GraspResult EvaluateGrasp(const GripperParams& gripper, double fruit_radius_m,
@@ -392,12 +365,11 @@ SimWorld::Guidance SimWorld::HarvestGuidance() const {
       guidance.desired.translation_m = fruit_center_m_;
       guidance.task_error_m = std::hypot(relative.x(), relative.z());
       // Heading for a failed grasp: the jaws are shut on nothing; or they are closing where a
-      // grasp now would not hold; or, near the fruit, a grasp at its depth would not hold with
-      // the arm gone on along its line of motion to that depth (an ordinary approach, short in
-      // depth but aligned or closing the misalignment on its way in, is not failing).
-      const Eigen::Vector3d at_depth =
-          FruitAtDepth(tcp.rotation.inverse() * (fruit_center_m_ - Heading()),
-                       tcp.rotation.inverse() * (Heading() - tcp.translation_m));
+      // grasp now would not hold; or, near the fruit, a grasp at its depth with the gripper
+      // where the arm is heading would not (an ordinary approach, still short in depth but
+      // aligned, is not failing).
+      const Eigen::Vector3d heading = tcp.rotation.inverse() * (fruit_center_m_ - Heading());
+      const Eigen::Vector3d at_depth(heading.x(), 0.0, heading.z());
       const bool jaws_shut = aperture_m_ <= HeldAperture();
       const bool closing =
           commanded_.gripper_opening * params_.gripper.max_aperture_m < aperture_m_ - 1e-4;

@@ -329,37 +329,6 @@ TEST(SimWorldTest, FailingPredictsAMisalignedGraspNotAnOrdinaryApproach) {
   EXPECT_FALSE(world.GroundTruth().failing);
 }
 
-TEST(SimWorldTest, FailingFollowsTheLineOfMotionToTheFruitsDepth) {
-  SimWorld world(Task::kHarvest);
-  ASSERT_TRUE(world.Reset(MakeSetup(7)).ok());
-  const Eigen::Vector3d fruit = world.fruit_center_m();
-  // 30 mm short in depth and 15 mm to the side (the jaws capture within 10 mm of the centre).
-  const Eigen::Vector3d start = fruit + Eigen::Vector3d(0.015, -0.03, 0.0);
-  const auto step_towards = [&](const Eigen::Vector3d& toward, double fraction) {
-    SteerActualTo(world, start, 1.0);
-    ASSERT_EQ(world.Status().phase, "grasp");
-    core::GripperAction command;
-    command.pose.translation_m = world.measured_pose().translation_m +
-                                 fraction * (toward - world.actual_pose().translation_m);
-    command.gripper_opening = 1.0;
-    world.Step(command, 0.005);
-  };
-  // A third of the way along a line aimed at the fruit: heading 10.5 mm aside now, but the line
-  // meets the fruit's depth at its centre.
-  step_towards(fruit, 1.0 / 3.0);
-  EXPECT_FALSE(world.GroundTruth().failing);
-  // Straight in, not closing the 15 mm: misses at depth.
-  step_towards(fruit + Eigen::Vector3d(0.015, 0.0, 0.0), 1.0 / 3.0);
-  EXPECT_TRUE(world.GroundTruth().failing);
-  // Closing it too slowly for the depth left: 11.25 mm aside at depth.
-  step_towards(fruit + Eigen::Vector3d(0.0125, 0.0, 0.0), 0.4);
-  EXPECT_TRUE(world.GroundTruth().failing);
-  // Standing still 15 mm aside: a grasp where it is would miss.
-  SteerActualTo(world, start, 1.0);
-  HoldFor(world, 1.0, 0.5);
-  EXPECT_TRUE(world.GroundTruth().failing);
-}
-
 TEST(SimWorldTest, JawsShutOnNothingAreFailingAndEndAsAnEarlyClose) {
   SimWorld world(Task::kHarvest);
   EpisodeSetup setup = MakeSetup(9);
