@@ -377,6 +377,12 @@ int main(int argc, char** argv) {
                    "expert: pedal time without the correction delivered before a drc "
                    "correction goes on as absolute")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-drc-counts-policy-motion", ex.drc_counts_policy_motion,
+                   "expert: under drc near a hanging fruit, correct the miss along the arm's "
+                   "line of motion at the fruit's depth instead of where it is heading now "
+                   "(true/false)")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   int realtime_priority = 0;

@@ -814,6 +814,9 @@ json Session::Summary() {
                            {"handle_range_m", c.handle_range_m},
                            {"clutch_s", c.clutch_s},
                            {"gripper_time_s", c.gripper_time_s},
+                           {"escalate_after_s", c.escalate_after_s},
+                           {"drc_patience_s", c.drc_patience_s},
+                           {"drc_counts_policy_motion", c.drc_counts_policy_motion},
                            {"seed", c.seed}}}};
   }
   return out;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 
 #include "absl/strings/str_cat.h"
@@ -36,6 +37,33 @@ constexpr double kJawsClosedBelow = 0.5;
 Eigen::Vector3d ClampNorm(const Eigen::Vector3d& v, double limit) {
   const double norm = v.norm();
   return norm > limit && norm > 0.0 ? Eigen::Vector3d(v * (limit / norm)) : v;
+}
+
+// Motions shorter than this give no line to extrapolate: the arm's backlash band is 1-2 mm per
+// axis, so a target nearer than 1 mm may not move the gripper at all.
+constexpr double kLineOfMotionMinM = 0.001;
+
+// Where, across the approach (gripper x and z), the fruit will be when the gripper reaches its
+// depth (gripper y) if the arm goes on along its present line of motion: followed until it
+// reaches the fruit's depth, or until it passes nearest the fruit across the approach if that
+// comes first (a reach aimed at the fruit stops there rather than sweeping past it). An arm not
+// moving along a line grasps where it is heading. `to_fruit` is the fruit minus where the arm
+// is heading, `motion` where it is heading minus where it is, both in the gripper frame. Never
+// farther off than `to_fruit` across the approach; y of the result is 0.
+Eigen::Vector3d MissAtDepth(const Eigen::Vector3d& to_fruit, const Eigen::Vector3d& motion) {
+  const Eigen::Vector2d across(to_fruit.x(), to_fruit.z());
+  if (motion.norm() < kLineOfMotionMinM) return Eigen::Vector3d(across.x(), 0.0, across.y());
+  const Eigen::Vector2d sideways(motion.x(), motion.z());
+  // Lengths of `motion` still to go: to the fruit's depth, and to the nearest pass.
+  const double to_depth =
+      to_fruit.y() * motion.y() > 0.0
+          ? to_fruit.y() / motion.y()
+          : (to_fruit.y() == 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
+  const double to_nearest = sideways.squaredNorm() > 0.0
+                                ? std::max(0.0, across.dot(sideways) / sideways.squaredNorm())
+                                : 0.0;
+  const Eigen::Vector2d miss = across - std::min(to_depth, to_nearest) * sideways;
+  return Eigen::Vector3d(miss.x(), 0.0, miss.y());
 }
 
 // The arm's own clock when its telemetry carries one (lockstep, a time-scaled sim), else the
@@ -131,6 +159,7 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
       const Eigen::Vector3d actual = measured.translation_m - pose_error.translation_m;
       p.error_m = desired.translation_m - actual;
       p.rotation_error_rad = core::LogSO3(desired.rotation * measured.rotation.inverse());
+      p.gripper_rotation = measured.rotation;
       p.task_error_m = truth.task_error_m();
       // Where the arm is heading: a person sees the arm's motion as well as its position.
       const Eigen::Vector3d heading =
@@ -427,13 +456,21 @@ ExpertAction SimExpert::Act(double t_s) {
 
 Eigen::Vector3d SimExpert::StillNeeded(const ArmPercept& p) const {
   const core::Offset seen_at = DisplacementAt(p.seen_t_s);
-  Eigen::Vector3d needed =
-      p.heading_error_m - p.motion_scale * (displacement_.translation_m - seen_at.translation_m);
   // Under drc, near a hanging fruit, the depth is the policy's to close; a gripper the expert
   // has taken it drives all the way.
-  if (press_method_ == v1::CORRECTION_METHOD_DRC && FruitHanging(p) && !has_gripper_) {
-    needed.y() = 0.0;
+  const bool policy_closes_depth =
+      press_method_ == v1::CORRECTION_METHOD_DRC && FruitHanging(p) && !has_gripper_;
+  Eigen::Vector3d to_correct = p.heading_error_m;
+  if (policy_closes_depth && config_.drc_counts_policy_motion) {
+    // Motion = heading - actual = (desired - actual) - (desired - heading); the same eye noise
+    // is in both, so it cancels.
+    const Eigen::Quaterniond to_gripper = p.gripper_rotation.inverse();
+    to_correct = p.gripper_rotation * MissAtDepth(to_gripper * p.heading_error_m,
+                                                  to_gripper * (p.error_m - p.heading_error_m));
   }
+  Eigen::Vector3d needed =
+      to_correct - p.motion_scale * (displacement_.translation_m - seen_at.translation_m);
+  if (policy_closes_depth) needed.y() = 0.0;
   return needed;
 }
 

@@ -52,6 +52,7 @@
 // actions. Thread-safety: none (one thread).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -104,6 +105,13 @@ struct ExpertConfig {
   // press of the issue-13 results runs (1.1 s in harvest): a person who has pushed three times
   // as long as a correction usually takes sees that the relative correction is not taking.
   double drc_patience_s = 3.0;
+  // Under drc, near a hanging fruit: correct the miss the arm is heading for at the fruit's
+  // depth if it goes on along its present line of motion (from where it is to where it is
+  // heading, up to where that line passes nearest the fruit), not where it is heading now. A
+  // person who knows the offset adds to the policy's own motion does not push for what the
+  // policy is already closing on its way in. Off by default (every results run so far had it
+  // off; issue 11, twentieth pass).
+  bool drc_counts_policy_motion = false;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.
@@ -132,6 +140,8 @@ struct ArmPercept {
   // The arm is commanding the jaws closed (executed gripper opening below half).
   bool jaws_commanded_closed = false;
   Eigen::Vector3d rotation_error_rad = Eigen::Vector3d::Zero();
+  // The measured gripper orientation (its y axis is the harvest approach).
+  Eigen::Quaterniond gripper_rotation = Eigen::Quaterniond::Identity();
   // The server's needs-attention score (which arm to look at).
   double needs_attention = 0.0;
   // How long the expert has seen the arm stand still in this episode (arm time).

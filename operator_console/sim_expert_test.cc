@@ -210,6 +210,39 @@ TEST(SimExpertTest, DrcNearAHangingFruitCorrectsLateralAndVerticalAndLeavesDepth
   EXPECT_NEAR(RunUntil(lifting, 0.0, 1.2).handle.displacement.translation_m.y(), 0.025, 0.004);
 }
 
+TEST(SimExpertTest, DrcCountingThePolicysMotionCorrectsOnlyTheMissAtTheFruitsDepth) {
+  ExpertConfig config = Noiseless();
+  config.drc_counts_policy_motion = true;
+  // 30 mm short in depth, 15 mm to the side; the arm heads a third of the way along a line
+  // aimed at the fruit: 10 mm aside now, on the fruit at its depth.
+  FakeArm arm;
+  arm.error_m = Eigen::Vector3d(0.015, 0.03, 0.0);
+  arm.heading_ahead_m = arm.error_m / 3.0;
+  arm.executed_gripper = 1.0;  // the policy keeps the jaws open
+  SimExpert counting(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+  counting.See(0.0, View({arm}));
+  EXPECT_NEAR(RunUntil(counting, 0.0, 1.2).handle.displacement.translation_m.norm(), 0.0, 0.001);
+  // The default corrects where it is heading now.
+  SimExpert heading(Noiseless(), v1::CORRECTION_METHOD_DRC, {"a1"});
+  heading.See(0.0, View({arm}));
+  EXPECT_NEAR(RunUntil(heading, 0.0, 1.2).handle.displacement.translation_m.x(), 0.010, 0.002);
+  // Straight in, not closing the 15 mm: the whole miss.
+  arm.heading_ahead_m = Eigen::Vector3d(0.0, 0.01, 0.0);
+  SimExpert straight(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+  straight.See(0.0, View({arm}));
+  EXPECT_NEAR(RunUntil(straight, 0.0, 1.2).handle.displacement.translation_m.x(), 0.015, 0.002);
+  // Closing too slowly for the depth left (1.5 mm across per 10 mm in): 10.5 mm at depth.
+  arm.heading_ahead_m = Eigen::Vector3d(0.0015, 0.01, 0.0);
+  SimExpert slow(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+  slow.See(0.0, View({arm}));
+  EXPECT_NEAR(RunUntil(slow, 0.0, 1.2).handle.displacement.translation_m.x(), 0.0105, 0.002);
+  // Absolute drives the arm itself: where it is heading now, as before.
+  arm.heading_ahead_m = arm.error_m / 3.0;
+  SimExpert absolute(config, v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
+  absolute.See(0.0, View({arm}));
+  EXPECT_GT(RunUntil(absolute, 0.0, 1.2).handle.displacement.translation_m.x(), 0.008);
+}
+
 TEST(SimExpertTest, CorrectsWhereTheArmIsHeadingNotWhereItIs) {
   SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
   FakeArm arm;
