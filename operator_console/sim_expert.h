@@ -22,7 +22,9 @@
 //   - What it corrects: where the arm is heading (the executed target less the sim's pose
 //     error), not where it is: the correction is the desired pose minus that. In the harvest's
 //     approach and grasp it corrects only the lateral and vertical error (the depth is the
-//     policy's to close), elsewhere all three axes.
+//     policy's to close), elsewhere all three axes. With drc_counts_policy_motion (off by
+//     default), under drc there, the lateral and vertical miss the arm's line of motion is
+//     heading for at the fruit's depth instead.
 //   - drc: it presses, moves the handle by the correction once and lets go as soon as the
 //     correction is delivered (what its hand still has to do is within tolerance_m for
 //     settle_s), leaving the offset to carry the policy. It leaves the gripper to the policy
