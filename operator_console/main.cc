@@ -383,6 +383,11 @@ int main(int argc, char** argv) {
                    "line of motion at the fruit's depth instead of where it is heading now "
                    "(true/false)")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-regrip-keeps-settle", ex.regrip_keeps_settle,
+                   "expert: a re-grip of the handle keeps how long the correction has looked "
+                   "done, so a correction done through the re-grip is let go of (true/false)")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   int realtime_priority = 0;

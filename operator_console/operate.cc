@@ -817,6 +817,7 @@ json Session::Summary() {
                            {"escalate_after_s", c.escalate_after_s},
                            {"drc_patience_s", c.drc_patience_s},
                            {"drc_counts_policy_motion", c.drc_counts_policy_motion},
+                           {"regrip_keeps_settle", c.regrip_keeps_settle},
                            {"seed", c.seed}}}};
   }
   return out;

@@ -357,17 +357,28 @@ ExpertAction SimExpert::Act(double t_s) {
     if (clutching_) {
       if (t_s >= clutch_until_t_s_) {
         clutching_ = false;
+        const double settled_since = config_.regrip_keeps_settle ? regrip_settled_since_t_s_ : -1.0;
+        const bool still_done =
+            settled_since >= 0.0 && PressDone(p) && t_s >= gripper_busy_until_t_s_;
+        if (still_done && t_s - settled_since >= config_.settle_s) {
+          // Done through the re-grip: the hand lets go instead of pressing again.
+          escalated_ = false;
+          action.activity = absl::StrFormat("let go of %s (%s, %.1f mm)", attended_, p.phase,
+                                            p.task_error_m * 1000.0);
+          return action;
+        }
         const std::string phase = press_phase_;
         const double capped_s = capped_s_;
         const double drc_pressed_s = drc_pressed_s_;
         Press(t_s, p);
         // A re-grip continues the same correction (its phase, its time at the cap and its
-        // time pressed).
+        // time pressed; with regrip_keeps_settle, how long it has looked done).
         press_phase_ = phase;
         if (press_method_ == v1::CORRECTION_METHOD_DRC) {
           capped_s_ = capped_s;
           drc_pressed_s_ = drc_pressed_s;
         }
+        if (still_done) settled_since_t_s_ = settled_since;
         load_[attended_].presses -= 1;
       }
     } else if (NeedsHelp(p) && (method_ == v1::CORRECTION_METHOD_TELEOP ||
@@ -428,6 +439,8 @@ ExpertAction SimExpert::Act(double t_s) {
       press_method_ == v1::CORRECTION_METHOD_DRC &&
       (capped_s_ >= config_.escalate_after_s || drc_pressed_s_ >= config_.drc_patience_s);
   if (escalate || displacement_.translation_m.norm() * scale > config_.handle_range_m) {
+    // (An escalation goes on with another method: it starts its settle clock anew.)
+    regrip_settled_since_t_s_ = escalate ? -1.0 : settled_since_t_s_;
     Release(t_s);
     escalated_ = escalated_ || escalate;
     clutching_ = true;

@@ -9,7 +9,9 @@
 //   - its hand moves the handle at most max_hand_speed_mps, closing the error it sees at
 //     hand_gain_per_s, and it knows where it has moved its own hand since (a person's
 //     efference copy), so it does not overshoot because of its delay;
-//   - the handle has a limited range: beyond handle_range_m it lets go and re-grips (clutch_s);
+//   - the handle has a limited range: beyond handle_range_m it lets go and re-grips (clutch_s),
+//     and a re-grip continues the same correction (with regrip_keeps_settle, off by default,
+//     its settle clock too);
 //   - it attends to one arm at a time, chosen by the server's needs-attention score, and
 //     turning to another arm costs switch_cost_s.
 // The rules (docs/console.md, "The simulated expert", fixed before the results runs):
@@ -114,6 +116,13 @@ struct ExpertConfig {
   // policy is already closing on its way in. Off by default (every results run so far had it
   // off; issue 11, twentieth pass).
   bool drc_counts_policy_motion = false;
+  // A re-grip of the handle keeps how long the correction has looked done (settle_s): a
+  // correction that stayed done through the re-grip is let go of instead of pressed again. By
+  // default a re-grip starts that clock anew, so a hand driving at full speed (absolute past
+  // its phase, carrying the arm toward the box) uses up the handle's range (0.45 s at 0.1 m/s)
+  // before settle_s (0.5 s) and never lets go until the next phase ends. Off by default (every
+  // results run so far had it off; issue 11, twenty-first pass).
+  bool regrip_keeps_settle = false;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.
@@ -249,6 +258,9 @@ class SimExpert {
   bool clutching_ = false;
   double clutch_until_t_s_ = 0.0;
   double settled_since_t_s_ = -1.0;
+  // At a re-grip for the handle's range: since when the correction had looked done (-1: it
+  // had not).
+  double regrip_settled_since_t_s_ = -1.0;
   bool has_gripper_ = false;
   double gripper_opening_ = 1.0;
   double gripper_busy_until_t_s_ = 0.0;

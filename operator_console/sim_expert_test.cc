@@ -526,6 +526,33 @@ TEST(SimExpertTest, ReGripsWhenTheHandleRangeIsUsedUp) {
   EXPECT_EQ(expert.load().at("a1").presses, 1);
 }
 
+// Absolute past its phase with the arm's next target far off (carrying a fruit to the box):
+// the hand drives at full speed and uses up the handle's range (0.45 s) before settle_s (0.5 s).
+// By default each re-grip starts the settle clock anew, so it never lets go; with
+// regrip_keeps_settle the correction that stayed done through the re-grip is let go of.
+TEST(SimExpertTest, ReGripKeepsTheSettleClockOnlyWhenConfigured) {
+  for (const bool keeps : {false, true}) {
+    SCOPED_TRACE(keeps ? "regrip_keeps_settle" : "default");
+    ExpertConfig config = Noiseless();
+    config.regrip_keeps_settle = keeps;
+    SimExpert expert(config, v1::CORRECTION_METHOD_ABSOLUTE, {"a1"});
+    expert.See(0.0, View({FakeArm()}));
+    ASSERT_TRUE(RunUntil(expert, 0.0, 1.0).handle.pedal);
+    FakeArm carrying;
+    carrying.phase = "retreat";
+    carrying.failing = false;
+    carrying.needs_attention = 0.5;
+    carrying.error_m = Eigen::Vector3d(0.3, 0.0, 0.0);
+    expert.See(1.0, View({carrying}));
+    bool pressed_late = false;
+    for (double t = 1.01; t <= 4.0; t += 0.01) {
+      if (expert.Act(t).handle.pedal && t > 2.5) pressed_late = true;
+    }
+    EXPECT_EQ(pressed_late, !keeps);
+    EXPECT_EQ(expert.load().at("a1").presses, 1);
+  }
+}
+
 TEST(SimExpertTest, IgnoresArmsWithoutARunningEpisode) {
   SimExpert expert(Noiseless(), v1::CORRECTION_METHOD_DRC, {});
   FakeArm idle;
