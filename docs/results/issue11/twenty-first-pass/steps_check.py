@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Operator steps of the corrected phases, rounds 0-2, from runs' stores or results.json: round
+0's DRC and absolute steps scene by scene against a baseline (sign test), and DRC / absolute
+by round and over rounds 0-2. A run directory with results.json is read from it; one without
+(a run stopped before its report) from its drc.db (episodes.seed is the scene, and
+reported_intervention_steps what results.json reports).
+
+Usage: steps_check.py TASK "NEW_RUN..." "BASELINE_RUN..."   (same seed order)
+"""
+import json
+import math
+import os
+import sqlite3
+import sys
+
+
+def binomial_two_sided(k, n):
+    if n == 0:
+        return 1.0
+    probs = [math.comb(n, i) / 2.0**n for i in range(n + 1)]
+    return min(1.0, sum(p for p in probs if p <= probs[k] * (1 + 1e-9)))
+
+
+def steps_by_scene(run, task, label):
+    """{scene: operator steps} of one corrected phase (label like harvest-r0-drc)."""
+    results = os.path.join(run, "results.json")
+    if os.path.exists(results):
+        for row in json.load(open(results))["tasks"][task]["intervention"]:
+            if row["label"].startswith(label):
+                return {int(k): v for k, v in row["intervention_steps_by_scene"].items()}
+        raise KeyError(label)
+    con = sqlite3.connect(f"file:{run}/drc.db?mode=ro", uri=True)
+    return dict(con.execute("SELECT seed, reported_intervention_steps FROM episodes "
+                            "WHERE label = ? AND ended = 1", (label,)).fetchall())
+
+
+def pooled(runs, task, label):
+    return {(i, scene): v for i, run in enumerate(runs)
+            for scene, v in steps_by_scene(run, task, label).items()}
+
+
+def main():
+    task, new, base = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+    for method in ("drc", "absolute"):
+        a = pooled(base, task, f"{task}-r0-{method}")
+        b = pooled(new, task, f"{task}-r0-{method}")
+        if a.keys() != b.keys():
+            raise SystemExit(f"round 0 {method}: the runs corrected different scenes")
+        fewer = sum(1 for k in a if b[k] < a[k])
+        more = sum(1 for k in a if b[k] > a[k])
+        print(f"round 0 {method} operator steps, baseline -> new: {sum(a.values())} -> "
+              f"{sum(b.values())} over {len(a)} scenes; fewer on {fewer}, more on {more}, "
+              f"equal on {len(a) - fewer - more}; sign test p = "
+              f"{binomial_two_sided(min(fewer, more), fewer + more):.2g}")
+    for name, runs in (("new", new), ("baseline", base)):
+        cells, total = [], {"drc": 0, "absolute": 0}
+        for round_ in range(3):
+            steps = {m: sum(pooled(runs, task, f"{task}-r{round_}-{m}").values())
+                     for m in ("drc", "absolute")}
+            for m in steps:
+                total[m] += steps[m]
+            cells.append(f"r{round_} {steps['drc']}/{steps['absolute']} = "
+                         f"{steps['drc'] / max(1, steps['absolute']):.2f}")
+        print(f"{name}: DRC / absolute operator steps {', '.join(cells)}; rounds 0-2 "
+              f"{total['drc']}/{total['absolute']} = {total['drc'] / max(1, total['absolute']):.2f}")
+
+
+if __name__ == "__main__":
+    main()
