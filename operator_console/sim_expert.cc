@@ -34,6 +34,11 @@ bool FruitInJawsOnHook(const ArmPercept& p) { return p.task == "harvest" && p.ph
 // Jaws narrower than this (10 mm of the 20 mm stroke) hold no fruit: every object is wider.
 constexpr double kJawsClosedBelow = 0.5;
 
+// What the expert says when it lets go of an arm.
+std::string LetGoActivity(const std::string& arm_id, const ArmPercept& p) {
+  return absl::StrFormat("let go of %s (%s, %.1f mm)", arm_id, p.phase, p.task_error_m * 1000.0);
+}
+
 Eigen::Vector3d ClampNorm(const Eigen::Vector3d& v, double limit) {
   const double norm = v.norm();
   return norm > limit && norm > 0.0 ? Eigen::Vector3d(v * (limit / norm)) : v;
@@ -358,13 +363,11 @@ ExpertAction SimExpert::Act(double t_s) {
       if (t_s >= clutch_until_t_s_) {
         clutching_ = false;
         const double settled_since = config_.regrip_keeps_settle ? regrip_settled_since_t_s_ : -1.0;
-        const bool still_done =
-            settled_since >= 0.0 && PressDone(p) && t_s >= gripper_busy_until_t_s_;
+        const bool still_done = settled_since >= 0.0 && LooksDone(t_s, p);
         if (still_done && t_s - settled_since >= config_.settle_s) {
           // Done through the re-grip: the hand lets go instead of pressing again.
           escalated_ = false;
-          action.activity = absl::StrFormat("let go of %s (%s, %.1f mm)", attended_, p.phase,
-                                            p.task_error_m * 1000.0);
+          action.activity = LetGoActivity(attended_, p);
           return action;
         }
         const std::string phase = press_phase_;
@@ -416,7 +419,7 @@ ExpertAction SimExpert::Act(double t_s) {
   UpdateGripper(t_s, p);
 
   // Letting go.
-  if (PressDone(p) && t_s >= gripper_busy_until_t_s_) {
+  if (LooksDone(t_s, p)) {
     if (settled_since_t_s_ < 0.0) settled_since_t_s_ = t_s;
   } else {
     settled_since_t_s_ = -1.0;
@@ -425,7 +428,7 @@ ExpertAction SimExpert::Act(double t_s) {
   if (settled_since_t_s_ >= 0.0 && t_s - settled_since_t_s_ >= config_.settle_s) {
     Release(t_s);
     escalated_ = false;
-    action.activity = absl::StrFormat("let go of %s (%s, %.1f mm)", attended_, p.phase, error_mm);
+    action.activity = LetGoActivity(attended_, p);
     return action;
   }
   // A drc offset stuck at the cap, or a drc correction that is not taking: let go and go on
@@ -519,6 +522,10 @@ void SimExpert::UpdateGripper(double t_s, const ArmPercept& p) {
     gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;
     gripper_acted_t_s_ = -1.0;
   }
+}
+
+bool SimExpert::LooksDone(double t_s, const ArmPercept& p) const {
+  return PressDone(p) && t_s >= gripper_busy_until_t_s_;
 }
 
 bool SimExpert::PressDone(const ArmPercept& p) const {

@@ -219,6 +219,8 @@ class SimExpert {
   void UpdateGripper(double t_s, const ArmPercept& p);
   // Whether the press has done its job (before settle_s is applied).
   bool PressDone(const ArmPercept& p) const;
+  // PressDone with the hand free (not waiting on the gripper): what settle_s times.
+  bool LooksDone(double t_s, const ArmPercept& p) const;
   void Release(double t_s);
   // Displacement sent at time t_s (zero before the current press).
   core::Offset DisplacementAt(double t_s) const;

@@ -8,17 +8,12 @@ reported_intervention_steps what results.json reports).
 Usage: steps_check.py TASK "NEW_RUN..." "BASELINE_RUN..."   (same seed order)
 """
 import json
-import math
 import os
 import sqlite3
 import sys
 
-
-def binomial_two_sided(k, n):
-    if n == 0:
-        return 1.0
-    probs = [math.comb(n, i) / 2.0**n for i in range(n + 1)]
-    return min(1.0, sum(p for p in probs if p <= probs[k] * (1 + 1e-9)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "twentieth-pass"))
+from forecast_check import binomial_two_sided  # noqa: E402
 
 
 def steps_by_scene(run, task, label):
