@@ -61,6 +61,7 @@ absl::Status ArmController::StartEpisode(const GripperAction& start, int64_t now
   pedal_needs_release_ = latest_input_.pedal;
   latest_input_ = HandleSample{};
   released_since_step_ = false;
+  indexed_since_step_ = false;
   last_executed_ = start;
   // A rotation already unit to rounding is kept bit for bit, so that a run repeats exactly.
   if (std::abs(quaternion_norm - 1.0) > 1e-12) last_executed_.pose.rotation.normalize();
@@ -98,6 +99,8 @@ InputVerdict ArmController::OnOperatorSample(OperatorSample sample, int64_t now_
   latest_input_.pedal = sample.pedal && !pedal_needs_release_;
   latest_input_.handle_displacement = sample.handle_displacement;
   latest_input_.has_gripper = sample.has_gripper;
+  latest_input_.indexing = latest_input_.pedal && sample.indexing;
+  if (latest_input_.indexing) indexed_since_step_ = true;
   latest_input_.gripper_opening = sample.gripper_opening;
   if (sample.decay_rate != 0.0) params_.decay_rate = sample.decay_rate;
   if (sample.motion_scale != 0.0) params_.motion_scale = sample.motion_scale;
@@ -134,7 +137,9 @@ ControlStep ArmController::Step(int64_t now_ns) {
 
   HandleSample handle = latest_input_;
   handle.new_press = handle.pedal && released_since_step_;
+  handle.indexing = handle.pedal && (handle.indexing || indexed_since_step_);
   released_since_step_ = false;
+  indexed_since_step_ = false;
   // A stale command is never kept applied; in HOLD and ESTOP the pedal moves nothing.
   const bool holding = modes_.mode() == ArmMode::kHold || modes_.mode() == ArmMode::kEStop;
   if (!watchdog_.IsFresh(now_ns) || holding) handle.pedal = false;

@@ -75,7 +75,8 @@ class ArmController {
 
   // An operator sample that arrived at now_ns. Rejected samples change nothing. The next step
   // uses the latest sample; a release between two steps is not lost when the pedal is down
-  // again by then: that step starts a new press (HandleSample::new_press).
+  // again by then: that step starts a new press (HandleSample::new_press). Nor is a re-grip
+  // (HandleSample::indexing): that step holds the correction, and the next one moves from it.
   InputVerdict OnOperatorSample(OperatorSample sample, int64_t now_ns);
 
   // Sets method, decay rate and motion scale (e.g. from the server's per-arm parameters or an
@@ -115,8 +116,9 @@ class ArmController {
   HandleSample latest_input_;
   // The pedal was down when the episode started and has not been seen up since.
   bool pedal_needs_release_ = false;
-  // A released sample arrived since the last step.
+  // A released sample, and an indexing sample with the pedal, arrived since the last step.
   bool released_since_step_ = false;
+  bool indexed_since_step_ = false;
   GripperAction last_executed_;
   // The policy's last target before any correction (the start pose before the first chunk).
   GripperAction policy_base_;

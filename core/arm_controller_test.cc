@@ -123,6 +123,29 @@ TEST_F(ArmControllerTest, AReleaseAndPressBetweenTwoStepsStartANewPress) {
   EXPECT_EQ(controller_.interventions().intervention_steps(), 7);
 }
 
+// A re-grip with the indexing button quicker than a control period still holds the correction
+// for a step: the displacement that restarts at zero after it is not read as the old clutch's.
+TEST_F(ArmControllerTest, AnIndexingReGripBetweenTwoStepsKeepsTheCorrection) {
+  for (int i = 0; i < 5; ++i) Run();
+  for (int i = 1; i <= 4; ++i) {
+    Send(true, 0.005 * i);
+    Run();
+  }
+  OperatorSample regrip;
+  regrip.input_seq = ++seq_;
+  regrip.pedal = true;
+  regrip.indexing = true;
+  ASSERT_FALSE(IsRejected(controller_.OnOperatorSample(regrip, now_ns_)));
+  Send(true, 0.0);  // let go of the button: the new clutch starts at zero
+  const ControlStep held = Run();
+  EXPECT_TRUE(held.pedal_held);
+  EXPECT_NEAR(held.offset.translation_m.y(), 0.02, 1e-12);  // no decay: the pedal is down
+  EXPECT_NEAR(held.executed.pose.translation_m.y(), 0.02, 1e-12);
+  Send(true, 0.005);
+  EXPECT_NEAR(Run().executed.pose.translation_m.y(), 0.025, 1e-12);
+  EXPECT_EQ(controller_.interventions().intervention_steps(), 6);
+}
+
 // The start pose is the reference every later target is limited against: one that names no
 // pose (a backend's bad reading) is refused and changes nothing; a slightly off-unit rotation
 // and an opening past 1 are brought into range.

@@ -74,13 +74,20 @@ CorrectionOutput CorrectionLaw::Step(int64_t step, const GripperAction& policy_a
   }
   pressed_ = handle.pedal;
   out.pedal_held = handle.pedal;
+  // Re-gripping: the next clutch starts from the correction as it stands, and the handle's
+  // displacement (of the clutch that ended) moves nothing meanwhile.
+  const bool indexing = handle.pedal && handle.indexing;
+  if (indexing) {
+    if (!press_edge) press_base_ = drc_offset_;
+    clutch_origin_ = last_executed;
+  }
 
   if (handle.pedal && handle.has_gripper && latched_.method != CorrectionMethod::kTeleop) {
     gripper_latch_ = handle.gripper_opening;
   }
 
-  const Offset scaled_handle =
-      ScaleOffset(handle.handle_displacement, handle.pedal ? latched_.motion_scale : 0.0);
+  const Offset scaled_handle = ScaleOffset(handle.handle_displacement,
+                                           handle.pedal && !indexing ? latched_.motion_scale : 0.0);
 
   if (handle.pedal && latched_.method == CorrectionMethod::kDrc) {
     const Limited<Offset> capped = limiter_.LimitOffset(ComposeOffsets(press_base_, scaled_handle));

@@ -12,8 +12,10 @@
 //   policy is ignored; on release the policy's target applies again at once.
 // - Teleop: no policy; the handle drives the arm while held and the arm holds when released.
 //
-// In every method the handle displacement is the one since the pedal went down (a clutch),
-// multiplied by the motion scale.
+// In every method the handle displacement is the one since the pedal went down (a clutch), or
+// since the operator last let go of the handle's indexing button with the pedal held (a re-grip
+// that keeps the correction, HandleSample::indexing), multiplied by the motion scale. Each such
+// clutch is capped as a press is.
 //
 // Gripper latch (DRC and absolute): a gripper command the operator gave while holding the pedal
 // stays in force after the release until the policy's own command agrees with it (both on the
@@ -63,6 +65,12 @@ struct HandleSample {
   // one, as a release and a press seen a step apart would. Without it the displacement, which
   // restarts at the new press, would be read as the old press's and undo its correction.
   bool new_press = false;
+  // With the pedal: the operator is re-gripping the handle (its indexing button). The correction
+  // stands where it is (DRC: the offset, held without decay; absolute and teleop: the target
+  // executed last) and the displacement of the next sample without it counts from there: an
+  // indexing clutch, for a handle whose range is smaller than the correction. The press goes on
+  // (its method and parameters stay latched, and the steps count as intervention steps).
+  bool indexing = false;
 };
 
 struct CorrectionOutput {

@@ -162,6 +162,46 @@ TEST_F(CorrectionTest, AbsoluteClutchOriginIsTheExecutedTargetAtPress) {
   EXPECT_NEAR(out.target.pose.translation_m.x(), 0.08, 1e-12);
 }
 
+// A re-grip with the indexing button, the pedal held: the correction stands (DRC's offset
+// without decay, absolute's target where the arm is), the press goes on, and the next clutch's
+// displacement adds to it. Each clutch is capped as a press is, the whole DRC offset too.
+TEST_F(CorrectionTest, IndexingHoldsTheCorrectionAndTheNextClutchMovesFromIt) {
+  HandleSample indexing = Held(Translation(0.04, 0, 0));  // the old clutch's, to be ignored
+  indexing.indexing = true;
+
+  law_.Step(0, PolicyAt(0.0), Held(Translation(0.03, 0, 0)), PolicyAt(0.0), drc_);
+  for (int t = 1; t <= 3; ++t) {
+    const CorrectionOutput held = law_.Step(t, PolicyAt(0.001 * t), indexing, PolicyAt(0.0), drc_);
+    EXPECT_TRUE(held.pedal_held);
+    EXPECT_DOUBLE_EQ(held.decay_factor, 1.0);
+    EXPECT_NEAR(held.offset.translation_m.x(), 0.03, 1e-12);
+    EXPECT_NEAR(held.target.pose.translation_m.x(), 0.001 * t + 0.03, 1e-12);
+  }
+  const CorrectionOutput moved =
+      law_.Step(4, PolicyAt(0.0), Held(Translation(0.01, 0, 0)), PolicyAt(0.0), drc_);
+  EXPECT_NEAR(moved.offset.translation_m.x(), 0.04, 1e-12);
+  const CorrectionOutput capped =
+      law_.Step(5, PolicyAt(0.0), Held(Translation(0.04, 0, 0)), PolicyAt(0.0), drc_);
+  EXPECT_NEAR(capped.offset.translation_m.x(), SafetyLimits{}.max_offset_translation_m, 1e-12);
+  EXPECT_TRUE(capped.report.offset_translation_clamped);
+
+  // Absolute: the policy never gets the arm back during the re-grip.
+  CorrectionLaw absolute_law(limiter_);
+  const CorrectionParams absolute{CorrectionMethod::kAbsolute, 0.1, 1.0};
+  absolute_law.Step(0, PolicyAt(0.3), Held(Translation(0.02, 0, 0)), PolicyAt(0.0), absolute);
+  for (int t = 1; t <= 3; ++t) {
+    const CorrectionOutput held =
+        absolute_law.Step(t, PolicyAt(0.3), indexing, PolicyAt(0.02), absolute);
+    EXPECT_TRUE(held.pedal_held);
+    EXPECT_NEAR(held.target.pose.translation_m.x(), 0.02, 1e-12);
+  }
+  const CorrectionOutput driven =
+      absolute_law.Step(4, PolicyAt(0.3), Held(Translation(0.01, 0, 0)), PolicyAt(0.02), absolute);
+  EXPECT_NEAR(driven.target.pose.translation_m.x(), 0.03, 1e-12);
+  // Method and parameters stay the press's: the re-grip is no new press.
+  EXPECT_TRUE(absolute_law.pressed());
+}
+
 TEST_F(CorrectionTest, TeleopHasNoPolicyAndHoldsOnRelease) {
   CorrectionParams teleop{CorrectionMethod::kTeleop, 0.1, 1.0};
   const GripperAction here = PolicyAt(0.1);

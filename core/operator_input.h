@@ -20,6 +20,8 @@ struct OperatorSample {
   Offset handle_displacement;
   bool has_gripper = false;
   double gripper_opening = 1.0;
+  // With the pedal: the operator is re-gripping the handle (HandleSample::indexing).
+  bool indexing = false;
   // Parameters to switch to; nullopt / 0 keep the current ones.
   std::optional<CorrectionMethod> method;
   double decay_rate = 0.0;

@@ -14,6 +14,7 @@ v1::OperatorInput InputEncoder::Make(const std::string& arm_id, const HandleStat
   if (handle.pedal) {
     convert::ToProto(handle.displacement, input.mutable_handle_displacement());
     input.set_has_gripper(handle.has_gripper);
+    input.set_indexing(handle.indexing);
     if (handle.has_gripper) input.set_gripper_opening(handle.gripper_opening);
   } else {
     input.mutable_handle_displacement();

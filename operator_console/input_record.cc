@@ -19,6 +19,7 @@ std::string SampleToJsonLine(const RecordedSample& sample) {
              {d.translation_m.x(), d.translation_m.y(), d.translation_m.z(), d.rotation_rad.x(),
               d.rotation_rad.y(), d.rotation_rad.z()}}};
   if (sample.handle.has_gripper) line["g"] = sample.handle.gripper_opening;
+  if (sample.handle.pedal && sample.handle.indexing) line["index"] = true;
   return line.dump();
 }
 
@@ -53,6 +54,9 @@ absl::StatusOr<RecordedSample> SampleFromJsonLine(const std::string& text) {
   if (const auto g = line.find("g"); g != line.end() && g->is_number()) {
     sample.handle.has_gripper = true;
     sample.handle.gripper_opening = g->get<double>();
+  }
+  if (const auto index = line.find("index"); index != line.end() && index->is_boolean()) {
+    sample.handle.indexing = sample.handle.pedal && index->get<bool>();
   }
   return sample;
 }
@@ -132,12 +136,14 @@ absl::StatusOr<HandleState> ReplaySource::Poll(int64_t wall_ns) {
   if (!has_origin_) return HandleState();
   const double t_s = (wall_ns - origin_ns_) * 1e-9;
   bool passed_a_release = false;
+  bool passed_an_index = false;
   while (next_ < samples_.size() && samples_[next_].t_s <= t_s) {
     ++next_;
     if (!samples_[next_ - 1].handle.pedal) {
       gate_closed_ = false;
       passed_a_release = true;
     }
+    passed_an_index = passed_an_index || samples_[next_ - 1].handle.indexing;
   }
   if (next_ == samples_.size() && !samples_.empty() && t_s > samples_.back().t_s) {
     // The recorder writes an unchanged released handle once a second, so the recording lasts
@@ -155,6 +161,14 @@ absl::StatusOr<HandleState> ReplaySource::Poll(int64_t wall_ns) {
     return HandleState();
   }
   last_pedal_ = in_force.pedal;
+  if (passed_an_index && in_force.pedal && !in_force.indexing) {
+    // A late poll stepped over a re-grip: send it first (the arm holds for it), the new
+    // clutch's displacement on the next poll. Read as the old clutch's, it would undo it.
+    HandleState regrip = in_force;
+    regrip.indexing = true;
+    regrip.displacement = core::Offset::Zero();
+    return regrip;
+  }
   return in_force;
 }
 

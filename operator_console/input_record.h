@@ -9,7 +9,9 @@
 //   {"t_s": 1.250, "arm": "a1", "pedal": true, "d": [dx, dy, dz, rx, ry, rz], "g": 0.0}
 // t_s is seconds since the recording's origin (the start of the first episode the console
 // started, or the session's start); d is the handle displacement since pedal down (metres,
-// radians); "g" (the gripper opening) is present only when the operator commands the gripper.
+// radians; since the indexing button was let go if it was pressed meanwhile); "g" (the gripper
+// opening) is present only when the operator commands the gripper, and "index": true only while
+// the operator re-grips the handle with the pedal held (HandleState::indexing).
 
 #include <cstdint>
 #include <fstream>

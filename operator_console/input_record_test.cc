@@ -40,6 +40,11 @@ TEST(InputRecordTest, JsonLineRoundTrip) {
   EXPECT_EQ(back->handle.displacement.rotation_rad, sample.handle.displacement.rotation_rad);
   EXPECT_TRUE(back->handle.has_gripper);
   EXPECT_EQ(back->handle.gripper_opening, 0.25);
+  EXPECT_FALSE(back->handle.indexing);
+  sample.handle.indexing = true;
+  absl::StatusOr<RecordedSample> regrip = SampleFromJsonLine(SampleToJsonLine(sample));
+  ASSERT_TRUE(regrip.ok()) << regrip.status();
+  EXPECT_TRUE(regrip->handle.indexing);
 }
 
 TEST(InputRecordTest, MalformedLinesAreRefused) {
@@ -103,6 +108,24 @@ TEST(ReplaySourceTest, APollThatComesLateDoesNotSkipARelease) {
   held->SetOrigin(0);
   EXPECT_TRUE(held->Poll(kSecond / 2)->pedal);
   EXPECT_EQ(held->Poll(kSecond * 25 / 10)->displacement.translation_m.x(), 0.003);
+}
+
+// Nor a re-grip with the indexing button: its displacement restarts at zero, which the arm must
+// not read as the old clutch's.
+TEST(ReplaySourceTest, APollThatComesLateDoesNotSkipAReGrip) {
+  RecordedSample regrip = Sample(1.0, true, 0.0);
+  regrip.handle.indexing = true;
+  auto replay = ReplaySource::FromSamples(
+      {Sample(0.0, true, 0.04), regrip, Sample(1.2, true, 0.001), Sample(1.5, true, 0.002)});
+  replay->SetOrigin(0);
+  EXPECT_EQ(replay->Poll(kSecond / 2)->displacement.translation_m.x(), 0.04);
+  // The poll due at 1.0 s comes at 1.3 s, past the re-grip.
+  const absl::StatusOr<HandleState> late = replay->Poll(kSecond * 13 / 10);
+  EXPECT_TRUE(late->pedal);
+  EXPECT_TRUE(late->indexing);
+  const absl::StatusOr<HandleState> next = replay->Poll(kSecond * 14 / 10);
+  EXPECT_FALSE(next->indexing);
+  EXPECT_EQ(next->displacement.translation_m.x(), 0.001);
 }
 
 TEST(InputRecordTest, RecordThenReplayGivesTheSameStream) {

@@ -3,9 +3,10 @@
 
 // What every operator input source produces, and the interface the operate session polls.
 //
-// A source reports the master handle as a clutch: the displacement since the pedal went down
-// (zero while it is up), before the arm's motion scale, in the arm's base frame (x forward,
-// y left, z up; rotation vector in radians), plus the pedal and optionally the gripper.
+// A source reports the master handle as a clutch: the displacement since the pedal went down or
+// the indexing button was let go (zero while the pedal is up), before the arm's motion scale, in
+// the arm's base frame (x forward, y left, z up; rotation vector in radians), plus the pedal and
+// optionally the gripper.
 
 #include <cstdint>
 #include <string>
@@ -23,6 +24,9 @@ struct HandleState {
   // Whether the operator commands the gripper (else the policy keeps it).
   bool has_gripper = false;
   double gripper_opening = 1.0;
+  // With the pedal: the operator is re-gripping the handle (its indexing button). The arm holds
+  // the correction meanwhile, and the displacement restarts at zero when the button is let go.
+  bool indexing = false;
   // The method this correction uses; UNSPECIFIED = the session's. The arm takes a new method
   // when the pedal goes down, never in the middle of a press.
   v1::CorrectionMethod method = v1::CORRECTION_METHOD_UNSPECIFIED;

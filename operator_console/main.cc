@@ -388,6 +388,11 @@ int main(int argc, char** argv) {
                    "expert: a re-grip of the handle keeps how long the correction has looked "
                    "done, so a correction done through the re-grip is let go of (true/false)")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-regrip-by-indexing", ex.regrip_by_indexing,
+                   "expert: under drc and absolute, re-grip the handle with its indexing "
+                   "button, the pedal held, so the arm keeps the correction (true/false)")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   int realtime_priority = 0;

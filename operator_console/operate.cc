@@ -818,6 +818,7 @@ json Session::Summary() {
                            {"drc_patience_s", c.drc_patience_s},
                            {"drc_counts_policy_motion", c.drc_counts_policy_motion},
                            {"regrip_keeps_settle", c.regrip_keeps_settle},
+                           {"regrip_by_indexing", c.regrip_by_indexing},
                            {"seed", c.seed}}}};
   }
   return out;

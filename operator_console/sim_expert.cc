@@ -256,6 +256,8 @@ void SimExpert::Press(double t_s, const ArmPercept& percept) {
   history_.clear();
   history_.emplace_back(t_s, displacement_);
   settled_since_t_s_ = -1.0;
+  indexing_ = false;
+  index_origin_ = core::Offset::Zero();
   load_[attended_].presses += 1;
 }
 
@@ -268,6 +270,8 @@ void SimExpert::Release(double t_s) {
   displacement_ = core::Offset::Zero();
   history_.clear();
   settled_since_t_s_ = -1.0;
+  indexing_ = false;
+  index_origin_ = core::Offset::Zero();
 }
 
 void SimExpert::ForceRelease(double t_s) {
@@ -398,6 +402,11 @@ ExpertAction SimExpert::Act(double t_s) {
 
   // Drive the correction the eyes report, minus what the hand has done since that view.
   const double scale = p.motion_scale;
+  if (indexing_ && t_s >= index_until_t_s_) {
+    // Re-gripped: the handle's displacement counts from here.
+    indexing_ = false;
+    index_origin_ = displacement_;
+  }
   const core::Offset seen_at = DisplacementAt(p.seen_t_s);
   const Eigen::Vector3d still_needed_m = StillNeeded(p);
   const Eigen::Vector3d still_needed_rad =
@@ -406,7 +415,7 @@ ExpertAction SimExpert::Act(double t_s) {
       ClampNorm(config_.hand_gain_per_s * still_needed_m / scale, config_.max_hand_speed_mps);
   Eigen::Vector3d rate =
       ClampNorm(config_.hand_gain_per_s * still_needed_rad / scale, config_.max_hand_rate_radps);
-  if (t_s < gripper_busy_until_t_s_) {
+  if (t_s < gripper_busy_until_t_s_ || indexing_) {
     velocity.setZero();
     rate.setZero();
   }
@@ -441,7 +450,16 @@ ExpertAction SimExpert::Act(double t_s) {
   const bool escalate =
       press_method_ == v1::CORRECTION_METHOD_DRC &&
       (capped_s_ >= config_.escalate_after_s || drc_pressed_s_ >= config_.drc_patience_s);
-  if (escalate || displacement_.translation_m.norm() * scale > config_.handle_range_m) {
+  const core::Offset on_handle = {displacement_.translation_m - index_origin_.translation_m,
+                                  displacement_.rotation_rad - index_origin_.rotation_rad};
+  const bool out_of_range =
+      !indexing_ && on_handle.translation_m.norm() * scale > config_.handle_range_m;
+  if (!escalate && out_of_range && config_.regrip_by_indexing &&
+      method_ != v1::CORRECTION_METHOD_TELEOP) {
+    // Re-grip with the indexing button, the pedal held: the arm keeps the correction.
+    indexing_ = true;
+    index_until_t_s_ = t_s + config_.clutch_s;
+  } else if (escalate || out_of_range) {
     // (An escalation goes on with another method: it starts its settle clock anew.)
     regrip_settled_since_t_s_ = escalate ? -1.0 : settled_since_t_s_;
     Release(t_s);
@@ -455,7 +473,8 @@ ExpertAction SimExpert::Act(double t_s) {
 
   action.handle.pedal = true;
   action.handle.method = press_method_;
-  action.handle.displacement = displacement_;
+  action.handle.indexing = indexing_;
+  action.handle.displacement = indexing_ ? core::Offset::Zero() : on_handle;
   if (config_.hand_noise_m > 0.0) {
     action.handle.displacement.translation_m +=
         config_.hand_noise_m *
@@ -463,10 +482,10 @@ ExpertAction SimExpert::Act(double t_s) {
   }
   action.handle.has_gripper = has_gripper_;
   action.handle.gripper_opening = gripper_opening_;
-  action.activity =
-      absl::StrFormat("%s %s (%s, %.1f mm%s)",
-                      method_ == v1::CORRECTION_METHOD_TELEOP ? "demonstrating on" : "correcting",
-                      attended_, p.phase, error_mm, escalated_ ? ", absolute" : "");
+  action.activity = absl::StrFormat(
+      "%s %s (%s, %.1f mm%s%s)",
+      method_ == v1::CORRECTION_METHOD_TELEOP ? "demonstrating on" : "correcting", attended_,
+      p.phase, error_mm, escalated_ ? ", absolute" : "", indexing_ ? ", re-gripping" : "");
   return action;
 }
 

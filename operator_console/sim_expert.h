@@ -11,7 +11,8 @@
 //     efference copy), so it does not overshoot because of its delay;
 //   - the handle has a limited range: beyond handle_range_m it lets go and re-grips (clutch_s),
 //     and a re-grip continues the same correction (with regrip_keeps_settle, off by default,
-//     its settle clock too);
+//     its settle clock too); with regrip_by_indexing (off by default) it keeps the pedal down
+//     and re-grips with the handle's indexing button instead, so the arm holds the correction;
 //   - it attends to one arm at a time, chosen by the server's needs-attention score, and
 //     turning to another arm costs switch_cost_s.
 // The rules (docs/console.md, "The simulated expert", fixed before the results runs):
@@ -123,6 +124,15 @@ struct ExpertConfig {
   // before settle_s (0.5 s) and never lets go until the next phase ends. Off by default (every
   // results run so far had it off; issue 11, twenty-first pass).
   bool regrip_keeps_settle = false;
+  // Under drc and absolute: re-grip a handle at the end of its range with its indexing button
+  // (HandleState::indexing), the pedal held, instead of letting go of the pedal. The arm holds
+  // the correction through the re-grip; letting go of an absolute correction hands the arm back
+  // to the policy, which pulls it back about as far as the hand had moved it before the next
+  // grip (issue 11, twenty-first pass: r40d's round 0 had 1581 of 2506 drc operator steps
+  // after such re-grips). The re-grip's clutch_s counts as pedal time. Not in teleop, where a
+  // released pedal already holds the arm. Off by default (every results run so far had it off;
+  // issue 11, twenty-second pass).
+  bool regrip_by_indexing = false;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.
@@ -263,6 +273,12 @@ class SimExpert {
   // At a re-grip for the handle's range: since when the correction had looked done (-1: it
   // had not).
   double regrip_settled_since_t_s_ = -1.0;
+  // regrip_by_indexing: re-gripping with the indexing button until index_until_t_s_, and the
+  // displacement at the last re-grip (what is sent is the displacement since then; the
+  // efference copy keeps the whole press's).
+  bool indexing_ = false;
+  double index_until_t_s_ = 0.0;
+  core::Offset index_origin_;
   bool has_gripper_ = false;
   double gripper_opening_ = 1.0;
   double gripper_busy_until_t_s_ = 0.0;

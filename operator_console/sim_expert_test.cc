@@ -526,6 +526,50 @@ TEST(SimExpertTest, ReGripsWhenTheHandleRangeIsUsedUp) {
   EXPECT_EQ(expert.load().at("a1").presses, 1);
 }
 
+// With regrip_by_indexing the hand re-grips a used-up handle with the indexing button and keeps
+// the pedal down (under drc and absolute), so the arm holds the correction; the displacement it
+// sends restarts at zero after each re-grip. In teleop it still lets go of the pedal.
+TEST(SimExpertTest, ReGripsWithTheIndexingButtonOnlyWhenConfiguredAndNotInTeleop) {
+  for (const v1::CorrectionMethod method :
+       {v1::CORRECTION_METHOD_ABSOLUTE, v1::CORRECTION_METHOD_DRC, v1::CORRECTION_METHOD_TELEOP}) {
+    SCOPED_TRACE(v1::CorrectionMethod_Name(method));
+    ExpertConfig config = Noiseless();
+    config.handle_range_m = 0.02;
+    config.clutch_s = 0.2;
+    config.regrip_by_indexing = true;
+    SimExpert expert(config, method, {"a1"});
+    FakeArm far;
+    far.phase = "place";
+    far.error_m = Eigen::Vector3d(0.1, 0.0, 0.0);
+    expert.See(0.0, View({far}));
+    bool released_after_press = false;
+    bool pressed = false;
+    int indexing_samples = 0;
+    double max_sent_m = 0.0;
+    for (double t = 0.0; t < 1.0; t += 0.01) {
+      const ExpertAction action = expert.Act(t);
+      pressed = pressed || action.handle.pedal;
+      if (pressed && !action.handle.pedal) released_after_press = true;
+      if (action.handle.indexing) {
+        ++indexing_samples;
+        EXPECT_TRUE(action.handle.pedal);
+        EXPECT_TRUE(action.handle.displacement.translation_m.isZero());
+      }
+      max_sent_m = std::max(max_sent_m, action.handle.displacement.translation_m.norm());
+    }
+    EXPECT_LE(max_sent_m, 0.02 + 0.001 + 1e-9);
+    EXPECT_EQ(expert.load().at("a1").presses, 1);
+    if (method == v1::CORRECTION_METHOD_TELEOP) {
+      EXPECT_TRUE(released_after_press);
+      EXPECT_EQ(indexing_samples, 0);
+    } else {
+      EXPECT_FALSE(released_after_press);
+      // At least one re-grip of clutch_s (20 samples) within the second.
+      EXPECT_GE(indexing_samples, 20);
+    }
+  }
+}
+
 // Absolute past its phase with the arm's next target far off (carrying a fruit to the box):
 // the hand drives at full speed and uses up the handle's range (0.45 s) before settle_s (0.5 s).
 // By default each re-grip starts the settle clock anew, so it never lets go; with

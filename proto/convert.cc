@@ -104,6 +104,7 @@ core::OperatorSample FromProto(const drc::v1::OperatorInput& input) {
   sample.handle_displacement = FromProto(input.handle_displacement());
   sample.has_gripper = input.has_gripper();
   sample.gripper_opening = input.gripper_opening();
+  sample.indexing = input.indexing();
   sample.method = FromProto(input.method());
   sample.decay_rate = input.decay_rate();
   sample.motion_scale = input.motion_scale();

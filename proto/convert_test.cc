@@ -64,5 +64,28 @@ TEST(MixingTest, TheTwoNamesAndNothingElse) {
   EXPECT_NE(unknown.status().message().find("equal or proportional"), std::string::npos);
 }
 
+// Every field of an operator input the arm acts on reaches its sample.
+TEST(OperatorInputTest, ASampleCarriesPedalHandleGripperAndReGrip) {
+  v1::OperatorInput input;
+  input.set_input_seq(7);
+  input.set_pedal(true);
+  input.mutable_handle_displacement()->set_dy_m(0.02);
+  input.set_has_gripper(true);
+  input.set_gripper_opening(0.25);
+  input.set_indexing(true);
+  input.set_method(v1::CORRECTION_METHOD_ABSOLUTE);
+  const core::OperatorSample sample = FromProto(input);
+  EXPECT_EQ(sample.input_seq, 7u);
+  EXPECT_TRUE(sample.pedal);
+  EXPECT_EQ(sample.handle_displacement.translation_m.y(), 0.02);
+  EXPECT_TRUE(sample.has_gripper);
+  EXPECT_EQ(sample.gripper_opening, 0.25);
+  EXPECT_TRUE(sample.indexing);
+  ASSERT_TRUE(sample.method.has_value());
+  EXPECT_EQ(*sample.method, core::CorrectionMethod::kAbsolute);
+  input.set_indexing(false);
+  EXPECT_FALSE(FromProto(input).indexing);
+}
+
 }  // namespace
 }  // namespace drc::convert

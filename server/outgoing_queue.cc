@@ -28,6 +28,7 @@ void CopyInputReusing(const v1::OperatorInput& from, v1::OperatorInput* to) {
   to->set_motion_scale(from.motion_scale());
   to->set_operator_id(from.operator_id());
   to->set_answers_step(from.answers_step());
+  to->set_indexing(from.indexing());
   // Fields of a newer console pass through as they did before this copy existed.
   const google::protobuf::Reflection* reflection = from.GetReflection();
   if (!reflection->GetUnknownFields(from).empty()) {
