@@ -169,9 +169,10 @@ class CursesScreen final : public Screen {
     }
     if (s.handle.pedal) attron(A_BOLD | COLOR_PAIR(2));
     mvprintw(row++, 0, "PEDAL %s  handle %.1f mm  %s",
-             !s.handle.pedal   ? "up"
-             : episode_running ? "DOWN (correcting)"
-                               : "DOWN (no episode running: S starts one)",
+             !s.handle.pedal     ? "up"
+             : !episode_running  ? "DOWN (no episode running: S starts one)"
+             : s.handle.indexing ? "DOWN (re-gripping: the arm holds the correction)"
+                                 : "DOWN (correcting)",
              1000.0 * s.handle.displacement.translation_m.norm(),
              s.handle.has_gripper
                  ? absl::StrFormat("gripper %.2f", s.handle.gripper_opening).c_str()

@@ -1251,6 +1251,13 @@ absl::Status ValidateOperateOptions(const OperateOptions& o) {
         "--clock lockstep needs --input sim-expert and the arms named with --arm (the console "
         "answers each of their steps)");
   }
+  if (o.clock == "lockstep" && !o.record_input.empty()) {
+    // A recording is replayed on the wall clock; a lockstep session repeats exactly from its
+    // seed and expert parameters instead.
+    return absl::InvalidArgumentError(
+        "--record-input records wall-clock sessions; a lockstep session repeats exactly from "
+        "its --seed and --expert-* flags");
+  }
   if (o.plan.decay_rate < 0.0 || o.plan.decay_rate >= 1.0) {
     return absl::InvalidArgumentError("--decay-rate must be in [0, 1)");
   }

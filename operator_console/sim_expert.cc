@@ -257,6 +257,7 @@ void SimExpert::Press(double t_s, const ArmPercept& percept) {
   history_.emplace_back(t_s, displacement_);
   settled_since_t_s_ = -1.0;
   indexing_ = false;
+  index_pending_ = false;
   index_origin_ = core::Offset::Zero();
   load_[attended_].presses += 1;
 }
@@ -271,6 +272,7 @@ void SimExpert::Release(double t_s) {
   history_.clear();
   settled_since_t_s_ = -1.0;
   indexing_ = false;
+  index_pending_ = false;
   index_origin_ = core::Offset::Zero();
 }
 
@@ -402,7 +404,11 @@ ExpertAction SimExpert::Act(double t_s) {
 
   // Drive the correction the eyes report, minus what the hand has done since that view.
   const double scale = p.motion_scale;
-  if (indexing_ && t_s >= index_until_t_s_) {
+  if (index_pending_) {
+    index_pending_ = false;
+    indexing_ = true;
+    index_until_t_s_ = t_s + config_.clutch_s;
+  } else if (indexing_ && t_s >= index_until_t_s_) {
     // Re-gripped: the handle's displacement counts from here.
     indexing_ = false;
     index_origin_ = displacement_;
@@ -450,15 +456,20 @@ ExpertAction SimExpert::Act(double t_s) {
   const bool escalate =
       press_method_ == v1::CORRECTION_METHOD_DRC &&
       (capped_s_ >= config_.escalate_after_s || drc_pressed_s_ >= config_.drc_patience_s);
-  const core::Offset on_handle = {displacement_.translation_m - index_origin_.translation_m,
-                                  displacement_.rotation_rad - index_origin_.rotation_rad};
-  const bool out_of_range =
-      !indexing_ && on_handle.translation_m.norm() * scale > config_.handle_range_m;
+  core::Offset on_handle = {displacement_.translation_m - index_origin_.translation_m,
+                            displacement_.rotation_rad - index_origin_.rotation_rad};
+  const bool out_of_range = !indexing_ && !index_pending_ &&
+                            on_handle.translation_m.norm() * scale > config_.handle_range_m;
   if (!escalate && out_of_range && config_.regrip_by_indexing &&
       method_ != v1::CORRECTION_METHOD_TELEOP) {
-    // Re-grip with the indexing button, the pedal held: the arm keeps the correction.
-    indexing_ = true;
-    index_until_t_s_ = t_s + config_.clutch_s;
+    // Re-grip with the indexing button, the pedal held: the arm keeps the correction. This
+    // sample still carries the hand's motion to the end of the range (the efference copy
+    // counts it); the button goes down from the next, for clutch_s. The handle stops at the end
+    // of its range.
+    on_handle.translation_m *= config_.handle_range_m / (on_handle.translation_m.norm() * scale);
+    displacement_.translation_m = index_origin_.translation_m + on_handle.translation_m;
+    history_.back().second = displacement_;
+    index_pending_ = true;
   } else if (escalate || out_of_range) {
     // (An escalation goes on with another method: it starts its settle clock anew.)
     regrip_settled_since_t_s_ = escalate ? -1.0 : settled_since_t_s_;

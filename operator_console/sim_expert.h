@@ -273,9 +273,11 @@ class SimExpert {
   // At a re-grip for the handle's range: since when the correction had looked done (-1: it
   // had not).
   double regrip_settled_since_t_s_ = -1.0;
-  // regrip_by_indexing: re-gripping with the indexing button until index_until_t_s_, and the
-  // displacement at the last re-grip (what is sent is the displacement since then; the
-  // efference copy keeps the whole press's).
+  // regrip_by_indexing: the button goes down with the next sample (the hand is at the end of
+  // the handle's range), it is down until index_until_t_s_, and the displacement at the last
+  // re-grip (what is sent is the displacement since then; the efference copy keeps the whole
+  // press's).
+  bool index_pending_ = false;
   bool indexing_ = false;
   double index_until_t_s_ = 0.0;
   core::Offset index_origin_;

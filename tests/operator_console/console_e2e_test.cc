@@ -371,6 +371,52 @@ TEST_F(ConsoleE2ETest, ReplayingARecordedInputStreamReproducesTheCorrections) {
   EXPECT_NEAR(largest_a, largest_b, 0.002);
 }
 
+// The indexing clutch through the real processes: an absolute correction of an idle arm (its
+// policy target the start pose) with a handle of 1 cm range. Re-gripping by letting go of the
+// pedal hands the arm back to the start pose every time, so it never gets much beyond the range;
+// re-gripping with the indexing button, the pedal held, the arm holds and the clutches add up.
+// Lockstep, so the runs repeat exactly.
+TEST_F(ConsoleE2ETest, AnIndexingReGripHoldsTheArmWhereTheHandLeftIt) {
+  auto farthest_from_start = [&](const std::string& arm_id, bool indexing) {
+    StartArm(arm_id, "harvest", kTimeScale, "none",
+             {"--clock", "lockstep", "--telemetry-hz", "10", "--telemetry-frames-hz", "0"});
+    WaitForArms({arm_id});
+    const json summary =
+        RunExpert("absolute", 1, 21,
+                  {"--arm", arm_id, "--clock", "lockstep", "--time-limit-s", "8",
+                   "--expert-engage-still-s", "1", "--expert-handle-range-m", "0.01",
+                   "--expert-regrip-by-indexing", indexing ? "true" : "false"});
+    arms_.clear();
+    EXPECT_EQ(summary["episodes"].size(), 1u) << summary.dump(2);
+    if (summary["episodes"].empty()) return 0.0;
+    const json detail = Steps(summary["episodes"][0]["episode_id"].get<std::string>());
+    EXPECT_GT(HeldSteps(detail), 0) << "the expert never pressed";
+    const json& start = detail["steps"][0]["executed_action"]["pose"];
+    double farthest = 0.0;
+    for (const json& step : detail["steps"]) {
+      const json& pose = step["executed_action"]["pose"];
+      farthest =
+          std::max(farthest, std::hypot(pose["x_m"].get<double>() - start["x_m"].get<double>(),
+                                        pose["y_m"].get<double>() - start["y_m"].get<double>(),
+                                        pose["z_m"].get<double>() - start["z_m"].get<double>()));
+    }
+    return farthest;
+  };
+  const double released = farthest_from_start("released", false);
+  const double indexed = farthest_from_start("indexed", true);
+  EXPECT_LT(released, 0.03) << "each re-grip by the pedal hands the arm back to the start";
+  EXPECT_GT(indexed, 0.05) << "the clutches of an indexing hand add up";
+
+  // (A lockstep session is not recorded: it repeats exactly from its seed. It used to write a
+  // recording with nothing in it.)
+  const ConsoleResult refused =
+      Console({"operate", "--input", "sim-expert", "--arm", "x", "--episodes", "1", "--clock",
+               "lockstep", "--record-input", (dir_ / "lockstep.jsonl").string()});
+  EXPECT_NE(refused.code, 0);
+  EXPECT_NE(refused.err.find("--record-input records wall-clock sessions"), std::string::npos)
+      << refused.err;
+}
+
 // Issue 12: what runs on simulated time behaves the same under either clock. An idle arm holds
 // its start pose: the expert sees it stand still, engages after engage_still_s (9 s of arm
 // time) and presses its reaction delay (0.3 s) later, so the first press lands near step 93 of the

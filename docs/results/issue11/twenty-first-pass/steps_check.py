@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Operator steps of the corrected phases, rounds 0-2, from runs' stores or results.json: round
-0's DRC and absolute steps scene by scene against a baseline (sign test), and DRC / absolute
-by round and over rounds 0-2. A run directory with results.json is read from it; one without
+0's DRC and absolute steps scene by scene against a baseline (sign test), DRC / absolute by
+round and over rounds 0-2, and round 0's DRC against absolute on the same scenes (sign test). A run directory with results.json is read from it; one without
 (a run stopped before its report) from its drc.db (episodes.seed is the scene, and
 reported_intervention_steps what results.json reports).
 
@@ -58,6 +58,17 @@ def main():
                          f"{steps['drc'] / max(1, steps['absolute']):.2f}")
         print(f"{name}: DRC / absolute operator steps {', '.join(cells)}; rounds 0-2 "
               f"{total['drc']}/{total['absolute']} = {total['drc'] / max(1, total['absolute']):.2f}")
+    for name, runs in (("new", new), ("baseline", base)):
+        drc = pooled(runs, task, f"{task}-r0-drc")
+        absolute = pooled(runs, task, f"{task}-r0-absolute")
+        if drc.keys() != absolute.keys():
+            print(f"{name}: round 0's DRC and absolute corrected different scenes")
+            continue
+        fewer = sum(1 for k in drc if drc[k] < absolute[k])
+        more = sum(1 for k in drc if drc[k] > absolute[k])
+        print(f"{name}: round 0 DRC against absolute on the same scenes: DRC fewer on {fewer}, "
+              f"more on {more}, equal on {len(drc) - fewer - more}; sign test p = "
+              f"{binomial_two_sided(min(fewer, more), fewer + more):.2g}")
 
 
 if __name__ == "__main__":
