@@ -1,5 +1,9 @@
 #!/bin/bash
-# Twenty-second pass (written 2026-12-24 22:54 UTC, before its runs). Binaries /tmp/runbin41 (260624a).
+# Twenty-second pass (written 2026-12-24 23:01 UTC, before its runs). Binaries /tmp/runbin41 (e4acccf).
+# A first start at 22:55 with 260624a's binaries was stopped at 23:00, in round 0's
+# pretraining, before any result: a new e2e test showed the expert's re-grip by the button
+# never sent the hand's motion of the sample that reached the end of the range (fixed in
+# e4acccf); its outputs are in /tmp/runs/aborted and are not used.
 # Exploratory: the indexing clutch (OperatorInput.indexing) built after measuring r40d's stores
 # (1581 of round 0's 2506 drc operator steps came after re-grips of the handle in the approach:
 # every re-grip let go of the pedal, which handed an absolute correction's arm back to the
