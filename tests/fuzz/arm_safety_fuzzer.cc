@@ -177,6 +177,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         }
         sample.decay_rate = fz::AnyDouble(in);
         sample.motion_scale = fz::AnyDouble(in) * 20;
+        sample.indexing = in.ConsumeBool();
         (void)controller.OnOperatorSample(sample, now_ns);
         break;
       }
