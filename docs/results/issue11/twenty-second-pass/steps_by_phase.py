@@ -1,17 +1,17 @@
 #!/usr/bin/python3
-"""Round 0's operator steps (pedal down) of each run by harvest phase (drc-sim-replay's) and the
-method the arm recorded (0 drc, 1 absolute): where the corrections' pedal time goes.
+"""A round's operator steps (pedal down) of each run by harvest phase (drc-sim-replay's) and the
+method the arm recorded (1 drc, 2 absolute): where the corrections' pedal time goes.
 
-Usage: steps_by_phase.py PATH/TO/drc-sim-replay RUN...
+Usage: steps_by_phase.py PATH/TO/drc-sim-replay ROUND RUN...
 """
 import collections
 import os
 import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "nineteenth-pass"))
 from sim_replay import open_stores, replay
-binary = sys.argv[1]
-for db, con in open_stores(sys.argv[2:]):
-    for label in ("harvest-r0-drc", "harvest-r0-absolute"):
+binary, round_ = sys.argv[1], sys.argv[2]
+for db, con in open_stores(sys.argv[3:]):
+    for label in (f"harvest-r{round_}-drc", f"harvest-r{round_}-absolute"):
         eps = replay(binary, db, label)
         c = collections.Counter()
         for eid, ep in eps.items():
