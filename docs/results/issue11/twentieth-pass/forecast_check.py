@@ -20,6 +20,29 @@ def binomial_two_sided(k, n):
     return min(1.0, sum(p for p in probs if p <= probs[k] * (1 + 1e-9)))
 
 
+def paired_sign(before, after):
+    """"fewer on F, more on M, equal on E; sign test p = P": `after` against `before`, paired by
+    key (both maps have the same keys)."""
+    fewer = sum(1 for k in before if after[k] < before[k])
+    more = sum(1 for k in before if after[k] > before[k])
+    return (f"fewer on {fewer}, more on {more}, equal on {len(before) - fewer - more}; sign test "
+            f"p = {binomial_two_sided(min(fewer, more), fewer + more):.2g}")
+
+
+def drc_absolute_rounds(steps_of):
+    """"r0 D/A = x, r1 ..., r2 ...; rounds 0-2 D/A = x", where steps_of(round, method) gives the
+    operator steps of that round's corrected phase."""
+    cells, total = [], {"drc": 0, "absolute": 0}
+    for round_ in range(3):
+        steps = {method: steps_of(round_, method) for method in ("drc", "absolute")}
+        for method in steps:
+            total[method] += steps[method]
+        cells.append(f"r{round_} {steps['drc']}/{steps['absolute']} = "
+                     f"{steps['drc'] / max(1, steps['absolute']):.2f}")
+    return (f"{', '.join(cells)}; rounds 0-2 {total['drc']}/{total['absolute']} = "
+            f"{total['drc'] / max(1, total['absolute']):.2f}")
+
+
 def load(run, task):
     return json.load(open(f"{run}/results.json"))["tasks"][task]
 
@@ -60,26 +83,13 @@ def main():
     for method in ("drc", "absolute"):
         a = pooled(base, task, "intervention", f"{r}0-{method}", "intervention_steps_by_scene")
         b = pooled(new, task, "intervention", f"{r}0-{method}", "intervention_steps_by_scene")
-        fewer = sum(1 for k in a if b[k] < a[k])
-        more = sum(1 for k in a if b[k] > a[k])
         print(f"H1 round 0 {method} operator steps, baseline -> new: {sum(a.values())} -> "
-              f"{sum(b.values())} over {len(a)} scenes; fewer on {fewer}, more on {more}, "
-              f"equal on {len(a) - fewer - more}; sign test p = "
-              f"{binomial_two_sided(min(fewer, more), fewer + more):.2g}")
+              f"{sum(b.values())} over {len(a)} scenes; {paired_sign(a, b)}")
     for label, runs in (("new", new), ("baseline", base)):
-        cells = []
-        total = {"drc": 0, "absolute": 0}
-        for round_ in range(3):
-            steps = {}
-            for method in ("drc", "absolute"):
-                steps[method] = sum(
-                    pooled(runs, task, "intervention", f"{r}{round_}-{method}",
-                           "intervention_steps_by_scene").values())
-                total[method] += steps[method]
-            cells.append(f"r{round_} {steps['drc']}/{steps['absolute']} = "
-                         f"{steps['drc'] / max(1, steps['absolute']):.2f}")
-        print(f"H2 {label}: DRC / absolute operator steps {', '.join(cells)}; rounds 0-2 "
-              f"{total['drc']}/{total['absolute']} = {total['drc'] / max(1, total['absolute']):.2f}")
+        def steps_of(round_, method, runs=runs):
+            return sum(pooled(runs, task, "intervention", f"{r}{round_}-{method}",
+                              "intervention_steps_by_scene").values())
+        print(f"H2 {label}: DRC / absolute operator steps {drc_absolute_rounds(steps_of)}")
     for label, runs in (("new", new), ("baseline", base)):
         compare_successes(f"C1 {label}: round 0 -> round 3 full successes",
                           pooled(runs, task, "success", f"{r}0-eval", "scores_by_scene"),

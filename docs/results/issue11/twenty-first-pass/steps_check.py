@@ -13,7 +13,7 @@ import sqlite3
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "twentieth-pass"))
-from forecast_check import binomial_two_sided  # noqa: E402
+from forecast_check import drc_absolute_rounds, paired_sign  # noqa: E402
 
 
 def steps_by_scene(run, task, label):
@@ -41,34 +41,20 @@ def main():
         b = pooled(new, task, f"{task}-r0-{method}")
         if a.keys() != b.keys():
             raise SystemExit(f"round 0 {method}: the runs corrected different scenes")
-        fewer = sum(1 for k in a if b[k] < a[k])
-        more = sum(1 for k in a if b[k] > a[k])
         print(f"round 0 {method} operator steps, baseline -> new: {sum(a.values())} -> "
-              f"{sum(b.values())} over {len(a)} scenes; fewer on {fewer}, more on {more}, "
-              f"equal on {len(a) - fewer - more}; sign test p = "
-              f"{binomial_two_sided(min(fewer, more), fewer + more):.2g}")
+              f"{sum(b.values())} over {len(a)} scenes; {paired_sign(a, b)}")
     for name, runs in (("new", new), ("baseline", base)):
-        cells, total = [], {"drc": 0, "absolute": 0}
-        for round_ in range(3):
-            steps = {m: sum(pooled(runs, task, f"{task}-r{round_}-{m}").values())
-                     for m in ("drc", "absolute")}
-            for m in steps:
-                total[m] += steps[m]
-            cells.append(f"r{round_} {steps['drc']}/{steps['absolute']} = "
-                         f"{steps['drc'] / max(1, steps['absolute']):.2f}")
-        print(f"{name}: DRC / absolute operator steps {', '.join(cells)}; rounds 0-2 "
-              f"{total['drc']}/{total['absolute']} = {total['drc'] / max(1, total['absolute']):.2f}")
+        def steps_of(round_, method, runs=runs):
+            return sum(pooled(runs, task, f"{task}-r{round_}-{method}").values())
+        print(f"{name}: DRC / absolute operator steps {drc_absolute_rounds(steps_of)}")
     for name, runs in (("new", new), ("baseline", base)):
         drc = pooled(runs, task, f"{task}-r0-drc")
         absolute = pooled(runs, task, f"{task}-r0-absolute")
         if drc.keys() != absolute.keys():
             print(f"{name}: round 0's DRC and absolute corrected different scenes")
             continue
-        fewer = sum(1 for k in drc if drc[k] < absolute[k])
-        more = sum(1 for k in drc if drc[k] > absolute[k])
-        print(f"{name}: round 0 DRC against absolute on the same scenes: DRC fewer on {fewer}, "
-              f"more on {more}, equal on {len(drc) - fewer - more}; sign test p = "
-              f"{binomial_two_sided(min(fewer, more), fewer + more):.2g}")
+        print(f"{name}: round 0 DRC against absolute on the same scenes: DRC "
+              f"{paired_sign(absolute, drc)}")
 
 
 if __name__ == "__main__":

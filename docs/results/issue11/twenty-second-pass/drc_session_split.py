@@ -7,8 +7,10 @@ pressed steps of corrections escalated to absolute.
 Usage: drc_session_split.py RUN...   (run folders with their drc.db)
 """
 import os
-import sqlite3
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "nineteenth-pass"))
+from sim_replay import open_stores  # noqa: E402
 
 QUERY = """
 SELECT SUM(s.pedal = 1), SUM(s.pedal = 1 AND s.method = 1),
@@ -20,8 +22,8 @@ WHERE e.label = ? AND e.ended = 1"""
 
 def main():
     total = [0, 0, 0, 0]
-    for run in sys.argv[1:]:
-        con = sqlite3.connect(f"file:{run}/drc.db?mode=ro", uri=True)
+    for db, con in open_stores(sys.argv[1:]):
+        run = os.path.dirname(db)
         row = [v or 0 for v in con.execute(QUERY, ("harvest-r0-drc",)).fetchone()]
         total = [t + v for t, v in zip(total, row)]
         print(f"{os.path.basename(run)}: {row[0]} pressed; drc {row[1]} (gripper taken {row[2]}); "

@@ -11,8 +11,10 @@ held a gripper the expert had taken over (|executed - policy opening| > 0.05).
 Usage: escalations.py RUN...   (run folders with their drc.db)
 """
 import os
-import sqlite3
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "nineteenth-pass"))
+from sim_replay import open_stores  # noqa: E402
 
 OFFSET_CAPPED = 1 << 1  # storage::kSafetyOffsetTranslationClamped
 
@@ -50,8 +52,7 @@ def escalations(con):
 
 def main():
     totals = {"cap": [0, 0, 0, 0, 0], "patience": [0, 0, 0, 0, 0]}
-    for run in sys.argv[1:]:
-        con = sqlite3.connect(f"file:{run}/drc.db?mode=ro", uri=True)
+    for _, con in open_stores(sys.argv[1:]):
         for drc, capped, taken, absolute in escalations(con):
             t = totals["cap" if capped >= 10 else "patience"]
             for k, v in enumerate((1, drc, taken, absolute, taken > drc // 2)):

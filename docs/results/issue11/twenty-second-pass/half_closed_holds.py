@@ -8,8 +8,10 @@ without the scenes whose absolute episode held it for at least 90 % of its press
 Usage: half_closed_holds.py RUN...   (run folders with their drc.db)
 """
 import os
-import sqlite3
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "nineteenth-pass"))
+from sim_replay import open_stores  # noqa: E402
 
 QUERY = """
 SELECT e.label, e.seed, e.reported_intervention_steps,
@@ -22,8 +24,8 @@ GROUP BY e.episode_id"""
 
 def main():
     drc = absolute = 0
-    for run in sys.argv[1:]:
-        con = sqlite3.connect(f"file:{run}/drc.db?mode=ro", uri=True)
+    for db, con in open_stores(sys.argv[1:]):
+        run = os.path.dirname(db)
         rows = con.execute(QUERY).fetchall()
         stuck = {seed for label, seed, _, held, pressed in rows
                  if label.endswith("absolute") and pressed and held >= 0.9 * pressed}
