@@ -393,6 +393,16 @@ int main(int argc, char** argv) {
                    "expert: under drc and absolute, re-grip the handle with its indexing "
                    "button, the pedal held, so the arm keeps the correction (true/false)")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-jaws-shut-below", ex.jaws_shut_below,
+                   "expert: jaws narrower than this fraction of their stroke are shut on "
+                   "nothing while the fruit hangs (the expert takes the gripper and opens them)")
+      ->capture_default_str();
+  operate
+      ->add_option("--expert-drc-patience-excludes-gripper", ex.drc_patience_excludes_gripper,
+                   "expert: under drc, time holding a taken gripper does not count toward "
+                   "--expert-drc-patience-s (true/false)")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   int realtime_priority = 0;

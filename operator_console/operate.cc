@@ -819,6 +819,8 @@ json Session::Summary() {
                            {"drc_counts_policy_motion", c.drc_counts_policy_motion},
                            {"regrip_keeps_settle", c.regrip_keeps_settle},
                            {"regrip_by_indexing", c.regrip_by_indexing},
+                           {"jaws_shut_below", c.jaws_shut_below},
+                           {"drc_patience_excludes_gripper", c.drc_patience_excludes_gripper},
                            {"seed", c.seed}}}};
   }
   return out;

@@ -31,9 +31,6 @@ bool FruitHanging(const ArmPercept& p) {
 // (lifts the fruit off its hook) before handing back.
 bool FruitInJawsOnHook(const ArmPercept& p) { return p.task == "harvest" && p.phase == "lift"; }
 
-// Jaws narrower than this (10 mm of the 20 mm stroke) hold no fruit: every object is wider.
-constexpr double kJawsClosedBelow = 0.5;
-
 // What the expert says when it lets go of an arm.
 std::string LetGoActivity(const std::string& arm_id, const ArmPercept& p) {
   return absl::StrFormat("let go of %s (%s, %.1f mm)", arm_id, p.phase, p.task_error_m * 1000.0);
@@ -111,8 +108,13 @@ absl::Status ExpertConfig::Validate() const {
            non_negative(gripper_time_s, "gripper_time_s"),
            non_negative(escalate_after_s, "escalate_after_s"),
            positive(drc_patience_s, "drc_patience_s"),
+           positive(jaws_shut_below, "jaws_shut_below"),
        }) {
     if (!status.ok()) return status;
+  }
+  if (jaws_shut_below > 1.0) {
+    return absl::InvalidArgumentError(
+        "expert: jaws_shut_below must be <= 1 (a fraction of the jaws' stroke)");
   }
   return absl::OkStatus();
 }
@@ -176,7 +178,8 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
       p.heading_error_m = desired.translation_m - heading;
       p.offset_capped = telemetry.last_safety().offset_translation_clamped();
       p.jaws_commanded_closed =
-          telemetry.has_executed_action() && telemetry.executed_action().gripper_opening() < 0.5;
+          telemetry.has_executed_action() &&
+          telemetry.executed_action().gripper_opening() < config_.jaws_shut_below;
       if (noisy && config_.perception_noise_m > 0.0) {
         const Eigen::Vector3d noise(unit_normal_(rng_), unit_normal_(rng_), unit_normal_(rng_));
         p.error_m += config_.perception_noise_m * noise;
@@ -450,7 +453,7 @@ ExpertAction SimExpert::Act(double t_s) {
   // with this correction as absolute. Both times add up over the correction, across re-grips
   // of the handle.
   if (press_method_ == v1::CORRECTION_METHOD_DRC) {
-    drc_pressed_s_ += dt;
+    if (!(config_.drc_patience_excludes_gripper && has_gripper_)) drc_pressed_s_ += dt;
     if (p.offset_capped) capped_s_ += dt;
   }
   const bool escalate =
@@ -527,7 +530,8 @@ void SimExpert::UpdateGripper(double t_s, const ArmPercept& p) {
   // whatever the method (a person does not let a grasp they can see will miss go on).
   const bool ready = p.error_m.norm() <= config_.tolerance_m && !p.failing;
   const bool closing_early = p.jaws_commanded_closed && !ready;
-  if (FruitHanging(p) && !has_gripper_ && (p.gripper_opening < kJawsClosedBelow || closing_early)) {
+  if (FruitHanging(p) && !has_gripper_ &&
+      (p.gripper_opening < config_.jaws_shut_below || closing_early)) {
     has_gripper_ = true;
     gripper_opening_ = 1.0;
     gripper_busy_until_t_s_ = t_s + config_.gripper_time_s;

@@ -37,9 +37,10 @@
 //     phase is over (the arm keeps an operator's gripper command latched after the
 //     release until the policy agrees, core/correction.h). When the offset has been at the
 //     arm's cap for escalate_after_s in all during one correction (re-grips included), or the
-//     correction has kept the pedal down for drc_patience_s without being delivered, it lets
-//     go and continues that correction as absolute (the press carries the method), back to drc
-//     for the next one.
+//     correction has kept the pedal down for drc_patience_s without being delivered (with
+//     drc_patience_excludes_gripper, not counting time it holds a taken gripper), it lets go
+//     and continues that correction as absolute (the press carries the method), back to drc
+//     for the next one. "Shut" jaws are narrower than jaws_shut_below of their stroke.
 //   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
 //     does the phase's gripper action (grasp, release over the box) itself once aligned,
 //     re-opening after a missed grasp — until the arm no longer needs it: the gripper within
@@ -133,6 +134,21 @@ struct ExpertConfig {
   // released pedal already holds the arm. Off by default (every results run so far had it off;
   // issue 11, twenty-second pass).
   bool regrip_by_indexing = false;
+  // Jaws narrower than this fraction of their stroke hold no fruit; while the fruit hangs, jaws
+  // seen (or commanded) narrower are shut (or being shut) on nothing, and the expert takes the
+  // gripper and opens it. The default, 0.5 (10 mm of the 20 mm stroke), is below every fruit;
+  // 0.8 (16 mm) is the narrowest fruit, the raspberry, so any narrower jaws cannot be around a
+  // fruit. With 0.5, jaws the policy left half closed (r41's two absolute episodes at 0.55, held
+  // from the press for the whole episode) are never opened. Every results run before the
+  // twenty-third pass of issue 11 used 0.5.
+  double jaws_shut_below = 0.5;
+  // Under drc: pedal time while the expert holds a gripper it has taken does not count toward
+  // drc_patience_s. A person carrying out a pick with the trigger waits for the grasp, not for
+  // the relative correction to take; the offset cap (escalate_after_s) still ends a push that
+  // does nothing. Off by default: in r41's round 0, 16 of the 23 corrections that escalated on
+  // the patience had the gripper taken over for most of their drc part (issue 11,
+  // twenty-third pass).
+  bool drc_patience_excludes_gripper = false;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.
@@ -158,7 +174,8 @@ struct ArmPercept {
   Eigen::Vector3d heading_error_m = Eigen::Vector3d::Zero();
   // The arm's correction offset is at its cap (its last step clamped it).
   bool offset_capped = false;
-  // The arm is commanding the jaws closed (executed gripper opening below half).
+  // The arm is commanding the jaws narrower than a fruit (executed gripper opening below
+  // ExpertConfig::jaws_shut_below).
   bool jaws_commanded_closed = false;
   Eigen::Vector3d rotation_error_rad = Eigen::Vector3d::Zero();
   // The measured gripper orientation (its y axis is the harvest approach).

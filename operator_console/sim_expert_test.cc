@@ -349,6 +349,58 @@ TEST(SimExpertTest, DrcCorrectionThatIsNotTakingGoesOnAsAbsolute) {
   EXPECT_EQ(action.handle.method, v1::CORRECTION_METHOD_DRC);
 }
 
+// With drc_patience_excludes_gripper, a drc press that holds a gripper it has taken (jaws shut
+// on nothing, so it takes and opens them) does not run into drc_patience_s while it holds it.
+TEST(SimExpertTest, DrcPatienceExcludesTimeHoldingATakenGripperOnlyWhenConfigured) {
+  FakeArm shut;  // 20 mm beside the fruit, the jaws shut on nothing, never getting closer
+  shut.gripper_opening = 0.05;
+  shut.heading_ahead_m = Eigen::Vector3d::Zero();
+  for (const bool excludes : {false, true}) {
+    ExpertConfig config = Noiseless();
+    config.handle_range_m = 1.0;  // no re-grip
+    config.drc_patience_excludes_gripper = excludes;
+    SimExpert expert(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+    ExpertAction action;
+    bool went_absolute = false;
+    for (double t = 0.0; t < 5.0; t += 0.01) {
+      if (static_cast<int>(std::lround(t * 100)) % 5 == 0) expert.See(t, View({shut}));
+      action = expert.Act(t);
+      went_absolute = went_absolute || (action.handle.pedal &&
+                                        action.handle.method == v1::CORRECTION_METHOD_ABSOLUTE);
+    }
+    // By default it goes on as absolute after drc_patience_s (3 s from 0.3 s); with the option
+    // the whole press is drc, the gripper held open.
+    EXPECT_EQ(went_absolute, !excludes);
+    ASSERT_TRUE(action.handle.pedal);
+    EXPECT_TRUE(action.handle.has_gripper);
+    EXPECT_EQ(expert.load().at("a1").presses, 1);
+  }
+}
+
+// Jaws the policy left partly closed, narrower than any fruit (0.55 of the stroke, 11 mm) but
+// above the default jaws_shut_below (0.5): only with the narrowest fruit's 0.8 does the expert
+// see them as shut on nothing and open them, whatever the method.
+TEST(SimExpertTest, OpensJawsNarrowerThanJawsShutBelow) {
+  FakeArm half_closed;
+  half_closed.gripper_opening = 0.55;
+  half_closed.executed_gripper = 0.55;
+  for (const v1::CorrectionMethod method :
+       {v1::CORRECTION_METHOD_DRC, v1::CORRECTION_METHOD_ABSOLUTE}) {
+    for (const double shut_below : {0.5, 0.8}) {
+      ExpertConfig config = Noiseless();
+      config.jaws_shut_below = shut_below;
+      SimExpert expert(config, method, {"a1"});
+      expert.See(0.0, View({half_closed}));
+      const ExpertAction action = RunUntil(expert, 0.0, 0.5);
+      ASSERT_TRUE(action.handle.pedal);
+      EXPECT_EQ(action.handle.has_gripper, shut_below > 0.55) << shut_below;
+      if (action.handle.has_gripper) {
+        EXPECT_EQ(action.handle.gripper_opening, 1.0);
+      }
+    }
+  }
+}
+
 TEST(SimExpertTest, HoldsTheJawsOpenWhenThePolicyClosesThemBeforeTheFruit) {
   for (const v1::CorrectionMethod method :
        {v1::CORRECTION_METHOD_DRC, v1::CORRECTION_METHOD_ABSOLUTE}) {
@@ -673,6 +725,11 @@ TEST(SimExpertTest, ConfigValidation) {
   bad = ExpertConfig();
   bad.drc_patience_s = 0.0;
   EXPECT_NE(bad.Validate().message().find("drc_patience_s"), std::string::npos);
+  for (const double jaws : {0.0, 1.5}) {
+    bad = ExpertConfig();
+    bad.jaws_shut_below = jaws;
+    EXPECT_NE(bad.Validate().message().find("jaws_shut_below"), std::string::npos) << jaws;
+  }
 }
 
 }  // namespace
