@@ -15,7 +15,8 @@
 //     server's acks allow (at most 800 steps unacknowledged per arm);
 //  Throughout, /metrics is scraped every 200 ms for the largest arm-link queue and store-writer
 //  queue seen in each phase (queues that must not grow under a steady load).
-//  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3) and after each
+//  4. drc-server's own RSS (/proc/PID/status) at start, after warm-up (1-3; read at the end
+//     of the ingest and again once the server is idle) and, idle, after each
 //     of --hours hour-equivalents of the fleet's traffic (per arm 36,000 steps and 72,000 telemetry
 //     messages; one operator's 360,000 inputs, pressing a fifth of the hour at 500 Hz), sent as
 //     fast as the server takes them; beside each, where the memory is (malloc's bytes in use and
@@ -290,6 +291,24 @@ class QueueWatch {
   int scrapes_ = 0;
   std::thread thread_;  // last: it starts once the members above exist
 };
+
+// drc-server's RSS once it is idle: its store writer drained (its queue gauge 0 on two scrapes
+// a second apart, the metrics being sampled every second) and then two more seconds, past the
+// next periodic heap trim (drc-server --heap-trim-period-s, 1 s by default). Read so both
+// before and after the hour-equivalents, the comparison is between two idle servers, not
+// between one still writing the last phase's steps and one at rest. Gives up waiting for the
+// writer after 30 s (the reading then says so).
+Rss SettledRss(pid_t pid, int metrics_port, bool* drained) {
+  int idle_scrapes = 0;
+  for (int tries = 0; tries < 30 && idle_scrapes < 2; ++tries) {
+    const double queued = GaugeValue(Scrape(metrics_port), "drc_writer_queued_weight");
+    idle_scrapes = queued == 0.0 ? idle_scrapes + 1 : 0;
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+  *drained = idle_scrapes >= 2;
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  return ReadRss(pid);
+}
 
 // ---- Child roles ---------------------------------------------------------------------------
 
@@ -699,11 +718,17 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
       "%.0f steps/s (%zu in %.1f s)\n",
       arms, longest > 0 ? acked / longest : 0.0, acked, longest);
   std::printf("  during ingest, %s\n", ingest_queues.c_str());
-  const Rss rss_warm = ReadRss(server->pid());
+  const Rss rss_busy = ReadRss(server->pid());
   std::printf(
-      "drc-server RSS: start %.1f MiB (anonymous %.1f), after warm-up %.1f MiB (%.1f); %s\n",
-      rss_start.total_mib, rss_start.anon_mib, rss_warm.total_mib, rss_warm.anon_mib,
+      "drc-server RSS: start %.1f MiB (anonymous %.1f), at the end of the ingest %.1f MiB "
+      "(%.1f); %s\n",
+      rss_start.total_mib, rss_start.anon_mib, rss_busy.total_mib, rss_busy.anon_mib,
       MemoryBreakdown(*metrics_port).c_str());
+  bool drained = false;
+  const Rss rss_warm = SettledRss(server->pid(), *metrics_port, &drained);
+  std::printf("drc-server RSS after warm-up, idle (%s): %.1f MiB (anonymous %.1f); %s\n",
+              drained ? "store writer drained" : "store writer NOT drained after 30 s",
+              rss_warm.total_mib, rss_warm.anon_mib, MemoryBreakdown(*metrics_port).c_str());
 
   // 4. Hour-equivalents, each with episodes of its own. The first one is the real warm-up: it
   // is the first to drive the gRPC buffers and the store's caches as hard as a fleet does.
@@ -726,14 +751,14 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
     }
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::this_thread::sleep_for(std::chrono::seconds(2));
-    const Rss rss = ReadRss(server->pid());
+    const Rss rss = SettledRss(server->pid(), *metrics_port, &drained);
     if (round == 1) rss_first_hour = rss;
     std::printf(
         "hour-equivalent %d (%d x 36,000 steps, %d x 72,000 telemetry, %d inputs) in "
-        "%.1f s: drc-server RSS %.1f MiB (%+.1f %% against warm-up, %+.1f %% against "
+        "%.1f s: drc-server RSS idle (%s) %.1f MiB (%+.1f %% against warm-up, %+.1f %% against "
         "hour 1), anonymous %.1f MiB; %s\n",
-        round, arms, arms, inputs, took, rss.total_mib,
+        round, arms, arms, inputs, took,
+        drained ? "store writer drained" : "store writer NOT drained after 30 s", rss.total_mib,
         100.0 * (rss.total_mib - rss_warm.total_mib) / rss_warm.total_mib,
         100.0 * (rss.total_mib - rss_first_hour.total_mib) / rss_first_hour.total_mib, rss.anon_mib,
         MemoryBreakdown(*metrics_port).c_str());
