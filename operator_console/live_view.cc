@@ -112,6 +112,7 @@ std::string PlainStatusLine(const SessionStatus& s) {
     if (s.handle.method != v1::CORRECTION_METHOD_UNSPECIFIED) {
       absl::StrAppend(&line, " as ", MethodName(s.handle.method));
     }
+    if (s.handle.indexing) absl::StrAppend(&line, ", re-gripping (the arm holds the correction)");
   } else {
     absl::StrAppend(&line, " | pedal up");
   }
@@ -260,10 +261,10 @@ class PlainScreen final : public Screen {
   void Draw(const v1::ArmsView& view, const SessionStatus& s) override {
     const std::string status = PlainStatusLine(s);
     // The status line changes with every handle movement; print it when its gist changes
-    // (link, arm, pedal, method, notice, activity) or once a second.
+    // (link, arm, pedal, re-grip, method, notice, activity) or once a second.
     const std::string gist =
-        absl::StrCat(s.link_up, s.selected_arm, s.handle.pedal, MethodName(s.method), s.notice,
-                     s.activity, s.decay_rate, s.motion_scale);
+        absl::StrCat(s.link_up, s.selected_arm, s.handle.pedal, s.handle.indexing,
+                     MethodName(s.method), s.notice, s.activity, s.decay_rate, s.motion_scale);
     const int64_t now_ms = SteadyMs();
     if (gist != last_gist_ || now_ms - last_status_ms_ >= 1000) {
       out_ << status << "\n";

@@ -9,6 +9,7 @@ namespace drc::console {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 v1::ArmState Arm() {
   v1::ArmState arm;
@@ -97,6 +98,9 @@ TEST(LiveViewTest, PlainLines) {
   EXPECT_THAT(line, HasSubstr("LINK DOWN (UNAVAILABLE: connection refused)"));
   EXPECT_THAT(line, HasSubstr("pedal DOWN 12.0 mm"));
   EXPECT_THAT(line, HasSubstr("absolute r=0.050 (halves in 14 steps (1.4 s)) scale 1.25"));
+  EXPECT_THAT(line, Not(HasSubstr("re-gripping")));
+  status.handle.indexing = true;
+  EXPECT_THAT(PlainStatusLine(status), HasSubstr("re-gripping (the arm holds the correction)"));
 }
 
 TEST(LiveViewTest, DecayHalfLifeInStepsAndSeconds) {
