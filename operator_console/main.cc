@@ -403,6 +403,11 @@ int main(int argc, char** argv) {
                    "expert: under drc, time holding a taken gripper does not count toward "
                    "--expert-drc-patience-s (true/false)")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-drc-gripper-takeover-as-absolute", ex.drc_gripper_takeover_as_absolute,
+                   "expert: under drc, a correction in which it takes the gripper from the policy "
+                   "goes on as absolute at once (true/false)")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   int realtime_priority = 0;

@@ -821,6 +821,7 @@ json Session::Summary() {
                            {"regrip_by_indexing", c.regrip_by_indexing},
                            {"jaws_shut_below", c.jaws_shut_below},
                            {"drc_patience_excludes_gripper", c.drc_patience_excludes_gripper},
+                           {"drc_gripper_takeover_as_absolute", c.drc_gripper_takeover_as_absolute},
                            {"seed", c.seed}}}};
   }
   return out;

@@ -449,16 +449,17 @@ ExpertAction SimExpert::Act(double t_s) {
     action.activity = LetGoActivity(attended_, p);
     return action;
   }
-  // A drc offset stuck at the cap, or a drc correction that is not taking: let go and go on
-  // with this correction as absolute. Both times add up over the correction, across re-grips
-  // of the handle.
+  // A drc offset stuck at the cap, a drc correction that is not taking, or (configured) a
+  // gripper taken from the policy: let go and go on with this correction as absolute. Both times
+  // add up over the correction, across re-grips of the handle.
   if (press_method_ == v1::CORRECTION_METHOD_DRC) {
     if (!(config_.drc_patience_excludes_gripper && has_gripper_)) drc_pressed_s_ += dt;
     if (p.offset_capped) capped_s_ += dt;
   }
   const bool escalate =
       press_method_ == v1::CORRECTION_METHOD_DRC &&
-      (capped_s_ >= config_.escalate_after_s || drc_pressed_s_ >= config_.drc_patience_s);
+      (capped_s_ >= config_.escalate_after_s || drc_pressed_s_ >= config_.drc_patience_s ||
+       (config_.drc_gripper_takeover_as_absolute && has_gripper_));
   core::Offset on_handle = {displacement_.translation_m - index_origin_.translation_m,
                             displacement_.rotation_rad - index_origin_.rotation_rad};
   const bool out_of_range = !indexing_ && !index_pending_ &&

@@ -40,7 +40,8 @@
 //     correction has kept the pedal down for drc_patience_s without being delivered (with
 //     drc_patience_excludes_gripper, not counting time it holds a taken gripper), it lets go
 //     and continues that correction as absolute (the press carries the method), back to drc
-//     for the next one. "Shut" jaws are narrower than jaws_shut_below of their stroke.
+//     for the next one; with drc_gripper_takeover_as_absolute, also as soon as it takes the
+//     gripper. "Shut" jaws are narrower than jaws_shut_below of their stroke.
 //   - absolute: the same press, but the policy is ignored while held, so it keeps driving — and
 //     does the phase's gripper action (grasp, release over the box) itself once aligned,
 //     re-opening after a missed grasp — until the arm no longer needs it: the gripper within
@@ -149,6 +150,14 @@ struct ExpertConfig {
   // the patience had the gripper taken over for most of their drc part (issue 11,
   // twenty-third pass).
   bool drc_patience_excludes_gripper = false;
+  // Under drc: a correction in which the expert takes the gripper from the policy (the jaws
+  // rule above) goes on as absolute at once, as an escalation does (the next one is drc
+  // again). A policy that has shut its jaws on nothing acts as if it held the fruit: in r43h's
+  // round 0 (seeds 1-3) it went on toward the box and back in ~3 s swings with the jaws held open,
+  // the offset chased it by up to 5 cm, and 26 of the 27 corrections with the gripper taken ended
+  // as absolute anyway, after 22-182 drc steps (issue 11, twenty-third pass,
+  // corrections_split.py). Off by default; every results run before r44 had it off.
+  bool drc_gripper_takeover_as_absolute = false;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.

@@ -377,6 +377,28 @@ TEST(SimExpertTest, DrcPatienceExcludesTimeHoldingATakenGripperOnlyWhenConfigure
   }
 }
 
+// With drc_gripper_takeover_as_absolute, taking the gripper from the policy under drc (jaws
+// shut on nothing) continues the correction as absolute after the clutch, the gripper held
+// open; by default the correction stays drc.
+TEST(SimExpertTest, DrcTakingTheGripperGoesOnAsAbsoluteOnlyWhenConfigured) {
+  FakeArm shut;
+  shut.gripper_opening = 0.05;
+  for (const bool as_absolute : {false, true}) {
+    ExpertConfig config = Noiseless();
+    config.drc_gripper_takeover_as_absolute = as_absolute;
+    SimExpert expert(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+    expert.See(0.0, View({shut}));
+    // Pressed at the reaction delay (0.3 s), the gripper taken on that sample, clutch_s.
+    const ExpertAction action = RunUntil(expert, 0.0, 0.6);
+    ASSERT_TRUE(action.handle.pedal);
+    EXPECT_EQ(action.handle.method,
+              as_absolute ? v1::CORRECTION_METHOD_ABSOLUTE : v1::CORRECTION_METHOD_DRC);
+    EXPECT_TRUE(action.handle.has_gripper);
+    EXPECT_EQ(action.handle.gripper_opening, 1.0);
+    EXPECT_EQ(expert.load().at("a1").presses, 1);
+  }
+}
+
 // Jaws the policy left partly closed, narrower than any fruit (0.55 of the stroke, 11 mm) but
 // above the default jaws_shut_below (0.5): only with the narrowest fruit's 0.8 does the expert
 // see them as shut on nothing and open them, whatever the method.
