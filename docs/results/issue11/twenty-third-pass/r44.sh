@@ -24,19 +24,22 @@
 #   Also reported: success of rounds 0-3 with Wilson intervals, round 3 against round 0 and
 #   against r43's round 3 (McNemar, paired scenes), the DRC rate by round, corrections_split.py.
 # A run that fails before its first episode is started again unchanged.
+# `r44.sh d` runs r44d only and `r44.sh h` r44h only (at most six experiments at once on this
+# host: r44d started while r43h's last rounds ran); no argument runs both.
+PART=${1:-all}
 B=/tmp/runbin44/experiment/drc-experiment
 X="--expert jaws-shut-below=0.8 --expert drc-gripper-takeover-as-absolute=true"
 mkdir -p /tmp/runs
-for s in 1 2 3; do
+[ "$PART" = d ] || for s in 1 2 3; do
   $B --build-dir /tmp/runbin44 --out /tmp/runs/r44h-harvest-jaws-takeover-s$s --seed $s \
      --task harvest --demonstrations 5 --corrections all-successful --action-frame gripper \
      --no-transfer --no-multi-arm --no-ablation --chunk-blend-steps 6 --trainer-threads 2 \
      --expert regrip-by-indexing=true $X > /tmp/runs/r44h-harvest-jaws-takeover-s$s.out 2>&1 &
 done
-for s in 26 27 28; do
+[ "$PART" = h ] || for s in 26 27 28; do
   $B --build-dir /tmp/runbin44 --out /tmp/runs/r44d-harvest-defaults-jaws-takeover-s$s \
      --seed $s --task harvest --no-transfer --no-multi-arm --no-ablation \
      --expert regrip-by-indexing=true $X > /tmp/runs/r44d-harvest-defaults-jaws-takeover-s$s.out 2>&1 &
 done
 wait
-touch /tmp/runs/r44.done
+touch /tmp/runs/r44-$PART.done
