@@ -144,11 +144,13 @@ struct ExpertConfig {
   // twenty-third pass of issue 11 used 0.5.
   double jaws_shut_below = 0.5;
   // Under drc: pedal time while the expert holds a gripper it has taken does not count toward
-  // drc_patience_s. A person carrying out a pick with the trigger waits for the grasp, not for
-  // the relative correction to take; the offset cap (escalate_after_s) still ends a push that
-  // does nothing. Off by default: in r41's round 0, 16 of the 23 corrections that escalated on
-  // the patience had the gripper taken over for most of their drc part (issue 11,
-  // twenty-third pass).
+  // drc_patience_s, on the premise that a person carrying out a pick with the trigger waits
+  // for the grasp, not for the relative correction to take (the offset cap, escalate_after_s,
+  // still ends a push that does nothing). In r41's round 0, 16 of the 23 corrections that
+  // escalated on the patience had the gripper taken over for most of their drc part. Measured
+  // wrong in r43 (issue 11, twenty-third pass): those presses chase a policy that swings
+  // toward the box and back, and without the patience they ran on until the cap. Off by
+  // default; kept so r43 reproduces.
   bool drc_patience_excludes_gripper = false;
   // Under drc: a correction in which the expert takes the gripper from the policy (the jaws
   // rule above) goes on as absolute at once, as an escalation does (the next one is drc
