@@ -4,22 +4,17 @@
 # default in /tmp/runs. Writes r42_check.txt beside this script.
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
-R=$here/../runs
-STORES=${STORES:-/tmp/runs}
-steps=$here/../twenty-first-pass/steps_check.py
-forecast=$here/../twentieth-pass/forecast_check.py
+source "$here/../check_lib.sh"
 h42() { for s in 1 2 3; do echo -n "$1/r42h-harvest-regrip-by-indexing-counts-policy-motion-s$s "; done; }
 h41() { for s in 1 2 3; do echo -n "$1/r41h-harvest-regrip-by-indexing-s$s "; done; }
 w42() { for s in 1 2 3; do echo -n "$1/r42w-wipe-regrip-by-indexing-s$s "; done; }
 w30="$R/r30w-wipe-n5-absolute-box-gripper-s1 $R/r30w-wipe-n5-absolute-box-gripper-s2 $R/r30w-wipe-n5-absolute-box-gripper-s3"
 {
-  echo "## harvest, seeds 1-3: r42h (indexing + drc-counts-policy-motion) against r41h (indexing)"
-  python3 "$steps" harvest "$(h42 $R)" "$(h41 $R)"
-  python3 "$forecast" harvest "$(h42 $R)" "$(h41 $R)" | grep -v "^H1\|^H2" || true
+  compare_sets harvest \
+    "harvest, seeds 1-3: r42h (indexing + drc-counts-policy-motion) against r41h (indexing)|$(h42 $R)|$(h41 $R)" |
+    sed '$d'
   python3 "$here/half_closed_holds.py" $(h42 $STORES)
   echo
-  echo "## wipe, seeds 1-3: r42w (indexing) against r30w"
-  python3 "$steps" wipe "$(w42 $R)" "$w30"
-  python3 "$forecast" wipe "$(w42 $R)" "$w30" | grep -v "^H1\|^H2" || true
+  compare_sets wipe "wipe, seeds 1-3: r42w (indexing) against r30w|$(w42 $R)|$w30" | sed '$d'
 } > "$here/r42_check.txt"
 cat "$here/r42_check.txt"

@@ -5,25 +5,17 @@
 # the stores, by default in /tmp/runs. Writes r43_check.txt beside this script.
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
-R=$here/../runs
-STORES=${STORES:-/tmp/runs}
-steps=$here/../twenty-first-pass/steps_check.py
-forecast=$here/../twentieth-pass/forecast_check.py
+source "$here/../check_lib.sh"
 prev=$here/../twenty-second-pass
 h43() { for s in 1 2 3; do echo -n "$1/r43h-harvest-jaws-patience-s$s "; done; }
 h41() { for s in 1 2 3; do echo -n "$1/r41h-harvest-regrip-by-indexing-s$s "; done; }
 d43() { for s in 26 27 28; do echo -n "$1/r43d-harvest-defaults-jaws-patience-s$s "; done; }
 d41() { for s in 26 27 28; do echo -n "$1/r41d-harvest-defaults-regrip-by-indexing-s$s "; done; }
 {
-  for set in "seeds 1-3 (r43h against r41h)|$(h43 $R)|$(h41 $R)" \
-             "seeds 26-28 (r43d against r41d)|$(d43 $R)|$(d41 $R)" \
-             "pooled over the six seeds|$(h43 $R) $(d43 $R)|$(h41 $R) $(d41 $R)"; do
-    IFS='|' read -r name new base <<< "$set"
-    echo "## $name"
-    python3 "$steps" harvest "$new" "$base"
-    python3 "$forecast" harvest "$new" "$base" | grep -v "^H1\|^H2" || true
-    echo
-  done
+  compare_sets harvest \
+    "seeds 1-3 (r43h against r41h)|$(h43 $R)|$(h41 $R)" \
+    "seeds 26-28 (r43d against r41d)|$(d43 $R)|$(d41 $R)" \
+    "pooled over the six seeds|$(h43 $R) $(d43 $R)|$(h41 $R) $(d41 $R)"
   echo "## J: half-closed jaws held in round 0 (r43, then r41)"
   python3 "$prev/half_closed_holds.py" $(h43 $STORES) $(d43 $STORES)
   python3 "$prev/half_closed_holds.py" $(h41 $STORES) $(d41 $STORES)

@@ -6,24 +6,16 @@
 # in /tmp/runs. Writes r44_check.txt beside this script.
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
-R=$here/../runs
-STORES=${STORES:-/tmp/runs}
-steps=$here/../twenty-first-pass/steps_check.py
-forecast=$here/../twentieth-pass/forecast_check.py
+source "$here/../check_lib.sh"
 h44() { for s in 1 2 3; do echo -n "$1/r44h-harvest-jaws-takeover-s$s "; done; }
 h43() { for s in 1 2 3; do echo -n "$1/r43h-harvest-jaws-patience-s$s "; done; }
 d44() { for s in 26 27 28; do echo -n "$1/r44d-harvest-defaults-jaws-takeover-s$s "; done; }
 d43() { for s in 26 27 28; do echo -n "$1/r43d-harvest-defaults-jaws-patience-s$s "; done; }
 {
-  for set in "seeds 1-3 (r44h against r43h)|$(h44 $R)|$(h43 $R)" \
-             "seeds 26-28 (r44d against r43d)|$(d44 $R)|$(d43 $R)" \
-             "pooled over the six seeds|$(h44 $R) $(d44 $R)|$(h43 $R) $(d43 $R)"; do
-    IFS='|' read -r name new base <<< "$set"
-    echo "## $name"
-    python3 "$steps" harvest "$new" "$base"
-    python3 "$forecast" harvest "$new" "$base" | grep -v "^H1\|^H2" || true
-    echo
-  done
+  compare_sets harvest \
+    "seeds 1-3 (r44h against r43h)|$(h44 $R)|$(h43 $R)" \
+    "seeds 26-28 (r44d against r43d)|$(d44 $R)|$(d43 $R)" \
+    "pooled over the six seeds|$(h44 $R) $(d44 $R)|$(h43 $R) $(d43 $R)"
   echo "## round 0's DRC corrections by kind (r44, then r43)"
   python3 "$here/corrections_split.py" $(h44 $STORES) $(d44 $STORES)
   python3 "$here/corrections_split.py" $(h43 $STORES) $(d43 $STORES)
