@@ -450,8 +450,8 @@ ExpertAction SimExpert::Act(double t_s) {
     return action;
   }
   // A drc offset stuck at the cap, a drc correction that is not taking, or (configured) a
-  // gripper taken from the policy: let go and go on with this correction as absolute. Both times
-  // add up over the correction, across re-grips of the handle.
+  // gripper taken from the policy: let go and go on with this correction as absolute. The
+  // times at the cap and pressed add up over the correction, across re-grips of the handle.
   if (press_method_ == v1::CORRECTION_METHOD_DRC) {
     if (!(config_.drc_patience_excludes_gripper && has_gripper_)) drc_pressed_s_ += dt;
     if (p.offset_capped) capped_s_ += dt;

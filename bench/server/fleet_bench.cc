@@ -298,16 +298,22 @@ class QueueWatch {
 // before and after the hour-equivalents, the comparison is between two idle servers, not
 // between one still writing the last phase's steps and one at rest. Gives up waiting for the
 // writer after 30 s (the reading then says so).
-Rss SettledRss(pid_t pid, int metrics_port, bool* drained) {
+struct IdleRss {
+  Rss rss;
+  bool drained = false;  // false: the writer still had work after 30 s
+  const char* WriterState() const {
+    return drained ? "store writer drained" : "store writer NOT drained after 30 s";
+  }
+};
+IdleRss SettledRss(pid_t pid, int metrics_port) {
   int idle_scrapes = 0;
   for (int tries = 0; tries < 30 && idle_scrapes < 2; ++tries) {
     const double queued = GaugeValue(Scrape(metrics_port), "drc_writer_queued_weight");
     idle_scrapes = queued == 0.0 ? idle_scrapes + 1 : 0;
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
-  *drained = idle_scrapes >= 2;
   std::this_thread::sleep_for(std::chrono::seconds(2));
-  return ReadRss(pid);
+  return {ReadRss(pid), idle_scrapes >= 2};
 }
 
 // ---- Child roles ---------------------------------------------------------------------------
@@ -724,11 +730,11 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
       "(%.1f); %s\n",
       rss_start.total_mib, rss_start.anon_mib, rss_busy.total_mib, rss_busy.anon_mib,
       MemoryBreakdown(*metrics_port).c_str());
-  bool drained = false;
-  const Rss rss_warm = SettledRss(server->pid(), *metrics_port, &drained);
+  const IdleRss warm = SettledRss(server->pid(), *metrics_port);
+  const Rss& rss_warm = warm.rss;
   std::printf("drc-server RSS after warm-up, idle (%s): %.1f MiB (anonymous %.1f); %s\n",
-              drained ? "store writer drained" : "store writer NOT drained after 30 s",
-              rss_warm.total_mib, rss_warm.anon_mib, MemoryBreakdown(*metrics_port).c_str());
+              warm.WriterState(), rss_warm.total_mib, rss_warm.anon_mib,
+              MemoryBreakdown(*metrics_port).c_str());
 
   // 4. Hour-equivalents, each with episodes of its own. The first one is the real warm-up: it
   // is the first to drive the gRPC buffers and the store's caches as hard as a fleet does.
@@ -751,14 +757,14 @@ int RunDriver(const std::string& self, int arms, double hz, double seconds, doub
     }
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const Rss rss = SettledRss(server->pid(), *metrics_port, &drained);
+    const IdleRss idle = SettledRss(server->pid(), *metrics_port);
+    const Rss& rss = idle.rss;
     if (round == 1) rss_first_hour = rss;
     std::printf(
         "hour-equivalent %d (%d x 36,000 steps, %d x 72,000 telemetry, %d inputs) in "
         "%.1f s: drc-server RSS idle (%s) %.1f MiB (%+.1f %% against warm-up, %+.1f %% against "
         "hour 1), anonymous %.1f MiB; %s\n",
-        round, arms, arms, inputs, took,
-        drained ? "store writer drained" : "store writer NOT drained after 30 s", rss.total_mib,
+        round, arms, arms, inputs, took, idle.WriterState(), rss.total_mib,
         100.0 * (rss.total_mib - rss_warm.total_mib) / rss_warm.total_mib,
         100.0 * (rss.total_mib - rss_first_hour.total_mib) / rss_first_hour.total_mib, rss.anon_mib,
         MemoryBreakdown(*metrics_port).c_str());

@@ -11,6 +11,8 @@ Usage: corrections_split.py [--list] RUN...   (run folders with their drc.db)
 """
 import os
 import sys
+from dataclasses import dataclass
+from typing import Optional
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "nineteenth-pass"))
 from sim_replay import open_stores  # noqa: E402
@@ -19,8 +21,20 @@ DRC, ABSOLUTE = 1, 2
 MAX_GAP = 3
 
 
+@dataclass
+class Correction:
+    seed: int
+    steps: int = 0
+    drc: int = 0
+    absolute: int = 0
+    taken: int = 0  # drc steps with the gripper taken
+    # Measured jaws and the policy's command at the first taken step (None: never taken).
+    jaws: Optional[float] = None
+    command: Optional[float] = None
+
+
 def corrections(con):
-    """Yields (scene seed, steps, drc steps, absolute steps, taken drc steps, jaws, command)."""
+    """Yields every round-0 DRC-session Correction, episode by episode."""
     for episode, seed in con.execute("SELECT episode_id, seed FROM episodes WHERE label = "
                                      "'harvest-r0-drc' AND ended = 1 ORDER BY seed"):
         rows = con.execute("SELECT pedal, method, gp_open, pa_open, ea_open FROM steps "
@@ -35,57 +49,52 @@ def corrections(con):
                 continue
             gap = 0
             if current is None:
-                current = [seed, 0, 0, 0, 0, None, None]
-            current[1] += 1
+                current = Correction(seed)
+            current.steps += 1
             if method == DRC:
-                current[2] += 1
+                current.drc += 1
                 if pa_open is not None and abs(ea_open - pa_open) > 0.05:
-                    current[4] += 1
-                    if current[5] is None:
-                        current[5], current[6] = gp_open, pa_open
+                    current.taken += 1
+                    if current.jaws is None:
+                        current.jaws, current.command = gp_open, pa_open
             elif method == ABSOLUTE:
-                current[3] += 1
+                current.absolute += 1
         if current:
             yield current
 
 
 def kind(c):
-    _, _, _, absolute, taken, jaws, command = c
-    if not taken:
+    if not c.taken:
         take = "gripper not taken"
-    elif jaws < 0.5 or command < 0.5:
+    elif c.jaws < 0.5 or c.command < 0.5:
         take = "taken, jaws or command < 0.5"
-    elif jaws < 0.8 or command < 0.8:
+    elif c.jaws < 0.8 or c.command < 0.8:
         take = "taken, jaws or command in [0.5, 0.8)"
     else:
         take = "taken, jaws and command >= 0.8"
-    return take + (", escalated" if absolute else "")
+    return take + (", escalated" if c.absolute else "")
 
 
 def main():
     args = sys.argv[1:]
     listing = "--list" in args
     args = [a for a in args if a != "--list"]
-    totals = {}
+    by_kind = {}
     for db, con in open_stores(args):
         run = os.path.basename(os.path.dirname(db))
         for c in corrections(con):
-            k = kind(c)
-            t = totals.setdefault(k, [0, 0, 0, 0])
-            t[0] += 1
-            t[1] += c[1]
-            t[2] += c[3]
-            t[3] += c[4]
+            by_kind.setdefault(kind(c), []).append(c)
             if listing:
-                jaws = "" if c[5] is None else f", jaws {c[5]:.2f} command {c[6]:.2f}"
-                print(f"{run} scene {c[0]}: {c[1]} steps (drc {c[2]}, absolute {c[3]}, "
-                      f"taken {c[4]}{jaws})")
-    for k in sorted(totals):
-        n, steps, absolute, taken = totals[k]
-        print(f"{k}: {n} corrections, {steps} operator steps ({absolute} absolute, {taken} drc "
-              f"with the gripper taken)")
-    print(f"all: {sum(t[0] for t in totals.values())} corrections, "
-          f"{sum(t[1] for t in totals.values())} operator steps")
+                jaws = "" if c.jaws is None else f", jaws {c.jaws:.2f} command {c.command:.2f}"
+                print(f"{run} scene {c.seed}: {c.steps} steps (drc {c.drc}, absolute "
+                      f"{c.absolute}, taken {c.taken}{jaws})")
+    for k in sorted(by_kind):
+        cs = by_kind[k]
+        print(f"{k}: {len(cs)} corrections, {sum(c.steps for c in cs)} operator steps "
+              f"({sum(c.absolute for c in cs)} absolute, {sum(c.taken for c in cs)} drc with the "
+              f"gripper taken)")
+    everything = [c for cs in by_kind.values() for c in cs]
+    print(f"all: {len(everything)} corrections, {sum(c.steps for c in everything)} operator steps")
 
 
 if __name__ == "__main__":
