@@ -1313,7 +1313,8 @@ TEST_F(ServerTest, AutoTriggerTrainsTheMainProtocolFromThePretrainedPolicy) {
     for (int i = 0; i < 500 && !done; ++i) {
       v1::ListJobsResponse jobs;
       ASSERT_TRUE(training->ListJobs(AuthedContext(kViewer).get(), {}, &jobs).ok());
-      done = jobs.jobs_size() == e + 1 && jobs.jobs(e).state() == v1::JOB_STATE_SUCCEEDED;
+      // ListJobs gives the newest first: the job just queued is jobs(0).
+      done = jobs.jobs_size() == e + 1 && jobs.jobs(0).state() == v1::JOB_STATE_SUCCEEDED;
       if (!done) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     ASSERT_TRUE(done) << "job " << e + 1;
