@@ -408,6 +408,11 @@ int main(int argc, char** argv) {
                    "expert: under drc, a correction in which it takes the gripper from the policy "
                    "goes on as absolute at once (true/false)")
       ->capture_default_str();
+  operate
+      ->add_option("--expert-confirm-failing-s", ex.confirm_failing_s,
+                   "expert: how long it must have seen an arm heading for a failure, without a "
+                   "break, before it presses (seconds; 0: at once)")
+      ->capture_default_str();
   operate->add_option("--expert-seed", ex.seed, "expert: noise seed (default: --seed)")
       ->each([&](const std::string&) { expert_seed_set = true; });
   int realtime_priority = 0;

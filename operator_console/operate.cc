@@ -822,6 +822,7 @@ json Session::Summary() {
                            {"jaws_shut_below", c.jaws_shut_below},
                            {"drc_patience_excludes_gripper", c.drc_patience_excludes_gripper},
                            {"drc_gripper_takeover_as_absolute", c.drc_gripper_takeover_as_absolute},
+                           {"confirm_failing_s", c.confirm_failing_s},
                            {"seed", c.seed}}}};
   }
   return out;

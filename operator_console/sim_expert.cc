@@ -109,6 +109,7 @@ absl::Status ExpertConfig::Validate() const {
            non_negative(escalate_after_s, "escalate_after_s"),
            positive(drc_patience_s, "drc_patience_s"),
            positive(jaws_shut_below, "jaws_shut_below"),
+           non_negative(confirm_failing_s, "confirm_failing_s"),
        }) {
     if (!status.ok()) return status;
   }
@@ -151,6 +152,11 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
     p.needs_attention = arm.needs_attention();
     if (auto it = stillness_.find(arm.arm_id()); it != stillness_.end()) {
       p.still_s = it->second.StalledSeconds(ArmClockNs(t_s, arm.telemetry()));
+    }
+    if (auto it = failing_spells_.find(arm.arm_id());
+        it != failing_spells_.end() && it->second.since_ns >= 0) {
+      p.failing_s =
+          1e-9 * static_cast<double>(ArmClockNs(t_s, arm.telemetry()) - it->second.since_ns);
     }
     p.motion_scale = arm.parameters().motion_scale() > 0.0 ? arm.parameters().motion_scale() : 1.0;
     p.gripper_opening = telemetry.gripper_opening();
@@ -201,6 +207,12 @@ void SimExpert::See(double t_s, const v1::ArmsView& view) {
         ArmClockNs(t_s, telemetry), pose.x_m(), pose.y_m(), pose.z_m(),
         telemetry.has_ground_truth() ? telemetry.ground_truth().progress() : -1.0,
         telemetry.episode_id());
+    const bool failing = telemetry.has_ground_truth() && telemetry.ground_truth().failing();
+    FailingSpell& spell = failing_spells_[arm.arm_id()];
+    if (!failing || spell.episode_id != telemetry.episode_id()) {
+      spell = {telemetry.episode_id(), -1};
+    }
+    if (failing && spell.since_ns < 0) spell.since_ns = ArmClockNs(t_s, telemetry);
   }
   latest_ = Perceive(t_s, view, /*noisy=*/false);
   pending_.emplace_back(t_s, Perceive(t_s, view, /*noisy=*/true));
@@ -211,7 +223,8 @@ void SimExpert::See(double t_s, const v1::ArmsView& view) {
 bool SimExpert::NeedsHelp(const ArmPercept& p) const {
   if (!p.Running()) return false;
   if (method_ == v1::CORRECTION_METHOD_TELEOP) return true;
-  return p.failing || p.still_s >= config_.engage_still_s;
+  return (p.failing && p.failing_s >= config_.confirm_failing_s) ||
+         p.still_s >= config_.engage_still_s;
 }
 
 std::string SimExpert::PickArm() const {

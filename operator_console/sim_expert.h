@@ -18,7 +18,8 @@
 // The rules (docs/console.md, "The simulated expert", fixed before the results runs):
 //   - When it presses (NeedsHelp, the one place of this rule): the attended arm is heading for a
 //     failure (the sim's prediction, e.g. the jaws would close beside the fruit, or the cloth's
-//     stroke misses the stain; never a timer), or it has seen the arm stand still for
+//     stroke misses the stain; never a timer) and has been, without a break, for
+//     confirm_failing_s (0 by default: at once), or it has seen the arm stand still for
 //     engage_still_s in an episode. Both are what a person sees of the arm; the server's
 //     needs-attention score only decides which arm it looks at. After letting go of an arm it
 //     presses again only on a view newer than the release.
@@ -160,6 +161,17 @@ struct ExpertConfig {
   // as absolute anyway, after 22-182 drc steps (issue 11, twenty-third pass,
   // corrections_split.py). Off by default; every results run before r44 had it off.
   bool drc_gripper_takeover_as_absolute = false;
+  // How long the expert must have seen an arm heading for a failure, without a break, before
+  // it presses for it (the arm's clock; the reaction delay comes on top): a person who has
+  // watched a policy put its own misalignments right waits to see that this one is not being
+  // put right before taking over. 0 presses on the first such view. 1 s is "about a second",
+  // as escalate_after_s: long enough to see the arm is not correcting itself. Chosen after
+  // measuring r44h's uncorrected twins (issue 11, twenty-fourth pass): in rounds 1-2, 37 of
+  // the 45 scenes the policy solved alone had a failure predicted at some step (26 of them
+  // never for 1 s at a stretch), and the absolute operator pressed on 36 of the 45 (1090 of
+  // the rounds' 1536 absolute operator steps). Off (0) by default; every results run before
+  // r45 had it 0.
+  double confirm_failing_s = 0.0;
   uint64_t seed = 1;
 
   // INVALID_ARGUMENT naming the first bad field.
@@ -195,6 +207,9 @@ struct ArmPercept {
   double needs_attention = 0.0;
   // How long the expert has seen the arm stand still in this episode (arm time).
   double still_s = 0.0;
+  // How long the expert has seen the sim predict a failure without a break (arm time; 0 when
+  // it does not now).
+  double failing_s = 0.0;
   double motion_scale = 1.0;
   // Measured jaw opening, 0 (closed) .. 1 (fully open).
   double gripper_opening = 1.0;
@@ -276,6 +291,12 @@ class SimExpert {
   Percepts latest_;
   // Per arm: how long it has stood still, from every view (before the reaction delay).
   std::map<std::string, core::StallTimer> stillness_;
+  // Per arm: since when (arm clock) every view of this episode has predicted a failure.
+  struct FailingSpell {
+    std::string episode_id;
+    int64_t since_ns = -1;  // -1: the newest view predicted none
+  };
+  std::map<std::string, FailingSpell> failing_spells_;
 
   double last_t_s_ = 0.0;
   bool started_ = false;

@@ -399,6 +399,35 @@ TEST(SimExpertTest, DrcTakingTheGripperGoesOnAsAbsoluteOnlyWhenConfigured) {
   }
 }
 
+// With confirm_failing_s, a predicted failure makes the expert press only once every view has
+// predicted it for that long (plus the reaction delay); a view without it starts the wait
+// again. By default it presses a reaction delay after the first such view.
+TEST(SimExpertTest, PressesForAPredictedFailureOnlyOnceItHasLastedConfirmFailingS) {
+  // Views every 0.1 s from 0 to 3 s, failing except at `clear_at_s`; the first pressed time.
+  auto first_press = [](double confirm_s, double clear_at_s) {
+    ExpertConfig config = Noiseless();
+    config.confirm_failing_s = confirm_s;
+    SimExpert expert(config, v1::CORRECTION_METHOD_DRC, {"a1"});
+    FakeArm arm;
+    for (int i = 0; i <= 30; ++i) {
+      const double t = 0.1 * i;
+      arm.failing = std::abs(t - clear_at_s) > 1e-9;
+      expert.See(t, View({arm}));
+      for (double a = t; a < t + 0.1 - 1e-9; a += 0.01) {
+        if (expert.Act(a).handle.pedal) return a;
+      }
+    }
+    return -1.0;
+  };
+  EXPECT_NEAR(first_press(0.0, -1.0), 0.3, 0.011);
+  EXPECT_NEAR(first_press(1.0, -1.0), 1.3, 0.011);
+  // Cleared on the view at 0.8 s: the spell starts again at 0.9 s.
+  EXPECT_NEAR(first_press(1.0, 0.8), 2.2, 0.011);
+  ExpertConfig bad = Noiseless();
+  bad.confirm_failing_s = -0.1;
+  EXPECT_NE(bad.Validate().message().find("confirm_failing_s"), std::string::npos);
+}
+
 // Jaws the policy left partly closed, narrower than any fruit (0.55 of the stroke, 11 mm) but
 // above the default jaws_shut_below (0.5): only with the narrowest fruit's 0.8 does the expert
 // see them as shut on nothing and open them, whatever the method.
