@@ -150,13 +150,13 @@ SimExpert::Percepts SimExpert::Perceive(double t_s, const v1::ArmsView& view, bo
     p.episode_id = telemetry.episode_id();
     p.mode = telemetry.mode();
     p.needs_attention = arm.needs_attention();
+    const int64_t arm_now_ns = ArmClockNs(t_s, arm.telemetry());
     if (auto it = stillness_.find(arm.arm_id()); it != stillness_.end()) {
-      p.still_s = it->second.StalledSeconds(ArmClockNs(t_s, arm.telemetry()));
+      p.still_s = it->second.StalledSeconds(arm_now_ns);
     }
     if (auto it = failing_spells_.find(arm.arm_id());
         it != failing_spells_.end() && it->second.since_ns >= 0) {
-      p.failing_s =
-          1e-9 * static_cast<double>(ArmClockNs(t_s, arm.telemetry()) - it->second.since_ns);
+      p.failing_s = 1e-9 * static_cast<double>(arm_now_ns - it->second.since_ns);
     }
     p.motion_scale = arm.parameters().motion_scale() > 0.0 ? arm.parameters().motion_scale() : 1.0;
     p.gripper_opening = telemetry.gripper_opening();

@@ -22,3 +22,16 @@ compare_sets() {
     echo
   done
 }
+
+# summary_of RUN...: drc-experiment --summarize's summary.md for the runs pooled, on stdout
+# (the binary is $experiment, which the caller sets). rate_table and success_table read a
+# summary.md on stdin and print its intervention-rate-by-round and success-by-round tables.
+summary_of() {
+  local out
+  out=$(mktemp -d)
+  "$experiment" --summarize "$@" --out "$out" > /dev/null
+  cat "$out/summary.md"
+  rm -rf "$out"
+}
+rate_table() { sed -n '/^| method | mean rate by round/,/^$/p'; }
+success_table() { sed -n '/^| round | full successes/,/^$/p'; }

@@ -11,9 +11,12 @@ Usage: failing_spells.py REPLAY_BINARY TASK RUN...   (RUN/drc.db; pooled over th
 """
 import collections
 import re
-import sqlite3
 import subprocess
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "nineteenth-pass"))
+from sim_replay import open_stores  # noqa: E402
 
 _HEADER = re.compile(r"^(\S+) seed (\d+) ")
 CONFIRM_STEPS = 10
@@ -56,9 +59,7 @@ def main():
     binary, task, runs = sys.argv[1], sys.argv[2], sys.argv[3:]
     longest = collections.defaultdict(list)
     solved_spells = collections.Counter()
-    for run in runs:
-        db = f"{run}/drc.db"
-        con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    for db, con in open_stores(runs):
         labels = [l for (l,) in con.execute(
             "SELECT DISTINCT label FROM episodes WHERE label LIKE ?", (f"{task}-r_-uncorrected",))]
         for label in labels:

@@ -16,15 +16,12 @@ d45() { for s in 26 27 28; do echo -n "$1/r45d-harvest-defaults-jaws-takeover-co
 d44() { for s in 26 27 28; do echo -n "$1/r44d-harvest-defaults-jaws-takeover-s$s "; done; }
 w45() { for s in 1 2 3; do echo -n "$1/r45w-wipe-regrip-by-indexing-confirm-s$s "; done; }
 w42() { for s in 1 2 3; do echo -n "$1/r42w-wipe-regrip-by-indexing-s$s "; done; }
-# rate_table NAME RUN...: the DRC and absolute rate by round, pooled over the runs.
-rate_table() {
-  local name=$1 out
+# rates NAME RUN...: the DRC and absolute rate by round, pooled over the runs.
+rates() {
+  local name=$1
   shift
-  out=$(mktemp -d)
-  "$experiment" --summarize "$@" --out "$out" > /dev/null
   echo "### $name"
-  sed -n '/^| method | mean rate by round/,/^$/p' "$out/summary.md"
-  rm -rf "$out"
+  summary_of "$@" | rate_table
 }
 {
   compare_sets harvest \
@@ -33,12 +30,12 @@ rate_table() {
     "harvest pooled over the six seeds|$(h45 $R) $(d45 $R)|$(h44 $R) $(d44 $R)"
   compare_sets wipe "wipe, seeds 1-3 (r45w against r42w)|$(w45 $R)|$(w42 $R)"
   echo "## the intervention rate by round"
-  rate_table "harvest, r45 (six seeds)" $(h45 $R) $(d45 $R)
-  rate_table "harvest, r44 (baseline)" $(h44 $R) $(d44 $R)
-  rate_table "r45h" $(h45 $R)
-  rate_table "r45d" $(d45 $R)
-  rate_table "wipe, r45w" $(w45 $R)
-  rate_table "wipe, r42w (baseline)" $(w42 $R)
+  rates "harvest, r45 (six seeds)" $(h45 $R) $(d45 $R)
+  rates "harvest, r44 (baseline)" $(h44 $R) $(d44 $R)
+  rates "r45h" $(h45 $R)
+  rates "r45d" $(d45 $R)
+  rates "wipe, r45w" $(w45 $R)
+  rates "wipe, r42w (baseline)" $(w42 $R)
   echo "## where the presses go (r45, then the baselines)"
   python3 "$here/twin_presses.py" harvest $(h45 $STORES) $(d45 $STORES)
   echo

@@ -9,15 +9,13 @@ here=$(cd "$(dirname "$0")" && pwd)
 source "$here/../check_lib.sh"
 experiment=${DRC_EXPERIMENT:-/tmp/runbin45/experiment/drc-experiment}
 w46() { for s in 32 33 34; do echo -n "$1/r46w-wipe-regrip-by-indexing-confirm-s$s "; done; }
-out=$(mktemp -d)
-"$experiment" --summarize $(w46 $R) --out "$out" > /dev/null
+summary=$(summary_of $(w46 $R))
 {
   echo "## r46w (wipe, seeds 32-34)"
-  sed -n '/^| round | full successes/,/^$/p' "$out/summary.md" | cut -d'|' -f1-4,7-9
-  sed -n '/^| method | mean rate by round/,/^$/p' "$out/summary.md"
-  grep "^Paired exact test, round 3 against round 0" "$out/summary.md"
+  success_table <<< "$summary" | cut -d'|' -f1-4,7-9
+  rate_table <<< "$summary"
+  grep "^Paired exact test, round 3 against round 0" <<< "$summary"
   echo
   python3 "$here/twin_presses.py" wipe $(w46 $STORES)
 } > "$here/r46_check.txt"
-rm -rf "$out"
 cat "$here/r46_check.txt"

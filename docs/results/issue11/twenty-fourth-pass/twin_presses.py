@@ -8,15 +8,17 @@ solves.
 Usage: twin_presses.py TASK RUN...   (RUN/drc.db; pooled over the runs)
 """
 import collections
-import sqlite3
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "nineteenth-pass"))
+from sim_replay import open_stores  # noqa: E402
 
 
 def main():
     task, runs = sys.argv[1], sys.argv[2:]
     counts = collections.defaultdict(collections.Counter)
-    for run in runs:
-        con = sqlite3.connect(f"file:{run}/drc.db?mode=ro", uri=True)
+    for _, con in open_stores(runs):
         episodes = {}
         for label, seed, score, pressed in con.execute(
                 "SELECT label, seed, score, (SELECT COUNT(*) FROM steps s WHERE "

@@ -16,12 +16,10 @@ seeds="$*"
 runs() { for s in $seeds; do echo -n "$1/$2$s "; done; }
 compare_sets wipe "$title|$(runs $R $new)|$(runs $R $base)"
 for prefix in "$new" "$base"; do
-  out=$(mktemp -d)
-  "$experiment" --summarize $(runs $R $prefix) --out "$out" > /dev/null
+  summary=$(summary_of $(runs $R $prefix))
   echo "### ${prefix%%-*}"
-  sed -n '/^| round | full successes/,/^$/p' "$out/summary.md" | cut -d'|' -f1-4
-  sed -n '/^| method | mean rate by round/,/^$/p' "$out/summary.md"
-  rm -rf "$out"
+  success_table <<< "$summary" | cut -d'|' -f1-4
+  rate_table <<< "$summary"
 done
 python3 "$here/twin_presses.py" wipe $(runs $STORES $new)
 echo
