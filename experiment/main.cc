@@ -79,6 +79,11 @@ int main(int argc, char** argv) {
                      options.CorrectionsFor("wipe") + ") or one mode for every task: " +
                      drc::convert::CorrectionSelectionChoices() + " (see docs/policy.md)")
       ->capture_default_str();
+  app.add_option("--exclude-before-press-steps", options.exclude_before_press_steps,
+                 "every update leaves out the policy's own steps among the N before each press "
+                 "(what the operator judged to be going wrong by pressing; docs/policy.md)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   app.add_option("--mixing", options.mixing,
                  "how each update's batches mix demonstrations and corrections: equal (half "
                  "each, the paper's) or proportional (every sample equally likely)")

@@ -924,6 +924,8 @@ class Protocol {
       }
       DRC_ASSIGN_OR_RETURN(drc::v1::CorrectionSelection selection,
                            convert::CorrectionSelectionNamed(mode));
+      selection.set_exclude_before_press_steps(
+          static_cast<uint32_t>(options_.exclude_before_press_steps));
       *request.mutable_config()->mutable_corrections() = selection;
     }
     request.mutable_config()->set_model(options_.model);
@@ -1136,6 +1138,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"policy_pose", options.policy_pose},
                         {"chunk_blend_steps", options.chunk_blend_steps},
                         {"corrections", options.corrections},
+                        {"exclude_before_press_steps", options.exclude_before_press_steps},
                         {"mixing", options.mixing},
                         {"action_frame", options.action_frame},
                         {"retrain_from", options.retrain_from},

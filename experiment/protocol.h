@@ -110,6 +110,10 @@ struct ExperimentOptions {
   // to seventeenth passes): harvest "all-successful" (50/60 at round 3 against "absolute"'s
   // 44/60 on the same scenes), wipe "absolute" (26/30 against "all-successful"'s 22/30).
   std::string corrections = kPerTaskCorrections;
+  // Every update leaves out the policy's own steps among this many before each press
+  // (drc.v1.CorrectionSelection.exclude_before_press_steps): what the operator, by pressing,
+  // judged to be going wrong. 0 (none) by default; issue 11, twenty-fifth pass.
+  int exclude_before_press_steps = 0;
   // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
   // "proportional" (proto/convert.h, MixingNamed).
   std::string mixing = "equal";

@@ -60,6 +60,8 @@ struct TrainFlags {
   std::string action_frame;
   // Steps before each press kept as context (interventions selections).
   uint32_t context_steps = 0;
+  // The policy's own steps among this many before each press are left out of the corrections.
+  uint32_t exclude_before_press_steps = 0;
   bool deploy_on_success = false;
   // Follow the job until it finishes; a failed or cancelled job is an error (ABORTED).
   bool wait = false;

@@ -140,20 +140,46 @@ void ChunkActionToVector(const TrainingEpisode& episode, int64_t t, int k,
   }
 }
 
+namespace {
+
+bool Pressed(core::StepSegment segment) {
+  return segment == core::StepSegment::kHeld || segment == core::StepSegment::kTakeover;
+}
+
+// Whether step t starts a press: held or takeover after a step that was neither.
+bool StartsPress(const std::vector<TrainingStep>& steps, int64_t t) {
+  return Pressed(steps[t].segment) && (t == 0 || !Pressed(steps[t - 1].segment));
+}
+
+int64_t CountSampled(const std::vector<TrainingStep>& steps) {
+  int64_t sampled = 0;
+  for (const TrainingStep& step : steps) sampled += step.sampled;
+  return sampled;
+}
+
+}  // namespace
+
 int64_t SelectInterventionSamples(TrainingEpisode& episode, int context_steps) {
-  auto pressed = [](core::StepSegment s) {
-    return s == core::StepSegment::kHeld || s == core::StepSegment::kTakeover;
-  };
   std::vector<TrainingStep>& steps = episode.steps;
   const int64_t n = static_cast<int64_t>(steps.size());
   for (TrainingStep& step : steps) step.sampled = step.segment != core::StepSegment::kAutonomous;
   for (int64_t t = 0; t < n; ++t) {
-    if (!pressed(steps[t].segment) || (t > 0 && pressed(steps[t - 1].segment))) continue;
+    if (!StartsPress(steps, t)) continue;
     for (int64_t c = std::max<int64_t>(0, t - context_steps); c < t; ++c) steps[c].sampled = true;
   }
-  int64_t sampled = 0;
-  for (const TrainingStep& step : steps) sampled += step.sampled;
-  return sampled;
+  return CountSampled(steps);
+}
+
+int64_t ExcludeStepsBeforePresses(TrainingEpisode& episode, int excluded_steps) {
+  std::vector<TrainingStep>& steps = episode.steps;
+  const int64_t n = static_cast<int64_t>(steps.size());
+  for (int64_t t = 0; t < n; ++t) {
+    if (!StartsPress(steps, t)) continue;
+    for (int64_t c = std::max<int64_t>(0, t - excluded_steps); c < t; ++c) {
+      if (steps[c].segment == core::StepSegment::kAutonomous) steps[c].sampled = false;
+    }
+  }
+  return CountSampled(steps);
 }
 
 }  // namespace drc::policy

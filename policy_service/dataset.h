@@ -105,6 +105,13 @@ void ChunkActionToVector(const TrainingEpisode& episode, int64_t t, int k,
 // drc.v1.CorrectionSelection STEPS_INTERVENTIONS choice. Returns the number of sampled steps.
 int64_t SelectInterventionSamples(TrainingEpisode& episode, int context_steps);
 
+// Leaves out of the samples the policy's own (autonomous) steps among the `excluded_steps`
+// before each press: the stretch the operator judged to be going wrong by pressing, which the
+// press's reaction time puts before it. The drc.v1.CorrectionSelection
+// exclude_before_press_steps choice, applied after the step choice. Returns the number of
+// sampled steps.
+int64_t ExcludeStepsBeforePresses(TrainingEpisode& episode, int excluded_steps);
+
 }  // namespace drc::policy
 
 #endif  // DRC_POLICY_SERVICE_DATASET_H_

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <string>
+#include <vector>
+
 #include "policy_service/synthetic_demos.h"
 
 namespace drc::policy {
@@ -20,6 +24,26 @@ TrainingEpisode LineEpisode(int steps, int features) {
     episode.steps.push_back(step);
   }
   return episode;
+}
+
+// LineEpisode(segments.size(), 1) with these segments, A autonomous, H held, D decaying and T
+// takeover, one letter per step.
+TrainingEpisode SegmentedEpisode(const std::string& segments) {
+  TrainingEpisode episode = LineEpisode(static_cast<int>(segments.size()), 1);
+  const std::map<char, core::StepSegment> by_letter = {{'A', core::StepSegment::kAutonomous},
+                                                       {'H', core::StepSegment::kHeld},
+                                                       {'D', core::StepSegment::kDecaying},
+                                                       {'T', core::StepSegment::kTakeover}};
+  for (size_t t = 0; t < segments.size(); ++t) episode.steps[t].segment = by_letter.at(segments[t]);
+  return episode;
+}
+
+std::vector<int> SampledSteps(const TrainingEpisode& episode) {
+  std::vector<int> sampled;
+  for (size_t t = 0; t < episode.steps.size(); ++t) {
+    if (episode.steps[t].sampled) sampled.push_back(static_cast<int>(t));
+  }
+  return sampled;
 }
 
 TEST(DatasetTest, SamplesPadWithTheLastActionAndClampTheHistory) {
@@ -102,20 +126,9 @@ TEST(DatasetTest, SyntheticHarvestDemoHasTheRequestedShape) {
 }
 
 TEST(DatasetTest, InterventionSelectionKeepsShapedStepsAndContextAndChunksStillReadTheRest) {
-  using core::StepSegment;
-  TrainingEpisode episode = LineEpisode(12, 1);
-  const std::vector<StepSegment> segments = {
-      StepSegment::kAutonomous, StepSegment::kAutonomous, StepSegment::kAutonomous,
-      StepSegment::kAutonomous, StepSegment::kHeld,       StepSegment::kHeld,
-      StepSegment::kDecaying,   StepSegment::kAutonomous, StepSegment::kAutonomous,
-      StepSegment::kAutonomous, StepSegment::kTakeover,   StepSegment::kAutonomous};
-  for (size_t t = 0; t < segments.size(); ++t) episode.steps[t].segment = segments[t];
+  TrainingEpisode episode = SegmentedEpisode("AAAAHHDAAATA");
   EXPECT_EQ(SelectInterventionSamples(episode, 2), 4 + 2 + 2);
-  std::vector<int> sampled;
-  for (size_t t = 0; t < episode.steps.size(); ++t) {
-    if (episode.steps[t].sampled) sampled.push_back(static_cast<int>(t));
-  }
-  EXPECT_EQ(sampled, (std::vector<int>{2, 3, 4, 5, 6, 8, 9, 10}));
+  EXPECT_EQ(SampledSteps(episode), (std::vector<int>{2, 3, 4, 5, 6, 8, 9, 10}));
   EXPECT_EQ(SelectInterventionSamples(episode, 0), 4);
 
   const SampleLayout layout{.feature_count = 1, .horizon = 3, .history = 2, .history_lag = 2};
@@ -127,6 +140,24 @@ TEST(DatasetTest, InterventionSelectionKeepsShapedStepsAndContextAndChunksStillR
   EXPECT_FLOAT_EQ(samples.observations[(1 + 7) + 1], 2.0f);  // second frame's x
   // Row 3 is step 10.
   EXPECT_FLOAT_EQ(samples.actions[3 * 3 * 7], 10.5f);
+}
+
+TEST(DatasetTest, ExclusionBeforePressesLeavesOutOnlyThePolicysOwnStepsBeforeEachPress) {
+  // Two presses (steps 3 and 9); the decaying steps 5-6 are the first press's offset, not the
+  // policy's own, and the takeover at 10 continues the press that began at 9.
+  TrainingEpisode episode = SegmentedEpisode("AAAHHDDAAHTA");
+  // Whole episode, 0 excluded: every step.
+  EXPECT_EQ(ExcludeStepsBeforePresses(episode, 0), 12);
+  // Whole episode, 3 excluded: steps 0-2 before the first press, and of 6-8 before the second
+  // only 7 and 8 (6 is decaying).
+  EXPECT_EQ(ExcludeStepsBeforePresses(episode, 3), 7);
+  EXPECT_EQ(SampledSteps(episode), (std::vector<int>{3, 4, 5, 6, 9, 10, 11}));
+  // After an intervention selection with 4 context steps (0-2 and 7-8 autonomous), 2 excluded
+  // keep only the context beyond them: step 0.
+  for (TrainingStep& step : episode.steps) step.sampled = true;
+  EXPECT_EQ(SelectInterventionSamples(episode, 4), 11);
+  EXPECT_EQ(ExcludeStepsBeforePresses(episode, 2), 7);
+  EXPECT_EQ(SampledSteps(episode), (std::vector<int>{0, 3, 4, 5, 6, 9, 10}));
 }
 
 }  // namespace

@@ -121,26 +121,33 @@ absl::StatusOr<std::vector<TrainingEpisode>> ToEpisodes(
   return episodes;
 }
 
-// The selection's step choice on the corrected episodes (the server made the episode choice).
-// Episodes left without a sampled step are dropped.
+// The selection's step choice on the corrected episodes (the server made the episode choice),
+// then its exclusion before each press. Episodes left without a sampled step are dropped.
 void SelectCorrectionSteps(const v1::CorrectionSelection& selection,
                            std::vector<TrainingEpisode>& corrected) {
-  if (selection.steps() == v1::CorrectionSelection::STEPS_WHOLE_EPISODE) return;
+  const bool whole = selection.steps() == v1::CorrectionSelection::STEPS_WHOLE_EPISODE;
+  const int excluded = static_cast<int>(selection.exclude_before_press_steps());
+  if (whole && excluded == 0) return;
   std::vector<TrainingEpisode> kept;
   int64_t steps = 0, sampled = 0;
   for (TrainingEpisode& episode : corrected) {
     steps += static_cast<int64_t>(episode.steps.size());
-    const int64_t n =
-        SelectInterventionSamples(episode, static_cast<int>(selection.context_steps()));
+    int64_t n =
+        whole ? static_cast<int64_t>(episode.steps.size())
+              : SelectInterventionSamples(episode, static_cast<int>(selection.context_steps()));
+    if (excluded > 0) n = ExcludeStepsBeforePresses(episode, excluded);
     sampled += n;
     if (n > 0) {
       kept.push_back(std::move(episode));
     } else {
-      Logger()->info("episode {} has no intervention steps; left out", episode.episode_id);
+      Logger()->info("episode {} has no sampled steps; left out", episode.episode_id);
     }
   }
-  Logger()->info("corrections: {} of {} steps sampled (interventions, {} context steps)", sampled,
-                 steps, selection.context_steps());
+  Logger()->info(
+      "corrections: {} of {} steps sampled ({}, {} context steps, {} excluded before "
+      "each press)",
+      sampled, steps, whole ? "whole episodes" : "interventions", selection.context_steps(),
+      excluded);
   corrected = std::move(kept);
 }
 

@@ -15,6 +15,11 @@ absl::Status AutoRetraining::Validate() const {
                        convert::kPerTaskCorrections));
     }
   }
+  if (exclude_before_press_steps > 1000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--retrain-exclude-before-press-steps must be at most 1000, not ",
+                     exclude_before_press_steps));
+  }
   if (!policy::IsActionFrame(action_frame)) {
     return absl::InvalidArgumentError(
         absl::StrCat("--retrain-action-frame must be base or gripper, not '", action_frame, "'"));

@@ -18,6 +18,9 @@ struct AutoRetraining {
   // The corrections: a convert::CorrectionSelectionNamed mode, or kPerTaskCorrections for each
   // task's own (convert::CorrectionModeFor).
   std::string corrections = convert::kPerTaskCorrections;
+  // CorrectionSelection.exclude_before_press_steps: the policy's own steps among this many
+  // before each press are left out (drc-experiment --exclude-before-press-steps). At most 1000.
+  uint32_t exclude_before_press_steps = 0;
   // TrainingConfig.action_frame of a job with no parent yet (from scratch); a warm start keeps
   // its parent's frame.
   std::string action_frame = "gripper";

@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
                      ") or one mode for every task: " + drc::convert::CorrectionSelectionChoices() +
                      " (docs/policy.md)")
       ->capture_default_str();
+  app.add_option("--retrain-exclude-before-press-steps", o.retraining.exclude_before_press_steps,
+                 "an automatic job leaves out the policy's own steps among the N before each "
+                 "press (drc-experiment --exclude-before-press-steps)")
+      ->capture_default_str();
   app.add_option("--retrain-action-frame", o.retraining.action_frame,
                  "where the policy of an automatic job from scratch predicts its targets: "
                  "gripper or base (a warm start keeps its parent's)")

@@ -292,6 +292,13 @@ TEST_F(TrainerBinaryTest, TrainStreamsProgressThenALoadableArtifact) {
   ASSERT_TRUE(whole.status.ok()) << whole.status.error_message();
   EXPECT_EQ(DecodeArtifact(whole.artifact)->metadata.train_samples,
             demo_samples + ReachingTask{}.steps);
+  // Excluding 4 steps before each press leaves out the policy's own steps 6..9.
+  update.mutable_config()->mutable_corrections()->set_exclude_before_press_steps(4);
+  update.set_version("v3-excluded");
+  const TrainOutcome excluded = Train(update);
+  ASSERT_TRUE(excluded.status.ok()) << excluded.status.error_message();
+  EXPECT_EQ(DecodeArtifact(excluded.artifact)->metadata.train_samples,
+            demo_samples + ReachingTask{}.steps - 4);
 }
 
 TEST_F(TrainerBinaryTest, ABusyPortOrAnAddressWithoutAPortIsRefused) {

@@ -177,7 +177,9 @@ TEST_F(ServerTest, BadRetrainOptionsAreRefusedAtStartNamingTheFlag) {
        "--retrain-corrections"},
       {[](server::ServerOptions& o) { o.retraining.action_frame = "camera"; },
        "--retrain-action-frame"},
-      {[](server::ServerOptions& o) { o.retraining.from = "oldest"; }, "--retrain-from"}};
+      {[](server::ServerOptions& o) { o.retraining.from = "oldest"; }, "--retrain-from"},
+      {[](server::ServerOptions& o) { o.retraining.exclude_before_press_steps = 1001; },
+       "--retrain-exclude-before-press-steps"}};
   for (const auto& [change, flag] : cases) {
     server::ServerOptions options = options_;
     change(options);
@@ -1260,6 +1262,11 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
       training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
       grpc::StatusCode::INVALID_ARGUMENT);
   selection->clear_methods();
+  selection->set_exclude_before_press_steps(1001);
+  EXPECT_EQ(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
+      grpc::StatusCode::INVALID_ARGUMENT);
+  selection->clear_exclude_before_press_steps();
   selection->set_min_outcome_score(1.5);
   EXPECT_EQ(
       training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
@@ -1293,14 +1300,15 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   trainer_server->Shutdown();
 }
 
-// An automatic job trains drc-experiment's main protocol: the task's own corrections, the
-// gripper frame, the trainer's epochs, and every update from the policy trained from scratch
-// (not the newest).
+// An automatic job trains drc-experiment's main protocol: the task's own corrections (with
+// the exclusion before presses asked for), the gripper frame, the trainer's epochs, and every
+// update from the policy trained from scratch (not the newest).
 TEST_F(ServerTest, AutoTriggerTrainsTheMainProtocolFromThePretrainedPolicy) {
   FakeTrainer trainer;
   std::unique_ptr<grpc::Server> trainer_server = ServeTrainer(trainer, options_);
   ASSERT_NE(trainer_server, nullptr);
   options_.retrain_every = 1;
+  options_.retraining.exclude_before_press_steps = 13;
   StartServer();
   FakeArm arm(channel_, kArm, "arm-1");
   ASSERT_TRUE(arm.Connect().ok());
@@ -1324,6 +1332,7 @@ TEST_F(ServerTest, AutoTriggerTrainsTheMainProtocolFromThePretrainedPolicy) {
   absl::StatusOr<v1::CorrectionSelection> harvest_mode =
       convert::CorrectionSelectionNamed("all-successful");
   ASSERT_TRUE(harvest_mode.ok());
+  harvest_mode->set_exclude_before_press_steps(13);
   // The first from scratch in the gripper frame; the updates keep their parent's frame.
   EXPECT_EQ(trainer.requests_[0].config().action_frame(), "gripper");
   EXPECT_EQ(trainer.requests_[1].config().action_frame(), "");
