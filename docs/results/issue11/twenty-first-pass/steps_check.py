@@ -5,7 +5,9 @@ round and over rounds 0-2, and round 0's DRC against absolute on the same scenes
 (a run stopped before its report) from its drc.db (episodes.seed is the scene, and
 reported_intervention_steps what results.json reports).
 
-Usage: steps_check.py TASK "NEW_RUN..." "BASELINE_RUN..."   (same seed order)
+Usage: steps_check.py TASK "NEW_RUN..." "BASELINE_RUN..." [ROUNDS]   (same seed order)
+ROUNDS (default 0), e.g. 1,2: the rounds whose steps are compared scene by scene with the
+baseline's, each and, when more than one, pooled.
 """
 import json
 import os
@@ -36,13 +38,22 @@ def pooled(runs, task, label):
 
 def main():
     task, new, base = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+    rounds = [int(r) for r in (sys.argv[4] if len(sys.argv) > 4 else "0").split(",")]
     for method in ("drc", "absolute"):
-        a = pooled(base, task, f"{task}-r0-{method}")
-        b = pooled(new, task, f"{task}-r0-{method}")
-        if a.keys() != b.keys():
-            raise SystemExit(f"round 0 {method}: the runs corrected different scenes")
-        print(f"round 0 {method} operator steps, baseline -> new: {sum(a.values())} -> "
-              f"{sum(b.values())} over {len(a)} scenes; {paired_sign(a, b)}")
+        a_all, b_all = {}, {}
+        for round_ in rounds:
+            a = pooled(base, task, f"{task}-r{round_}-{method}")
+            b = pooled(new, task, f"{task}-r{round_}-{method}")
+            if a.keys() != b.keys():
+                raise SystemExit(f"round {round_} {method}: the runs corrected different scenes")
+            print(f"round {round_} {method} operator steps, baseline -> new: {sum(a.values())} "
+                  f"-> {sum(b.values())} over {len(a)} scenes; {paired_sign(a, b)}")
+            a_all.update({(round_,) + k: v for k, v in a.items()})
+            b_all.update({(round_,) + k: v for k, v in b.items()})
+        if len(rounds) > 1:
+            print(f"rounds {','.join(map(str, rounds))} {method} operator steps, baseline -> new: "
+                  f"{sum(a_all.values())} -> {sum(b_all.values())} over {len(a_all)} scenes; "
+                  f"{paired_sign(a_all, b_all)}")
     for name, runs in (("new", new), ("baseline", base)):
         def steps_of(round_, method, runs=runs):
             return sum(pooled(runs, task, f"{task}-r{round_}-{method}").values())
