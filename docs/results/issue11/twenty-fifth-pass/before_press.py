@@ -4,7 +4,8 @@ the successful corrected episodes (drc and absolute, outcome 1: harvest's all-su
 of rounds 0 and 1 (what the round-1 and round-2 updates add). For each run, the autonomous
 steps within N before a press (a held or takeover step after one that was neither) against
 the autonomous steps elsewhere: how many of each the sim predicted `failing` on, and the grasp
-attempts among them that missed (the jaws closed with the fruit still hanging).
+attempts among them that missed (the jaws closed with the fruit still hanging); pooled, the
+task phases of both (added after r49's results, to see which samples the exclusion takes).
 
 Usage: before_press.py REPLAY_BINARY N RUN...   (RUN/drc.db; one line per run, and pooled)
 """
@@ -42,6 +43,7 @@ def count(binary, window, db, store):
                     counts[where] += 1
                     counts[where + " failing"] += step.failing
                     counts[where + " missed grasps"] += step.grasp and step.phase == "grasp"
+                    counts[f"{where} in {step.phase}"] += 1
     return counts
 
 
@@ -62,3 +64,7 @@ if __name__ == "__main__":
         pooled.update(c)
         print(line(os.path.basename(run), c))
     print(line("pooled", pooled))
+    for where, name in (("before", f"within the {N} before a press"), ("elsewhere", "elsewhere")):
+        phases = [f"{k.split(' in ')[1]} {v}" for k, v in sorted(pooled.items())
+                  if k.startswith(where + " in ")]
+        print(f"pooled, autonomous steps {name} by phase: {', '.join(phases)}")
