@@ -3,8 +3,9 @@
 # I4 and S from steps_check.py (rounds 0-2 scene by scene) and forecast_check.py, per seed set and
 # pooled (round 0's evaluation the same scene by scene as r45's is the check that the binaries
 # reproduce); I1 from drc-experiment --summarize's rate table (binary DRC_EXPERIMENT, default
-# /tmp/runbin49's); from the stores (default /tmp/runs): where the presses go (twin_presses.py)
-# and how the twins grasp (twin_grasps.py; REPLAY, default /tmp/runbin49's drc-sim-replay).
+# /tmp/runbin49's); from the stores (default /tmp/runs): where the presses go (twin_presses.py),
+# how the twins grasp (twin_grasps.py; REPLAY, default /tmp/runbin49's drc-sim-replay) and how
+# round 3's evaluation failed (failures.py, added after the results).
 # Writes r49_check.txt beside this script.
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
@@ -42,5 +43,9 @@ d45() { for s in 26 27 28; do echo -n "$1/r45d-harvest-defaults-jaws-takeover-co
   echo "## how the round's policy grasps alone (twins; r49, then r45)"
   python3 "$here/twin_grasps.py" "$replay" $(h49 $STORES) $(d49 $STORES)
   python3 "$here/twin_grasps.py" "$replay" $(h45 $STORES) $(d45 $STORES)
+  echo
+  echo "## how round 3's evaluation failed (r49, then r45)"
+  python3 "$here/failures.py" harvest-r3-eval-raspberry $(h49 $STORES) $(d49 $STORES)
+  python3 "$here/failures.py" harvest-r3-eval-raspberry $(h45 $STORES) $(d45 $STORES)
 } > "$here/r49_check.txt"
 cat "$here/r49_check.txt"
