@@ -113,8 +113,9 @@ struct ExperimentOptions {
   // Every update leaves out the policy's own steps among this many before each press
   // (drc.v1.CorrectionSelection.exclude_before_press_steps): what the operator, by pressing,
   // judged to be going wrong. 0 (none) by default: with 13 (the simulated expert's reaction
-  // plus confirmation time) harvest's operator steps in rounds 1-2 fell by about a fifth but round 3
-  // solved 83/120 scenes against 98/120 without it (issue 11, twenty-fifth pass; docs/policy.md).
+  // plus confirmation time) harvest's operator steps in rounds 1-2 fell by about a fifth but
+  // round 3 solved 83/120 scenes against 98/120 without it (issue 11, twenty-fifth pass;
+  // docs/policy.md).
   int exclude_before_press_steps = 0;
   // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
   // "proportional" (proto/convert.h, MixingNamed).
