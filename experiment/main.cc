@@ -84,6 +84,12 @@ int main(int argc, char** argv) {
                  "(what the operator judged to be going wrong by pressing; docs/policy.md)")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
+  app.add_option("--relabel-before-press-steps", options.relabel_before_press_steps,
+                 "every update gives the policy's own steps among the N before each DRC press "
+                 "the offset the operator reached in it (docs/policy.md)")
+      ->check(CLI::Range(0, 1000))
+      ->excludes("--exclude-before-press-steps")
+      ->capture_default_str();
   app.add_option("--mixing", options.mixing,
                  "how each update's batches mix demonstrations and corrections: equal (half "
                  "each, the paper's) or proportional (every sample equally likely)")

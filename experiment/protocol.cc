@@ -926,6 +926,8 @@ class Protocol {
                            convert::CorrectionSelectionNamed(mode));
       selection.set_exclude_before_press_steps(
           static_cast<uint32_t>(options_.exclude_before_press_steps));
+      selection.set_relabel_before_press_steps(
+          static_cast<uint32_t>(options_.relabel_before_press_steps));
       *request.mutable_config()->mutable_corrections() = selection;
     }
     request.mutable_config()->set_model(options_.model);
@@ -1139,6 +1141,7 @@ absl::Status RunExperiment(const ExperimentOptions& options) {
                         {"chunk_blend_steps", options.chunk_blend_steps},
                         {"corrections", options.corrections},
                         {"exclude_before_press_steps", options.exclude_before_press_steps},
+                        {"relabel_before_press_steps", options.relabel_before_press_steps},
                         {"mixing", options.mixing},
                         {"action_frame", options.action_frame},
                         {"retrain_from", options.retrain_from},

@@ -120,6 +120,7 @@ absl::Status RunTrain(const client::ServerClient& client, const TrainFlags& flag
   }
   config->mutable_corrections()->set_context_steps(flags.context_steps);
   config->mutable_corrections()->set_exclude_before_press_steps(flags.exclude_before_press_steps);
+  config->mutable_corrections()->set_relabel_before_press_steps(flags.relabel_before_press_steps);
   if (!flags.mixing.empty()) {
     DRC_ASSIGN_OR_RETURN(v1::TrainingConfig::Mixing mixing, convert::MixingNamed(flags.mixing));
     config->set_mixing(mixing);

@@ -182,4 +182,23 @@ int64_t ExcludeStepsBeforePresses(TrainingEpisode& episode, int excluded_steps) 
   return CountSampled(steps);
 }
 
+int64_t RelabelStepsBeforePresses(TrainingEpisode& episode, int relabelled_steps) {
+  std::vector<TrainingStep>& steps = episode.steps;
+  const int64_t n = static_cast<int64_t>(steps.size());
+  int64_t relabelled = 0;
+  for (int64_t press = 0; press < n; ++press) {
+    if (!StartsPress(steps, press) || steps[press].segment != core::StepSegment::kHeld) continue;
+    int64_t release = press;
+    while (release + 1 < n && steps[release + 1].segment == core::StepSegment::kHeld) ++release;
+    const core::Offset& offset = steps[release].drc_offset;
+    for (int64_t c = press - 1; c >= std::max<int64_t>(0, press - relabelled_steps); --c) {
+      if (Pressed(steps[c].segment)) break;
+      if (steps[c].segment != core::StepSegment::kAutonomous) continue;
+      steps[c].executed_action.pose = core::ApplyOffset(offset, steps[c].executed_action.pose);
+      ++relabelled;
+    }
+  }
+  return relabelled;
+}
+
 }  // namespace drc::policy

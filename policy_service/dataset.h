@@ -31,6 +31,8 @@ struct TrainingStep {
   core::GripperAction executed_action;
   // What the step was (who shaped the executed action).
   core::StepSegment segment = core::StepSegment::kAutonomous;
+  // The DRC offset applied at this step (zero outside DRC; the full offset v while held).
+  core::Offset drc_offset;
   // Whether a training sample is cut at this step. A sample's observation history and action
   // chunk read the episode's neighbouring steps whether or not they are sampled.
   bool sampled = true;
@@ -111,6 +113,15 @@ int64_t SelectInterventionSamples(TrainingEpisode& episode, int context_steps);
 // exclude_before_press_steps choice, applied after the step choice. Returns the number of
 // sampled steps.
 int64_t ExcludeStepsBeforePresses(TrainingEpisode& episode, int excluded_steps);
+
+// Relabels the policy's own (autonomous) steps among the `relabelled_steps` before each DRC press
+// (a held stretch after a step that was neither held nor takeover): each one's executed target
+// a_t becomes v ∘ a_t, with v the offset of the press's last held step, the correction the
+// operator had reached on release. The stretch stops early at an earlier press, so a step is
+// relabelled once, by the press that follows it. The opening is kept. The
+// drc.v1.CorrectionSelection relabel_before_press_steps choice. Returns the number of relabelled
+// steps.
+int64_t RelabelStepsBeforePresses(TrainingEpisode& episode, int relabelled_steps);
 
 }  // namespace drc::policy
 

@@ -122,11 +122,21 @@ absl::StatusOr<std::vector<TrainingEpisode>> ToEpisodes(
 }
 
 // The selection's step choice on the corrected episodes (the server made the episode choice),
-// then its exclusion before each press. Episodes left without a sampled step are dropped.
+// then its exclusion or relabelling before each press. Episodes left without a sampled step are
+// dropped.
 void SelectCorrectionSteps(const v1::CorrectionSelection& selection,
                            std::vector<TrainingEpisode>& corrected) {
   const bool whole = selection.steps() == v1::CorrectionSelection::STEPS_WHOLE_EPISODE;
   const int excluded = static_cast<int>(selection.exclude_before_press_steps());
+  const int relabel = static_cast<int>(selection.relabel_before_press_steps());
+  if (relabel > 0) {
+    int64_t relabelled = 0;
+    for (TrainingEpisode& episode : corrected) {
+      relabelled += RelabelStepsBeforePresses(episode, relabel);
+    }
+    Logger()->info("corrections: {} steps relabelled with the offset of the press after them",
+                   relabelled);
+  }
   if (whole && excluded == 0) return;
   std::vector<TrainingEpisode> kept;
   int64_t steps = 0, sampled = 0;
@@ -256,6 +266,10 @@ absl::StatusOr<TrainingStep> StepFromRecord(const v1::StepRecord& record) {
   step.executed_action.gripper_opening = record.executed_action().gripper_opening();
   step.segment = core::ClassifyStep(
       record.pedal_held(), record.method() == v1::CORRECTION_METHOD_DRC, record.decay_factor());
+  if (!convert::IsFinite(record.offset())) {
+    return absl::InvalidArgumentError("offset is not finite");
+  }
+  step.drc_offset = convert::FromProto(record.offset());
   if (!std::isfinite(step.observation.gripper_opening) ||
       !std::isfinite(step.executed_action.gripper_opening)) {
     return absl::InvalidArgumentError("gripper opening is not finite");

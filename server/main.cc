@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
                  "an automatic job leaves out the policy's own steps among the N before each "
                  "press (drc-experiment --exclude-before-press-steps)")
       ->capture_default_str();
+  app.add_option("--retrain-relabel-before-press-steps", o.retraining.relabel_before_press_steps,
+                 "an automatic job gives the policy's own steps among the N before each DRC "
+                 "press the press's offset (drc-experiment --relabel-before-press-steps)")
+      ->capture_default_str();
   app.add_option("--retrain-action-frame", o.retraining.action_frame,
                  "where the policy of an automatic job from scratch predicts its targets: "
                  "gripper or base (a warm start keeps its parent's)")

@@ -59,6 +59,15 @@ absl::Status ValidateConfig(const v1::TrainingConfig& c) {
   if (corrections.exclude_before_press_steps() > 1000) {
     return absl::InvalidArgumentError("corrections.exclude_before_press_steps exceeds 1000");
   }
+  if (corrections.relabel_before_press_steps() > 1000) {
+    return absl::InvalidArgumentError("corrections.relabel_before_press_steps exceeds 1000");
+  }
+  if (corrections.exclude_before_press_steps() > 0 &&
+      corrections.relabel_before_press_steps() > 0) {
+    return absl::InvalidArgumentError(
+        "corrections.exclude_before_press_steps and relabel_before_press_steps are both set: a "
+        "step before a press is either left out or relabelled");
+  }
   if (corrections.has_min_outcome_score() &&
       !(corrections.min_outcome_score() >= 0.0 && corrections.min_outcome_score() <= 1.0)) {
     return absl::InvalidArgumentError("corrections.min_outcome_score must be in [0, 1]");
@@ -404,6 +413,8 @@ absl::StatusOr<v1::TriggerTrainingRequest> TrainingManager::AutoRequest(
                            convert::CorrectionModeFor(options_.retraining.corrections, task)));
   request.mutable_config()->mutable_corrections()->set_exclude_before_press_steps(
       options_.retraining.exclude_before_press_steps);
+  request.mutable_config()->mutable_corrections()->set_relabel_before_press_steps(
+      options_.retraining.relabel_before_press_steps);
   request.mutable_config()->set_epochs(options_.retraining.epochs);
   // The parent: the newest policy drc trained from scratch for the task ("pretrained": the
   // latest pretraining), or the newest drc trained at all (the listing is oldest first; an

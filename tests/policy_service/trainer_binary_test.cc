@@ -78,6 +78,7 @@ class FakeServer final : public v1::Episodes::Service, public v1::Policies::Serv
         record->set_method(v1::CORRECTION_METHOD_DRC);
         record->set_pedal_held(i >= 10 && i < 20);
         record->set_decay_factor(i >= 10 && i < 20 ? 1.0 : 0.0);
+        if (i >= 10 && i < 20) record->mutable_offset()->set_dx_m(0.002 * (i - 9));
         if (static_cast<uint32_t>(batch.steps_size()) == batch_size) {
           writer->Write(batch);
           batch.clear_steps();
@@ -299,6 +300,19 @@ TEST_F(TrainerBinaryTest, TrainStreamsProgressThenALoadableArtifact) {
   ASSERT_TRUE(excluded.status.ok()) << excluded.status.error_message();
   EXPECT_EQ(DecodeArtifact(excluded.artifact)->metadata.train_samples,
             demo_samples + ReachingTask{}.steps - 4);
+  // Relabelling those 4 with the press's offset (read from the records) keeps every sample but
+  // changes what they teach; training is deterministic, so the same data would give the same
+  // loss curve as the whole-episode job's.
+  update.mutable_config()->mutable_corrections()->clear_exclude_before_press_steps();
+  update.mutable_config()->mutable_corrections()->set_relabel_before_press_steps(4);
+  update.set_version("v3-relabelled");
+  const TrainOutcome relabelled = Train(update);
+  ASSERT_TRUE(relabelled.status.ok()) << relabelled.status.error_message();
+  absl::StatusOr<Artifact> relabelled_artifact = DecodeArtifact(relabelled.artifact);
+  ASSERT_TRUE(relabelled_artifact.ok());
+  EXPECT_EQ(relabelled_artifact->metadata.train_samples, demo_samples + ReachingTask{}.steps);
+  EXPECT_NE(relabelled_artifact->metadata.loss_curve,
+            DecodeArtifact(whole.artifact)->metadata.loss_curve);
 }
 
 TEST_F(TrainerBinaryTest, ABusyPortOrAnAddressWithoutAPortIsRefused) {

@@ -179,7 +179,14 @@ TEST_F(ServerTest, BadRetrainOptionsAreRefusedAtStartNamingTheFlag) {
        "--retrain-action-frame"},
       {[](server::ServerOptions& o) { o.retraining.from = "oldest"; }, "--retrain-from"},
       {[](server::ServerOptions& o) { o.retraining.exclude_before_press_steps = 1001; },
-       "--retrain-exclude-before-press-steps"}};
+       "--retrain-exclude-before-press-steps"},
+      {[](server::ServerOptions& o) { o.retraining.relabel_before_press_steps = 1001; },
+       "--retrain-relabel-before-press-steps"},
+      {[](server::ServerOptions& o) {
+         o.retraining.exclude_before_press_steps = 13;
+         o.retraining.relabel_before_press_steps = 13;
+       },
+       "both"}};
   for (const auto& [change, flag] : cases) {
     server::ServerOptions options = options_;
     change(options);
@@ -1266,6 +1273,17 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
   EXPECT_EQ(
       training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
       grpc::StatusCode::INVALID_ARGUMENT);
+  selection->set_exclude_before_press_steps(13);
+  selection->set_relabel_before_press_steps(13);
+  EXPECT_EQ(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
+      grpc::StatusCode::INVALID_ARGUMENT);  // both set
+  selection->set_exclude_before_press_steps(0);
+  selection->set_relabel_before_press_steps(1001);
+  EXPECT_EQ(
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
+      grpc::StatusCode::INVALID_ARGUMENT);
+  selection->clear_relabel_before_press_steps();
   selection->clear_exclude_before_press_steps();
   selection->set_min_outcome_score(1.5);
   EXPECT_EQ(
