@@ -85,8 +85,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   app.add_option("--relabel-before-press-steps", options.relabel_before_press_steps,
-                 "every update gives the policy's own steps among the N before each DRC press "
-                 "the offset the operator reached in it (docs/policy.md)")
+                 "every update relabels the policy's own steps among the N before each press "
+                 "with the press's correction (a DRC offset, a takeover's opening; "
+                 "docs/policy.md)")
       ->check(CLI::Range(0, 1000))
       ->excludes("--exclude-before-press-steps")
       ->capture_default_str();

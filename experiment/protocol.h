@@ -117,10 +117,11 @@ struct ExperimentOptions {
   // round 3 solved 83/120 scenes against 98/120 without it (issue 11, twenty-fifth pass;
   // docs/policy.md).
   int exclude_before_press_steps = 0;
-  // Every update relabels the policy's own steps among this many before each DRC press with the
-  // offset the operator reached in it (drc.v1.CorrectionSelection.relabel_before_press_steps):
-  // the correction from the start of the stretch the press judged, instead of leaving it out.
-  // 0 (none) by default; not with exclude_before_press_steps.
+  // Every update relabels the policy's own steps among this many before each press with the
+  // press's correction (drc.v1.CorrectionSelection.relabel_before_press_steps: a DRC press's
+  // offset on the pose, a takeover's first opening): the correction from the start of the
+  // stretch the press judged, instead of leaving it out. 0 (none) by default; not with
+  // exclude_before_press_steps.
   int relabel_before_press_steps = 0;
   // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
   // "proportional" (proto/convert.h, MixingNamed).

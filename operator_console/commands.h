@@ -62,7 +62,7 @@ struct TrainFlags {
   uint32_t context_steps = 0;
   // The policy's own steps among this many before each press are left out of the corrections.
   uint32_t exclude_before_press_steps = 0;
-  // The policy's own steps among this many before each DRC press get the press's offset.
+  // The policy's own steps among this many before each press take the press's correction.
   uint32_t relabel_before_press_steps = 0;
   bool deploy_on_success = false;
   // Follow the job until it finishes; a failed or cancelled job is an error (ABORTED).

@@ -176,8 +176,8 @@ int main(int argc, char** argv) {
                     "the policy's own steps among the N before each press left out of the "
                     "corrections (what the operator judged to be going wrong by pressing)");
   train->add_option("--relabel-before-press-steps", train_flags.relabel_before_press_steps,
-                    "the policy's own steps among the N before each DRC press get the offset "
-                    "the operator reached in it");
+                    "the policy's own steps among the N before each press relabelled with the "
+                    "press's correction (a DRC offset, a takeover's opening)");
   train->add_flag("--deploy", train_flags.deploy_on_success,
                   "deploy the result to every arm of the task when it succeeds");
   train->add_flag("--wait", train_flags.wait, "follow the job until it finishes");

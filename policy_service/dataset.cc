@@ -187,14 +187,21 @@ int64_t RelabelStepsBeforePresses(TrainingEpisode& episode, int relabelled_steps
   const int64_t n = static_cast<int64_t>(steps.size());
   int64_t relabelled = 0;
   for (int64_t press = 0; press < n; ++press) {
-    if (!StartsPress(steps, press) || steps[press].segment != core::StepSegment::kHeld) continue;
+    if (!StartsPress(steps, press)) continue;
+    const bool drc = steps[press].segment == core::StepSegment::kHeld;
     int64_t release = press;
     while (release + 1 < n && steps[release + 1].segment == core::StepSegment::kHeld) ++release;
     const core::Offset& offset = steps[release].drc_offset;
+    const double first_opening = steps[press].executed_action.gripper_opening;
     for (int64_t c = press - 1; c >= std::max<int64_t>(0, press - relabelled_steps); --c) {
       if (Pressed(steps[c].segment)) break;
       if (steps[c].segment != core::StepSegment::kAutonomous) continue;
-      steps[c].executed_action.pose = core::ApplyOffset(offset, steps[c].executed_action.pose);
+      core::GripperAction& action = steps[c].executed_action;
+      if (drc) {
+        action.pose = core::ApplyOffset(offset, action.pose);
+      } else {
+        action.gripper_opening = first_opening;
+      }
       ++relabelled;
     }
   }

@@ -114,13 +114,19 @@ int64_t SelectInterventionSamples(TrainingEpisode& episode, int context_steps);
 // sampled steps.
 int64_t ExcludeStepsBeforePresses(TrainingEpisode& episode, int excluded_steps);
 
-// Relabels the policy's own (autonomous) steps among the `relabelled_steps` before each DRC press
-// (a held stretch after a step that was neither held nor takeover): each one's executed target
-// a_t becomes v ∘ a_t, with v the offset of the press's last held step, the correction the
-// operator had reached on release. The stretch stops early at an earlier press, so a step is
-// relabelled once, by the press that follows it. The opening is kept. The
-// drc.v1.CorrectionSelection relabel_before_press_steps choice. Returns the number of relabelled
-// steps.
+// Relabels the policy's own (autonomous) steps among the `relabelled_steps` before each press
+// (a held or takeover step after one that was neither) with the correction the press made, as if
+// the operator had made it without their reaction time:
+// - a DRC press (held): each step's executed target a_t becomes v ∘ a_t, with v the offset of the
+//   press's last held step, the correction the operator had reached on release; the opening is
+//   kept (DRC offsets the pose only);
+// - a takeover: each step's opening becomes the one the press executed first (the operator's
+//   first command: in harvest most takeovers reopen jaws the policy had shut too early); the
+//   pose is kept (a takeover replaces the target where the arm is, so it has no offset to carry
+//   back).
+// The stretch stops early at an earlier press, so a step is relabelled once, by the press that
+// follows it. The drc.v1.CorrectionSelection relabel_before_press_steps choice. Returns the
+// number of relabelled steps.
 int64_t RelabelStepsBeforePresses(TrainingEpisode& episode, int relabelled_steps);
 
 }  // namespace drc::policy

@@ -160,18 +160,19 @@ TEST(DatasetTest, ExclusionBeforePressesLeavesOutOnlyThePolicysOwnStepsBeforeEac
   EXPECT_EQ(SampledSteps(episode), (std::vector<int>{0, 3, 4, 5, 6, 9, 10}));
 }
 
-TEST(DatasetTest, RelabellingBeforePressesGivesThePolicysOwnStepsTheOffsetOfThePressAfterThem) {
+TEST(DatasetTest, RelabellingBeforePressesGivesThePolicysOwnStepsTheCorrectionOfThePressAfterThem) {
   // DRC presses at 3 (released at 4), 9 (released at 10, then a takeover at 11 continues it)
-  // and 13; the takeover-only press at 16 has no offset to give.
+  // and 13; a takeover press at 16 that opens the jaws to 0.6.
   TrainingEpisode episode = SegmentedEpisode("AAAHHDDAAHHTAHAATA");
+  episode.steps[16].executed_action.gripper_opening = 0.6;
   episode.steps[3].drc_offset.translation_m = Eigen::Vector3d(0.05, 0.0, 0.0);
   episode.steps[4].drc_offset.translation_m = Eigen::Vector3d(0.1, 0.0, 0.0);
   episode.steps[10].drc_offset.translation_m = Eigen::Vector3d(0.0, 0.2, 0.0);
   episode.steps[13].drc_offset.rotation_rad = Eigen::Vector3d(0.0, 0.0, 0.1);
   const TrainingEpisode original = episode;
   // 0-2 with step 4's offset; 7-8 with step 10's (6 is decaying, the first press's own); 12 with
-  // step 13's (the stretch stops at the takeover at 11); none before the takeover press at 16.
-  EXPECT_EQ(RelabelStepsBeforePresses(episode, 3), 3 + 2 + 1);
+  // step 13's (the stretch stops at the takeover at 11); 14-15 with step 16's opening.
+  EXPECT_EQ(RelabelStepsBeforePresses(episode, 3), 3 + 2 + 1 + 2);
   auto moved = [&](int t) {
     return (episode.steps[t].executed_action.pose.translation_m -
             original.steps[t].executed_action.pose.translation_m)
@@ -192,12 +193,13 @@ TEST(DatasetTest, RelabellingBeforePressesGivesThePolicysOwnStepsTheOffsetOfTheP
               0.1, 1e-9);
   for (size_t t = 0; t < episode.steps.size(); ++t) {
     EXPECT_EQ(episode.steps[t].executed_action.gripper_opening,
-              original.steps[t].executed_action.gripper_opening);
+              t == 14 || t == 15 ? 0.6 : original.steps[t].executed_action.gripper_opening)
+        << t;
     EXPECT_TRUE(episode.steps[t].sampled);
   }
 
   TrainingEpisode one = original;
-  EXPECT_EQ(RelabelStepsBeforePresses(one, 1), 3);  // steps 2, 8 and 12
+  EXPECT_EQ(RelabelStepsBeforePresses(one, 1), 4);  // steps 2, 8, 12 and 15
   EXPECT_EQ(RelabelStepsBeforePresses(one = original, 0), 0);
 }
 

@@ -134,7 +134,7 @@ void SelectCorrectionSteps(const v1::CorrectionSelection& selection,
     for (TrainingEpisode& episode : corrected) {
       relabelled += RelabelStepsBeforePresses(episode, relabel);
     }
-    Logger()->info("corrections: {} steps relabelled with the offset of the press after them",
+    Logger()->info("corrections: {} steps relabelled with the correction of the press after them",
                    relabelled);
   }
   if (whole && excluded == 0) return;

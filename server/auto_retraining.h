@@ -22,7 +22,7 @@ struct AutoRetraining {
   // before each press are left out (drc-experiment --exclude-before-press-steps). At most 1000.
   uint32_t exclude_before_press_steps = 0;
   // CorrectionSelection.relabel_before_press_steps: the policy's own steps among this many before
-  // each DRC press get the press's offset (drc-experiment --relabel-before-press-steps). At most
+  // each press take the press's correction (drc-experiment --relabel-before-press-steps). At most
   // 1000, and not with exclude_before_press_steps.
   uint32_t relabel_before_press_steps = 0;
   // TrainingConfig.action_frame of a job with no parent yet (from scratch); a warm start keeps

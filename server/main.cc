@@ -60,8 +60,8 @@ int main(int argc, char** argv) {
                  "press (drc-experiment --exclude-before-press-steps)")
       ->capture_default_str();
   app.add_option("--retrain-relabel-before-press-steps", o.retraining.relabel_before_press_steps,
-                 "an automatic job gives the policy's own steps among the N before each DRC "
-                 "press the press's offset (drc-experiment --relabel-before-press-steps)")
+                 "an automatic job relabels the policy's own steps among the N before each "
+                 "press with the press's correction (drc-experiment --relabel-before-press-steps)")
       ->capture_default_str();
   app.add_option("--retrain-action-frame", o.retraining.action_frame,
                  "where the policy of an automatic job from scratch predicts its targets: "

@@ -6,26 +6,29 @@
 # (binary DRC_EXPERIMENT, default /tmp/runbin52's); from the stores (default /tmp/runs): the
 # trainer's relabelled-step counts, where the presses go (twin_presses.py), how the twins grasp
 # (twin_grasps.py; REPLAY, default /tmp/runbin52's drc-sim-replay) and how round 3's
-# evaluation failed (failures.py). Writes r52_check.txt beside this script.
+# evaluation failed (failures.py). Writes r52_check.txt (RUNS_OF=r53h: r53_check.txt) beside
+# this script.
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
 source "$here/../check_lib.sh"
 experiment=${DRC_EXPERIMENT:-/tmp/runbin52/experiment/drc-experiment}
 replay=${REPLAY:-/tmp/runbin52/arm_agent/sim/drc-sim-replay}
 p25=$here/../twenty-fifth-pass
-h52() { for s in 1 2 3; do echo -n "$1/r52h-harvest-confirm-relabel-s$s "; done; }
+# RUNS_OF: the run name's prefix (r53h for r53, which r52's checks serve unchanged).
+runs_of=${RUNS_OF:-r52h}
+h52() { for s in 1 2 3; do echo -n "$1/$runs_of-harvest-confirm-relabel-s$s "; done; }
 h49() { for s in 1 2 3; do echo -n "$1/r49h-harvest-confirm-exclude-s$s "; done; }
 h45() { for s in 1 2 3; do echo -n "$1/r45h-harvest-jaws-takeover-confirm-s$s "; done; }
 {
-  for set in "seeds 1-3, r52h against r45h (without the choice)|$(h45 $R)" \
-             "seeds 1-3, r52h against r49h (the exclusion)|$(h49 $R)"; do
+  for set in "seeds 1-3, $runs_of against r45h (without the choice)|$(h45 $R)" \
+             "seeds 1-3, $runs_of against r49h (the exclusion)|$(h49 $R)"; do
     IFS='|' read -r name base <<< "$set"
     echo "## $name"
     python3 "$steps" harvest "$(h52 $R)" "$base" 0,1,2
     python3 "$forecast" harvest "$(h52 $R)" "$base" | grep -v "^H1\|^H2" || true
     echo
   done
-  echo "## the intervention rate by round (r52h)"
+  echo "## the intervention rate by round ($runs_of)"
   summary_of $(h52 $R) | rate_table
   echo "## what the trainer relabelled (each update's log line, rounds 0-2's updates)"
   for run in $(h52 $STORES); do
@@ -33,13 +36,13 @@ h45() { for s in 1 2 3; do echo -n "$1/r45h-harvest-jaws-takeover-confirm-s$s ";
       "$run/logs/drc-policy.log" | grep -o "[0-9]*" | tr '\n' ' ')"
   done
   echo
-  echo "## where the presses go (r52h)"
+  echo "## where the presses go ($runs_of)"
   python3 "$here/../twenty-fourth-pass/twin_presses.py" harvest $(h52 $STORES)
   echo
-  echo "## how the round's policy grasps alone (twins; r52h)"
+  echo "## how the round's policy grasps alone (twins; $runs_of)"
   python3 "$p25/twin_grasps.py" "$replay" $(h52 $STORES)
   echo
-  echo "## how round 3's evaluation failed (r52h)"
+  echo "## how round 3's evaluation failed ($runs_of)"
   python3 "$p25/failures.py" harvest-r3-eval-raspberry $(h52 $STORES)
-} > "$here/r52_check.txt"
-cat "$here/r52_check.txt"
+} > "$here/${runs_of%h}_check.txt"
+cat "$here/${runs_of%h}_check.txt"
