@@ -1,5 +1,5 @@
 #!/bin/bash
-# Twenty-sixth pass (written 2026-12-25 11:47 UTC, after r53's results). Binaries /tmp/runbin53.
+# Twenty-sixth pass (written 2026-12-25 11:43 UTC, after r53's results). Binaries /tmp/runbin53.
 # r53 (seeds 1-3, --relabel-before-press-steps 13 on r45h's command): round 3 48/60 against
 # r45h's 46/60 on the same scenes (7 gained / 5 lost, p = 0.77) and r49h's (the exclusion)
 # 36/60 (p = 0.012); the DRC rate 0.145 -> 0.144 -> 0.102 (trend p = 0.18); absolute's rounds
