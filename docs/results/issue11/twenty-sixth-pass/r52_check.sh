@@ -25,6 +25,8 @@ h45() { for s in 1 2 3; do echo -n "$1/r45h-harvest-jaws-takeover-confirm-s$s ";
     IFS='|' read -r name base <<< "$set"
     echo "## $name"
     python3 "$steps" harvest "$(h52 $R)" "$base" 0,1,2
+    # I4's own sum, rounds 1-2 (added after r53's results).
+    python3 "$steps" harvest "$(h52 $R)" "$base" 1,2 | grep "^rounds 1,2"
     python3 "$forecast" harvest "$(h52 $R)" "$base" | grep -v "^H1\|^H2" || true
     echo
   done
