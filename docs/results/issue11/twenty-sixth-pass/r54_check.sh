@@ -1,0 +1,40 @@
+#!/bin/bash
+# r54's hypotheses (r54.sh) once its runs have been copied to docs/results/issue11/runs: operator
+# steps rounds 0-2 and I4's rounds 1-2 sum scene by scene (steps_check.py) and successes
+# (forecast_check.py) against r51d (without the choice; round 0's evaluation the same scene by
+# scene is the check) and r50d (the exclusion); I1 from drc-experiment --summarize's rate table
+# (binary DRC_EXPERIMENT, default /tmp/runbin53's); from the stores (default /tmp/runs) the
+# trainer's relabelled-step counts and where the presses go. Writes r54_check.txt beside this
+# script.
+set -e
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/../check_lib.sh"
+experiment=${DRC_EXPERIMENT:-/tmp/runbin53/experiment/drc-experiment}
+d54() { for s in 38 39 40; do echo -n "$1/r54d-harvest-defaults-confirm-relabel-s$s "; done; }
+d51() { for s in 38 39 40; do echo -n "$1/r51d-harvest-defaults-confirm-s$s "; done; }
+d50() { for s in 38 39 40; do echo -n "$1/r50d-harvest-defaults-confirm-exclude-s$s "; done; }
+{
+  for set in "seeds 38-40, r54d against r51d (without the choice)|$(d51 $R)" \
+             "seeds 38-40, r54d against r50d (the exclusion)|$(d50 $R)"; do
+    IFS='|' read -r name base <<< "$set"
+    echo "## $name"
+    python3 "$steps" harvest "$(d54 $R)" "$base" 0,1,2
+    python3 "$steps" harvest "$(d54 $R)" "$base" 1,2 | grep "^rounds 1,2"
+    python3 "$forecast" harvest "$(d54 $R)" "$base" | grep -v "^H1\|^H2" || true
+    echo
+  done
+  echo "## full successes and the intervention rate by round (r54d)"
+  summary_of $(d54 $R) > "$here/.r54_summary.md"
+  success_table < "$here/.r54_summary.md"
+  rate_table < "$here/.r54_summary.md"
+  rm -f "$here/.r54_summary.md"
+  echo "## what the trainer relabelled (rounds 1-3's updates)"
+  for run in $(d54 $STORES); do
+    echo "$(basename "$run"): $(grep -o "corrections: [0-9]* steps relabelled" \
+      "$run/logs/drc-policy.log" | grep -o "[0-9]*" | tr '\n' ' ')"
+  done
+  echo
+  echo "## where the presses go (r54d)"
+  python3 "$here/../twenty-fourth-pass/twin_presses.py" harvest $(d54 $STORES)
+} > "$here/r54_check.txt"
+cat "$here/r54_check.txt"
