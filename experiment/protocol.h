@@ -120,8 +120,10 @@ struct ExperimentOptions {
   // Every update relabels the policy's own steps among this many before each press with the
   // press's correction (drc.v1.CorrectionSelection.relabel_before_press_steps: a DRC press's
   // offset on the pose, a takeover's first opening): the correction from the start of the
-  // stretch the press judged, instead of leaving it out. 0 (none) by default; not with
-  // exclude_before_press_steps.
+  // stretch the press judged, instead of leaving it out. 0 (none) by default, not with
+  // exclude_before_press_steps: with 13 harvest's round 3 was not different from the runs
+  // without it (92/120 against 97/120 on the same scenes, p = 0.40) and the DRC rate did not
+  // fall over the rounds (issue 11, twenty-sixth pass; docs/policy.md).
   int relabel_before_press_steps = 0;
   // How each update's batches mix demonstrations and corrections: "equal" (the paper's) or
   // "proportional" (proto/convert.h, MixingNamed).
