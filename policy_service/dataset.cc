@@ -151,6 +151,19 @@ bool StartsPress(const std::vector<TrainingStep>& steps, int64_t t) {
   return Pressed(steps[t].segment) && (t == 0 || !Pressed(steps[t - 1].segment));
 }
 
+// Calls visit(c) for each of the policy's own (autonomous) steps c among the `window` before the
+// press that starts at `press`, nearest first, stopping at an earlier press. A step is so visited
+// by the press that follows it only: were it within `window` of a later press, the earlier press
+// between them would be nearer still.
+template <typename Visit>
+void ForEachOwnStepBeforePress(const std::vector<TrainingStep>& steps, int64_t press, int window,
+                               Visit visit) {
+  for (int64_t c = press - 1; c >= std::max<int64_t>(0, press - window); --c) {
+    if (Pressed(steps[c].segment)) break;
+    if (steps[c].segment == core::StepSegment::kAutonomous) visit(c);
+  }
+}
+
 int64_t CountSampled(const std::vector<TrainingStep>& steps) {
   int64_t sampled = 0;
   for (const TrainingStep& step : steps) sampled += step.sampled;
@@ -175,9 +188,8 @@ int64_t ExcludeStepsBeforePresses(TrainingEpisode& episode, int excluded_steps) 
   const int64_t n = static_cast<int64_t>(steps.size());
   for (int64_t t = 0; t < n; ++t) {
     if (!StartsPress(steps, t)) continue;
-    for (int64_t c = std::max<int64_t>(0, t - excluded_steps); c < t; ++c) {
-      if (steps[c].segment == core::StepSegment::kAutonomous) steps[c].sampled = false;
-    }
+    ForEachOwnStepBeforePress(steps, t, excluded_steps,
+                              [&](int64_t c) { steps[c].sampled = false; });
   }
   return CountSampled(steps);
 }
@@ -193,9 +205,7 @@ int64_t RelabelStepsBeforePresses(TrainingEpisode& episode, int relabelled_steps
     while (release + 1 < n && steps[release + 1].segment == core::StepSegment::kHeld) ++release;
     const core::Offset& offset = steps[release].drc_offset;
     const double first_opening = steps[press].executed_action.gripper_opening;
-    for (int64_t c = press - 1; c >= std::max<int64_t>(0, press - relabelled_steps); --c) {
-      if (Pressed(steps[c].segment)) break;
-      if (steps[c].segment != core::StepSegment::kAutonomous) continue;
+    ForEachOwnStepBeforePress(steps, press, relabelled_steps, [&](int64_t c) {
       core::GripperAction& action = steps[c].executed_action;
       if (drc) {
         action.pose = core::ApplyOffset(offset, action.pose);
@@ -203,7 +213,7 @@ int64_t RelabelStepsBeforePresses(TrainingEpisode& episode, int relabelled_steps
         action.gripper_opening = first_opening;
       }
       ++relabelled;
-    }
+    });
   }
   return relabelled;
 }
