@@ -23,6 +23,24 @@ compare_sets() {
   done
 }
 
+# compare_rounds TASK "NEW RUNS" "BASELINE RUNS": compare_sets's comparison for one set, with
+# the operator steps of rounds 0-2 and their rounds 1-2 sum (steps_check.py).
+compare_rounds() {
+  python3 "$steps" "$1" "$2" "$3" 0,1,2
+  python3 "$steps" "$1" "$2" "$3" 1,2 | grep "^rounds 1,2"
+  python3 "$forecast" "$1" "$2" "$3" | grep -v "^H1\|^H2" || true
+}
+
+# relabelled_counts STORE...: per run, the steps each update relabelled before presses (the
+# trainer's log line, logs/drc-policy.log).
+relabelled_counts() {
+  local run
+  for run in "$@"; do
+    echo "$(basename "$run"): $(grep -o "corrections: [0-9]* steps relabelled" \
+      "$run/logs/drc-policy.log" | grep -o "[0-9]*" | tr '\n' ' ')"
+  done
+}
+
 # summary_of RUN...: drc-experiment --summarize's summary.md for the runs pooled, on stdout
 # (the binary is $experiment, which the caller sets). rate_table and success_table read a
 # summary.md on stdin and print its intervention-rate-by-round and success-by-round tables.

@@ -24,19 +24,14 @@ h45() { for s in 1 2 3; do echo -n "$1/r45h-harvest-jaws-takeover-confirm-s$s ";
              "seeds 1-3, $runs_of against r49h (the exclusion)|$(h49 $R)"; do
     IFS='|' read -r name base <<< "$set"
     echo "## $name"
-    python3 "$steps" harvest "$(h52 $R)" "$base" 0,1,2
-    # I4's own sum, rounds 1-2 (added after r53's results).
-    python3 "$steps" harvest "$(h52 $R)" "$base" 1,2 | grep "^rounds 1,2"
-    python3 "$forecast" harvest "$(h52 $R)" "$base" | grep -v "^H1\|^H2" || true
+    # With I4's own sum, rounds 1-2 (added after r53's results).
+    compare_rounds harvest "$(h52 $R)" "$base"
     echo
   done
   echo "## the intervention rate by round ($runs_of)"
   summary_of $(h52 $R) | rate_table
   echo "## what the trainer relabelled (each update's log line, rounds 0-2's updates)"
-  for run in $(h52 $STORES); do
-    echo "$(basename "$run"): $(grep -o "corrections: [0-9]* steps relabelled" \
-      "$run/logs/drc-policy.log" | grep -o "[0-9]*" | tr '\n' ' ')"
-  done
+  relabelled_counts $(h52 $STORES)
   echo
   echo "## where the presses go ($runs_of)"
   python3 "$here/../twenty-fourth-pass/twin_presses.py" harvest $(h52 $STORES)

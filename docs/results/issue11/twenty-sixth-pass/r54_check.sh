@@ -18,9 +18,7 @@ d50() { for s in 38 39 40; do echo -n "$1/r50d-harvest-defaults-confirm-exclude-
              "seeds 38-40, r54d against r50d (the exclusion)|$(d50 $R)"; do
     IFS='|' read -r name base <<< "$set"
     echo "## $name"
-    python3 "$steps" harvest "$(d54 $R)" "$base" 0,1,2
-    python3 "$steps" harvest "$(d54 $R)" "$base" 1,2 | grep "^rounds 1,2"
-    python3 "$forecast" harvest "$(d54 $R)" "$base" | grep -v "^H1\|^H2" || true
+    compare_rounds harvest "$(d54 $R)" "$base"
     echo
   done
   echo "## full successes and the intervention rate by round (r54d)"
@@ -29,10 +27,7 @@ d50() { for s in 38 39 40; do echo -n "$1/r50d-harvest-defaults-confirm-exclude-
   rate_table < "$here/.r54_summary.md"
   rm -f "$here/.r54_summary.md"
   echo "## what the trainer relabelled (rounds 1-3's updates)"
-  for run in $(d54 $STORES); do
-    echo "$(basename "$run"): $(grep -o "corrections: [0-9]* steps relabelled" \
-      "$run/logs/drc-policy.log" | grep -o "[0-9]*" | tr '\n' ' ')"
-  done
+  relabelled_counts $(d54 $STORES)
   echo
   echo "## where the presses go (r54d)"
   python3 "$here/../twenty-fourth-pass/twin_presses.py" harvest $(d54 $STORES)
