@@ -1,7 +1,10 @@
 #include "server/auto_retraining.h"
 
+#include <utility>
+
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
 #include "policy_service/artifact.h"
 
 namespace drc::server {
@@ -15,21 +18,9 @@ absl::Status AutoRetraining::Validate() const {
                        convert::kPerTaskCorrections));
     }
   }
-  if (exclude_before_press_steps > 1000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--retrain-exclude-before-press-steps must be at most 1000, not ",
-                     exclude_before_press_steps));
-  }
-  if (relabel_before_press_steps > 1000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--retrain-relabel-before-press-steps must be at most 1000, not ",
-                     relabel_before_press_steps));
-  }
-  if (exclude_before_press_steps > 0 && relabel_before_press_steps > 0) {
-    return absl::InvalidArgumentError(
-        "--retrain-exclude-before-press-steps and --retrain-relabel-before-press-steps are both "
-        "set: a step before a press is either left out or relabelled");
-  }
+  DRC_RETURN_IF_ERROR(ValidateBeforePressChoice(
+      exclude_before_press_steps, "--retrain-exclude-before-press-steps",
+      relabel_before_press_steps, "--retrain-relabel-before-press-steps"));
   if (!policy::IsActionFrame(action_frame)) {
     return absl::InvalidArgumentError(
         absl::StrCat("--retrain-action-frame must be base or gripper, not '", action_frame, "'"));
@@ -37,6 +28,24 @@ absl::Status AutoRetraining::Validate() const {
   if (from != "pretrained" && from != "newest") {
     return absl::InvalidArgumentError(
         absl::StrCat("--retrain-from must be pretrained or newest, not '", from, "'"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateBeforePressChoice(uint32_t exclude_steps, absl::string_view exclude_name,
+                                       uint32_t relabel_steps, absl::string_view relabel_name) {
+  constexpr uint32_t kMaxSteps = 1000;
+  for (const auto& [steps, name] :
+       {std::pair{exclude_steps, exclude_name}, std::pair{relabel_steps, relabel_name}}) {
+    if (steps > kMaxSteps) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(name, " must be at most ", kMaxSteps, ", not ", steps));
+    }
+  }
+  if (exclude_steps > 0 && relabel_steps > 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(exclude_name, " and ", relabel_name,
+                     " are both set: a step before a press is either left out or relabelled"));
   }
   return absl::OkStatus();
 }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "proto/convert.h"
 
 namespace drc::server {
@@ -40,6 +41,13 @@ struct AutoRetraining {
   // INVALID_ARGUMENT naming the first bad --retrain-* value.
   absl::Status Validate() const;
 };
+
+// The limits on CorrectionSelection's two choices for the policy's own steps before a press, in
+// the one place both the server's API (TrainingConfig, naming the fields) and its start-up
+// (--retrain-*, naming the flags) apply them: each at most 1000 steps, and not both, since a
+// step before a press is either left out or relabelled. INVALID_ARGUMENT naming the value.
+absl::Status ValidateBeforePressChoice(uint32_t exclude_steps, absl::string_view exclude_name,
+                                       uint32_t relabel_steps, absl::string_view relabel_name);
 
 }  // namespace drc::server
 

@@ -56,18 +56,9 @@ absl::Status ValidateConfig(const v1::TrainingConfig& c) {
   if (corrections.context_steps() > 1000) {
     return absl::InvalidArgumentError("corrections.context_steps exceeds 1000");
   }
-  if (corrections.exclude_before_press_steps() > 1000) {
-    return absl::InvalidArgumentError("corrections.exclude_before_press_steps exceeds 1000");
-  }
-  if (corrections.relabel_before_press_steps() > 1000) {
-    return absl::InvalidArgumentError("corrections.relabel_before_press_steps exceeds 1000");
-  }
-  if (corrections.exclude_before_press_steps() > 0 &&
-      corrections.relabel_before_press_steps() > 0) {
-    return absl::InvalidArgumentError(
-        "corrections.exclude_before_press_steps and relabel_before_press_steps are both set: a "
-        "step before a press is either left out or relabelled");
-  }
+  DRC_RETURN_IF_ERROR(ValidateBeforePressChoice(
+      corrections.exclude_before_press_steps(), "corrections.exclude_before_press_steps",
+      corrections.relabel_before_press_steps(), "corrections.relabel_before_press_steps"));
   if (corrections.has_min_outcome_score() &&
       !(corrections.min_outcome_score() >= 0.0 && corrections.min_outcome_score() <= 1.0)) {
     return absl::InvalidArgumentError("corrections.min_outcome_score must be in [0, 1]");

@@ -1280,9 +1280,11 @@ TEST_F(ServerTest, AutoTriggerTrainsStoresAndDeploysToArmsOfTheTask) {
       grpc::StatusCode::INVALID_ARGUMENT);  // both set
   selection->set_exclude_before_press_steps(0);
   selection->set_relabel_before_press_steps(1001);
-  EXPECT_EQ(
-      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused).error_code(),
-      grpc::StatusCode::INVALID_ARGUMENT);
+  const grpc::Status too_many =
+      training->TriggerTraining(AuthedContext(kOperator).get(), selective, &refused);
+  EXPECT_EQ(too_many.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(too_many.error_message(),
+              ::testing::HasSubstr("corrections.relabel_before_press_steps must be at most 1000"));
   selection->clear_relabel_before_press_steps();
   selection->clear_exclude_before_press_steps();
   selection->set_min_outcome_score(1.5);
