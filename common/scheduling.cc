@@ -43,6 +43,16 @@ void UseNormalPriority() {
   pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
 }
 
+void UseRealtimePriorityBelowInput() {
+  int policy = SCHED_OTHER;
+  sched_param param{};
+  if (pthread_getschedparam(pthread_self(), &policy, &param) != 0) return;
+  if ((policy != SCHED_FIFO && policy != SCHED_RR) || param.sched_priority <= 1) return;
+  param.sched_priority -= 1;
+  // Lowering one's own priority is always allowed.
+  pthread_setschedparam(pthread_self(), policy, &param);
+}
+
 bool RunsRealtime() {
   int policy = SCHED_OTHER;
   sched_param param{};

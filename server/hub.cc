@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/mutex.h"
 #include "common/log.h"
+#include "common/scheduling.h"
 #include "core/status_macros.h"
 #include "server/convert.h"
 #include "server/outgoing_queue.h"
@@ -82,11 +83,14 @@ void Hub::Stop() {
 }
 
 void Hub::Loop() {
-  // This thread keeps the priority it inherits (real-time with --realtime-priority): it holds
-  // the registry lock that every routed input takes, and at normal priority a Tick preempted by
-  // other work would hold the inputs behind it (priority inversion). fleet_bench on a loaded
-  // host (load average 20-35) measured p99 1.1-2.2 ms with this thread, the store writer and the
-  // training and housekeeping threads at normal priority, 0.5-1.0 ms with them real-time.
+  // Under --realtime-priority this thread runs real-time one step below the input path
+  // (common::UseRealtimePriorityBelowInput): it holds the registry lock that every routed input
+  // takes, and at normal priority a Tick preempted by other work would hold the inputs behind
+  // it (priority inversion; fleet_bench on a loaded host, load average 20-35, measured p99
+  // 1.1-2.2 ms with this thread, the store writer and the training and housekeeping threads at
+  // normal priority, 0.5-1.0 ms with them real-time), while at the input path's own priority a
+  // Tick's fan-out of every arm's telemetry kept a woken gRPC thread waiting for it.
+  common::UseRealtimePriorityBelowInput();
   // Views every view period and pings every ping period; wake at the finer of the two.
   auto period =
       std::chrono::nanoseconds(std::min(options_.view_period_ns, options_.ping_period_ns));

@@ -15,6 +15,7 @@
 #include "absl/synchronization/mutex.h"
 #include "common/file.h"
 #include "common/log.h"
+#include "common/scheduling.h"
 #include "core/status_macros.h"
 #include "grpcpp/grpcpp.h"
 #include "proto/address.h"
@@ -74,7 +75,11 @@ struct Server::Impl {
 
   // Every second the writer's queue and the process's memory, every five the database size,
   // for the metrics; every heap_trim_period_s freed heap pages back to the system.
+  // Metrics sampling and the heap trim: bulk work, run below the input path under
+  // --realtime-priority (common/scheduling.h); real-time still, since the trim holds malloc's
+  // locks, which a preempted holder would keep from every allocating thread.
   void Housekeeping() {
+    common::UseRealtimePriorityBelowInput();
     for (int tick = 0;; ++tick) {
       {
         absl::MutexLock lock(&housekeeping_mu);

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "absl/synchronization/mutex.h"
+#include "common/scheduling.h"
 #include "core/status_macros.h"
 
 namespace drc::storage {
@@ -78,10 +79,12 @@ Writer::Counters Writer::counters() const {
 }
 
 void Writer::Loop() {
-  // This thread keeps the priority it inherits (real-time under drc-server
-  // --realtime-priority): its done callbacks acknowledge steps on the arms' streams, whose locks
-  // every routed input takes, so at normal priority a preempted callback would hold inputs
-  // behind it (priority inversion). Its commits mostly wait on the disk, not the CPU.
+  // Under drc-server --realtime-priority this thread runs real-time one step below the input
+  // path (common::UseRealtimePriorityBelowInput): its done callbacks acknowledge steps on the
+  // arms' streams, whose locks every routed input takes, so at normal priority a preempted
+  // callback would hold inputs behind it (priority inversion); below the input path its
+  // commits' CPU no longer delays an input's thread.
+  common::UseRealtimePriorityBelowInput();
   std::vector<Item> group;
   for (;;) {
     {
