@@ -41,7 +41,7 @@ absl::Status ApplyRealtimePriorityFlag(int priority);
 void UseNormalPriority();
 
 // For a thread that does bulk work but takes locks the input path takes (drc-server's view
-// ticker, store writer, housekeeping): under a real-time policy, one priority below the one it
+// ticker and housekeeping): under a real-time policy, one priority below the one it
 // runs at (at least 1), so it still preempts every fair thread (a preempted holder of those
 // locks would hold the inputs behind it) but no longer delays an input-path thread that wakes
 // while it runs; under normal scheduling it changes nothing.

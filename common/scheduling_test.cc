@@ -1,6 +1,8 @@
 #include "common/scheduling.h"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <thread>
 
@@ -49,6 +51,35 @@ TEST(SchedulingTest, ThreadsInheritRealtimeAndBulkThreadsLeaveIt) {
     EXPECT_TRUE(RunsRealtime()) << "leaving changes only the calling thread";
     UseNormalPriority();
     EXPECT_FALSE(RunsRealtime());
+  }).join();
+}
+
+// The current thread's SCHED_FIFO priority, 0 when it runs under another policy.
+int FifoPriority() {
+  int policy = SCHED_OTHER;
+  sched_param param{};
+  if (pthread_getschedparam(pthread_self(), &policy, &param) != 0 || policy != SCHED_FIFO) {
+    return 0;
+  }
+  return param.sched_priority;
+}
+
+// A bulk thread that shares the input path's locks goes one step below it and stays real-time;
+// at priority 1 it stays there; under normal scheduling nothing changes.
+TEST(SchedulingTest, BelowInputIsOneRealtimeStepDown) {
+  std::thread([] {
+    UseRealtimePriorityBelowInput();
+    EXPECT_FALSE(RunsRealtime()) << "a normal thread stays normal";
+    if (!UseRealtimePriority(5).ok()) GTEST_SKIP() << "no right to SCHED_FIFO here";
+    std::thread([] {
+      UseRealtimePriorityBelowInput();
+      EXPECT_EQ(FifoPriority(), 4);
+    }).join();
+    EXPECT_EQ(FifoPriority(), 5) << "only the calling thread changes";
+    ASSERT_TRUE(UseRealtimePriority(1).ok());
+    UseRealtimePriorityBelowInput();
+    EXPECT_EQ(FifoPriority(), 1) << "real-time's lowest priority is kept, not left";
+    UseNormalPriority();
   }).join();
 }
 

@@ -88,8 +88,10 @@ void Hub::Loop() {
   // takes, and at normal priority a Tick preempted by other work would hold the inputs behind
   // it (priority inversion; fleet_bench on a loaded host, load average 20-35, measured p99
   // 1.1-2.2 ms with this thread, the store writer and the training and housekeeping threads at
-  // normal priority, 0.5-1.0 ms with them real-time), while at the input path's own priority a
-  // Tick's fan-out of every arm's telemetry kept a woken gRPC thread waiting for it.
+  // normal priority, 0.5-1.0 ms with them real-time), while at the input path's own priority
+  // its fan-out of every arm's telemetry, with housekeeping's work, kept gRPC threads woken by
+  // inputs waiting (64 arms on the idle host: p99 564-774 us there, 322-382 us below it with the
+  // store writer, 385-476 us without; bench/server/runs/rt_below_ab.txt, rt_writer_ab.txt).
   common::UseRealtimePriorityBelowInput();
   // Views every view period and pings every ping period; wake at the finer of the two.
   auto period =

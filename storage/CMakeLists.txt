@@ -11,7 +11,7 @@ add_library(drc_storage STATIC
 target_include_directories(drc_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_storage
   PUBLIC absl::status absl::statusor absl::synchronization Threads::Threads drc_sha256
-  PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json absl::strings drc_stats drc_scheduling
+  PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json absl::strings drc_stats
           drc_warnings)
 
 drc_add_test(storage_test SOURCES step_fields_test.cc store_test.cc writer_test.cc LIBS drc_storage SQLite::SQLite3)

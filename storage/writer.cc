@@ -4,7 +4,6 @@
 #include <utility>
 
 #include "absl/synchronization/mutex.h"
-#include "common/scheduling.h"
 #include "core/status_macros.h"
 
 namespace drc::storage {
@@ -79,12 +78,13 @@ Writer::Counters Writer::counters() const {
 }
 
 void Writer::Loop() {
-  // Under drc-server --realtime-priority this thread runs real-time one step below the input
-  // path (common::UseRealtimePriorityBelowInput): its done callbacks acknowledge steps on the
-  // arms' streams, whose locks every routed input takes, so at normal priority a preempted
-  // callback would hold inputs behind it (priority inversion); below the input path its
-  // commits' CPU no longer delays an input's thread.
-  common::UseRealtimePriorityBelowInput();
+  // This thread keeps the priority it inherits (real-time under drc-server
+  // --realtime-priority): its done callbacks acknowledge steps on the arms' streams, whose locks
+  // every routed input takes, so at normal priority a preempted callback would hold inputs
+  // behind it (priority inversion). Its commits mostly wait on the disk, not the CPU. One
+  // priority below the input path, as the view ticker runs, it left the 64-arm p99 where it was
+  // (419-560 us against 385-476 us) and cut durable ingest from 130k-152k to 76k-95k steps/s,
+  // gRPC's threads taking the CPU it commits with (bench/server/runs/rt_writer_ab.txt).
   std::vector<Item> group;
   for (;;) {
     {
