@@ -74,10 +74,11 @@ struct Server::Impl {
   std::thread housekeeping;
 
   // Every second the writer's queue and the process's memory, every five the database size,
-  // for the metrics; every heap_trim_period_s freed heap pages back to the system.
-  // Metrics sampling and the heap trim: bulk work, run below the input path under
-  // --realtime-priority (common/scheduling.h); real-time still, since the trim holds malloc's
-  // locks, which a preempted holder would keep from every allocating thread.
+  // for the metrics; every heap_trim_period_s freed heap pages back to the system. Bulk work:
+  // under --realtime-priority it runs one priority below the input path (common/scheduling.h),
+  // real-time still, so no ordinary thread preempts a trim while it holds malloc's locks
+  // (gRPC's threads can; with the trim off the 64-arm p99.9 was no lower,
+  // bench/server/runs/rt_below_trim.txt).
   void Housekeeping() {
     common::UseRealtimePriorityBelowInput();
     for (int tick = 0;; ++tick) {
