@@ -10,6 +10,17 @@
 #include "absl/strings/str_cat.h"
 
 namespace drc::common {
+namespace {
+
+// The calling thread's real-time priority (SCHED_FIFO or SCHED_RR, with that policy in
+// *policy), or 0 when it runs under another policy.
+int RealtimePriority(int* policy) {
+  sched_param param{};
+  if (pthread_getschedparam(pthread_self(), policy, &param) != 0) return 0;
+  return *policy == SCHED_FIFO || *policy == SCHED_RR ? param.sched_priority : 0;
+}
+
+}  // namespace
 
 absl::Status UseRealtimePriority(int priority) {
   if (priority < 1 || priority > kMaxRealtimePriority) {
@@ -45,19 +56,16 @@ void UseNormalPriority() {
 
 void UseRealtimePriorityBelowInput() {
   int policy = SCHED_OTHER;
-  sched_param param{};
-  if (pthread_getschedparam(pthread_self(), &policy, &param) != 0) return;
-  if ((policy != SCHED_FIFO && policy != SCHED_RR) || param.sched_priority <= 1) return;
-  param.sched_priority -= 1;
+  const int priority = RealtimePriority(&policy);
+  if (priority <= 1) return;
+  const sched_param param{.sched_priority = priority - 1};
   // Lowering one's own priority is always allowed.
   pthread_setschedparam(pthread_self(), policy, &param);
 }
 
 bool RunsRealtime() {
   int policy = SCHED_OTHER;
-  sched_param param{};
-  if (pthread_getschedparam(pthread_self(), &policy, &param) != 0) return false;
-  return policy == SCHED_FIFO || policy == SCHED_RR;
+  return RealtimePriority(&policy) > 0;
 }
 
 bool RealtimeAllowed() {
