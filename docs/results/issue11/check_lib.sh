@@ -31,6 +31,19 @@ compare_rounds() {
   python3 "$forecast" "$1" "$2" "$3" | grep -v "^H1\|^H2" || true
 }
 
+# compare_rounds_sets TASK "NEW RUNS" "NAME|BASELINE RUNS"...: for each baseline a "## NAME"
+# heading and compare_rounds of the new runs against it, then a blank line.
+compare_rounds_sets() {
+  local task=$1 new=$2 set name base
+  shift 2
+  for set in "$@"; do
+    IFS='|' read -r name base <<< "$set"
+    echo "## $name"
+    compare_rounds "$task" "$new" "$base"
+    echo
+  done
+}
+
 # relabelled_counts STORE...: per run, the steps each update relabelled before presses (the
 # trainer's log line, logs/drc-policy.log).
 relabelled_counts() {
@@ -53,3 +66,12 @@ summary_of() {
 }
 rate_table() { sed -n '/^| method | mean rate by round/,/^$/p'; }
 success_table() { sed -n '/^| round | full successes/,/^$/p'; }
+# summary_tables RUN...: the success and rate tables of the runs pooled (one summary_of).
+summary_tables() {
+  local summary
+  summary=$(mktemp)
+  summary_of "$@" > "$summary"
+  success_table < "$summary"
+  rate_table < "$summary"
+  rm -f "$summary"
+}

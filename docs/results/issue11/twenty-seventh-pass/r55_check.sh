@@ -18,18 +18,11 @@ h55() { for s in 1 2 3; do echo -n "$1/r55h-harvest-confirm-relabel35-s$s "; don
 h53() { for s in 1 2 3; do echo -n "$1/r53h-harvest-confirm-relabel-s$s "; done; }
 h45() { for s in 1 2 3; do echo -n "$1/r45h-harvest-jaws-takeover-confirm-s$s "; done; }
 {
-  for set in "seeds 1-3, r55h against r53h (N = 13)|$(h53 $R)" \
-             "seeds 1-3, r55h against r45h (neither choice)|$(h45 $R)"; do
-    IFS='|' read -r name base <<< "$set"
-    echo "## $name"
-    compare_rounds harvest "$(h55 $R)" "$base"
-    echo
-  done
+  compare_rounds_sets harvest "$(h55 $R)" \
+    "seeds 1-3, r55h against r53h (N = 13)|$(h53 $R)" \
+    "seeds 1-3, r55h against r45h (neither choice)|$(h45 $R)"
   echo "## full successes and the intervention rate by round (r55h)"
-  summary_of $(h55 $R) > "$here/.r55_summary.md"
-  success_table < "$here/.r55_summary.md"
-  rate_table < "$here/.r55_summary.md"
-  rm -f "$here/.r55_summary.md"
+  summary_tables $(h55 $R)
   echo "## what the trainer relabelled (rounds 1-3's updates)"
   relabelled_counts $(h55 $STORES)
   echo

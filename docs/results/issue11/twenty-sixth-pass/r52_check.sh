@@ -20,14 +20,10 @@ h52() { for s in 1 2 3; do echo -n "$1/$runs_of-harvest-confirm-relabel-s$s "; d
 h49() { for s in 1 2 3; do echo -n "$1/r49h-harvest-confirm-exclude-s$s "; done; }
 h45() { for s in 1 2 3; do echo -n "$1/r45h-harvest-jaws-takeover-confirm-s$s "; done; }
 {
-  for set in "seeds 1-3, $runs_of against r45h (without the choice)|$(h45 $R)" \
-             "seeds 1-3, $runs_of against r49h (the exclusion)|$(h49 $R)"; do
-    IFS='|' read -r name base <<< "$set"
-    echo "## $name"
-    # With I4's own sum, rounds 1-2 (added after r53's results).
-    compare_rounds harvest "$(h52 $R)" "$base"
-    echo
-  done
+  # compare_rounds prints I4's own sum, rounds 1-2 (added after r53's results).
+  compare_rounds_sets harvest "$(h52 $R)" \
+    "seeds 1-3, $runs_of against r45h (without the choice)|$(h45 $R)" \
+    "seeds 1-3, $runs_of against r49h (the exclusion)|$(h49 $R)"
   echo "## the intervention rate by round ($runs_of)"
   summary_of $(h52 $R) | rate_table
   echo "## what the trainer relabelled (each update's log line, rounds 0-2's updates)"

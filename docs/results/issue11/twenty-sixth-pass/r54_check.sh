@@ -14,18 +14,11 @@ d54() { for s in 38 39 40; do echo -n "$1/r54d-harvest-defaults-confirm-relabel-
 d51() { for s in 38 39 40; do echo -n "$1/r51d-harvest-defaults-confirm-s$s "; done; }
 d50() { for s in 38 39 40; do echo -n "$1/r50d-harvest-defaults-confirm-exclude-s$s "; done; }
 {
-  for set in "seeds 38-40, r54d against r51d (without the choice)|$(d51 $R)" \
-             "seeds 38-40, r54d against r50d (the exclusion)|$(d50 $R)"; do
-    IFS='|' read -r name base <<< "$set"
-    echo "## $name"
-    compare_rounds harvest "$(d54 $R)" "$base"
-    echo
-  done
+  compare_rounds_sets harvest "$(d54 $R)" \
+    "seeds 38-40, r54d against r51d (without the choice)|$(d51 $R)" \
+    "seeds 38-40, r54d against r50d (the exclusion)|$(d50 $R)"
   echo "## full successes and the intervention rate by round (r54d)"
-  summary_of $(d54 $R) > "$here/.r54_summary.md"
-  success_table < "$here/.r54_summary.md"
-  rate_table < "$here/.r54_summary.md"
-  rm -f "$here/.r54_summary.md"
+  summary_tables $(d54 $R)
   echo "## what the trainer relabelled (rounds 1-3's updates)"
   relabelled_counts $(d54 $STORES)
   echo
